@@ -1,0 +1,55 @@
+"""Transition models estimated from observed transitions (Methods 4.1.3, 4.2.2).
+
+``P_hat[a, x, y] = N(x, a, y) / sum_z N(x, a, z)`` (paper §4.1, Method 4.1.3), where
+``N`` counts the observed triplets.  The paper is silent on pairs ``(x, a)`` never
+observed; :func:`estimate_transition_model` fills them by a documented rule:
+
+* ``"self-loop"`` (default) -- an untried action is assumed to change nothing,
+  ``P_hat[a, x, x] = 1``.  In the recycling game most actions in most states do
+  exactly that, and it keeps untried actions unattractive (their value is that
+  of staying put) rather than inventing transitions to states never seen.
+* ``"uniform"`` -- the next state is uniform over all states (maximum entropy).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+UNSEEN_RULES = ("self-loop", "uniform")
+
+
+def transition_counts(
+    xs: np.ndarray, actions: np.ndarray, ys: np.ndarray, n_states: int, n_actions: int
+) -> np.ndarray:
+    """``N[a, x, y]``: how often each triplet ``(x, a, y)`` was observed."""
+    counts = np.zeros((n_actions, n_states, n_states))
+    np.add.at(counts, (np.asarray(actions, int), np.asarray(xs, int), np.asarray(ys, int)), 1.0)
+    return counts
+
+
+def model_from_counts(counts: np.ndarray, unseen: str = "self-loop") -> np.ndarray:
+    """Normalise counts ``N[..., a, x, y]`` into ``P_hat``; unseen rows follow ``unseen``."""
+    if unseen not in UNSEEN_RULES:
+        raise ValueError(f"unknown rule for unseen pairs {unseen!r}; expected one of {UNSEEN_RULES}")
+    counts = np.asarray(counts, dtype=float)
+    n_states = counts.shape[-1]
+    totals = counts.sum(axis=-1, keepdims=True)
+    seen = totals > 0
+    P = np.divide(counts, totals, out=np.zeros_like(counts), where=seen)
+    if unseen == "self-loop":
+        fill = np.broadcast_to(np.eye(n_states), counts.shape)
+    else:
+        fill = np.full(counts.shape, 1.0 / n_states)
+    return np.where(seen, P, fill)
+
+
+def estimate_transition_model(
+    xs: np.ndarray,
+    actions: np.ndarray,
+    ys: np.ndarray,
+    n_states: int,
+    n_actions: int,
+    unseen: str = "self-loop",
+) -> np.ndarray:
+    """``P_hat[a, x, y]`` from observed triplets (Method 4.1.3); see the module doc."""
+    return model_from_counts(transition_counts(xs, actions, ys, n_states, n_actions), unseen)
