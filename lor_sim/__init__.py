@@ -12,3 +12,7 @@ from lor_sim.mdp import value_iteration
 __version__ = "0.1.0"
 
 __all__ = ["value_iteration", "__version__"]
+
+from lor_sim.envs import register_envs as _register_envs
+
+_register_envs()

@@ -2,20 +2,25 @@
 
 ``P_hat[a, x, y] = N(x, a, y) / sum_z N(x, a, z)`` (paper §4.1, Method 4.1.3), where
 ``N`` counts the observed triplets.  The paper is silent on pairs ``(x, a)`` never
-observed; :func:`estimate_transition_model` fills them by a documented rule:
+observed; :func:`estimate_transition_model` fills them by a documented rule
+(default ``"terminal"``):
 
-* ``"self-loop"`` (default) -- an untried action is assumed to change nothing,
+* ``"self-loop"`` -- an untried action is assumed to change nothing,
   ``P_hat[a, x, x] = 1``.  In the recycling game most actions in most states do
   exactly that, and it keeps untried actions unattractive (their value is that
   of staying put) rather than inventing transitions to states never seen.
-* ``"uniform"`` -- the next state is uniform over all states (maximum entropy).
+* ``"uniform"`` -- the next state is uniform over all states (maximum entropy);
+* ``"terminal"`` -- the row is left all zero: the pair is treated as ending the
+  run, so its value is its immediate reward and nothing is guessed about what
+  follows (``I - gamma P_hat`` stays invertible and value iteration still
+  contracts).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-UNSEEN_RULES = ("self-loop", "uniform")
+UNSEEN_RULES = ("self-loop", "uniform", "terminal")
 
 
 def transition_counts(
@@ -27,7 +32,7 @@ def transition_counts(
     return counts
 
 
-def model_from_counts(counts: np.ndarray, unseen: str = "self-loop") -> np.ndarray:
+def model_from_counts(counts: np.ndarray, unseen: str = "terminal") -> np.ndarray:
     """Normalise counts ``N[..., a, x, y]`` into ``P_hat``; unseen rows follow ``unseen``."""
     if unseen not in UNSEEN_RULES:
         raise ValueError(f"unknown rule for unseen pairs {unseen!r}; expected one of {UNSEEN_RULES}")
@@ -36,6 +41,8 @@ def model_from_counts(counts: np.ndarray, unseen: str = "self-loop") -> np.ndarr
     totals = counts.sum(axis=-1, keepdims=True)
     seen = totals > 0
     P = np.divide(counts, totals, out=np.zeros_like(counts), where=seen)
+    if unseen == "terminal":
+        return P
     if unseen == "self-loop":
         fill = np.broadcast_to(np.eye(n_states), counts.shape)
     else:
@@ -49,7 +56,7 @@ def estimate_transition_model(
     ys: np.ndarray,
     n_states: int,
     n_actions: int,
-    unseen: str = "self-loop",
+    unseen: str = "terminal",
 ) -> np.ndarray:
     """``P_hat[a, x, y]`` from observed triplets (Method 4.1.3); see the module doc."""
     return model_from_counts(transition_counts(xs, actions, ys, n_states, n_actions), unseen)

@@ -82,9 +82,10 @@ def validate_model(P: np.ndarray, r: np.ndarray, gamma: float, atol: float = 1e-
     bad = np.argwhere(np.abs(sums - 1.0) > atol)
     if bad.size:
         a, x = bad[0]
+        nonzero = {int(y): float(P[a, x, y]) for y in np.flatnonzero(P[a, x])}
         raise ValueError(
-            f"row P[a={a}, x={x}, :] sums to {sums[a, x]!r}, not 1 "
-            f"(non-zero entries: {dict(zip(*np.nonzero(P[a, x]), strict=False)) or 'none'})"
+            f"row P[a={a}, x={x}, :] sums to {float(sums[a, x])!r}, not 1 "
+            f"(non-zero entries y: p = {nonzero or 'none'})"
         )
     bad = np.flatnonzero(~np.isfinite(r))
     if bad.size:

@@ -1,0 +1,182 @@
+"""The §5 experiment with a known task: Table 1 and Figures 3-6.
+
+Each of ``n_seeds`` runs draws, from its own ``SeedSequence([seed, run])``, one
+stream for the expert's demonstration and one for the learner.  The same
+streams serve every method and expert (common random numbers), so the
+differences between rows are the methods', not the dice's.  A run's result
+does not depend on how many other runs share its batch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lor_sim.game.labels import EMPTY_INDEX
+from lor_sim.game.rules import reward_vector, transition_matrix
+from lor_sim.lor.experts import (
+    DEFAULT_DEMO_STEPS,
+    DEFAULT_SUBOPTIMAL_PROB,
+    EXPERTS,
+    ROLLOUT_UNIFORMS,
+    Rollouts,
+    draw_starts,
+    expert_policy,
+    optimal_policy,
+    rollout_batch,
+)
+from lor_sim.lor.known_task import DEMO_KIND, METHODS, initial_q_batch
+from lor_sim.mdp.qlearning import QLearningConfig, QLearningRun, draw_uniforms, q_learning
+from lor_sim.mdp.solvers import policy_matrix, stationary_distribution
+
+PAPER_TABLE1 = {
+    "pure-rl": {"optimal": 0.346, "suboptimal": 0.324},
+    "4.1.1": {"optimal": 0.415, "suboptimal": 0.405},
+    "4.1.2": {"optimal": 0.415, "suboptimal": 0.375},
+    "4.1.3": {"optimal": 0.415, "suboptimal": 0.390},
+    "4.1.4": {"optimal": 0.420, "suboptimal": 0.410},
+}
+"""Table 1 of the paper: fraction of the 200 learning steps spent at the empty table."""
+
+
+@dataclass(frozen=True)
+class RunStreams:
+    """Per-run random streams: the expert's and the learner's."""
+
+    demo_starts: np.ndarray
+    demo_uniforms: np.ndarray
+    learn_starts: np.ndarray
+    learn_uniforms: np.ndarray
+
+
+def run_streams(seed: int, runs: range | np.ndarray, steps: int, demo_steps: int) -> RunStreams:
+    """Draw the streams of the given run indices (independent of the batch)."""
+    demo_rngs, learn_rngs = [], []
+    for run in runs:
+        demo_ss, learn_ss = np.random.SeedSequence([seed, int(run)]).spawn(2)
+        demo_rngs.append(np.random.default_rng(demo_ss))
+        learn_rngs.append(np.random.default_rng(learn_ss))
+    demo_starts = draw_starts(demo_rngs)
+    demo_uniforms = np.stack([g.random((demo_steps, ROLLOUT_UNIFORMS)) for g in demo_rngs])
+    learn_starts = draw_starts(learn_rngs)
+    learn_uniforms = draw_uniforms(learn_rngs, steps)
+    return RunStreams(demo_starts, demo_uniforms, learn_starts, learn_uniforms)
+
+
+def demonstrations(expert: str, streams: RunStreams, gamma: float, suboptimal_prob: float) -> Rollouts:
+    return rollout_batch(expert_policy(expert, gamma, suboptimal_prob), streams.demo_starts, streams.demo_uniforms)
+
+
+def learn_batch(
+    method: str,
+    demos: Rollouts | None,
+    streams: RunStreams,
+    config: QLearningConfig,
+    P: np.ndarray | None = None,
+    r: np.ndarray | None = None,
+) -> QLearningRun:
+    """Q-learning from each run's ``Q0`` (built by ``method`` from its demonstration)."""
+    P = transition_matrix() if P is None else P
+    r = reward_vector() if r is None else r
+    n_runs = streams.learn_starts.shape[0]
+    if method == "pure-rl" or demos is None:
+        Q0 = np.zeros((n_runs,) + P.shape[1:][::-1][::-1][:1] + (P.shape[0],))
+        Q0 = np.zeros((n_runs, P.shape[1], P.shape[0]))
+    else:
+        x, a, rw, y, mask = demos.x, demos.a, demos.r, demos.y, demos.mask
+        Q0 = initial_q_batch(method, x, a, rw, y, mask, P, r, config)
+    return q_learning(P, r, Q0, streams.learn_starts, streams.learn_uniforms, config, goal_state=EMPTY_INDEX)
+
+
+def mean_ci95(values: np.ndarray, axis: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean and normal-approximation 95% interval ``mean +- 1.96 s / sqrt(n)``."""
+    values = np.asarray(values, dtype=float)
+    n = values.shape[axis]
+    mean = values.mean(axis=axis)
+    half = 1.96 * values.std(axis=axis, ddof=1) / np.sqrt(n) if n > 1 else np.zeros_like(mean)
+    return mean, mean - half, mean + half
+
+
+def goal_fraction_ceiling(gamma: float) -> float:
+    """Long-run fraction of steps at the empty table under the optimal policy."""
+    P_pi = policy_matrix(transition_matrix(), optimal_policy(gamma))
+    return float(stationary_distribution(P_pi)[EMPTY_INDEX])
+
+
+@dataclass(frozen=True)
+class KnownTaskResults:
+    """Per-cell goal fractions ``[run]`` and total-reward curves ``[run, t]``."""
+
+    seeds: int
+    steps: int
+    demo_steps: int
+    config: QLearningConfig
+    suboptimal_prob: float
+    ceiling: float
+    goal_fraction: dict[tuple[str, str], np.ndarray]
+    total_reward: dict[tuple[str, str], np.ndarray]
+
+    def table(self) -> dict:
+        rows = {}
+        for method in METHODS:
+            rows[method] = {}
+            for expert in EXPERTS:
+                mean, lo, hi = mean_ci95(self.goal_fraction[(method, expert)])
+                rows[method][expert] = {"mean": float(mean), "ci95": [float(lo), float(hi)]}
+        return {
+            "seeds": self.seeds,
+            "steps": self.steps,
+            "ceiling": self.ceiling,
+            "rows": rows,
+            "paper": PAPER_TABLE1,
+            "settings": {
+                "gamma": self.config.gamma,
+                "epsilon_start": self.config.epsilon_start,
+                "epsilon_end": self.config.epsilon_end,
+                "lr_exponent": self.config.lr_exponent,
+                "demo_steps": self.demo_steps,
+                "suboptimal_prob": self.suboptimal_prob,
+            },
+        }
+
+
+def run_known_task(
+    seeds: int = 1000,
+    seed: int = 0,
+    steps: int = 200,
+    demo_steps: int = DEFAULT_DEMO_STEPS,
+    config: QLearningConfig | None = None,
+    suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB,
+    runs: np.ndarray | range | None = None,
+) -> KnownTaskResults:
+    """Every cell of Table 1 (five learners x two experts) over ``seeds`` runs."""
+    if seeds < 1:
+        raise ValueError(f"seeds must be a positive integer, got {seeds!r}")
+    config = QLearningConfig(steps=steps) if config is None else config
+    if config.steps != steps:
+        raise ValueError(f"config.steps ({config.steps}) differs from steps ({steps})")
+    runs = range(seeds) if runs is None else runs
+    streams = run_streams(seed, runs, steps, demo_steps)
+    fractions, curves = {}, {}
+    for expert in EXPERTS:
+        demos = demonstrations(expert, streams, config.gamma, suboptimal_prob)
+        for method in METHODS:
+            if method == "pure-rl" and expert != EXPERTS[0]:
+                result = pure  # the pure learner sees no demonstration: same runs
+            else:
+                result = learn_batch(method, demos if DEMO_KIND[method] else None, streams, config)
+                if method == "pure-rl":
+                    pure = result
+            fractions[(method, expert)] = result.goal_visits / steps
+            curves[(method, expert)] = result.total_reward
+    return KnownTaskResults(
+        seeds=len(runs),
+        steps=steps,
+        demo_steps=demo_steps,
+        config=config,
+        suboptimal_prob=suboptimal_prob,
+        ceiling=goal_fraction_ceiling(config.gamma),
+        goal_fraction=fractions,
+        total_reward=curves,
+    )

@@ -1,0 +1,282 @@
+"""Demonstrations of the four kinds of §4.1 and their JSON file format.
+
+The kinds, with the paper's notation:
+
+* ``"states"`` -- (i) a sequence of states ``H = {x_0, ..., x_N}`` (a path);
+* ``"state-actions"`` -- (ii) pairs ``(x_i, a_i)``;
+* ``"transitions"`` -- (iii) triplets ``(x_i, a_i, y_i)`` (need not chain);
+* ``"transition-rewards"`` -- (iv) tuples ``(x_i, a_i, r_i, y_i)``.
+
+File format (version 1)::
+
+    {"format": "lor-demonstration", "version": 1, "kind": "transitions",
+     "expert": "optimal", "world": "symbolic", "seed": 0,
+     "steps": [{"x": "(c, b)", "a": "GL", "y": "(0, b)"}, ...]}
+
+A ``states`` demonstration has steps ``{"x": label}``; the other kinds carry
+exactly the fields ``x, a`` / ``x, a, y`` / ``x, a, r, y``.  Loading validates
+everything and raises :class:`DemonstrationError` naming the file, the step index
+and the field.
+
+In memory a demonstration is held as index arrays (``x[i]``, ``a[i]``, ``r[i]``,
+``y[i]``, ``-1`` / ``nan`` where the kind lacks the field); for a ``states``
+demonstration ``x`` holds the path itself.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lor_sim.game.labels import ACTIONS, STATES, action_index, state_index
+
+FORMAT = "lor-demonstration"
+VERSION = 1
+KINDS = ("states", "state-actions", "transitions", "transition-rewards")
+KIND_FIELDS: dict[str, tuple[str, ...]] = {
+    "states": ("x",),
+    "state-actions": ("x", "a"),
+    "transitions": ("x", "a", "y"),
+    "transition-rewards": ("x", "a", "r", "y"),
+}
+WORLDS = ("symbolic", "physics")
+
+
+class DemonstrationError(ValueError):
+    """A demonstration (file or object) is malformed; the message says where."""
+
+
+@dataclass(frozen=True)
+class Demonstration:
+    """One demonstration of a given kind (§4.1), as index arrays.
+
+    ``x[i]`` state indices (for ``states``: the path ``x_0..x_N``), ``a[i]`` action
+    indices (``-1`` if the kind has none), ``r[i]`` rewards (``nan`` if none),
+    ``y[i]`` next-state indices (``-1`` if none).  ``expert``, ``world`` and
+    ``seed`` describe where it came from.
+    """
+
+    kind: str
+    x: np.ndarray
+    a: np.ndarray
+    r: np.ndarray
+    y: np.ndarray
+    expert: str = "unknown"
+    world: str = "symbolic"
+    seed: int | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise DemonstrationError(f"unknown demonstration kind {self.kind!r}; expected one of {KINDS}")
+        n = len(self.x)
+        for name in ("a", "r", "y"):
+            if len(getattr(self, name)) != n:
+                raise DemonstrationError(f"field {name!r} has {len(getattr(self, name))} entries, x has {n}")
+        if n == 0:
+            raise DemonstrationError("a demonstration needs at least one step")
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+    @property
+    def fields(self) -> tuple[str, ...]:
+        return KIND_FIELDS[self.kind]
+
+    def path_transitions(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(x_i, x_{i+1})`` pairs: consecutive states of a path, or each triplet's ``(x, y)``."""
+        if self.kind == "states":
+            return self.x[:-1], self.x[1:]
+        if self.kind == "state-actions":
+            raise DemonstrationError("a state-actions demonstration has no transitions")
+        return self.x, self.y
+
+    def as_kind(self, kind: str) -> "Demonstration":
+        """The same demonstration reduced to a poorer kind (e.g. transitions -> states)."""
+        if kind == self.kind:
+            return self
+        have = set(self.fields)
+        if kind == "states":
+            if self.kind == "state-actions":
+                return Demonstration("states", self.x, *_blank(len(self.x)), self.expert, self.world, self.seed)
+            path = np.append(self.x, self.y[-1])
+            return Demonstration("states", path, *_blank(len(path)), self.expert, self.world, self.seed)
+        if not set(KIND_FIELDS[kind]) <= have:
+            raise DemonstrationError(f"a {self.kind} demonstration cannot provide a {kind} one")
+        blank_a, blank_r, blank_y = _blank(len(self.x))
+        return Demonstration(
+            kind,
+            self.x,
+            self.a if "a" in KIND_FIELDS[kind] else blank_a,
+            self.r if "r" in KIND_FIELDS[kind] else blank_r,
+            self.y if "y" in KIND_FIELDS[kind] else blank_y,
+            self.expert,
+            self.world,
+            self.seed,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        steps = []
+        for i in range(len(self.x)):
+            step: dict[str, Any] = {"x": STATES[self.x[i]]}
+            if "a" in self.fields:
+                step["a"] = ACTIONS[self.a[i]]
+            if "r" in self.fields:
+                step["r"] = float(self.r[i])
+            if "y" in self.fields:
+                step["y"] = STATES[self.y[i]]
+            steps.append(step)
+        out = {
+            "format": FORMAT,
+            "version": VERSION,
+            "kind": self.kind,
+            "expert": self.expert,
+            "world": self.world,
+            "seed": self.seed,
+        }
+        out.update(self.extra)
+        out["steps"] = steps
+        return out
+
+
+def _blank(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return np.full(n, -1), np.full(n, np.nan), np.full(n, -1)
+
+
+def from_transitions(
+    kind: str,
+    x: np.ndarray,
+    a: np.ndarray,
+    r: np.ndarray,
+    y: np.ndarray,
+    expert: str,
+    world: str = "symbolic",
+    seed: int | None = None,
+    extra: dict[str, Any] | None = None,
+) -> Demonstration:
+    """A demonstration of ``kind`` from a recorded path of transitions ``(x, a, r, y)``."""
+    full = Demonstration(
+        "transition-rewards",
+        np.asarray(x, int),
+        np.asarray(a, int),
+        np.asarray(r, float),
+        np.asarray(y, int),
+        expert,
+        world,
+        seed,
+        dict(extra or {}),
+    )
+    reduced = full.as_kind(kind)
+    if reduced is not full:
+        reduced = Demonstration(
+            reduced.kind, reduced.x, reduced.a, reduced.r, reduced.y, expert, world, seed, dict(extra or {})
+        )
+    return reduced
+
+
+# --------------------------------------------------------------------------- files
+
+
+def demonstration_from_dict(data: Any, source: str = "<demonstration>") -> Demonstration:
+    """Validate a parsed JSON document; errors name ``source``, the step and the field."""
+
+    def fail(message: str) -> DemonstrationError:
+        return DemonstrationError(f"{source}: {message}")
+
+    if not isinstance(data, dict):
+        raise fail(f"expected a JSON object at the top level, got {type(data).__name__}")
+    for key in ("format", "version", "kind", "steps"):
+        if key not in data:
+            raise fail(f"missing field {key!r}")
+    if data["format"] != FORMAT:
+        raise fail(f"field 'format' is {data['format']!r}, expected {FORMAT!r}")
+    if type(data["version"]) is not int or data["version"] != VERSION:
+        raise fail(f"field 'version' is {data['version']!r}; this program reads version {VERSION}")
+    kind = data["kind"]
+    if kind not in KINDS:
+        raise fail(f"field 'kind' is {kind!r}; expected one of {', '.join(KINDS)}")
+    world = data.get("world", "symbolic")
+    if world not in WORLDS:
+        raise fail(f"field 'world' is {world!r}; expected one of {', '.join(WORLDS)}")
+    expert = data.get("expert", "unknown")
+    if not isinstance(expert, str):
+        raise fail(f"field 'expert' must be a string, got {type(expert).__name__}")
+    seed = data.get("seed")
+    if seed is not None and (type(seed) is not int or seed < 0):
+        raise fail(f"field 'seed' must be a non-negative integer or null, got {seed!r}")
+    steps = data["steps"]
+    if not isinstance(steps, list):
+        raise fail(f"field 'steps' must be a list, got {type(steps).__name__}")
+    if not steps:
+        raise fail("field 'steps' is empty: a demonstration needs at least one step")
+    if kind == "states" and len(steps) < 2:
+        raise fail("a states demonstration needs at least two states (one transition)")
+    wanted = KIND_FIELDS[kind]
+    n = len(steps)
+    x, a, r, y = np.full(n, -1), np.full(n, -1), np.full(n, np.nan), np.full(n, -1)
+    for i, step in enumerate(steps):
+        where = f"step {i}"
+        if not isinstance(step, dict):
+            raise fail(f"{where}: expected an object, got {type(step).__name__}")
+        missing = [f for f in wanted if f not in step]
+        if missing:
+            raise fail(f"{where}: missing field {missing[0]!r} (a {kind} step has {', '.join(wanted)})")
+        unexpected = sorted(set(step) - set(wanted))
+        if unexpected:
+            raise fail(f"{where}: unexpected field {unexpected[0]!r} for a {kind} demonstration")
+        x[i] = _label(step["x"], state_index, fail, where, "x", "state label")
+        if "y" in wanted:
+            y[i] = _label(step["y"], state_index, fail, where, "y", "state label")
+        if "a" in wanted:
+            a[i] = _label(step["a"], action_index, fail, where, "a", "action")
+        if "r" in wanted:
+            value = step["r"]
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise fail(f"{where}: field 'r' must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise fail(f"{where}: field 'r' is {value!r}, not a finite number")
+            r[i] = float(value)
+    extra = {k: v for k, v in data.items() if k not in ("format", "version", "kind", "expert", "world", "seed", "steps")}
+    return Demonstration(kind, x, a, r, y, expert, world, seed, extra)
+
+
+def _label(value: Any, lookup, fail, where: str, name: str, what: str) -> int:
+    if not isinstance(value, str):
+        raise fail(f"{where}: field {name!r} must be a {what} string, got {value!r}")
+    try:
+        return lookup(value)
+    except KeyError as err:
+        raise fail(f"{where}: field {name!r}: {err.args[0]}") from None
+
+
+def _reject_constant(token: str) -> float:
+    raise ValueError(f"{token} is not valid JSON")
+
+
+def load_demonstration(path: str | os.PathLike) -> Demonstration:
+    """Read and validate a demonstration file (see the module docstring)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise DemonstrationError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise DemonstrationError(f"{path}: cannot read: {err}") from None
+    try:
+        data = json.loads(text, parse_constant=_reject_constant)
+    except (json.JSONDecodeError, ValueError) as err:
+        raise DemonstrationError(f"{path}: invalid JSON: {err}") from None
+    return demonstration_from_dict(data, str(path))
+
+
+def save_demonstration(demo: Demonstration, path: str | os.PathLike) -> None:
+    """Write ``demo`` as JSON atomically (temp file in the same folder, then rename)."""
+    from lor_sim.io import atomic_write_text
+
+    atomic_write_text(path, json.dumps(demo.to_dict(), indent=1) + "\n")

@@ -1,0 +1,137 @@
+"""Experts that demonstrate the recycling game (§4.1, §5), and batched rollouts.
+
+An expert is a stochastic policy matrix ``pi[x, a]``:
+
+* ``optimal`` -- greedy in ``Q*`` of the true task (eq. 1c), ties to the lowest
+  action index, so the expert is deterministic;
+* ``suboptimal`` -- the optimal action with probability ``1 - p``, otherwise a
+  uniformly random *other* action (default ``p = 0.3``).
+
+A demonstration starts in a state drawn uniformly over the 15 non-empty states,
+follows the expert for ``steps`` actions in the game, and is cut after its last
+visit to the empty table, so it always ends at the goal (the paper's Method
+4.2.1 reads the goal off the last state).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lor_sim.game.labels import EMPTY_INDEX, N_ACTIONS
+from lor_sim.game.rules import NON_EMPTY_STATES, reward_vector, transition_matrix
+from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
+from lor_sim.mdp.solvers import greedy_policy, value_iteration
+
+EXPERTS = ("optimal", "suboptimal")
+DEFAULT_GAMMA = 0.9
+DEFAULT_SUBOPTIMAL_PROB = 0.3
+DEFAULT_DEMO_STEPS = 100
+ROLLOUT_UNIFORMS = 3
+"""Uniform draws per demonstrated step: action choice, transition, (spare)."""
+
+
+def optimal_policy(gamma: float = DEFAULT_GAMMA) -> np.ndarray:
+    """The true task's optimal deterministic policy (ties to the lowest index)."""
+    _, Q = value_iteration(transition_matrix(), reward_vector(), gamma)
+    return greedy_policy(Q)
+
+
+def expert_policy(
+    expert: str, gamma: float = DEFAULT_GAMMA, suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB
+) -> np.ndarray:
+    """``pi[x, a]``: the action probabilities of the named expert."""
+    if expert not in EXPERTS:
+        raise ValueError(f"unknown expert {expert!r}; expected one of {', '.join(EXPERTS)}")
+    if not 0.0 <= suboptimal_prob <= 1.0:
+        raise ValueError(f"suboptimal probability must lie in [0, 1], got {suboptimal_prob!r}")
+    best = optimal_policy(gamma)
+    pi = np.zeros((len(best), N_ACTIONS))
+    pi[np.arange(len(best)), best] = 1.0
+    if expert == "suboptimal":
+        pi = (1.0 - suboptimal_prob) * pi + suboptimal_prob * (1.0 - pi) / (N_ACTIONS - 1)
+    return pi
+
+
+@dataclass(frozen=True)
+class Rollouts:
+    """A batch of padded paths: ``x, a, r, y [run, t]`` and ``length[run]`` (after the cut)."""
+
+    x: np.ndarray
+    a: np.ndarray
+    r: np.ndarray
+    y: np.ndarray
+    length: np.ndarray
+
+    @property
+    def mask(self) -> np.ndarray:
+        return np.arange(self.x.shape[1])[None, :] < self.length[:, None]
+
+    def demonstration(self, run: int, kind: str, expert: str, seed: int | None, world: str = "symbolic") -> Demonstration:
+        n = int(self.length[run])
+        if n == 0:
+            raise DemonstrationError(
+                "the expert never reached the empty table in the steps allowed; "
+                "a demonstration must end there (give it more steps)"
+            )
+        return from_transitions(
+            kind, self.x[run, :n], self.a[run, :n], self.r[run, :n], self.y[run, :n], expert, world, seed
+        )
+
+
+def rollout_batch(
+    pi: np.ndarray,
+    start_states: np.ndarray,
+    uniforms: np.ndarray,
+    P: np.ndarray | None = None,
+    r: np.ndarray | None = None,
+    goal_state: int = EMPTY_INDEX,
+) -> Rollouts:
+    """Follow ``pi[x, a]`` in the game for every run at once, then cut at the last goal visit.
+
+    ``uniforms[run, t, 0]`` picks the action (inverse CDF of ``pi[x]``),
+    ``uniforms[run, t, 1]`` the transition.  ``length[run]`` is the number of
+    steps up to and including the last one that lands on ``goal_state`` (0 if none).
+    """
+    P = transition_matrix() if P is None else P
+    r = reward_vector() if r is None else r
+    n_runs, steps = uniforms.shape[:2]
+    pi_cdf = np.cumsum(pi, axis=-1)
+    p_cdf = np.cumsum(P, axis=-1)
+    x = np.asarray(start_states, dtype=int).copy()
+    xs, acts, ys = (np.empty((n_runs, steps), dtype=int) for _ in range(3))
+    for t in range(steps):
+        a = np.minimum((pi_cdf[x] <= uniforms[:, t, 0:1]).sum(-1), pi.shape[1] - 1)
+        y = np.minimum((p_cdf[a, x] <= uniforms[:, t, 1:2]).sum(-1), P.shape[-1] - 1)
+        xs[:, t], acts[:, t], ys[:, t] = x, a, y
+        x = y
+    hits = ys == goal_state
+    length = np.where(hits.any(axis=1), steps - np.argmax(hits[:, ::-1], axis=1), 0)
+    return Rollouts(xs, acts, r[xs], ys, length)
+
+
+def draw_starts(rngs: list[np.random.Generator]) -> np.ndarray:
+    """A start state per run, uniform over the 15 non-empty states."""
+    return np.array([NON_EMPTY_STATES[rng.integers(len(NON_EMPTY_STATES))] for rng in rngs])
+
+
+def record_demonstration(
+    expert: str,
+    kind: str,
+    seed: int,
+    steps: int = DEFAULT_DEMO_STEPS,
+    gamma: float = DEFAULT_GAMMA,
+    suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB,
+) -> Demonstration:
+    """One symbolic demonstration of ``kind`` by ``expert`` from ``seed``."""
+    if steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    rng = np.random.default_rng(seed)
+    start = draw_starts([rng])
+    uniforms = rng.random((1, steps, ROLLOUT_UNIFORMS))
+    batch = rollout_batch(expert_policy(expert, gamma, suboptimal_prob), start, uniforms)
+    demo = batch.demonstration(0, kind, expert, seed)
+    if expert == "suboptimal":
+        demo.extra["suboptimal_prob"] = suboptimal_prob
+    return demo

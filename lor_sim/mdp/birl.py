@@ -1,0 +1,519 @@
+"""Bayesian inverse reinforcement learning by PolicyWalk (paper Method 4.2.2, §4.4).
+
+Ramachandran & Amir, "Bayesian Inverse Reinforcement Learning", IJCAI 2007 (the
+paper's ref. [23]).  Given demonstrated pairs ``(x_i, a_i)``, ``i = 1..N``, and a model
+``P[a, x, y]``, the reward ``r[x]`` is searched on the grid
+``{-r_max, -r_max + delta, ..., r_max}^n`` (§4.4: "a fine discretization of the
+space of reward functions") under the posterior
+
+    log P(r | D) = sum_i [alpha Q*(x_i, a_i; r) - log sum_b exp(alpha Q*(x_i, b; r))]
+                   + log prior(r) + const,
+
+where ``Q*(.; r)`` is the optimal Q-function for ``r`` and ``alpha > 0`` is the
+*confidence on the optimality of the demonstrated policy* of §4.4.  The first sum is
+:func:`log_likelihood`, the paper's imitation metric.
+
+PolicyWalk (R&A, Fig. 3) is a Metropolis chain on the grid that carries the policy
+``pi`` optimal for its current reward, so that ``Q*`` of a proposal is usually
+``Q^pi``, a linear function of the reward, and policy iteration is re-run (warm-started
+from ``pi``) only when ``pi`` is no longer greedy.  See :func:`policy_walk`.
+
+Notes for a reader of the results:
+
+* the reward is identified only in part: adding a constant to ``r`` or scaling it
+  leaves the greedy policy unchanged, and states the demonstration never reaches
+  are barely constrained, so read the *policy* and the *likelihood*, not single
+  reward entries;
+* with the uniform prior on a box, a larger scale sharpens the likelihood, so the
+  MAP reward tends to sit on the faces of the box ``[-r_max, r_max]^n``.
+
+Array layout as in :mod:`lor_sim.mdp.solvers`: ``P[a, x, y]``, ``r[x]``, ``Q[x, a]``,
+``policy[x]``.  Numpy only; this module knows nothing of the game or of MuJoCo.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from itertools import product
+
+import numpy as np
+
+from lor_sim.mdp.estimation import UNSEEN_RULES, estimate_transition_model
+from lor_sim.mdp.solvers import (
+    bellman_q,
+    greedy_policy,
+    policy_evaluation,
+    policy_iteration,
+    validate_model,
+)
+
+GREEDY_TOLERANCE = 1e-9
+"""``pi`` counts as greedy for ``Q`` while no action beats ``pi(x)`` by more than this,
+``max_a Q(x, a) <= Q(x, pi(x)) + tol`` in every state.  Exact ties therefore never
+trigger a re-solve; the same tolerance is policy iteration's improvement threshold."""
+
+LogPrior = Callable[[np.ndarray], float]
+"""``log_prior(r) -> float``: the log prior density of a reward ``r[x]`` up to a
+constant; ``-inf`` marks rewards outside its support."""
+
+
+# --------------------------------------------------------------------------- likelihood
+
+
+def demonstration_counts(
+    states: np.ndarray, actions: np.ndarray, n_states: int, n_actions: int
+) -> np.ndarray:
+    """``N[x, a]``: how often the demonstration shows action ``a`` in state ``x``.
+
+    ``states[i]``, ``actions[i]`` are the demonstrated pair ``(x_i, a_i)``; raises
+    ``ValueError`` naming the first bad entry if they mismatch or leave the range.
+    """
+    states, actions = _validate_pairs(states, actions, n_states, n_actions)
+    counts = np.zeros((n_states, n_actions))
+    np.add.at(counts, (states, actions), 1.0)
+    return counts
+
+
+def log_likelihood_from_counts(Q: np.ndarray, counts: np.ndarray, alpha: float) -> float:
+    """``sum_{x,a} N[x, a] [alpha Q(x, a) - log sum_b exp(alpha Q(x, b))]``.
+
+    The Boltzmann likelihood of R&A eq. (3) over counts ``N[x, a]``
+    (:func:`demonstration_counts`); ``Q[x, a]`` is ``Q*`` of the candidate reward.
+    """
+    scaled = alpha * np.asarray(Q, dtype=float)
+    peak = scaled.max(axis=1)
+    log_norm = peak + np.log(np.exp(scaled - peak[:, None]).sum(axis=1))
+    return float((counts * scaled).sum() - counts.sum(axis=1) @ log_norm)
+
+
+def log_likelihood(Q: np.ndarray, states: np.ndarray, actions: np.ndarray, alpha: float) -> float:
+    """Log-likelihood of the demonstration, the imitation metric of §4.4.
+
+    ``sum_i [alpha Q(x_i, a_i) - log sum_b exp(alpha Q(x_i, b))]`` for ``Q[x, a]``
+    (normally ``Q*`` of a learnt reward) and demonstrated pairs ``states[i]``,
+    ``actions[i]``; ``alpha > 0`` is the confidence of §4.4.  It is ``<= 0``, and ``0``
+    only in the limit where every demonstrated action is strictly optimal by a margin
+    that ``alpha`` makes infinite.
+    """
+    Q = np.asarray(Q, dtype=float)
+    if Q.ndim != 2:
+        raise ValueError(f"Q must have shape (n_states, n_actions), got {Q.shape}")
+    _validate_alpha(alpha)
+    return log_likelihood_from_counts(
+        Q, demonstration_counts(states, actions, *Q.shape), float(alpha)
+    )
+
+
+def log_posterior(
+    P: np.ndarray,
+    r: np.ndarray,
+    gamma: float,
+    alpha: float,
+    states: np.ndarray,
+    actions: np.ndarray,
+    log_prior: LogPrior | None = None,
+) -> float:
+    """Unnormalised ``log P(r | D)`` (R&A eq. (4)), solving ``Q*(.; r)`` from scratch."""
+    Q = policy_iteration(P, r, gamma, atol=GREEDY_TOLERANCE).Q
+    prior = 0.0 if log_prior is None else float(log_prior(np.asarray(r, dtype=float)))
+    return log_likelihood(Q, states, actions, alpha) + prior
+
+
+# --------------------------------------------------------------------------- the grid
+
+
+def reward_levels(r_max: float, delta: float) -> np.ndarray:
+    """The ``2 r_max / delta + 1`` values ``-r_max, -r_max + delta, ..., r_max`` one
+    reward entry takes; ``delta`` must divide ``r_max`` (raises ``ValueError``)."""
+    if not (np.isfinite(r_max) and r_max > 0):
+        raise ValueError(f"r_max must be a positive number, got {r_max!r}")
+    if not (np.isfinite(delta) and delta > 0):
+        raise ValueError(f"delta must be a positive number, got {delta!r}")
+    half = r_max / delta
+    if abs(half - round(half)) > 1e-9 * max(1.0, half):
+        raise ValueError(
+            f"delta ({delta}) must divide r_max ({r_max}) into a whole number of steps; "
+            f"r_max / delta = {half!r}"
+        )
+    half = int(round(half))
+    return delta * np.arange(-half, half + 1, dtype=float)
+
+
+def enumerate_posterior(
+    P: np.ndarray,
+    states: np.ndarray,
+    actions: np.ndarray,
+    gamma: float,
+    alpha: float,
+    *,
+    r_max: float,
+    delta: float,
+    log_prior: LogPrior | None = None,
+    max_points: int = 200_000,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The exact posterior on the whole grid, for MDPs small enough to enumerate.
+
+    Returns ``(rewards[g, x], log_post[g])``: every grid point ``g`` in C order of
+    the index array ``k[x]`` (``g = np.ravel_multi_index(k, (L,) * n)`` with
+    ``r = levels[k]``, ``L = len(reward_levels(r_max, delta))``) and its *normalised*
+    log posterior.  Raises ``ValueError`` when the grid has more than ``max_points``.
+    """
+    P = _validated_model(P, gamma)
+    levels = reward_levels(r_max, delta)
+    n_states = P.shape[1]
+    n_points = len(levels) ** n_states
+    if n_points > max_points:
+        raise ValueError(
+            f"the grid has {len(levels)}^{n_states} = {n_points} points, more than "
+            f"max_points ({max_points}); use policy_walk to sample it"
+        )
+    rewards = np.array(list(product(levels, repeat=n_states)))
+    log_post = np.array(
+        [log_posterior(P, r, gamma, alpha, states, actions, log_prior) for r in rewards]
+    )
+    peak = log_post.max()
+    return rewards, log_post - (peak + np.log(np.exp(log_post - peak).sum()))
+
+
+def acceptance_probability(log_post_current: float, log_post_proposed: float) -> float:
+    """Metropolis acceptance ``min(1, exp(log_post_proposed - log_post_current))``.
+
+    :func:`policy_walk` accepts when ``log u < log_post_proposed - log_post_current``
+    for ``u ~ U(0, 1)``, which happens with exactly this probability.
+    """
+    return float(np.exp(min(0.0, log_post_proposed - log_post_current)))
+
+
+def policywalk_kernel(log_post_grid: np.ndarray) -> np.ndarray:
+    """The transition matrix ``K[g, h]`` of PolicyWalk on a grid of ``n`` coordinates.
+
+    ``log_post_grid`` has shape ``(L,) * n`` (the log posterior at each index array
+    ``k``, e.g. :func:`enumerate_posterior`'s second output reshaped).  From ``g`` the
+    chain picks one of the ``2 n`` moves ``k[x] +- 1`` with probability ``1 / (2n)``;
+    a move off the grid leaves it at ``g`` (so the proposal is symmetric), a move to
+    ``h`` is accepted with :func:`acceptance_probability`.  ``K`` is indexed in the
+    C order of ``k`` and is reversible with respect to ``exp(log_post_grid)``.
+    """
+    log_post_grid = np.asarray(log_post_grid, dtype=float)
+    shape = log_post_grid.shape
+    flat = log_post_grid.ravel()
+    n_coords = len(shape)
+    K = np.zeros((flat.size, flat.size))
+    for g, k in enumerate(np.ndindex(shape)):
+        for x in range(n_coords):
+            for step in (-1, 1):
+                k_new = list(k)
+                k_new[x] += step
+                if 0 <= k_new[x] < shape[x]:
+                    h = int(np.ravel_multi_index(k_new, shape))
+                    K[g, h] += acceptance_probability(flat[g], flat[h]) / (2 * n_coords)
+        K[g, g] = 1.0 - K[g].sum()
+    return K
+
+
+# --------------------------------------------------------------------------- PolicyWalk
+
+
+@dataclass(frozen=True)
+class BIRLResult:
+    """What :func:`policy_walk` returns (Method 4.2.2).
+
+    ``map_reward[x]`` is the paper's "most likely reward": the highest-posterior grid
+    point the chain visited (the first one, on ties).  ``mean_reward[x]`` is the
+    average of ``chain[burn_in:]``.  ``map_policy`` / ``mean_policy`` are greedy for
+    ``map_Q`` / ``mean_Q``, the optimal Q-functions of those rewards (ties to the
+    lowest action index): the learnt policy is optimal for the chosen estimate.
+    ``map_log_likelihood`` / ``mean_log_likelihood`` are :func:`log_likelihood` of the
+    demonstration under them, the imitation metric of §4.4.
+
+    ``chain[t, x]`` is the reward after step ``t`` and ``log_posterior_trace[t]`` its
+    unnormalised log posterior (both of length ``n_steps``; the initial reward is not
+    included).  ``acceptance_rate`` counts proposals off the grid as rejected.
+    ``n_policy_iterations`` is how many times policy iteration was run during the
+    walk (once per step with ``warm_start=False``).
+    """
+
+    map_reward: np.ndarray
+    mean_reward: np.ndarray
+    map_policy: np.ndarray
+    mean_policy: np.ndarray
+    map_Q: np.ndarray
+    mean_Q: np.ndarray
+    map_log_posterior: float
+    map_log_likelihood: float
+    mean_log_likelihood: float
+    acceptance_rate: float
+    log_posterior_trace: np.ndarray
+    chain: np.ndarray
+    burn_in: int
+    n_policy_iterations: int
+    reward_levels: np.ndarray
+    alpha: float
+
+
+def policy_walk(
+    P: np.ndarray,
+    states: np.ndarray,
+    actions: np.ndarray,
+    gamma: float,
+    alpha: float,
+    rng: np.random.Generator,
+    *,
+    n_steps: int = 10_000,
+    r_max: float = 10.0,
+    delta: float = 1.0,
+    burn_in: int | None = None,
+    r0: np.ndarray | None = None,
+    log_prior: LogPrior | None = None,
+    warm_start: bool = True,
+) -> BIRLResult:
+    """Sample the BIRL posterior over rewards by PolicyWalk (R&A, Fig. 3; Method 4.2.2).
+
+    ``P[a, x, y]`` is the model (known, or estimated: see :func:`birl_from_transitions`),
+    ``states[i]``, ``actions[i]`` the demonstrated pairs ``(x_i, a_i)``, ``alpha > 0``
+    the confidence of §4.4.  Rewards live on ``reward_levels(r_max, delta)`` per state;
+    the chain starts at ``r0`` (default: all zeros, the grid's centre) and the prior is
+    ``log_prior`` (default: uniform on the grid).
+
+    One step, from reward ``r`` with ``pi`` optimal for it:
+
+    1. pick a state ``x`` and a sign uniformly (``2 n`` moves) and propose
+       ``r' = r +- delta e_x``; a proposal off the grid is a rejected move (the chain
+       stays), which keeps the proposal symmetric and detailed balance exact;
+    2. ``Q^pi(.; r')`` by policy evaluation; if ``pi`` is no longer greedy for it (up to
+       :data:`GREEDY_TOLERANCE`), re-run policy iteration from ``pi`` to get ``pi'`` and
+       ``Q*(.; r')``, else ``Q* = Q^pi``;
+    3. accept with probability ``min(1, P(r' | D) / P(r | D))``, in log space.
+
+    ``Q^pi`` is linear in the reward, ``Q^pi(.; r) = r @ L_pi`` with
+    ``L_pi[y, x, a] = Q^pi(x, a; e_y)``; ``L_pi`` is built once per policy and cached,
+    and ``Q`` is recomputed from ``r'`` at every step (no incremental drift).  With
+    ``warm_start=False`` every step instead solves ``r'`` from scratch by policy
+    iteration from the all-zeros policy; the chain is the same up to round-off.
+
+    The random draws (state, sign and ``u`` for every step) are made up front from
+    ``rng``: the same seed gives the same chain.  ``burn_in`` (default
+    ``n_steps // 10``) steps are left out of the posterior mean only.
+    """
+    P = _validated_model(P, gamma)
+    n_actions, n_states, _ = P.shape
+    _validate_alpha(alpha)
+    alpha = float(alpha)
+    counts = demonstration_counts(states, actions, n_states, n_actions)
+    levels = reward_levels(r_max, delta)
+    n_steps, burn_in = _validate_steps(n_steps, burn_in)
+    k = _initial_indices(r0, levels, n_states)
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng must be a numpy Generator (np.random.default_rng(seed)), got {rng!r}")
+
+    moves = rng.integers(2 * n_states, size=n_steps)
+    coords, steps = moves // 2, 2 * (moves % 2) - 1
+    log_u = np.log(rng.random(n_steps))
+
+    operators: dict[bytes, np.ndarray] = {}
+
+    def q_linear(policy: np.ndarray) -> np.ndarray:
+        key = policy.tobytes()
+        if key not in operators:
+            if len(operators) >= 4096:
+                operators.clear()
+            operators[key] = _q_operator(P, gamma, policy)
+        return operators[key]
+
+    def log_post(Q: np.ndarray, r: np.ndarray) -> float:
+        prior = 0.0 if log_prior is None else float(log_prior(r))
+        return log_likelihood_from_counts(Q, counts, alpha) + prior
+
+    all_states = np.arange(n_states)
+    r = levels[k]
+    solve = policy_iteration(P, r, gamma, atol=GREEDY_TOLERANCE)
+    policy = solve.policy
+    Q = (r @ q_linear(policy)).reshape(n_states, n_actions) if warm_start else solve.Q
+    lp = log_post(Q, r)
+    if not np.isfinite(lp):
+        raise ValueError(f"the initial reward r0 = {r} has log posterior {lp}; start inside the prior's support")
+
+    chain = np.empty((n_steps, n_states))
+    trace = np.empty(n_steps)
+    n_accepted = 0
+    n_solves = 0
+    for t in range(n_steps):
+        x = coords[t]
+        k_new = k[x] + steps[t]
+        if 0 <= k_new < len(levels):
+            r_new = r.copy()
+            r_new[x] = levels[k_new]
+            if warm_start:
+                policy_new = policy
+                Q_new = (r_new @ q_linear(policy)).reshape(n_states, n_actions)
+                if (Q_new.max(axis=1) > Q_new[all_states, policy] + GREEDY_TOLERANCE).any():
+                    solve = policy_iteration(P, r_new, gamma, policy0=policy, atol=GREEDY_TOLERANCE)
+                    n_solves += 1
+                    policy_new = solve.policy
+                    Q_new = (r_new @ q_linear(policy_new)).reshape(n_states, n_actions)
+            else:
+                solve = policy_iteration(P, r_new, gamma, atol=GREEDY_TOLERANCE)
+                n_solves += 1
+                policy_new, Q_new = solve.policy, solve.Q
+            lp_new = log_post(Q_new, r_new)
+            if log_u[t] < lp_new - lp:
+                k[x], r, policy, lp = k_new, r_new, policy_new, lp_new
+                n_accepted += 1
+        chain[t] = r
+        trace[t] = lp
+
+    best = int(np.argmax(trace))
+    map_reward = chain[best].copy()
+    mean_reward = chain[burn_in:].mean(axis=0)
+    map_Q = policy_iteration(P, map_reward, gamma, atol=GREEDY_TOLERANCE).Q
+    mean_Q = policy_iteration(P, mean_reward, gamma, atol=GREEDY_TOLERANCE).Q
+    return BIRLResult(
+        map_reward=map_reward,
+        mean_reward=mean_reward,
+        map_policy=greedy_policy(map_Q),
+        mean_policy=greedy_policy(mean_Q),
+        map_Q=map_Q,
+        mean_Q=mean_Q,
+        map_log_posterior=float(trace[best]),
+        map_log_likelihood=log_likelihood_from_counts(map_Q, counts, alpha),
+        mean_log_likelihood=log_likelihood_from_counts(mean_Q, counts, alpha),
+        acceptance_rate=n_accepted / n_steps,
+        log_posterior_trace=trace,
+        chain=chain,
+        burn_in=burn_in,
+        n_policy_iterations=n_solves,
+        reward_levels=levels,
+        alpha=alpha,
+    )
+
+
+def birl_from_transitions(
+    xs: np.ndarray,
+    actions: np.ndarray,
+    ys: np.ndarray,
+    gamma: float,
+    alpha: float,
+    rng: np.random.Generator,
+    *,
+    P: np.ndarray | None = None,
+    n_states: int | None = None,
+    n_actions: int | None = None,
+    unseen: str | None = None,
+    **walk_options,
+) -> BIRLResult:
+    """Method 4.2.2 from transition triplets ``H = {(x_i, a_i, y_i)}``.
+
+    With a known model ``P[a, x, y]`` (Table 3, "Optimal" and "Suboptimal" columns)
+    only the pairs ``(x_i, a_i)`` are used.  Without one (``P=None``, the "No Model"
+    column) the model is ``estimate_transition_model(xs, actions, ys, n_states,
+    n_actions, unseen)`` (Method 4.1.3): the demonstration's own transitions, with
+    pairs ``(x, a)`` never observed filled by the rule ``unseen`` (one of
+    :data:`~lor_sim.mdp.estimation.UNSEEN_RULES`; ``None`` takes
+    :func:`~lor_sim.mdp.estimation.estimate_transition_model`'s default, documented
+    there).  ``walk_options`` go to :func:`policy_walk`.
+    """
+    if P is None:
+        if n_states is None or n_actions is None:
+            raise ValueError("without a model P, give n_states and n_actions to estimate one")
+        if unseen is not None and unseen not in UNSEEN_RULES:
+            raise ValueError(f"unknown rule for unseen pairs {unseen!r}; expected one of {UNSEEN_RULES}")
+        xs, actions = _validate_pairs(xs, actions, n_states, n_actions)
+        ys, _ = _validate_pairs(ys, actions, n_states, n_actions, name="ys")
+        rule = {} if unseen is None else {"unseen": unseen}
+        P = estimate_transition_model(xs, actions, ys, n_states, n_actions, **rule)
+    return policy_walk(P, xs, actions, gamma, alpha, rng, **walk_options)
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
+    """``L[y, (x, a)] = Q^pi(x, a; e_y)``, flattened so that ``Q^pi(.; r) = r @ L``.
+
+    Row ``y`` of ``policy_evaluation(P, I, gamma, pi)`` is ``V^pi`` for the unit
+    reward ``e_y``, i.e. column ``y`` of ``(I - gamma P_pi)^{-1}``.
+    """
+    n_states = P.shape[1]
+    unit = np.eye(n_states)
+    V_unit = policy_evaluation(P, unit, gamma, policy)
+    return bellman_q(P, unit, gamma, V_unit).reshape(n_states, -1)
+
+
+def _validated_model(P: np.ndarray, gamma: float) -> np.ndarray:
+    """``P[a, x, y]`` as floats, checked by :func:`validate_model`.
+
+    An all-zero row ``P[a, x, :]`` is allowed: it is a *terminal* pair (the run ends
+    after it, as an estimated model may mark pairs never observed), and every
+    solver used here handles it since ``I - gamma P_pi`` stays invertible.
+    """
+    P = np.asarray(P, dtype=float)
+    if P.ndim != 3 or P.shape[1] != P.shape[2]:
+        raise ValueError(f"P must have shape (n_actions, n_states, n_states), got {P.shape}")
+    terminal = np.all(P == 0.0, axis=2)
+    validate_model(P + terminal[:, :, None] * np.eye(P.shape[1]), np.zeros(P.shape[1]), gamma)
+    return P
+
+
+def _as_index_array(values: np.ndarray, name: str) -> np.ndarray:
+    array = np.asarray(values)
+    if array.ndim != 1:
+        raise ValueError(f"{name} must be a 1-D array of indices, got shape {array.shape}")
+    if array.size and not np.issubdtype(array.dtype, np.integer):
+        if not (np.issubdtype(array.dtype, np.number) and np.all(array == np.round(array))):
+            raise ValueError(f"{name} must hold integer indices, got {array[:5]!r}...")
+    return array.astype(int)
+
+
+def _validate_pairs(
+    states: np.ndarray,
+    actions: np.ndarray,
+    n_states: int,
+    n_actions: int,
+    name: str = "states",
+) -> tuple[np.ndarray, np.ndarray]:
+    states = _as_index_array(states, name)
+    actions = _as_index_array(actions, "actions")
+    if states.shape != actions.shape:
+        raise ValueError(
+            f"{name} and actions must pair up, got {states.size} {name} and {actions.size} actions"
+        )
+    for array, label, bound in ((states, name, n_states), (actions, "actions", n_actions)):
+        bad = np.flatnonzero((array < 0) | (array >= bound))
+        if bad.size:
+            raise ValueError(f"{label}[{bad[0]}] = {array[bad[0]]} is outside 0..{bound - 1}")
+    return states, actions
+
+
+def _validate_alpha(alpha: float) -> None:
+    if not isinstance(alpha, (int, float, np.number)) or not (np.isfinite(alpha) and alpha > 0):
+        raise ValueError(f"alpha (the confidence of §4.4) must be a positive number, got {alpha!r}")
+
+
+def _validate_steps(n_steps: int, burn_in: int | None) -> tuple[int, int]:
+    if int(n_steps) != n_steps or n_steps < 1:
+        raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
+    n_steps = int(n_steps)
+    burn_in = n_steps // 10 if burn_in is None else burn_in
+    if int(burn_in) != burn_in or not 0 <= burn_in < n_steps:
+        raise ValueError(f"burn_in must be an integer in [0, n_steps={n_steps}), got {burn_in!r}")
+    return n_steps, int(burn_in)
+
+
+def _initial_indices(r0: np.ndarray | None, levels: np.ndarray, n_states: int) -> np.ndarray:
+    """Grid indices ``k[x]`` of the start ``r0`` (default: the centre, reward 0)."""
+    centre = (len(levels) - 1) // 2
+    if r0 is None:
+        return np.full(n_states, centre)
+    r0 = np.asarray(r0, dtype=float)
+    if r0.shape != (n_states,):
+        raise ValueError(f"r0 must have shape ({n_states},), got {r0.shape}")
+    delta = levels[1] - levels[0] if len(levels) > 1 else 1.0
+    k = np.round((r0 - levels[0]) / delta).astype(int)
+    off = np.flatnonzero((k < 0) | (k >= len(levels)) | ~np.isclose(levels[np.clip(k, 0, len(levels) - 1)], r0))
+    if off.size:
+        x = off[0]
+        raise ValueError(
+            f"r0[{x}] = {r0[x]} is not on the reward grid {levels[0]}, {levels[0] + delta}, ..., {levels[-1]}"
+        )
+    return k

@@ -1,0 +1,120 @@
+"""Atomic file output: write to a temporary file beside the target, then rename.
+
+Every file this package writes (MP4, PNG) goes through :func:`atomic_path`, so a
+reader sees either the previous file or the complete new one, never a partial
+file.  The temporary file lives in the target's folder (``os.replace`` is atomic
+only within one file system) and keeps the target's extension, so tools that
+infer the format from the name (ffmpeg, OpenCV) still work::
+
+    results/demo.mp4  ->  results/.demo.mp4.tmp-k3j9x1.mp4
+
+What a failure leaves behind:
+
+* an exception inside ``with atomic_path(...)`` -> the temporary file is removed,
+  the target is untouched;
+* a hard kill (SIGKILL, power loss) -> the target is still untouched, but the
+  temporary file may remain.  Its name starts with ``.`` and contains ``.tmp-``;
+  :func:`leftover_temp_files` lists those belonging to one target so a caller
+  can delete them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
+TEMP_MARKER = ".tmp-"
+"""Part of every temporary file name, between the target's name and a random tag."""
+
+
+def _temp_prefix(target: Path) -> str:
+    return f".{target.name}{TEMP_MARKER}"
+
+
+def leftover_temp_files(path: str | os.PathLike[str]) -> list[Path]:
+    """Temporary files of ``path`` left by a killed writer, sorted by name."""
+    target = Path(path)
+    folder = target.parent
+    if not folder.is_dir():
+        return []
+    prefix = _temp_prefix(target)
+    return sorted(p for p in folder.iterdir() if p.name.startswith(prefix))
+
+
+def _fsync(path: Path) -> None:
+    with open(path, "rb") as handle:
+        os.fsync(handle.fileno())
+
+
+def make_temp_path(path: str | os.PathLike[str]) -> Path:
+    """Create an empty temporary file beside ``path`` (same extension); return its path.
+
+    The target's folder must exist.  Pair with :func:`commit` or :func:`discard`.
+    """
+    target = Path(path)
+    folder = target.parent
+    if not folder.is_dir():
+        raise FileNotFoundError(f"folder {str(folder)!r} for output {str(target)!r} does not exist")
+    fd, temp_name = tempfile.mkstemp(
+        prefix=_temp_prefix(target), suffix=target.suffix, dir=folder
+    )
+    os.close(fd)
+    temp = Path(temp_name)
+    # mkstemp makes the file private (0600); give it the mode a plain open() would.
+    os.chmod(temp, 0o666 & ~_UMASK)
+    return temp
+
+
+def commit(temp: Path, path: str | os.PathLike[str]) -> Path:
+    """Flush ``temp`` to disk and rename it over ``path``; return ``path``.
+
+    Raises ``RuntimeError`` (after removing ``temp``) if ``temp`` is missing or
+    empty, so an empty result never replaces a good file.
+    """
+    target = Path(path)
+    if not temp.exists() or temp.stat().st_size == 0:
+        discard(temp)
+        raise RuntimeError(
+            f"nothing was written for {str(target)!r}; the previous file (if any) is kept"
+        )
+    _fsync(temp)
+    os.replace(temp, target)
+    return target
+
+
+def discard(temp: Path) -> None:
+    """Remove a temporary file if it is still there."""
+    with contextlib.suppress(FileNotFoundError):
+        temp.unlink()
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success rename it over ``path``.
+
+    The body writes the whole file to the yielded path (which exists, empty).  If
+    the body raises, the temporary file is removed and ``path`` is left as it
+    was; if it leaves the file empty, the same happens and ``RuntimeError`` is
+    raised.
+    """
+    temp = make_temp_path(path)
+    try:
+        yield temp
+    except BaseException:
+        discard(temp)
+        raise
+    commit(temp, path)
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically; return the path."""
+    target = Path(path)
+    with atomic_path(target) as temp:
+        temp.write_bytes(data)
+    return target

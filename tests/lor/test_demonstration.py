@@ -1,0 +1,122 @@
+import json
+
+import numpy as np
+import pytest
+
+from lor_sim.game import EMPTY_INDEX, STATES, outcome
+from lor_sim.lor.demonstration import (
+    KINDS,
+    DemonstrationError,
+    demonstration_from_dict,
+    load_demonstration,
+    save_demonstration,
+)
+from lor_sim.lor.experts import expert_policy, optimal_policy, record_demonstration
+
+
+def doc(kind="transition-rewards", steps=None, **over):
+    base = {
+        "format": "lor-demonstration",
+        "version": 1,
+        "kind": kind,
+        "expert": "optimal",
+        "world": "symbolic",
+        "seed": 0,
+        "steps": steps if steps is not None else [{"x": "(c, b)", "a": "GL", "r": -1, "y": "(0, b)"}],
+    }
+    base.update(over)
+    return base
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_round_trip_every_kind(tmp_path, kind):
+    demo = record_demonstration("suboptimal", kind, seed=4, steps=40)
+    path = tmp_path / "demo.json"
+    save_demonstration(demo, path)
+    loaded = load_demonstration(path)
+    assert loaded.kind == kind and loaded.expert == "suboptimal" and loaded.seed == 4
+    assert np.array_equal(loaded.x, demo.x)
+    data = json.loads(path.read_text())
+    assert data["format"] == "lor-demonstration" and data["version"] == 1
+    assert set(data["steps"][0]) == {"states": {"x"}, "state-actions": {"x", "a"},
+                                     "transitions": {"x", "a", "y"},
+                                     "transition-rewards": {"x", "a", "r", "y"}}[kind]
+
+
+def test_demonstration_ends_at_the_empty_table_and_follows_the_game():
+    demo = record_demonstration("optimal", "transitions", seed=2, steps=60)
+    assert demo.y[-1] == EMPTY_INDEX
+    assert np.all(demo.x[1:] == demo.y[:-1])  # a path
+    for x, a, y in zip(demo.x, demo.a, demo.y):
+        if x != EMPTY_INDEX:
+            assert outcome(x, a) == y
+    states = demo.as_kind("states")
+    assert len(states.x) == len(demo.x) + 1 and states.x[-1] == EMPTY_INDEX
+
+
+def test_optimal_expert_is_greedy_and_suboptimal_deviates():
+    best = optimal_policy()
+    demo = record_demonstration("optimal", "state-actions", seed=0, steps=100)
+    assert np.all(demo.a == best[demo.x])
+    pi = expert_policy("suboptimal", suboptimal_prob=0.3)
+    np.testing.assert_allclose(pi.sum(axis=1), 1.0)
+    assert np.allclose(pi[np.arange(16), best], 0.7)
+    sub = record_demonstration("suboptimal", "state-actions", seed=0, steps=2000)
+    deviation = np.mean(sub.a != best[sub.x])
+    assert 0.25 < deviation < 0.35
+
+
+def test_same_seed_same_demonstration():
+    a = record_demonstration("suboptimal", "transition-rewards", seed=9).to_dict()
+    b = record_demonstration("suboptimal", "transition-rewards", seed=9).to_dict()
+    c = record_demonstration("suboptimal", "transition-rewards", seed=10).to_dict()
+    assert a == b and a != c
+
+
+@pytest.mark.parametrize(
+    "data, match",
+    [
+        ([], "expected a JSON object"),
+        (doc(format="other"), "field 'format'"),
+        (doc(version=2), "field 'version' is 2"),
+        (doc(kind="videos"), "field 'kind' is 'videos'"),
+        (doc(world="mars"), "field 'world'"),
+        (doc(seed=-1), "field 'seed'"),
+        (doc(steps=[]), "empty"),
+        (doc(steps="abc"), "must be a list"),
+        (doc(steps=[{"x": "(c, b)", "a": "GL", "r": -1}]), "step 0: missing field 'y'"),
+        (doc(steps=[{"x": "(q, b)", "a": "GL", "r": -1, "y": "(0, b)"}]), "step 0: field 'x': unknown state label"),
+        (doc(steps=[{"x": "(c, b)", "a": "GL", "r": -1, "y": "(0, b)"},
+                    {"x": "(c, b)", "a": "JUMP", "r": -1, "y": "(0, b)"}]), "step 1: field 'a': unknown action"),
+        (doc(steps=[{"x": "(c, b)", "a": "GL", "r": "one", "y": "(0, b)"}]), "step 0: field 'r' must be a number"),
+        (doc(steps=[{"x": "(c, b)", "a": "GL", "r": float("nan"), "y": "(0, b)"}]), "not a finite number"),
+        (doc(steps=[{"x": 3, "a": "GL", "r": -1, "y": "(0, b)"}]), "field 'x' must be a state label string"),
+        (doc(kind="states", steps=[{"x": "(c, b)"}, {"x": "(c, b)", "a": "GL"}]), "step 1: unexpected field 'a'"),
+        (doc(kind="states", steps=[{"x": "(c, b)"}]), "at least two states"),
+        (doc(steps=[5]), "step 0: expected an object"),
+        ({"format": "lor-demonstration"}, "missing field 'version'"),
+    ],
+)
+def test_validation_errors_name_the_step_and_field(data, match):
+    with pytest.raises(DemonstrationError, match=match) as info:
+        demonstration_from_dict(data, "demo.json")
+    assert str(info.value).startswith("demo.json: ")
+
+
+def test_file_errors(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "lor-demonstration", "version": 1,')
+    with pytest.raises(DemonstrationError, match="bad.json: invalid JSON"):
+        load_demonstration(bad)
+    nan = tmp_path / "nan.json"
+    nan.write_text(json.dumps(doc()).replace("-1", "NaN"))
+    with pytest.raises(DemonstrationError, match="NaN is not valid JSON"):
+        load_demonstration(nan)
+    with pytest.raises(DemonstrationError, match="no such file"):
+        load_demonstration(tmp_path / "missing.json")
+
+
+def test_transitions_need_not_chain():
+    steps = [{"x": "(c, b)", "a": "GL", "y": "(0, b)"}, {"x": "(B, B)", "a": "TR", "y": "(0, 0)"}]
+    demo = demonstration_from_dict(doc(kind="transitions", steps=steps))
+    assert [STATES[i] for i in demo.x] == ["(c, b)", "(B, B)"]

@@ -1,0 +1,45 @@
+"""The MDP and game layers import without MuJoCo; the physics scene imports no learners."""
+
+import subprocess
+import sys
+import textwrap
+
+
+def run(code: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=120)
+
+
+def test_math_and_game_layers_work_with_mujoco_unavailable():
+    result = run(
+        """
+        import sys
+        sys.modules["mujoco"] = None        # any import of mujoco now fails
+        sys.modules["dm_control"] = None
+        import lor_sim, lor_sim.mdp, lor_sim.game, lor_sim.game.env, lor_sim.lor.known_task
+        import lor_sim.lor.unknown_task, lor_sim.lor.taxonomy, lor_sim.experiments.known_task, lor_sim.cli
+        from lor_sim import value_iteration
+        from lor_sim.game import transition_matrix, reward_vector
+        V, Q = value_iteration(transition_matrix(), reward_vector(), 0.9)
+        assert Q.shape == (16, 6)
+        print("ok")
+        """
+    )
+    assert result.returncode == 0, result.stderr
+    assert "ok" in result.stdout
+
+
+def test_mdp_layer_imports_nothing_of_the_game():
+    result = run(
+        """
+        import sys
+        import lor_sim.mdp.solvers, lor_sim.mdp.qlearning, lor_sim.mdp.estimation
+        try:
+            import lor_sim.mdp.birl
+        except ImportError:
+            pass
+        bad = [m for m in sys.modules if m.startswith(("lor_sim.game", "lor_sim.sim", "lor_sim.lor", "mujoco"))]
+        print(bad)
+        assert not bad, bad
+        """
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
