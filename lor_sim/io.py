@@ -1,20 +1,124 @@
 """Atomic file output: a reader never sees a half-written file.
 
-Every output of the package goes through :func:`atomic_path`: the data is
-written to a temporary file in the target's folder (named ``.<name>.tmp-XXXX<ext>``
-so it keeps the extension), flushed, and renamed over the target with
-``os.replace``.  If anything fails the temporary file is removed and the target
-is left as it was.
+Every file the package writes (JSON, PNG, MP4, NPZ) goes through
+:func:`atomic_path`: the data is written to a temporary file beside the target,
+flushed, and renamed over the target with ``os.replace`` (atomic within one file
+system).  The temporary file keeps the target's extension, so tools that infer
+the format from the name (ffmpeg, OpenCV, numpy) still work::
+
+    results/demo.mp4  ->  results/.demo.mp4.tmp-k3j9x1.mp4
+
+What a failure leaves behind:
+
+* an exception inside ``with atomic_path(...)`` -> the temporary file is removed,
+  the target is untouched;
+* a hard kill (SIGKILL, power loss) -> the target is still untouched, but the
+  temporary file may remain.  Its name starts with ``.`` and contains ``.tmp-``;
+  :func:`leftover_temp_files` lists those belonging to one target so a caller
+  can delete them.
 """
+
 
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import tempfile
+import json
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
+
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
+TEMP_MARKER = ".tmp-"
+"""Part of every temporary file name, between the target's name and a random tag."""
+
+
+def _temp_prefix(target: Path) -> str:
+    return f".{target.name}{TEMP_MARKER}"
+
+
+def leftover_temp_files(path: str | os.PathLike[str]) -> list[Path]:
+    """Temporary files of ``path`` left by a killed writer, sorted by name."""
+    target = Path(path)
+    folder = target.parent
+    if not folder.is_dir():
+        return []
+    prefix = _temp_prefix(target)
+    return sorted(p for p in folder.iterdir() if p.name.startswith(prefix))
+
+
+def _fsync(path: Path) -> None:
+    with open(path, "rb") as handle:
+        os.fsync(handle.fileno())
+
+
+def make_temp_path(path: str | os.PathLike[str]) -> Path:
+    """Create an empty temporary file beside ``path`` (same extension); return its path.
+
+    The target's folder must exist.  Pair with :func:`commit` or :func:`discard`.
+    """
+    target = check_writable(path)
+    folder = target.parent
+    fd, temp_name = tempfile.mkstemp(
+        prefix=_temp_prefix(target), suffix=target.suffix, dir=folder
+    )
+    os.close(fd)
+    temp = Path(temp_name)
+    # mkstemp makes the file private (0600); give it the mode a plain open() would.
+    os.chmod(temp, 0o666 & ~_UMASK)
+    return temp
+
+
+def commit(temp: Path, path: str | os.PathLike[str]) -> Path:
+    """Flush ``temp`` to disk and rename it over ``path``; return ``path``.
+
+    Raises ``RuntimeError`` (after removing ``temp``) if ``temp`` is missing or
+    empty, so an empty result never replaces a good file.
+    """
+    target = Path(path)
+    if not temp.exists() or temp.stat().st_size == 0:
+        discard(temp)
+        raise RuntimeError(
+            f"nothing was written for {str(target)!r}; the previous file (if any) is kept"
+        )
+    _fsync(temp)
+    os.replace(temp, target)
+    return target
+
+
+def discard(temp: Path) -> None:
+    """Remove a temporary file if it is still there."""
+    with contextlib.suppress(FileNotFoundError):
+        temp.unlink()
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success rename it over ``path``.
+
+    The body writes the whole file to the yielded path (which exists, empty).  If
+    the body raises, the temporary file is removed and ``path`` is left as it
+    was; if it leaves the file empty, the same happens and ``RuntimeError`` is
+    raised.
+    """
+    temp = make_temp_path(path)
+    try:
+        yield temp
+    except BaseException:
+        discard(temp)
+        raise
+    commit(temp, path)
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically; return the path."""
+    target = Path(path)
+    with atomic_path(target) as temp:
+        temp.write_bytes(data)
+    return target
 
 
 class OutputPathError(ValueError):
@@ -34,33 +138,11 @@ def check_writable(path: str | os.PathLike) -> Path:
     return path
 
 
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success rename it over ``path``."""
-    path = check_writable(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        yield tmp_path
-        os.replace(tmp_path, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
-        raise
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    return atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_json(path: str | os.PathLike, data: Any) -> None:
-    atomic_write_text(path, json.dumps(data, indent=1, allow_nan=False) + "\n")
+def atomic_write_json(path: str | os.PathLike, data: Any) -> Path:
+    """Write ``data`` as indented JSON atomically (NaN and infinities are refused)."""
+    return atomic_write_text(path, json.dumps(data, indent=1, allow_nan=False) + "\n")

@@ -203,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
     for key, value in result.items():
         print(f"{key:>22}: {value}")
     if args.json:
-        from lor_sim.render.atomic import atomic_write_bytes
+        from lor_sim.io import atomic_write_bytes
 
         atomic_write_bytes(args.json, (json.dumps(result, indent=2) + "\n").encode())
     return 0

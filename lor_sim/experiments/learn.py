@@ -45,6 +45,25 @@ class LearnReport:
         return {"method": self.method, "policy": policy_dict(self.policy), **self.data}
 
 
+def expected_goal_fraction(policy: np.ndarray, steps: int = 200) -> float:
+    """Expected share of ``steps`` steps at the empty table following ``policy``, exactly.
+
+    The start is uniform over the 15 non-empty states; the state distribution is
+    propagated through ``P_pi`` (no sampling).  A policy that loops in some state
+    scores the share of starts that never reach it.
+    """
+    from lor_sim.mdp.solvers import policy_matrix
+
+    P_pi = policy_matrix(transition_matrix(), np.asarray(policy, dtype=int))
+    d = np.zeros(P_pi.shape[0])
+    d[list(NON_EMPTY_STATES)] = 1.0 / len(NON_EMPTY_STATES)
+    total = 0.0
+    for _ in range(steps):
+        total += d[EMPTY_INDEX]
+        d = d @ P_pi
+    return float(total / steps)
+
+
 def learn_known_task(
     method: str, demo: Demonstration | None, seed: int, steps: int = 200, gamma: float = 0.9
 ) -> LearnReport:
@@ -90,3 +109,129 @@ def learn_goal(demo: Demonstration, seed: int, solver: str = "value-iteration", 
             "non_optimal_states": non_optimal_states(task.policy, gamma),
         },
     )
+
+
+# ------------------------------------------------------------------ Method 4.2.2
+
+BIRL_DEFAULTS = {"alpha": 1.0, "n_steps": 20_000, "r_max": 10.0, "delta": 1.0}
+"""PolicyWalk settings used by ``learn``, Table 3 and ``sweep-alpha`` unless overridden."""
+
+
+def run_birl(
+    demo: Demonstration,
+    seed: int,
+    alpha: float | None = None,
+    model: str = "known",
+    n_steps: int | None = None,
+    gamma: float = 0.9,
+):
+    """Method 4.2.2 (Bayesian IRL) on a transitions demonstration; returns the BIRLResult."""
+    from lor_sim.lor.demonstration import DemonstrationError
+    from lor_sim.mdp.birl import birl_from_transitions
+
+    if "y" not in demo.fields:
+        if model == "estimated" or "a" not in demo.fields:
+            raise DemonstrationError(
+                f"Method 4.2.2 needs a transitions demonstration (x, a, y); got a {demo.kind} one"
+            )
+    if model not in ("known", "estimated"):
+        raise ValueError(f"unknown model {model!r}; expected 'known' or 'estimated'")
+    alpha = BIRL_DEFAULTS["alpha"] if alpha is None else alpha
+    n_steps = BIRL_DEFAULTS["n_steps"] if n_steps is None else n_steps
+    ys = demo.y if "y" in demo.fields else np.zeros(len(demo.x), dtype=int)
+    return birl_from_transitions(
+        demo.x,
+        demo.a,
+        ys,
+        gamma,
+        alpha,
+        np.random.default_rng(seed),
+        P=transition_matrix() if model == "known" else None,
+        n_states=len(STATES),
+        n_actions=len(ACTIONS),
+        n_steps=n_steps,
+        r_max=BIRL_DEFAULTS["r_max"],
+        delta=BIRL_DEFAULTS["delta"],
+    )
+
+
+def learn_birl(
+    demo: Demonstration, seed: int, alpha: float | None = None, model: str = "known", n_steps: int | None = None,
+    gamma: float = 0.9,
+) -> LearnReport:
+    """Method 4.2.2 on one demonstration: MAP reward, its optimal policy and the imitation metric."""
+    from lor_sim.lor.unknown_task import policy_agreement
+
+    result = run_birl(demo, seed, alpha, model, n_steps, gamma)
+    matched, total = policy_agreement(result.map_policy, demo.x, demo.a)
+    return LearnReport(
+        "4.2.2",
+        result.map_policy,
+        {
+            "seed": seed,
+            "model": model,
+            "alpha": result.alpha,
+            "reward": [float(v) for v in result.map_reward],
+            "posterior_mean_reward": [float(v) for v in result.mean_reward],
+            "log_likelihood": float(result.map_log_likelihood),
+            "acceptance_rate": float(result.acceptance_rate),
+            "chain_steps": int(len(result.log_posterior_trace)),
+            "policy_iterations": int(result.n_policy_iterations),
+            "demonstrated_actions_reproduced": [matched, total],
+            "non_optimal_states": non_optimal_states(result.map_policy, gamma),
+        },
+    )
+
+
+def sweep_alpha(
+    demo: Demonstration,
+    alphas: list[float],
+    seed: int = 0,
+    model: str = "known",
+    n_steps: int | None = None,
+    gamma: float = 0.9,
+    q_steps: int = 200,
+):
+    """§4.4's confidence parameter, measured: for each alpha, how close the learnt policy
+    stays to the demonstration and how it scores on the true task.
+
+    Scores: demonstrated actions reproduced (of all pairs, and of the distinct
+    demonstrated states' majority actions), the log-likelihood of the demonstration
+    under the MAP reward, states where the policy is not optimal for the true task,
+    and the expected fraction of ``q_steps`` steps spent at the empty table when the
+    robot follows it from a uniformly drawn non-empty start
+    (:func:`expected_goal_fraction`).
+    """
+    from lor_sim.lor.unknown_task import policy_agreement
+
+    rows = []
+    for alpha in alphas:
+        result = run_birl(demo, seed, alpha, model, n_steps, gamma)
+        matched, total = policy_agreement(result.map_policy, demo.x, demo.a)
+        rows.append(
+            {
+                "alpha": float(alpha),
+                "demonstrated_actions_reproduced": matched,
+                "demonstrated_pairs": total,
+                "agreement": matched / total,
+                "log_likelihood": float(result.map_log_likelihood),
+                "non_optimal_states": non_optimal_states(result.map_policy, gamma),
+                "goal_fraction": expected_goal_fraction(result.map_policy, q_steps),
+                "acceptance_rate": float(result.acceptance_rate),
+                "policy": policy_dict(result.map_policy),
+            }
+        )
+    data = {"demo": {"kind": demo.kind, "expert": demo.expert, "steps": len(demo)}, "model": model, "seed": seed, "rows": rows}
+    lines = [
+        f"alpha sweep (Method 4.2.2, {model} model, {demo.expert} demonstration of {len(demo)} steps)",
+        "",
+        "| alpha | demo actions reproduced | log-likelihood | non-optimal states | goal fraction | acceptance |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        lines.append(
+            f"| {row['alpha']:g} | {row['demonstrated_actions_reproduced']}/{row['demonstrated_pairs']} "
+            f"({100 * row['agreement']:.0f}%) | {row['log_likelihood']:.2f} | {len(row['non_optimal_states'])} "
+            f"| {100 * row['goal_fraction']:.1f}% | {row['acceptance_rate']:.2f} |"
+        )
+    return data, "\n".join(lines)

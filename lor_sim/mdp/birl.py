@@ -293,75 +293,28 @@ def policy_walk(
     iteration from the all-zeros policy; the chain is the same up to round-off.
 
     The random draws (state, sign and ``u`` for every step) are made up front from
-    ``rng``: the same seed gives the same chain.  ``burn_in`` (default
+    ``rng`` in blocks of :data:`RANDOM_BLOCK` steps: the same seed gives the same
+    chain, and a shorter chain is a prefix of a longer one.  ``burn_in`` (default
     ``n_steps // 10``) steps are left out of the posterior mean only.
     """
     P = _validated_model(P, gamma)
     n_actions, n_states, _ = P.shape
     _validate_alpha(alpha)
-    alpha = float(alpha)
     counts = demonstration_counts(states, actions, n_states, n_actions)
     levels = reward_levels(r_max, delta)
     n_steps, burn_in = _validate_steps(n_steps, burn_in)
-    k = _initial_indices(r0, levels, n_states)
+    k0 = _initial_indices(r0, levels, n_states)
     if not isinstance(rng, np.random.Generator):
-        raise ValueError(f"rng must be a numpy Generator (np.random.default_rng(seed)), got {rng!r}")
-
-    moves = rng.integers(2 * n_states, size=n_steps)
-    coords, steps = moves // 2, 2 * (moves % 2) - 1
-    log_u = np.log(rng.random(n_steps))
-
-    operators: dict[bytes, np.ndarray] = {}
-
-    def q_linear(policy: np.ndarray) -> np.ndarray:
-        key = policy.tobytes()
-        if key not in operators:
-            if len(operators) >= 4096:
-                operators.clear()
-            operators[key] = _q_operator(P, gamma, policy)
-        return operators[key]
+        raise ValueError(
+            f"rng must be a numpy Generator (np.random.default_rng(seed)), got {rng!r}"
+        )
 
     def log_post(Q: np.ndarray, r: np.ndarray) -> float:
         prior = 0.0 if log_prior is None else float(log_prior(r))
-        return log_likelihood_from_counts(Q, counts, alpha) + prior
+        return log_likelihood_from_counts(Q, counts, float(alpha)) + prior
 
-    all_states = np.arange(n_states)
-    r = levels[k]
-    solve = policy_iteration(P, r, gamma, atol=GREEDY_TOLERANCE)
-    policy = solve.policy
-    Q = (r @ q_linear(policy)).reshape(n_states, n_actions) if warm_start else solve.Q
-    lp = log_post(Q, r)
-    if not np.isfinite(lp):
-        raise ValueError(f"the initial reward r0 = {r} has log posterior {lp}; start inside the prior's support")
-
-    chain = np.empty((n_steps, n_states))
-    trace = np.empty(n_steps)
-    n_accepted = 0
-    n_solves = 0
-    for t in range(n_steps):
-        x = coords[t]
-        k_new = k[x] + steps[t]
-        if 0 <= k_new < len(levels):
-            r_new = r.copy()
-            r_new[x] = levels[k_new]
-            if warm_start:
-                policy_new = policy
-                Q_new = (r_new @ q_linear(policy)).reshape(n_states, n_actions)
-                if (Q_new.max(axis=1) > Q_new[all_states, policy] + GREEDY_TOLERANCE).any():
-                    solve = policy_iteration(P, r_new, gamma, policy0=policy, atol=GREEDY_TOLERANCE)
-                    n_solves += 1
-                    policy_new = solve.policy
-                    Q_new = (r_new @ q_linear(policy_new)).reshape(n_states, n_actions)
-            else:
-                solve = policy_iteration(P, r_new, gamma, atol=GREEDY_TOLERANCE)
-                n_solves += 1
-                policy_new, Q_new = solve.policy, solve.Q
-            lp_new = log_post(Q_new, r_new)
-            if log_u[t] < lp_new - lp:
-                k[x], r, policy, lp = k_new, r_new, policy_new, lp_new
-                n_accepted += 1
-        chain[t] = r
-        trace[t] = lp
+    draws = _random_draws(rng, n_states, n_steps)
+    chain, trace, n_accepted, n_solves = _walk(P, gamma, levels, k0, draws, log_post, warm_start)
 
     best = int(np.argmax(trace))
     map_reward = chain[best].copy()
@@ -376,16 +329,83 @@ def policy_walk(
         map_Q=map_Q,
         mean_Q=mean_Q,
         map_log_posterior=float(trace[best]),
-        map_log_likelihood=log_likelihood_from_counts(map_Q, counts, alpha),
-        mean_log_likelihood=log_likelihood_from_counts(mean_Q, counts, alpha),
+        map_log_likelihood=log_likelihood_from_counts(map_Q, counts, float(alpha)),
+        mean_log_likelihood=log_likelihood_from_counts(mean_Q, counts, float(alpha)),
         acceptance_rate=n_accepted / n_steps,
         log_posterior_trace=trace,
         chain=chain,
         burn_in=burn_in,
         n_policy_iterations=n_solves,
         reward_levels=levels,
-        alpha=alpha,
+        alpha=float(alpha),
     )
+
+
+def _walk(
+    P: np.ndarray,
+    gamma: float,
+    levels: np.ndarray,
+    k0: np.ndarray,
+    draws: tuple[np.ndarray, np.ndarray, np.ndarray],
+    log_post: Callable[[np.ndarray, np.ndarray], float],
+    warm_start: bool,
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """The PolicyWalk loop of :func:`policy_walk` from grid indices ``k0[x]``.
+
+    Returns ``(chain[t, x], log_posterior_trace[t], n_accepted, n_policy_iterations)``.
+    """
+    n_actions, n_states, _ = P.shape
+    coords, signs, log_u = draws
+    operators: dict[bytes, np.ndarray] = {}
+
+    def q_of(policy: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """``Q^pi(x, a; r)`` through the cached linear operator of ``pi``."""
+        key = policy.tobytes()
+        if key not in operators:
+            if len(operators) >= 4096:
+                operators.clear()
+            operators[key] = _q_operator(P, gamma, policy)
+        return (r @ operators[key]).reshape(n_states, n_actions)
+
+    all_states = np.arange(n_states)
+    k = k0.copy()
+    r = levels[k]
+    solve = policy_iteration(P, r, gamma, atol=GREEDY_TOLERANCE)
+    policy = solve.policy
+    lp = log_post(q_of(policy, r) if warm_start else solve.Q, r)
+    if not np.isfinite(lp):
+        raise ValueError(
+            f"the initial reward r0 = {r} has log posterior {lp}; "
+            "start it inside the prior's support"
+        )
+
+    chain = np.empty((len(coords), n_states))
+    trace = np.empty(len(coords))
+    n_accepted = n_solves = 0
+    for t, (x, sign) in enumerate(zip(coords, signs)):
+        k_new = k[x] + sign
+        if 0 <= k_new < len(levels):
+            r_new = r.copy()
+            r_new[x] = levels[k_new]
+            if warm_start:
+                policy_new, Q_new = policy, q_of(policy, r_new)
+                if (Q_new.max(axis=1) > Q_new[all_states, policy] + GREEDY_TOLERANCE).any():
+                    policy_new = policy_iteration(
+                        P, r_new, gamma, policy0=policy, atol=GREEDY_TOLERANCE
+                    ).policy
+                    n_solves += 1
+                    Q_new = q_of(policy_new, r_new)
+            else:
+                solve = policy_iteration(P, r_new, gamma, atol=GREEDY_TOLERANCE)
+                n_solves += 1
+                policy_new, Q_new = solve.policy, solve.Q
+            lp_new = log_post(Q_new, r_new)
+            if log_u[t] < lp_new - lp:
+                k[x], r, policy, lp = k_new, r_new, policy_new, lp_new
+                n_accepted += 1
+        chain[t] = r
+        trace[t] = lp
+    return chain, trace, n_accepted, n_solves
 
 
 def birl_from_transitions(
@@ -417,7 +437,9 @@ def birl_from_transitions(
         if n_states is None or n_actions is None:
             raise ValueError("without a model P, give n_states and n_actions to estimate one")
         if unseen is not None and unseen not in UNSEEN_RULES:
-            raise ValueError(f"unknown rule for unseen pairs {unseen!r}; expected one of {UNSEEN_RULES}")
+            raise ValueError(
+                f"unknown rule for unseen pairs {unseen!r}; expected one of {UNSEEN_RULES}"
+            )
         xs, actions = _validate_pairs(xs, actions, n_states, n_actions)
         ys, _ = _validate_pairs(ys, actions, n_states, n_actions, name="ys")
         rule = {} if unseen is None else {"unseen": unseen}
@@ -426,6 +448,23 @@ def birl_from_transitions(
 
 
 # --------------------------------------------------------------------------- helpers
+
+
+RANDOM_BLOCK = 1024
+"""PolicyWalk draws its randomness in blocks of this many steps, so that a chain of
+``n`` steps is the prefix of a longer chain from the same seed."""
+
+
+def _random_draws(
+    rng: np.random.Generator, n_states: int, n_steps: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per step: the state to move, the sign of the move and ``log u``, ``u ~ U(0, 1)``."""
+    moves, log_u = [], []
+    for _ in range(-(-n_steps // RANDOM_BLOCK)):
+        moves.append(rng.integers(2 * n_states, size=RANDOM_BLOCK))
+        log_u.append(np.log(rng.random(RANDOM_BLOCK)))
+    move = np.concatenate(moves)[:n_steps]
+    return move // 2, 2 * (move % 2) - 1, np.concatenate(log_u)[:n_steps]
 
 
 def _q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
@@ -487,7 +526,9 @@ def _validate_pairs(
 
 def _validate_alpha(alpha: float) -> None:
     if not isinstance(alpha, (int, float, np.number)) or not (np.isfinite(alpha) and alpha > 0):
-        raise ValueError(f"alpha (the confidence of §4.4) must be a positive number, got {alpha!r}")
+        raise ValueError(
+            f"alpha (the confidence of §4.4) must be a positive number, got {alpha!r}"
+        )
 
 
 def _validate_steps(n_steps: int, burn_in: int | None) -> tuple[int, int]:
@@ -510,10 +551,12 @@ def _initial_indices(r0: np.ndarray | None, levels: np.ndarray, n_states: int) -
         raise ValueError(f"r0 must have shape ({n_states},), got {r0.shape}")
     delta = levels[1] - levels[0] if len(levels) > 1 else 1.0
     k = np.round((r0 - levels[0]) / delta).astype(int)
-    off = np.flatnonzero((k < 0) | (k >= len(levels)) | ~np.isclose(levels[np.clip(k, 0, len(levels) - 1)], r0))
+    nearest = levels[np.clip(k, 0, len(levels) - 1)]
+    off = np.flatnonzero((k < 0) | (k >= len(levels)) | ~np.isclose(nearest, r0))
     if off.size:
         x = off[0]
         raise ValueError(
-            f"r0[{x}] = {r0[x]} is not on the reward grid {levels[0]}, {levels[0] + delta}, ..., {levels[-1]}"
+            f"r0[{x}] = {r0[x]} is not on the reward grid "
+            f"{levels[0]}, {levels[0] + delta}, ..., {levels[-1]}"
         )
     return k

@@ -20,15 +20,18 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from lor_sim.render.atomic import atomic_write_bytes
-from lor_sim.render.overlay import FONT, ascii_text, draw_label
+from lor_sim.io import atomic_write_bytes
+from lor_sim.render.overlay import FONT, ascii_text, draw_label, require_rgb
 
 BACKGROUND = (255, 255, 255)
 DEFAULT_COLUMNS = 4
 
 
 def primitive_label(number: int, state: str, action: str) -> str:
-    """The label of a filmstrip tile: ``primitive_label(1, "(c, b)", "GL") == "1. (c, b) → GL"``."""
+    """The label of a filmstrip tile.
+
+    ``primitive_label(1, "(c, b)", "GL") == "1. (c, b) → GL"`` (drawn as ``->``).
+    """
     return f"{number}. {state} \u2192 {action}"
 
 
@@ -65,11 +68,17 @@ class FilmstripLayout:
         if not 0 <= index < self.n_tiles:
             raise IndexError(f"tile {index} out of range for {self.n_tiles} tiles")
         row, col = divmod(index, self.columns)
-        return (self.gap + row * (self.cell_height + self.gap), self.gap + col * (self.tile_width + self.gap))
+        y = self.gap + row * (self.cell_height + self.gap)
+        x = self.gap + col * (self.tile_width + self.gap)
+        return (y, x)
 
 
 def _label_scale(tile_width: int) -> float:
     return max(0.4, 0.7 * tile_width / 320)
+
+
+def _text_width(text: str, scale: float) -> int:
+    return cv2.getTextSize(text, FONT, scale, max(1, round(2 * scale)))[0][0]
 
 
 def filmstrip_layout(
@@ -120,8 +129,7 @@ def make_filmstrip(
         raise ValueError("a filmstrip needs at least one frame")
     first = frames[0]
     for i, frame in enumerate(frames):
-        if not isinstance(frame, np.ndarray) or frame.dtype != np.uint8 or frame.ndim != 3 or frame.shape[2] != 3:
-            raise ValueError(f"frame {i} must be a (height, width, 3) uint8 RGB array")
+        require_rgb(frame, f"frame {i}")
         if frame.shape != first.shape:
             raise ValueError(f"frame {i} has shape {frame.shape}, frame 0 has {first.shape}")
     layout = filmstrip_layout(len(frames), first.shape, columns, tile_width, gap)
@@ -129,11 +137,12 @@ def make_filmstrip(
     scale = _label_scale(tile_width)
     for i, (frame, label) in enumerate(zip(frames, labels)):
         y, x = layout.frame_origin(i)
-        tile = cv2.resize(frame, (layout.tile_width, layout.frame_height), interpolation=cv2.INTER_AREA)
+        size = (layout.tile_width, layout.frame_height)
+        tile = cv2.resize(frame, size, interpolation=cv2.INTER_AREA)
         image[y : y + layout.frame_height, x : x + layout.tile_width] = tile
         text = ascii_text(label)
-        fit = scale
-        while fit > 0.3 and cv2.getTextSize(text, FONT, fit, max(1, round(2 * fit)))[0][0] > tile_width - 8:
+        fit = scale  # shrink the font until a long label fits the tile
+        while fit > 0.3 and _text_width(text, fit) > tile_width - 8:
             fit *= 0.9
         baseline_y = y + layout.frame_height + layout.label_height - 8
         draw_label(image, text, (x + 4, baseline_y), fit)
@@ -145,8 +154,7 @@ def save_png(path: str | os.PathLike[str], image: np.ndarray) -> Path:
     target = Path(path)
     if target.suffix.lower() != ".png":
         raise ValueError(f"PNG path must end in .png, got {str(target)!r}")
-    if not isinstance(image, np.ndarray) or image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
-        raise ValueError("image must be a (height, width, 3) uint8 RGB array")
+    require_rgb(image, "image")
     ok, encoded = cv2.imencode(".png", cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
     if not ok:
         raise RuntimeError(f"OpenCV could not encode a {image.shape} image as PNG")

@@ -78,12 +78,19 @@ def font_scale_for(width: int) -> float:
     return max(0.35, 0.6 * width / 640)
 
 
-def _check_frame(frame: np.ndarray) -> None:
-    if not isinstance(frame, np.ndarray) or frame.dtype != np.uint8 or frame.ndim != 3 or frame.shape[2] != 3:
+def require_rgb(image: object, what: str = "frame") -> np.ndarray:
+    """Return ``image`` if it is a (height, width, 3) uint8 array; else ValueError naming ``what``."""
+    if (
+        not isinstance(image, np.ndarray)
+        or image.dtype != np.uint8
+        or image.ndim != 3
+        or image.shape[2] != 3
+    ):
         raise ValueError(
-            "frame must be a (height, width, 3) uint8 array, got "
-            f"{getattr(frame, 'shape', None)} {getattr(frame, 'dtype', type(frame).__name__)}"
+            f"{what} must be a (height, width, 3) uint8 RGB array, got shape "
+            f"{getattr(image, 'shape', None)} dtype {getattr(image, 'dtype', type(image).__name__)}"
         )
+    return image
 
 
 def _metrics(width: int) -> tuple[float, int, int, int]:
@@ -107,7 +114,7 @@ def draw_caption(frame: np.ndarray, caption: Caption) -> np.ndarray:
     tall; its first line (phase, game, step) is in the phase's colour, the
     second (state, action, reward) in white.
     """
-    _check_frame(frame)
+    require_rgb(frame)
     out = np.ascontiguousarray(frame).copy()
     height, width = out.shape[:2]
     band = min(banner_height(width), height)

@@ -3,7 +3,7 @@
 Frames go to the ffmpeg executable that imageio-ffmpeg ships
 (``imageio_ffmpeg.get_ffmpeg_exe()``) through a pipe, as raw RGB, and are
 encoded with libx264 into ``yuv420p`` (the pixel format every player reads) in a
-temporary file beside the target (see :mod:`lor_sim.render.atomic`).  Only a
+temporary file beside the target (see :mod:`lor_sim.io`).  Only a
 successful :meth:`VideoWriter.close` renames it over the target; an exception
 inside the ``with`` block, an ffmpeg failure or a writer closed without frames
 removes it and leaves the target as it was.
@@ -34,7 +34,8 @@ from typing import IO
 import imageio_ffmpeg
 import numpy as np
 
-from lor_sim.render.atomic import commit, discard, make_temp_path
+from lor_sim.io import commit, discard, make_temp_path
+from lor_sim.render.overlay import require_rgb
 
 
 def frame_stride(control_dt: float, fps: float) -> int:
@@ -51,7 +52,8 @@ def playback_fps(control_dt: float, stride: int) -> Fraction:
     """The frame rate at which frames taken every ``stride`` control steps play in real time."""
     if control_dt <= 0 or stride < 1:
         raise ValueError(f"control_dt ({control_dt}) must be positive and stride ({stride}) >= 1")
-    return (1 / (Fraction(control_dt).limit_denominator(1_000_000) * stride)).limit_denominator(1001)
+    period = Fraction(control_dt).limit_denominator(1_000_000) * stride
+    return (1 / period).limit_denominator(1001)
 
 
 def _even(n: int) -> int:
@@ -86,7 +88,9 @@ class VideoWriter:
         if self.path.suffix.lower() != ".mp4":
             raise ValueError(f"video path must end in .mp4, got {str(self.path)!r}")
         if not self.path.parent.is_dir():
-            raise FileNotFoundError(f"folder {str(self.path.parent)!r} for video {str(self.path)!r} does not exist")
+            raise FileNotFoundError(
+                f"folder {str(self.path.parent)!r} for video {str(self.path)!r} does not exist"
+            )
         if fps <= 0:
             raise ValueError(f"fps must be positive, got {fps}")
         if not 0 <= crf <= 51:
@@ -106,13 +110,7 @@ class VideoWriter:
     # -- frames -----------------------------------------------------------------
 
     def _check(self, frame: np.ndarray) -> np.ndarray:
-        if not isinstance(frame, np.ndarray):
-            raise TypeError(f"frame must be a numpy array, got {type(frame).__name__}")
-        if frame.dtype != np.uint8 or frame.ndim != 3 or frame.shape[2] != 3:
-            raise ValueError(
-                f"frame {self.frames_written} must be a (height, width, 3) uint8 RGB array, "
-                f"got shape {frame.shape} dtype {frame.dtype}"
-            )
+        require_rgb(frame, f"frame {self.frames_written}")
         if self.frame_size is not None and frame.shape[:2] != self.frame_size:
             raise ValueError(
                 f"frame {self.frames_written} is {frame.shape[1]}x{frame.shape[0]}, but the video "
@@ -199,7 +197,9 @@ class VideoWriter:
         if returncode != 0:
             log = self._ffmpeg_log()
             self.abort()
-            raise RuntimeError(f"ffmpeg failed (exit {returncode}) writing {str(self.path)!r}: {log}")
+            raise RuntimeError(
+                f"ffmpeg failed (exit {returncode}) writing {str(self.path)!r}: {log}"
+            )
         temp = self._temp
         self._release()
         commit(temp, self.path)
@@ -247,7 +247,10 @@ class VideoWriter:
 
 
 def write_video(
-    path: str | os.PathLike[str], frames: Iterable[np.ndarray], fps: float | Fraction, **options: object
+    path: str | os.PathLike[str],
+    frames: Iterable[np.ndarray],
+    fps: float | Fraction,
+    **options: object,
 ) -> Path:
     """Write ``frames`` to ``path`` as one MP4 (options as for :class:`VideoWriter`)."""
     with VideoWriter(path, fps, **options) as video:  # type: ignore[arg-type]

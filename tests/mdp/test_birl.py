@@ -8,6 +8,8 @@ The recycling game (16 states) is used for the Table-3-style checks.
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -325,7 +327,7 @@ def test_game_optimal_demo_without_model_gives_an_optimal_policy():
 
 
 def test_same_seed_same_chain_different_seed_different_chain():
-    a, b, c = tiny_walk(seed=1, n_steps=500), tiny_walk(seed=1, n_steps=500), tiny_walk(seed=2, n_steps=500)
+    a, b, c = (tiny_walk(seed=seed, n_steps=500) for seed in (1, 1, 2))
     np.testing.assert_array_equal(a.chain, b.chain)
     np.testing.assert_array_equal(a.log_posterior_trace, b.log_posterior_trace)
     assert not np.array_equal(a.chain, c.chain)
@@ -374,3 +376,18 @@ def test_enumeration_refuses_a_grid_too_large():
     P = transition_matrix()
     with pytest.raises(ValueError, match="max_points"):
         enumerate_posterior(P, np.array([0]), np.array([0]), GAMMA, 1.0, r_max=10.0, delta=1.0)
+
+
+def test_a_shorter_chain_is_a_prefix_of_a_longer_one():
+    short, long = tiny_walk(seed=8, n_steps=1_500), tiny_walk(seed=8, n_steps=4_000)
+    np.testing.assert_array_equal(short.chain, long.chain[:1_500])
+
+
+def test_birl_imports_no_game_simulation_or_mujoco():
+    code = (
+        "import sys, lor_sim.mdp.birl; "
+        "bad = [m for m in sys.modules if m.startswith(('mujoco', 'dm_control', "
+        "'lor_sim.game', 'lor_sim.sim', 'lor_sim.lor'))]; "
+        "assert not bad, bad"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)

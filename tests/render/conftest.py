@@ -26,7 +26,7 @@ def pytest_collection_modifyitems(config, items):
         return
     skip = pytest.mark.skip(reason=NO_GL_REASON)
     for item in items:
-        if "render" in item.keywords:
+        if item.get_closest_marker("render") is not None:
             item.add_marker(skip)
 
 # A floor, a light that casts shadows, two named cameras and three objects like the

@@ -7,7 +7,7 @@ import stat
 
 import pytest
 
-from lor_sim.render.atomic import atomic_path, atomic_write_bytes, leftover_temp_files
+from lor_sim.io import OutputPathError, atomic_path, atomic_write_bytes, leftover_temp_files
 
 
 def test_success_renames_the_temp_over_the_target(tmp_path):
@@ -53,5 +53,5 @@ def test_written_files_get_the_usual_permissions(tmp_path):
 
 
 def test_missing_folder_is_named(tmp_path):
-    with pytest.raises(FileNotFoundError, match="nowhere"):
+    with pytest.raises(OutputPathError, match="nowhere"):
         atomic_write_bytes(tmp_path / "nowhere" / "a.bin", b"x")

@@ -104,7 +104,7 @@ def test_package_import_leaves_mujoco_unimported_and_camera_picks_egl_first():
     out = _python(
         "import sys, os\n"
         "import lor_sim.render, lor_sim.render.overlay, lor_sim.render.video, "
-        "lor_sim.render.filmstrip, lor_sim.render.atomic, lor_sim.render.backend\n"
+        "lor_sim.render.filmstrip, lor_sim.io, lor_sim.render.backend\n"
         "print('mujoco' in sys.modules)\n"
         "import lor_sim.render.camera as c\n"
         "print(c.GL_BACKEND, os.environ['MUJOCO_GL'])\n",

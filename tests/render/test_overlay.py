@@ -54,7 +54,8 @@ def test_caption_lines_use_the_paper_notation():
         "DEMONSTRATION   game 2   step 7",
         "state (c, b)   action GL   reward +0.50",
     )
-    assert Caption("imitation", 1, 0, "(0, 0)", None, 0.0).lines()[1].startswith("state (0, 0)   action -")
+    idle = Caption("imitation", 1, 0, "(0, 0)", None, 0.0)
+    assert idle.lines()[1].startswith("state (0, 0)   action -")
 
 
 def test_banner_scales_with_larger_frames():

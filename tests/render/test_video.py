@@ -15,7 +15,7 @@ import imageio_ffmpeg
 import numpy as np
 import pytest
 
-from lor_sim.render.atomic import leftover_temp_files
+from lor_sim.io import leftover_temp_files
 from lor_sim.render.video import VideoWriter, frame_stride, playback_fps, write_video
 
 
@@ -190,3 +190,11 @@ def test_frame_stride_and_playback_fps():
     assert playback_fps(0.1, 1) == 10
     with pytest.raises(ValueError, match="control_dt"):
         frame_stride(0.0, 30)
+
+
+def test_ffmpeg_failure_is_reported_and_leaves_no_file(tmp_path):
+    with pytest.raises(RuntimeError, match="ffmpeg") as err:
+        with VideoWriter(tmp_path / "bad.mp4", fps=10, preset="no-such-preset") as video:
+            video.extend(_frames(3))
+    assert "preset" in str(err.value).lower()
+    assert list(tmp_path.iterdir()) == []

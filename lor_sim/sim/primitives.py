@@ -1,0 +1,203 @@
+"""The six motion primitives as joint-space command trajectories (paper §5).
+
+Each primitive -- Touch, Kick or Grasp at the Left or Right slot -- is planned
+once per scene as a table of actuator commands, one row per control step
+(:class:`Motion`).  Cartesian waypoints (fingertip positions, hand pointing down)
+go through the closed-form IK of :mod:`lor_sim.sim.robot`; straight segments are
+solved at every control step, so the hand really moves on a line, and nothing is
+solved while the physics runs.
+
+The motions never look at the objects: a primitive is the same motion whatever
+lies in the slot, and what it achieves is decided by the physics alone.
+
+* **Grasp**: open the fingers above the slot, lower them around the object,
+  close (the fingers stop 44 mm apart), lift, carry over the container, open.
+* **Kick**: lower the closed fingers to the right of the slot at 12 mm above the
+  surface and sweep leftwards (+y) through the slot at a set speed, so the leading
+  finger strikes an object at its lower half; then lift and go home.  The left
+  kick is faster (the ball must leave the left slot's dimple and roll off the
+  left edge); the right kick is slower, so a ball it sends leftwards has to climb
+  the ramp to the left slot and rolls back when something there stops it.
+* **Touch**: lower the closed fingers to ``TOUCH_HEIGHT`` above the slot, hold,
+  lift.  Only a large ball reaches that high; the fingertip touch sensor then
+  reads a force, which triggers the table's clearing (:func:`plan_sweep`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from lor_sim.sim.robot import (
+    FINGER_OUTER,
+    GRIPPER_CLOSED,
+    GRIPPER_OPEN,
+    solve_ik,
+)
+
+PRIMITIVES = ("TL", "TR", "KL", "KR", "GL", "GR")
+"""Primitive names: Touch/Kick/Grasp x Left/Right (the game's action order)."""
+
+HOME_FINGERTIP = np.array([0.30, 0.0, 0.70])
+GRASP_HEIGHT = 0.012
+"""Fingertips above the slot surface when closing on an object."""
+CARRY_HEIGHT = 0.17
+KICK_HEIGHT = 0.012
+KICK_CLEARANCE = 0.045
+"""Slot centre to the leading finger face at the start of a kick (ball 20 mm + room)."""
+KICK_FOLLOW_THROUGH = {"L": 0.010, "R": 0.000}
+"""Slot centre to the leading finger face at the end of the sweep."""
+KICK_SPEED = {"L": 0.70, "R": 0.42}
+"""Sweep speed of the hand (m/s)."""
+TOUCH_HEIGHT = 0.075
+"""Fingertips above the slot surface at the bottom of a touch: below the top of a
+large ball (90 mm), above a box (50 mm) or a small ball (40 mm)."""
+TOUCH_THRESHOLD = 0.5
+"""Newtons on the fingertip touch sensor that count as touching."""
+
+SWEEP_Y = (-0.282, 0.36)
+SWEEP_X = 0.40
+SWEEP_PARK_Z = 0.20
+SWEEP_WORK_Z = 0.467
+SWEEP_SPEED = 0.8
+
+
+@dataclasses.dataclass(frozen=True)
+class Motion:
+    """A primitive's actuator commands, ``ctrl[t, u]`` for control step ``t``."""
+
+    name: str
+    ctrl: np.ndarray  # (steps, 6): joint1..joint5, gripper
+    phases: tuple[tuple[str, int, int], ...]  # (phase name, first step, end step)
+
+    @property
+    def steps(self) -> int:
+        return len(self.ctrl)
+
+
+def _smooth(n: int) -> np.ndarray:
+    s = np.arange(1, n + 1) / n
+    return s * s * (3 - 2 * s)
+
+
+class _Planner:
+    """Appends segments of control steps, starting from the home pose."""
+
+    def __init__(self, name: str, control_dt: float):
+        self.name, self.dt = name, control_dt
+        self.rows: list[np.ndarray] = []
+        self.phases: list[tuple[str, int, int]] = []
+        self.tip = HOME_FINGERTIP.copy()
+        self.gripper = GRIPPER_CLOSED
+        self.joints = solve_ik(self.tip).joints
+
+    def _steps(self, duration: float) -> int:
+        return max(1, int(round(duration / self.dt)))
+
+    def _record(self, phase: str, rows: list[np.ndarray]):
+        start = len(self.rows)
+        self.rows.extend(rows)
+        self.phases.append((phase, start, len(self.rows)))
+
+    def joint_move(self, phase: str, tip, duration: float, gripper: float | None = None):
+        """Smooth joint-space move to the pose reaching ``tip``."""
+        goal = solve_ik(tip).joints
+        g0, g1 = self.gripper, self.gripper if gripper is None else gripper
+        rows = [np.append(self.joints + s * (goal - self.joints), g0 + s * (g1 - g0))
+                for s in _smooth(self._steps(duration))]
+        self._record(phase, rows)
+        self.joints, self.tip, self.gripper = goal, np.asarray(tip, float), g1
+
+    def line(self, phase: str, tip, duration: float, linear: bool = False):
+        """Straight Cartesian move of the fingertips, IK at every control step."""
+        n = self._steps(duration)
+        s_values = np.arange(1, n + 1) / n if linear else _smooth(n)
+        start, goal = self.tip, np.asarray(tip, float)
+        rows = [solve_ik(start + s * (goal - start)).ctrl(self.gripper) for s in s_values]
+        self._record(phase, rows)
+        self.joints, self.tip = rows[-1][:5].copy(), goal
+
+    def grip(self, phase: str, command: float, duration: float):
+        n = self._steps(duration)
+        g0 = self.gripper
+        rows = [np.append(self.joints, g0 + s * (command - g0)) for s in _smooth(n)]
+        self._record(phase, rows)
+        self.gripper = command
+
+    def hold(self, phase: str, duration: float):
+        self._record(phase, [np.append(self.joints, self.gripper)] * self._steps(duration))
+
+    def motion(self) -> Motion:
+        ctrl = np.array(self.rows)
+        ctrl.flags.writeable = False
+        return Motion(self.name, ctrl, tuple(self.phases))
+
+
+def plan_primitive(name: str, slot, container, control_dt: float) -> Motion:
+    """The command trajectory of primitive ``name`` for a slot centre ``slot``.
+
+    ``slot`` is the slot's centre on the playing surface and ``container`` the
+    centre of the container's opening region (world metres).
+    """
+    if name not in PRIMITIVES:
+        raise KeyError(f"unknown primitive {name!r}; expected one of {PRIMITIVES}")
+    slot = np.asarray(slot, dtype=float)
+    verb, side = name
+    plan = _Planner(name, control_dt)
+    up = np.array([0.0, 0.0, 1.0])
+    if verb == "G":
+        container = np.asarray(container, dtype=float)
+        plan.joint_move("reach", slot + 0.15 * up, 0.45, gripper=GRIPPER_OPEN)
+        plan.line("descend", slot + GRASP_HEIGHT * up, 0.35)
+        plan.grip("close", GRIPPER_CLOSED, 0.25)
+        plan.hold("squeeze", 0.05)
+        plan.line("lift", slot + CARRY_HEIGHT * up, 0.35)
+        above_bin = np.array([container[0], container[1], slot[2] + CARRY_HEIGHT])
+        plan.joint_move("carry", above_bin, 0.6)
+        plan.grip("release", GRIPPER_OPEN, 0.15)
+        plan.hold("drop", 0.15)
+        plan.joint_move("home", HOME_FINGERTIP, 0.5, gripper=GRIPPER_CLOSED)
+    elif verb == "K":
+        hand_start = slot[1] - KICK_CLEARANCE - FINGER_OUTER
+        hand_end = slot[1] + KICK_FOLLOW_THROUGH[side] - FINGER_OUTER
+        start = np.array([slot[0], hand_start, slot[2] + KICK_HEIGHT])
+        end = np.array([slot[0], hand_end, slot[2] + KICK_HEIGHT])
+        plan.joint_move("reach", start + 0.10 * up, 0.4)
+        plan.line("lower", start, 0.25)
+        plan.hold("poise", 0.05)
+        plan.line("strike", end, (hand_end - hand_start) / KICK_SPEED[side], linear=True)
+        plan.hold("follow", 0.05)
+        plan.line("withdraw", end + 0.12 * up, 0.25)
+        plan.joint_move("home", HOME_FINGERTIP, 0.4)
+    else:
+        plan.joint_move("reach", slot + 0.16 * up, 0.4)
+        plan.line("press", slot + TOUCH_HEIGHT * up, 0.3)
+        plan.hold("touch", 0.15)
+        plan.line("withdraw", slot + 0.16 * up, 0.25)
+        plan.joint_move("home", HOME_FINGERTIP, 0.4)
+    return plan.motion()
+
+
+def plan_sweep(control_dt: float) -> np.ndarray:
+    """Mocap positions ``(steps, 3)`` of the sweeper clearing the table.
+
+    The bar rises through the slit by the right rail, sweeps to past the left edge
+    at ``SWEEP_SPEED``, drops below the table top and returns under the table to
+    where it is parked.
+    """
+    y0, y1 = SWEEP_Y
+    legs = [
+        ((SWEEP_X, y0, SWEEP_PARK_Z), (SWEEP_X, y0, SWEEP_WORK_Z), 0.25),
+        ((SWEEP_X, y0, SWEEP_WORK_Z), (SWEEP_X, y1, SWEEP_WORK_Z), (y1 - y0) / SWEEP_SPEED),
+        ((SWEEP_X, y1, SWEEP_WORK_Z), (SWEEP_X, y1, SWEEP_PARK_Z), 0.2),
+        ((SWEEP_X, y1, SWEEP_PARK_Z), (SWEEP_X, y0, SWEEP_PARK_Z), 0.3),
+    ]
+    rows = []
+    for start, goal, duration in legs:
+        start, goal = np.array(start), np.array(goal)
+        n = max(1, int(round(duration / control_dt)))
+        rows.extend(start + s * (goal - start) for s in _smooth(n))
+    out = np.array(rows)
+    out.flags.writeable = False
+    return out
