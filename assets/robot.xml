@@ -19,8 +19,8 @@
 
   <default>
     <default class="arm5">
-      <joint damping="0.5" armature="0.01"/>
-      <position kp="300" kv="30" forcerange="-40 40"/>
+      <joint damping="0.2" armature="0.01"/>
+      <position kp="300" kv="8" forcerange="-40 40"/>
       <default class="visual">
         <geom type="capsule" contype="0" conaffinity="0" group="2" density="0"/>
       </default>
@@ -79,13 +79,15 @@
                 <body name="finger_left" pos="0 0 0.04" gravcomp="1">
                   <joint name="finger_left" class="finger" range="0.022 0.055"/>
                   <geom name="finger_left" class="finger" size="0.015 0.006 0.03" pos="0 0.006 0.03"/>
+                  <site name="fingertip_left" type="box" pos="0 0.006 0.058" size="0.018 0.009 0.006"
+                        rgba="0 1 0 0"/>
                 </body>
                 <body name="finger_right" pos="0 0 0.04" gravcomp="1">
                   <joint name="finger_right" class="finger" range="-0.055 -0.022"/>
                   <geom name="finger_right" class="finger" size="0.015 0.006 0.03" pos="0 -0.006 0.03"/>
+                  <site name="fingertip_right" type="box" pos="0 -0.006 0.058" size="0.018 0.009 0.006"
+                        rgba="0 1 0 0"/>
                 </body>
-                <site name="fingertips" type="box" pos="0 0 0.099" size="0.017 0.04 0.006"
-                      rgba="0 1 0 0"/>
               </body>
             </body>
           </body>
@@ -100,17 +102,18 @@
   </equality>
 
   <actuator>
-    <position class="arm5" name="joint1" joint="joint1" ctrlrange="-3.1 3.1" kp="400" kv="40"/>
+    <position class="arm5" name="joint1" joint="joint1" ctrlrange="-3.1 3.1" kp="400" kv="12"/>
     <position class="arm5" name="joint2" joint="joint2" ctrlrange="-1.2 2.2"/>
     <position class="arm5" name="joint3" joint="joint3" ctrlrange="-0.3 2.9"/>
-    <position class="arm5" name="joint4" joint="joint4" ctrlrange="-1.0 3.3" kp="100" kv="8"/>
-    <position class="arm5" name="joint5" joint="joint5" ctrlrange="-3.1 3.1" kp="20" kv="2"/>
+    <position class="arm5" name="joint4" joint="joint4" ctrlrange="-1.0 3.3" kp="100" kv="2"/>
+    <position class="arm5" name="joint5" joint="joint5" ctrlrange="-3.1 3.1" kp="20" kv="0.5"/>
     <position class="arm5" name="gripper" joint="finger_left" ctrlrange="0.015 0.055" kp="400" kv="10"
               forcerange="-10 10"/>
   </actuator>
 
   <sensor>
-    <touch name="fingertips" site="fingertips"/>
+    <touch name="fingertip_left" site="fingertip_left"/>
+    <touch name="fingertip_right" site="fingertip_right"/>
   </sensor>
 
   <keyframe>

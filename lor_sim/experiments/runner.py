@@ -1,0 +1,115 @@
+"""Deterministic, resumable work over local processes.
+
+A long command (``estimate-model``, ``reproduce --world physics``, a sweep) is a set of
+independent *units*, each with a string key and a JSON-serialisable result that depends
+only on the key (its randomness is seeded from the key, never from the order of work).
+:func:`run_units` runs the missing ones -- in this process or over ``workers`` processes
+-- with a progress bar, and after each batch rewrites a checkpoint file atomically.  With
+``resume=True`` a checkpoint left by an interrupted run is read back and only the missing
+units run, so the final result is the same as an uninterrupted run's, whatever the worker
+count.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from lor_sim.io import atomic_write_json
+
+CHECKPOINT_FORMAT = "lor-checkpoint"
+
+
+class CheckpointError(ValueError):
+    """A checkpoint file is unreadable or belongs to another run."""
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+def load_checkpoint(path: Path, signature: dict) -> dict[str, Any]:
+    """Results saved by an earlier run with the same ``signature`` (``{}`` if none)."""
+    path = Path(path)
+    if not path.exists():
+        return {}
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise CheckpointError(f"{path}: unreadable checkpoint ({err}); delete it to start afresh") from None
+    if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT or not isinstance(data.get("results"), dict):
+        raise CheckpointError(f"{path}: not a lor_sim checkpoint; delete it to start afresh")
+    if data.get("signature") != signature:
+        raise CheckpointError(
+            f"{path}: checkpoint of a different run (saved {data.get('signature')}, now {signature}); "
+            "delete it or drop --resume"
+        )
+    return data["results"]
+
+
+def save_checkpoint(path: Path, signature: dict, results: dict[str, Any]) -> None:
+    atomic_write_json(path, {"format": CHECKPOINT_FORMAT, "signature": signature, "results": results})
+
+
+def run_units(
+    keys: Sequence[str],
+    work: Callable[[str], Any],
+    *,
+    workers: int = 1,
+    checkpoint: Path | None = None,
+    signature: dict | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    description: str = "runs",
+    checkpoint_every: int = 1,
+) -> dict[str, Any]:
+    """Results of ``work(key)`` for every key, in key order.
+
+    ``work`` must be a module-level function (it is sent to worker processes).
+    Without ``resume`` an existing checkpoint is overwritten.
+    """
+    from tqdm import tqdm
+
+    signature = signature or {}
+    done: dict[str, Any] = {}
+    if checkpoint is not None and resume:
+        done = {k: v for k, v in load_checkpoint(checkpoint, signature).items() if k in set(keys)}
+    todo = [k for k in keys if k not in done]
+    bar = tqdm(total=len(keys), initial=len(keys) - len(todo), desc=description, unit="run", disable=not progress)
+    since_save = 0
+
+    def record(key: str, value: Any) -> None:
+        nonlocal since_save
+        done[key] = value
+        bar.update()
+        since_save += 1
+        if checkpoint is not None and since_save >= checkpoint_every:
+            save_checkpoint(checkpoint, signature, done)
+            since_save = 0
+
+    try:
+        if workers <= 1 or len(todo) <= 1:
+            for key in todo:
+                record(key, work(key))
+        else:
+            context = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+                pending = {pool.submit(work, key): key for key in todo[: 2 * workers]}
+                queue = list(todo[2 * workers :])
+                while pending:
+                    finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for future in finished:
+                        key = pending.pop(future)
+                        record(key, future.result())
+                        if queue:
+                            nxt = queue.pop(0)
+                            pending[pool.submit(work, nxt)] = nxt
+    finally:
+        bar.close()
+        if checkpoint is not None and since_save:
+            save_checkpoint(checkpoint, signature, done)
+    return {k: done[k] for k in keys}

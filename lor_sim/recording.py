@@ -1,0 +1,225 @@
+"""Continuous recordings of physics episodes: one ``.npz`` file (no pickle), laid out like a
+Minari episode.
+
+Arrays (``T`` control steps):
+
+* ``observations``   ``[T + 1, nstate]`` -- MuJoCo's integration state
+  (``mj_getState(..., mjSTATE_INTEGRATION)``) before each control step and after the last;
+* ``actions``        ``[T, nu]`` -- the controls applied during each control step;
+* ``rewards``, ``terminations``, ``truncations`` ``[T]`` -- Minari's per-step fields (the
+  game's reward is granted at primitive boundaries, so it sits on a primitive's first
+  control step; the game has no terminal state and a recording ends by truncation);
+* ``primitive_start``, ``primitive_end`` ``[K]`` -- control-step indices of each of the
+  ``K`` primitives: primitive ``k`` runs over steps ``[start, end)``;
+* ``primitive_state``, ``primitive_next_state`` ``[K]`` -- the abstract state read before
+  and after it (indices into the 16 labels), ``primitive_action`` ``[K]`` its action index;
+* ``primitive_game`` ``[K]`` -- the game number (games end at the empty table).
+
+Metadata (scalars and strings, stored as 0-d arrays): ``format`` (``lor-trajectory``),
+``version``, ``model_sha256`` (hash of the compiled model's XML), ``mujoco_version``,
+``control_dt``, ``physics_steps_per_control``, ``seed``, ``expert``, ``phase``.
+
+Loading checks every field and raises :class:`TrajectoryError` naming the file and field.
+"""
+
+from __future__ import annotations
+
+import os
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lor_sim.game.labels import N_ACTIONS, N_STATES
+from lor_sim.io import atomic_path
+
+FORMAT = "lor-trajectory"
+VERSION = 1
+
+
+class TrajectoryError(ValueError):
+    """A trajectory file is malformed; the message names the file and the field."""
+
+
+@dataclass
+class Recording:
+    """An episode as it is recorded (see the module docstring for the fields)."""
+
+    model_sha256: str
+    mujoco_version: str
+    control_dt: float
+    physics_steps_per_control: int
+    seed: int
+    expert: str = ""
+    phase: str = "demonstration"
+    observations: list[np.ndarray] = field(default_factory=list)
+    actions: list[np.ndarray] = field(default_factory=list)
+    rewards: list[float] = field(default_factory=list)
+    primitive_start: list[int] = field(default_factory=list)
+    primitive_end: list[int] = field(default_factory=list)
+    primitive_state: list[int] = field(default_factory=list)
+    primitive_next_state: list[int] = field(default_factory=list)
+    primitive_action: list[int] = field(default_factory=list)
+    primitive_game: list[int] = field(default_factory=list)
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.actions)
+
+    def add_step(self, ctrl: np.ndarray, next_state: np.ndarray) -> None:
+        """Record one control step: the controls applied and the integration state after it."""
+        self.actions.append(np.array(ctrl, dtype=np.float64))
+        self.observations.append(np.array(next_state, dtype=np.float64))
+        self.rewards.append(0.0)
+
+    def begin_primitive(self, state: int, action: int, game: int, reward: float) -> None:
+        self.primitive_start.append(self.n_steps)
+        self.primitive_state.append(int(state))
+        self.primitive_action.append(int(action))
+        self.primitive_game.append(int(game))
+        self._pending_reward = float(reward)
+
+    def end_primitive(self, next_state: int) -> None:
+        start = self.primitive_start[-1]
+        self.primitive_end.append(self.n_steps)
+        self.primitive_next_state.append(int(next_state))
+        if self.n_steps > start:
+            self.rewards[start] += getattr(self, "_pending_reward", 0.0)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        if len(self.observations) != self.n_steps + 1:
+            raise TrajectoryError(
+                f"recording has {len(self.observations)} states for {self.n_steps} steps; "
+                "the initial state must be recorded first"
+            )
+        T = self.n_steps
+        return {
+            "format": np.array(FORMAT),
+            "version": np.array(VERSION),
+            "model_sha256": np.array(self.model_sha256),
+            "mujoco_version": np.array(self.mujoco_version),
+            "control_dt": np.array(float(self.control_dt)),
+            "physics_steps_per_control": np.array(int(self.physics_steps_per_control)),
+            "seed": np.array(int(self.seed)),
+            "expert": np.array(self.expert),
+            "phase": np.array(self.phase),
+            "observations": np.stack(self.observations),
+            "actions": np.stack(self.actions) if T else np.zeros((0, 0)),
+            "rewards": np.array(self.rewards, dtype=np.float64),
+            "terminations": np.zeros(T, dtype=bool),
+            "truncations": np.eye(1, T, T - 1, dtype=bool)[0] if T else np.zeros(0, dtype=bool),
+            "primitive_start": np.array(self.primitive_start, dtype=np.int64),
+            "primitive_end": np.array(self.primitive_end, dtype=np.int64),
+            "primitive_state": np.array(self.primitive_state, dtype=np.int64),
+            "primitive_next_state": np.array(self.primitive_next_state, dtype=np.int64),
+            "primitive_action": np.array(self.primitive_action, dtype=np.int64),
+            "primitive_game": np.array(self.primitive_game, dtype=np.int64),
+        }
+
+
+def save_recording(recording: Recording, path: str | os.PathLike) -> Path:
+    """Write the recording as a compressed ``.npz`` atomically."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        raise TrajectoryError(f"{path}: a trajectory file must end in .npz")
+    arrays = recording.arrays()
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **arrays)
+    return path
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A loaded, validated trajectory (arrays as in the module docstring)."""
+
+    path: str
+    meta: dict
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    primitive_start: np.ndarray
+    primitive_end: np.ndarray
+    primitive_state: np.ndarray
+    primitive_next_state: np.ndarray
+    primitive_action: np.ndarray
+    primitive_game: np.ndarray
+
+    @property
+    def n_primitives(self) -> int:
+        return len(self.primitive_start)
+
+
+_META = {
+    "format": str,
+    "version": int,
+    "model_sha256": str,
+    "mujoco_version": str,
+    "control_dt": float,
+    "physics_steps_per_control": int,
+    "seed": int,
+    "expert": str,
+    "phase": str,
+}
+_INT_ARRAYS = ("primitive_start", "primitive_end", "primitive_state", "primitive_next_state",
+               "primitive_action", "primitive_game")
+
+
+def load_trajectory(path: str | os.PathLike) -> Trajectory:
+    """Read and validate a trajectory ``.npz``; errors name the file and the field."""
+    path = Path(path)
+
+    def fail(message: str) -> TrajectoryError:
+        return TrajectoryError(f"{path}: {message}")
+
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise fail("no such file") from None
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as err:
+        raise fail(f"not a readable .npz file ({err})") from None
+    with archive:
+        names = set(archive.files)
+        needed = set(_META) | {"observations", "actions", "rewards"} | set(_INT_ARRAYS)
+        missing = sorted(needed - names)
+        if missing:
+            raise fail(f"missing field {missing[0]!r}")
+        meta = {}
+        try:
+            for key, kind in _META.items():
+                value = archive[key]
+                if value.shape != ():
+                    raise fail(f"field {key!r} must be a scalar, got shape {value.shape}")
+                meta[key] = kind(value.item())
+            data = {k: archive[k] for k in ("observations", "actions", "rewards") + _INT_ARRAYS}
+        except (ValueError, zipfile.BadZipFile, EOFError, OSError) as err:
+            raise fail(f"corrupt field ({err})") from None
+    if meta["format"] != FORMAT:
+        raise fail(f"field 'format' is {meta['format']!r}, expected {FORMAT!r}")
+    if meta["version"] != VERSION:
+        raise fail(f"field 'version' is {meta['version']}; this program reads version {VERSION}")
+    obs, acts = data["observations"], data["actions"]
+    if obs.ndim != 2 or acts.ndim != 2 or len(obs) != len(acts) + 1:
+        raise fail(f"fields 'observations' {obs.shape} and 'actions' {acts.shape} must be [T+1, n] and [T, m]")
+    for name in ("observations", "actions", "rewards"):
+        if not np.issubdtype(data[name].dtype, np.floating) or not np.all(np.isfinite(data[name])):
+            raise fail(f"field {name!r} must hold finite floats")
+    if data["rewards"].shape != (len(acts),):
+        raise fail(f"field 'rewards' has shape {data['rewards'].shape}, expected ({len(acts)},)")
+    K = len(data["primitive_start"])
+    for name in _INT_ARRAYS:
+        arr = data[name]
+        if arr.shape != (K,) or not np.issubdtype(arr.dtype, np.integer):
+            raise fail(f"field {name!r} must be {K} integers, got {arr.dtype} {arr.shape}")
+    start, end = data["primitive_start"], data["primitive_end"]
+    if K and (np.any(start < 0) or np.any(end > len(acts)) or np.any(end < start) or np.any(start[1:] < end[:-1])):
+        bad = int(np.argmax((start < 0) | (end > len(acts)) | (end < start)))
+        raise fail(f"primitive {bad}: steps [{start[bad]}, {end[bad]}) are not ordered inside 0..{len(acts)}")
+    for name, limit in (("primitive_state", N_STATES), ("primitive_next_state", N_STATES),
+                        ("primitive_action", N_ACTIONS)):
+        arr = data[name]
+        if K and (arr.min() < 0 or arr.max() >= limit):
+            bad = int(np.argmax((arr < 0) | (arr >= limit)))
+            raise fail(f"primitive {bad}: field {name!r} = {arr[bad]} is outside 0..{limit - 1}")
+    return Trajectory(str(path), meta, **data)

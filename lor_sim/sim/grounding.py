@@ -1,0 +1,163 @@
+"""The recycling game grounded in the physics scene (paper §5, Fig. 2).
+
+:class:`RecyclingScene` speaks the game's names (``lor_sim.game``): it arranges a
+state label on the table, runs an action as the robot's motion primitive, and
+reads the resulting state back off the physics with
+:func:`lor_sim.sim.abstraction.abstract_state` -- from object positions only,
+never from a remembered label.  The game's rules (``lor_sim.game.rules``) are not
+consulted: what an action does is what the physics does.
+
+When an action leaves the table empty, the next action (whatever it is) is played
+by the robot and then the game restarts: new objects are placed in the slots,
+uniformly over the 15 non-empty states, with seeded jitter -- the restart of the
+paper's game and of its transition model ``P[a, (0, 0), :]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lor_sim.game.labels import ACTIONS, EMPTY_TABLE, STATES, slots_of, state_label
+from lor_sim.game.rules import NON_EMPTY_STATES
+from lor_sim.sim.abstraction import AbstractionError, TableGeometry, abstract_state
+from lor_sim.sim.faults import PhysicsFault, UnreadableState
+from lor_sim.sim.primitives import TOUCH_THRESHOLD
+from lor_sim.sim.world import Callback, RecyclingWorld, asset_hash
+
+JITTER = 0.006
+"""Half-width (m) of the uniform jitter of each placed object's x and y."""
+
+BODY_PREFIX = {"B": "large_ball", "c": "box", "b": "small_ball"}
+RESTART_SETTLE = 0.3
+
+
+def _generator(seed) -> np.random.Generator:
+    if isinstance(seed, np.random.Generator):
+        return seed
+    return np.random.default_rng(seed)
+
+
+class RecyclingScene:
+    """The robot at the recycling table, driven by the game's actions.
+
+    Args:
+      seed: an int, ``SeedSequence`` or ``numpy.random.Generator`` for the jitter
+        of placed objects and the uniform restart.
+      jitter: half-width in metres of each placed object's uniform x/y offset.
+
+    Attributes:
+      physics: the ``dm_control.mujoco.Physics``.
+      control_timestep: seconds per control step (callback period).
+      substeps: physics steps per control step.
+    """
+
+    def __init__(self, seed=0, jitter: float = JITTER):
+        self.world = RecyclingWorld()
+        self.physics = self.world.physics
+        self.control_timestep = self.world.control_timestep
+        self.substeps = self.world.substeps
+        self.jitter = float(jitter)
+        self.rng = _generator(seed)
+        self.geometry = TableGeometry.from_physics(self.physics)
+        self.label: str | None = None
+        self.arrange(self.random_state_label())
+
+    # -- seeding and state -------------------------------------------------------
+    def seed(self, seed):
+        self.rng = _generator(seed)
+
+    def random_state_label(self) -> str:
+        """A state drawn uniformly from the 15 non-empty states."""
+        return STATES[NON_EMPTY_STATES[int(self.rng.integers(len(NON_EMPTY_STATES)))]]
+
+    def get_state(self) -> np.ndarray:
+        """MuJoCo's full integration state (``mjSTATE_INTEGRATION``)."""
+        return self.world.get_state()
+
+    def set_state(self, state: np.ndarray):
+        """Restores :meth:`get_state` output (for replay); re-reads the label."""
+        self.world.set_state(state)
+        self.label = self._read()
+
+    def model_xml(self) -> str:
+        return self.world.model_xml()
+
+    @property
+    def model_hash(self) -> str:
+        """sha256 of the asset XML files."""
+        return asset_hash()
+
+    # -- the game's interface ----------------------------------------------------
+    def arrange(self, label: str, callback: Callback = None) -> str:
+        """Resets the robot, places the objects of ``label`` with jitter, settles."""
+        left, right = slots_of(label)
+        world = self.world
+        world.reset()
+        self._place(left, right)
+        world.settle(callback, min_time=RESTART_SETTLE)
+        world.check("arrange", label)
+        self.label = self._read("arrange", label)
+        return self.label
+
+    def abstract_state(self) -> str:
+        """The game state read off the current physics (object positions only)."""
+        return abstract_state(self.physics, self.geometry)
+
+    def execute(self, action: str | int, callback: Callback = None) -> str:
+        """Runs an action's primitive to completion and returns the new state label.
+
+        ``callback(physics)`` is called after every control step, also while the
+        table is cleared and new objects are placed.  Raises :class:`PhysicsFault`
+        on a divergence and :class:`UnreadableState` when the result has no label.
+        """
+        name = ACTIONS[action] if isinstance(action, (int, np.integer)) else str(action)
+        if name not in ACTIONS:
+            raise KeyError(f"unknown action {action!r}; expected one of {ACTIONS}")
+        world, before = self.world, self.label
+        try:
+            peak = world.run_motion(world.motions[name], callback)
+            if name[0] == "T" and peak > TOUCH_THRESHOLD:
+                world.clear_table(callback)
+            world.settle(callback)
+            world.collect_fallen()
+            world.check(name, before)
+            if before == EMPTY_TABLE:
+                self._restart(callback)
+                world.check("restart", before)
+            self.label = self._read(name, before)
+        except PhysicsFault:
+            self.label = None
+            raise
+        return self.label
+
+    def restart(self, callback: Callback = None) -> str:
+        """Restarts the game cleanly: a fresh uniform non-empty state, arranged."""
+        return self.arrange(self.random_state_label(), callback)
+
+    # -- helpers -----------------------------------------------------------------
+    def _restart(self, callback: Callback):
+        world = self.world
+        for name in world.parked:
+            if not world.parked[name]:
+                world.park(name)
+        self._place(*slots_of(self.random_state_label()))
+        world.settle(callback, min_time=RESTART_SETTLE)
+
+    def _place(self, left: str, right: str):
+        for slot, kind, copy in (("left", left, 0), ("right", right, 1)):
+            if kind == "0":
+                continue
+            offset = self.rng.uniform(-self.jitter, self.jitter, size=2)
+            self.world.place(f"{BODY_PREFIX[kind]}_{copy}", slot, offset)
+        import mujoco
+
+        mujoco.mj_forward(self.world.model, self.world.data)
+
+    def _read(self, primitive: str | None = None, before: str | None = None) -> str:
+        try:
+            return abstract_state(self.physics, self.geometry)
+        except AbstractionError as error:
+            raise UnreadableState(primitive, before, str(error)) from error
+
+
+__all__ = ["JITTER", "RecyclingScene", "state_label"]

@@ -1,0 +1,247 @@
+"""The recycling scene's physics: loading, objects, motions, clearing, settling.
+
+This module knows bodies, sites and motions by name, never the game's labels
+(that is :mod:`lor_sim.sim.grounding`).  Stepping goes straight to
+``mujoco.mj_step`` on the ``dm_control`` Physics' model and data,
+``substeps`` physics steps per control step, with the command table of a
+:class:`~lor_sim.sim.primitives.Motion` copied into ``data.ctrl`` row by row.
+
+Objects out of play are *parked*: 1 m below the floor, out of reach of every
+geom and every camera, held still by an applied force equal to their weight
+(``xfrc_applied``, part of MuJoCo's integration state).  An object that falls off
+the table to the floor is parked at the end of the primitive, so it cannot roll
+out of the world; boxes in the container stay there until the game restarts.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import pathlib
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+from dm_control import mujoco as dm_mujoco
+
+from lor_sim.sim import primitives
+from lor_sim.sim.faults import PhysicsFault, find_divergence
+from lor_sim.sim.primitives import Motion, plan_primitive, plan_sweep
+
+OBJECT_KINDS = ("large_ball", "box", "small_ball")
+OBJECT_BODIES = tuple(f"{kind}_{i}" for kind in OBJECT_KINDS for i in (0, 1))
+SLOTS = ("left", "right")
+
+CONTROL_TIMESTEP = 0.01
+"""Seconds per control step (one row of a motion's command table)."""
+SETTLE_SPEED = 0.004
+"""m/s (and rad/s x 0.1 m) below which every object on the table counts as at rest."""
+SETTLE_MAX_TIME = 2.5
+PLACE_CLEARANCE = 0.002
+"""Metres above its resting height an object is placed, then dropped."""
+
+Callback = Callable[[dm_mujoco.Physics], None] | None
+
+
+def asset_dir() -> pathlib.Path:
+    """The folder holding ``scene.xml`` and ``robot.xml``."""
+    try:
+        import importlib.resources
+
+        folder = pathlib.Path(str(importlib.resources.files("lor_sim.assets")))
+        if (folder / "scene.xml").exists():
+            return folder
+    except (ModuleNotFoundError, TypeError):
+        pass
+    folder = pathlib.Path(__file__).resolve().parents[2] / "assets"
+    if not (folder / "scene.xml").exists():
+        raise FileNotFoundError(f"scene.xml not found in {folder}; reinstall lor_sim")
+    return folder
+
+
+def scene_path() -> pathlib.Path:
+    return asset_dir() / "scene.xml"
+
+
+def asset_hash() -> str:
+    """sha256 over the asset XML files (name and bytes, sorted by name)."""
+    digest = hashlib.sha256()
+    for path in sorted(asset_dir().glob("*.xml")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+class RecyclingWorld:
+    """The physics of the recycling scene, with the six primitives planned once.
+
+    ``physics`` is a ``dm_control.mujoco.Physics``; read and set named bodies with
+    ``physics.named.data.xpos['box_0']`` and friends.
+    """
+
+    def __init__(self, control_timestep: float = CONTROL_TIMESTEP):
+        self.physics = dm_mujoco.Physics.from_xml_path(str(scene_path()))
+        self.model: mujoco.MjModel = self.physics.model.ptr
+        self.data: mujoco.MjData = self.physics.data.ptr
+        timestep = self.model.opt.timestep
+        self.substeps = int(round(control_timestep / timestep))
+        if self.substeps < 1 or abs(self.substeps * timestep - control_timestep) > 1e-9:
+            raise ValueError(f"Control timestep ({control_timestep}) must be a whole multiple "
+                             f"of the physics timestep ({timestep}).")
+        self.control_timestep = control_timestep
+        self.home_key = self.model.key("home").id
+        m, named = self.model, self.physics.named
+        self.body_ids = np.array([m.body(n).id for n in OBJECT_BODIES])
+        self.qpos_adr = np.array([m.jnt_qposadr[m.body_jntadr[b]] for b in self.body_ids])
+        self.dof_adr = np.array([m.jnt_dofadr[m.body_jntadr[b]] for b in self.body_ids])
+        self.half_heights = {n: float(m.geom_size[m.body_geomadr[m.body(n).id]][
+            0 if n.startswith(("large", "small")) else 2]) for n in OBJECT_BODIES}
+        self.park_positions = {n: m.body(n).pos.copy() for n in OBJECT_BODIES}
+        self.weights = {n: float(m.body_subtreemass[m.body(n).id] * -m.opt.gravity[2])
+                        for n in OBJECT_BODIES}
+        mujoco.mj_forward(m, self.data)
+        self.slot_positions = {s: named.data.site_xpos[f"slot_{s}"].copy() for s in SLOTS}
+        self.container = named.data.site_xpos["container"].copy()
+        self.container_half = named.model.site_size["container"].copy()
+        self.table_top_z = float(named.data.geom_xpos["table_top"][2]
+                                 + named.model.geom_size["table_top"][2])
+        self.touch_adr = np.array([m.sensor_adr[m.sensor(f"fingertip_{side}").id]
+                                   for side in ("left", "right")])
+        self.sweeper_mocap = m.body_mocapid[m.body("sweeper").id]
+        self.motions: dict[str, Motion] = {
+            name: plan_primitive(name, self.slot_positions["left" if name[1] == "L" else "right"],
+                                 self.container, control_timestep)
+            for name in primitives.PRIMITIVES}
+        self.sweep = plan_sweep(control_timestep)
+        self.home_ctrl = m.key_ctrl[self.home_key].copy()
+        self.parked = {n: True for n in OBJECT_BODIES}
+        self.reset()
+
+    # -- state -------------------------------------------------------------------
+    def reset(self):
+        """Robot at its ``home`` keyframe, every object parked, time zero."""
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.home_key)
+        for name in OBJECT_BODIES:
+            self.park(name)
+        mujoco.mj_forward(self.model, self.data)
+
+    def get_state(self) -> np.ndarray:
+        """The full integration state (``mjSTATE_INTEGRATION``), for replay."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, state, spec)
+        return state
+
+    def set_state(self, state: np.ndarray):
+        """Restores a state from :meth:`get_state` (parking is re-read from it)."""
+        mujoco.mj_setState(self.model, self.data, np.asarray(state, dtype=float),
+                           mujoco.mjtState.mjSTATE_INTEGRATION)
+        mujoco.mj_forward(self.model, self.data)
+        for name, body in zip(OBJECT_BODIES, self.body_ids):
+            self.parked[name] = bool(self.data.xfrc_applied[body, 2] > 0)
+
+    # -- objects -----------------------------------------------------------------
+    def park(self, name: str):
+        body = self.model.body(name).id
+        adr = self.qpos_adr[OBJECT_BODIES.index(name)]
+        dof = self.dof_adr[OBJECT_BODIES.index(name)]
+        self.data.qpos[adr:adr + 3] = self.park_positions[name]
+        self.data.qpos[adr + 3:adr + 7] = (1, 0, 0, 0)
+        self.data.qvel[dof:dof + 6] = 0
+        self.data.xfrc_applied[body] = (0, 0, self.weights[name], 0, 0, 0)
+        self.parked[name] = True
+
+    def place(self, name: str, slot: str, offset_xy=(0.0, 0.0)):
+        """Puts an object just above its resting height over a slot (plus offset)."""
+        body = self.model.body(name).id
+        index = OBJECT_BODIES.index(name)
+        adr, dof = self.qpos_adr[index], self.dof_adr[index]
+        position = self.slot_positions[slot].copy()
+        position[:2] += offset_xy
+        position[2] += self.half_heights[name] + PLACE_CLEARANCE
+        self.data.qpos[adr:adr + 3] = position
+        self.data.qpos[adr + 3:adr + 7] = (1, 0, 0, 0)
+        self.data.qvel[dof:dof + 6] = 0
+        self.data.xfrc_applied[body] = 0
+        self.parked[name] = False
+
+    def object_positions(self) -> dict[str, np.ndarray]:
+        return {n: self.data.xpos[b].copy() for n, b in zip(OBJECT_BODIES, self.body_ids)}
+
+    def collect_fallen(self):
+        """Parks every object that has fallen off the table outside the container."""
+        for name, body in zip(OBJECT_BODIES, self.body_ids):
+            if self.parked[name]:
+                continue
+            p = self.data.xpos[body]
+            in_container = np.all(np.abs(p - self.container) <= self.container_half + 0.02)
+            if p[2] < self.table_top_z - 0.05 and not in_container:
+                self.park(name)
+        mujoco.mj_forward(self.model, self.data)
+
+    # -- running -----------------------------------------------------------------
+    def step(self, callback: Callback = None):
+        """One control step: ``substeps`` physics steps, then the callback."""
+        mujoco.mj_step(self.model, self.data, self.substeps)
+        if callback is not None:
+            callback(self.physics)
+
+    def run_motion(self, motion: Motion, callback: Callback = None) -> float:
+        """Plays a motion's commands; returns the peak fingertip touch force (N)."""
+        ctrl, sensordata = self.data.ctrl, self.data.sensordata
+        left, right = (int(a) for a in self.touch_adr)
+        peak = 0.0
+        for row in motion.ctrl:
+            ctrl[:] = row
+            self.step(callback)
+            force = sensordata[left] + sensordata[right]
+            if force > peak:
+                peak = float(force)
+        return peak
+
+    def clear_table(self, callback: Callback = None):
+        """The sweeper pushes everything on the table off its left edge."""
+        self.data.ctrl[:] = self.home_ctrl
+        mocap = self.data.mocap_pos
+        for row in self.sweep:
+            mocap[self.sweeper_mocap] = row
+            self.step(callback)
+
+    def settle(self, callback: Callback = None, min_time: float = 0.1,
+               max_time: float = SETTLE_MAX_TIME) -> float:
+        """Holds the robot at home until objects on or above the table are at rest.
+
+        Returns the simulated seconds waited.
+        """
+        self.data.ctrl[:] = self.home_ctrl
+        min_steps = int(round(min_time / self.control_timestep))
+        max_steps = int(round(max_time / self.control_timestep))
+        floor = self.table_top_z - 0.05
+        for n in range(1, max_steps + 1):
+            self.step(callback)
+            if n < min_steps or n % 5:
+                continue
+            qvel = self.data.qvel
+            moving = False
+            for name, body, dof in zip(OBJECT_BODIES, self.body_ids, self.dof_adr):
+                if self.parked[name] or self.data.xpos[body, 2] < floor:
+                    continue
+                v = qvel[dof:dof + 6]
+                if abs(v[0]) + abs(v[1]) + abs(v[2]) > SETTLE_SPEED or \
+                        0.1 * (abs(v[3]) + abs(v[4]) + abs(v[5])) > SETTLE_SPEED:
+                    moving = True
+                    break
+            if not moving:
+                return n * self.control_timestep
+        return max_steps * self.control_timestep
+
+    def check(self, primitive: str | None, state: str | None):
+        """Raises :class:`PhysicsFault` if the physics diverged since the last check."""
+        problem = find_divergence(self.model, self.data, self.body_ids)
+        if problem is not None:
+            raise PhysicsFault(primitive, state, problem)
+
+    def model_xml(self) -> str:
+        """The scene as one XML string, includes resolved (for recordings)."""
+        spec = mujoco.MjSpec.from_file(str(scene_path()))
+        spec.compile()
+        return spec.to_xml()
