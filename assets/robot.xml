@@ -102,13 +102,14 @@
   </equality>
 
   <actuator>
-    <position class="arm5" name="joint1" joint="joint1" ctrlrange="-3.1 3.1" kp="400" kv="12"/>
+    <position class="arm5" name="joint1" joint="joint1" ctrlrange="-3.1 3.1" kp="400" kv="12"
+              forcerange="-1.5 1.5"/>
     <position class="arm5" name="joint2" joint="joint2" ctrlrange="-1.2 2.2"/>
     <position class="arm5" name="joint3" joint="joint3" ctrlrange="-0.3 2.9"/>
     <position class="arm5" name="joint4" joint="joint4" ctrlrange="-1.0 3.3" kp="100" kv="2"/>
     <position class="arm5" name="joint5" joint="joint5" ctrlrange="-3.1 3.1" kp="20" kv="0.5"/>
-    <position class="arm5" name="gripper" joint="finger_left" ctrlrange="0.015 0.055" kp="400" kv="10"
-              forcerange="-10 10"/>
+    <position class="arm5" name="gripper" joint="finger_left" ctrlrange="0.015 0.055" kp="1000" kv="20"
+              forcerange="-12 12"/>
   </actuator>
 
   <sensor>

@@ -9,16 +9,20 @@
   slot centres on the playing surface.
 
   The playing surface (class "surface") is a shallow profile across y, laid on the
-  table top; no point of it is more than 7 mm above z = 0.40:
-    * the right slot is the bottom of a 1.9-degree V (it centres balls);
-    * from it a 1.2-degree ramp rises leftwards to the left slot, which is a small
+  table top; no point of it is more than 9 mm above z = 0.40:
+    * the right slot is the bottom of a 1.9-degree V (it centres balls); right of it
+      a strip of thick felt (class "catch", high rolling friction, contact priority
+      over the objects) stops a ball rolling back from a blocked kick;
+    * from it a 1.7-degree ramp rises leftwards to the left slot, which is a small
       dimple (1 mm drop on its right side, 3 mm rise on its left side);
     * left of the dimple a flat shelf runs to the table's left edge, where balls
       kicked to the left fall off onto the floor.
   A ball kicked leftwards from the right slot must climb the ramp; if an object sits
   in the left slot the ball stops against it and rolls back down into the right
   slot (the blocked kick of the paper's section 5).  A rail along the right edge
-  keeps returning balls on the table.
+  keeps returning balls on the table, and two 9 mm lane rails along y (x = 0.352 and
+  0.448, from the right rail to short of the left slot) keep a ball deflected by an
+  off-centre collision in line with the slots.
 
   Collision bits: world and objects contype 1; robot geoms contype 2 / conaffinity 0,
   so the robot touches only boxes (conaffinity 3) and, through the explicit pairs
@@ -48,6 +52,9 @@
       <default class="surface">
         <geom type="box" material="felt"/>
       </default>
+      <default class="catch">
+        <geom type="box" material="catch" priority="3" condim="6" friction="1.0 0.005 0.02"/>
+      </default>
     </default>
     <default class="decor">
       <geom contype="0" conaffinity="0" group="0"/>
@@ -71,6 +78,7 @@
     <material name="floor" texture="floor" texrepeat="8 8" reflectance="0.05"/>
     <material name="wood" rgba="0.55 0.38 0.22 1"/>
     <material name="felt" rgba="0.16 0.42 0.28 1"/>
+    <material name="catch" rgba="0.12 0.33 0.22 1"/>
     <material name="slot_mark" rgba="0.85 0.85 0.80 1"/>
     <material name="rail" rgba="0.45 0.30 0.18 1"/>
     <material name="container" rgba="0.20 0.35 0.75 1"/>
@@ -88,7 +96,7 @@
     <geom name="floor_collision" type="box" size="3 3 0.05" pos="0 0 -0.05" class="static"
           rgba="0 0 0 0" group="3"/>
 
-    <camera name="front" pos="-0.55 0 1.15" xyaxes="0 -1 0 0.6117 0 0.7911" fovy="50"/>
+    <camera name="front" pos="-0.25 0 1.55" xyaxes="0 -1 0 0.8638 0 0.5038" fovy="45"/>
     <camera name="top" pos="0.40 0 1.45" xyaxes="0 -1 0 1 0 0" fovy="45"/>
     <camera name="side" pos="1.35 0.95 1.05" xyaxes="-0.6625 0.7484 -0.0328 -0.3006 -0.2254 0.9267"
             fovy="45"/>
@@ -102,16 +110,22 @@
       <geom class="decor" type="box" pos="0.57 0.27 0.18" size="0.02 0.02 0.18" material="wood"/>
       <geom class="decor" type="box" pos="0.23 -0.27 0.18" size="0.02 0.02 0.18" material="wood"/>
       <geom class="decor" type="box" pos="0.57 -0.27 0.18" size="0.02 0.02 0.18" material="wood"/>
-      <geom name="surface_right_rise" class="surface" pos="0.40 -0.210167 0.398003" euler="-0.033321 0 0" size="0.20 0.090050 0.005"/>
-      <geom name="surface_ramp" class="surface" pos="0.40 -0.004891 0.397501" euler="0.021736 0 0" size="0.20 0.115027 0.005"/>
-      <geom name="surface_dimple_in" class="surface" pos="0.40 0.114502 0.399525" euler="-0.099669 0 0" size="0.20 0.005025 0.005"/>
-      <geom name="surface_dimple_out" class="surface" pos="0.40 0.135498 0.400525" euler="0.099669 0 0" size="0.20 0.015075 0.005"/>
-      <geom name="surface_shelf" class="surface" pos="0.40 0.225000 0.402000" euler="0 0 0" size="0.20 0.075000 0.005"/>
+      <geom name="surface_right_rise" class="surface" pos="0.40 -0.250167 0.399336" euler="-0.033321 0 0" size="0.20 0.050028 0.005"/>
+      <geom name="surface_catch" class="catch" pos="0.40 -0.170167 0.396669" euler="-0.033321 0 0" size="0.20 0.030017 0.005"/>
+      <geom name="surface_right_lip" class="surface" pos="0.40 -0.130167 0.395336" euler="-0.033321 0 0" size="0.20 0.010006 0.005"/>
+      <geom name="surface_ramp" class="surface" pos="0.40 -0.004848 0.398502" euler="0.030425 0 0" size="0.20 0.115053 0.005"/>
+      <geom name="surface_dimple_in" class="surface" pos="0.40 0.114502 0.401525" euler="-0.099669 0 0" size="0.20 0.005025 0.005"/>
+      <geom name="surface_dimple_out" class="surface" pos="0.40 0.135498 0.402525" euler="0.099669 0 0" size="0.20 0.015075 0.005"/>
+      <geom name="surface_shelf" class="surface" pos="0.40 0.225000 0.404000" euler="0.000000 0 0" size="0.20 0.075000 0.005"/>
+      <geom name="lane_near" class="static" type="box" pos="0.352 -0.075 0.4045" size="0.003 0.175 0.0045"
+            material="rail"/>
+      <geom name="lane_far" class="static" type="box" pos="0.448 -0.075 0.4045" size="0.003 0.175 0.0045"
+            material="rail"/>
       <geom name="rail_right" class="static" type="box" pos="0.40 -0.295 0.4125" size="0.20 0.005 0.0125"
             material="rail"/>
-      <geom class="decor" type="cylinder" pos="0.40 0.12 0.4045" size="0.035 0.0005" material="slot_mark"/>
+      <geom class="decor" type="cylinder" pos="0.40 0.12 0.4065" size="0.035 0.0005" material="slot_mark"/>
       <geom class="decor" type="cylinder" pos="0.40 -0.12 0.4005" size="0.035 0.0005" material="slot_mark"/>
-      <site name="slot_left" pos="0.40 0.12 0.404" size="0.01" rgba="1 1 1 0"/>
+      <site name="slot_left" pos="0.40 0.12 0.406" size="0.01" rgba="1 1 1 0"/>
       <site name="slot_right" pos="0.40 -0.12 0.400" size="0.01" rgba="1 1 1 0"/>
     </body>
 
@@ -129,38 +143,38 @@
 
     <!-- The sweeper: a kinematic bar that rises through a slit at the table's right
          edge and sweeps everything off the left edge when a large ball is touched. -->
-    <body name="sweeper" mocap="true" pos="0.40 -0.282 0.20">
-      <geom name="sweeper" type="box" size="0.205 0.006 0.055" material="sweeper" contype="1"
+    <body name="sweeper" mocap="true" pos="0.40 -0.27 0.20">
+      <geom name="sweeper" type="box" size="0.205 0.015 0.055" material="sweeper" contype="1"
             conaffinity="1" friction="0.3 0.005 0.0001"/>
     </body>
 
     <!-- The objects, parked 1 m below the floor until a game places them. -->
     <body name="large_ball_0" pos="-0.5 1.5 -1.0">
       <freejoint name="large_ball_0"/>
-      <geom name="large_ball_0" class="ball" size="0.045" mass="1.0" friction="0.8 0.005 0.006"
+      <geom name="large_ball_0" class="ball" size="0.045" mass="1.0" friction="0.8 0.005 0.02"
             material="large_ball"/>
     </body>
     <body name="large_ball_1" pos="-0.8 1.5 -1.0">
       <freejoint name="large_ball_1"/>
-      <geom name="large_ball_1" class="ball" size="0.045" mass="1.0" friction="0.8 0.005 0.006"
+      <geom name="large_ball_1" class="ball" size="0.045" mass="1.0" friction="0.8 0.005 0.02"
             material="large_ball"/>
     </body>
     <body name="box_0" pos="-1.1 1.5 -1.0">
       <freejoint name="box_0"/>
-      <geom name="box_0" class="box" size="0.025 0.025 0.025" mass="0.3" material="box"/>
+      <geom name="box_0" class="box" size="0.025 0.025 0.025" mass="0.5" material="box"/>
     </body>
     <body name="box_1" pos="-1.4 1.5 -1.0">
       <freejoint name="box_1"/>
-      <geom name="box_1" class="box" size="0.025 0.025 0.025" mass="0.3" material="box"/>
+      <geom name="box_1" class="box" size="0.025 0.025 0.025" mass="0.5" material="box"/>
     </body>
     <body name="small_ball_0" pos="-1.7 1.5 -1.0">
       <freejoint name="small_ball_0"/>
-      <geom name="small_ball_0" class="ball" size="0.02" mass="0.03" friction="0.8 0.002 0.0004"
+      <geom name="small_ball_0" class="ball" priority="2" size="0.02" mass="0.03" friction="0.8 0.002 0.0002"
             material="small_ball"/>
     </body>
     <body name="small_ball_1" pos="-2.0 1.5 -1.0">
       <freejoint name="small_ball_1"/>
-      <geom name="small_ball_1" class="ball" size="0.02" mass="0.03" friction="0.8 0.002 0.0004"
+      <geom name="small_ball_1" class="ball" priority="2" size="0.02" mass="0.03" friction="0.8 0.002 0.0002"
             material="small_ball"/>
     </body>
   </worldbody>
@@ -176,5 +190,15 @@
     <pair geom1="finger_right" geom2="large_ball_1" condim="3" friction="0.05 0.05 0.001 0.0001 0.0001"/>
     <pair geom1="finger_right" geom2="small_ball_0" condim="3" friction="0.05 0.05 0.001 0.0001 0.0001"/>
     <pair geom1="finger_right" geom2="small_ball_1" condim="3" friction="0.05 0.05 0.001 0.0001 0.0001"/>
+    <!-- Small x large ball: slippery, without rolling friction, so a small ball that
+         stops against a large ball rolls back down the ramp. -->
+    <pair geom1="small_ball_0" geom2="large_ball_0" condim="3" friction="0.1 0.1 0.001 0.0001 0.0001"/>
+    <pair geom1="small_ball_0" geom2="large_ball_1" condim="3" friction="0.1 0.1 0.001 0.0001 0.0001"/>
+    <pair geom1="small_ball_1" geom2="large_ball_0" condim="3" friction="0.1 0.1 0.001 0.0001 0.0001"/>
+    <pair geom1="small_ball_1" geom2="large_ball_1" condim="3" friction="0.1 0.1 0.001 0.0001 0.0001"/>
+    <exclude body1="small_ball_0" body2="large_ball_0"/>
+    <exclude body1="small_ball_0" body2="large_ball_1"/>
+    <exclude body1="small_ball_1" body2="large_ball_0"/>
+    <exclude body1="small_ball_1" body2="large_ball_1"/>
   </contact>
 </mujoco>

@@ -15,6 +15,22 @@ from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS, N_STATES, STATE
 from lor_sim.game.rules import NON_EMPTY_STATES, reward_vector, transition_matrix
 
 
+def checked_action(action) -> int:
+    """The action as an index, or ``TypeError``/``ValueError`` saying what is wrong with it.
+
+    Accepts Python and numpy integers (0-d arrays too); refuses booleans, floats,
+    strings and anything out of ``0..5``.
+    """
+    if isinstance(action, np.ndarray) and action.shape == () and np.issubdtype(action.dtype, np.integer):
+        action = action.item()
+    if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
+        raise TypeError(f"action must be an integer in 0..{N_ACTIONS - 1} ({', '.join(ACTIONS)}), got {action!r}")
+    a = int(action)
+    if not 0 <= a < N_ACTIONS:
+        raise ValueError(f"action {a} out of range 0..{N_ACTIONS - 1} ({', '.join(ACTIONS)})")
+    return a
+
+
 class RecyclingEnv(gym.Env):
     """The paper's recycling game (§5) with its two slots and six actions.
 
@@ -68,12 +84,7 @@ class RecyclingEnv(gym.Env):
         return self._state, self._info()
 
     def step(self, action):
-        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
-            if not (isinstance(action, np.ndarray) and action.shape == () and np.issubdtype(action.dtype, np.integer)):
-                raise TypeError(f"action must be an integer in 0..{N_ACTIONS - 1}, got {action!r}")
-        a = int(action)
-        if not 0 <= a < N_ACTIONS:
-            raise ValueError(f"action {a} out of range 0..{N_ACTIONS - 1} ({', '.join(ACTIONS)})")
+        a = checked_action(action)
         reward = float(self._r[self._state])
         u = self.np_random.random()
         y = int(min((self._cdf[a, self._state] <= u).sum(), N_STATES - 1))

@@ -1,16 +1,32 @@
 """The recycling game in MuJoCo physics: scene, robot, primitives, env (paper §5).
 
-The offscreen GL backend is chosen before MuJoCo is first imported.
+The offscreen GL backend is chosen before MuJoCo is first imported.  Importing
+this package registers the Gymnasium env ``lor_sim/RecyclingPhysics-v0``.
 """
 
 from lor_sim.render.backend import select_gl_backend
 
 try:
     select_gl_backend()
-except Exception:  # no GL here: physics still works, rendering will say why not
+except Exception:  # no GL library here: physics still works, rendering will say why
     pass
 
+from lor_sim.sim.env import ENV_ID, RecyclingPhysicsEnv, register  # noqa: E402
 from lor_sim.sim.faults import PhysicsFault, UnreadableState  # noqa: E402
-from lor_sim.sim.grounding import RecyclingScene  # noqa: E402
+from lor_sim.sim.grounding import JITTER, RecyclingScene  # noqa: E402
+from lor_sim.sim.world import CONTROL_TIMESTEP, RecyclingWorld, asset_hash  # noqa: E402
 
-__all__ = ["PhysicsFault", "RecyclingScene", "UnreadableState"]
+register()
+
+__all__ = [
+    "CONTROL_TIMESTEP",
+    "ENV_ID",
+    "JITTER",
+    "PhysicsFault",
+    "RecyclingPhysicsEnv",
+    "RecyclingScene",
+    "RecyclingWorld",
+    "UnreadableState",
+    "asset_hash",
+    "register",
+]

@@ -15,9 +15,10 @@ paper's game and of its transition model ``P[a, (0, 0), :]``.
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, EMPTY_TABLE, STATES, slots_of, state_label
+from lor_sim.game.labels import ACTIONS, EMPTY_TABLE, STATES, slots_of
 from lor_sim.game.rules import NON_EMPTY_STATES
 from lor_sim.sim.abstraction import AbstractionError, TableGeometry, abstract_state
 from lor_sim.sim.faults import PhysicsFault, UnreadableState
@@ -93,8 +94,12 @@ class RecyclingScene:
         left, right = slots_of(label)
         world = self.world
         world.reset()
+        world._running = "arrange"
         self._place(left, right)
-        world.settle(callback, min_time=RESTART_SETTLE)
+        try:
+            world.settle(callback, min_time=RESTART_SETTLE)
+        except PhysicsFault as fault:
+            raise PhysicsFault("arrange", label, fault.warning) from fault
         world.check("arrange", label)
         self.label = self._read("arrange", label)
         return self.label
@@ -125,8 +130,10 @@ class RecyclingScene:
                 self._restart(callback)
                 world.check("restart", before)
             self.label = self._read(name, before)
-        except PhysicsFault:
+        except PhysicsFault as fault:
             self.label = None
+            if fault.state is None:  # stopped early, inside the step loop
+                raise type(fault)(name, before, fault.warning) from fault
             raise
         return self.label
 
@@ -149,8 +156,6 @@ class RecyclingScene:
                 continue
             offset = self.rng.uniform(-self.jitter, self.jitter, size=2)
             self.world.place(f"{BODY_PREFIX[kind]}_{copy}", slot, offset)
-        import mujoco
-
         mujoco.mj_forward(self.world.model, self.world.data)
 
     def _read(self, primitive: str | None = None, before: str | None = None) -> str:
@@ -160,4 +165,4 @@ class RecyclingScene:
             raise UnreadableState(primitive, before, str(error)) from error
 
 
-__all__ = ["JITTER", "RecyclingScene", "state_label"]
+__all__ = ["JITTER", "RecyclingScene"]

@@ -44,11 +44,11 @@ GRASP_HEIGHT = 0.012
 """Fingertips above the slot surface when closing on an object."""
 CARRY_HEIGHT = 0.17
 KICK_HEIGHT = 0.012
-KICK_CLEARANCE = 0.045
+KICK_CLEARANCE = 0.050
 """Slot centre to the leading finger face at the start of a kick (ball 20 mm + room)."""
-KICK_FOLLOW_THROUGH = {"L": 0.010, "R": 0.000}
+KICK_FOLLOW_THROUGH = {"L": 0.010, "R": 0.005}
 """Slot centre to the leading finger face at the end of the sweep."""
-KICK_SPEED = {"L": 0.70, "R": 0.42}
+KICK_SPEED = {"L": 0.70, "R": 0.55}
 """Sweep speed of the hand (m/s)."""
 TOUCH_HEIGHT = 0.075
 """Fingertips above the slot surface at the bottom of a touch: below the top of a
@@ -56,11 +56,11 @@ large ball (90 mm), above a box (50 mm) or a small ball (40 mm)."""
 TOUCH_THRESHOLD = 0.5
 """Newtons on the fingertip touch sensor that count as touching."""
 
-SWEEP_Y = (-0.282, 0.36)
+SWEEP_Y = (-0.27, 0.37)
 SWEEP_X = 0.40
 SWEEP_PARK_Z = 0.20
 SWEEP_WORK_Z = 0.467
-SWEEP_SPEED = 0.8
+SWEEP_SPEED = 0.6
 
 
 @dataclasses.dataclass(frozen=True)

@@ -31,13 +31,20 @@ OBJECT_KINDS = ("large_ball", "box", "small_ball")
 OBJECT_BODIES = tuple(f"{kind}_{i}" for kind in OBJECT_KINDS for i in (0, 1))
 SLOTS = ("left", "right")
 
-CONTROL_TIMESTEP = 0.01
+CONTROL_TIMESTEP = 0.02
 """Seconds per control step (one row of a motion's command table)."""
 SETTLE_SPEED = 0.004
-"""m/s (and rad/s x 0.1 m) below which every object on the table counts as at rest."""
-SETTLE_MAX_TIME = 2.5
+"""m/s (and rad/s x 0.02 m) below which every object on the table counts as at rest."""
+SETTLE_HOLD = 0.2
+"""Seconds the objects must stay below ``SETTLE_SPEED`` to count as settled."""
+SETTLE_MAX_TIME = 3.0
 PLACE_CLEARANCE = 0.002
 """Metres above its resting height an object is placed, then dropped."""
+
+DIVERGENCE_CHECK_STEPS = 10
+MAX_SPEED = 1e3
+"""m/s or rad/s: no body of the scene legitimately moves this fast."""
+_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
 Callback = Callable[[dm_mujoco.Physics], None] | None
 
@@ -114,6 +121,11 @@ class RecyclingWorld:
         self.sweep = plan_sweep(control_timestep)
         self.home_ctrl = m.key_ctrl[self.home_key].copy()
         self.parked = {n: True for n in OBJECT_BODIES}
+        self._count = 0
+        self._running: str | None = None
+        self._object_dofs = self.dof_adr[:, None] + np.arange(6)
+        self._speed_weights = np.array([1.0, 1.0, 1.0, 0.02, 0.02, 0.02])
+        self._parked_mask = np.ones(len(OBJECT_BODIES), dtype=bool)
         self.reset()
 
     # -- state -------------------------------------------------------------------
@@ -136,8 +148,9 @@ class RecyclingWorld:
         mujoco.mj_setState(self.model, self.data, np.asarray(state, dtype=float),
                            mujoco.mjtState.mjSTATE_INTEGRATION)
         mujoco.mj_forward(self.model, self.data)
-        for name, body in zip(OBJECT_BODIES, self.body_ids):
+        for index, (name, body) in enumerate(zip(OBJECT_BODIES, self.body_ids)):
             self.parked[name] = bool(self.data.xfrc_applied[body, 2] > 0)
+            self._parked_mask[index] = self.parked[name]
 
     # -- objects -----------------------------------------------------------------
     def park(self, name: str):
@@ -149,6 +162,7 @@ class RecyclingWorld:
         self.data.qvel[dof:dof + 6] = 0
         self.data.xfrc_applied[body] = (0, 0, self.weights[name], 0, 0, 0)
         self.parked[name] = True
+        self._parked_mask[OBJECT_BODIES.index(name)] = True
 
     def place(self, name: str, slot: str, offset_xy=(0.0, 0.0)):
         """Puts an object just above its resting height over a slot (plus offset)."""
@@ -163,6 +177,7 @@ class RecyclingWorld:
         self.data.qvel[dof:dof + 6] = 0
         self.data.xfrc_applied[body] = 0
         self.parked[name] = False
+        self._parked_mask[index] = False
 
     def object_positions(self) -> dict[str, np.ndarray]:
         return {n: self.data.xpos[b].copy() for n, b in zip(OBJECT_BODIES, self.body_ids)}
@@ -180,14 +195,32 @@ class RecyclingWorld:
 
     # -- running -----------------------------------------------------------------
     def step(self, callback: Callback = None):
-        """One control step: ``substeps`` physics steps, then the callback."""
+        """One control step: ``substeps`` physics steps, then the callback.
+
+        Every ``DIVERGENCE_CHECK_STEPS`` control steps a cheap test (non-finite or
+        absurd velocities, a bad-acceleration warning) stops a diverging run early
+        with :class:`PhysicsFault`; :meth:`check` does the full test.
+        """
         mujoco.mj_step(self.model, self.data, self.substeps)
+        self._count += 1
+        if self._count % DIVERGENCE_CHECK_STEPS == 0:
+            qvel = self.data.qvel
+            if not (np.abs(qvel).max() < MAX_SPEED) or self.data.warning.number[_BADQACC]:
+                self.check(self._running, None)
+                raise PhysicsFault(self._running, None, f"velocity above {MAX_SPEED}")
         if callback is not None:
             callback(self.physics)
 
     def run_motion(self, motion: Motion, callback: Callback = None) -> float:
         """Plays a motion's commands; returns the peak fingertip touch force (N)."""
-        ctrl, sensordata = self.data.ctrl, self.data.sensordata
+        self._running = motion.name
+        ctrl = self.data.ctrl
+        if motion.name[0] != "T":  # only a touch reads the fingertip sensors
+            for row in motion.ctrl:
+                ctrl[:] = row
+                self.step(callback)
+            return 0.0
+        sensordata = self.data.sensordata
         left, right = (int(a) for a in self.touch_adr)
         peak = 0.0
         for row in motion.ctrl:
@@ -210,29 +243,29 @@ class RecyclingWorld:
                max_time: float = SETTLE_MAX_TIME) -> float:
         """Holds the robot at home until objects on or above the table are at rest.
 
-        Returns the simulated seconds waited.
+        At rest means every such object below ``SETTLE_SPEED`` at each check, every
+        5 control steps, for ``SETTLE_HOLD`` seconds running (a ball at the turning
+        point of a roll is still for an instant only).  Returns the seconds waited.
         """
         self.data.ctrl[:] = self.home_ctrl
         min_steps = int(round(min_time / self.control_timestep))
         max_steps = int(round(max_time / self.control_timestep))
+        hold_checks = int(round(SETTLE_HOLD / (5 * self.control_timestep)))
         floor = self.table_top_z - 0.05
+        still = 0
         for n in range(1, max_steps + 1):
             self.step(callback)
-            if n < min_steps or n % 5:
+            if n % 5:
                 continue
-            qvel = self.data.qvel
-            moving = False
-            for name, body, dof in zip(OBJECT_BODIES, self.body_ids, self.dof_adr):
-                if self.parked[name] or self.data.xpos[body, 2] < floor:
-                    continue
-                v = qvel[dof:dof + 6]
-                if abs(v[0]) + abs(v[1]) + abs(v[2]) > SETTLE_SPEED or \
-                        0.1 * (abs(v[3]) + abs(v[4]) + abs(v[5])) > SETTLE_SPEED:
-                    moving = True
-                    break
-            if not moving:
+            still = still + 1 if self._objects_still(floor) else 0
+            if still >= hold_checks and n >= min_steps:
                 return n * self.control_timestep
         return max_steps * self.control_timestep
+
+    def _objects_still(self, floor: float) -> bool:
+        in_play = ~self._parked_mask & (self.data.xpos[self.body_ids, 2] >= floor)
+        speeds = np.abs(self.data.qvel[self._object_dofs]) @ self._speed_weights
+        return not np.any(speeds[in_play] > SETTLE_SPEED)
 
     def check(self, primitive: str | None, state: str | None):
         """Raises :class:`PhysicsFault` if the physics diverged since the last check."""

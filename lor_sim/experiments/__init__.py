@@ -1,0 +1,1 @@
+"""Experiments that compose the layers: tables, figures, model estimation, demo, reports."""

@@ -1,0 +1,137 @@
+"""The recycling game's transition model estimated from the physics (paper §5).
+
+Every state x and action a is played ``rollouts`` times from jittered starts in
+:class:`lor_sim.sim.RecyclingScene`; the outcomes are tallied into
+``counts[a][x][y]`` and normalised into ``P[a][x][y]`` (the package's ``P[a, x, y]``
+layout).  A non-empty pair *matches* when its most frequent physics outcome is the
+symbolic game's outcome (``lor_sim.game.rules.outcome``, used here for comparison
+only); the 90 non-empty pairs are scored.  From the empty table the rollouts
+sample the physics restart.
+
+Rollout ``(x, a, k)`` draws its jitter from ``SeedSequence([seed, x, a, k])``, so the
+result is the same whatever the number of worker processes.  A rollout that
+faults (divergence, or an end state with no honest label) counts in ``faults``
+and towards no outcome.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import multiprocessing
+
+import numpy as np
+
+from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS, N_STATES, STATES, state_index
+from lor_sim.game.rules import NON_EMPTY_STATES, outcome
+
+_SCENE = None
+
+
+def _scene():
+    global _SCENE
+    if _SCENE is None:
+        from lor_sim.sim import RecyclingScene
+
+        _SCENE = RecyclingScene(seed=0)
+    return _SCENE
+
+
+def _rollout_batch(seed: int, x: int, a: int, rollouts: int) -> tuple[int, int, list[int]]:
+    """Outcome indices (-1 for a fault) of ``rollouts`` plays of action a from state x."""
+    from lor_sim.sim.faults import PhysicsFault
+
+    scene = _scene()
+    results = []
+    for k in range(rollouts):
+        scene.seed(np.random.default_rng(np.random.SeedSequence([seed, x, a, k])))
+        try:
+            scene.arrange(STATES[x])
+            results.append(state_index(scene.execute(ACTIONS[a])))
+        except PhysicsFault:
+            results.append(-1)
+    return x, a, results
+
+
+def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
+                   progress: bool = True) -> dict:
+    """Runs every state x action ``rollouts`` times and tallies the physics outcomes.
+
+    Returns the JSON-ready dict ``{"rollouts", "counts": [a][x][y], "P": [a][x][y],
+    "agreement": {"pairs", "mode_matches", "success_rate"}, "per_action_success":
+    {"TL": f, ...}, "faults", "mismatches", "jitter_m", "seed", "mujoco_version",
+    "model_hash"}``.  ``success_rate`` is the fraction of the non-empty rollouts
+    whose outcome is the symbolic one.
+    """
+    if rollouts < 1:
+        raise ValueError(f"rollouts must be at least 1, got {rollouts}")
+    from lor_sim.sim.grounding import JITTER  # chooses the GL backend, then MuJoCo
+    from lor_sim.sim.world import asset_hash
+
+    import mujoco
+
+    jobs = [(seed, x, a, rollouts) for x in range(N_STATES) for a in range(N_ACTIONS)]
+    counts = np.zeros((N_ACTIONS, N_STATES, N_STATES), dtype=int)
+    faults = np.zeros((N_ACTIONS, N_STATES), dtype=int)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(jobs) * rollouts, desc="estimate-model", unit="rollout")
+
+    def tally(result):
+        x, a, outcomes = result
+        for y in outcomes:
+            if y < 0:
+                faults[a, x] += 1
+            else:
+                counts[a, x, y] += 1
+        if bar is not None:
+            bar.update(len(outcomes))
+
+    if workers <= 1:
+        for job in jobs:
+            tally(_rollout_batch(*job))
+    else:
+        context = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
+            for result in pool.map(_rollout_batch, *zip(*jobs)):
+                tally(result)
+    if bar is not None:
+        bar.close()
+
+    totals = counts.sum(axis=2, keepdims=True)
+    P = np.divide(counts, totals, out=np.zeros(counts.shape), where=totals > 0)
+    matches, successes, trials = 0, 0, 0
+    per_action = {}
+    mismatches = []
+    for a, name in enumerate(ACTIONS):
+        good = 0
+        for x in NON_EMPTY_STATES:
+            expected = outcome(x, a)
+            good += int(counts[a, x, expected])
+            if totals[a, x, 0] and int(np.argmax(counts[a, x])) == expected:
+                matches += 1
+            else:
+                mismatches.append({"state": STATES[x], "action": name,
+                                   "expected": STATES[expected],
+                                   "counts": {STATES[y]: int(c) for y, c in
+                                              enumerate(counts[a, x]) if c},
+                                   "faults": int(faults[a, x])})
+        per_action[name] = float(good / (rollouts * len(NON_EMPTY_STATES)))
+        successes += good
+        trials += rollouts * len(NON_EMPTY_STATES)
+    return {
+        "rollouts": rollouts,
+        "counts": counts.tolist(),
+        "P": P.tolist(),
+        "agreement": {"pairs": len(NON_EMPTY_STATES) * N_ACTIONS, "mode_matches": matches,
+                      "success_rate": float(successes / trials)},
+        "per_action_success": per_action,
+        "faults": faults.tolist(),
+        "mismatches": mismatches,
+        "restart_counts": counts[:, EMPTY_INDEX].sum(axis=0).tolist(),
+        "jitter_m": JITTER,
+        "seed": seed,
+        "mujoco_version": mujoco.__version__,
+        "model_hash": asset_hash(),
+    }

@@ -1,0 +1,119 @@
+"""The recycling game on the physics scene as a Gymnasium env (paper §5).
+
+``lor_sim/RecyclingPhysics-v0`` has the same discrete interface as the symbolic
+game: one step is one motion primitive of the robot run to completion in MuJoCo,
+and the observation is the state read off the physics.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from lor_sim.game.env import checked_action
+from lor_sim.game.labels import N_ACTIONS, N_STATES, STATES, state_index
+from lor_sim.game.rules import reward_vector
+from lor_sim.envs import PHYSICS_ID, register_envs
+from lor_sim.sim.faults import PhysicsFault
+from lor_sim.sim.grounding import JITTER, RecyclingScene
+
+
+class RecyclingPhysicsEnv(gym.Env):
+    """The robot playing the recycling game, in MuJoCo.
+
+    ## Action space
+    ``Discrete(6)``: ``TL, TR, KL, KR, GL, GR`` (``lor_sim.game.labels.ACTIONS``).
+
+    ## Observation space
+    ``Discrete(16)``: the index of the state ``(left, right)``
+    (``lor_sim.game.labels.STATES``), read off the object positions after the
+    primitive by :func:`lor_sim.sim.abstraction.abstract_state`.
+
+    ## Rewards
+    ``r(x_t)`` of the state acted in, read off the physics before the primitive:
+    +10 at the empty table ``(0, 0)``, -1 elsewhere -- the convention of the
+    symbolic env and of the paper (``R_t = r(X_t)``, §3.1), so every learner sees
+    the same signal in both worlds.
+
+    ## Episode
+    ``reset`` arranges a state drawn uniformly from the 15 non-empty states.  The
+    game never terminates; registered with ``max_episode_steps=200`` (the paper's
+    horizon), as the symbolic env.  From the empty table any action is played and
+    the game restarts.
+
+    ## Faults
+    A physics divergence or an unreadable end state is reported as
+    ``info["fault"]`` (a :class:`lor_sim.sim.faults.PhysicsFault`, with
+    ``primitive``, ``state`` and ``warning``) and the game restarts cleanly: the
+    observation is then the freshly arranged state, never a silent auto-reset.
+
+    ## Info
+    ``label`` (the state label), ``sim_time`` (seconds of simulated time).
+
+    ## Version history
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(self, render_mode: str | None = None, jitter: float = JITTER,
+                 camera: str = "front", width: int = 640, height: int = 480):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.observation_space = spaces.Discrete(N_STATES)
+        self.action_space = spaces.Discrete(N_ACTIONS)
+        self.jitter = jitter
+        self.camera, self.width, self.height = camera, int(width), int(height)
+        self.scene: RecyclingScene | None = None
+        self._rewards = reward_vector()
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if self.scene is None:
+            self.scene = RecyclingScene(seed=self.np_random, jitter=self.jitter)
+        else:
+            self.scene.seed(self.np_random)
+        label = self.scene.restart()
+        return state_index(label), self._info(label)
+
+    def step(self, action):
+        if self.scene is None:
+            raise RuntimeError("call reset() before step()")
+        a = checked_action(action)
+        reward = float(self._rewards[state_index(self.scene.label)])
+        fault = None
+        try:
+            label = self.scene.execute(a)
+        except PhysicsFault as error:
+            fault = error
+            label = self.scene.restart()
+        observation = state_index(label)
+        info = self._info(label)
+        if fault is not None:
+            info["fault"] = fault
+        return observation, reward, False, False, info
+
+    def render(self):
+        if self.render_mode != "rgb_array" or self.scene is None:
+            return None
+        frame = self.scene.physics.render(self.height, self.width, camera_id=self.camera)
+        return np.array(frame, copy=True)
+
+    def close(self):
+        self.scene = None
+
+    def _info(self, label: str) -> dict:
+        return {"label": label, "sim_time": float(self.scene.physics.data.time)}
+
+
+ENV_ID = PHYSICS_ID
+
+
+def register() -> None:
+    """Registers the package's envs with Gymnasium (idempotent; see :mod:`lor_sim.envs`)."""
+    register_envs()
+
+
+__all__ = ["ENV_ID", "RecyclingPhysicsEnv", "STATES", "register"]

@@ -1,0 +1,110 @@
+"""Physics speed of the recycling scene, as ratios measured in one run.
+
+* ``raw_steps_per_s``: bare ``mujoco.mj_step(model, data, substeps)`` calls replaying
+  the same primitives' recorded commands (and sweeper positions) from the same
+  start states -- the same physics with none of the loop's bookkeeping;
+* ``raw_static_steps_per_s``: one ``mujoco.mj_step(model, data, nstep)`` call per
+  start state with the robot holding its home pose (a lighter physics load: no
+  moving contacts), and ``loop_ratio_vs_static`` against it;
+* ``env_steps_per_s``: physics steps per second through ``RecyclingScene.execute``
+  (the env's primitive loop: command rows, touch sensing, clearing, settling,
+  fault checks, abstraction);
+* ``loop_ratio``: env over raw (target >= 0.85);
+* ``median_ms_per_primitive`` and ``real_time_factor`` (simulated over wall
+  seconds, target >= 20) of those primitives, one core.
+
+Run standalone: ``python scripts/bench_physics.py [--quick] [--json PATH]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+
+def run(quick: bool = False) -> dict:
+    from lor_sim.game.labels import ACTIONS, STATES
+    from lor_sim.game.rules import NON_EMPTY_STATES
+    from lor_sim.sim import RecyclingScene  # chooses the GL backend before MuJoCo
+
+    import mujoco
+
+    scene = RecyclingScene(seed=0)
+    world = scene.world
+    model, data = world.model, world.data
+    rng = np.random.default_rng(0)
+    pairs = [(STATES[x], ACTIONS[a]) for x in NON_EMPTY_STATES for a in range(len(ACTIONS))]
+    if quick:
+        pairs = [pairs[i] for i in rng.choice(len(pairs), 18, replace=False)]
+    env_steps, env_wall, env_sim, per_primitive = 0, 0.0, 0.0, []
+    raw_steps, raw_wall, replay_steps, replay_wall = 0, 0.0, 0, 0.0
+    for label, action in pairs:  # interleaved, so load changes hit both alike
+        scene.seed(int(rng.integers(2**31)))
+        scene.arrange(label)
+        start = scene.get_state()
+        t0_sim = data.time
+        t0 = time.perf_counter()
+        scene.execute(action)
+        wall = time.perf_counter() - t0
+        sim = data.time - t0_sim
+        steps = int(round(sim / model.opt.timestep))
+        env_wall += wall
+        env_sim += sim
+        env_steps += steps
+        per_primitive.append(wall)
+        scene.set_state(start)
+        data.ctrl[:] = world.home_ctrl
+        t0 = time.perf_counter()
+        mujoco.mj_step(model, data, steps)
+        raw_wall += time.perf_counter() - t0
+        raw_steps += steps
+        # the same trajectory again, recorded (untimed), then replayed with bare mj_step
+        scene.set_state(start)
+        rows = []
+        scene.seed(0)
+        scene.execute(action, callback=lambda physics: rows.append(
+            (physics.data.ctrl.copy(), physics.data.mocap_pos.copy())))
+        scene.set_state(start)
+        substeps = world.substeps
+        t0 = time.perf_counter()
+        for ctrl, mocap in rows:
+            data.ctrl[:] = ctrl
+            data.mocap_pos[:] = mocap
+            mujoco.mj_step(model, data, substeps)
+        replay_wall += time.perf_counter() - t0
+        replay_steps += substeps * len(rows)
+    raw_rate, env_rate = raw_steps / raw_wall, env_steps / env_wall
+    replay_rate = replay_steps / replay_wall
+    return {
+        "primitives": len(pairs),
+        "raw_steps_per_s": replay_rate,
+        "raw_static_steps_per_s": raw_rate,
+        "env_steps_per_s": env_rate,
+        "loop_ratio": env_rate / replay_rate,
+        "loop_ratio_vs_static": env_rate / raw_rate,
+        "median_ms_per_primitive": 1000 * float(np.median(per_primitive)),
+        "median_sim_s_per_primitive": env_sim / len(pairs),
+        "real_time_factor": env_sim / env_wall,
+        "timestep": model.opt.timestep,
+        "mujoco_version": mujoco.__version__,
+    }
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--json", metavar="PATH")
+    args = parser.parse_args(argv)
+    result = run(quick=args.quick)
+    text = json.dumps(result, indent=2)
+    print(text)
+    if args.json:
+        with open(args.json, "w") as stream:
+            stream.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,108 @@
+"""The Gymnasium physics env: API, determinism, rendering, fault handling."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import lor_sim.sim  # noqa: F401  (registers the env)
+from lor_sim.sim import PhysicsFault
+from lor_sim.sim.env import ENV_ID, RecyclingPhysicsEnv
+
+
+@pytest.fixture(scope="module")
+def env():
+    environment = RecyclingPhysicsEnv(render_mode="rgb_array", width=160, height=120)
+    yield environment
+    environment.close()
+
+
+def test_spaces_and_registration():
+    environment = gym.make(ENV_ID)
+    assert environment.observation_space == gym.spaces.Discrete(16)
+    assert environment.action_space == gym.spaces.Discrete(6)
+    environment.close()
+
+
+@pytest.mark.render
+def test_check_env(env):
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(env, skip_render_check=False)
+
+
+@pytest.mark.render
+def test_render_returns_a_copied_frame(env):
+    env.reset(seed=0)
+    first = env.render()
+    second = env.render()
+    assert first.shape == (120, 160, 3) and first.dtype == np.uint8
+    assert first is not second and first.std() > 1
+
+
+def test_reset_seed_is_deterministic(env):
+    observations = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=21)
+        trajectory = [obs] + [env.step(a)[0] for a in (3, 0, 4)]
+        observations.append((trajectory, env.scene.get_state()))
+    assert observations[0][0] == observations[1][0]
+    np.testing.assert_array_equal(observations[0][1], observations[1][1])
+
+
+def test_reward_reads_the_abstract_state(env):
+    env.reset(seed=1)
+    env.scene.arrange("(0, b)")
+    obs, reward, terminated, truncated, info = env.step(3)  # KR off the table
+    assert info["label"] == "(0, 0)" and obs == 0 and reward == -1.0  # r of the state acted in
+    obs, reward, *_ = env.step(0)  # restart from the empty table
+    assert obs != 0 and reward == 10.0
+
+
+def _inject_and_step(env, inject):
+    env.reset(seed=2)
+    inject(env.scene)
+    obs, reward, terminated, truncated, info = env.step(0)
+    fault = info.get("fault")
+    assert isinstance(fault, PhysicsFault), info
+    assert fault.primitive == "TL" and fault.state is not None and fault.warning
+    assert env.scene.label == info["label"] != "(0, 0)"
+    assert env.scene.abstract_state() == info["label"]  # restarted cleanly, on the table
+    assert not np.array(env.scene.physics.data.warning.number).any()
+    obs2, *_ = env.step(1)  # and the game goes on
+    return fault
+
+
+def test_fault_huge_velocity(env):
+    def kick(scene):
+        scene.physics.data.qvel[:] = 1e9
+    fault = _inject_and_step(env, kick)
+    assert "BADQACC" in fault.warning or "non-finite" in fault.warning or "left" in fault.warning
+
+
+def test_fault_nan_control(env):
+    original = {}
+
+    def poison(scene):
+        motion = scene.world.motions["TL"]
+        original["TL"] = motion
+        ctrl = motion.ctrl.copy()
+        ctrl[20:, 0] = np.nan
+        scene.world.motions["TL"] = dataclasses.replace(motion, ctrl=ctrl)
+    try:
+        fault = _inject_and_step(env, poison)
+    finally:
+        env.scene.world.motions["TL"] = original["TL"]
+    assert "BADCTRL" in fault.warning or "non-finite" in fault.warning
+
+
+def test_fault_object_pushed_out_of_the_world(env):
+    def launch(scene):
+        body = scene.physics.model.name2id("box_0", "body")
+        scene.world.place("box_0", "left")
+        scene.physics.data.xfrc_applied[body] = (0, 0, 5000.0, 0, 0, 0)
+    fault = _inject_and_step(env, launch)
+    assert "left the world" in fault.warning
