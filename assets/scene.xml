@@ -96,7 +96,10 @@
     <geom name="floor_collision" type="box" size="3 3 0.05" pos="0 0 -0.05" class="static"
           rgba="0 0 0 0" group="3"/>
 
-    <camera name="front" pos="-0.25 0 1.55" xyaxes="0 -1 0 0.8638 0 0.5038" fovy="45"/>
+    <!-- "front" (Fig. 7): from behind the robot's right shoulder, looking along +x, so the
+         robot's left (+y) is the image's left; high enough to see both slots past the arm. -->
+    <camera name="front" pos="-0.30 -0.40 1.30" xyaxes="0.5039 -0.8638 0 0.6337 0.3697 0.6795" fovy="45"/>
+    <camera name="behind" pos="-0.25 0 1.55" xyaxes="0 -1 0 0.8638 0 0.5038" fovy="45"/>
     <camera name="top" pos="0.40 0 1.45" xyaxes="0 -1 0 1 0 0" fovy="45"/>
     <camera name="side" pos="1.35 0.95 1.05" xyaxes="-0.6625 0.7484 -0.0328 -0.3006 -0.2254 0.9267"
             fovy="45"/>

@@ -5,7 +5,11 @@ Arrays (``T`` control steps):
 
 * ``observations``   ``[T + 1, nstate]`` -- MuJoCo's integration state
   (``mj_getState(..., mjSTATE_INTEGRATION)``) before each control step and after the last;
-* ``actions``        ``[T, nu]`` -- the controls applied during each control step;
+* ``actions``        ``[T, nu + 3 nmocap]`` -- the inputs of each control step: the
+  actuator controls, then the mocap bodies' positions (the table's sweeper);
+* ``jumps``          ``[J]`` -- control steps before which the state was set directly
+  (objects placed or parked at a restart, fallen objects collected): replay restores
+  ``observations[t]`` there and integrates everywhere else;
 * ``rewards``, ``terminations``, ``truncations`` ``[T]`` -- Minari's per-step fields (the
   game's reward is granted at primitive boundaries, so it sits on a primitive's first
   control step; the game has no terminal state and a recording ends by truncation);
@@ -62,16 +66,11 @@ class Recording:
     primitive_next_state: list[int] = field(default_factory=list)
     primitive_action: list[int] = field(default_factory=list)
     primitive_game: list[int] = field(default_factory=list)
+    jumps: list[int] = field(default_factory=list)
 
     @property
     def n_steps(self) -> int:
         return len(self.actions)
-
-    def add_step(self, ctrl: np.ndarray, next_state: np.ndarray) -> None:
-        """Record one control step: the controls applied and the integration state after it."""
-        self.actions.append(np.array(ctrl, dtype=np.float64))
-        self.observations.append(np.array(next_state, dtype=np.float64))
-        self.rewards.append(0.0)
 
     def begin_primitive(self, state: int, action: int, game: int, reward: float) -> None:
         self.primitive_start.append(self.n_steps)
@@ -115,6 +114,7 @@ class Recording:
             "primitive_next_state": np.array(self.primitive_next_state, dtype=np.int64),
             "primitive_action": np.array(self.primitive_action, dtype=np.int64),
             "primitive_game": np.array(self.primitive_game, dtype=np.int64),
+            "jumps": np.array(self.jumps, dtype=np.int64),
         }
 
 
@@ -145,6 +145,7 @@ class Trajectory:
     primitive_next_state: np.ndarray
     primitive_action: np.ndarray
     primitive_game: np.ndarray
+    jumps: np.ndarray
 
     @property
     def n_primitives(self) -> int:
@@ -181,7 +182,7 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
         raise fail(f"not a readable .npz file ({err})") from None
     with archive:
         names = set(archive.files)
-        needed = set(_META) | {"observations", "actions", "rewards"} | set(_INT_ARRAYS)
+        needed = set(_META) | {"observations", "actions", "rewards", "jumps"} | set(_INT_ARRAYS)
         missing = sorted(needed - names)
         if missing:
             raise fail(f"missing field {missing[0]!r}")
@@ -192,7 +193,7 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
                 if value.shape != ():
                     raise fail(f"field {key!r} must be a scalar, got shape {value.shape}")
                 meta[key] = kind(value.item())
-            data = {k: archive[k] for k in ("observations", "actions", "rewards") + _INT_ARRAYS}
+            data = {k: archive[k] for k in ("observations", "actions", "rewards", "jumps") + _INT_ARRAYS}
         except (ValueError, zipfile.BadZipFile, EOFError, OSError) as err:
             raise fail(f"corrupt field ({err})") from None
     if meta["format"] != FORMAT:
@@ -207,6 +208,11 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
             raise fail(f"field {name!r} must hold finite floats")
     if data["rewards"].shape != (len(acts),):
         raise fail(f"field 'rewards' has shape {data['rewards'].shape}, expected ({len(acts)},)")
+    jumps = data["jumps"]
+    if jumps.ndim != 1 or not np.issubdtype(jumps.dtype, np.integer) or (
+        len(jumps) and (jumps.min() < 0 or jumps.max() >= max(len(acts), 1) or np.any(np.diff(jumps) <= 0))
+    ):
+        raise fail(f"field 'jumps' must be increasing step indices inside 0..{len(acts) - 1}")
     K = len(data["primitive_start"])
     for name in _INT_ARRAYS:
         arr = data[name]

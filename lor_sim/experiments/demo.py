@@ -1,15 +1,207 @@
-"""``lor-sim demo``: the main job."""
+"""``lor-sim demo`` (the main job), ``render``, ``replay`` and physics ``record-demo``.
+
+The main job: the scripted expert demonstrates a few games on the physics robot, a
+method learns from what it observed (Method 4.2.1 by default, the method of the
+paper's Fig. 7), and the robot then plays the learnt task on its own -- all on one
+real-time MP4 with captions, a Fig. 7-style filmstrip of one imitated game, and a
+JSON report.
+
+Where a method plans with a model or learns by trial and error, it uses the game's
+symbolic model (``lor_sim.game``): the demonstration comes from the physics, the
+learner's world model is the game's.  ``reproduce --world physics`` runs the
+variants with the physics-estimated model and with learning on the robot itself.
+"""
 
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 
-from lor_sim.io import atomic_write_json
+import numpy as np
+
+from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
+from lor_sim.io import atomic_write_json, check_writable
+from lor_sim.lor.known_task import DEMO_KIND
+
+DEMO_GAMES = 3
+METHOD_KIND = {**{m: k for m, k in DEMO_KIND.items() if k}, "4.2.1": "states", "4.2.2": "transitions"}
+"""The demonstration kind each method reads (pure RL reads none: it gets transitions)."""
+
+
+# ------------------------------------------------------------------ learning
+
+
+def learn_policy(method: str, demo, seed: int) -> tuple[np.ndarray, dict]:
+    """The policy a method learns from a demonstration (and what it reports)."""
+    from lor_sim.experiments import learn as L
+
+    if method not in L.ALL_METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(L.ALL_METHODS)}")
+    if method == "4.2.1":
+        report = L.learn_goal(demo.as_kind("states"), seed)
+    elif method == "4.2.2":
+        report = L.learn_birl(demo.as_kind("transitions"), seed)
+    else:
+        kind = METHOD_KIND.get(method)
+        report = L.learn_known_task(method, demo.as_kind(kind) if kind else None, seed)
+    data = report.to_json()
+    data.pop("policy")
+    return report.policy, data
+
+
+def expert_steps_to_clear(start: str, gamma: float = 0.9) -> int:
+    """Primitives the optimal expert needs from ``start`` in the game's model."""
+    from lor_sim.game.rules import outcome
+    from lor_sim.lor.experts import optimal_policy
+
+    policy, x, n = optimal_policy(gamma), state_index(start), 0
+    while x != EMPTY_INDEX and n < 16:
+        x, n = outcome(x, int(policy[x])), n + 1
+    return n
+
+
+def policy_table(expert: np.ndarray, learnt: np.ndarray, gamma: float = 0.9) -> list[dict]:
+    from lor_sim.experiments.learn import true_optimal_mask
+
+    mask = true_optimal_mask(gamma)
+    return [
+        {"state": STATES[x], "expert": ACTIONS[int(expert[x])], "learnt": ACTIONS[int(learnt[x])],
+         "optimal": bool(mask[x, int(learnt[x])])}
+        for x in range(len(STATES))
+    ]
+
+
+# ------------------------------------------------------------------ episodes on film
+
+
+class _Progress:
+    """Observer that advances a tqdm bar per primitive."""
+
+    def __init__(self, bar):
+        self.bar = bar
+
+    def begin(self, *args):
+        pass
+
+    def control_step(self, physics):
+        pass
+
+    def end(self, state):
+        self.bar.update()
+
+
+def _filmed(scene, renderer, writer, stride, phase, filmstrip_game=None):
+    from lor_sim.experiments.video import FilmObserver
+
+    motion_steps = {name: motion.steps for name, motion in scene.world.motions.items()}
+    return FilmObserver(renderer, writer, stride, phase, motion_steps, filmstrip_game)
+
+
+def run_demo(args: argparse.Namespace) -> dict:
+    """The main job (see the module docstring); returns the JSON report."""
+    if getattr(args, "symbolic", False):
+        return run_symbolic_demo(args)
+    from tqdm import tqdm
+
+    from lor_sim.experiments.physics_episodes import episode_demonstration, play
+    from lor_sim.lor.experts import expert_policy, optimal_policy
+    from lor_sim.render.camera import OffscreenRenderer
+    from lor_sim.render.filmstrip import make_filmstrip, save_png
+    from lor_sim.render.video import VideoWriter
+    from lor_sim.experiments.video import video_stride
+    from lor_sim.sim import RecyclingScene
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
+    for path in (video_path, strip_path, json_path):
+        check_writable(path)
+    t_start = time.perf_counter()
+    scene = RecyclingScene(seed=np.random.SeedSequence([args.seed, 0]))
+    rng = np.random.default_rng([args.seed, 1])
+    stride, fps = video_stride(scene.control_timestep)
+    expected = 2 * args.games * 3
+    with tqdm(total=expected, desc="demo", unit="primitive") as bar, OffscreenRenderer(
+        scene.physics, args.width, args.height, camera=args.camera, shadow_size=1024
+    ) as renderer, VideoWriter(video_path, fps) as writer:
+        film_demo = _filmed(scene, renderer, writer, stride, "demonstration")
+        demo_episode = play(scene, expert_policy(args.expert), rng, games=args.games,
+                            observers=(film_demo, _Progress(bar)))
+        demo = episode_demonstration(demo_episode, "transition-rewards", args.expert, args.seed)
+        bar.set_description(f"learning ({args.method})")
+        t_learn = time.perf_counter()
+        learnt, learn_info = learn_policy(args.method, demo, args.seed)
+        t_learn = time.perf_counter() - t_learn
+        bar.set_description("imitation")
+        scene.restart()
+        film_imit = _filmed(scene, renderer, writer, stride, "imitation", filmstrip_game=0)
+        imit_episode = play(scene, learnt, rng, games=args.games, observers=(film_imit, _Progress(bar)))
+        bar.total = bar.n
+        bar.refresh()
+    if not film_imit.tiles:
+        raise RuntimeError("the first imitated game had no primitive to show")
+    save_png(strip_path, make_filmstrip(film_imit.tiles, film_imit.tile_labels))
+    wall = time.perf_counter() - t_start
+
+    games = []
+    for phase, episode in (("demonstration", demo_episode), ("imitation", imit_episode)):
+        for g in episode.games:
+            games.append({"phase": phase, **g, "expert_steps": expert_steps_to_clear(g["start"])})
+    timings = {
+        "wall_s": wall,
+        "render_s": film_demo.timings.render + film_imit.timings.render,
+        "encode_s": film_demo.timings.encode + film_imit.timings.encode,
+        "learn_s": t_learn,
+        "frames": film_demo.timings.frames + film_imit.timings.frames,
+    }
+    timings["physics_and_rest_s"] = wall - timings["render_s"] - timings["encode_s"] - t_learn
+    expert_greedy = np.argmax(expert_policy(args.expert), axis=1)
+    table = policy_table(expert_greedy, learnt)
+    report = {
+        "method": args.method,
+        "expert": args.expert,
+        "seed": args.seed,
+        "world": "physics",
+        "expert_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(expert_greedy)},
+        "learnt_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(learnt)},
+        "learnt_policy_optimal": all(row["optimal"] for row in table),
+        "policy_table": table,
+        "learning": learn_info,
+        "demonstration": {"kind": demo.kind, "steps": len(demo), "world": demo.world},
+        "games": games,
+        "faults": demo_episode.faults + imit_episode.faults,
+        "video": str(video_path),
+        "video_fps": fps,
+        "filmstrip": str(strip_path),
+        "camera": args.camera,
+        "size": [args.width, args.height],
+        "timings": timings,
+        "optimal_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(optimal_policy())},
+        "report": str(json_path),
+    }
+    atomic_write_json(json_path, report)
+    _print_summary(report)
+    return report
+
+
+def _print_summary(report: dict) -> None:
+    print(f"\nMethod {report['method']} learnt from {report['demonstration']['steps']} demonstrated steps "
+          f"of the {report['expert']} expert on the robot.")
+    print("| phase | game | start | steps to clear | expert |")
+    print("|---|---|---|---|---|")
+    for g in report["games"]:
+        steps = g["steps"] if g["cleared"] else f"{g['steps']} (not cleared)"
+        print(f"| {g['phase']} | {g['game'] + 1} | {g['start']} | {steps} | {g['expert_steps']} |")
+    print(f"learnt policy optimal for the true task: {'yes' if report['learnt_policy_optimal'] else 'no'}")
+    t = report["timings"]
+    print(f"wall {t['wall_s']:.1f} s (render {t['render_s']:.1f}, encode {t['encode_s']:.1f}, "
+          f"learn {t['learn_s']:.1f}, physics and the rest {t['physics_and_rest_s']:.1f}); {t['frames']} frames")
+    print(f"wrote {report['video']}, {report['filmstrip']} and {report['report']}")
 
 
 def run_symbolic_demo(args: argparse.Namespace) -> dict:
-    """The symbolic experiment: Table 1 (1000 runs), Table 2 and Figures 3-6."""
+    """The symbolic experiment only: Table 1 (1000 runs), Table 2 and Figures 3-6."""
     from lor_sim.experiments import reproduce as R
     from lor_sim.experiments.known_task import run_known_task
 
@@ -19,22 +211,113 @@ def run_symbolic_demo(args: argparse.Namespace) -> dict:
     data1, md1 = R.table1(results=results)
     data2, md2 = R.table2(seed=args.seed)
     figures = R.figures(out / "figures", results=results)
-    print(md1)
-    print()
-    print(md2)
+    print(md1 + "\n\n" + md2)
     summary = {"world": "symbolic", "table1": data1, "table2": data2, "figures": [str(p) for p in figures]}
-    atomic_write_json(out / "demo.json", summary)
-    print(f"\nwrote {out / 'demo.json'} and {len(figures)} figures in {out / 'figures'}")
+    atomic_write_json(out / "demo_symbolic.json", summary)
+    print(f"\nwrote {out / 'demo_symbolic.json'} and {len(figures)} figures in {out / 'figures'}")
     return summary
 
 
-def run_demo(args: argparse.Namespace) -> dict:
-    return run_symbolic_demo(args)
+# ------------------------------------------------------------------ other commands
+
+
+def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, trajectory_path=None):
+    """A demonstration by the expert on the robot (``steps`` primitives, cut at the last
+    clear), and optionally its continuous recording."""
+    from lor_sim.experiments.physics_episodes import TrajectoryRecorder, episode_demonstration, play
+    from lor_sim.lor.experts import expert_policy
+    from lor_sim.recording import save_recording
+    from lor_sim.sim import RecyclingScene
+
+    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
+    rng = np.random.default_rng([seed, 1])
+    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
+    if trajectory_path is None:
+        episode = play(scene, policy, rng, steps=steps)
+    else:
+        with TrajectoryRecorder(scene, seed, expert) as recorder:
+            episode = play(scene, policy, rng, steps=steps, observers=(recorder,))
+    extra = {"suboptimal_prob": suboptimal_prob} if expert == "suboptimal" else {}
+    if episode.faults:
+        extra["faults"] = episode.faults
+    demo = episode_demonstration(episode, kind, expert, seed, extra)
+    if trajectory_path is not None:
+        save_recording(recorder.recording, trajectory_path)
+        print(f"wrote {trajectory_path}: {recorder.recording.n_steps} control steps, "
+              f"{len(recorder.recording.primitive_start)} primitives")
+    return demo
+
+
+def _load_policy_file(path: str) -> np.ndarray:
+    import json
+
+    from lor_sim.game.labels import action_index
+
+    try:
+        data = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such file") from None
+    except (OSError, json.JSONDecodeError) as err:
+        raise ValueError(f"{path}: not a JSON policy file ({err})") from None
+    policy = data.get("policy", data.get("learnt_policy")) if isinstance(data, dict) else None
+    if not isinstance(policy, dict):
+        raise ValueError(f"{path}: expected an object with a 'policy' field {{state label: action}}")
+    out = np.zeros(len(STATES), dtype=int)
+    missing = [label for label in STATES if label not in {k.replace(" ", "").replace(",", ", ") for k in policy}]
+    for label, action in policy.items():
+        try:
+            out[state_index(label)] = action_index(action)
+        except KeyError as err:
+            raise ValueError(f"{path}: field 'policy' entry {label!r}: {err.args[0]}") from None
+    if missing:
+        raise ValueError(f"{path}: field 'policy' has no action for state {missing[0]}")
+    return out
 
 
 def render_policy(args: argparse.Namespace) -> None:
-    raise NotImplementedError("render needs the physics scene")
+    """``lor-sim render``: the robot follows a policy (from a file, or learnt) on video."""
+    from tqdm import tqdm
+
+    from lor_sim.experiments.physics_episodes import play
+    from lor_sim.experiments.video import video_stride
+    from lor_sim.lor.demonstration import load_demonstration
+    from lor_sim.render.camera import OffscreenRenderer
+    from lor_sim.render.video import VideoWriter
+    from lor_sim.sim import RecyclingScene
+
+    out = check_writable(args.out)
+    if (args.policy is None) == (args.method is None):
+        raise ValueError("give either --policy FILE.json or --method M --demo FILE")
+    if args.policy is not None:
+        policy = _load_policy_file(args.policy)
+    else:
+        if args.demo is None:
+            raise ValueError(f"--method {args.method} needs --demo FILE")
+        policy, _ = learn_policy(args.method, load_demonstration(args.demo), args.seed)
+    scene = RecyclingScene(seed=np.random.SeedSequence([args.seed, 0]))
+    stride, fps = video_stride(scene.control_timestep)
+    with tqdm(desc="render", unit="primitive") as bar, OffscreenRenderer(
+        scene.physics, args.width, args.height, camera=args.camera, shadow_size=1024
+    ) as renderer, VideoWriter(out, fps) as writer:
+        film = _filmed(scene, renderer, writer, stride, "imitation")
+        episode = play(scene, policy, np.random.default_rng([args.seed, 1]), games=args.games,
+                       observers=(film, _Progress(bar)))
+    for g in episode.games:
+        print(f"game {g['game'] + 1}: {g['start']} cleared in {g['steps']} steps" if g["cleared"]
+              else f"game {g['game'] + 1}: {g['start']} not cleared ({g.get('fault', 'abandoned')})")
+    print(f"wrote {out} ({film.timings.frames} frames at {fps:g} fps)")
 
 
 def replay_trajectory(args: argparse.Namespace) -> None:
-    raise NotImplementedError("replay needs the physics scene")
+    """``lor-sim replay``: re-run a recording's controls from its initial state."""
+    from lor_sim.experiments.replay import replay
+
+    out = check_writable(args.out) if args.out else None
+    result = replay(args.trajectory, out, width=args.width, height=args.height, camera=args.camera)
+    if result.diverged_at is None:
+        print(f"replayed {result.primitives} primitives: every discrete state reproduced "
+              f"(largest state difference {result.max_state_error:.3g})")
+    else:
+        raise ValueError(f"{args.trajectory}: replay diverged at {result.diverged_at}")
+    if out is not None:
+        print(f"wrote {out}")

@@ -121,6 +121,12 @@ class RecyclingWorld:
         self.sweep = plan_sweep(control_timestep)
         self.home_ctrl = m.key_ctrl[self.home_key].copy()
         self.parked = {n: True for n in OBJECT_BODIES}
+        self.pre_step: Callable[[dm_mujoco.Physics, bool], None] | None = None
+        """Optional hook called before every control step with ``(physics, jumped)``;
+        ``jumped`` is True when the state was set directly (objects placed or parked,
+        a reset or a restored state) since the last step -- what a recording must
+        store to be replayed from its controls."""
+        self._jumped = True
         self._count = 0
         self._running: str | None = None
         self._object_dofs = self.dof_adr[:, None] + np.arange(6)
@@ -132,6 +138,7 @@ class RecyclingWorld:
     def reset(self):
         """Robot at its ``home`` keyframe, every object parked, time zero."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.home_key)
+        self._jumped = True
         for name in OBJECT_BODIES:
             self.park(name)
         mujoco.mj_forward(self.model, self.data)
@@ -147,6 +154,7 @@ class RecyclingWorld:
         """Restores a state from :meth:`get_state` (parking is re-read from it)."""
         mujoco.mj_setState(self.model, self.data, np.asarray(state, dtype=float),
                            mujoco.mjtState.mjSTATE_INTEGRATION)
+        self._jumped = True
         mujoco.mj_forward(self.model, self.data)
         for index, (name, body) in enumerate(zip(OBJECT_BODIES, self.body_ids)):
             self.parked[name] = bool(self.data.xfrc_applied[body, 2] > 0)
@@ -161,6 +169,7 @@ class RecyclingWorld:
         self.data.qpos[adr + 3:adr + 7] = (1, 0, 0, 0)
         self.data.qvel[dof:dof + 6] = 0
         self.data.xfrc_applied[body] = (0, 0, self.weights[name], 0, 0, 0)
+        self._jumped = True
         self.parked[name] = True
         self._parked_mask[OBJECT_BODIES.index(name)] = True
 
@@ -176,6 +185,7 @@ class RecyclingWorld:
         self.data.qpos[adr + 3:adr + 7] = (1, 0, 0, 0)
         self.data.qvel[dof:dof + 6] = 0
         self.data.xfrc_applied[body] = 0
+        self._jumped = True
         self.parked[name] = False
         self._parked_mask[index] = False
 
@@ -201,6 +211,9 @@ class RecyclingWorld:
         absurd velocities, a bad-acceleration warning) stops a diverging run early
         with :class:`PhysicsFault`; :meth:`check` does the full test.
         """
+        if self.pre_step is not None:
+            self.pre_step(self.physics, self._jumped)
+        self._jumped = False
         mujoco.mj_step(self.model, self.data, self.substeps)
         self._count += 1
         if self._count % DIVERGENCE_CHECK_STEPS == 0:

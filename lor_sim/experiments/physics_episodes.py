@@ -1,0 +1,233 @@
+"""Episodes of the recycling game on the physics robot: demonstrations, imitation, recordings.
+
+This module composes the physics scene (:mod:`lor_sim.sim`), the game's names and the
+demonstration format (:mod:`lor_sim.lor`): a *policy* (``pi[x, a]`` action
+probabilities, or a deterministic ``policy[x]``) chooses from the abstract state
+read off the physics; every action is a real primitive.  Observers see each
+primitive start and end and every control step, which is how recordings
+(:class:`TrajectoryRecorder`) and videos (:mod:`lor_sim.experiments.video`) are made.
+
+A *game* starts in a non-empty state and ends when the table is empty; the action
+taken at the empty table (which restarts the game) opens the next game, as in the
+symbolic game.  A physics fault ends the game in progress: it is recorded, the
+scene restarts cleanly and play goes on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, EMPTY_TABLE, STATES, state_index
+from lor_sim.game.rules import reward_vector
+from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
+from lor_sim.recording import Recording
+
+
+class Observer(Protocol):
+    def begin(self, game: int, step: int, state: str, action: str, reward_so_far: float) -> None: ...
+    def control_step(self, physics) -> None: ...
+    def end(self, state: str | None) -> None: ...
+
+
+@dataclass(frozen=True)
+class PhysicsStep:
+    """One primitive: the game it belongs to, ``x --a--> y`` and the reward ``r(x)``."""
+
+    game: int
+    x: int
+    a: int
+    r: float
+    y: int
+    fault: str | None = None
+
+
+@dataclass
+class PhysicsEpisode:
+    """What happened when a policy played on the robot."""
+
+    steps: list[PhysicsStep] = field(default_factory=list)
+    faults: list[dict] = field(default_factory=list)
+
+    @property
+    def games(self) -> list[dict]:
+        """Per completed game: its start state, steps to clear the table, and whether it did."""
+        out: dict[int, dict] = {}
+        for s in self.steps:
+            if s.x == EMPTY_INDEX:
+                continue  # the restart action belongs to no game's count
+            g = out.setdefault(s.game, {"game": s.game, "start": STATES[s.x], "steps": 0, "cleared": False})
+            g["steps"] += 1
+            if s.y == EMPTY_INDEX and s.fault is None:
+                g["cleared"] = True
+            if s.fault is not None:
+                g["fault"] = s.fault
+        return list(out.values())
+
+    def transitions(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``x, a, r, y`` of the fault-free steps."""
+        good = [s for s in self.steps if s.fault is None]
+        return (
+            np.array([s.x for s in good], dtype=int),
+            np.array([s.a for s in good], dtype=int),
+            np.array([s.r for s in good], dtype=float),
+            np.array([s.y for s in good], dtype=int),
+        )
+
+
+def _as_probabilities(policy: np.ndarray) -> np.ndarray:
+    policy = np.asarray(policy)
+    if policy.ndim == 1:
+        pi = np.zeros((len(policy), len(ACTIONS)))
+        pi[np.arange(len(policy)), policy.astype(int)] = 1.0
+        return pi
+    return policy
+
+
+def play(
+    scene,
+    policy: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    games: int | None = None,
+    steps: int | None = None,
+    observers: tuple = (),
+    max_steps_per_game: int = 20,
+) -> PhysicsEpisode:
+    """Let ``policy`` act on the robot until ``games`` games are cleared or ``steps`` are taken.
+
+    ``policy`` is ``pi[x, a]`` (sampled with ``rng``) or a deterministic ``policy[x]``.
+    A game that takes more than ``max_steps_per_game`` primitives is abandoned (a
+    policy may loop forever in some state): the scene restarts and play goes on.
+    """
+    from lor_sim.sim.faults import PhysicsFault
+
+    if (games is None) == (steps is None):
+        raise ValueError("give exactly one of games= or steps=")
+    pi_cdf = np.cumsum(_as_probabilities(policy), axis=-1)
+    rewards = reward_vector()
+    episode = PhysicsEpisode()
+    game, in_game, total_reward, cleared = 0, 0, 0.0, 0
+    label = scene.label if scene.label is not None else scene.restart()
+    callback = _fan_out(observers)
+    while (games is None or cleared < games) and (steps is None or len(episode.steps) < steps):
+        x = state_index(label)
+        a = int(min((pi_cdf[x] <= rng.random()).sum(), len(ACTIONS) - 1))
+        r = float(rewards[x])
+        for obs in observers:
+            obs.begin(game, in_game, label, ACTIONS[a], total_reward)
+        total_reward += r
+        try:
+            label = scene.execute(a, callback)
+            fault = None
+        except PhysicsFault as err:
+            fault = err
+        if fault is not None:
+            episode.steps.append(PhysicsStep(game, x, a, r, x, str(fault.warning)))
+            episode.faults.append({"game": game, **fault.as_dict()})
+            for obs in observers:
+                obs.end(None)
+            label = scene.restart()
+            game, in_game = game + 1, 0
+            continue
+        y = state_index(label)
+        episode.steps.append(PhysicsStep(game, x, a, r, y))
+        for obs in observers:
+            obs.end(label)
+        in_game += x != EMPTY_INDEX
+        if y == EMPTY_INDEX:
+            cleared += 1
+        if x == EMPTY_INDEX:  # the restart action closes the cleared game
+            game, in_game = game + 1, 0
+        elif in_game >= max_steps_per_game:
+            episode.faults.append({"game": game, "primitive": ACTIONS[a], "state": label,
+                                   "warning": f"not cleared in {max_steps_per_game} steps; restarted"})
+            label = scene.restart()
+            game, in_game = game + 1, 0
+    return episode
+
+
+def _fan_out(observers):
+    if not observers:
+        return None
+
+    def callback(physics):
+        for obs in observers:
+            obs.control_step(physics)
+
+    return callback
+
+
+def episode_demonstration(
+    episode: PhysicsEpisode, kind: str, expert: str, seed: int | None, extra: dict | None = None
+) -> Demonstration:
+    """The episode as a demonstration of ``kind`` (``world: physics``), cut after its last
+    visit to the empty table like the symbolic ones."""
+    x, a, r, y = episode.transitions()
+    hits = np.flatnonzero(y == EMPTY_INDEX)
+    if len(hits) == 0:
+        raise DemonstrationError(
+            "the expert never cleared the table on the robot in the steps allowed; give it more steps"
+        )
+    n = int(hits[-1]) + 1
+    return from_transitions(kind, x[:n], a[:n], r[:n], y[:n], expert, "physics", seed, extra)
+
+
+class TrajectoryRecorder:
+    """Observer that records the continuous episode (:class:`lor_sim.recording.Recording`).
+
+    Before each control step it stores the integration state (via the world's
+    ``pre_step`` hook) and the inputs the step will use -- the actuator controls and
+    the sweeper's mocap position -- and marks steps that follow a direct state change
+    (objects placed or parked), which replay must restore rather than integrate.
+    """
+
+    def __init__(self, scene, seed: int, expert: str = "", phase: str = "demonstration"):
+        import mujoco
+
+        self.scene = scene
+        self.world = scene.world
+        self.recording = Recording(
+            model_sha256=scene.model_hash,
+            mujoco_version=mujoco.__version__,
+            control_dt=float(scene.control_timestep),
+            physics_steps_per_control=int(scene.substeps),
+            seed=int(seed),
+            expert=expert,
+            phase=phase,
+        )
+        self.jumps: list[int] = []
+        self._label_before: str | None = None
+
+    def __enter__(self):
+        self.world.pre_step = self._pre_step
+        return self
+
+    def __exit__(self, *exc):
+        self.world.pre_step = None
+        self.recording.observations.append(self.world.get_state())
+        self.recording.jumps = list(self.jumps)
+
+    def _pre_step(self, physics, jumped: bool) -> None:
+        data = self.world.data
+        self.recording.observations.append(self.world.get_state())
+        self.recording.actions.append(np.concatenate([data.ctrl, data.mocap_pos.ravel()]))
+        self.recording.rewards.append(0.0)
+        if jumped:
+            self.jumps.append(len(self.recording.actions) - 1)
+
+    def begin(self, game, step, state, action, reward_so_far):
+        self.recording.begin_primitive(state_index(state), ACTIONS.index(action), game,
+                                       float(reward_vector()[state_index(state)]))
+
+    def control_step(self, physics) -> None:
+        pass
+
+    def end(self, state):
+        self.recording.end_primitive(state_index(state) if state is not None else self.recording.primitive_state[-1])
+
+
+def episode_summary(episode: PhysicsEpisode) -> dict:
+    return {"steps": [asdict(s) for s in episode.steps], "games": episode.games, "faults": episode.faults}

@@ -1,0 +1,125 @@
+"""Replay of a recorded physics episode from its controls (``lor-sim replay``).
+
+The recording's first state is restored, then each control step's inputs (actuator
+controls and the sweeper's mocap position) are applied and integrated; at the steps
+where the episode set the state directly (objects placed or parked, ``jumps``) the
+recorded state is restored instead.  At the end of every primitive the abstract
+state read off the replayed physics must equal the recorded one; the first mismatch
+is reported with its primitive, step and both labels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lor_sim.game.labels import ACTIONS, STATES
+from lor_sim.recording import TrajectoryError, load_trajectory
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    primitives: int
+    steps: int
+    max_state_error: float
+    diverged_at: str | None
+    states: list[str]
+
+
+def replay(path, video: Path | None = None, width: int = 640, height: int = 480, camera: str = "front") -> ReplayResult:
+    """Replay ``path``; with ``video``, also render it (captions from the recording)."""
+    from lor_sim.sim import RecyclingScene
+    from lor_sim.sim.abstraction import AbstractionError
+
+    trajectory = load_trajectory(path)
+    scene = RecyclingScene(seed=0)
+    if trajectory.meta["model_sha256"] != scene.model_hash:
+        raise TrajectoryError(
+            f"{path}: recorded with another scene (model sha256 {trajectory.meta['model_sha256'][:12]}..., "
+            f"this one {scene.model_hash[:12]}...)"
+        )
+    if abs(trajectory.meta["control_dt"] - scene.control_timestep) > 1e-12 or (
+        trajectory.meta["physics_steps_per_control"] != scene.substeps
+    ):
+        raise TrajectoryError(f"{path}: recorded with another control timestep or substep count")
+    world = scene.world
+    nu, nstate = world.model.nu, len(world.get_state())
+    if trajectory.observations.shape[1] != nstate or trajectory.actions.shape[1] != nu + 3 * world.model.nmocap:
+        raise TrajectoryError(
+            f"{path}: state or input size {trajectory.observations.shape[1]}/{trajectory.actions.shape[1]} "
+            f"does not match the scene ({nstate}/{nu + 3 * world.model.nmocap})"
+        )
+    jumps = set(int(j) for j in trajectory.jumps)
+    end_of = {int(e): k for k, e in enumerate(trajectory.primitive_end)}
+    film = _film(scene, trajectory, video, width, height, camera)
+    max_error, diverged, states = 0.0, None, []
+    world.set_state(trajectory.observations[0])
+    try:
+        for t in range(len(trajectory.actions)):
+            if t in jumps:
+                world.set_state(trajectory.observations[t])
+            world.data.ctrl[:] = trajectory.actions[t, :nu]
+            world.data.mocap_pos[:] = trajectory.actions[t, nu:].reshape(-1, 3)
+            if t not in jumps:
+                max_error = max(max_error, float(np.max(np.abs(world.get_state() - trajectory.observations[t]))))
+            if film is not None:
+                film.at(t)
+            world.step(film.control_step if film is not None else None)
+            k = end_of.get(t + 1)
+            if k is not None:
+                try:
+                    label = scene.abstract_state()
+                except AbstractionError as err:
+                    label = f"unreadable ({err})"
+                states.append(label)
+                want = STATES[int(trajectory.primitive_next_state[k])]
+                if label != want and diverged is None:
+                    diverged = (f"primitive {k} ({ACTIONS[int(trajectory.primitive_action[k])]} from "
+                                f"{STATES[int(trajectory.primitive_state[k])]}), step {t}: replay reads {label}, "
+                                f"the recording {want}")
+                    break
+    finally:
+        if film is not None:
+            film.close(ok=diverged is None)
+    return ReplayResult(trajectory.n_primitives, len(trajectory.actions), max_error, diverged, states)
+
+
+class _ReplayFilm:
+    def __init__(self, scene, trajectory, video, width, height, camera):
+        from lor_sim.experiments.video import FilmObserver, video_stride
+        from lor_sim.render.camera import OffscreenRenderer
+        from lor_sim.render.video import VideoWriter
+
+        self.trajectory = trajectory
+        stride, fps = video_stride(scene.control_timestep)
+        self.renderer = OffscreenRenderer(scene.physics, width, height, camera=camera, shadow_size=1024)
+        self.writer = VideoWriter(video, fps)
+        phase = trajectory.meta["phase"] if trajectory.meta["phase"] in ("demonstration", "imitation") else "demonstration"
+        self.observer = FilmObserver(self.renderer, self.writer, stride, phase,
+                                     {name: m.steps for name, m in scene.world.motions.items()})
+        self.starts = {int(s): k for k, s in enumerate(trajectory.primitive_start)}
+
+    def at(self, t: int) -> None:
+        k = self.starts.get(t)
+        if k is not None:
+            tr = self.trajectory
+            self.observer.begin(int(tr.primitive_game[k]), 0, STATES[int(tr.primitive_state[k])],
+                                ACTIONS[int(tr.primitive_action[k])], float(tr.rewards[: t].sum()))
+
+    def control_step(self, physics) -> None:
+        self.observer.control_step(physics)
+
+    def close(self, ok: bool) -> None:
+        try:
+            if ok:
+                self.writer.close()
+            else:
+                self.writer.abort()
+        finally:
+            self.renderer.close()
+
+
+def _film(scene, trajectory, video, width, height, camera):
+    return None if video is None else _ReplayFilm(scene, trajectory, video, width, height, camera)
