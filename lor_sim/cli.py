@@ -126,7 +126,7 @@ def cmd_record_demo(args: argparse.Namespace) -> None:
 
         demo = record_demonstration(args.expert, args.kind, args.seed, args.steps, suboptimal_prob=args.suboptimal_prob)
     else:
-        from lor_sim.experiments.physics_demo import record_physics_demonstration
+        from lor_sim.experiments.demo import record_physics_demonstration
 
         demo = record_physics_demonstration(
             args.expert, args.kind, args.seed, args.steps, args.suboptimal_prob, trajectory_path=trajectory
@@ -232,7 +232,12 @@ def cmd_estimate_model(args: argparse.Namespace) -> None:
     from lor_sim.experiments.estimate_model import estimate_model
 
     out = _writable(args.json)
-    data = estimate_model(rollouts=args.rollouts, seed=args.seed, workers=args.workers, progress=not args.no_progress)
+    checkpoint = args.checkpoint or (None if out is None else f"{out}.partial.json")
+    if args.resume and checkpoint is None:
+        raise CLIError("--resume needs the checkpoint of the interrupted run: give --json PATH or --checkpoint PATH")
+    checkpoint = _writable(checkpoint)
+    data = estimate_model(rollouts=args.rollouts, seed=args.seed, workers=args.workers,
+                          progress=not args.no_progress, checkpoint=checkpoint, resume=args.resume)
     agreement = data["agreement"]
     print(
         f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game; "
@@ -242,6 +247,8 @@ def cmd_estimate_model(args: argparse.Namespace) -> None:
         print(f"  {action}: {rate:.3f}")
     if out is not None:
         _emit_json(data, out)
+    if checkpoint is not None:
+        checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
 
 
 def cmd_render(args: argparse.Namespace) -> None:
@@ -339,7 +346,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--workers", type=positive_int, default=1)
     p.add_argument("--json", metavar="PATH")
-    p.add_argument("--resume", action="store_true")
+    p.add_argument("--checkpoint", metavar="PATH",
+                   help="partial results, rewritten after every state-action pair (default: PATH.partial.json "
+                        "beside --json; removed when the run completes)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted run from its checkpoint (same rollouts and seed)")
     p.add_argument("--no-progress", action="store_true")
 
     p = add("render", cmd_render, "render the robot following a policy to an MP4")

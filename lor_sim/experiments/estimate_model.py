@@ -12,12 +12,17 @@ Rollout ``(x, a, k)`` draws its jitter from ``SeedSequence([seed, x, a, k])``, s
 result is the same whatever the number of worker processes.  A rollout that
 faults (divergence, or an end state with no honest label) counts in ``faults``
 and towards no outcome.
+
+The 96 pairs are the units of :func:`lor_sim.experiments.runner.run_units`: with a
+``checkpoint`` path the outcomes so far are rewritten atomically after every pair,
+and ``resume=True`` reads them back and plays only the missing pairs, so an
+interrupted run resumed gives the same JSON as an uninterrupted one.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
-import multiprocessing
+import functools
+from pathlib import Path
 
 import numpy as np
 
@@ -52,8 +57,28 @@ def _rollout_batch(seed: int, x: int, a: int, rollouts: int) -> tuple[int, int, 
     return x, a, results
 
 
+def pair_key(x: int, a: int) -> str:
+    """The runner's key of the unit that plays action ``a`` from state ``x``: ``"x,a"``."""
+    return f"{x},{a}"
+
+
+def _rollout_unit(seed: int, rollouts: int, key: str) -> list[int]:
+    """One runner unit: the outcomes of pair ``key`` (module level: sent to workers)."""
+    x, a = (int(part) for part in key.split(","))
+    return _rollout_batch(seed, x, a, rollouts)[2]
+
+
+def checkpoint_signature(rollouts: int, seed: int) -> dict:
+    """What a checkpoint must match to be resumed: rollouts, seed and the scene's hash."""
+    from lor_sim.sim.world import asset_hash
+
+    return {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed),
+            "model_hash": asset_hash()}
+
+
 def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
-                   progress: bool = True) -> dict:
+                   progress: bool = True, checkpoint: str | Path | None = None,
+                   resume: bool = False) -> dict:
     """Runs every state x action ``rollouts`` times and tallies the physics outcomes.
 
     Returns the JSON-ready dict ``{"rollouts", "counts": [a][x][y], "P": [a][x][y],
@@ -61,6 +86,11 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     {"TL": f, ...}, "faults", "mismatches", "jitter_m", "seed", "mujoco_version",
     "model_hash"}``.  ``success_rate`` is the fraction of the non-empty rollouts
     whose outcome is the symbolic one.
+
+    ``checkpoint``: a JSON file rewritten atomically after every pair with the
+    outcomes so far; with ``resume=True`` a checkpoint of the same rollouts, seed
+    and scene is read back and only the missing pairs are played (one of another
+    run raises :class:`~lor_sim.experiments.runner.CheckpointError`).
     """
     if rollouts < 1:
         raise ValueError(f"rollouts must be at least 1, got {rollouts}")
@@ -69,35 +99,27 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
 
     import mujoco
 
-    jobs = [(seed, x, a, rollouts) for x in range(N_STATES) for a in range(N_ACTIONS)]
+    from lor_sim.experiments.runner import CheckpointError, run_units
+
+    keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
+    outcomes = run_units(
+        keys, functools.partial(_rollout_unit, seed, rollouts), workers=workers,
+        checkpoint=None if checkpoint is None else Path(checkpoint),
+        signature=checkpoint_signature(rollouts, seed), resume=resume, progress=progress,
+        description="estimate-model")
     counts = np.zeros((N_ACTIONS, N_STATES, N_STATES), dtype=int)
     faults = np.zeros((N_ACTIONS, N_STATES), dtype=int)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(jobs) * rollouts, desc="estimate-model", unit="rollout")
-
-    def tally(result):
-        x, a, outcomes = result
-        for y in outcomes:
+    for key, results in outcomes.items():
+        x, a = (int(part) for part in key.split(","))
+        if not isinstance(results, list) or len(results) != rollouts or any(
+                type(y) is not int or not -1 <= y < N_STATES for y in results):
+            raise CheckpointError(f"{checkpoint}: unit {key!r} should hold {rollouts} outcomes in "
+                                  f"-1..{N_STATES - 1}, holds {results!r}; delete it to start afresh")
+        for y in results:
             if y < 0:
                 faults[a, x] += 1
             else:
                 counts[a, x, y] += 1
-        if bar is not None:
-            bar.update(len(outcomes))
-
-    if workers <= 1:
-        for job in jobs:
-            tally(_rollout_batch(*job))
-    else:
-        context = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
-            for result in pool.map(_rollout_batch, *zip(*jobs)):
-                tally(result)
-    if bar is not None:
-        bar.close()
 
     totals = counts.sum(axis=2, keepdims=True)
     P = np.divide(counts, totals, out=np.zeros(counts.shape), where=totals > 0)

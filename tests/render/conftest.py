@@ -11,23 +11,7 @@ import os
 
 import pytest
 
-from lor_sim.render.backend import INSTALL_HINT, available_backends
-
-NO_GL = not os.environ.get("MUJOCO_GL") and not available_backends()
-
-NO_GL_REASON = (
-    "no offscreen GL backend here (neither EGL nor OSMesa loads, MUJOCO_GL unset): " + INSTALL_HINT
-)
-
-
-def pytest_collection_modifyitems(config, items):
-    """Skip the tests marked ``render`` where no GL backend exists, saying why."""
-    if not NO_GL:
-        return
-    skip = pytest.mark.skip(reason=NO_GL_REASON)
-    for item in items:
-        if item.get_closest_marker("render") is not None:
-            item.add_marker(skip)
+from tests.conftest import NO_GL, NO_GL_REASON  # noqa: F401  (the skip rule lives there)
 
 # A floor, a light that casts shadows, two named cameras and three objects like the
 # game's (a box, a large ball and a small ball on a free joint that falls when stepped).

@@ -1,0 +1,131 @@
+"""The physics-estimated transition model, cached in a file (``reproduce --world physics``).
+
+Where a method of the paper assumes the model is known (Method 4.1.1's ``Q0``, the
+world a model-based learner samples, Method 4.2.1 with value iteration, Method 4.2.2
+with a model), the physics experiments use ``P[a, x, y]`` estimated from the robot by
+:func:`lor_sim.experiments.estimate_model.estimate_model`, never the game's rules.
+
+The estimate costs ``96 x rollouts`` primitives (about 45 s for the default 20
+rollouts on two processes), so it is kept in a JSON file: ``estimate_model``'s whole
+output.  A cached file is used only when its *signature* -- rollout count, seed and
+``model_hash`` (sha256 of the scene's XML, :func:`lor_sim.sim.asset_hash`) -- matches
+the request; otherwise the model is estimated again and the file rewritten
+atomically.  Editing the scene therefore invalidates every cache.
+
+Pairs whose rollouts all faulted have no outcome: their row of ``P`` is made a
+self-loop ("the action changed nothing"), the game's own rule for an action that
+does nothing, so every row is a distribution a learner can sample.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from lor_sim.io import atomic_write_json
+
+DEFAULT_ROLLOUTS = 20
+"""Physics rollouts per state and action behind the cached model."""
+DEFAULT_CACHE_DIR = Path("renders/physics")
+SIGNATURE_FIELDS = ("rollouts", "seed", "model_hash")
+
+
+def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: Path = DEFAULT_CACHE_DIR) -> Path:
+    """``renders/physics/model_K{rollouts}_seed{seed}.json``."""
+    return Path(folder) / f"model_K{rollouts}_seed{seed}.json"
+
+
+def model_signature(rollouts: int, seed: int) -> dict:
+    """What a cached model must match to be reused: rollouts, seed and the scene's hash."""
+    from lor_sim.sim.world import asset_hash
+
+    return {"rollouts": int(rollouts), "seed": int(seed), "model_hash": asset_hash()}
+
+
+@dataclass(frozen=True)
+class PhysicsModel:
+    """``P[a, x, y]`` estimated from the robot, with ``estimate_model``'s report.
+
+    ``rebuilt`` says whether this call estimated it (else it was read from ``path``);
+    ``seconds`` is the time the call took (estimate or read).
+    """
+
+    P: np.ndarray
+    data: dict
+    path: Path
+    rebuilt: bool
+    seconds: float
+
+    @property
+    def signature(self) -> dict:
+        return {k: self.data[k] for k in SIGNATURE_FIELDS}
+
+    def summary(self) -> dict:
+        """The JSON-ready description a table carries (no counts, no timing)."""
+        out = {**self.signature, "path": str(self.path)}
+        for key in ("agreement", "per_action_success", "mismatches"):
+            if key in self.data:
+                out[key] = self.data[key]
+        if "faults" in self.data:
+            out["faulted_rollouts"] = int(np.sum(self.data["faults"]))
+        return out
+
+
+def sampleable_model(P: np.ndarray) -> np.ndarray:
+    """``P`` with every all-zero row (no outcome observed) replaced by a self-loop."""
+    P = np.array(P, dtype=float)
+    empty = P.sum(axis=2) == 0
+    a, x = np.nonzero(empty)
+    P[a, x, x] = 1.0
+    return P
+
+
+def _read_cache(path: Path, signature: dict) -> dict | None:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    if not isinstance(data, dict) or "P" not in data:
+        return None
+    if any(data.get(k) != v for k, v in signature.items()):
+        return None
+    return data
+
+
+def load_or_estimate_model(
+    path: Path | None = None,
+    rollouts: int = DEFAULT_ROLLOUTS,
+    seed: int = 0,
+    workers: int = 1,
+    progress: bool = True,
+    estimate: Callable[..., dict] | None = None,
+) -> PhysicsModel:
+    """The physics model of ``rollouts`` rollouts per pair from ``seed``, cached at ``path``.
+
+    ``path`` defaults to :func:`default_model_path`.  The cache is reused only when
+    its rollouts, seed and model hash match (module docstring); otherwise
+    ``estimate(rollouts=, seed=, workers=, progress=)`` (default
+    :func:`~lor_sim.experiments.estimate_model.estimate_model`) runs and the file is
+    rewritten atomically.
+    """
+    if estimate is None:
+        from lor_sim.experiments.estimate_model import estimate_model as estimate
+    path = default_model_path(rollouts, seed) if path is None else Path(path)
+    start = time.perf_counter()
+    signature = model_signature(rollouts, seed)
+    data = _read_cache(path, signature)
+    rebuilt = data is None
+    if rebuilt:
+        data = estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress)
+        for key, value in signature.items():
+            if data.get(key) != value:
+                raise ValueError(f"estimate_model returned {key} = {data.get(key)!r}, asked for {value!r}")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_json(path, data)
+    P = sampleable_model(np.asarray(data["P"], dtype=float))
+    return PhysicsModel(P, data, path, rebuilt, time.perf_counter() - start)

@@ -1,0 +1,414 @@
+"""The physics reproduction as Markdown: paper, symbolic and physics side by side.
+
+:func:`report_physics` (``lor-sim reproduce all --world physics``) runs every part of
+:mod:`lor_sim.experiments.physics_tables` once -- the model, one batch of physics
+demonstrations for all tables, Table 1 two ways, Tables 2-3 with their robot games --
+plus the symbolic tables, and writes ``report.md``, ``report.json`` and the figures
+into the output folder.  The "differences" section is generated from the numbers:
+every sentence in it is a comparison the code made, never a fixed claim.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from lor_sim.experiments.figures import FIGURE_OF_METHOD
+from lor_sim.experiments.known_task import PAPER_TABLE1, KnownTaskResults, mean_ci95
+from lor_sim.experiments.learn import true_optimal_mask
+from lor_sim.experiments.physics_tables import (
+    EXPERTS,
+    GAMMA,
+    TABLE3_COLUMNS,
+    PhysicsSettings,
+    Timings,
+    physics_model,
+    physics_optimal_mask,
+    record_demonstrations,
+    table1_physics,
+    tables23_physics,
+)
+from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, action_index
+from lor_sim.game.rules import NON_EMPTY_STATES, transition_matrix
+from lor_sim.io import atomic_path, atomic_write_json, atomic_write_text
+from lor_sim.lor.known_task import METHODS
+
+PAPER_OF = {"table2": "PAPER_TABLE2", "table3": "PAPER_TABLE3"}
+
+
+def _pct(v: float) -> str:
+    return f"{100 * v:.1f} %"
+
+
+def _cell(c: dict) -> str:
+    lo, hi = c["ci95"]
+    return f"{_pct(c['mean'])} [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def _name(method: str) -> str:
+    return "Pure RL" if method == "pure-rl" else f"Method {method}"
+
+
+# ------------------------------------------------------------------ Table 1
+
+
+def table1_markdown(data: dict) -> str:
+    """Per expert: paper | symbolic | physics model | physics direct | agreement."""
+    direct = data.get("physics_direct")
+    s = data["settings"]["physics"]
+    lines = [
+        f"Table 1 on the robot: % of the {data['steps']} learning steps at the goal (empty table), mean "
+        f"[95% CI].  Symbolic: {data['symbolic']['seeds']} runs on the game's model.  Physics model: "
+        f"{data['seeds']} runs on the model estimated from {s['rollouts']} physics rollouts per pair, "
+        f"demonstrations from a pool of {s['demo_pool']} physics demonstrations per expert.  Physics direct: "
+        + (f"{direct['seeds']} runs per cell learning on the robot, every step a primitive." if direct
+           else "not run (--physics-seeds 0)."),
+    ]
+    for expert in EXPERTS:
+        lines += ["", f"**{expert} demonstration**", "",
+                  "| | paper | symbolic | physics model | physics direct | agree (direct - model [95% CI]) |",
+                  "|---|---|---|---|---|---|"]
+        for m in METHODS:
+            row = [_name(m), _pct(PAPER_TABLE1[m][expert]), _cell(data["symbolic"]["rows"][m][expert]),
+                   _cell(data["rows"][m][expert])]
+            if direct:
+                row.append(_cell(direct["rows"][m][expert]))
+                a = data["agreement"][m][expert]
+                if a["agree"] is None:
+                    row.append("n/a (one run)")
+                else:
+                    lo, hi = a["difference_ci95"]
+                    row.append(f"{'yes' if a['agree'] else '**no**'} ({100 * a['difference']:+.1f} "
+                               f"[{100 * lo:+.1f}, {100 * hi:+.1f}])")
+            else:
+                row += ["", ""]
+            lines.append("| " + " | ".join(row) + " |")
+        lines.append(f"| ceiling (optimal policy, long run) | | {_pct(data['symbolic_ceiling'])} | "
+                     f"{_pct(data['ceiling'])} | {_pct(data['ceiling'])} | |")
+    if direct:
+        total = sum(direct["faults"].values())
+        lines += ["", f"Physics faults during the direct runs: {total} in "
+                      f"{direct['seeds'] * (2 * len(METHODS) - 1) * data['steps']} primitives."]
+    pool = data["demo_pool"]
+    lines += ["", "Demonstration pool: " + "; ".join(
+        f"{e} {p['size']} demonstrations, {p['mean_length']:.1f} steps on average, {p['faults']} faults"
+        for e, p in pool.items()) + "."]
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ Tables 2 and 3
+
+
+def policy_markdown(name: str, data: dict, symbolic: dict) -> str:
+    """States x (paper, symbolic, physics) per column, non-optimal actions in bold and
+    counted; then each physics policy on the robot beside the expert."""
+    from lor_sim.experiments import reproduce as R
+
+    paper = getattr(R, PAPER_OF[name])
+    columns = list(paper)
+    mask = true_optimal_mask(GAMMA)
+
+    def cell(x: int, action: str) -> str:
+        return action if mask[x, action_index(action)] else f"**{action}**"
+
+    def actions(table: dict, c: str) -> list[str]:
+        return [table[c][s] for s in STATES]
+
+    title = ("Table 2: Method 4.2.1 (goal-state reward, value iteration on the physics-estimated model)"
+             if name == "table2" else
+             f"Table 3: Method 4.2.2 (Bayesian IRL, alpha = {data['settings']['alpha']:g}, "
+             f"{data['settings']['n_steps']} PolicyWalk steps; optimal/suboptimal with the physics-estimated model, "
+             "no-model with the model estimated from the demonstration)")
+    header = "| state | " + " | ".join(f"{c}: paper | symbolic | physics" for c in columns) + " |"
+    lines = [title + ", from physics demonstrations.", "", header, "|---|" + "---|" * (3 * len(columns))]
+    for x, label in enumerate(STATES):
+        cells = [f"{cell(x, paper[c][x])} | {cell(x, symbolic[c][label])} | {cell(x, data[c][label])}"
+                 for c in columns]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    counts = []
+    for c in columns:
+        n = [sum(not mask[x, action_index(a)] for x, a in enumerate(acts))
+             for acts in (paper[c], actions(symbolic, c), actions(data, c))]
+        counts.append(" | ".join(str(v) for v in n))
+    lines.append("| non-optimal | " + " | ".join(counts) + " |")
+    lines += ["", "Bold: not optimal for the true task (the paper's bold).  Physics demonstrations visit "
+              + ", ".join(f"{c} {data['coverage'][c]}/16" for c in columns) + " states."]
+    lines += ["", robot_markdown(data["robot"], data["robot"]["expert"]["games"])]
+    return "\n".join(lines)
+
+
+def robot_markdown(robot: dict, games: int) -> str:
+    lines = [f"On the robot, {games} games from the same starts per policy (at most the step limit each):", "",
+             "| policy | cleared | mean steps per cleared game | steps beyond the expert's (same games) | faults |",
+             "|---|---|---|---|---|"]
+    for name, s in robot.items():
+        steps = "-" if s["mean_steps"] is None else f"{s['mean_steps']:.2f}"
+        extra = "-" if s.get("extra_steps") is None else f"{s['extra_steps']:+.2f}"
+        lines.append(f"| {name} | {_pct(s['success_rate'])} | {steps} | {extra} | {s['faults']} |")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ figures
+
+
+def write_physics_figures(out_dir: Path, symbolic: KnownTaskResults, model: KnownTaskResults,
+                          direct: KnownTaskResults | None) -> list[Path]:
+    """Figs. 3-6 in each world: per method, panels symbolic | physics model | physics direct,
+    each the mean total reward (95% band) of the method against pure RL, optimal demonstration."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    worlds = [("symbolic", symbolic), ("physics model", model)] + ([("physics direct", direct)] if direct else [])
+    paths = []
+    for method, number in FIGURE_OF_METHOD.items():
+        fig, axes = plt.subplots(1, len(worlds), figsize=(4.2 * len(worlds), 3.8), dpi=100, sharey=True)
+        for ax, (world, results) in zip(np.atleast_1d(axes), worlds):
+            t = np.arange(1, results.steps + 1)
+            for name, colour in (("pure-rl", "tab:gray"), (method, "tab:blue")):
+                mean, lo, hi = mean_ci95(results.total_reward[(name, "optimal")], axis=0)
+                ax.plot(t, mean, color=colour, label=_name(name), linewidth=1.6)
+                ax.fill_between(t, lo, hi, color=colour, alpha=0.25, linewidth=0)
+            ax.set_title(f"{world} ({results.seeds} runs)", fontsize=10)
+            ax.set_xlabel("learning step")
+            ax.grid(alpha=0.3)
+        np.atleast_1d(axes)[0].set_ylabel("total reward")
+        np.atleast_1d(axes)[0].legend(loc="upper left")
+        fig.suptitle(f"Fig. {number}: Method {method}, optimal demonstration", fontsize=11)
+        fig.tight_layout()
+        path = out_dir / f"figure{number}_method_{method.replace('.', '_')}_physics.png"
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format="png")
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+# ------------------------------------------------------------------ differences
+
+
+def _se(cell: dict) -> float:
+    lo, hi = cell["ci95"]
+    return (hi - lo) / (2 * 1.96)
+
+
+def _diff(a: dict, b: dict) -> tuple[float, float, float]:
+    """``b - a`` and its 95% interval, treating the cells as independent (conservative
+    under the common random numbers that make them positively correlated)."""
+    d = b["mean"] - a["mean"]
+    half = 1.96 * float(np.hypot(_se(a), _se(b)))
+    return d, d - half, d + half
+
+
+def model_differences(P: np.ndarray) -> dict:
+    """How the physics-estimated model departs from the game's: largest gap on the 90
+    non-empty pairs, and the restart distribution's total-variation distance from uniform."""
+    game = transition_matrix()
+    rows = list(NON_EMPTY_STATES)
+    restart = P[:, EMPTY_INDEX, :].mean(axis=0)
+    return {"max_gap_non_empty": float(np.abs(P[:, rows] - game[:, rows]).max()),
+            "restart_tv_from_uniform": float(0.5 * np.abs(restart - game[0, EMPTY_INDEX]).sum())}
+
+
+def table1_differences(data: dict, P: np.ndarray) -> list[str]:
+    out = []
+    worlds = [("physics model", data["rows"])]
+    if data.get("physics_direct"):
+        worlds.append(("physics direct", data["physics_direct"]["rows"]))
+    for world, rows in worlds:
+        for expert in EXPERTS:
+            pure = rows["pure-rl"][expert]
+            above, flat, below = [], [], []
+            for m in METHODS[1:]:
+                d, lo, hi = _diff(pure, rows[m][expert])
+                (above if lo > 0 else below if hi < 0 else flat).append(f"{m} ({100 * d:+.1f})")
+            text = f"**Table 1, {world}, {expert} demonstration.** "
+            text += (f"Above pure RL beyond the 95% interval: {', '.join(above)}. " if above else
+                     "No method is above pure RL beyond the 95% interval. ")
+            if flat:
+                text += f"Within the interval of pure RL: {', '.join(flat)}" + (
+                    f" -- {data['physics_direct']['seeds']} runs per cell resolve only gaps of about "
+                    f"{100 * 1.96 * np.hypot(_se(pure), _se(pure)):.0f} points. " if world == "physics direct"
+                    else ". ")
+            if below:
+                text += f"Below pure RL: {', '.join(below)}. "
+            out.append(text.strip())
+    gaps = model_differences(P)
+    sym = data["symbolic"]["rows"]
+    diffs = [(m, e, *_diff(sym[m][e], data["rows"][m][e])) for m in METHODS for e in EXPERTS]
+    outside = [f"{m}/{e} ({100 * d:+.1f})" for m, e, d, lo, hi in diffs if lo > 0 or hi < 0]
+    text = (f"**Physics model against symbolic.** The physics-estimated model differs from the game's by at most "
+            f"{gaps['max_gap_non_empty']:.3f} in any probability of a non-empty state (mode matches "
+            f"{data['model']['agreement']['mode_matches']}/{data['model']['agreement']['pairs']}, primitive "
+            f"success rate {data['model']['agreement']['success_rate']:.3f}), and its restart distribution is "
+            f"{gaps['restart_tv_from_uniform']:.3f} (total variation) from uniform, being sampled from "
+            f"{6 * data['model']['rollouts']} restarts.  The ceiling moves from {_pct(data['symbolic_ceiling'])} "
+            f"to {_pct(data['ceiling'])}.  ")
+    text += ("Cells whose difference from the symbolic cell leaves its 95% interval: " + ", ".join(outside) +
+             " -- the learners see the same exploration draws in both (the same learner streams), so the gap "
+             "comes from the model's sampled restarts and from demonstrations recorded on the robot"
+             " (a pool of " + str(data["settings"]["physics"]["demo_pool"]) + " reused across runs) instead of "
+             "one per run." if outside else
+             "Every cell lies within the 95% interval of its symbolic counterpart: the robot's primitives do "
+             "what the game's rules say, so the model-based learner meets the same world.")
+    out.append(text)
+    if data.get("agreement"):
+        disagree = [(m, e, a) for m in METHODS for e in EXPERTS if (a := data["agreement"][m][e])["agree"] is False]
+        faults = sum(data["physics_direct"]["faults"].values())
+        if disagree:
+            cells = ", ".join(f"{m}/{e} ({100 * a['difference']:+.1f} points)" for m, e, a in disagree)
+            text = (f"**Direct physics learning against the physics model.** The difference's 95% interval "
+                    f"excludes 0 in {len(disagree)} of {2 * len(METHODS)} cells: {cells}.  ")
+            lower = [a for _, _, a in disagree if a["difference"] < 0]
+            text += (f"On the robot the learner reached the goal less often there; {faults} physics faults "
+                     "(each restarts the game, a step with no progress) and states left by earlier motions, "
+                     "which the model's clean arranged starts never show, are what the model leaves out."
+                     if lower else
+                     "On the robot the learner did better there than on the model; with "
+                     f"{data['physics_direct']['seeds']} runs a cell's interval is wide and a few of "
+                     f"{2 * len(METHODS)} cells are expected to fall outside by chance (1 in 20 each).")
+        else:
+            text = (f"**Direct physics learning against the physics model.** All {2 * len(METHODS)} cells agree "
+                    f"(the difference's 95% interval contains 0), with {faults} physics faults in the direct runs: "
+                    "learning on the robot and learning on the model estimated from it give the same Table 1.")
+        out.append(text)
+    paper_gap = [(m, e, data["rows"][m][e]["mean"] - PAPER_TABLE1[m][e]) for m in METHODS for e in EXPERTS]
+    biggest = max(paper_gap, key=lambda g: abs(g[2]))
+    out.append(f"**Against the paper.** The physics-model cells are within {100 * max(abs(g[2]) for g in paper_gap):.1f} "
+               f"points of the paper's (largest gap: {biggest[0]}/{biggest[1]}, {100 * biggest[2]:+.1f}); the "
+               "paper's own schedule, step sizes and demonstration lengths are unknown (see the symbolic report).")
+    return out
+
+
+def _explain_state(x: int, ours: str, sym: str, P: np.ndarray, data: dict, column: str) -> str:
+    true_mask, phys_mask = true_optimal_mask(GAMMA), physics_optimal_mask(P)
+    label = STATES[x]
+    a, b = action_index(ours), action_index(sym)
+    if true_mask[x, a] and true_mask[x, b]:
+        return f"{label}: {ours} for {sym}, both optimal (a tie the physics model's values break differently)"
+    if not true_mask[x, a] and phys_mask[x, a]:
+        return f"{label}: {ours} for {sym}, optimal under the physics-estimated model though not in the game"
+    if label in data.get("uncovered", {}).get(column, []):
+        return f"{label}: {ours} for {sym}, a state the physics demonstration never shows"
+    if not true_mask[x, a]:
+        return f"{label}: {ours} (non-optimal) for {sym}, the action the inferred reward favours there"
+    return f"{label}: {ours} (optimal) for {sym} (non-optimal)"
+
+
+def policy_differences(name: str, data: dict, symbolic: dict, P: np.ndarray) -> list[str]:
+    from lor_sim.experiments import reproduce as R
+
+    paper = getattr(R, PAPER_OF[name])
+    out = []
+    for column in paper:
+        diff = [x for x, s in enumerate(STATES) if data[column][s] != symbolic[column][s]]
+        n_phys, n_paper = len(data["non_optimal"][column]), sum(
+            not true_optimal_mask(GAMMA)[x, action_index(a)] for x, a in enumerate(paper[column]))
+        text = (f"**{name.title().replace('table', 'Table ')}, {column}.** Physics policy: {n_phys} non-optimal "
+                f"states (paper {n_paper}).  ")
+        if diff:
+            text += "It differs from the symbolic policy in " + "; ".join(
+                _explain_state(x, data[column][STATES[x]], symbolic[column][STATES[x]], P, data, column)
+                for x in diff) + ".  "
+        else:
+            text += "It is the symbolic policy, state for state.  "
+        robot, expert = data["robot"][column], data["robot"]["expert"]
+        text += f"On the robot it cleared {_pct(robot['success_rate'])} of {robot['games']} games"
+        if robot["mean_steps"] is not None:
+            text += f" in {robot['mean_steps']:.2f} steps on average (expert {expert['mean_steps']:.2f})"
+        extra = robot.get("extra_steps")
+        if extra is not None and abs(extra) < 1e-9 and robot["success_rate"] >= expert["success_rate"]:
+            text += ": as fast as the expert in every game both cleared."
+        elif extra is not None:
+            slow = [g[0] for g, e in zip(robot["per_game"], expert["per_game"]) if g[2] and e[2] and g[1] > e[1]]
+            text += (f": {extra:+.2f} steps per game against the expert"
+                     + (f", slower from {', '.join(sorted(set(slow)))}" if slow else "") + ".")
+        else:
+            text += "."
+        if robot["success_rate"] < 1:
+            stuck = sorted({g[0] for g in robot["per_game"] if not g[2]})
+            text += f"  Not cleared from {', '.join(stuck)} within the step limit"
+            text += (" (a loop: its action there changes nothing)." if n_phys else ".")
+        out.append(text)
+    return out
+
+
+# ------------------------------------------------------------------ the report
+
+
+def _strip_timings(obj):
+    if isinstance(obj, dict):
+        return {k: _strip_timings(v) for k, v in obj.items() if k != "timings"}
+    return obj
+
+
+def timings_markdown(seconds: dict) -> str:
+    lines = ["| part | wall seconds |", "|---|---|"]
+    lines += [f"| {k} | {v:.1f} |" for k, v in seconds.items()]
+    return "\n".join(lines)
+
+
+def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
+    """Everything in ``settings.out_dir``: ``report.md``, ``report.json`` and Figs. 3-6."""
+    import time
+
+    from lor_sim.experiments import reproduce as R
+
+    start = time.perf_counter()
+    out_dir = Path(settings.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    timings = Timings()
+    with timings.part("model"):
+        model = physics_model(settings)
+    with timings.part("demonstrations"):
+        demos = record_demonstrations(settings)
+    data1, model_results, direct_results, symbolic_results = table1_physics(settings, model, demos, timings)
+    tables = tables23_physics(settings, model, demos, timings=timings)
+    with timings.part("tables23_symbolic"):
+        symbolic2, md2_sym = R.table2(seed=settings.seed)
+        symbolic3, md3_sym = R.table3(seed=settings.seed, n_steps=settings.birl_steps)
+    with timings.part("figures"):
+        figures = write_physics_figures(out_dir, symbolic_results, model_results, direct_results)
+    timings.seconds["total"] = time.perf_counter() - start
+    differences = (table1_differences(data1, model.P) + policy_differences("table2", tables["table2"], symbolic2, model.P)
+                   + policy_differences("table3", tables["table3"], symbolic3, model.P))
+    m = model.data
+    model_md = (f"Model: {m['rollouts']} physics rollouts per state and action from seed {m['seed']} "
+                f"({'estimated now' if model.rebuilt else 'read from the cache'} {model.path}, scene hash "
+                f"{m['model_hash'][:12]}...): {m['agreement']['mode_matches']}/{m['agreement']['pairs']} pairs' "
+                f"most frequent outcome is the game's, primitive success rate {m['agreement']['success_rate']:.3f}, "
+                f"{int(np.sum(m.get('faults', 0)))} faulted rollouts.")
+    sections = [
+        "# lor_sim: the paper's experiments on the physics robot",
+        "Paper, symbolic game and simulated robot side by side.  Demonstrations are played by the expert "
+        "on the robot; where a method assumes the model is known it uses the model estimated from physics "
+        "rollouts; Table 1 also learns directly on the robot, and every policy of Tables 2-3 is played there.",
+        model_md,
+        "## Table 1: known task (Methods 4.1.1-4.1.4)\n\n" + table1_markdown(data1),
+        "## Figures 3-6: total reward during learning, optimal demonstration\n\n"
+        + "\n".join(f"![{p.stem}]({p.name})" for p in figures),
+        "## Table 2: Method 4.2.1\n\n" + policy_markdown("table2", tables["table2"], symbolic2),
+        "## Table 3: Method 4.2.2\n\n" + policy_markdown("table3", tables["table3"], symbolic3),
+        "## Differences, and why\n\n" + "\n".join(f"* {d}" for d in differences),
+        f"## Timings ({settings.n_workers} worker processes)\n\n" + timings_markdown(timings.seconds),
+    ]
+    data = {"world": "physics", "settings": settings.describe(), "model": model.summary(), "table1": data1,
+            "table2": tables["table2"], "table3": tables["table3"],
+            "symbolic": {"table2": symbolic2, "table3": symbolic3}, "differences": differences,
+            "figures": [p.name for p in figures], "timings": dict(timings.seconds), "workers": settings.n_workers}
+    atomic_write_json(out_dir / "report.json", data)
+    path = out_dir / "report.md"
+    atomic_write_text(path, "\n\n".join(sections) + "\n")
+    return path, data
+
+
+def comparable(data: dict) -> str:
+    """The report's JSON without timings and worker count (what must not depend on them)."""
+    stripped = _strip_timings(data)
+    stripped.pop("workers", None)
+    return json.dumps(stripped, sort_keys=True)

@@ -1,0 +1,674 @@
+"""The paper's Tables 1-3 with the physics robot as the world (``reproduce --world physics``).
+
+The symbolic experiments (:mod:`lor_sim.experiments.known_task`,
+:mod:`lor_sim.experiments.reproduce`) run again with three things taken from the
+robot instead of the game's rules:
+
+* **demonstrations** are played by the expert on the robot
+  (:func:`lor_sim.experiments.physics_episodes.play`), every action a primitive;
+* **the model**, wherever a method assumes it is known (4.1.1's ``Q0``, the world of
+  the model-based learner, 4.2.1 with value iteration, 4.2.2's "optimal" and
+  "suboptimal" columns), is ``P[a, x, y]`` estimated from physics rollouts
+  (:mod:`lor_sim.experiments.physics_model`, cached); the reward is the game's true
+  ``r(x)`` (the known task of §4.1);
+* **learning and execution** happen on the robot itself: Table 1's direct learners
+  run Q-learning against the physics, and Tables 2-3's policies are played there.
+
+Table 1 runs each learner two ways:
+
+* *physics model* -- ``seeds`` runs (default 1000) of vectorised Q-learning on the
+  physics-estimated ``P``.  Recording 2 x 1000 physics demonstrations would take an
+  hour, so a *pool* of ``K`` physics demonstrations per expert is recorded (``K`` =
+  ``--physics-seeds``, or 20 when that is 0) and run ``i`` learns from demonstration
+  ``i mod K``.  Run ``i``'s learner stream is the symbolic table's
+  ``SeedSequence([seed, i]).spawn(2)[1]``.
+* *physics direct* -- ``physics_seeds`` runs per cell (default 20), each 200
+  primitives on a fresh :class:`~lor_sim.sim.RecyclingScene`: ``Q0`` from pool
+  demonstration ``i``, then :func:`~lor_sim.mdp.qlearning.q_learning_env` with
+  ``step(a)`` = execute the primitive, return (next state, ``r(x)`` of the state
+  acted in).  The learner uses the same stream as model run ``i`` (same start state,
+  same exploration coins: common random numbers across the two worlds).  A physics
+  fault restarts the scene; the learner sees the restarted state as the next state,
+  and the fault is counted.
+* *agreement*: per cell, whether the two 95% intervals overlap and whether the
+  interval of the difference of means (normal approximation, unequal variances)
+  contains 0 -- the latter is the verdict reported as "agree".
+
+Pure RL sees no demonstration: as in the symbolic table, one set of runs serves both
+columns.
+
+Random streams (all from ``--seed``): pool demonstration ``i`` -- scene and expert
+from ``SeedSequence([seed, i, 1]).spawn(2)`` (the same for both experts); direct
+run ``i`` -- scene ``SeedSequence([seed, i, 2])``; robot game ``g`` -- scene
+``SeedSequence([seed, 3, g])``, the same start and jitter for every policy; Tables
+2-3's demonstrations -- those of ``lor-sim record-demo --world physics --seed
+seed+k --steps 300`` (``k`` = 0 optimal, 1 suboptimal).
+
+Every piece of physics work is one unit of :func:`lor_sim.experiments.runner.run_units`
+(keys ``pool/<expert>/<i>``, ``table/<expert>``, ``<method>/<expert>/<i>``,
+``<policy>/<game>``), seeded from its key only, so the results are the same for any
+``--workers`` and an interrupted run continues with ``--resume`` from the checkpoints
+``partial_*.json`` in the output folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import hashlib
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from lor_sim.experiments.known_task import (
+    PAPER_TABLE1,
+    KnownTaskResults,
+    learn_batch,
+    mean_ci95,
+    run_streams,
+)
+from lor_sim.experiments.learn import BIRL_DEFAULTS, non_optimal_states, policy_dict
+from lor_sim.experiments.physics_model import DEFAULT_ROLLOUTS, PhysicsModel, load_or_estimate_model
+from lor_sim.experiments.reproduce import (
+    PAPER_TABLE2,
+    PAPER_TABLE3,
+    TABLE_DEMO_SEED,
+    TABLE_DEMO_STEPS,
+)
+from lor_sim.experiments.runner import default_workers, run_units
+from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, EMPTY_TABLE, N_ACTIONS, N_STATES, STATES, state_index
+from lor_sim.game.rules import reward_vector
+from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, EXPERTS, Rollouts, draw_starts, expert_policy, optimal_policy
+from lor_sim.lor.known_task import DEMO_KIND, METHODS, initial_q_batch
+from lor_sim.lor.demonstration import Demonstration, from_transitions
+from lor_sim.mdp.qlearning import QLearningConfig, q_learning_env
+from lor_sim.mdp.solvers import greedy_policy, optimal_actions, policy_matrix, stationary_distribution, value_iteration
+
+GAMMA = 0.9
+DEFAULT_DEMO_POOL = 20
+"""Pool size when ``--physics-seeds 0`` leaves the direct runs out."""
+ROBOT_GAMES = 20
+"""Games each learnt policy (and the expert) plays on the robot for Tables 2-3."""
+MAX_GAME_STEPS = 10
+"""Primitives a game may take on the robot before it counts as not cleared (the
+optimal expert needs at most 3)."""
+MAX_RESTARTS = 5
+DEMO_STREAM, DIRECT_SCENE_STREAM, ROBOT_STREAM = 1, 2, 3
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """Everything a physics reproduction depends on (see the module docstring).
+
+    ``seeds``: model-based Table 1 runs; ``physics_seeds``: direct runs per cell (0
+    skips them); ``demo_pool``: physics demonstrations per expert for Table 1
+    (default ``physics_seeds``, or 20); ``rollouts``: physics rollouts per pair of the
+    model; ``workers``: processes (default: the cores); ``out_dir``: checkpoints and
+    reports; ``model_path``: the model cache (default under ``renders/physics``).
+    """
+
+    seeds: int = 1000
+    physics_seeds: int = 20
+    seed: int = 0
+    steps: int = 200
+    demo_steps: int = DEFAULT_DEMO_STEPS
+    demo_pool: int | None = None
+    table_demo_steps: int = TABLE_DEMO_STEPS
+    robot_games: int = ROBOT_GAMES
+    max_game_steps: int = MAX_GAME_STEPS
+    rollouts: int = DEFAULT_ROLLOUTS
+    birl_steps: int = BIRL_DEFAULTS["n_steps"]
+    workers: int | None = None
+    out_dir: Path = Path("renders/physics")
+    model_path: Path | None = None
+    resume: bool = False
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("seeds", "steps", "demo_steps", "table_demo_steps", "robot_games", "max_game_steps",
+                     "rollouts", "birl_steps"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be a positive integer, got {getattr(self, name)!r}")
+        if self.physics_seeds < 0:
+            raise ValueError(f"physics_seeds must be 0 or more, got {self.physics_seeds!r}")
+
+    @property
+    def pool_size(self) -> int:
+        return self.demo_pool or self.physics_seeds or DEFAULT_DEMO_POOL
+
+    @property
+    def n_workers(self) -> int:
+        return default_workers() if self.workers is None else self.workers
+
+    @property
+    def config(self) -> QLearningConfig:
+        return QLearningConfig(steps=self.steps, gamma=GAMMA)
+
+    def describe(self) -> dict:
+        """The settings that shape the results (not workers, paths or progress)."""
+        keep = ("seeds", "physics_seeds", "seed", "steps", "demo_steps", "table_demo_steps", "robot_games",
+                "max_game_steps", "rollouts", "birl_steps")
+        return {**{k: getattr(self, k) for k in keep}, "demo_pool": self.pool_size}
+
+
+@dataclass
+class Timings:
+    """Wall seconds per part of a run, in the order the parts ran."""
+
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    @contextlib.contextmanager
+    def part(self, name: str):
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - start
+
+
+def _digest(obj) -> str:
+    """A short hash of a JSON-able input, for checkpoint signatures."""
+    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _checkpoint(settings: PhysicsSettings, name: str) -> Path:
+    settings.out_dir.mkdir(parents=True, exist_ok=True)
+    return settings.out_dir / f"partial_{name}.json"
+
+
+def physics_model(settings: PhysicsSettings) -> PhysicsModel:
+    """The cached physics-estimated model of ``settings.rollouts`` rollouts from ``settings.seed``."""
+    return load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
+                                  settings.progress)
+
+
+def physics_optimal_mask(P: np.ndarray) -> np.ndarray:
+    """``[x, a]``: actions optimal for the true reward under the model ``P``."""
+    _, Q = value_iteration(P, reward_vector(), GAMMA)
+    return optimal_actions(Q, atol=1e-6)
+
+
+def physics_ceiling(P: np.ndarray) -> float:
+    """Long-run share of steps at the empty table of the policy optimal under ``P``."""
+    _, Q = value_iteration(P, reward_vector(), GAMMA)
+    return float(stationary_distribution(policy_matrix(P, greedy_policy(Q)))[EMPTY_INDEX])
+
+
+# ------------------------------------------------------------------ robot primitives
+
+
+def _new_scene(seed_sequence):
+    from lor_sim.sim import RecyclingScene
+
+    return RecyclingScene(seed=seed_sequence)
+
+
+def _arrange(scene, label: str, faults: list) -> str:
+    """``scene.arrange(label)``, falling back on clean restarts if the physics faults."""
+    from lor_sim.sim.faults import PhysicsFault
+
+    try:
+        return scene.arrange(label)
+    except PhysicsFault as fault:
+        faults.append(fault.as_dict())
+    for _ in range(MAX_RESTARTS):
+        try:
+            return scene.restart()
+        except PhysicsFault as fault:
+            faults.append(fault.as_dict())
+    raise RuntimeError(f"the scene faulted {len(faults)} times in a row while restarting: {faults[-1]}")
+
+
+class RobotWorld:
+    """The robot as the world of :func:`~lor_sim.mdp.qlearning.q_learning_env`.
+
+    ``world(a) -> (y, r(x))``: the primitive ``a`` runs from the current state ``x``
+    and the state read off the physics after it is ``y``.  On a physics fault the
+    scene restarts cleanly; ``y`` is then the restarted state and the fault is
+    appended to ``faults``.
+    """
+
+    def __init__(self, scene, reward: np.ndarray):
+        self.scene, self.reward, self.faults = scene, reward, []
+
+    def start(self, label: str) -> int:
+        return state_index(_arrange(self.scene, label, self.faults))
+
+    def __call__(self, action: int) -> tuple[int, float]:
+        from lor_sim.sim.faults import PhysicsFault
+
+        x = state_index(self.scene.label)
+        try:
+            label = self.scene.execute(int(action))
+        except PhysicsFault as fault:
+            self.faults.append(fault.as_dict())
+            label = _arrange(self.scene, self.scene.random_state_label(), self.faults)
+        return state_index(label), float(self.reward[x])
+
+
+# ------------------------------------------------------------------ demonstrations
+
+
+def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int) -> dict:
+    """``steps`` primitives of the expert on a fresh scene, cut at the last clear."""
+    from lor_sim.experiments.physics_episodes import episode_demonstration, play
+
+    episode = play(_new_scene(scene_seed), expert_policy(expert, GAMMA), rng, steps=steps)
+    demo = episode_demonstration(episode, "transition-rewards", expert, None)
+    physics_faults = sum(1 for f in episode.faults if "type" in f)
+    return {"x": demo.x.tolist(), "a": demo.a.tolist(), "r": demo.r.tolist(), "y": demo.y.tolist(),
+            "faults": physics_faults, "abandoned_games": len(episode.faults) - physics_faults}
+
+
+def _demo_unit(params: tuple[int, int, int], key: str) -> dict:
+    """``pool/<expert>/<i>`` (Table 1's pool) or ``table/<expert>`` (Tables 2-3)."""
+    seed, demo_steps, table_demo_steps = params
+    parts = key.split("/")
+    if parts[0] == "pool":
+        expert, run = parts[1], int(parts[2])
+        scene_ss, policy_ss = np.random.SeedSequence([seed, run, DEMO_STREAM]).spawn(2)
+        return _record(expert, scene_ss, np.random.default_rng(policy_ss), demo_steps)
+    expert = parts[1]
+    demo_seed = seed + TABLE_DEMO_SEED[expert]  # as ``lor-sim record-demo --world physics``
+    return _record(expert, np.random.SeedSequence([demo_seed, 0]), np.random.default_rng([demo_seed, 1]),
+                   table_demo_steps)
+
+
+def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: bool = True) -> dict[str, dict]:
+    """Physics demonstrations: Table 1's pool and/or Tables 2-3's, keyed as the units."""
+    keys = []
+    if pool:
+        keys += [f"pool/{e}/{i}" for e in EXPERTS for i in range(settings.pool_size)]
+    if tables:
+        keys += [f"table/{e}" for e in EXPERTS]
+    from lor_sim.sim.world import asset_hash
+
+    signature = {"stage": "demonstrations", "seed": settings.seed, "demo_steps": settings.demo_steps,
+                 "table_demo_steps": settings.table_demo_steps, "model_hash": asset_hash()}
+    return run_units(keys, partial(_demo_unit, (settings.seed, settings.demo_steps, settings.table_demo_steps)),
+                     workers=settings.n_workers, checkpoint=_checkpoint(settings, "demonstrations"),
+                     signature=signature, resume=settings.resume, progress=settings.progress,
+                     description="physics demonstrations")
+
+
+def demo_pool(demos: dict[str, dict], settings: PhysicsSettings) -> dict[str, list[dict]]:
+    return {e: [demos[f"pool/{e}/{i}"] for i in range(settings.pool_size)] for e in EXPERTS}
+
+
+def as_demonstration(record: dict, kind: str, expert: str, seed: int | None = None) -> Demonstration:
+    return from_transitions(kind, np.array(record["x"]), np.array(record["a"]), np.array(record["r"]),
+                            np.array(record["y"]), expert, "physics", seed)
+
+
+def pool_rollouts(pool: list[dict], runs: int) -> Rollouts:
+    """Padded batch of ``runs`` demonstrations, run ``i`` taking pool entry ``i mod K``."""
+    chosen = [pool[i % len(pool)] for i in range(runs)]
+    width = max(len(d["x"]) for d in chosen)
+    arrays = {k: np.zeros((runs, width), dtype=float if k == "r" else int) for k in "xary"}
+    for i, d in enumerate(chosen):
+        for k in "xary":
+            arrays[k][i, : len(d[k])] = d[k]
+    length = np.array([len(d["x"]) for d in chosen])
+    return Rollouts(arrays["x"], arrays["a"], arrays["r"], arrays["y"], length)
+
+
+def _pool_summary(pool: dict[str, list[dict]]) -> dict:
+    return {e: {"size": len(p), "mean_length": float(np.mean([len(d["x"]) for d in p])),
+                "faults": int(sum(d["faults"] for d in p))} for e, p in pool.items()}
+
+
+# ------------------------------------------------------------------ Table 1
+
+
+def _cells() -> list[tuple[str, str]]:
+    """Cells that need their own runs: pure RL once (it sees no demonstration)."""
+    return [(m, e) for m in METHODS for e in EXPERTS if not (m == "pure-rl" and e != EXPERTS[0])]
+
+
+def _results(settings: PhysicsSettings, runs: int, fractions: dict, curves: dict, ceiling: float) -> KnownTaskResults:
+    for e in EXPERTS[1:]:
+        fractions[("pure-rl", e)] = fractions[("pure-rl", EXPERTS[0])]
+        curves[("pure-rl", e)] = curves[("pure-rl", EXPERTS[0])]
+    from lor_sim.lor.experts import DEFAULT_SUBOPTIMAL_PROB
+
+    return KnownTaskResults(seeds=runs, steps=settings.steps, demo_steps=settings.demo_steps, config=settings.config,
+                            suboptimal_prob=DEFAULT_SUBOPTIMAL_PROB, ceiling=ceiling, goal_fraction=fractions,
+                            total_reward=curves)
+
+
+def run_model_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, list[dict]]) -> KnownTaskResults:
+    """Table 1 on the physics-estimated model: ``settings.seeds`` vectorised runs per cell."""
+    streams = run_streams(settings.seed, range(settings.seeds), settings.steps, 1)
+    r = reward_vector()
+    fractions, curves = {}, {}
+    for method, expert in _cells():
+        demos = pool_rollouts(pool[expert], settings.seeds) if DEMO_KIND[method] else None
+        run = learn_batch(method, demos, streams, settings.config, P=P, r=r)
+        fractions[(method, expert)] = run.goal_visits / settings.steps
+        curves[(method, expert)] = run.total_reward
+    return _results(settings, settings.seeds, fractions, curves, physics_ceiling(P))
+
+
+@dataclass(frozen=True)
+class DirectInputs:
+    """What every direct-learning unit reads (sent to the workers once per unit)."""
+
+    seed: int
+    config: QLearningConfig
+    P: list
+    pool: dict[str, list[dict]]
+
+
+def _direct_unit(inputs: DirectInputs, key: str) -> dict:
+    """``<method>/<expert>/<i>``: 200 steps of Q-learning on the robot (module docstring)."""
+    method, expert, run = key.split("/")
+    run = int(run)
+    r = reward_vector()
+    P = np.asarray(inputs.P)
+    if DEMO_KIND[method] is None:
+        Q0 = np.zeros((N_STATES, N_ACTIONS))
+    else:
+        d = inputs.pool[expert][run % len(inputs.pool[expert])]
+        x, a, rw, y = (np.asarray(d[k])[None] for k in "xary")
+        Q0 = initial_q_batch(method, x, a, rw, y, np.ones(x.shape, bool), P, r, inputs.config)[0]
+    learn_rng = np.random.default_rng(np.random.SeedSequence([inputs.seed, run]).spawn(2)[1])
+    start = STATES[int(draw_starts([learn_rng])[0])]
+    world = RobotWorld(_new_scene(np.random.SeedSequence([inputs.seed, run, DIRECT_SCENE_STREAM])), r)
+    x0 = world.start(start)
+    result = q_learning_env(world, x0, Q0, learn_rng, inputs.config, goal_state=EMPTY_INDEX)
+    return {"goal_visits": int(result.goal_visits), "rewards": [int(v) for v in result.rewards],
+            "faults": len(world.faults), "policy": [ACTIONS[a] for a in greedy_policy(result.Q)]}
+
+
+def run_direct_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, list[dict]]):
+    """Table 1 learnt on the robot: ``physics_seeds`` runs per cell; ``(results, faults)``."""
+    n = settings.physics_seeds
+    keys = [f"{m}/{e}/{i}" for m, e in _cells() for i in range(n)]
+    inputs = DirectInputs(settings.seed, settings.config, P.tolist(), pool)
+    signature = {"stage": "table1-direct", **settings.describe(), "inputs": _digest([P.tolist(), pool])}
+    done = run_units(keys, partial(_direct_unit, inputs), workers=settings.n_workers,
+                     checkpoint=_checkpoint(settings, "table1"), signature=signature, resume=settings.resume,
+                     progress=settings.progress, description="table1 on the robot")
+    fractions, curves, faults = {}, {}, {}
+    for m, e in _cells():
+        units = [done[f"{m}/{e}/{i}"] for i in range(n)]
+        fractions[(m, e)] = np.array([u["goal_visits"] / settings.steps for u in units])
+        curves[(m, e)] = np.cumsum(np.array([u["rewards"] for u in units], dtype=float), axis=1)
+        faults[f"{m}/{e}"] = int(sum(u["faults"] for u in units))
+    return _results(settings, n, fractions, curves, physics_ceiling(P)), faults
+
+
+def compare_cells(model: np.ndarray, direct: np.ndarray) -> dict:
+    """Two samples of goal fractions: intervals, overlap, and the difference's 95% interval."""
+    m_mean, m_lo, m_hi = mean_ci95(model)
+    d_mean, d_lo, d_hi = mean_ci95(direct)
+    out = {"model": [float(m_lo), float(m_hi)], "direct": [float(d_lo), float(d_hi)],
+           "difference": float(d_mean - m_mean)}
+    if len(model) < 2 or len(direct) < 2:
+        return {**out, "overlap": None, "difference_ci95": None, "agree": None}
+    half = 1.96 * np.sqrt(model.var(ddof=1) / len(model) + direct.var(ddof=1) / len(direct))
+    lo, hi = d_mean - m_mean - half, d_mean - m_mean + half
+    return {**out, "overlap": bool(m_lo <= d_hi and d_lo <= m_hi), "difference_ci95": [float(lo), float(hi)],
+            "agree": bool(lo <= 0.0 <= hi)}
+
+
+def table_rows(results: KnownTaskResults) -> dict:
+    """``rows[method][expert] = {"mean", "ci95"}``, the symbolic table's shape."""
+    return results.table()["rows"]
+
+
+def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None, demos: dict | None = None,
+                   timings: Timings | None = None):
+    """Table 1 on the physics model and on the robot; returns ``(data, model_results, direct_results)``.
+
+    ``data`` has the symbolic table's fields (``seeds``, ``steps``, ``ceiling``,
+    ``rows``, ``paper``, ``settings``) for the model-based runs, plus ``world``,
+    ``physics_direct`` (same ``rows`` shape), ``agreement``, ``symbolic`` and ``model``.
+    """
+    from lor_sim.experiments.known_task import goal_fraction_ceiling, run_known_task
+
+    timings = Timings() if timings is None else timings
+    if model is None:
+        with timings.part("model"):
+            model = physics_model(settings)
+    if demos is None:
+        with timings.part("demonstrations"):
+            demos = record_demonstrations(settings, tables=False)
+    pool = demo_pool(demos, settings)
+    with timings.part("table1_model"):
+        model_results = run_model_table1(settings, model.P, pool)
+    data = model_results.table()
+    data.update({"world": "physics", "model": model.summary(), "demo_pool": _pool_summary(pool),
+                 "symbolic_ceiling": goal_fraction_ceiling(GAMMA)})
+    data["settings"]["physics"] = settings.describe()
+    with timings.part("table1_symbolic"):
+        symbolic = run_known_task(seeds=settings.seeds, seed=settings.seed, steps=settings.steps)
+    data["symbolic"] = {"seeds": symbolic.seeds, "rows": table_rows(symbolic), "ceiling": symbolic.ceiling}
+    direct_results = None
+    if settings.physics_seeds:
+        with timings.part("table1_direct"):
+            direct_results, faults = run_direct_table1(settings, model.P, pool)
+        data["physics_direct"] = {"seeds": settings.physics_seeds, "rows": table_rows(direct_results),
+                                  "faults": faults}
+        data["agreement"] = {
+            m: {e: compare_cells(model_results.goal_fraction[(m, e)], direct_results.goal_fraction[(m, e)])
+                for e in EXPERTS} for m in METHODS}
+    data["timings"] = dict(timings.seconds)
+    return data, model_results, direct_results, symbolic
+
+
+# ------------------------------------------------------------------ policies on the robot
+
+
+def _robot_game_unit(params: tuple[int, int, dict], key: str) -> dict:
+    """``<policy>/<game>``: one game from robot start ``game``, at most ``max_steps`` primitives."""
+    from lor_sim.sim.faults import PhysicsFault
+
+    seed, max_steps, policies = params
+    name, game = key.rsplit("/", 1)
+    policy = [ACTIONS.index(a) for a in policies[name]]
+    scene = _new_scene(np.random.SeedSequence([seed, ROBOT_STREAM, int(game)]))
+    start = label = scene.label
+    steps, cleared, fault = 0, False, None
+    while steps < max_steps and not cleared:
+        try:
+            label = scene.execute(policy[state_index(label)])
+        except PhysicsFault as err:
+            fault = err.as_dict()
+            break
+        steps += 1
+        cleared = label == EMPTY_TABLE
+    return {"start": start, "steps": steps, "cleared": cleared, "fault": fault}
+
+
+def evaluate_on_robot(policies: dict[str, list[str]], settings: PhysicsSettings, name: str) -> dict:
+    """Each policy (``{name: [action per state]}``) plays ``robot_games`` games on the robot.
+
+    Game ``g`` starts from the same arranged state (and jitter) for every policy.  Per
+    policy: ``success_rate`` (cleared within ``max_game_steps`` primitives),
+    ``mean_steps`` over its cleared games, ``extra_steps`` -- mean of (its steps - the
+    expert's) over the games both cleared -- when an ``"expert"`` entry is given.
+    """
+    keys = [f"{p}/{g}" for p in policies for g in range(settings.robot_games)]
+    signature = {"stage": f"robot-{name}", "seed": settings.seed, "max_game_steps": settings.max_game_steps,
+                 "inputs": _digest(policies)}
+    done = run_units(keys, partial(_robot_game_unit, (settings.seed, settings.max_game_steps, policies)),
+                     workers=settings.n_workers, checkpoint=_checkpoint(settings, f"robot_{name}"),
+                     signature=signature, resume=settings.resume, progress=settings.progress,
+                     description=f"{name} on the robot")
+    out = {}
+    for p in policies:
+        games = [done[f"{p}/{g}"] for g in range(settings.robot_games)]
+        cleared = [g["steps"] for g in games if g["cleared"]]
+        out[p] = {"games": len(games), "success_rate": len(cleared) / len(games),
+                  "mean_steps": float(np.mean(cleared)) if cleared else None,
+                  "faults": sum(g["fault"] is not None for g in games),
+                  "per_game": [[g["start"], g["steps"], g["cleared"]] for g in games]}
+    if "expert" in out:
+        expert_games = out["expert"]["per_game"]
+        for p, stats in out.items():
+            both = [(s[1], e[1]) for s, e in zip(stats["per_game"], expert_games) if s[2] and e[2]]
+            stats["extra_steps"] = float(np.mean([s - e for s, e in both])) if both else None
+    return out
+
+
+# ------------------------------------------------------------------ Tables 2 and 3
+
+
+def _uncovered(record: dict) -> list[str]:
+    """States the demonstration never acts in (its policy there is a guess)."""
+    return [STATES[x] for x in range(N_STATES) if x not in set(record["x"])]
+
+
+def _policy_data(policy: np.ndarray, P: np.ndarray) -> dict:
+    mask = physics_optimal_mask(P)
+    return {"policy": policy_dict(policy), "non_optimal": non_optimal_states(policy, GAMMA),
+            "non_optimal_physics_model": [STATES[x] for x, a in enumerate(policy) if not mask[x, int(a)]]}
+
+
+def table2_physics(settings: PhysicsSettings, model: PhysicsModel, demos: dict) -> dict:
+    """Method 4.2.1 (goal state reward, value iteration on the physics model) from physics
+    demonstrations, each policy played on the robot.  The symbolic ``table2`` fields
+    (``optimal``, ``suboptimal``, ``non_optimal``, ``paper``, ``solver``) plus ``world``,
+    ``non_optimal_physics_model``, ``coverage``, ``demonstrations`` and ``robot``."""
+    from lor_sim.lor.unknown_task import learn_goal_state
+
+    data = {"world": "physics", "solver": "value-iteration", "non_optimal": {}, "non_optimal_physics_model": {},
+            "coverage": {}, "uncovered": {}, "demonstrations": {}}
+    for expert in EXPERTS:
+        record = demos[f"table/{expert}"]
+        task = learn_goal_state(as_demonstration(record, "states", expert), model.P, GAMMA)
+        info = _policy_data(task.policy, model.P)
+        data[expert] = info["policy"]
+        data["non_optimal"][expert] = info["non_optimal"]
+        data["non_optimal_physics_model"][expert] = info["non_optimal_physics_model"]
+        data["uncovered"][expert] = _uncovered(record)
+        data["coverage"][expert] = N_STATES - len(data["uncovered"][expert])
+        data["demonstrations"][expert] = {"steps": len(record["x"]), "faults": record["faults"],
+                                          "goal": STATES[task.goal]}
+    data["paper"] = {c: dict(zip(STATES, v)) for c, v in PAPER_TABLE2.items()}
+    return data
+
+
+TABLE3_COLUMNS = {"optimal": ("optimal", "physics"), "suboptimal": ("suboptimal", "physics"),
+                  "no-model": ("optimal", "estimated")}
+"""Table 3's columns: (expert, model); ``physics`` = the physics-estimated model,
+``estimated`` = the model estimated from the demonstration itself (the paper's "No Model")."""
+
+
+def table3_physics(settings: PhysicsSettings, model: PhysicsModel, demos: dict) -> dict:
+    """Method 4.2.2 (Bayesian IRL, PolicyWalk, MAP reward) from physics demonstrations,
+    with the physics-estimated model or ("no-model") the demonstration's own; the
+    symbolic ``table3`` fields plus ``world``, ``non_optimal``, ``non_optimal_physics_model``
+    and ``robot``."""
+    from lor_sim.lor.unknown_task import policy_agreement
+    from lor_sim.mdp.birl import birl_from_transitions
+
+    settings_data = {**BIRL_DEFAULTS, "n_steps": settings.birl_steps, "demo_steps": settings.table_demo_steps,
+                     "gamma": GAMMA}
+    data = {"world": "physics", "settings": settings_data, "details": {}, "coverage": {}, "uncovered": {},
+            "non_optimal": {}, "non_optimal_physics_model": {}, "demonstrations": {}}
+    for column, (expert, which) in TABLE3_COLUMNS.items():
+        record = demos[f"table/{expert}"]
+        x, a, y = (np.asarray(record[k]) for k in "xay")
+        result = birl_from_transitions(
+            x, a, y, GAMMA, BIRL_DEFAULTS["alpha"], np.random.default_rng(settings.seed),
+            P=model.P if which == "physics" else None, n_states=N_STATES, n_actions=N_ACTIONS,
+            n_steps=settings.birl_steps, r_max=BIRL_DEFAULTS["r_max"], delta=BIRL_DEFAULTS["delta"])
+        info = _policy_data(result.map_policy, model.P)
+        data[column] = info["policy"]
+        data["non_optimal"][column] = info["non_optimal"]
+        data["non_optimal_physics_model"][column] = info["non_optimal_physics_model"]
+        data["details"][column] = {
+            "log_likelihood": float(result.map_log_likelihood),
+            "acceptance_rate": float(result.acceptance_rate),
+            "demonstrated_actions_reproduced": list(policy_agreement(result.map_policy, x, a)),
+            "non_optimal_states": info["non_optimal"],
+            "reward": [float(v) for v in result.map_reward],
+            "model": which,
+        }
+        data["uncovered"][column] = _uncovered(record)
+        data["coverage"][column] = N_STATES - len(data["uncovered"][column])
+        data["demonstrations"][column] = {"steps": len(record["x"]), "faults": record["faults"]}
+    data["paper"] = {c: dict(zip(STATES, v)) for c, v in PAPER_TABLE3.items()}
+    return data
+
+
+def policies_of(table: dict, columns) -> dict[str, list[str]]:
+    return {c: [table[c][s] for s in STATES] for c in columns}
+
+
+def tables23_physics(settings: PhysicsSettings, model: PhysicsModel | None = None, demos: dict | None = None,
+                     which: tuple[str, ...] = ("table2", "table3"), timings: Timings | None = None) -> dict:
+    """Tables 2 and/or 3 on physics, every learnt policy and the optimal expert played on
+    the robot in one batch of units; returns ``{"table2": data, "table3": data}``."""
+    timings = Timings() if timings is None else timings
+    if model is None:
+        with timings.part("model"):
+            model = physics_model(settings)
+    if demos is None:
+        with timings.part("demonstrations"):
+            demos = record_demonstrations(settings, pool=False)
+    out, policies = {}, {"expert": [ACTIONS[a] for a in optimal_policy(GAMMA)]}
+    if "table2" in which:
+        with timings.part("table2_learn"):
+            out["table2"] = table2_physics(settings, model, demos)
+        policies.update({f"table2/{c}": p for c, p in policies_of(out["table2"], EXPERTS).items()})
+    if "table3" in which:
+        with timings.part("table3_learn"):
+            out["table3"] = table3_physics(settings, model, demos)
+        policies.update({f"table3/{c}": p for c, p in policies_of(out["table3"], TABLE3_COLUMNS).items()})
+    with timings.part("robot_games"):
+        robot = evaluate_on_robot(policies, settings, "+".join(which))
+    for name, data in out.items():
+        data["model"] = model.summary()
+        data["robot"] = {"expert": robot["expert"],
+                         **{p.split("/", 1)[1]: s for p, s in robot.items() if p.startswith(name + "/")}}
+        data["timings"] = dict(timings.seconds)
+    return out
+
+
+# ------------------------------------------------------------------ the command
+
+
+def settings_from_args(args: argparse.Namespace) -> PhysicsSettings:
+    out_dir = Path(args.out) if getattr(args, "out", None) else Path("renders/physics")
+    return PhysicsSettings(
+        seeds=args.seeds, physics_seeds=args.physics_seeds, seed=args.seed, steps=args.steps,
+        rollouts=getattr(args, "model_rollouts", None) or DEFAULT_ROLLOUTS, workers=args.workers,
+        out_dir=out_dir, model_path=Path(args.model) if args.model else None, resume=args.resume,
+        progress=not getattr(args, "no_progress", False))
+
+
+def reproduce_physics(args: argparse.Namespace) -> dict:
+    """``lor-sim reproduce table1|table2|table3|figures|all --world physics``."""
+    from lor_sim.experiments import physics_report as report
+    from lor_sim.io import atomic_write_json, check_writable
+
+    settings = settings_from_args(args)
+    out = check_writable(args.json) if args.json else None
+    what = args.what
+    if what == "all":
+        path, data = report.report_physics(settings)
+        print(f"wrote {path}")
+        return data
+    if what in ("table1", "figures"):
+        data, model_results, direct_results, symbolic = table1_physics(settings)
+        if what == "figures":
+            for p in report.write_physics_figures(settings.out_dir, symbolic, model_results, direct_results):
+                print(f"wrote {p}")
+        else:
+            print(report.table1_markdown(data))
+    else:
+        from lor_sim.experiments.reproduce import table2, table3
+
+        data = tables23_physics(settings, which=(what,))[what]
+        symbolic = (table2(seed=settings.seed) if what == "table2" else table3(seed=settings.seed))[0]
+        print(report.policy_markdown(what, data, symbolic))
+    if out is not None:
+        atomic_write_json(out, data)
+    return data

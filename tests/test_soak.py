@@ -1,0 +1,98 @@
+"""scripts/soak.py: a short soak passes its checks, and each check catches what it is for.
+
+The long soak (2000 primitives, >= 200 frames per minute) runs on demand:
+``python scripts/soak.py`` or ``python -m pytest -m slow tests/test_soak.py``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "soak.py"
+
+
+@pytest.fixture(scope="module")
+def soak_script():
+    spec = importlib.util.spec_from_file_location("soak", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def scene():
+    from lor_sim.sim import RecyclingScene
+
+    return RecyclingScene(seed=0)
+
+
+@pytest.mark.render
+def test_short_soak_passes_and_writes_its_summary(soak_script, tmp_path, capsys):
+    out = tmp_path / "soak.json"
+    code = soak_script.main(["--primitives", "100", "--frames-per-minute", "200", "--seed", "3",
+                             "--warmup", "20", "--no-progress", "--json", str(out)])
+    printed = capsys.readouterr().out
+    result = json.loads(out.read_text())
+    assert code == 0, printed
+    assert result["ok"] and result["primitives"] == 100 and result["violations"] == 0
+    assert result["faults"] == 0 and result["mujoco_warnings"] == 0
+    assert result["frames"] >= 2 and result["frame_rate_ok"]
+    assert result["games_cleared"] > 0
+    assert np.isfinite(result["memory"]["slope_mb_per_1000_primitives"])
+    assert "soak: OK" in printed
+
+
+def test_soak_without_frames_runs_the_checks_only(soak_script):
+    result = soak_script.soak(primitives=30, frames_per_minute=0, seed=1, progress=False)
+    assert result["ok"] and result["frames"] == 0 and result["violations"] == 0
+
+
+def test_object_check_finds_an_object_out_of_the_world_and_a_drifting_parked_one(soak_script, scene):
+    world = scene.world
+    scene.arrange("(c, b)")
+    assert soak_script.object_problems(world) == []
+    try:
+        box = world.qpos_adr[list(world.parked).index("box_0")]
+        world.data.qpos[box:box + 3] = (0.0, 0.0, 10.0)
+        parked = [name for name, is_parked in world.parked.items() if is_parked][0]
+        adr = world.qpos_adr[list(world.parked).index(parked)]
+        world.data.qpos[adr] += 0.05
+        import mujoco
+
+        mujoco.mj_forward(world.model, world.data)
+        problems = soak_script.object_problems(world)
+        assert any("box_0 left the world" in p for p in problems)
+        assert any(f"parked {parked} drifted" in p for p in problems)
+    finally:
+        scene.restart()
+
+
+def test_warning_watch_sees_a_counter_that_rose(soak_script, scene):
+    film = soak_script._Film(None, 0.0, 0.0)
+    film(scene.physics)
+    assert film.warnings == []
+    scene.world.data.warning.number[0] = 1  # what MuJoCo's silent auto-reset leaves behind
+    try:
+        film(scene.physics)
+    finally:
+        scene.world.data.warning.number[:] = 0
+    assert len(film.warnings) == 1 and "x1" in film.warnings[0]
+
+
+def test_memory_slope_is_per_thousand_primitives_after_warmup(soak_script):
+    flat = [100.0] * 50 + list(100.0 + 0.001 * np.arange(200))  # 1 kB per primitive after 50
+    assert soak_script.memory_slope(flat, 50) == pytest.approx(1.0)
+    assert soak_script.memory_slope([5.0, 300.0] + [300.0] * 100, 2) == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.slow
+@pytest.mark.render
+def test_long_soak(soak_script):
+    result = soak_script.soak(progress=False)
+    assert result["ok"], soak_script.summary_lines(result)
+    assert result["primitives"] >= 2000 and result["frames_per_minute"] >= 196
