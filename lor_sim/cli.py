@@ -55,6 +55,16 @@ def positive_float(text: str) -> float:
     return value
 
 
+def discount(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a discount factor in [0, 1), got {text!r}") from None
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"expected a discount factor in [0, 1), got {text}")
+    return value
+
+
 def probability(text: str) -> float:
     try:
         value = float(text)
@@ -216,7 +226,8 @@ def cmd_sweep_alpha(args: argparse.Namespace) -> None:
 
     out = _writable(args.json)
     demo = _load_demo(args.demo)
-    data, markdown = sweep_alpha(demo, args.alphas, seed=args.seed, model=args.model, n_steps=args.chain_steps)
+    data, markdown = sweep_alpha(demo, args.alphas, seed=args.seed, model=args.model, n_steps=args.chain_steps,
+                                 chains=args.chains)
     print(markdown)
     if out is not None:
         _emit_json(data, out)
@@ -280,7 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = add("model", cmd_model, "print or save the game's model (P, r, gamma) as JSON")
     p.add_argument("--json", metavar="PATH")
-    p.add_argument("--gamma", type=float, default=0.9)
+    p.add_argument("--gamma", type=discount, default=0.9)
 
     p = add("record-demo", cmd_record_demo, "record an expert's demonstration to a JSON file")
     p.add_argument("--expert", choices=EXPERTS, default="optimal")
@@ -320,6 +331,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--physics-seeds", type=non_negative_int, default=20)
     p.add_argument("--workers", type=positive_int, default=None)
     p.add_argument("--model", metavar="PATH", help="(physics) cached physics-estimated model")
+    p.add_argument("--model-rollouts", type=positive_int, default=20,
+                   help="(physics) rollouts per state and action behind the estimated model")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its partial results")
 
     p = add("sweep-alpha", cmd_sweep_alpha, "Method 4.2.2 over confidence values alpha (§4.4)")
@@ -328,6 +341,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--model", choices=("known", "estimated"), default="known")
     p.add_argument("--chain-steps", type=positive_int, default=None)
+    p.add_argument("--chains", type=positive_int, default=3, help="PolicyWalk chains (seeds) per alpha")
     p.add_argument("--json", metavar="PATH")
 
     p = add("demo", cmd_demo, "the main job: the robot demonstrates, learns and imitates, on video")

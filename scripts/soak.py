@@ -24,14 +24,19 @@ After every primitive it checks that
 * every object is parked (at its park position, at rest) or in play inside the
   world's bounds, on the table or in the container;
 
-and records the resident memory (``/proc/self/statm``).  After a warm-up
+and records the resident memory (``/proc/self/statm``).  It also compares each
+outcome with the game's rule (``lor_sim.game.rules.outcome``; the physics may
+disagree now and then, the counts are reported) and, as ``play`` does, restarts a
+game not cleared in ``--max-game-steps`` primitives (default 20): such a *stuck*
+game (the robot repeating a primitive that no longer works) fails the soak.  After a warm-up
 (``--warmup``, default 10 % of the primitives, at least 20) it fits a line to the
 memory against the primitive count: the slope, in MB per 1000 primitives, must stay
 below ``--max-slope`` (default 2.0 MB / 1000 primitives; allocator noise on a 2000-
 primitive run is a few tenths of that).
 
 Prints a summary (and with ``--json`` writes it); exits 1 on any violation, on a
-frame rate below ``F`` or on memory growth above the threshold, 0 otherwise.
+stuck game, on a frame rate below ``F`` or on memory growth above the threshold, 0
+otherwise.
 """
 
 from __future__ import annotations
@@ -56,6 +61,7 @@ DEFAULT_MAX_SLOPE_MB = 2.0
 PARK_TOLERANCE = 1e-3
 """Metres a parked object may drift from its park position."""
 MAX_VIOLATIONS_KEPT = 20
+MAX_GAME_STEPS = 20
 
 
 def resident_mb() -> float:
@@ -141,11 +147,13 @@ def soak(
     height: int = 480,
     camera: str = "front",
     progress: bool = True,
+    max_game_steps: int = MAX_GAME_STEPS,
 ) -> dict:
     """Run the soak (module docstring) and return its JSON-ready summary (``ok`` says it passed)."""
     from tqdm import tqdm
 
     from lor_sim.game.labels import ACTIONS, STATES
+    from lor_sim.game.rules import outcome
     from lor_sim.lor.experts import optimal_policy
     from lor_sim.sim import PhysicsFault, RecyclingScene
     from lor_sim.sim.abstraction import AbstractionError
@@ -167,7 +175,9 @@ def soak(
 
         renderer = OffscreenRenderer(scene.physics, width, height, camera=camera, shadow_size=1024)
     violations: list[dict] = []
-    n_violations, faults, cleared = 0, 0, 0
+    n_violations, faults, cleared, in_game = 0, 0, 0, 0
+    mismatches: dict[str, int] = {}
+    stuck: list[dict] = []
     rss: list[float] = []
     per_primitive: list[float] = []
 
@@ -210,7 +220,14 @@ def soak(
                     violation(step, f"non-finite {field} after {ACTIONS[a]}")
             for problem in object_problems(world):
                 violation(step, problem)
+            if x != 0 and label in STATES and STATES.index(label) != outcome(x, a):
+                key = f"{STATES[x]} {ACTIONS[a]} -> {label} (rule: {STATES[outcome(x, a)]})"
+                mismatches[key] = mismatches.get(key, 0) + 1
             cleared += x != 0 and label == STATES[0]
+            in_game = 0 if x == 0 else in_game + 1
+            if in_game >= max_game_steps and label != STATES[0]:
+                stuck.append({"primitive": step, "state": label, "last_action": ACTIONS[a]})
+                label, in_game = scene.restart(), 0
             rss.append(resident_mb())
     finally:
         if renderer is not None:
@@ -223,7 +240,7 @@ def soak(
     if film.blank_frames:
         violation(-1, "the first rendered frame is blank")
     return {
-        "ok": n_violations == 0 and rate_ok and memory_ok,
+        "ok": n_violations == 0 and not stuck and rate_ok and memory_ok,
         "primitives": primitives,
         "seed": seed,
         "epsilon": epsilon,
@@ -240,6 +257,10 @@ def soak(
         "mujoco_warnings": len(film.warnings),
         "violations": n_violations,
         "first_violations": violations,
+        "stuck_games": len(stuck),
+        "first_stuck_games": stuck[:MAX_VIOLATIONS_KEPT],
+        "rule_mismatches": int(sum(mismatches.values())),
+        "rule_mismatch_counts": dict(sorted(mismatches.items(), key=lambda kv: -kv[1])),
         "memory": {
             "rss_start_mb": rss[0] if rss else None,
             "rss_after_warmup_mb": rss[min(warmup, len(rss) - 1)] if rss else None,
@@ -262,12 +283,16 @@ def summary_lines(result: dict) -> list[str]:
         f"  frames: {result['frames']} at {result['frame_size'][0]}x{result['frame_size'][1]}, "
         f"{result['frames_per_minute']:.0f} per minute (asked >= {result['frames_per_minute_asked']:g})",
         f"  faults {result['faults']}, MuJoCo warnings {result['mujoco_warnings']}, "
-        f"violations {result['violations']}",
+        f"violations {result['violations']}, stuck games {result['stuck_games']}, "
+        f"outcomes against the game's rule {result['rule_mismatches']}",
         f"  memory {m['rss_start_mb']:.1f} -> {m['rss_end_mb']:.1f} MB, slope after {m['warmup_primitives']} "
         f"primitives {m['slope_mb_per_1000_primitives']:+.3f} MB / 1000 primitives "
         f"(limit {m['max_slope_mb_per_1000_primitives']:g})",
     ]
     lines += [f"  primitive {v['primitive']}: {v['problem']}" for v in result["first_violations"]]
+    lines += [f"  primitive {g['primitive']}: game stuck at {g['state']} (last {g['last_action']}); restarted"
+              for g in result["first_stuck_games"][:5]]
+    lines += [f"  {n} x {what}" for what, n in list(result["rule_mismatch_counts"].items())[:5]]
     lines.append("soak: OK" if result["ok"] else "soak: FAILED")
     return lines
 
@@ -282,6 +307,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--warmup", type=int, help="primitives left out of the memory fit (default 10%%)")
     parser.add_argument("--max-slope", type=float, default=DEFAULT_MAX_SLOPE_MB,
                         help="MB per 1000 primitives of memory growth tolerated")
+    parser.add_argument("--max-game-steps", type=int, default=MAX_GAME_STEPS,
+                        help="primitives after which an uncleared game counts as stuck and restarts")
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
@@ -292,7 +319,7 @@ def main(argv: list[str] | None = None) -> int:
 
         check_writable(args.json)
     result = soak(args.primitives, args.frames_per_minute, args.seed, args.epsilon, args.warmup,
-                  args.max_slope, progress=not args.no_progress)
+                  args.max_slope, progress=not args.no_progress, max_game_steps=args.max_game_steps)
     print("\n".join(summary_lines(result)))
     if args.json:
         from lor_sim.io import atomic_write_json

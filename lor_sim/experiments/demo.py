@@ -257,7 +257,7 @@ def _load_policy_file(path: str) -> np.ndarray:
         data = json.loads(Path(path).read_text())
     except FileNotFoundError:
         raise ValueError(f"{path}: no such file") from None
-    except (OSError, json.JSONDecodeError) as err:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
         raise ValueError(f"{path}: not a JSON policy file ({err})") from None
     policy = data.get("policy", data.get("learnt_policy")) if isinstance(data, dict) else None
     if not isinstance(policy, dict):

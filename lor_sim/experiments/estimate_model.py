@@ -157,3 +157,76 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
         "mujoco_version": mujoco.__version__,
         "model_hash": asset_hash(),
     }
+
+
+class ModelFileError(ValueError):
+    """A model file (``estimate-model --json`` output) is malformed; says the file and field."""
+
+
+def check_model_data(data, source: str = "<model>") -> np.ndarray:
+    """Validate ``estimate_model``'s JSON document; return its ``P[a, x, y]``.
+
+    Raises :class:`ModelFileError` naming ``source``, the field and, for ``P`` and
+    ``counts``, the action and state of the first bad row.
+    """
+    def fail(message: str) -> ModelFileError:
+        return ModelFileError(f"{source}: {message}")
+
+    if not isinstance(data, dict):
+        raise fail(f"expected a JSON object at the top level, got {type(data).__name__}")
+    for key in ("rollouts", "seed", "P", "counts", "model_hash"):
+        if key not in data:
+            raise fail(f"missing field {key!r}")
+    for key in ("rollouts", "seed"):
+        if type(data[key]) is not int or data[key] < (1 if key == "rollouts" else 0):
+            raise fail(f"field {key!r} must be a {'positive' if key == 'rollouts' else 'non-negative'} "
+                       f"integer, got {data[key]!r}")
+    if not isinstance(data["model_hash"], str):
+        raise fail(f"field 'model_hash' must be a string, got {data['model_hash']!r}")
+    shape = (N_ACTIONS, N_STATES, N_STATES)
+    arrays = {}
+    for key in ("P", "counts"):
+        try:
+            value = np.array(data[key], dtype=float)
+        except (TypeError, ValueError):
+            raise fail(f"field {key!r} must be nested lists of numbers [a][x][y]") from None
+        if value.shape != shape:
+            raise fail(f"field {key!r} has shape {value.shape}, expected {shape} ([a][x][y])")
+        arrays[key] = value
+    P, counts = arrays["P"], arrays["counts"]
+    for key, bad in (("P", ~np.isfinite(P) | (P < 0) | (P > 1)),
+                     ("counts", ~np.isfinite(counts) | (counts < 0) | (counts != np.round(counts)))):
+        if bad.any():
+            a, x, y = (int(i) for i in np.argwhere(bad)[0])
+            value = float((P if key == "P" else counts)[a, x, y])
+            raise fail(f"field {key!r} [{ACTIONS[a]}][{STATES[x]}][{STATES[y]}] is {value!r}: "
+                       + ("a probability must be finite, in [0, 1]" if key == "P" else
+                          "a count must be a non-negative integer"))
+    sums = P.sum(axis=2)
+    bad = (np.abs(sums - 1) > 1e-6) & (sums != 0)
+    if bad.any():
+        a, x = (int(i) for i in np.argwhere(bad)[0])
+        raise fail(f"field 'P' row [{ACTIONS[a]}][{STATES[x]}] sums to {sums[a, x]:.6g}, not 1 (or 0: no outcome)")
+    return P
+
+
+def load_model_file(path) -> tuple[np.ndarray, dict]:
+    """Read and validate a model file written by ``lor-sim estimate-model --json``: ``(P, data)``."""
+    import json
+
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ModelFileError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ModelFileError(f"{path}: cannot read: {err}") from None
+    try:
+        data = json.loads(text, parse_constant=_reject_constant)
+    except ValueError as err:
+        raise ModelFileError(f"{path}: invalid JSON: {err}") from None
+    return check_model_data(data, str(path)), data
+
+
+def _reject_constant(token: str):
+    raise ValueError(f"{token} is not valid JSON")

@@ -75,17 +75,17 @@ def learn_batch(
     config: QLearningConfig,
     P: np.ndarray | None = None,
     r: np.ndarray | None = None,
+    unseen: str = "terminal",
 ) -> QLearningRun:
     """Q-learning from each run's ``Q0`` (built by ``method`` from its demonstration)."""
     P = transition_matrix() if P is None else P
     r = reward_vector() if r is None else r
     n_runs = streams.learn_starts.shape[0]
     if method == "pure-rl" or demos is None:
-        Q0 = np.zeros((n_runs,) + P.shape[1:][::-1][::-1][:1] + (P.shape[0],))
         Q0 = np.zeros((n_runs, P.shape[1], P.shape[0]))
     else:
         x, a, rw, y, mask = demos.x, demos.a, demos.r, demos.y, demos.mask
-        Q0 = initial_q_batch(method, x, a, rw, y, mask, P, r, config)
+        Q0 = initial_q_batch(method, x, a, rw, y, mask, P, r, config, unseen)
     return q_learning(P, r, Q0, streams.learn_starts, streams.learn_uniforms, config, goal_state=EMPTY_INDEX)
 
 
@@ -180,3 +180,16 @@ def run_known_task(
         goal_fraction=fractions,
         total_reward=curves,
     )
+
+
+def unseen_rule_effect(seeds: int = 1000, seed: int = 0, steps: int = 200, demo_steps: int = DEFAULT_DEMO_STEPS) -> dict:
+    """Method 4.1.3's goal share with an optimal demonstration under each rule for unseen pairs."""
+    from lor_sim.mdp.estimation import UNSEEN_RULES
+
+    config = QLearningConfig(steps=steps)
+    streams = run_streams(seed, range(seeds), steps, demo_steps)
+    demos = demonstrations("optimal", streams, config.gamma, DEFAULT_SUBOPTIMAL_PROB)
+    out = {rule: float(np.mean(learn_batch("4.1.3", demos, streams, config, unseen=rule).goal_visits) / steps)
+           for rule in UNSEEN_RULES}
+    out["pure-rl"] = float(np.mean(learn_batch("pure-rl", None, streams, config).goal_visits) / steps)
+    return out

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from lor_sim.experiments.figures import write_figures
-from lor_sim.experiments.known_task import PAPER_TABLE1, KnownTaskResults, run_known_task
+from lor_sim.experiments.known_task import PAPER_TABLE1, KnownTaskResults, run_known_task, unseen_rule_effect
 from lor_sim.experiments.learn import non_optimal_states, policy_dict, true_optimal_mask
 from lor_sim.game.labels import ACTIONS, STATES, action_index
 from lor_sim.game.rules import transition_matrix
@@ -166,32 +166,72 @@ def table3(seed: int = 0, alpha: float | None = None, n_steps: int | None = None
     return data, markdown
 
 
-DIFFERENCES = """\
-### Where our numbers differ from the paper's, and why we think so
-
-* **Table 1.** The paper gives neither gamma, the exploration schedule, the step sizes nor the
-  demonstration length; ours are stated under the table.  The shape is the paper's: every method
-  with an optimal demonstration is clearly above pure RL and none exceeds the ceiling (the long-run
-  goal share of the optimal policy, 15/34 = 44.1 %, which the paper does not report).  Method 4.1.2
-  stays a little below the other methods because ``Q0 = 1`` on demonstrated pairs is a weak hint
-  next to value estimates of 30-40: the first -1 reward on a greedy pair wipes it out.  Pure RL is
-  one run set for both columns here (it sees no demonstration), whereas the paper's two pure-RL
-  numbers come from separate runs.  Method 4.1.3 depends on the rule for pairs the demonstration
-  never shows: with a self-loop rule the untried actions at the empty table form a phantom +10 loop
-  and 4.1.3 falls below pure RL; we use the "terminal" rule (value = immediate reward) and say so.
-* **Table 2.** Both columns are optimal in every state, as in the paper.  Where several actions
-  are optimal ((B, B), (c, c), (b, c)) our tie-break picks the lowest action index, so a few cells
-  differ from the paper's choice without either being wrong.
-* **Table 3.** The optimal column is optimal everywhere, as in the paper.  Our suboptimal column is
-  optimal too, unlike the paper's 12 non-optimal states: our suboptimal expert errs at random (30 %
-  of its actions, uniformly among the others) over a demonstration long enough to show every state
-  many times, so the demonstrated majority in each state is still the optimal action and the most
-  likely reward is the true task's.  A demonstrator who errs *consistently* in a state would be
-  imitated -- that is what true imitation means -- and the alpha sweep shows how the confidence
-  moves the learner towards or away from the demonstration.  The paper's "No Model" column has 9
-  non-optimal states; with the model estimated from a demonstration that covers every state ours
-  has none.
-"""
+def differences(data1: dict, data2: dict, data3: dict, rules: dict | None = None) -> str:
+    """The differences from the paper, found in the numbers and explained."""
+    lines = ["### Where our numbers differ from the paper's, and why we think so", ""]
+    rows, ceiling = data1["rows"], data1["ceiling"]
+    pure_hi = rows["pure-rl"]["optimal"]["ci95"][1]
+    above = [m for m in METHODS[1:] if rows[m]["optimal"]["ci95"][0] > pure_hi]
+    over = [f"{m}/{e}" for m in METHODS for e in ("optimal", "suboptimal") if rows[m][e]["mean"] > ceiling]
+    lines.append(
+        f"* **Table 1 shape.** With an optimal demonstration {len(above)} of 4 methods are clearly above pure RL "
+        f"(95% intervals apart){'' if len(above) == 4 else ' (not: ' + ', '.join(sorted(set(METHODS[1:]) - set(above))) + ')'}; "
+        f"{'none' if not over else ', '.join(over)} above the ceiling of {100 * ceiling:.1f} % "
+        "(the long-run goal share of the optimal policy, which the paper does not report)."
+    )
+    far = []
+    for m in METHODS:
+        for e in ("optimal", "suboptimal"):
+            lo, hi = rows[m][e]["ci95"]
+            paper = PAPER_TABLE1[m][e]
+            if not lo <= paper <= hi:
+                far.append((m, e, rows[m][e]["mean"] - paper))
+    if far:
+        cells = "; ".join(f"{m} {e} {100 * d:+.1f} points" for m, e, d in far)
+        lines.append(
+            f"* **Table 1 cells outside our intervals:** {cells}.  The paper gives neither gamma, the exploration "
+            "schedule, the step sizes nor the demonstration length (ours are stated under the table), and it "
+            "reports no spread, so points of difference are expected.  Pure RL is one set of runs for both "
+            "columns here (it sees no demonstration), whereas the paper's two pure-RL numbers differ by chance."
+        )
+    if rows["4.1.2"]["optimal"]["mean"] < min(rows[m]["optimal"]["mean"] for m in ("4.1.1", "4.1.3", "4.1.4")):
+        lines.append(
+            "* **Method 4.1.2 is the weakest method here.**  `Q0 = 1` on demonstrated pairs is a small hint next "
+            "to values of 30-40: the first -1 reward on a greedy pair wipes it out, while 4.1.1, 4.1.3 and 4.1.4 "
+            "start from value estimates of the right scale."
+        )
+    if rules is not None:
+        lines.append(
+            "* **Method 4.1.3 depends on a choice the paper leaves open**, the model of pairs never demonstrated "
+            f"(optimal demonstration, same runs): 'terminal' (value = immediate reward, ours) {100 * rules['terminal']:.1f} %, "
+            f"'uniform' {100 * rules['uniform']:.1f} %, 'self-loop' {100 * rules['self-loop']:.1f} %, pure RL "
+            f"{100 * rules['pure-rl']:.1f} %.  A self-loop makes the untried actions at the empty table a phantom "
+            "+10 loop that inflates every value."
+        )
+    mask = true_optimal_mask(GAMMA)
+    for name, data, paper in (("Table 2", data2, PAPER_TABLE2), ("Table 3", data3, PAPER_TABLE3)):
+        for column, paper_actions in paper.items():
+            ours = [data[column][label] for label in STATES]
+            n_ours = sum(not mask[x, action_index(a)] for x, a in enumerate(ours))
+            n_paper = sum(not mask[x, action_index(a)] for x, a in enumerate(paper_actions))
+            ties = [STATES[x] for x, (a, b) in enumerate(zip(ours, paper_actions))
+                    if a != b and mask[x, action_index(a)] and mask[x, action_index(b)]]
+            text = f"* **{name}, {column}:** {n_ours} non-optimal states here, {n_paper} in the paper"
+            if ties:
+                text += f"; cells {', '.join(ties)} differ only between equally optimal actions (our ties go to the lowest action index)"
+            if n_ours < n_paper and column == "suboptimal":
+                text += (". Our suboptimal expert errs at random (30 % of its actions, uniformly among the others) over "
+                         "a demonstration long enough to show every state many times, so in every state the "
+                         "demonstrated majority is the optimal action and the most likely reward is the true task's; "
+                         "a demonstrator who errs consistently would be imitated, which is what true imitation does")
+            if n_ours < n_paper and column == "no-model":
+                text += (". With a demonstration that visits every state the estimated model holds every transition "
+                         "the optimal policy uses, and unseen pairs are 'terminal' (value = immediate reward), so the "
+                         "demonstrated actions stay the most likely")
+            if n_ours > n_paper:
+                text += ". States the demonstration never visited are unconstrained by the likelihood"
+            lines.append(text + ".")
+    return "\n".join(lines) + "\n"
 
 
 def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200, progress: bool = True) -> Path:
@@ -214,7 +254,7 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     bar.update()
     data3, md3 = table3(seed=seed)
     bar.update()
-    sweep_demo = record_demonstration("optimal", "transitions", seed + TABLE_DEMO_SEED["optimal"], 60)
+    sweep_demo = table_demonstration("optimal", seed, "transitions")
     data_sweep, md_sweep = sweep_alpha(sweep_demo, [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0], seed=seed)
     bar.update()
     bar.close()
@@ -225,10 +265,9 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
         "## Figures 3-6: total reward during learning, optimal demonstration\n\n" + figure_md,
         md2,
         md3,
-        "## Imitation metric (§4.4): the confidence parameter alpha\n\n" + md_sweep
-        + "\n\nA low confidence gives a policy further from the demonstration (the paper's claim, measured).",
+        "## Imitation metric (§4.4): the confidence parameter alpha\n\n" + md_sweep,
         "## Taxonomy (§4.3, §6)\n\n" + taxonomy_markdown(),
-        DIFFERENCES,
+        differences(data1, data2, data3, unseen_rule_effect(seeds=seeds, seed=seed, steps=steps)),
     ]
     atomic_write_json(
         out_dir / "report.json",

@@ -124,10 +124,12 @@ def initial_q_batch(
     P: np.ndarray,
     r: np.ndarray,
     config: QLearningConfig,
+    unseen: str = "terminal",
 ) -> np.ndarray:
     """``Q0[run, x, a]`` of ``method`` for a batch of padded demonstrations.
 
-    For 4.1.1 the arrays are the path's moves ``x[run, i] -> y[run, i]``.
+    For 4.1.1 the arrays are the path's moves ``x[run, i] -> y[run, i]``; ``unseen`` is
+    4.1.3's rule for pairs the demonstration never shows.
     """
     n_actions, n_states, _ = P.shape
     gamma = config.gamma
@@ -138,7 +140,7 @@ def initial_q_batch(
     if method == "4.1.2":
         return q0_state_actions(x, a, mask, n_states, n_actions)
     if method == "4.1.3":
-        return q0_transitions(x, a, y, mask, r, gamma, n_actions)
+        return q0_transitions(x, a, y, mask, r, gamma, n_actions, unseen)
     if method == "4.1.4":
         return q0_transition_rewards(x, a, rewards, y, mask, n_states, n_actions, config)
     raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")

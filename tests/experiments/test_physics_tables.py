@@ -1,0 +1,171 @@
+"""``reproduce --world physics``: worker-count determinism, resume, the model cache, JSON shapes.
+
+The physics runs here are tiny (2 runs per cell of 20 learning steps, 30-step pool
+demonstrations, 2 robot games) and read a model file written by the test (the game's
+own ``P`` under the current scene's signature), so no rollouts are estimated.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lor_sim.experiments import physics_tables as T
+from lor_sim.experiments.physics_model import load_or_estimate_model, model_signature, sampleable_model
+from lor_sim.experiments.physics_report import comparable, report_physics
+from lor_sim.game.labels import ACTIONS, STATES
+from lor_sim.game.rules import transition_matrix
+from lor_sim.io import atomic_write_json
+from lor_sim.lor.known_task import METHODS
+
+
+def fake_model(rollouts: int, seed: int) -> dict:
+    """estimate_model's fields, with the game's P standing in for the physics'."""
+    P = transition_matrix()
+    return {**model_signature(rollouts, seed), "P": P.tolist(), "counts": (P * rollouts).round().astype(int).tolist(),
+            "agreement": {"pairs": 90, "mode_matches": 90, "success_rate": 1.0},
+            "per_action_success": {a: 1.0 for a in ACTIONS}, "faults": np.zeros((6, 16), int).tolist(),
+            "mismatches": []}
+
+
+def counting_estimator(calls: list):
+    def estimate(rollouts, seed, workers, progress):
+        calls.append((rollouts, seed))
+        return fake_model(rollouts, seed)
+
+    return estimate
+
+
+def test_model_cache_reused_when_the_signature_matches_and_rebuilt_otherwise(tmp_path):
+    path, calls = tmp_path / "model.json", []
+    estimate = counting_estimator(calls)
+    first = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False)
+    again = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False)
+    assert (first.rebuilt, again.rebuilt, calls) == (True, False, [(1, 0)])
+    np.testing.assert_array_equal(first.P, again.P)
+
+    stale = json.loads(path.read_text())
+    stale["model_hash"] = "0" * 64  # the scene changed since the file was written
+    atomic_write_json(path, stale)
+    assert load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False).rebuilt
+    assert json.loads(path.read_text())["model_hash"] == model_signature(1, 0)["model_hash"]
+    assert load_or_estimate_model(path, rollouts=2, seed=0, estimate=estimate, progress=False).rebuilt
+    assert load_or_estimate_model(path, rollouts=2, seed=4, estimate=estimate, progress=False).rebuilt
+    assert calls == [(1, 0), (1, 0), (2, 0), (2, 4)]
+    assert json.loads(path.read_text())["rollouts"] == 2
+
+
+def test_unobserved_pairs_become_self_loops():
+    P = np.zeros((2, 3, 3))
+    P[0, :, 1] = 1.0
+    filled = sampleable_model(P)
+    np.testing.assert_allclose(filled.sum(axis=2), 1.0)
+    assert filled[1, 2, 2] == 1.0 and filled[0, 2, 1] == 1.0
+
+
+def test_run_i_learns_from_pool_demonstration_i_mod_k():
+    pool = [{"x": [1], "a": [1], "r": [-1.0], "y": [0]}, {"x": [2, 4], "a": [5, 0], "r": [-1.0, -1.0], "y": [4, 0]}]
+    batch = T.pool_rollouts(pool, 5)
+    assert batch.length.tolist() == [1, 2, 1, 2, 1]
+    assert batch.x[3].tolist() == [2, 4] and batch.x[4].tolist() == [1, 0]
+
+
+def test_agreement_of_two_samples():
+    rng = np.random.default_rng(0)
+    same = T.compare_cells(rng.normal(0.4, 0.05, 1000), rng.normal(0.4, 0.05, 20))
+    apart = T.compare_cells(rng.normal(0.4, 0.01, 1000), rng.normal(0.2, 0.01, 20))
+    assert same["agree"] and same["overlap"] and same["difference_ci95"][0] < 0 < same["difference_ci95"][1]
+    assert apart["agree"] is False and apart["overlap"] is False
+    assert T.compare_cells(np.array([0.3, 0.4]), np.array([0.3]))["agree"] is None
+
+
+def tiny_settings(out_dir: Path, model_path: Path, workers: int, resume: bool = False) -> T.PhysicsSettings:
+    return T.PhysicsSettings(seeds=20, physics_seeds=2, steps=20, demo_steps=30, table_demo_steps=40, robot_games=2,
+                             birl_steps=2000, rollouts=1, workers=workers, out_dir=out_dir, model_path=model_path,
+                             resume=resume, progress=False)
+
+
+@pytest.fixture(scope="module")
+def tiny_runs(tmp_path_factory):
+    """The whole physics report on a tiny configuration, with 1 and with 2 workers."""
+    root = tmp_path_factory.mktemp("physics")
+    model_path = root / "model.json"
+    atomic_write_json(model_path, fake_model(1, 0))
+    runs = {}
+    for workers in (1, 2):
+        settings = tiny_settings(root / f"w{workers}", model_path, workers)
+        runs[workers] = (settings, *report_physics(settings))
+    return runs
+
+
+def test_one_and_two_workers_give_identical_results(tiny_runs):
+    (_, _, one), (_, _, two) = tiny_runs[1], tiny_runs[2]
+    assert comparable(one) == comparable(two)
+    assert one["workers"] == 1 and two["workers"] == 2
+
+
+def test_resume_reads_every_unit_back_from_the_checkpoints(tiny_runs, monkeypatch):
+    settings, _, first = tiny_runs[1]
+
+    def no_physics(*args, **kwargs):
+        raise AssertionError("a unit ran again although its result was in the checkpoint")
+
+    for unit in ("_demo_unit", "_direct_unit", "_robot_game_unit"):
+        monkeypatch.setattr(T, unit, no_physics)
+    resumed = tiny_settings(settings.out_dir, settings.model_path, 1, resume=True)
+    _, again = report_physics(resumed)
+    assert comparable(again) == comparable(first)
+
+
+def test_json_has_the_symbolic_shapes_plus_world(tiny_runs):
+    from lor_sim.experiments import reproduce as R
+
+    _, _, data = tiny_runs[1]
+    t1 = data["table1"]
+    symbolic1 = R.table1(seeds=3, steps=20)[0]
+    assert set(symbolic1) <= set(t1) and t1["world"] == "physics"
+    for rows in (t1["rows"], t1["physics_direct"]["rows"], t1["symbolic"]["rows"]):
+        assert set(rows) == set(symbolic1["rows"]) == set(METHODS)
+        for method, cells in rows.items():
+            assert set(cells) == set(symbolic1["rows"][method])
+            assert all(set(c) == {"mean", "ci95"} for c in cells.values())
+    assert all(set(a) >= {"agree", "overlap", "difference_ci95"} for row in t1["agreement"].values()
+               for a in row.values())
+    assert t1["physics_direct"]["seeds"] == 2 and t1["seeds"] == 20
+    for name, symbolic in (("table2", R.table2()[0]), ("table3", R.table3(n_steps=500)[0])):
+        table = data[name]
+        assert table["world"] == "physics" and set(symbolic) <= set(table)
+        columns = [c for c in symbolic["paper"]]
+        for c in columns:
+            assert set(table[c]) == set(STATES) and set(table[c].values()) <= set(ACTIONS)
+            robot = table["robot"][c]
+            assert 0.0 <= robot["success_rate"] <= 1.0 and robot["games"] == 2
+        assert table["robot"]["expert"]["success_rate"] == 1.0
+
+
+def test_report_puts_paper_symbolic_and_physics_side_by_side(tiny_runs):
+    settings, path, data = tiny_runs[1]
+    text = Path(path).read_text()
+    assert "| | paper | symbolic | physics model | physics direct |" in text
+    assert "optimal: paper | symbolic | physics" in text and "## Differences, and why" in text
+    assert len(data["differences"]) >= 6
+    for name in data["figures"]:
+        assert (settings.out_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert f"]({name})" in text
+
+
+@pytest.mark.slow
+def test_cli_table1_physics_json(tmp_path):
+    from lor_sim.cli import main
+
+    model_path = tmp_path / "model.json"
+    atomic_write_json(model_path, fake_model(20, 0))
+    out = tmp_path / "t1.json"
+    assert main(["reproduce", "table1", "--world", "physics", "--seeds", "10", "--physics-seeds", "1", "--steps", "10",
+                 "--workers", "1", "--model", str(model_path), "--out", str(tmp_path), "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["world"] == "physics" and data["seeds"] == 10 and data["physics_direct"]["seeds"] == 1
+    assert (tmp_path / "partial_table1.json").exists()
