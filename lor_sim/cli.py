@@ -164,9 +164,6 @@ def cmd_learn(args: argparse.Namespace) -> None:
     data = report.to_json()
     if out is not None:
         _emit_json(data, out)
-    if out is None and args.quiet_json:
-        print(json.dumps(data, indent=1))
-        return
     print(f"method {data['method']}")
     for key in ("goal_fraction", "total_reward", "goal", "log_likelihood", "acceptance_rate"):
         if key in data:
@@ -315,7 +312,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--alpha", type=positive_float, default=None, help="(4.2.2) confidence in the demonstration")
     p.add_argument("--chain-steps", type=positive_int, default=None, help="(4.2.2) PolicyWalk steps")
     p.add_argument("--json", metavar="PATH")
-    p.set_defaults(quiet_json=False)
 
     p = add("methods", cmd_methods, "print the taxonomy of imitation-like behaviours (§4.3, §6)")
     p.add_argument("--json", metavar="PATH")

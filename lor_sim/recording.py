@@ -167,6 +167,18 @@ _INT_ARRAYS = ("primitive_start", "primitive_end", "primitive_state", "primitive
                "primitive_action", "primitive_game")
 
 
+_META_DTYPES = {str: (np.str_, "a string"), int: (np.integer, "an integer"), float: (np.number, "a finite number")}
+
+
+def _meta_value(value: np.ndarray, kind: type, key: str, fail):
+    """A 0-d metadata array as ``kind``, or the error naming ``key`` and what it should be."""
+    dtype, what = _META_DTYPES[kind]
+    if not np.issubdtype(value.dtype, dtype) or np.issubdtype(value.dtype, np.bool_) or (
+            kind is float and not np.isfinite(value)):
+        raise fail(f"field {key!r} must be {what}, got {value.item()!r}")
+    return kind(value.item())
+
+
 def load_trajectory(path: str | os.PathLike) -> Trajectory:
     """Read and validate a trajectory ``.npz``; errors name the file and the field."""
     path = Path(path)
@@ -175,6 +187,8 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
         return TrajectoryError(f"{path}: {message}")
 
     try:
+        if path.is_file() and not zipfile.is_zipfile(path):
+            raise fail("not a .npz file (not a zip archive; a trajectory is written by record-demo --trajectory)")
         archive = np.load(path, allow_pickle=False)
     except FileNotFoundError:
         raise fail("no such file") from None
@@ -192,7 +206,7 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
                 value = archive[key]
                 if value.shape != ():
                     raise fail(f"field {key!r} must be a scalar, got shape {value.shape}")
-                meta[key] = kind(value.item())
+                meta[key] = _meta_value(value, kind, key, fail)
             data = {k: archive[k] for k in ("observations", "actions", "rewards", "jumps") + _INT_ARRAYS}
         except (ValueError, zipfile.BadZipFile, EOFError, OSError) as err:
             raise fail(f"corrupt field ({err})") from None

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """lor_sim benchmarks: every speed figure as a ratio against a baseline measured in the same run.
 
-    python scripts/bench.py [--quick] [--json PATH] [--only NAME ...]
+    python scripts/bench.py [--quick] [--json PATH] [--markdown PATH] [--only NAME ...]
 
 Sections (each also runnable alone from its own script):
 
@@ -10,10 +10,15 @@ Sections (each also runnable alone from its own script):
 * ``birl``     -- PolicyWalk steps/s against re-solving the MDP at every step;
 * ``physics``  -- the env's primitive loop against raw ``mujoco.mj_step`` on the same model,
   ms per primitive;
-* ``render``   -- frames/s at 640x480 with and without shadows, and MP4 encode rate;
-* ``demo``     -- ``lor-sim demo`` wall time and its split into physics, rendering and encoding.
+* ``render``   -- frames/s of the real scene (its ``front`` camera, the demo's 1024 shadow
+  map) at 640x480 with and without shadows, and MP4 encode rate;
+* ``demo``     -- ``lor-sim demo`` run as a user runs it (a fresh process, a temporary
+  ``--out``), its wall time and its split into physics, rendering and encoding (from the
+  ``timings`` of its JSON report).
 
-Timings are wall-clock on whatever machine runs this (core count and versions are recorded).
+Timings are wall-clock on whatever machine runs this (core count, mujoco version and the
+GL renderer are recorded).  The JSON holds every section's figures; a Markdown table of
+the headline figures is printed (and written with ``--markdown PATH``) for the README.
 """
 
 from __future__ import annotations
@@ -89,13 +94,60 @@ def bench_table1(quick: bool = False) -> dict:
     }
 
 
+def bench_render(quick: bool = False) -> dict:
+    """Render speed on the real scene, with and without shadows, at 640x480."""
+    from lor_sim.sim import RecyclingScene  # chooses the GL backend before MuJoCo
+
+    module = _load("bench_render")
+    scene = RecyclingScene(seed=0)
+    return module.run(model=scene.physics, width=640, height=480, camera="front",
+                      n_frames=15 if quick else 60, shadow_size=1024)
+
+
+def bench_demo(quick: bool = False) -> dict:
+    """``lor-sim demo`` in a fresh process with a temporary ``--out``; its timings split."""
+    import subprocess
+    import tempfile
+
+    games = 1 if quick else 3
+    with tempfile.TemporaryDirectory() as folder:
+        command = [sys.executable, "-m", "lor_sim.cli", "demo", "--out", folder, "--games", str(games)]
+        t0 = time.perf_counter()
+        done = subprocess.run(command, capture_output=True, text=True, cwd=HERE.parent)
+        wall = time.perf_counter() - t0
+        if done.returncode != 0:
+            raise RuntimeError(f"lor-sim demo exited {done.returncode}: {done.stderr.strip().splitlines()[-1:]}")
+        report = json.loads((Path(folder) / "demo.json").read_text())
+    t = report["timings"]
+    inside = t["wall_s"]
+    return {
+        "games": games,
+        "command_wall_s": wall,
+        "demo_wall_s": inside,
+        "startup_s": wall - inside,
+        "physics_and_rest_s": t["physics_and_rest_s"],
+        "render_s": t["render_s"],
+        "encode_s": t["encode_s"],
+        "learn_s": t["learn_s"],
+        "frames": t["frames"],
+        "physics_share": t["physics_and_rest_s"] / inside,
+        "render_share": t["render_s"] / inside,
+        "encode_share": t["encode_s"] / inside,
+        "faults": len(report["faults"]),
+        "learnt_policy_optimal": report["learnt_policy_optimal"],
+    }
+
+
+SECTIONS = {"table1": bench_table1, "render": bench_render, "demo": bench_demo}
+
+
 def run_sections(names: list[str], quick: bool) -> dict:
     out: dict = {}
     for name in names:
         t0 = time.perf_counter()
         try:
-            if name == "table1":
-                out[name] = bench_table1(quick)
+            if name in SECTIONS:
+                out[name] = SECTIONS[name](quick)
             else:
                 module = _load(f"bench_{name}")
                 if module is None:
@@ -110,7 +162,8 @@ def run_sections(names: list[str], quick: bool) -> dict:
 
 
 def machine() -> dict:
-    info = {"cores": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
+    info = {"cores": os.cpu_count(), "usable_cores": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+            else os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
             "platform": platform.platform()}
     try:
         import mujoco
@@ -121,18 +174,79 @@ def machine() -> dict:
     return info
 
 
+def _fmt(value, digits: int = 3) -> str:
+    return "-" if value is None else f"{value:.{digits}g}"
+
+
+def markdown_table(results: dict) -> str:
+    """The headline figures as the README's Markdown table (sections that ran)."""
+    m, sec = results["machine"], results["sections"]
+    rows = []
+    t1 = sec.get("table1", {})
+    if "speedup" in t1:
+        rows.append((f"Table 1, {t1['seeds']} seeds x {t1['cells']} cells", f"{t1['vectorised_s']:.2f} s vectorised",
+                     f"{t1['per_seed_loop_s_scaled']:.1f} s per-seed loop", f"x{t1['speedup']:.0f}"))
+    birl = sec.get("birl", {})
+    if "steps_per_s" in birl:
+        rows.append((f"PolicyWalk, {birl['policywalk_steps']} steps", f"{birl['steps_per_s']:.0f} steps/s",
+                     f"{birl['policywalk_steps'] / birl['resolve_seconds']:.0f} steps/s re-solving",
+                     f"x{birl['speedup_vs_resolve']:.1f}"))
+    ph = sec.get("physics", {})
+    if "loop_ratio" in ph:
+        rows.append(("physics env vs raw `mj_step`", f"{ph['env_steps_per_s']:.0f} steps/s",
+                     f"{ph['raw_steps_per_s']:.0f} steps/s", f"{ph['loop_ratio']:.2f}"))
+        rows.append(("ms per primitive (median)", f"{ph['median_ms_per_primitive']:.1f} ms",
+                     f"{ph['median_sim_s_per_primitive']:.2f} s simulated",
+                     f"{ph['real_time_factor']:.0f}x real time"))
+    rd = sec.get("render", {})
+    if "render_fps_shadows" in rd:
+        rows.append((f"render {rd['width']}x{rd['height']}, shadows", f"{rd['render_fps_shadows']:.1f} fps",
+                     f"{rd['render_fps_no_shadows']:.1f} fps without",
+                     f"{rd['render_fps_shadows'] / rd['render_fps_no_shadows']:.2f}"))
+        rows.append(("MP4 encode", f"{rd['encode_fps']:.0f} fps", "-", "-"))
+    dm = sec.get("demo", {})
+    if "demo_wall_s" in dm:
+        rows.append((f"`lor-sim demo` ({dm['games']} + {dm['games']} games, {dm['frames']} frames)",
+                     f"{dm['command_wall_s']:.1f} s", f"physics {dm['physics_share']:.0%}, render "
+                     f"{dm['render_share']:.0%}, encode {dm['encode_share']:.0%}", "-"))
+    for name, value in sec.items():
+        if "error" in value or "skipped" in value:
+            rows.append((name, value.get("error") or value.get("skipped"), "-", "-"))
+    gl = rd.get("gl_renderer") or rd.get("backend") or "?"
+    lines = [f"Measured with `python scripts/bench.py` on {m['cores']} cores, mujoco {m['mujoco']}, "
+             f"Python {m['python']}, GL: {gl}.", "",
+             "| figure | measured | baseline (same run) | ratio |", "|---|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--json", metavar="PATH")
+    parser.add_argument("--markdown", metavar="PATH", help="also write the Markdown table here")
     parser.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
     parser.add_argument("--only", nargs="+", default=["table1", "birl", "physics", "render", "demo"])
     args = parser.parse_args(argv)
-    results = {"machine": machine(), "sections": run_sections(args.only, args.quick)}
-    if args.json:
-        from lor_sim.io import atomic_write_json
+    from lor_sim.io import atomic_write_json, atomic_write_text, check_writable
+    from lor_sim.render.backend import select_gl_backend
 
+    try:
+        select_gl_backend()  # before anything imports mujoco (machine() does)
+    except Exception:  # no GL here: the render and demo sections will say why
+        pass
+
+    for path in (args.json, args.markdown):
+        if path:
+            check_writable(path)
+    results = {"machine": machine(), "quick": args.quick, "sections": run_sections(args.only, args.quick)}
+    table = markdown_table(results)
+    print("\n" + table)
+    if args.json:
         atomic_write_json(args.json, json.loads(json.dumps(results, default=float)))
         print(f"wrote {args.json}")
+    if args.markdown:
+        atomic_write_text(args.markdown, table + "\n")
+        print(f"wrote {args.markdown}")
     return 0
 
 

@@ -262,15 +262,14 @@ def _load_policy_file(path: str) -> np.ndarray:
     policy = data.get("policy", data.get("learnt_policy")) if isinstance(data, dict) else None
     if not isinstance(policy, dict):
         raise ValueError(f"{path}: expected an object with a 'policy' field {{state label: action}}")
-    out = np.zeros(len(STATES), dtype=int)
-    missing = [label for label in STATES if label not in {k.replace(" ", "").replace(",", ", ") for k in policy}]
+    out = np.full(len(STATES), -1, dtype=int)
     for label, action in policy.items():
         try:
             out[state_index(label)] = action_index(action)
         except KeyError as err:
             raise ValueError(f"{path}: field 'policy' entry {label!r}: {err.args[0]}") from None
-    if missing:
-        raise ValueError(f"{path}: field 'policy' has no action for state {missing[0]}")
+    if (out < 0).any():
+        raise ValueError(f"{path}: field 'policy' has no action for state {STATES[int(np.argmax(out < 0))]}")
     return out
 
 

@@ -68,6 +68,17 @@ def _rollout_unit(seed: int, rollouts: int, key: str) -> list[int]:
     return _rollout_batch(seed, x, a, rollouts)[2]
 
 
+def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
+    """Refuse a checkpointed unit that no run of ``rollouts`` rollouts could have written."""
+    from lor_sim.experiments.runner import CheckpointError
+
+    pairs = {pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)}
+    if key not in pairs or not isinstance(results, list) or len(results) != rollouts or any(
+            type(y) is not int or not -1 <= y < N_STATES for y in results):
+        raise CheckpointError(f"{checkpoint}: unit {key!r} should hold {rollouts} outcomes in "
+                              f"-1..{N_STATES - 1}, holds {results!r}; delete it to start afresh")
+
+
 def checkpoint_signature(rollouts: int, seed: int) -> dict:
     """What a checkpoint must match to be resumed: rollouts, seed and the scene's hash."""
     from lor_sim.sim.world import asset_hash
@@ -99,9 +110,12 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
 
     import mujoco
 
-    from lor_sim.experiments.runner import CheckpointError, run_units
+    from lor_sim.experiments.runner import load_checkpoint, run_units
 
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
+    if resume and checkpoint is not None:  # refuse a bad checkpoint before any work
+        for key, results in load_checkpoint(Path(checkpoint), checkpoint_signature(rollouts, seed)).items():
+            _check_unit(key, results, rollouts, checkpoint)
     outcomes = run_units(
         keys, functools.partial(_rollout_unit, seed, rollouts), workers=workers,
         checkpoint=None if checkpoint is None else Path(checkpoint),
@@ -110,11 +124,8 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     counts = np.zeros((N_ACTIONS, N_STATES, N_STATES), dtype=int)
     faults = np.zeros((N_ACTIONS, N_STATES), dtype=int)
     for key, results in outcomes.items():
+        _check_unit(key, results, rollouts, checkpoint)
         x, a = (int(part) for part in key.split(","))
-        if not isinstance(results, list) or len(results) != rollouts or any(
-                type(y) is not int or not -1 <= y < N_STATES for y in results):
-            raise CheckpointError(f"{checkpoint}: unit {key!r} should hold {rollouts} outcomes in "
-                                  f"-1..{N_STATES - 1}, holds {results!r}; delete it to start afresh")
         for y in results:
             if y < 0:
                 faults[a, x] += 1

@@ -94,13 +94,15 @@ def play(
     games: int | None = None,
     steps: int | None = None,
     observers: tuple = (),
-    max_steps_per_game: int = 20,
+    max_steps_per_game: int = 10,
 ) -> PhysicsEpisode:
-    """Let ``policy`` act on the robot until ``games`` games are cleared or ``steps`` are taken.
+    """Let ``policy`` act on the robot until ``games`` games are played or ``steps`` are taken.
 
     ``policy`` is ``pi[x, a]`` (sampled with ``rng``) or a deterministic ``policy[x]``.
-    A game that takes more than ``max_steps_per_game`` primitives is abandoned (a
-    policy may loop forever in some state): the scene restarts and play goes on.
+    A game ends when the table is cleared, on a physics fault, or when it has taken
+    ``max_steps_per_game`` primitives without clearing (a policy may loop forever in
+    some state); it then counts as played but not cleared, the scene restarts and play
+    goes on.
     """
     from lor_sim.sim.faults import PhysicsFault
 
@@ -109,10 +111,10 @@ def play(
     pi_cdf = np.cumsum(_as_probabilities(policy), axis=-1)
     rewards = reward_vector()
     episode = PhysicsEpisode()
-    game, in_game, total_reward, cleared = 0, 0, 0.0, 0
+    game, in_game, total_reward, played = 0, 0, 0.0, 0
     label = scene.label if scene.label is not None else scene.restart()
     callback = _fan_out(observers)
-    while (games is None or cleared < games) and (steps is None or len(episode.steps) < steps):
+    while (games is None or played < games) and (steps is None or len(episode.steps) < steps):
         x = state_index(label)
         a = int(min((pi_cdf[x] <= rng.random()).sum(), len(ACTIONS) - 1))
         r = float(rewards[x])
@@ -130,22 +132,22 @@ def play(
             for obs in observers:
                 obs.end(None)
             label = scene.restart()
-            game, in_game = game + 1, 0
+            game, in_game, played = game + 1, 0, played + 1
             continue
         y = state_index(label)
         episode.steps.append(PhysicsStep(game, x, a, r, y))
         for obs in observers:
             obs.end(label)
         in_game += x != EMPTY_INDEX
-        if y == EMPTY_INDEX:
-            cleared += 1
+        if y == EMPTY_INDEX and x != EMPTY_INDEX:
+            played += 1
         if x == EMPTY_INDEX:  # the restart action closes the cleared game
             game, in_game = game + 1, 0
-        elif in_game >= max_steps_per_game:
+        elif y != EMPTY_INDEX and in_game >= max_steps_per_game:
             episode.faults.append({"game": game, "primitive": ACTIONS[a], "state": label,
                                    "warning": f"not cleared in {max_steps_per_game} steps; restarted"})
             label = scene.restart()
-            game, in_game = game + 1, 0
+            game, in_game, played = game + 1, 0, played + 1
     return episode
 
 

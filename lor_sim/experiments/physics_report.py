@@ -265,9 +265,10 @@ def table1_differences(data: dict, P: np.ndarray) -> list[str]:
             text = (f"**Direct physics learning against the physics model.** The difference's 95% interval "
                     f"excludes 0 in {len(disagree)} of {2 * len(METHODS)} cells: {cells}.  ")
             lower = [a for _, _, a in disagree if a["difference"] < 0]
-            text += (f"On the robot the learner reached the goal less often there; {faults} physics faults "
-                     "(each restarts the game, a step with no progress) and states left by earlier motions, "
-                     "which the model's clean arranged starts never show, are what the model leaves out."
+            text += (f"On the robot the learner reached the goal less often there.  The model was estimated "
+                     "from freshly arranged, settled starts; on the robot a state follows the previous motion "
+                     f"(objects pushed within their slot, still moving), and {faults} physics faults restarted "
+                     "games mid-way: those are what the model leaves out, and what the direct runs pay for."
                      if lower else
                      "On the robot the learner did better there than on the model; with "
                      f"{data['physics_direct']['seeds']} runs a cell's interval is wide and a few of "
@@ -309,7 +310,7 @@ def policy_differences(name: str, data: dict, symbolic: dict, P: np.ndarray) -> 
         diff = [x for x, s in enumerate(STATES) if data[column][s] != symbolic[column][s]]
         n_phys, n_paper = len(data["non_optimal"][column]), sum(
             not true_optimal_mask(GAMMA)[x, action_index(a)] for x, a in enumerate(paper[column]))
-        text = (f"**{name.title().replace('table', 'Table ')}, {column}.** Physics policy: {n_phys} non-optimal "
+        text = (f"**Table {name[-1]}, {column}.** Physics policy: {n_phys} non-optimal "
                 f"states (paper {n_paper}).  ")
         if diff:
             text += "It differs from the symbolic policy in " + "; ".join(

@@ -106,3 +106,45 @@ def test_fault_object_pushed_out_of_the_world(env):
         scene.physics.data.xfrc_applied[body] = (0, 0, 5000.0, 0, 0, 0)
     fault = _inject_and_step(env, launch)
     assert "left the world" in fault.warning
+
+
+def test_fault_nan_position_is_not_hidden_by_mujocos_auto_reset(env):
+    """A NaN in qpos makes mj_step reset the data silently (finite, plausible state, time 0);
+    only the warning counter remembers it -- and the env must report it."""
+    def poison(scene):
+        scene.physics.data.qpos[scene.world.qpos_adr[0]] = np.nan
+    fault = _inject_and_step(env, poison)
+    assert "BADQPOS" in fault.warning
+
+
+def test_auto_reset_in_the_middle_of_a_primitive_is_reported(env):
+    """A bad velocity injected mid-motion: MuJoCo resets and the motion goes on from the
+    reset state, which looks valid; the warning counter must still end the primitive."""
+    world = env.scene.world
+    steps = []
+
+    def inject(physics, jumped):
+        steps.append(None)
+        if len(steps) == 15:
+            physics.data.qvel[world.dof_adr[0]] = np.inf
+    env.reset(seed=3)
+    world.pre_step = inject
+    try:
+        obs, reward, terminated, truncated, info = env.step(4)
+    finally:
+        world.pre_step = None
+    assert isinstance(info.get("fault"), PhysicsFault), info
+    assert "BADQVEL" in info["fault"].warning and info["fault"].primitive == "GL"
+    assert env.scene.abstract_state() == info["label"]
+    assert not np.array(env.scene.physics.data.warning.number).any()
+
+
+def test_a_warning_counter_alone_is_a_fault(env):
+    """Any MuJoCo warning that fired during a primitive (here: contact buffer full, set by hand)
+    is reported, even when the state itself looks fine."""
+    import mujoco
+
+    def flag(scene):
+        scene.physics.data.warning[int(mujoco.mjtWarning.mjWARN_CONTACTFULL)].number = 1
+    fault = _inject_and_step(env, flag)
+    assert "CONTACTFULL" in fault.warning
