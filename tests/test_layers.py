@@ -43,3 +43,31 @@ def test_mdp_layer_imports_nothing_of_the_game():
         """
     )
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def _imports(path):
+    import ast
+
+    tree = ast.parse(path.read_text())
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+    return names
+
+
+def test_physics_scene_knows_no_learners_and_no_game():
+    """Static check of the import lines: the scene modules name bodies and motions only;
+    the grounding and the env may use the game's names, never a learner."""
+    from pathlib import Path
+
+    sim = Path(__file__).resolve().parents[1] / "lor_sim" / "sim"
+    learners = ("lor_sim.lor", "lor_sim.experiments", "lor_sim.mdp")
+    for path in sim.glob("*.py"):
+        bad = [n for n in _imports(path) if n.startswith(learners)]
+        assert not bad, f"{path.name} imports {bad}"
+    for name in ("world.py", "primitives.py", "robot.py", "faults.py"):
+        bad = [n for n in _imports(sim / name) if n.startswith(("lor_sim.game",) + learners)]
+        assert not bad, f"{name} imports {bad}"
