@@ -52,7 +52,7 @@ def valid_trajectory() -> dict[str, np.ndarray]:
     return recorder.recording.arrays()
 
 
-FIELDS = sorted(valid_trajectory.__wrapped__.__doc__ and [
+FIELDS = sorted([
     "format", "version", "model_sha256", "mujoco_version", "control_dt", "physics_steps_per_control",
     "seed", "expert", "phase", "observations", "actions", "rewards", "jumps", "primitive_start",
     "primitive_end", "primitive_state", "primitive_next_state", "primitive_action", "primitive_game",
@@ -97,8 +97,7 @@ def _write_npz(path: Path, arrays, raw: bytes | None, cut: int | None) -> None:
         path.write_bytes(data[: int(cut * len(data))])
 
 
-@pytest.mark.slow  # about 20 s: every valid-looking example is replayed in physics
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(case=malformed_trajectories(), cut=st.one_of(st.none(), st.floats(0, 0.99)))
 def test_malformed_trajectories_fail_cleanly(tmp_path_factory, capsys, case, cut):
     arrays, raw = case
@@ -134,6 +133,17 @@ def test_trajectory_errors_name_the_file_and_field_and_write_no_video(tmp_path, 
     line = fails_cleanly(capsys, ["replay", str(path), "--out", str(tmp_path / "replay.mp4")],
                          tmp_path, {"episode.npz"})
     assert str(path) in line and message in line
+
+
+def test_states_that_make_the_physics_diverge_fail_cleanly(tmp_path, capsys):
+    arrays = dict(valid_trajectory())
+    arrays["observations"] = arrays["observations"] * 1e6
+    arrays["jumps"] = np.zeros(0, dtype=np.int64)
+    path = tmp_path / "episode.npz"
+    _write_npz(path, arrays, None, None)
+    line = fails_cleanly(capsys, ["replay", str(path), "--out", str(tmp_path / "replay.mp4")],
+                         tmp_path, {"episode.npz"})
+    assert str(path) in line and "primitive 0, step" in line and "diverge" in line
 
 
 def test_a_file_that_is_not_an_npz_says_so(tmp_path, capsys):

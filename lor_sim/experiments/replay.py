@@ -30,7 +30,7 @@ class ReplayResult:
 
 def replay(path, video: Path | None = None, width: int = 640, height: int = 480, camera: str = "front") -> ReplayResult:
     """Replay ``path``; with ``video``, also render it (captions from the recording)."""
-    from lor_sim.sim import RecyclingScene
+    from lor_sim.sim import PhysicsFault, RecyclingScene
     from lor_sim.sim.abstraction import AbstractionError
 
     trajectory = load_trajectory(path)
@@ -56,6 +56,7 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
     film = _film(scene, trajectory, video, width, height, camera)
     max_error, diverged, states = 0.0, None, []
     world.set_state(trajectory.observations[0])
+    completed = False
     try:
         for t in range(len(trajectory.actions)):
             if t in jumps:
@@ -80,9 +81,14 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
                                 f"{STATES[int(trajectory.primitive_state[k])]}), step {t}: replay reads {label}, "
                                 f"the recording {want}")
                     break
+        completed = True
+    except PhysicsFault as fault:  # states no honest recording holds (edited or corrupt file)
+        k = max(int(np.searchsorted(trajectory.primitive_start, t, side="right")) - 1, 0)
+        raise TrajectoryError(f"{path}: primitive {k}, step {t}: the recorded states make the physics "
+                              f"diverge ({fault.warning})") from None
     finally:
         if film is not None:
-            film.close(ok=diverged is None)
+            film.close(ok=completed and diverged is None)  # no partial video on any failure
     return ReplayResult(trajectory.n_primitives, len(trajectory.actions), max_error, diverged, states)
 
 
