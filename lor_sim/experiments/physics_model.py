@@ -86,12 +86,17 @@ def sampleable_model(P: np.ndarray) -> np.ndarray:
 
 
 def _read_cache(path: Path, signature: dict) -> dict | None:
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+    """The cached model, ``None`` if there is none or it was made for another signature.
+
+    A file that exists but is not a valid model (truncated, hand-edited) raises
+    :class:`~lor_sim.experiments.estimate_model.ModelFileError` naming the file and
+    field rather than being silently overwritten.
+    """
+    from lor_sim.experiments.estimate_model import load_model_file
+
+    if not path.exists():
         return None
-    if not isinstance(data, dict) or "P" not in data:
-        return None
+    _, data = load_model_file(path)
     if any(data.get(k) != v for k, v in signature.items()):
         return None
     return data

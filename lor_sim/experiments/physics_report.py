@@ -21,7 +21,6 @@ from lor_sim.experiments.learn import true_optimal_mask
 from lor_sim.experiments.physics_tables import (
     EXPERTS,
     GAMMA,
-    TABLE3_COLUMNS,
     PhysicsSettings,
     Timings,
     physics_model,
@@ -30,7 +29,7 @@ from lor_sim.experiments.physics_tables import (
     table1_physics,
     tables23_physics,
 )
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, action_index
+from lor_sim.game.labels import EMPTY_INDEX, STATES, action_index
 from lor_sim.game.rules import NON_EMPTY_STATES, transition_matrix
 from lor_sim.io import atomic_path, atomic_write_json, atomic_write_text
 from lor_sim.lor.known_task import METHODS
@@ -86,7 +85,7 @@ def table1_markdown(data: dict) -> str:
                 row += ["", ""]
             lines.append("| " + " | ".join(row) + " |")
         lines.append(f"| ceiling (optimal policy, long run) | | {_pct(data['symbolic_ceiling'])} | "
-                     f"{_pct(data['ceiling'])} | {_pct(data['ceiling'])} | |")
+                     f"{_pct(data['ceiling'])} | | |")
     if direct:
         total = sum(direct["faults"].values())
         lines += ["", f"Physics faults during the direct runs: {total} in "
@@ -264,15 +263,25 @@ def table1_differences(data: dict, P: np.ndarray) -> list[str]:
             cells = ", ".join(f"{m}/{e} ({100 * a['difference']:+.1f} points)" for m, e, a in disagree)
             text = (f"**Direct physics learning against the physics model.** The difference's 95% interval "
                     f"excludes 0 in {len(disagree)} of {2 * len(METHODS)} cells: {cells}.  ")
-            lower = [a for _, _, a in disagree if a["difference"] < 0]
-            text += (f"On the robot the learner reached the goal less often there.  The model was estimated "
-                     "from freshly arranged, settled starts; on the robot a state follows the previous motion "
-                     f"(objects pushed within their slot, still moving), and {faults} physics faults restarted "
-                     "games mid-way: those are what the model leaves out, and what the direct runs pay for."
-                     if lower else
-                     "On the robot the learner did better there than on the model; with "
-                     f"{data['physics_direct']['seeds']} runs a cell's interval is wide and a few of "
-                     f"{2 * len(METHODS)} cells are expected to fall outside by chance (1 in 20 each).")
+            shift = data["ceiling"] - data["symbolic_ceiling"]
+            direct_rows = data["physics_direct"]["rows"]
+            vs_sym = [(m, e, *_diff(sym[m][e], direct_rows[m][e])) for m, e, _ in disagree]
+            like_game = [f"{m}/{e}" for m, e, d, lo, hi in vs_sym if lo <= 0 <= hi or abs(d) <= abs(shift)]
+            below_game = [f"{m}/{e} ({100 * d:+.1f})" for m, e, d, lo, hi in vs_sym
+                          if hi < 0 and abs(d) > abs(shift)]
+            text += (f"The model's restart row is sampled ({gaps['restart_tv_from_uniform']:.3f} from uniform), which "
+                     f"moves its ceiling by {100 * shift:+.1f} points; the robot restarts uniformly, as the game "
+                     "does.  ")
+            if like_game:
+                text += ("Against the symbolic cell instead, " + ", ".join(like_game) + " differ by no more than "
+                         "that shift or lie within the interval: there the gap is the model's sampled restarts, "
+                         "not the robot.  ")
+            if below_game:
+                text += (f"Below the symbolic cell as well: {', '.join(below_game)}.  The model was estimated from "
+                         "freshly arranged, settled starts, while on the robot a state follows the previous motion "
+                         f"(objects pushed within their slot), and {faults} physics faults restarted games mid-way; "
+                         "an explorer that tries every action meets more of both.")
+            text = text.strip()
         else:
             text = (f"**Direct physics learning against the physics model.** All {2 * len(METHODS)} cells agree "
                     f"(the difference's 95% interval contains 0), with {faults} physics faults in the direct runs: "

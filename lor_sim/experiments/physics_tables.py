@@ -58,14 +58,13 @@ import contextlib
 import hashlib
 import json
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from lor_sim.experiments.known_task import (
-    PAPER_TABLE1,
     KnownTaskResults,
     learn_batch,
     mean_ci95,

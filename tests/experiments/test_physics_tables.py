@@ -169,3 +169,15 @@ def test_cli_table1_physics_json(tmp_path):
     data = json.loads(out.read_text())
     assert data["world"] == "physics" and data["seeds"] == 10 and data["physics_direct"]["seeds"] == 1
     assert (tmp_path / "partial_table1.json").exists()
+
+
+def test_malformed_model_cache_is_reported_not_overwritten(tmp_path):
+    from lor_sim.experiments.estimate_model import ModelFileError
+    from lor_sim.experiments.physics_model import load_or_estimate_model
+
+    path = tmp_path / "model.json"
+    path.write_text('{"rollouts": 1, "P": [[0.5')
+    calls = []
+    with pytest.raises(ModelFileError, match="model.json"):
+        load_or_estimate_model(path, rollouts=1, seed=0, progress=False, estimate=lambda **kw: calls.append(kw))
+    assert not calls and path.read_text() == '{"rollouts": 1, "P": [[0.5'
