@@ -119,6 +119,10 @@
       <geom name="surface_ramp" class="surface" pos="0.40 -0.004848 0.398502" euler="0.030425 0 0" size="0.20 0.115053 0.005"/>
       <geom name="surface_dimple_in" class="surface" pos="0.40 0.114502 0.401525" euler="-0.099669 0 0" size="0.20 0.005025 0.005"/>
       <geom name="surface_dimple_out" class="surface" pos="0.40 0.135498 0.402525" euler="0.099669 0 0" size="0.20 0.015075 0.005"/>
+      <geom name="surface_pit_near" class="surface" pos="0.394502 0.12 0.401525" euler="0 0.099669 0" size="0.005025 0.010 0.005"/>
+      <geom name="surface_pit_far" class="surface" pos="0.405498 0.12 0.401525" euler="0 -0.099669 0" size="0.005025 0.010 0.005"/>
+      <geom name="surface_pit_rim_near" class="surface" pos="0.295 0.12 0.402" size="0.095 0.010 0.005"/>
+      <geom name="surface_pit_rim_far" class="surface" pos="0.505 0.12 0.402" size="0.095 0.010 0.005"/>
       <geom name="surface_shelf" class="surface" pos="0.40 0.225000 0.404000" euler="0.000000 0 0" size="0.20 0.075000 0.005"/>
       <geom name="lane_near" class="static" type="box" pos="0.352 -0.075 0.4045" size="0.003 0.175 0.0045"
             material="rail"/>

@@ -146,3 +146,25 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 def atomic_write_json(path: str | os.PathLike, data: Any) -> Path:
     """Write ``data`` as indented JSON atomically (NaN and infinities are refused)."""
     return atomic_write_text(path, json.dumps(data, indent=1, allow_nan=False) + "\n")
+
+
+def read_json_file(path: str | os.PathLike, error: type[Exception] = ValueError) -> Any:
+    """Parse a JSON file strictly (``NaN``/``Infinity`` refused); failures raise ``error``
+    with a message that starts with the file's path."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder, not a file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise error(f"{path}: cannot read: {err}") from None
+    try:
+        return json.loads(text, parse_constant=_reject_constant)
+    except ValueError as err:
+        raise error(f"{path}: invalid JSON: {err}") from None
+
+
+def _reject_constant(token: str) -> float:
+    raise ValueError(f"{token} is not valid JSON")

@@ -170,8 +170,8 @@ def _full_policy(**change) -> dict:
 
 
 POLICY_CASES = {
-    "not-json": ('{"policy": {"(0, 0)": "TL"', "not a JSON policy file"),
-    "not-utf8": (b"\xff\xfe\x00{", "not a JSON policy file"),
+    "not-json": ('{"policy": {"(0, 0)": "TL"', "invalid JSON"),
+    "not-utf8": (b"\xff\xfe\x00{", "cannot read"),
     "top-level-list": ("[1, 2]", "'policy' field"),
     "no-policy-field": ('{"steps": []}', "'policy' field"),
     "policy-not-object": ('{"policy": ["TL"]}', "'policy' field"),
@@ -179,7 +179,7 @@ POLICY_CASES = {
     "unknown-action": (json.dumps(_full_policy(**{"(c, b)": "JUMP"})), "'(c, b)': unknown action 'JUMP'"),
     "action-not-string": (json.dumps(_full_policy(**{"(c, b)": 4})), "unknown action 4"),
     "unknown-state": (json.dumps(_full_policy(**{"(q, b)": "TL"})), "unknown state label '(q, b)'"),
-    "nan": ('{"policy": NaN}', "'policy' field"),
+    "nan": ('{"policy": NaN}', "NaN is not valid JSON"),
 }
 
 

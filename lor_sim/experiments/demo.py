@@ -249,16 +249,10 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
 
 
 def _load_policy_file(path: str) -> np.ndarray:
-    import json
-
     from lor_sim.game.labels import action_index
+    from lor_sim.io import read_json_file
 
-    try:
-        data = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise ValueError(f"{path}: not a JSON policy file ({err})") from None
+    data = read_json_file(path)
     policy = data.get("policy", data.get("learnt_policy")) if isinstance(data, dict) else None
     if not isinstance(policy, dict):
         raise ValueError(f"{path}: expected an object with a 'policy' field {{state label: action}}")

@@ -223,21 +223,7 @@ def check_model_data(data, source: str = "<model>") -> np.ndarray:
 
 def load_model_file(path) -> tuple[np.ndarray, dict]:
     """Read and validate a model file written by ``lor-sim estimate-model --json``: ``(P, data)``."""
-    import json
+    from lor_sim.io import read_json_file
 
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ModelFileError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ModelFileError(f"{path}: cannot read: {err}") from None
-    try:
-        data = json.loads(text, parse_constant=_reject_constant)
-    except ValueError as err:
-        raise ModelFileError(f"{path}: invalid JSON: {err}") from None
+    data = read_json_file(path, ModelFileError)
     return check_model_data(data, str(path)), data
-
-
-def _reject_constant(token: str):
-    raise ValueError(f"{token} is not valid JSON")

@@ -19,7 +19,6 @@ does nothing, so every row is a distribution a learner can sample.
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path

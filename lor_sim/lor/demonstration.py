@@ -255,24 +255,11 @@ def _label(value: Any, lookup, fail, where: str, name: str, what: str) -> int:
         raise fail(f"{where}: field {name!r}: {err.args[0]}") from None
 
 
-def _reject_constant(token: str) -> float:
-    raise ValueError(f"{token} is not valid JSON")
-
-
 def load_demonstration(path: str | os.PathLike) -> Demonstration:
     """Read and validate a demonstration file (see the module docstring)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise DemonstrationError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise DemonstrationError(f"{path}: cannot read: {err}") from None
-    try:
-        data = json.loads(text, parse_constant=_reject_constant)
-    except (json.JSONDecodeError, ValueError) as err:
-        raise DemonstrationError(f"{path}: invalid JSON: {err}") from None
-    return demonstration_from_dict(data, str(path))
+    from lor_sim.io import read_json_file
+
+    return demonstration_from_dict(read_json_file(path, DemonstrationError), str(Path(path)))
 
 
 def save_demonstration(demo: Demonstration, path: str | os.PathLike) -> None:
