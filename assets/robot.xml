@@ -10,6 +10,10 @@
   0.16 m.  The links are gravity-compensated, so the actuators carry only payloads
   and contacts.
 
+  The fingers are 60 mm wide along the hand's x axis (across the kick's path), so a
+  kick strikes a ball off the slot centre with a flat face; the fingertip touch sites
+  cover that width.
+
   Finger contacts: the finger geoms collide with boxes through the contype/
   conaffinity bits; their contacts with balls are the explicit low-friction pairs
   of scene.xml.
@@ -78,14 +82,14 @@
                 <site name="grip" pos="0 0 0.10" size="0.006" rgba="1 0 0 0"/>
                 <body name="finger_left" pos="0 0 0.04" gravcomp="1">
                   <joint name="finger_left" class="finger" range="0.022 0.055"/>
-                  <geom name="finger_left" class="finger" size="0.015 0.006 0.03" pos="0 0.006 0.03"/>
-                  <site name="fingertip_left" type="box" pos="0 0.006 0.058" size="0.018 0.009 0.006"
+                  <geom name="finger_left" class="finger" size="0.030 0.006 0.03" pos="0 0.006 0.03"/>
+                  <site name="fingertip_left" type="box" pos="0 0.006 0.058" size="0.033 0.009 0.006"
                         rgba="0 1 0 0"/>
                 </body>
                 <body name="finger_right" pos="0 0 0.04" gravcomp="1">
                   <joint name="finger_right" class="finger" range="-0.055 -0.022"/>
-                  <geom name="finger_right" class="finger" size="0.015 0.006 0.03" pos="0 -0.006 0.03"/>
-                  <site name="fingertip_right" type="box" pos="0 -0.006 0.058" size="0.018 0.009 0.006"
+                  <geom name="finger_right" class="finger" size="0.030 0.006 0.03" pos="0 -0.006 0.03"/>
+                  <site name="fingertip_right" type="box" pos="0 -0.006 0.058" size="0.033 0.009 0.006"
                         rgba="0 1 0 0"/>
                 </body>
               </body>

@@ -14,7 +14,9 @@
       a strip of thick felt (class "catch", high rolling friction, contact priority
       over the objects) stops a ball rolling back from a blocked kick;
     * from it a 1.7-degree ramp rises leftwards to the left slot, which is a small
-      dimple (1 mm drop on its right side, 3 mm rise on its left side);
+      dimple (1 mm drop on its right side, 3 mm rise on its left side); across x the
+      dimple is a 1 mm deep V too (geoms surface_pit_*, 5.7 degrees), so the left slot
+      is a pit that re-centres a ball pushed along x by an off-centre collision;
     * left of the dimple a flat shelf runs to the table's left edge, where balls
       kicked to the left fall off onto the floor.
   A ball kicked leftwards from the right slot must climb the ramp; if an object sits

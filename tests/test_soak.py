@@ -106,9 +106,5 @@ def test_long_soak_keeps_every_invariant(soak_script, long_soak):
 
 @pytest.mark.slow
 @pytest.mark.render
-@pytest.mark.xfail(strict=False, reason=(
-    "known physics bug: a left small ball pushed back by a blocked KR or a TL settles off the slot "
-    "centre (in the table's dimple) where the abstraction still reads it as in the left slot but "
-    "the KL primitive misses it; the game then sticks at (b, b) / (b, 0)"))
 def test_long_soak_has_no_stuck_game(soak_script, long_soak):
     assert long_soak["stuck_games"] == 0, soak_script.summary_lines(long_soak)
