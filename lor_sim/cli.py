@@ -188,6 +188,9 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
     from lor_sim.experiments import reproduce as R
 
     what = args.what
+    if args.resume and args.world != "physics":
+        raise CLIError("--resume continues an interrupted --world physics run; the symbolic tables take seconds "
+                       "and keep no checkpoint")
     if args.world == "physics":
         from lor_sim.experiments.physics_tables import reproduce_physics
 
