@@ -67,6 +67,7 @@ class Recording:
     primitive_action: list[int] = field(default_factory=list)
     primitive_game: list[int] = field(default_factory=list)
     jumps: list[int] = field(default_factory=list)
+    _pending_reward: float = 0.0
 
     @property
     def n_steps(self) -> int:
@@ -84,7 +85,7 @@ class Recording:
         self.primitive_end.append(self.n_steps)
         self.primitive_next_state.append(int(next_state))
         if self.n_steps > start:
-            self.rewards[start] += getattr(self, "_pending_reward", 0.0)
+            self.rewards[start] += self._pending_reward
 
     def arrays(self) -> dict[str, np.ndarray]:
         if len(self.observations) != self.n_steps + 1:

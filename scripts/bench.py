@@ -52,7 +52,6 @@ def bench_table1(quick: bool = False) -> dict:
     """Vectorised Table 1 against the plain per-seed loop of the same runs."""
     from lor_sim.experiments.known_task import (
         demonstrations,
-        learn_batch,
         run_known_task,
         run_streams,
     )

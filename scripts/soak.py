@@ -42,7 +42,6 @@ otherwise.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import resource
 import sys

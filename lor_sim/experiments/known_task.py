@@ -159,15 +159,11 @@ def run_known_task(
     runs = range(seeds) if runs is None else runs
     streams = run_streams(seed, runs, steps, demo_steps)
     fractions, curves = {}, {}
+    pure = learn_batch("pure-rl", None, streams, config)  # sees no demonstration: one set serves both columns
     for expert in EXPERTS:
         demos = demonstrations(expert, streams, config.gamma, suboptimal_prob)
         for method in METHODS:
-            if method == "pure-rl" and expert != EXPERTS[0]:
-                result = pure  # the pure learner sees no demonstration: same runs
-            else:
-                result = learn_batch(method, demos if DEMO_KIND[method] else None, streams, config)
-                if method == "pure-rl":
-                    pure = result
+            result = pure if DEMO_KIND[method] is None else learn_batch(method, demos, streams, config)
             fractions[(method, expert)] = result.goal_visits / steps
             curves[(method, expert)] = result.total_reward
     return KnownTaskResults(

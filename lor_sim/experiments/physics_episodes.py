@@ -15,12 +15,12 @@ scene restarts cleanly and play goes on.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, EMPTY_TABLE, STATES, state_index
+from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
 from lor_sim.game.rules import reward_vector
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
 from lor_sim.recording import Recording
@@ -229,7 +229,3 @@ class TrajectoryRecorder:
 
     def end(self, state):
         self.recording.end_primitive(state_index(state) if state is not None else self.recording.primitive_state[-1])
-
-
-def episode_summary(episode: PhysicsEpisode) -> dict:
-    return {"steps": [asdict(s) for s in episode.steps], "games": episode.games, "faults": episode.faults}

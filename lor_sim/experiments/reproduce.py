@@ -12,7 +12,7 @@ from lor_sim.experiments.learn import non_optimal_states, policy_dict, true_opti
 from lor_sim.game.labels import ACTIONS, STATES, action_index
 from lor_sim.game.rules import transition_matrix
 from lor_sim.io import atomic_write_text
-from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, record_demonstration
+from lor_sim.lor.experts import record_demonstration
 from lor_sim.lor.known_task import METHODS
 from lor_sim.lor.unknown_task import learn_goal_state
 

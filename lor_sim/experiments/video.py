@@ -13,7 +13,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 
 from lor_sim.game.labels import EMPTY_TABLE
 from lor_sim.render.filmstrip import primitive_label
@@ -55,6 +54,7 @@ class FilmObserver:
     _caption: Caption | None = None
     _in_primitive: int = 0
     _key_step: int | None = None
+    _key_label: str = ""
     _number: int = 0
 
     def begin(self, game, step, state, action, reward_so_far):
@@ -98,10 +98,4 @@ def video_stride(control_timestep: float) -> tuple[int, float]:
     return stride, float(playback_fps(control_timestep, stride))
 
 
-def hold_frames(writer, frame: np.ndarray, seconds: float, fps: float) -> None:
-    """Repeat a frame (a title or the last frame) for ``seconds`` of video."""
-    for _ in range(max(1, int(round(seconds * fps)))):
-        writer.append(frame)
-
-
-__all__ = ["FilmObserver", "Timings", "VIDEO_FPS", "hold_frames", "video_stride"]
+__all__ = ["FilmObserver", "Timings", "VIDEO_FPS", "video_stride"]

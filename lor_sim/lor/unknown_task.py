@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lor_sim.game.labels import N_ACTIONS, N_STATES
+from lor_sim.game.labels import N_STATES
 from lor_sim.game.rules import GOAL_REWARD, STEP_REWARD, NON_EMPTY_STATES
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning
@@ -94,5 +94,4 @@ __all__ = [
     "goal_state_reward",
     "learn_goal_state",
     "policy_agreement",
-    "N_ACTIONS",
 ]

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from lor_sim.game import STATES, reward_vector, state_index, transition_matrix
+from lor_sim.game import reward_vector, state_index, transition_matrix
 from lor_sim.lor.demonstration import DemonstrationError, demonstration_from_dict
 from lor_sim.lor.experts import optimal_policy, record_demonstration
 from lor_sim.lor.taxonomy import TAXONOMY, taxonomy_json

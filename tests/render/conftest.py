@@ -7,7 +7,6 @@ no GPU).  They are skipped only where no backend exists at all.
 
 from __future__ import annotations
 
-import os
 
 import pytest
 

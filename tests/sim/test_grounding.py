@@ -67,7 +67,7 @@ def test_state_restore_replays_bit_identically(scene):
 
 @pytest.mark.slow
 def test_same_seed_same_physics_across_processes():
-    code = textwrap.dedent(f"""
+    code = textwrap.dedent("""
         from tests.sim.test_grounding import _rollout_digest
         print(_rollout_digest(5))
     """)
