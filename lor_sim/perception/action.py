@@ -1,0 +1,283 @@
+"""Action recognition: the frames of one primitive -> ``TL, TR, KL, KR, GL, GR`` (paper §5).
+
+Only pixels are read, never the controller: the hand is found in each frame of the motion
+and placed on the table with the calibration.
+
+* **The hand** (:func:`observe_hand`): pixels of the frame that are dark and grey (the
+  demonstrator's hand) where the rest frame before the motion showed the table top or an
+  object on it -- things of known colour, in front of which a dark hand stands out.  Greys
+  are left out (the floor, the arm at home and shadows on them look like the hand), and so
+  is all outside the table top's image.  The largest such blob is the hand.
+* **Where it goes**: the blob's pixels are cast onto the vertical plane through the two
+  slot centres, which gives a height above the playing surface and a position along the
+  slot axis for each.  The fingertips are the blob's lowest part: their height
+  (``tip_height``, a low percentile), where along the slots their middle is
+  (``tip_position``) and how far apart they are (``width``: an open gripper is wider than
+  a closed one).
+* **The container**: the share of the image over the container that differs from the rest
+  frame (the arm carrying a grasp there).
+
+:func:`classify` reads the motion from those observations, in the task's terms: a *touch*
+lowers the hand onto an object from above and never comes down to the surface (its lowest
+fingertip height stays above the top of the smallest object); a *kick* sweeps the closed
+hand along the surface through the slot; a *grasp* comes down to the surface with the
+gripper open and carries what it holds to the container.  The slot is the one nearest
+the fingertips at their lowest.  The confidence is the smallest of the margins (each scaled
+into 0..1) by which the observations clear these decisions; below ``min_confidence``, or
+when the hand was never seen, the action is unknown, with the reason.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from collections.abc import Sequence
+from typing import Any
+
+import cv2
+import numpy as np
+
+from lor_sim.perception.geometry import SLOT_NAMES, CameraCalibration, TableDescription
+from lor_sim.perception.state import name_colours, table_view
+
+WORK_WIDTH = 320
+WORK_HEIGHT = 0.20
+"""Metres above the table top within which the hand is looked for."""
+MIN_HAND_FRACTION = 0.00025
+"""Smallest hand blob, as a share of the frame's pixels (about 25 pixels at 320x240)."""
+MIN_CONFIDENCE = 0.5
+TIP_PERCENTILE = 10
+LONG_MOTION_S = 2.0
+"""A motion this long carries something to the container: a grasp (touches and kicks return at once)."""
+LOW_LEVEL = 0.06
+"""Fingertip height (m above the surface) between a touch, which stops above the objects it
+touches, and a kick or grasp, which come down to the surface."""
+KICK_OFFSET = -0.04
+"""Offset (m, towards the right) between a hand that comes down over the slot (touch, grasp)
+and one that comes down beside it to sweep through it leftwards (kick)."""
+KICK_APPROACH = 0.08
+"""How far right of its slot a kick's hand comes down (m, seen): its slot is found that far left."""
+LOW_BAND = 0.02
+"""Metres above the lowest fingertip height within which a frame counts as near the bottom."""
+FINGER_BAND = 0.025
+"""Metres above the fingertips within which the blob counts as fingers (for their span)."""
+OPEN_WIDTH_MARGIN = 0.015
+
+
+@dataclasses.dataclass(frozen=True)
+class HandObservation:
+    """The hand in one frame: blob size, fingertip height and position, width, container share."""
+
+    frame: int
+    area: int
+    tip_height: float
+    tip_position: float
+    width: float
+    pixel: tuple[float, float]
+    over_container: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"frame": self.frame, "area": self.area, "tip_height": round(self.tip_height, 4),
+                "tip_position": round(self.tip_position, 4), "width": round(self.width, 4),
+                "pixel": [round(v, 1) for v in self.pixel], "over_container": round(self.over_container, 4)}
+
+
+@dataclasses.dataclass(frozen=True)
+class ActionReading:
+    """The recognised primitive (``None`` when unknown), its confidence, why, and evidence."""
+
+    label: str | None
+    confidence: float
+    reason: str
+    features: dict = dataclasses.field(default_factory=dict)
+    observations: tuple[HandObservation, ...] = ()
+
+    @property
+    def known(self) -> bool:
+        return self.label is not None
+
+    def to_dict(self, observations: bool = False) -> dict[str, Any]:
+        out = {"label": self.label, "confidence": round(self.confidence, 4), "reason": self.reason,
+               "features": {k: (round(v, 4) if isinstance(v, float) else v) for k, v in self.features.items()}}
+        if observations:
+            out["observations"] = [o.to_dict() for o in self.observations]
+        return out
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class HandView:
+    """Pixel-side facts for finding the hand, computed once per camera and table."""
+
+    calibration: CameraCalibration  # at the working size
+    size: tuple[int, int]
+    volume: np.ndarray  # bool: the table's volume up to WORK_HEIGHT
+    container: np.ndarray  # bool: the column above the container
+    origin: np.ndarray  # right slot centre
+    axis: np.ndarray  # unit vector from the right slot towards the left one (horizontal)
+    normal: np.ndarray  # of the vertical slot plane
+    slot_positions: dict[str, float]  # slot -> position along the axis (m)
+    min_area: int
+
+
+def _hull_mask(calibration: CameraCalibration, points: np.ndarray, size) -> np.ndarray:
+    mask = np.zeros((size[1], size[0]), np.uint8)
+    pixels = calibration.project(points)
+    if np.all(np.isfinite(pixels)):
+        cv2.fillPoly(mask, [cv2.convexHull(pixels.astype(np.float32)).astype(np.int32)], 1)
+    return mask.astype(bool)
+
+
+@functools.lru_cache(maxsize=16)
+def hand_view(calibration: CameraCalibration, table: TableDescription) -> HandView:
+    width = min(WORK_WIDTH, calibration.width)
+    size = (width, max(2, round(calibration.height * width / calibration.width)))
+    small = calibration.scaled(*size)
+    volume = _hull_mask(small, np.vstack([table.table_corners(), table.table_corners(table.plane_z + WORK_HEIGHT)]),
+                        size)
+    centre, half = table.container_centre, table.container_half_extents
+    column = np.array([[centre[0] + i * half[0], centre[1] + j * half[1], centre[2] + k]
+                       for i in (-1, 1) for j in (-1, 1) for k in (half[2], half[2] + 0.35)])
+    container = _hull_mask(small, column, size)
+    origin = table.slots["right"].copy()
+    axis = table.slots["left"] - origin
+    axis[2] = 0.0
+    axis /= np.linalg.norm(axis)
+    normal = np.cross(axis, [0.0, 0.0, 1.0])
+    positions = {s: float((table.slots[s] - origin) @ axis) for s in SLOT_NAMES}
+    min_area = max(6, int(round(MIN_HAND_FRACTION * size[0] * size[1])))
+    return HandView(small, size, volume, container, origin, axis, normal, positions, min_area)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Background:
+    """The rest frame before a motion, prepared once: where the hand can be told apart."""
+
+    visible: np.ndarray  # bool: the rest frame shows the table, an object or the container there
+    surface_value: float
+    frame: np.ndarray  # the rest frame at the working size (RGB)
+
+
+def background(reference: np.ndarray, view: HandView, table: TableDescription) -> Background:
+    """Where, in the rest frame ``reference`` (RGB), a dark hand would stand out: pixels of the
+    table's or the objects' colours (not greys: the floor, the arm at home, shadows on them)."""
+    small = reference if reference.shape[1] == view.size[0] else cv2.resize(reference, view.size,
+                                                                             interpolation=cv2.INTER_AREA)
+    colours = name_colours(small, view.calibration, table)
+    tv = table_view(view.calibration, table)
+    x0, y0, x1, y1 = tv.roi
+    visible = np.zeros((view.size[1], view.size[0]), bool)
+    visible[y0:y1, x0:x1] = (colours.named >= 0) & tv.table_mask
+    surface = colours.hsv[..., 2][colours.surface]
+    value = float(np.median(surface)) if surface.size else 128.0
+    return Background(visible, value, small)
+
+
+def _on_slot_plane(view: HandView, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Position along the slot axis and height above the right slot's surface of each pixel's
+    ray where it meets the vertical plane through the slots."""
+    rays = view.calibration.rays(pixels)
+    centre = view.calibration.centre
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (view.normal @ (view.origin - centre)) / (rays @ view.normal)
+    points = centre + t[:, None] * rays
+    return (points - view.origin) @ view.axis, points[:, 2] - view.origin[2]
+
+
+def prepare(frame: np.ndarray, view: HandView) -> tuple[np.ndarray, np.ndarray]:
+    """A frame at the working size, as RGB and as HSV."""
+    if frame.shape[1] != view.size[0]:
+        frame = cv2.resize(frame, view.size, interpolation=cv2.INTER_AREA)
+    return frame, cv2.cvtColor(frame, cv2.COLOR_RGB2HSV)
+
+
+def observe_hand(prepared: tuple[np.ndarray, np.ndarray], back: Background, view: HandView,
+                 index: int = 0) -> HandObservation | None:
+    """The hand in one prepared frame (module docstring), or ``None`` if it is not seen."""
+    rgb, frame_hsv = prepared
+    changed = cv2.absdiff(rgb, back.frame).max(axis=2) > 20
+    over_container = float(np.count_nonzero(changed & view.container)) / max(1, int(view.container.sum()))
+    v, s = frame_hsv[..., 2], frame_hsv[..., 1]
+    dark = (v < 0.5 * back.surface_value) & (s < 90)
+    candidates = (dark & back.visible).astype(np.uint8)
+    count, labels, stats, centroids = cv2.connectedComponentsWithStats(candidates, connectivity=8)
+    if count < 2:
+        return None
+    best = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    area = int(stats[best, cv2.CC_STAT_AREA])
+    if area < view.min_area:
+        return None
+    ys, xs = np.nonzero(labels == best)
+    position, height = _on_slot_plane(view, np.column_stack([xs, ys]).astype(float))
+    keep = np.isfinite(height)
+    if keep.sum() < view.min_area:
+        return None
+    position, height = position[keep], height[keep]
+    tip = float(np.percentile(height, TIP_PERCENTILE))
+    near = position[height <= tip + FINGER_BAND]
+    lo, hi = np.percentile(near, 5), np.percentile(near, 95)
+    return HandObservation(index, area, tip, float((lo + hi) / 2), float(hi - lo),
+                           (float(centroids[best][0]), float(centroids[best][1])), over_container)
+
+
+def _margin(value: float, threshold: float, scale: float) -> float:
+    """How clearly ``value`` lies on its side of ``threshold``, 0 (on it) .. 1 (``scale`` away)."""
+    return float(np.clip(abs(value - threshold) / scale, 0.0, 1.0))
+
+
+def motion_features(observations: Sequence[HandObservation | None], view: HandView, fps: float) -> dict:
+    """The motion's features (module docstring) from its per-frame hand observations."""
+    seen = [o for o in observations if o is not None]
+    largest = max(o.area for o in seen)
+    valid = [o for o in seen if o.area >= 0.35 * largest]
+    lowest = min(valid, key=lambda o: o.tip_height)
+    side = min(SLOT_NAMES, key=lambda s: abs(lowest.tip_position - view.slot_positions[s]))
+    low = [o for o in valid if o.tip_height <= lowest.tip_height + LOW_BAND]
+    return {"tip_height": lowest.tip_height, "tip_position": lowest.tip_position, "side": side,
+            "offset": min(o.tip_position for o in low) - view.slot_positions[side],
+            "width": max(o.width for o in low), "over_container": max(o.over_container for o in seen),
+            "duration_s": len(observations) / fps, "frames_seen": len(seen), "frames": len(observations),
+            "lowest_frame": lowest.frame}
+
+
+def classify(observations: Sequence[HandObservation | None], table: TableDescription, view: HandView,
+             fps: float, min_confidence: float = MIN_CONFIDENCE) -> ActionReading:
+    """The primitive read from a motion's hand observations (module docstring)."""
+    if not any(o is not None for o in observations):
+        return ActionReading(None, 0.0, "the hand was never seen over the table")
+    f = motion_features(observations, view, fps)
+    seen = tuple(o for o in observations if o is not None)
+    if f["duration_s"] >= LONG_MOTION_S:
+        verb, verb_margin = "G", _margin(f["duration_s"], LONG_MOTION_S, 0.4)
+        position = f["tip_position"]
+    else:
+        touch = (f["tip_height"] - LOW_LEVEL) / 0.015 + (f["offset"] - KICK_OFFSET) / 0.012
+        verb, verb_margin = ("T" if touch > 0 else "K"), float(np.clip(abs(touch) / 2, 0, 1))
+        f["touch_score"] = touch
+        lowest_slot = view.slot_positions[f["side"]]
+        position = f["tip_position"] if verb == "T" else lowest_slot + f["offset"] + KICK_APPROACH
+    side = min(SLOT_NAMES, key=lambda s: abs(position - view.slot_positions[s]))
+    spacing = abs(view.slot_positions["left"] - view.slot_positions["right"])
+    side_margin = _margin(abs(position - view.slot_positions[side]), spacing / 2, spacing / 4)
+    label = verb + side[0].upper()
+    confidence = float(min(verb_margin, side_margin))
+    f.update(side=side, side_margin=side_margin, verb_margin=verb_margin)
+    if confidence < min_confidence:
+        return ActionReading(None, confidence, f"low confidence {confidence:.2f} for {label}", f, seen)
+    return ActionReading(label, confidence, "", f, seen)
+
+
+def recognise_action(frames: Sequence[np.ndarray], before: np.ndarray, calibration: CameraCalibration,
+                     table: TableDescription, fps: float, min_confidence: float = MIN_CONFIDENCE) -> ActionReading:
+    """The primitive seen in ``frames`` (one motion), with ``before`` the rest frame before it."""
+    calibration.check_frame(before.shape, "the rest frame")
+    view = hand_view(calibration, table)
+    back = background(before, view, table)
+    observations = []
+    for i, frame in enumerate(frames):
+        calibration.check_frame(frame.shape, f"frame {i}")
+        observations.append(observe_hand(prepare(frame, view), back, view, i))
+    return classify(observations, table, view, fps, min_confidence)
+
+
+__all__ = ["ActionReading", "Background", "HandObservation", "HandView", "background", "classify", "hand_view",
+           "observe_hand", "prepare", "recognise_action"]

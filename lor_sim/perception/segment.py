@@ -1,0 +1,112 @@
+"""Segmentation: a continuous video cut into the demonstrator's primitives by the watcher.
+
+The demonstrator starts every primitive from its home pose and returns to it; between
+primitives it rests there while the table settles.  The watcher therefore measures, for
+every frame, how much of the scene *outside the table* differs from the scene at rest:
+the arm sweeping through the image changes a large share of those pixels, while what
+happens on the table (objects rolling, the sweeper clearing it, objects placed for a new
+game) changes almost none of them.
+
+:func:`away_score` is that share: the frame and the rest reference are shrunk to
+``SMALL_WIDTH`` pixels wide, and a pixel outside the projected hull of the table and the
+space its objects fill (:func:`table_volume`) counts as changed when a colour channel
+differs by more than ``CHANGE_LEVEL``.
+:class:`MotionSegmenter` turns the scores into rest intervals and motions: a motion starts
+when the score exceeds ``AWAY_LEVEL`` and ends when it falls back below it; motions shorter
+than ``MIN_MOTION_S`` are blips (compression, a falling object) and count as rest.  While
+the arm is clearly at home the reference follows the scene, so lasting changes outside the
+table (a box dropped in the container) do not accumulate.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import cv2
+import numpy as np
+
+from lor_sim.perception.geometry import CameraCalibration, TableDescription
+
+SMALL_WIDTH = 160
+CHANGE_LEVEL = 20
+"""Largest per-channel difference (0..255) that still counts as the same pixel."""
+AWAY_LEVEL = 0.03
+"""Share of the pixels outside the table that must change for the arm to be away from home."""
+HOME_LEVEL = 0.006
+"""Below this share the arm is clearly at home and the reference is refreshed."""
+MIN_MOTION_S = 0.3
+VOLUME_MARGIN = 0.05
+
+
+def small_size(calibration: CameraCalibration) -> tuple[int, int]:
+    width = min(SMALL_WIDTH, calibration.width)
+    return width, max(2, round(calibration.height * width / calibration.width))
+
+
+def table_volume(table: TableDescription) -> np.ndarray:
+    """Corners ``(12, 3)`` of the table slab and of the space above it that objects standing
+    on it fill (their tallest height plus ``VOLUME_MARGIN``)."""
+    tallest = 2 * max(o.half_height for o in table.objects)
+    return np.vstack([table.slab_corners(), table.table_corners(table.plane_z + tallest + VOLUME_MARGIN)])
+
+
+def outside_table_mask(calibration: CameraCalibration, table: TableDescription) -> np.ndarray:
+    """Pixels (at :func:`small_size`) outside the projected hull of :func:`table_volume`."""
+    size = small_size(calibration)
+    small = calibration.scaled(*size)
+    hull = cv2.convexHull(small.project(table_volume(table)).astype(np.float32)).astype(np.int32)
+    mask = np.ones((size[1], size[0]), np.uint8)
+    cv2.fillPoly(mask, [hull], 0)
+    return mask.astype(bool)
+
+
+def shrink(frame: np.ndarray, calibration: CameraCalibration) -> np.ndarray:
+    return cv2.resize(frame, small_size(calibration), interpolation=cv2.INTER_AREA)
+
+
+def away_score(small: np.ndarray, reference: np.ndarray, outside: np.ndarray) -> float:
+    """Share of the outside-table pixels of ``small`` that differ from ``reference``."""
+    changed = cv2.absdiff(small, reference).max(axis=2) > CHANGE_LEVEL
+    total = int(outside.sum())
+    return float(np.count_nonzero(changed & outside) / total) if total else 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Motion:
+    """Frames ``[start, end)`` during which the arm was away from home."""
+
+    start: int
+    end: int
+
+    @property
+    def frames(self) -> int:
+        return self.end - self.start
+
+
+class MotionSegmenter:
+    """Feeds on away scores, frame by frame; says when motions start and end."""
+
+    def __init__(self, fps: float):
+        self.min_frames = max(1, int(round(MIN_MOTION_S * fps)))
+        self.away = False
+        self.start = 0
+        self.index = -1
+
+    def step(self, score: float) -> str | None:
+        """``"start"`` or ``"end"`` at the frame where a motion starts or ends, else ``None``."""
+        self.index += 1
+        if not self.away and score > AWAY_LEVEL:
+            self.away, self.start = True, self.index
+            return "start"
+        if self.away and score <= AWAY_LEVEL:
+            self.away = False
+            return "end"
+        return None
+
+    def is_blip(self) -> bool:
+        """Whether the motion that just ended was too short to be a primitive."""
+        return self.index - self.start < self.min_frames
+
+
+__all__ = ["table_volume", "AWAY_LEVEL", "HOME_LEVEL", "Motion", "MotionSegmenter", "away_score", "outside_table_mask", "shrink",
+           "small_size"]
