@@ -129,12 +129,25 @@ def cmd_record_demo(args: argparse.Namespace) -> None:
 
     out = _writable(args.out)
     trajectory = _writable(args.trajectory)
+    video = _writable(args.video)
     if args.world == "symbolic":
-        if trajectory is not None:
-            raise CLIError("--trajectory records the physics; use it with --world physics")
+        if trajectory is not None or video is not None:
+            raise CLIError("--trajectory and --video record the physics; use them with --world physics")
         from lor_sim.lor.experts import record_demonstration
 
         demo = record_demonstration(args.expert, args.kind, args.seed, args.steps, suboptimal_prob=args.suboptimal_prob)
+    elif video is not None:
+        if trajectory is not None:
+            raise CLIError("give --video or --trajectory, not both (each replays the demonstration its own way)")
+        if video.suffix.lower() != ".mp4":
+            raise CLIError(f"--video must be an .mp4 file, got {str(video)!r}")
+        from lor_sim.experiments.camera_video import record_camera_demonstration
+
+        _check_camera(args.camera)
+        demo, info = record_camera_demonstration(args.expert, args.kind, args.seed, args.steps, args.suboptimal_prob,
+                                                 video, camera=args.camera, width=args.width, height=args.height)
+        print(f"wrote {video}: {info['frames']} frames at {info['fps']:g} fps ({info['duration_s']:.1f} s, camera "
+              f"{args.camera!r}, {args.width}x{args.height})")
     else:
         from lor_sim.experiments.demo import record_physics_demonstration
 
@@ -143,6 +156,40 @@ def cmd_record_demo(args: argparse.Namespace) -> None:
         )
     save_demonstration(demo, out)
     print(f"wrote {out}: {len(demo)} steps of a {demo.kind} demonstration by the {demo.expert} expert ({demo.world})")
+
+
+def _check_camera(camera: str) -> None:
+    from lor_sim.experiments.perception_eval import _check_camera as check
+
+    check(camera)
+
+
+def cmd_watch(args: argparse.Namespace) -> None:
+    from lor_sim.experiments.watching import watch_video
+
+    report = watch_video(args.video, kind=args.kind, out=args.out, json_path=args.json, camera=args.camera,
+                         width=args.width, height=args.height, progress=not args.no_progress)
+    t = report["timings"]
+    if report["message"]:
+        print(f"note: {report['message']}")
+    print(f"watched {report['video']['frames']} frames ({t['video_duration_s']:.1f} s of video) in {t['wall_s']:.1f} s: "
+          f"{t['frames_per_s']:.0f} frames/s, {t['real_time_factor']:.1f}x real time")
+    print(f"{report['steps_found']} primitives seen; unknown: {report['unknown_states']} states, "
+          f"{report['unknown_actions']} actions; {report['steps_written']} steps of a {report['kind_written']} "
+          f"demonstration")
+    for name in ("out", "json"):
+        if name in report:
+            print(f"wrote {report[name]}")
+
+
+def cmd_perception_eval(args: argparse.Namespace) -> None:
+    from lor_sim.experiments.perception_eval import perception_eval, summary_markdown
+
+    summary = perception_eval(episodes=args.episodes, steps=args.steps, seed=args.seed, camera=args.camera,
+                              fps=args.fps, probes=args.probes, workers=args.workers, out=args.out,
+                              json_path=args.json, resume=args.resume, progress=not args.no_progress)
+    print(summary_markdown(summary))
+    print(f"wrote {summary['confusion_png']}" + (f" and {summary['json']}" if "json" in summary else ""))
 
 
 def cmd_learn(args: argparse.Namespace) -> None:
@@ -302,7 +349,42 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--suboptimal-prob", type=probability, default=DEFAULT_SUBOPTIMAL_PROB)
     p.add_argument("--world", choices=("symbolic", "physics"), default="symbolic")
     p.add_argument("--trajectory", metavar="FILE", help="(physics) also save the continuous recording (.npz)")
+    p.add_argument("--video", metavar="FILE.mp4",
+                   help="(physics) also write the camera's raw video of exactly the demonstration's steps "
+                        "(H.264, real time, no captions)")
+    p.add_argument("--camera", default="front", help="(with --video) the scene camera to film with (default: front)")
+    p.add_argument("--width", type=positive_int, default=640, help="(with --video) frame width (default: 640)")
+    p.add_argument("--height", type=positive_int, default=480, help="(with --video) frame height (default: 480)")
     p.add_argument("--out", metavar="FILE", required=True)
+
+    p = add("watch", cmd_watch, "watch a video of the demonstrator and write the demonstration it shows")
+    p.add_argument("video", metavar="VIDEO", help="an MP4 of the demonstrator (e.g. from record-demo --video)")
+    p.add_argument("--kind", choices=("states", "state-actions", "transitions"), default="transitions",
+                   help="the demonstration to write (default: transitions)")
+    p.add_argument("--out", metavar="FILE", required=True, help="the demonstration file to write")
+    p.add_argument("--json", metavar="PATH", help="also write the full report (steps, unknowns, timings)")
+    p.add_argument("--camera", default="front", help="the scene camera the video was filmed with (default: front)")
+    p.add_argument("--width", type=positive_int, default=640, help="frame width the calibration is for (default: 640)")
+    p.add_argument("--height", type=positive_int, default=480,
+                   help="frame height the calibration is for (default: 480)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    p = add("perception-eval", cmd_perception_eval,
+            "measure state and action recognition against the physics' ground truth over varied viewing")
+    p.add_argument("--episodes", type=positive_int, default=50, help="filmed episodes (default: 50)")
+    p.add_argument("--steps", type=positive_int, default=10, help="primitives per episode (default: 10)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of every episode's draws (default: 0)")
+    p.add_argument("--camera", default="front", help="the scene camera (default: front)")
+    p.add_argument("--fps", type=positive_float, default=4.0,
+                   help="frames per second the episodes are filmed at (default: 4; record-demo films at 25)")
+    p.add_argument("--probes", type=non_negative_int, default=3,
+                   help="frames per episode with the arm held in front of the objects (default: 3)")
+    p.add_argument("--workers", type=positive_int, default=1, help="processes (default: 1)")
+    p.add_argument("--out", metavar="DIR", default="renders/perception",
+                   help="folder for the confusion PNG, worst cases and checkpoint (default: renders/perception)")
+    p.add_argument("--json", metavar="PATH", help="write the full report here")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run from its checkpoint")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     p = add("learn", cmd_learn, "learn from a demonstration with one method")
     p.add_argument("--method", required=True)

@@ -42,7 +42,7 @@ import numpy as np
 from lor_sim.game.labels import ACTIONS, STATES
 
 UNKNOWN = "unknown"
-EVAL_FPS = 5.0
+EVAL_FPS = 4.0
 """Frame rate the evaluation films at (``record-demo`` films at 25)."""
 EVAL_STEPS = 10
 HIDDEN_LIMIT = 0.5
@@ -460,6 +460,39 @@ def plot_confusions(summary: dict, path: Path) -> Path:
     return path
 
 
+def _pct(value) -> str:
+    return "-" if value is None else f"{100 * value:.2f} %"
+
+
+def summary_markdown(summary: dict) -> str:
+    """The headline numbers of an evaluation as Markdown."""
+    st, ac, pr, sg = summary["states"], summary["actions"], summary["probes"], summary["segmentation"]
+    t = summary["timings"]
+    s = summary["settings"]
+    lines = [
+        f"Perception, {s['episodes']} episodes x {s['steps']} primitives, camera {s['camera']!r} at "
+        f"{s['width']}x{s['height']}, filmed at {t.get('fps', s['fps']):g} frames/s, seed {s['seed']}.", "",
+        "| | n | correct | unknown | wrong | accuracy | accuracy of the known |", "|---|---|---|---|---|---|---|",
+        f"| states | {st['n']} | {st['correct']} | {st['unknown']} | {st['wrong']} | {_pct(st['accuracy'])} | "
+        f"{_pct(st['accuracy_of_known'])} |",
+        f"| actions | {ac['n']} | {ac['correct']} | {ac['unknown']} | {ac['wrong']} | {_pct(ac['accuracy'])} | "
+        f"{_pct(ac['accuracy_of_known'])} |",
+        f"| arm in front, mostly visible | {pr['mostly_visible']['n']} | {pr['mostly_visible']['correct']} | "
+        f"{pr['mostly_visible']['unknown']} | {pr['mostly_visible']['wrong']} | {_pct(pr['mostly_visible']['accuracy'])} "
+        f"| {_pct(pr['mostly_visible']['accuracy_of_known'])} |",
+        f"| arm in front, mostly hidden | {pr['mostly_hidden']['n']} | {pr['mostly_hidden']['correct']} | "
+        f"{pr['mostly_hidden']['honest'] - pr['mostly_hidden']['correct']} | {pr['mostly_hidden']['wrong']} | - | - |",
+        "",
+        f"Segmentation: {sg['motions_seen']} motions seen for {sg['primitives']} primitives "
+        f"({sg['missed']} missed, {sg['spurious']} spurious).  Registration corrected "
+        f"{summary['registration']['corrected']}/{summary['registration']['episodes']} cameras, median residual "
+        f"{summary['registration']['median_residual_px']:.1f} px.",
+        f"Wall {t['wall_s']:.0f} s for {t['frames_filmed']} frames: filming {t.get('film_s', 0):.0f} s "
+        f"(rendering {t.get('render_s', 0):.0f} s), watching {t.get('watch_s', 0):.0f} s (summed over workers).",
+    ]
+    return "\n".join(lines)
+
+
 def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 0, camera: str = "front",
                     fps: float = EVAL_FPS, probes: int = 3, workers: int = 1, out: str = "renders/perception",
                     json_path: str | None = None, resume: bool = False, progress: bool = True) -> dict:
@@ -506,5 +539,5 @@ def _json_default(value):
     raise TypeError(f"not JSON-serialisable: {type(value).__name__}")
 
 
-__all__ = ["EvalSettings", "confusion", "episode_unit", "film_episode", "perception_eval", "plot_confusions",
+__all__ = ["EvalSettings", "confusion", "summary_markdown", "episode_unit", "film_episode", "perception_eval", "plot_confusions",
            "probe_frames", "summarise"]

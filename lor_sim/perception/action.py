@@ -38,6 +38,7 @@ import cv2
 import numpy as np
 
 from lor_sim.perception.geometry import SLOT_NAMES, CameraCalibration, TableDescription
+from lor_sim.perception.segment import changed_share
 from lor_sim.perception.state import name_colours, table_view
 
 WORK_WIDTH = 320
@@ -117,6 +118,8 @@ class HandView:
     normal: np.ndarray  # of the vertical slot plane
     slot_positions: dict[str, float]  # slot -> position along the axis (m)
     min_area: int
+    plane_position: np.ndarray  # (H, W): where each pixel's ray meets the slot plane, along the axis
+    plane_height: np.ndarray  # (H, W): ... and how high above the right slot's surface
 
 
 def _hull_mask(calibration: CameraCalibration, points: np.ndarray, size) -> np.ndarray:
@@ -125,6 +128,18 @@ def _hull_mask(calibration: CameraCalibration, points: np.ndarray, size) -> np.n
     if np.all(np.isfinite(pixels)):
         cv2.fillPoly(mask, [cv2.convexHull(pixels.astype(np.float32)).astype(np.int32)], 1)
     return mask.astype(bool)
+
+
+def _on_slot_plane(calibration: CameraCalibration, origin, axis, normal, pixels) -> tuple[np.ndarray, np.ndarray]:
+    """Position along the slot axis and height above the right slot's surface of each pixel's
+    ray where it meets the vertical plane through the slots (NaN where it does not, in front)."""
+    rays = calibration.rays(pixels)
+    centre = calibration.centre
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (normal @ (origin - centre)) / (rays @ normal)
+    t[~np.isfinite(t) | (t <= 0)] = np.nan
+    points = centre + t[:, None] * rays
+    return (points - origin) @ axis, points[:, 2] - origin[2]
 
 
 @functools.lru_cache(maxsize=16)
@@ -145,7 +160,10 @@ def hand_view(calibration: CameraCalibration, table: TableDescription) -> HandVi
     normal = np.cross(axis, [0.0, 0.0, 1.0])
     positions = {s: float((table.slots[s] - origin) @ axis) for s in SLOT_NAMES}
     min_area = max(6, int(round(MIN_HAND_FRACTION * size[0] * size[1])))
-    return HandView(small, size, volume, container, origin, axis, normal, positions, min_area)
+    grid = np.stack(np.meshgrid(np.arange(size[0]), np.arange(size[1])), axis=-1).reshape(-1, 2).astype(float)
+    position, height = _on_slot_plane(small, origin, axis, normal, grid)
+    position, height = position.reshape(size[1], size[0]), height.reshape(size[1], size[0])
+    return HandView(small, size, volume, container, origin, axis, normal, positions, min_area, position, height)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -172,17 +190,6 @@ def background(reference: np.ndarray, view: HandView, table: TableDescription) -
     return Background(visible, value, small)
 
 
-def _on_slot_plane(view: HandView, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Position along the slot axis and height above the right slot's surface of each pixel's
-    ray where it meets the vertical plane through the slots."""
-    rays = view.calibration.rays(pixels)
-    centre = view.calibration.centre
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (view.normal @ (view.origin - centre)) / (rays @ view.normal)
-    points = centre + t[:, None] * rays
-    return (points - view.origin) @ view.axis, points[:, 2] - view.origin[2]
-
-
 def prepare(frame: np.ndarray, view: HandView) -> tuple[np.ndarray, np.ndarray]:
     """A frame at the working size, as RGB and as HSV."""
     if frame.shape[1] != view.size[0]:
@@ -194,8 +201,7 @@ def observe_hand(prepared: tuple[np.ndarray, np.ndarray], back: Background, view
                  index: int = 0) -> HandObservation | None:
     """The hand in one prepared frame (module docstring), or ``None`` if it is not seen."""
     rgb, frame_hsv = prepared
-    changed = cv2.absdiff(rgb, back.frame).max(axis=2) > 20
-    over_container = float(np.count_nonzero(changed & view.container)) / max(1, int(view.container.sum()))
+    over_container = changed_share(rgb, back.frame, view.container)
     v, s = frame_hsv[..., 2], frame_hsv[..., 1]
     dark = (v < 0.5 * back.surface_value) & (s < 90)
     candidates = (dark & back.visible).astype(np.uint8)
@@ -206,8 +212,11 @@ def observe_hand(prepared: tuple[np.ndarray, np.ndarray], back: Background, view
     area = int(stats[best, cv2.CC_STAT_AREA])
     if area < view.min_area:
         return None
-    ys, xs = np.nonzero(labels == best)
-    position, height = _on_slot_plane(view, np.column_stack([xs, ys]).astype(float))
+    x0, y0 = stats[best, cv2.CC_STAT_LEFT], stats[best, cv2.CC_STAT_TOP]
+    box = labels[y0:y0 + stats[best, cv2.CC_STAT_HEIGHT], x0:x0 + stats[best, cv2.CC_STAT_WIDTH]] == best
+    ys, xs = np.nonzero(box)
+    ys, xs = ys + y0, xs + x0
+    position, height = view.plane_position[ys, xs], view.plane_height[ys, xs]
     keep = np.isfinite(height)
     if keep.sum() < view.min_area:
         return None

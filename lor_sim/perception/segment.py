@@ -64,11 +64,23 @@ def shrink(frame: np.ndarray, calibration: CameraCalibration) -> np.ndarray:
     return cv2.resize(frame, small_size(calibration), interpolation=cv2.INTER_AREA)
 
 
+def changed_pixels(a: np.ndarray, b: np.ndarray, level: int = CHANGE_LEVEL) -> np.ndarray:
+    """uint8 mask, 1 where some channel of ``a`` and ``b`` differs by more than ``level``."""
+    same = cv2.inRange(cv2.absdiff(a, b), (0, 0, 0), (level, level, level))
+    return (same == 0).view(np.uint8)
+
+
+def changed_share(a: np.ndarray, b: np.ndarray, region: np.ndarray, level: int = CHANGE_LEVEL) -> float:
+    """Share of the pixels of ``region`` (bool or uint8 mask) where ``a`` and ``b`` differ."""
+    total = int(np.count_nonzero(region))
+    if not total:
+        return 0.0
+    return float(cv2.countNonZero(changed_pixels(a, b, level) & region.view(np.uint8)) / total)
+
+
 def away_score(small: np.ndarray, reference: np.ndarray, outside: np.ndarray) -> float:
     """Share of the outside-table pixels of ``small`` that differ from ``reference``."""
-    changed = cv2.absdiff(small, reference).max(axis=2) > CHANGE_LEVEL
-    total = int(outside.sum())
-    return float(np.count_nonzero(changed & outside) / total) if total else 0.0
+    return changed_share(small, reference, outside)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,5 +120,5 @@ class MotionSegmenter:
         return self.index - self.start < self.min_frames
 
 
-__all__ = ["table_volume", "AWAY_LEVEL", "HOME_LEVEL", "Motion", "MotionSegmenter", "away_score", "outside_table_mask", "shrink",
+__all__ = ["changed_pixels", "changed_share", "table_volume", "AWAY_LEVEL", "HOME_LEVEL", "Motion", "MotionSegmenter", "away_score", "outside_table_mask", "shrink",
            "small_size"]

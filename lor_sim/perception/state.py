@@ -19,8 +19,8 @@ the table with the calibration, then fills the two slots:
    or one resting on the table in no slot, makes the reading unknown.
 4. **Slots.**  A slot holds the kind whose blobs lie within ``slot_radius`` of its centre;
    two kinds in one slot make the reading unknown.  A slot with no object is empty only
-   if it is seen: when dark or unnamed pixels (the arm in front of it) cover more than a
-   fifth of the disc an object would occupy, the reading is unknown.
+   if it is seen: when something in front of the table (:func:`occluders`: the arm) covers
+   more than a fifth of the disc an object would occupy, the reading is unknown.
 
 Confidence is the product of the slots' confidences (size ratio, distance from the slot
 centre, how much of an empty slot is seen); below ``min_confidence`` the reading is
@@ -56,6 +56,8 @@ MIN_SURFACE_FRACTION = 0.25
 MIN_AREA_RATIO = 0.25
 """Blobs below this share of their kind's expected area are noise, not objects."""
 MAX_AREA_RATIO = 2.2
+GREY_SATURATION = 60
+"""Saturation (0..255) below which a pixel is grey (white arm links, floor, marks)."""
 OCCLUDED_FRACTION = 0.2
 """Share of an empty slot's disc that may be hidden before the slot counts as unseen."""
 ROI_MARGIN = 0.06
@@ -339,7 +341,8 @@ def recognise_state(frame: np.ndarray, calibration: CameraCalibration, table: Ta
             problems.append(f"a {table.object(d.symbol).name}-coloured blob in the {d.slot} slot is "
                             f"{d.area_ratio:.1f} times the size of a {table.object(d.symbol).name}")
     surface_v = float(np.median(hsv[..., 2][surface])) if surface.any() else 255.0
-    slots = tuple(_read_slot(s, detections, named, hsv, view, table, surface_v) for s in SLOT_NAMES)
+    hiding = occluders(hsv, named, view, surface_v)
+    slots = tuple(_read_slot(s, detections, hiding, view, table) for s in SLOT_NAMES)
     evidence["slots"] = slots
     problems += [f"{s.slot} slot: {s.reason}" for s in slots if s.content is None]
     if problems:
@@ -376,8 +379,26 @@ def _detect(named: np.ndarray, calibration: CameraCalibration, table: TableDescr
     return detections
 
 
-def _read_slot(slot: str, detections: list[Detection], named: np.ndarray, hsv: np.ndarray, view: TableView,
-               table: TableDescription, surface_v: float) -> SlotReading:
+def occluders(hsv: np.ndarray, named: np.ndarray, view: TableView, surface_v: float) -> np.ndarray:
+    """Pixels of the table top that something in front of it covers (bool, ROI-sized).
+
+    Three kinds: dark greys (a hand; shadows on the felt stay saturated), saturated colours
+    that are none of the table's or the objects' (an arm's paint), and greys belonging to a
+    grey region that reaches beyond the table top's outline -- an arm link lying across the
+    table; the slot marks and highlights, grey too, lie wholly inside it.
+    """
+    value, sat = hsv[..., 2], hsv[..., 1]
+    dark = (value < 0.5 * surface_v) & (sat < 100)
+    unnamed = (named == -1) & (value >= MIN_VALUE) & (sat >= 100)
+    grey = ((sat < GREY_SATURATION) & (value >= MIN_VALUE)).astype(np.uint8)
+    _, labels = cv2.connectedComponents(grey, connectivity=8)
+    outside = np.unique(labels[(grey > 0) & ~view.table_mask])
+    reaching = np.isin(labels, outside[outside > 0]) & view.table_mask
+    return dark | unnamed | reaching
+
+
+def _read_slot(slot: str, detections: list[Detection], hiding: np.ndarray, view: TableView,
+               table: TableDescription) -> SlotReading:
     inside = [d for d in detections if d.slot == slot]
     kinds = sorted({d.symbol for d in inside})
     if len(kinds) > 1:
@@ -391,13 +412,11 @@ def _read_slot(slot: str, detections: list[Detection], named: np.ndarray, hsv: n
     disc = view.slot_discs[slot]
     if not disc.any():
         return SlotReading(slot, None, 0.0, "its centre is outside the image")
-    dark = (hsv[..., 2] < 0.5 * surface_v) & (hsv[..., 1] < 100)
-    unnamed = (named == -1) & (hsv[..., 2] >= MIN_VALUE) & (hsv[..., 1] >= 100)
-    hidden = float(((dark | unnamed) & disc).sum() / disc.sum())
+    hidden = float((hiding & disc).sum() / disc.sum())
     if hidden > OCCLUDED_FRACTION:
         return SlotReading(slot, None, 0.0, f"no object seen but {100 * hidden:.0f}% of it is hidden", hidden)
     return SlotReading(slot, "0", 1.0 - 0.5 * hidden / OCCLUDED_FRACTION, hidden_fraction=hidden)
 
 
-__all__ = ["Detection", "MIN_CONFIDENCE", "NamedPixels", "name_colours", "named_pixels", "SlotReading", "StateReading", "TableView", "expected_area",
-           "recognise_state", "table_view"]
+__all__ = ["Detection", "MIN_CONFIDENCE", "NamedPixels", "SlotReading", "StateReading", "TableView", "expected_area",
+           "name_colours", "named_pixels", "occluders", "recognise_state", "table_view"]

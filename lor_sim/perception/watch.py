@@ -201,8 +201,8 @@ class Watcher:
         self.seconds["states"] += time.perf_counter() - t0
 
     def _changed_on_table(self, a: np.ndarray, b: np.ndarray) -> bool:
-        changed = cv2.absdiff(S.shrink(a, self.calibration), S.shrink(b, self.calibration)).max(axis=2) > S.CHANGE_LEVEL
-        return float(np.count_nonzero(changed & self.slots_small) / max(1, self.slots_small.sum())) > STILL_LEVEL
+        small_a, small_b = S.shrink(a, self.calibration), S.shrink(b, self.calibration)
+        return S.changed_share(small_a, small_b, self.slots_small) > STILL_LEVEL
 
     # -- the end -----------------------------------------------------------------
     def finish(self) -> WatchResult:

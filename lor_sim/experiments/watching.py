@@ -1,0 +1,187 @@
+"""``lor-sim watch``: a video of the demonstrator -> a demonstration file every learner reads.
+
+:func:`watch_video` reads the video with the scene camera's calibration
+(:func:`lor_sim.sim.calibration.camera_calibration`, for the video's expected size) and the
+table description, runs the watcher (:mod:`lor_sim.perception.watch`) and turns what it saw
+into a standard demonstration (:mod:`lor_sim.lor.demonstration`) with ``"world": "physics"``,
+``"perception": "camera"`` and per-step ``"confidences"`` as top-level fields (the step schema
+is unchanged, so every learner reads the file as it reads any other).
+
+What is never filled in.  The watcher sees states ``S_0 .. S_n`` and actions ``A_1 .. A_n``;
+step ``k`` is ``(S_{k-1}, A_k, S_k)``.  A state or action it could not recognise stays
+unknown, and the demonstration is built around it (:func:`demonstration_from_watch`):
+
+* ``transitions``: the steps whose ``x``, ``a`` and ``y`` are all known (triplets need not
+  chain, so a step with an unknown field is simply left out);
+* ``state-actions``: the steps whose ``x`` and ``a`` are known;
+* ``states``: a path must chain, so it is cut at every unknown state and the longest run of
+  known states is kept (the later one on a tie: Method 4.2.1 reads the last state as the
+  goal); the other runs are listed in the report.
+
+If the requested kind keeps no step because no action was recognised with confidence, the
+report says so and the states are still offered: the states demonstration is written
+instead (``"kind_written": "states"``).  The report lists every left-out step with the
+reason, the states and actions seen, and timings against the video's own duration.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from lor_sim.game.labels import action_index, state_index
+from lor_sim.game.rules import reward_vector
+from lor_sim.lor.demonstration import Demonstration, DemonstrationError
+
+KINDS_WATCHED = ("states", "state-actions", "transitions")
+
+
+def _runs(known: list[bool]) -> list[tuple[int, int]]:
+    """Maximal runs ``[start, end)`` of consecutive known entries."""
+    runs, start = [], None
+    for i, k in enumerate(known + [False]):
+        if k and start is None:
+            start = i
+        elif not k and start is not None:
+            runs.append((start, i))
+            start = None
+    return runs
+
+
+def demonstration_from_watch(result, kind: str, extra: dict | None = None) -> tuple[Demonstration | None, dict]:
+    """The demonstration of ``kind`` built from a :class:`~lor_sim.perception.watch.WatchResult`
+    (module docstring) and the account of what was kept; ``None`` if nothing of that kind is left."""
+    if kind not in KINDS_WATCHED:
+        raise ValueError(f"a watched demonstration is of kind {', '.join(KINDS_WATCHED)}; got {kind!r}")
+    states = [s.label for s in result.states]
+    actions = [a.label for a in result.actions]
+    state_conf = [s.confidence for s in result.states]
+    action_conf = [a.confidence for a in result.actions]
+    dropped, kept = [], []
+    if kind == "states":
+        runs = _runs([s is not None for s in states])
+        long = [r for r in runs if r[1] - r[0] >= 2]
+        if not long:
+            return None, {"dropped": [], "runs": [list(r) for r in runs], "kept": []}
+        start, end = max(long, key=lambda r: (r[1] - r[0], r[0]))
+        x = np.array([state_index(states[i]) for i in range(start, end)])
+        blank = np.full(len(x), -1)
+        confidences = [{"x": round(state_conf[i], 4)} for i in range(start, end)]
+        account = {"runs": [list(r) for r in runs], "kept": [start, end],
+                   "dropped": [{"state": i, "reason": result.states[i].reason or "outside the longest run"}
+                               for i in range(len(states)) if not start <= i < end]}
+        demo = Demonstration("states", x, blank, np.full(len(x), np.nan), blank.copy(), "unknown", "physics", None,
+                             {**(extra or {}), "confidences": confidences})
+        return demo, account
+    fields = ("x", "a") if kind == "state-actions" else ("x", "a", "y")
+    for k, action in enumerate(actions):
+        values = {"x": states[k], "a": action, "y": states[k + 1] if k + 1 < len(states) else None}
+        missing = [f for f in fields if values[f] is None]
+        if missing:
+            reasons = {"x": result.states[k].reason, "a": result.actions[k].reason,
+                       "y": result.states[k + 1].reason if k + 1 < len(states) else "the video ends"}
+            dropped.append({"step": k, "unknown": missing, "reasons": {f: reasons[f] for f in missing}})
+        else:
+            kept.append(k)
+    account = {"kept": kept, "dropped": dropped}
+    if not kept:
+        return None, account
+    x = np.array([state_index(states[k]) for k in kept])
+    a = np.array([action_index(actions[k]) for k in kept])
+    y = np.array([state_index(states[k + 1]) for k in kept]) if "y" in fields else np.full(len(kept), -1)
+    confidences = [{"x": round(state_conf[k], 4), "a": round(action_conf[k], 4),
+                    **({"y": round(state_conf[k + 1], 4)} if "y" in fields else {})} for k in kept]
+    demo = Demonstration(kind, x, a, np.full(len(kept), np.nan), y, "unknown", "physics", None,
+                         {**(extra or {}), "confidences": confidences})
+    return demo, account
+
+
+def with_known_rewards(demo: Demonstration) -> Demonstration:
+    """The watched transitions with ``r = r(x)``, the known task's reward of each state seen
+    (§4.1: the task is known), for Method 4.1.4, which replays reward tuples."""
+    if demo.kind != "transitions":
+        raise DemonstrationError(f"rewards can be added to a transitions demonstration, not a {demo.kind} one")
+    return Demonstration("transition-rewards", demo.x, demo.a, reward_vector()[demo.x], demo.y, demo.expert,
+                         demo.world, demo.seed, dict(demo.extra))
+
+
+def scene_view(camera: str, width: int, height: int):
+    """The calibration of the scene camera ``camera`` for ``width`` x ``height`` frames and the
+    table description (nothing else of the simulator reaches the watcher)."""
+    from lor_sim.sim import RecyclingScene
+    from lor_sim.sim.calibration import camera_calibration, table_description
+
+    physics = RecyclingScene(seed=0).physics
+    return camera_calibration(physics, camera, width, height), table_description(physics)
+
+
+def watch_video(video: str, *, kind: str = "transitions", out: str | None = None, json_path: str | None = None,
+                camera: str = "front", width: int = 640, height: int = 480, progress: bool = True) -> dict:
+    """``lor-sim watch VIDEO``: the report (module docstring); writes ``out`` and ``json_path``."""
+    from tqdm import tqdm
+
+    from lor_sim.io import atomic_write_json, check_writable
+    from lor_sim.lor.demonstration import save_demonstration
+    from lor_sim.perception.video import open_video, read_frames
+    from lor_sim.perception.watch import Watcher
+
+    if kind not in KINDS_WATCHED:
+        raise ValueError(f"--kind must be one of {', '.join(KINDS_WATCHED)}; got {kind!r}")
+    for path in (out, json_path):
+        if path is not None:
+            check_writable(path)
+    info = open_video(video)
+    calibration, table = scene_view(camera, width, height)
+    calibration.check_frame((info.height, info.width), f"video {video}")
+    t0 = time.perf_counter()
+    watcher = Watcher(calibration, table, info.fps)
+    decode = 0.0
+    frames = read_frames(video)
+    with tqdm(total=info.frames or None, desc="watching", unit="frame", disable=not progress) as bar:
+        while True:
+            t1 = time.perf_counter()
+            frame = next(frames, None)
+            decode += time.perf_counter() - t1
+            if frame is None:
+                break
+            watcher.feed(frame)
+            bar.update()
+    result = watcher.finish()
+    wall = time.perf_counter() - t0
+    extra = {"perception": "camera", "camera": camera, "video": str(video)}
+    demo, account = demonstration_from_watch(result, kind, extra)
+    written = kind
+    message = ""
+    if demo is None and kind != "states":
+        demo, states_account = demonstration_from_watch(result, "states", extra)
+        written = "states"
+        message = (f"actions could not be recognised with confidence ({sum(a.label is None for a in result.actions)} "
+                   f"of {len(result.actions)} unknown); the states are offered instead")
+        account["states"] = states_account
+    if demo is None:
+        raise ValueError(f"{video}: no two consecutive states were recognised; nothing to write "
+                         f"({sum(s.label is None for s in result.states)} of {len(result.states)} states unknown)")
+    duration = result.frames / info.fps
+    report = {
+        "video": info.to_dict(), "camera": camera, "kind": kind, "kind_written": written, "message": message,
+        "steps_found": len(result.actions), "steps_written": len(demo),
+        "unknown_states": sum(s.label is None for s in result.states),
+        "unknown_actions": sum(a.label is None for a in result.actions),
+        "states_seen": [s.label for s in result.states], "actions_seen": [a.label for a in result.actions],
+        **account, "watch": result.to_dict(),
+        "timings": {"wall_s": wall, "decode_s": decode, **{f"{k}_s": v for k, v in result.seconds.items()},
+                    "frames_per_s": result.frames / wall if wall > 0 else None, "video_duration_s": duration,
+                    "real_time_factor": duration / wall if wall > 0 else None},
+    }
+    if out is not None:
+        save_demonstration(demo, out)
+        report["out"] = str(out)
+    if json_path is not None:
+        atomic_write_json(json_path, report)
+        report["json"] = str(json_path)
+    return report
+
+
+__all__ = ["KINDS_WATCHED", "demonstration_from_watch", "scene_view", "watch_video", "with_known_rewards"]
