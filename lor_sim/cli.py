@@ -238,6 +238,8 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
     if args.resume and args.world != "physics":
         raise CLIError("--resume continues an interrupted --world physics run; the symbolic tables take seconds "
                        "and keep no checkpoint")
+    if args.perception == "camera" and args.world != "physics":
+        raise CLIError("--perception camera watches the robot: use it with --world physics")
     if args.world == "physics":
         from lor_sim.experiments.physics_tables import reproduce_physics
 
@@ -415,6 +417,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model-rollouts", type=positive_int, default=20,
                    help="(physics) rollouts per state and action behind the estimated model")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its partial results")
+    p.add_argument("--perception", choices=("ground-truth", "camera"), default="ground-truth",
+                   help="(physics) learn from the demonstrations as the abstraction reads them, or also as the "
+                        "camera sees them (filmed and watched; default: ground-truth)")
+    p.add_argument("--camera-pool", type=positive_int, default=4,
+                   help="(--perception camera) Table 1 demonstrations per expert to film and watch (default: 4)")
+    p.add_argument("--perception-fps", type=positive_float, default=4.0,
+                   help="(--perception camera) frames per second the demonstrations are filmed at (default: 4)")
 
     p = add("sweep-alpha", cmd_sweep_alpha, "Method 4.2.2 over confidence values alpha (§4.4)")
     p.add_argument("--demo", metavar="FILE", required=True)
@@ -435,6 +444,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height", type=positive_int, default=480)
     p.add_argument("--camera", default="front")
     p.add_argument("--symbolic", action="store_true", help="run the symbolic experiment only (no physics, no video)")
+    p.add_argument("--perception", choices=("ground-truth", "camera"), default="ground-truth",
+                   help="learn from the demonstration as the physics reads it, or as the camera sees it (its raw "
+                        "video demo_camera.mp4 is watched; default: ground-truth)")
 
     p = add("estimate-model", cmd_estimate_model, "estimate P from physics rollouts of every state and action")
     p.add_argument("--rollouts", type=positive_int, default=20)

@@ -44,6 +44,12 @@ def learn_policy(method: str, demo, seed: int) -> tuple[np.ndarray, dict]:
         report = L.learn_birl(demo.as_kind("transitions"), seed)
     else:
         kind = METHOD_KIND.get(method)
+        if demo.kind == "transitions" and kind == "transition-rewards":  # watched: r(x) of the known task
+            from lor_sim.experiments.watching import with_known_rewards
+
+            demo = with_known_rewards(demo)
+        elif demo.kind == "transitions" and kind == "states":  # 4.1.1 reads each triplet's (x, y): no gap is bridged
+            kind = "transitions"
         report = L.learn_known_task(method, demo.as_kind(kind) if kind else None, seed)
     data = report.to_json()
     data.pop("policy")
@@ -91,11 +97,37 @@ class _Progress:
         self.bar.update()
 
 
-def _filmed(scene, renderer, writer, stride, phase, filmstrip_game=None):
+def _filmed(scene, renderer, writer, stride, phase, filmstrip_game=None, raw=None):
     from lor_sim.experiments.video import FilmObserver
 
     motion_steps = {name: motion.steps for name, motion in scene.world.motions.items()}
-    return FilmObserver(renderer, writer, stride, phase, motion_steps, filmstrip_game)
+    return FilmObserver(renderer, writer, stride, phase, motion_steps, filmstrip_game, raw)
+
+
+def _watched(raw_path: Path, camera: str, width: int, height: int, truth) -> tuple:
+    """The demonstration the camera's raw video shows, cut after its last visit to the empty
+    table, and what the watching found (beside the ground truth ``truth``)."""
+    from lor_sim.experiments.watching import watch_video
+
+    seen_path = raw_path.with_name("demo_seen.json")
+    report = watch_video(str(raw_path), kind="transitions", out=str(seen_path), camera=camera, width=width,
+                         height=height, progress=False)
+    from lor_sim.lor.demonstration import from_transitions, load_demonstration
+
+    seen = load_demonstration(seen_path)
+    hits = np.flatnonzero(seen.y == EMPTY_INDEX)
+    if len(hits) == 0:
+        raise ValueError(f"{raw_path}: the camera never saw the table cleared; nothing to learn from")
+    n = int(hits[-1]) + 1
+    demo = from_transitions("transitions", seen.x[:n], seen.a[:n], np.full(n, np.nan), seen.y[:n], "unknown",
+                            "physics", None, dict(seen.extra))
+    truth_steps = list(zip(truth.x.tolist(), truth.a.tolist(), truth.y.tolist()))
+    seen_steps = list(zip(demo.x.tolist(), demo.a.tolist(), demo.y.tolist()))
+    info = {"video": str(raw_path), "demonstration": str(seen_path), "steps": len(demo),
+            "steps_true": len(truth), "same_as_truth": seen_steps == truth_steps,
+            "unknown_states": report["unknown_states"], "unknown_actions": report["unknown_actions"],
+            "dropped": report["dropped"], "frames_per_s": report["timings"]["frames_per_s"]}
+    return demo, info
 
 
 def run_demo(args: argparse.Namespace) -> dict:
@@ -115,7 +147,9 @@ def run_demo(args: argparse.Namespace) -> dict:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
-    for path in (video_path, strip_path, json_path):
+    camera_view = getattr(args, "perception", "ground-truth") == "camera"
+    raw_path = out / "demo_camera.mp4"
+    for path in (video_path, strip_path, json_path) + ((raw_path, out / "demo_seen.json") if camera_view else ()):
         check_writable(path)
     t_start = time.perf_counter()
     scene = RecyclingScene(seed=np.random.SeedSequence([args.seed, 0]))
@@ -125,13 +159,27 @@ def run_demo(args: argparse.Namespace) -> dict:
     with tqdm(total=expected, desc="demo", unit="primitive") as bar, OffscreenRenderer(
         scene.physics, args.width, args.height, camera=args.camera, shadow_size=1024
     ) as renderer, VideoWriter(video_path, fps) as writer:
-        film_demo = _filmed(scene, renderer, writer, stride, "demonstration")
+        raw = VideoWriter(raw_path, fps) if camera_view else None
+        film_demo = _filmed(scene, renderer, writer, stride, "demonstration", raw=raw.append if raw else None)
+        if raw is not None:  # the camera starts filming with the table at rest
+            from lor_sim.experiments.camera_video import lead_in_frames
+
+            still = renderer.render(scene.physics)
+            for _ in range(lead_in_frames(fps)):
+                raw.append(still)
         demo_episode = play(scene, expert_policy(args.expert), rng, games=args.games,
                             observers=(film_demo, _Progress(bar)))
         demo = episode_demonstration(demo_episode, "transition-rewards", args.expert, args.seed)
+        watched = None
+        if raw is not None:
+            raw.close()
+            bar.set_description("watching")
+            learn_demo, watched = _watched(raw_path, args.camera, args.width, args.height, demo)
+        else:
+            learn_demo = demo
         bar.set_description(f"learning ({args.method})")
         t_learn = time.perf_counter()
-        learnt, learn_info = learn_policy(args.method, demo, args.seed)
+        learnt, learn_info = learn_policy(args.method, learn_demo, args.seed)
         t_learn = time.perf_counter() - t_learn
         bar.set_description("imitation")
         scene.restart()
@@ -169,6 +217,8 @@ def run_demo(args: argparse.Namespace) -> dict:
         "policy_table": table,
         "learning": learn_info,
         "demonstration": {"kind": demo.kind, "steps": len(demo), "world": demo.world},
+        "perception": "camera" if camera_view else "ground-truth",
+        **({"watched": watched} if watched is not None else {}),
         "games": games,
         "faults": demo_episode.faults + imit_episode.faults,
         "video": str(video_path),
@@ -188,6 +238,11 @@ def run_demo(args: argparse.Namespace) -> dict:
 def _print_summary(report: dict) -> None:
     print(f"\nMethod {report['method']} learnt from {report['demonstration']['steps']} demonstrated steps "
           f"of the {report['expert']} expert on the robot.")
+    if "watched" in report:
+        w = report["watched"]
+        print(f"It learnt from what the camera saw: {w['steps']} steps watched (unknown: {w['unknown_states']} "
+              f"states, {w['unknown_actions']} actions), {'the same as' if w['same_as_truth'] else 'not the same as'} "
+              f"the {w['steps_true']} steps the physics read; video {w['video']}.")
     print("| phase | game | start | steps to clear | expert |")
     print("|---|---|---|---|---|")
     for g in report["games"]:

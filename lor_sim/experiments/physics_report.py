@@ -384,6 +384,14 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
         symbolic3, md3_sym = R.table3(seed=settings.seed, n_steps=settings.birl_steps)
     with timings.part("figures"):
         figures = write_physics_figures(out_dir, symbolic_results, model_results, direct_results)
+    camera = None
+    if settings.perception == "camera":
+        from lor_sim.experiments import physics_camera as C
+
+        with timings.part("camera"):
+            watched = C.camera_demonstrations(settings)
+            camera = {"table1": C.table1_camera(settings, model.P, demos, watched),
+                      **C.tables23_camera(settings, model, watched)}
     timings.seconds["total"] = time.perf_counter() - start
     differences = (table1_differences(data1, model.P) + policy_differences("table2", tables["table2"], symbolic2, model.P)
                    + policy_differences("table3", tables["table3"], symbolic3, model.P))
@@ -404,6 +412,8 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
         + "\n".join(f"![{p.stem}]({p.name})" for p in figures),
         "## Table 2: Method 4.2.1\n\n" + policy_markdown("table2", tables["table2"], symbolic2),
         "## Table 3: Method 4.2.2\n\n" + policy_markdown("table3", tables["table3"], symbolic3),
+        *(["## Learning from the camera (ground truth and camera side by side)\n\n" + C.camera_markdown(
+            camera["table1"], camera, tables)] if camera else []),
         "## Differences, and why\n\n" + "\n".join(f"* {d}" for d in differences),
         f"## Timings ({settings.n_workers} worker processes)\n\n" + timings_markdown(timings.seconds),
     ]
@@ -411,6 +421,8 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
             "table2": tables["table2"], "table3": tables["table3"],
             "symbolic": {"table2": symbolic2, "table3": symbolic3}, "differences": differences,
             "figures": [p.name for p in figures], "timings": dict(timings.seconds), "workers": settings.n_workers}
+    if camera is not None:
+        data["camera"] = camera
     atomic_write_json(out_dir / "report.json", data)
     path = out_dir / "report.md"
     atomic_write_text(path, "\n\n".join(sections) + "\n")

@@ -97,6 +97,9 @@ MAX_GAME_STEPS = 10
 optimal expert needs at most 3)."""
 MAX_RESTARTS = 5
 DEMO_STREAM, DIRECT_SCENE_STREAM, ROBOT_STREAM = 1, 2, 3
+PERCEPTIONS = ("ground-truth", "camera")
+"""How the learner sees the demonstrations: as the physics abstraction reads them, or through
+the camera (:mod:`lor_sim.experiments.physics_camera`)."""
 
 
 @dataclass(frozen=True)
@@ -126,8 +129,16 @@ class PhysicsSettings:
     model_path: Path | None = None
     resume: bool = False
     progress: bool = True
+    perception: str = "ground-truth"
+    camera_pool: int = 4
+    perception_fps: float = 4.0
+    camera: str = "front"
 
     def __post_init__(self) -> None:
+        if self.perception not in PERCEPTIONS:
+            raise ValueError(f"perception must be one of {', '.join(PERCEPTIONS)}, got {self.perception!r}")
+        if self.camera_pool < 1 or not self.perception_fps > 0:
+            raise ValueError("camera_pool must be positive and perception_fps above 0")
         for name in ("seeds", "steps", "demo_steps", "table_demo_steps", "robot_games", "max_game_steps",
                      "rollouts", "birl_steps"):
             if getattr(self, name) < 1:
@@ -640,7 +651,8 @@ def settings_from_args(args: argparse.Namespace) -> PhysicsSettings:
         seeds=args.seeds, physics_seeds=args.physics_seeds, seed=args.seed, steps=args.steps,
         rollouts=getattr(args, "model_rollouts", None) or DEFAULT_ROLLOUTS, workers=args.workers,
         out_dir=out_dir, model_path=Path(args.model) if args.model else None, resume=args.resume,
-        progress=not getattr(args, "no_progress", False))
+        progress=not getattr(args, "no_progress", False), perception=getattr(args, "perception", "ground-truth"),
+        camera_pool=getattr(args, "camera_pool", 4), perception_fps=getattr(args, "perception_fps", 4.0))
 
 
 def reproduce_physics(args: argparse.Namespace) -> dict:
@@ -655,19 +667,34 @@ def reproduce_physics(args: argparse.Namespace) -> dict:
         path, data = report.report_physics(settings)
         print(f"wrote {path}")
         return data
+    camera = settings.perception == "camera"
     if what in ("table1", "figures"):
-        data, model_results, direct_results, symbolic = table1_physics(settings)
+        demos = record_demonstrations(settings, tables=False)
+        data, model_results, direct_results, symbolic = table1_physics(settings, demos=demos)
         if what == "figures":
             for p in report.write_physics_figures(settings.out_dir, symbolic, model_results, direct_results):
                 print(f"wrote {p}")
         else:
             print(report.table1_markdown(data))
+        if camera:
+            from lor_sim.experiments import physics_camera as C
+
+            watched = C.camera_demonstrations(settings, tables=False)
+            data["camera"] = C.table1_camera(settings, physics_model(settings).P, demos, watched)
+            print("\n" + C.camera_markdown(table1=data["camera"]))
     else:
         from lor_sim.experiments.reproduce import table2, table3
 
         data = tables23_physics(settings, which=(what,))[what]
         symbolic = (table2(seed=settings.seed) if what == "table2" else table3(seed=settings.seed))[0]
         print(report.policy_markdown(what, data, symbolic))
+        if camera:
+            from lor_sim.experiments import physics_camera as C
+
+            watched = C.camera_demonstrations(settings, pool=False)
+            both = C.tables23_camera(settings, physics_model(settings), watched)
+            data["camera"] = {what: both[what], "recognition": both["recognition"]}
+            print("\n" + C.camera_markdown(tables=data["camera"], truth_tables={what: data}))
     if out is not None:
         atomic_write_json(out, data)
     return data

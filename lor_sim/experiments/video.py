@@ -47,6 +47,8 @@ class FilmObserver:
     phase: str
     motion_steps: dict
     filmstrip_game: int | None = None
+    raw: object = None
+    """Optional callable given each uncaptioned frame that goes into the video (a camera's view)."""
     timings: Timings = field(default_factory=Timings)
     tiles: list = field(default_factory=list)
     tile_labels: list = field(default_factory=list)
@@ -80,6 +82,8 @@ class FilmObserver:
             self.tiles.append(frame)
             self.tile_labels.append(self._key_label)
         if self._count % self.stride == 0:
+            if self.raw is not None:
+                self.raw(frame)
             self.writer.append(draw_caption(frame, self._caption))
             self.timings.encode += time.perf_counter() - t1
             self.timings.frames += 1

@@ -50,7 +50,7 @@ MIN_CONFIDENCE = 0.5
 TIP_PERCENTILE = 10
 LONG_MOTION_S = 2.0
 """A motion this long carries something to the container: a grasp (touches and kicks return at once)."""
-LOW_LEVEL = 0.06
+LOW_LEVEL = 0.055
 """Fingertip height (m above the surface) between a touch, which stops above the objects it
 touches, and a kick or grasp, which come down to the surface."""
 KICK_OFFSET = -0.04
@@ -259,7 +259,8 @@ def classify(observations: Sequence[HandObservation | None], table: TableDescrip
         verb, verb_margin = "G", _margin(f["duration_s"], LONG_MOTION_S, 0.4)
         position = f["tip_position"]
     else:
-        touch = (f["tip_height"] - LOW_LEVEL) / 0.015 + (f["offset"] - KICK_OFFSET) / 0.012
+        touch = (float(np.clip((f["tip_height"] - LOW_LEVEL) / 0.01, -3, 3))
+                 + float(np.clip((f["offset"] - KICK_OFFSET) / 0.015, -1.5, 1.5)))
         verb, verb_margin = ("T" if touch > 0 else "K"), float(np.clip(abs(touch) / 2, 0, 1))
         f["touch_score"] = touch
         lowest_slot = view.slot_positions[f["side"]]

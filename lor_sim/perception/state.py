@@ -6,7 +6,8 @@ the table with the calibration, then fills the two slots:
 1. **The table.**  The table top's corners are projected with the calibration; within that
    polygon the pixels of the playing surface's colour are found.  If too few are (the
    camera sees no table), the reading is unknown.  Their median colour white-balances the
-   frame (:mod:`lor_sim.perception.colour`).
+   frame (:mod:`lor_sim.perception.colour`); a pixel that takes an object's colour before or
+   after the balance is named after that object (a clipped or mixed light fools one of the two).
 2. **Colours.**  Every pixel around the table is named after the nearest colour, in hue and
    saturation (:func:`_name_pixels`), among the objects' and the table's own colours;
    pixels far from all of them stay unnamed, and so do greys (white, grey and black are not
@@ -53,8 +54,11 @@ NEUTRAL_CHROMA = 0.2
 under changing light a white mark, a grey floor and a white arm look alike."""
 MIN_SURFACE_FRACTION = 0.25
 """Share of the table's projected polygon that must show the surface colour."""
-MIN_AREA_RATIO = 0.25
-"""Blobs below this share of their kind's expected area are noise, not objects."""
+MIN_AREA_RATIO = 0.2
+"""Blobs below this share of their kind's expected area are not taken for objects ..."""
+FRAGMENT_RATIO = 0.06
+"""... but one above this share, in a slot, makes that slot unknown: a patch of an object's
+colour too small to be the object may be one half hidden or wrongly lit -- never nothing."""
 MAX_AREA_RATIO = 2.2
 GREY_SATURATION = 60
 """Saturation (0..255) below which a pixel is grey (white arm links, floor, marks)."""
@@ -299,10 +303,16 @@ def name_colours(frame: np.ndarray, calibration: CameraCalibration, table: Table
     polygon = int(view.table_mask.sum())
     fraction = float(surface.sum() / polygon) if polygon else 0.0
     gains = white_balance_gains(crop, surface, table.surface_rgb)
-    if gains is not None:
-        hsv = cv2.cvtColor(apply_gains(crop, gains), cv2.COLOR_RGB2HSV)
-    return NamedPixels(_name_pixels(hsv, view), hsv, surface, fraction,
-                       None if gains is None else tuple(float(g) for g in gains))
+    if gains is None:
+        return NamedPixels(_name_pixels(hsv, view), hsv, surface, fraction, None)
+    raw = _name_pixels(hsv, view)
+    hsv = cv2.cvtColor(apply_gains(crop, gains), cv2.COLOR_RGB2HSV)
+    named = _name_pixels(hsv, view)
+    # A bright saturated colour can clip before the gains are applied, and a light of mixed
+    # tints is not undone by one set of gains: an object colour seen either way counts.
+    recovered = (raw >= 0) & (raw < view.n_objects) & ((named < 0) | (named >= view.n_objects))
+    named[recovered] = raw[recovered]
+    return NamedPixels(named, hsv, surface, fraction, tuple(float(g) for g in gains))
 
 
 def named_pixels(frame: np.ndarray, calibration: CameraCalibration, table: TableDescription,
@@ -362,7 +372,7 @@ def _detect(named: np.ndarray, calibration: CameraCalibration, table: TableDescr
         nominal = [expected_area(calibration, model, table.slots[s] + [0, 0, model.half_height]) for s in SLOT_NAMES]
         diameter = 2 * np.sqrt(min(nominal) / np.pi)
         kernel = int(max(1, round(0.15 * diameter)))
-        for area, centroid in _blobs(named, k, MIN_AREA_RATIO * min(nominal) * 0.5, kernel):
+        for area, centroid in _blobs(named, k, FRAGMENT_RATIO * min(nominal) * 0.5, kernel):
             pixel = centroid + (x0, y0)
             centre, slot, distance = _place(calibration, table, model, pixel)
             if not np.all(np.isfinite(centre)):
@@ -371,7 +381,7 @@ def _detect(named: np.ndarray, calibration: CameraCalibration, table: TableDescr
             if not on_table:
                 continue
             expected = expected_area(calibration, model, centre)
-            if area < MIN_AREA_RATIO * expected:
+            if area < FRAGMENT_RATIO * expected:
                 continue
             detections.append(Detection(model.symbol, (float(pixel[0]), float(pixel[1])), area, expected,
                                         tuple(float(c) for c in centre),
@@ -399,7 +409,8 @@ def occluders(hsv: np.ndarray, named: np.ndarray, view: TableView, surface_v: fl
 
 def _read_slot(slot: str, detections: list[Detection], hiding: np.ndarray, view: TableView,
                table: TableDescription) -> SlotReading:
-    inside = [d for d in detections if d.slot == slot]
+    inside = [d for d in detections if d.slot == slot and d.area_ratio >= MIN_AREA_RATIO]
+    fragments = [d for d in detections if d.slot == slot and d.area_ratio < MIN_AREA_RATIO]
     kinds = sorted({d.symbol for d in inside})
     if len(kinds) > 1:
         names = " and ".join(table.object(k).name for k in kinds)
@@ -409,6 +420,10 @@ def _read_slot(slot: str, detections: list[Detection], hiding: np.ndarray, view:
         ratio = sum(d.area for d in inside) / best.expected_area
         confidence = _size_confidence(ratio) * _position_confidence(best.slot_distance, table.slot_radius)
         return SlotReading(slot, kinds[0], confidence)
+    if fragments:
+        best = max(fragments, key=lambda d: d.area_ratio)
+        name = table.object(best.symbol).name
+        return SlotReading(slot, None, 0.0, f"only a patch of {name} colour is seen ({best.area_ratio:.0%} of a {name})")
     disc = view.slot_discs[slot]
     if not disc.any():
         return SlotReading(slot, None, 0.0, "its centre is outside the image")

@@ -1,0 +1,409 @@
+"""``lor-sim perception-sweep``: learning from a camera that gets worse (the paper's §6, partial observability).
+
+The paper leaves "partially observable environments" to future work (§6).  Here the
+demonstrations reach the learner through the camera, and the camera is degraded step by
+step along one axis at a time: resolution (down to 160x120), sensor noise, blur, an occluder
+in front of the table, and fewer frames per primitive.  At every level:
+
+1. each expert's filmed demonstration (filmed once, nominal viewing, :func:`film_units`) is
+   decoded, degraded (:class:`lor_sim.perception.degrade.Degradation`) and watched with the
+   calibration that fits the degraded frames;
+2. recognition is scored against the physics' ground truth (states and actions: correct,
+   unknown, wrong);
+3. the watched demonstration (transitions; unknown steps left out, cut after its last visit
+   to the empty table like every physics demonstration) is given to the paper's methods on
+   the game's model: Methods 4.1.1-4.1.4 as in Table 1 (``runs`` seeded Q-learning runs, %
+   of the 200 steps at the goal), Method 4.2.1 as in Table 2 and Method 4.2.2 as in Table 3
+   (known model for both experts, and the "no model" column), each counted in non-optimal
+   states.
+
+Each level is one unit of :func:`lor_sim.experiments.runner.run_units` (key
+``<axis>/<value>``), so the sweep has ``--workers``, checkpoints and ``--resume``.  The
+report holds every number, two figures (recognition against degradation; Table 1 goal
+fraction and Table 3 non-optimal states against degradation) and a finding written from the
+numbers (:func:`finding`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import zlib
+import json
+import time
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from lor_sim.game.labels import EMPTY_INDEX, N_ACTIONS, N_STATES, STATES, action_index, state_index
+
+AXES = {
+    "resolution": [(640, 480), (480, 360), (320, 240), (240, 180), (160, 120)],
+    "noise": [0.0, 6.0, 12.0, 24.0, 40.0],
+    "blur": [0.0, 1.5, 3.0, 5.0, 8.0],
+    "occluder": [0.0, 0.15, 0.3, 0.45, 0.6],
+    "frame_stride": [1, 2, 3, 4, 6],
+}
+"""The levels of each axis; the first is the undegraded camera."""
+BASE_FPS = 6.25
+TABLE1_METHODS = ("4.1.1", "4.1.2", "4.1.3", "4.1.4")
+TABLE3_COLUMNS = {"optimal": ("optimal", "known"), "suboptimal": ("suboptimal", "known"),
+                  "no-model": ("optimal", "estimated")}
+GAMMA = 0.9
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepSettings:
+    seed: int = 0
+    steps: int = 150
+    fps: float = BASE_FPS
+    runs: int = 1000
+    birl_steps: int = 20_000
+    camera: str = "front"
+    axes: tuple[str, ...] = tuple(AXES)
+
+    def __post_init__(self):
+        unknown = [a for a in self.axes if a not in AXES]
+        if unknown:
+            raise ValueError(f"unknown sweep axes {unknown}; the axes are {', '.join(AXES)}")
+        if self.steps < 2 or self.runs < 1 or self.birl_steps < 1 or not self.fps > 0:
+            raise ValueError("steps must be 2 or more, runs and birl_steps positive, fps positive")
+
+    def to_dict(self) -> dict:
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
+
+
+def degradation_of(axis: str, value, table_box: tuple[float, float, float, float]):
+    """The :class:`Degradation` of one level (the occluder covers the table's image from its
+    near edge up, over ``value`` of its height)."""
+    from lor_sim.perception.degrade import Degradation
+
+    if axis == "resolution":
+        width, height = value
+        return Degradation(width=int(width), height=int(height))
+    if axis == "noise":
+        return Degradation(noise=float(value))
+    if axis == "blur":
+        return Degradation(blur=float(value))
+    if axis == "occluder":
+        x0, y0, x1, y1 = table_box
+        return Degradation(occluder=(x0, y1 - float(value) * (y1 - y0), x1, y1) if value > 0 else None)
+    return Degradation(frame_stride=int(value))
+
+
+def _level_key(axis: str, value) -> str:
+    return f"{axis}/{value[0]}x{value[1]}" if axis == "resolution" else f"{axis}/{value}"
+
+
+# ------------------------------------------------------------------ filming (sim side)
+
+
+def film_unit(params: tuple[dict, str], key: str) -> dict:
+    """``film/<expert>``: the expert plays ``steps`` primitives on the robot, filmed."""
+    from lor_sim.experiments.perception_eval import film_episode
+    from lor_sim.lor.experts import expert_policy
+    from lor_sim.sim import RecyclingScene
+
+    settings_dict, folder = params
+    settings = SweepSettings(**{k: tuple(v) if isinstance(v, list) else v for k, v in settings_dict.items()})
+    expert = key.split("/")[1]
+    k = {"optimal": 0, "suboptimal": 1}[expert]
+    scene = RecyclingScene(seed=np.random.SeedSequence([settings.seed + k, 0]))
+    video = Path(folder) / f"sweep_{expert}.mp4"
+    filmed = film_episode(scene, expert_policy(expert), np.random.default_rng([settings.seed + k, 1]),
+                          settings.steps, video, settings.camera, 640, 480, settings.fps, 18)
+    return {"video": str(video), "steps": filmed["steps"], "spans": filmed["spans"], "faulted": filmed["faulted"],
+            "fps": filmed["fps"], "frames": filmed["frames"], "render_s": filmed["render_s"]}
+
+
+# ------------------------------------------------------------------ one level
+
+
+def _cut_at_goal(x, a, y):
+    hits = [i for i, v in enumerate(y) if v == EMPTY_INDEX]
+    n = hits[-1] + 1 if hits else len(x)
+    return x[:n], a[:n], y[:n]
+
+
+def _truth_record(film: dict) -> dict:
+    steps = [s for i, s in enumerate(film["steps"]) if i not in film["faulted"]]
+    x = [state_index(s[0]) for s in steps]
+    a = [action_index(s[1]) for s in steps]
+    y = [state_index(s[2]) for s in steps]
+    x, a, y = _cut_at_goal(x, a, y)
+    return {"x": x, "a": a, "y": y}
+
+
+def _watched_record(result) -> dict:
+    from lor_sim.experiments.watching import demonstration_from_watch
+
+    demo, account = demonstration_from_watch(result, "transitions")
+    if demo is None:
+        return {"x": [], "a": [], "y": [], "dropped": len(account["dropped"])}
+    x, a, y = _cut_at_goal(demo.x.tolist(), demo.a.tolist(), demo.y.tolist())
+    return {"x": x, "a": a, "y": y, "dropped": len(account["dropped"])}
+
+
+def learn_from(records: dict[str, dict], settings: SweepSettings) -> dict:
+    """Methods 4.1.1-4.1.4 (goal fraction), 4.2.1 and 4.2.2 (non-optimal states) on the game's
+    model from each expert's demonstration record ``{"x", "a", "y"}`` (empty: no demonstration)."""
+    from lor_sim.experiments.known_task import learn_batch, mean_ci95, run_streams
+    from lor_sim.experiments.learn import BIRL_DEFAULTS, non_optimal_states
+    from lor_sim.experiments.physics_tables import pool_rollouts
+    from lor_sim.game.rules import reward_vector, transition_matrix
+    from lor_sim.lor.demonstration import from_transitions
+    from lor_sim.lor.unknown_task import learn_goal_state
+    from lor_sim.mdp.birl import birl_from_transitions
+    from lor_sim.mdp.qlearning import QLearningConfig
+
+    P, r = transition_matrix(), reward_vector()
+    config = QLearningConfig(steps=200, gamma=GAMMA)
+    streams = run_streams(settings.seed, range(settings.runs), config.steps, 1)
+    table1, table2, table3 = {}, {}, {}
+    for expert, record in records.items():
+        have = len(record["x"]) > 0
+        pool = [{"x": record["x"], "a": record["a"], "r": [float(r[v]) for v in record["x"]], "y": record["y"]}]
+        demos = pool_rollouts(pool, settings.runs) if have else None
+        for method in TABLE1_METHODS:
+            run = learn_batch(method, demos, streams, config, P=P, r=r)
+            mean, lo, hi = mean_ci95(run.goal_visits / config.steps)
+            table1.setdefault(method, {})[expert] = {"mean": float(mean), "ci95": [float(lo), float(hi)]}
+        if have:
+            demo = from_transitions("states", np.array(record["x"]), np.array(record["a"]),
+                                    r[np.array(record["x"])], np.array(record["y"]), expert, "physics")
+            table2[expert] = len(non_optimal_states(learn_goal_state(demo, P, GAMMA).policy, GAMMA))
+        else:
+            table2[expert] = None
+    for column, (expert, model) in TABLE3_COLUMNS.items():
+        record = records[expert]
+        if not record["x"]:
+            table3[column] = None
+            continue
+        result = birl_from_transitions(np.array(record["x"]), np.array(record["a"]), np.array(record["y"]), GAMMA,
+                                       BIRL_DEFAULTS["alpha"], np.random.default_rng(settings.seed),
+                                       P=P if model == "known" else None, n_states=N_STATES, n_actions=N_ACTIONS,
+                                       n_steps=settings.birl_steps, r_max=BIRL_DEFAULTS["r_max"],
+                                       delta=BIRL_DEFAULTS["delta"])
+        table3[column] = len(non_optimal_states(result.map_policy, GAMMA))
+    return {"table1": table1, "table2": table2, "table3": table3}
+
+
+def _recognition(film: dict, result) -> dict:
+    from lor_sim.experiments.perception_eval import _score
+
+    scored = _score(film, result)
+    out = {}
+    for name in ("states", "actions"):
+        records = scored[name]
+        n = len(records)
+        correct = sum(r["seen"] == r["truth"] for r in records)
+        unknown = sum(r["seen"] in ("unknown", "missed") for r in records)
+        out[name] = {"n": n, "correct": correct, "unknown": unknown, "wrong": n - correct - unknown,
+                     "accuracy": correct / n if n else None}
+    out["spurious_motions"] = scored["spurious_motions"]
+    return out
+
+
+def level_unit(params: tuple[dict, dict], key: str) -> dict:
+    """``<axis>/<value>``: degrade, watch, score and learn at one level (module docstring)."""
+    from lor_sim.experiments.watching import scene_view
+    from lor_sim.perception.video import read_frames
+    from lor_sim.perception.watch import NoRobotError, NoTableError, watch_frames
+
+    settings_dict, films = params
+    settings = SweepSettings(**{k: tuple(v) if isinstance(v, list) else v for k, v in settings_dict.items()})
+    axis, text = key.split("/", 1)
+    value = next(v for v in AXES[axis] if _level_key(axis, v) == key)
+    calibration, table = scene_view(settings.camera, 640, 480)
+    corners = calibration.project(table.table_corners())
+    box = (corners[:, 0].min() / 640, corners[:, 1].min() / 480, corners[:, 0].max() / 640, corners[:, 1].max() / 480)
+    degradation = degradation_of(axis, value, box)
+    out = {"axis": axis, "value": list(value) if isinstance(value, tuple) else value, "key": key,
+           "degradation": degradation.to_dict(), "experts": {}}
+    records, t0 = {}, time.perf_counter()
+    for expert, film in films.items():
+        rng = np.random.default_rng([settings.seed, 11, zlib.crc32(f"{key}/{expert}".encode())])
+        try:
+            result = watch_frames(degradation.frames(read_frames(film["video"]), rng),
+                                  degradation.calibration(calibration), table, degradation.fps(film["fps"]))
+        except (NoTableError, NoRobotError) as err:
+            out["experts"][expert] = {"failed": str(err)}
+            records[expert] = {"x": [], "a": [], "y": []}
+            continue
+        strided = dict(film, spans=[(a // degradation.frame_stride, -(-b // degradation.frame_stride))
+                                    for a, b in film["spans"]])
+        records[expert] = _watched_record(result)
+        out["experts"][expert] = {**_recognition(strided, result), "demo_steps": len(records[expert]["x"]),
+                                  "dropped_steps": records[expert].get("dropped", 0)}
+    out["watch_s"] = time.perf_counter() - t0
+    out["learning"] = learn_from(records, settings)
+    return out
+
+
+# ------------------------------------------------------------------ the whole sweep
+
+
+def _mean_accuracy(level: dict, name: str) -> float | None:
+    values = [e[name]["correct"] for e in level["experts"].values() if name in e]
+    totals = [e[name]["n"] for e in level["experts"].values() if name in e]
+    return sum(values) / sum(totals) if sum(totals) else None
+
+
+def finding(levels: dict[str, dict], truth: dict) -> list[str]:
+    """Sentences comparing each method's result at every level with its result from the
+    ground-truth demonstrations, and with the recognition at that level (all from numbers)."""
+    sentences = []
+    t1 = truth["table1"]
+    worst: dict[str, tuple[float, str]] = {}
+    for key, level in levels.items():
+        for method, cells in level["learning"]["table1"].items():
+            for expert, cell in cells.items():
+                drop = t1[method][expert]["mean"] - cell["mean"]
+                if method not in worst or drop > worst[method][0]:
+                    worst[method] = (drop, f"{key} ({expert})")
+    for method in TABLE1_METHODS:
+        drop, where = worst[method]
+        sentences.append(f"Method {method} loses at most {100 * drop:.1f} points of Table 1's goal fraction "
+                         f"(at {where}; {100 * t1[method]['optimal']['mean']:.1f} % from the true optimal "
+                         f"demonstration).")
+    graceful = min(TABLE1_METHODS, key=lambda m: worst[m][0])
+    fragile = max(TABLE1_METHODS, key=lambda m: worst[m][0])
+    sentences.append(f"Of the known-task methods, {graceful} degrades most gracefully and {fragile} least.")
+    for name, table in (("Method 4.2.1 (Table 2)", "table2"), ("Method 4.2.2 (Table 3)", "table3")):
+        base = truth[table]
+        rows = []
+        for key, level in levels.items():
+            for column, value in level["learning"][table].items():
+                if value is None:
+                    rows.append((float("inf"), key, column, value))
+                elif base.get(column) is not None and value > base[column]:
+                    rows.append((value - base[column], key, column, value))
+        if not rows:
+            sentences.append(f"{name} keeps its ground-truth number of non-optimal states at every level.")
+        else:
+            rows.sort(reverse=True)
+            delta, key, column, value = rows[0]
+            level = levels[key]
+            sa, aa = _mean_accuracy(level, "states"), _mean_accuracy(level, "actions")
+            what = "no demonstration left" if value is None else f"{value} non-optimal states"
+            sentences.append(f"{name} is worst at {key} ({column}: {what}, against {base[column]} from the truth), "
+                             f"where {_fmt_pct(sa)} of states and {_fmt_pct(aa)} of actions are recognised; it "
+                             f"errs at {sum(1 for r in rows)} of the levels and columns.")
+    return sentences
+
+
+def _fmt_pct(value) -> str:
+    return "-" if value is None else f"{100 * value:.0f} %"
+
+
+def plot_sweep(summary: dict, path: Path) -> Path:
+    """Recognition, Table 1 goal fraction and Table 3 non-optimal states against each axis."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from lor_sim.io import atomic_path
+
+    axes = summary["settings"]["axes"]
+    fig, grid = plt.subplots(3, len(axes), figsize=(4 * len(axes), 10), squeeze=False)
+    truth = summary["truth"]["learning"]
+    for col, axis in enumerate(axes):
+        keys = [k for k in summary["levels"] if k.startswith(axis + "/")]
+        labels = [k.split("/", 1)[1] for k in keys]
+        xs = np.arange(len(keys))
+        top, mid, low = grid[0, col], grid[1, col], grid[2, col]
+        for name in ("states", "actions"):
+            top.plot(xs, [100 * (_mean_accuracy(summary["levels"][k], name) or 0) for k in keys], "o-", label=name)
+        top.set_ylim(0, 102)
+        top.set_title(axis)
+        top.set_ylabel("recognised correctly (%)" if col == 0 else "")
+        for method in TABLE1_METHODS:
+            line = mid.plot(xs, [100 * summary["levels"][k]["learning"]["table1"][method]["optimal"]["mean"]
+                                 for k in keys], "o-", label=method)[0]
+            mid.axhline(100 * truth["table1"][method]["optimal"]["mean"], color=line.get_color(), ls=":", lw=0.8)
+        mid.set_ylabel("Table 1 goal fraction (%),\noptimal demonstration" if col == 0 else "")
+        for column in TABLE3_COLUMNS:
+            values = [summary["levels"][k]["learning"]["table3"][column] for k in keys]
+            low.plot(xs, [np.nan if v is None else v for v in values], "o-", label=column)
+        low.set_ylim(-0.5, 16.5)
+        low.set_ylabel("Table 3 non-optimal states\n(Method 4.2.2)" if col == 0 else "")
+        for ax in (top, mid, low):
+            ax.set_xticks(xs, labels, rotation=30, fontsize=8)
+        if col == 0:
+            for ax in (top, mid, low):
+                ax.legend(fontsize=7)
+    fig.suptitle("Learning from a degraded camera (dotted: from the ground-truth demonstration)")
+    fig.tight_layout()
+    with atomic_path(path) as temp:
+        fig.savefig(temp, format="png", dpi=100)
+    plt.close(fig)
+    return path
+
+
+def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, runs: int = 1000,
+                     birl_steps: int = 20_000, camera: str = "front", axes: tuple[str, ...] = tuple(AXES),
+                     workers: int = 1, out: str = "renders/perception_sweep", json_path: str | None = None,
+                     resume: bool = False, progress: bool = True) -> dict:
+    """``lor-sim perception-sweep``: the report of the module docstring; writes the figure and JSON."""
+    from lor_sim.experiments.perception_eval import _check_camera, _json_default
+    from lor_sim.experiments.runner import run_units
+    from lor_sim.io import atomic_write_json, check_writable
+    from lor_sim.sim.world import asset_hash
+
+    settings = SweepSettings(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=birl_steps, camera=camera,
+                             axes=tuple(axes))
+    _check_camera(camera)
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    json_file = check_writable(json_path) if json_path else None
+    png = check_writable(out_dir / "perception_sweep.png")
+    t0 = time.perf_counter()
+    base = {"stage": "perception-sweep", **settings.to_dict(), "model_hash": asset_hash()}
+    films = run_units([f"film/{e}" for e in ("optimal", "suboptimal")], partial(film_unit, (settings.to_dict(),
+                      str(out_dir))), workers=workers, checkpoint=out_dir / "partial_sweep_films.json",
+                      signature={**base, "stage": "perception-sweep films"}, resume=resume, progress=progress,
+                      description="filming")
+    films = {k.split("/")[1]: v for k, v in films.items()}
+    keys = [_level_key(a, v) for a in settings.axes for v in AXES[a]]
+    levels = run_units(keys, partial(level_unit, (settings.to_dict(), films)), workers=workers,
+                       checkpoint=out_dir / "partial_sweep_levels.json", signature=base, resume=resume,
+                       progress=progress, description="perception-sweep")
+    truth = {"learning": learn_from({e: _truth_record(f) for e, f in films.items()}, settings)}
+    summary = {"settings": settings.to_dict(), "films": {e: {k: f[k] for k in ("video", "fps", "frames", "render_s")}
+                                                         for e, f in films.items()},
+               "truth": truth, "levels": levels}
+    summary["finding"] = finding(levels, truth["learning"])
+    summary["figure"] = str(plot_sweep(summary, png))
+    summary["wall_s"] = time.perf_counter() - t0
+    if json_file is not None:
+        atomic_write_json(json_file, json.loads(json.dumps(summary, default=_json_default)))
+        summary["json"] = str(json_file)
+    for name in ("partial_sweep_films.json", "partial_sweep_levels.json"):
+        (out_dir / name).unlink(missing_ok=True)
+    return summary
+
+
+def sweep_markdown(summary: dict) -> str:
+    """Per level: recognition and what the methods learn, as a Markdown table, then the finding."""
+    t = summary["truth"]["learning"]
+    head = ("| level | states | actions | 4.1.1 | 4.1.2 | 4.1.3 | 4.1.4 | 4.2.1 non-opt. (opt/sub) | "
+            "4.2.2 non-opt. (opt/sub/no-model) |")
+    lines = [head, "|" + "---|" * 9]
+
+    def row(name, learning, states, actions):
+        cells = [f"{100 * learning['table1'][m]['optimal']['mean']:.1f}" for m in TABLE1_METHODS]
+        t2 = "/".join("-" if learning["table2"][e] is None else str(learning["table2"][e]) for e in ("optimal", "suboptimal"))
+        t3 = "/".join("-" if learning["table3"][c] is None else str(learning["table3"][c]) for c in TABLE3_COLUMNS)
+        return f"| {name} | {states} | {actions} | " + " | ".join(cells) + f" | {t2} | {t3} |"
+
+    lines.append(row("ground truth", t, "-", "-"))
+    for key, level in summary["levels"].items():
+        lines.append(row(key, level["learning"], _fmt_pct(_mean_accuracy(level, "states")),
+                         _fmt_pct(_mean_accuracy(level, "actions"))))
+    return "\n".join(lines + ["", "Table 1 columns: % of the 200 steps at the goal from the optimal demonstration."]
+                     + [""] + summary["finding"])
+
+
+__all__ = ["AXES", "SweepSettings", "degradation_of", "finding", "learn_from", "perception_sweep", "plot_sweep",
+           "sweep_markdown"]
