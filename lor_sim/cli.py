@@ -182,6 +182,17 @@ def cmd_watch(args: argparse.Namespace) -> None:
             print(f"wrote {report[name]}")
 
 
+def cmd_perception_sweep(args: argparse.Namespace) -> None:
+    from lor_sim.experiments.perception_sweep import perception_sweep, sweep_markdown
+
+    summary = perception_sweep(seed=args.seed, steps=args.steps, fps=args.fps, runs=args.runs,
+                               birl_steps=args.chain_steps, camera=args.camera, axes=tuple(args.axes),
+                               workers=args.workers, out=args.out, json_path=args.json, resume=args.resume,
+                               progress=not args.no_progress)
+    print(sweep_markdown(summary))
+    print(f"wrote {summary['figure']}" + (f" and {summary['json']}" if "json" in summary else ""))
+
+
 def cmd_perception_eval(args: argparse.Namespace) -> None:
     from lor_sim.experiments.perception_eval import perception_eval, summary_markdown
 
@@ -386,6 +397,28 @@ def build_parser() -> argparse.ArgumentParser:
                    help="folder for the confusion PNG, worst cases and checkpoint (default: renders/perception)")
     p.add_argument("--json", metavar="PATH", help="write the full report here")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its checkpoint")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    from lor_sim.experiments.perception_sweep import AXES, BASE_FPS
+
+    p = add("perception-sweep", cmd_perception_sweep,
+            "degrade the camera step by step and measure recognition and what Methods 4.1.1-4.2.2 learn (§6)")
+    p.add_argument("--axes", nargs="+", choices=tuple(AXES), default=list(AXES),
+                   help=f"what to degrade (default: all of {', '.join(AXES)})")
+    p.add_argument("--steps", type=positive_int, default=150,
+                   help="primitives each expert plays on film (default: 150)")
+    p.add_argument("--fps", type=positive_float, default=BASE_FPS,
+                   help=f"frames per second of the undegraded film (default: {BASE_FPS:g})")
+    p.add_argument("--runs", type=positive_int, default=1000, help="Q-learning runs per Table 1 cell (default: 1000)")
+    p.add_argument("--chain-steps", type=positive_int, default=20_000,
+                   help="PolicyWalk steps of Method 4.2.2 (default: 20000)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the films and learners (default: 0)")
+    p.add_argument("--camera", default="front", help="the scene camera (default: front)")
+    p.add_argument("--workers", type=positive_int, default=1, help="processes (default: 1)")
+    p.add_argument("--out", metavar="DIR", default="renders/perception_sweep",
+                   help="folder for the films, figure and checkpoints (default: renders/perception_sweep)")
+    p.add_argument("--json", metavar="PATH", help="write the full report here")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run from its checkpoints")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     p = add("learn", cmd_learn, "learn from a demonstration with one method")

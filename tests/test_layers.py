@@ -71,3 +71,47 @@ def test_physics_scene_knows_no_learners_and_no_game():
     for name in ("world.py", "primitives.py", "robot.py", "faults.py"):
         bad = [n for n in _imports(sim / name) if n.startswith(("lor_sim.game",) + learners)]
         assert not bad, f"{name} imports {bad}"
+
+
+def test_perception_reads_pixels_and_data_only():
+    """lor_sim.perception imports numpy, OpenCV and the game's names only: no MuJoCo, no
+    dm_control, no scene, no renderer, no learner (static check of every import line), and it
+    works with MuJoCo unavailable."""
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[1] / "lor_sim" / "perception"
+    allowed_lor_sim = ("lor_sim.perception", "lor_sim.game.labels")
+    for path in folder.glob("*.py"):
+        for name in _imports(path):
+            if name.startswith("lor_sim"):
+                assert name.startswith(allowed_lor_sim), f"{path.name} imports {name}"
+            else:
+                assert name.split(".")[0] not in ("mujoco", "dm_control", "imageio", "imageio_ffmpeg"), \
+                    f"{path.name} imports {name}"
+    result = run(
+        """
+        import sys
+        sys.modules["mujoco"] = None
+        sys.modules["dm_control"] = None
+        import lor_sim, lor_sim.game.labels
+        before = set(sys.modules)
+        import lor_sim.perception.geometry, lor_sim.perception.state, lor_sim.perception.action
+        import lor_sim.perception.watch, lor_sim.perception.video, lor_sim.perception.degrade
+        import lor_sim.perception.registration, lor_sim.perception.debug
+        bad = [m for m in set(sys.modules) - before if m.startswith("lor_sim") and not m.startswith("lor_sim.perception")]
+        assert not bad, bad
+        print("ok")
+        """
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "ok" in result.stdout
+
+
+def test_sim_calibration_and_appearance_know_no_learner():
+    from pathlib import Path
+
+    sim = Path(__file__).resolve().parents[1] / "lor_sim" / "sim"
+    for name in ("calibration.py", "appearance.py"):
+        bad = [n for n in _imports(sim / name) if n.startswith(("lor_sim.game", "lor_sim.lor", "lor_sim.experiments",
+                                                               "lor_sim.mdp", "lor_sim.render"))]
+        assert not bad, f"{name} imports {bad}"

@@ -501,11 +501,11 @@ def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 
     from lor_sim.io import atomic_write_json, check_writable
 
     settings = EvalSettings(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes)
+    _check_camera(camera)
+    json_file = check_writable(json_path) if json_path else None
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    json_file = check_writable(json_path) if json_path else None
     png = check_writable(out_dir / "perception_confusion.png")
-    _check_camera(camera)
     t0 = time.perf_counter()
     from lor_sim.sim.world import asset_hash
 

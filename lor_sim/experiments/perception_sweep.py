@@ -354,9 +354,9 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
     settings = SweepSettings(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=birl_steps, camera=camera,
                              axes=tuple(axes))
     _check_camera(camera)
+    json_file = check_writable(json_path) if json_path else None
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    json_file = check_writable(json_path) if json_path else None
     png = check_writable(out_dir / "perception_sweep.png")
     t0 = time.perf_counter()
     base = {"stage": "perception-sweep", **settings.to_dict(), "model_hash": asset_hash()}

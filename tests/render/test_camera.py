@@ -136,3 +136,12 @@ def test_shadow_size_is_set_on_the_model(camera_module, tiny_model, tiny_data):
     with camera_module.OffscreenRenderer(tiny_model, shadow_size=1024) as renderer:
         frame = renderer.render(tiny_data)
     assert tiny_model.vis.quality.shadowsize == 1024 and frame.std() > 5
+
+
+@pytest.mark.render
+def test_multisamples_are_set_before_the_context(camera_module, tiny_model, tiny_data):
+    with camera_module.OffscreenRenderer(tiny_model, camera="front", multisamples=0) as r:
+        frame = r.render(tiny_data)
+    assert tiny_model.vis.quality.offsamples == 0 and frame.shape == (480, 640, 3)
+    with pytest.raises(ValueError, match="multisamples must be 0 or more"):
+        camera_module.OffscreenRenderer(tiny_model, camera="front", multisamples=-1)
