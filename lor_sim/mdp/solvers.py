@@ -136,12 +136,59 @@ def value_iteration_result(
     )
 
 
+WARM_SWEEPS = 3
+"""Sweeps of the operator **H** from ``V = r`` before the exact solve of
+:func:`value_iteration` (measured on random MDPs of 5-60 states: fewest solves for
+their cost)."""
+
+
 def value_iteration(
     P: np.ndarray, r: np.ndarray, gamma: float, tol: float = DEFAULT_TOLERANCE
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(V*, Q*)`` by value iteration (§3.2, eq. 1a-1b); ``Q*`` indexed ``Q[x, a]``."""
-    result = value_iteration_result(P, r, gamma, tol=tol)
-    return result.V, result.Q
+    """``(V*, Q*)`` of eq. (1a)-(1b) within ``tol`` (sup norm); ``Q*`` indexed ``Q[x, a]``.
+
+    For one MDP (``P[a, x, y]``, ``r[x]``) the fixed point of **H** (§3.2) is found
+    exactly rather than approached: :data:`WARM_SWEEPS` sweeps of **H** give a greedy
+    policy, which is evaluated exactly (``V = (I - gamma P_pi)^{-1} r``) and improved
+    (Howard) until no action beats it by more than ``tol * (1 - gamma)``; then
+    ``||V - V*|| <= tol`` (Bellman residual bound), the same guarantee as iterating
+    :func:`value_iteration_result` to its threshold, in a handful of linear solves
+    instead of hundreds of sweeps.  Batched inputs (leading axes) are iterated with
+    :func:`value_iteration_result`.
+    """
+    P = np.asarray(P, dtype=float)
+    r = np.asarray(r, dtype=float)
+    if P.ndim != 3 or r.ndim != 1:
+        result = value_iteration_result(P, r, gamma, tol=tol)
+        return result.V, result.Q
+    return _solve_exact(P, r, float(gamma), tol)
+
+
+def _solve_exact(P: np.ndarray, r: np.ndarray, gamma: float, tol: float,
+                 max_iter: int = 1000) -> tuple[np.ndarray, np.ndarray]:
+    """Warm-started policy iteration for :func:`value_iteration` (one MDP)."""
+    n_actions, n_states, _ = P.shape
+    rows = P.reshape(n_actions * n_states, n_states)  # row a * n + x is P[a, x, :]
+    x = np.arange(n_states)
+
+    def q_of(V: np.ndarray) -> np.ndarray:
+        return r[:, None] + gamma * (rows @ V).reshape(n_actions, n_states).T
+
+    Q = q_of(r)
+    for _ in range(WARM_SWEEPS - 1):
+        Q = q_of(Q.max(axis=1))
+    policy = Q.argmax(axis=1)
+    identity = np.eye(n_states)
+    margin = tol * (1.0 - gamma)
+    for _ in range(max_iter):
+        V = np.linalg.solve(identity - gamma * P[policy, x], r)
+        Q = q_of(V)
+        best = Q.argmax(axis=1)
+        improve = Q[x, best] > Q[x, policy] + margin
+        if not improve.any():
+            return V, Q
+        policy = np.where(improve, best, policy)
+    raise RuntimeError(f"value iteration (exact policy solve) did not settle in {max_iter} improvements")
 
 
 def policy_matrix(P: np.ndarray, policy: np.ndarray) -> np.ndarray:

@@ -120,3 +120,49 @@ def test_finite_mdp_is_read_only():
     assert mdp.n_states == 2 and mdp.n_actions == 2
     with pytest.raises(ValueError):
         mdp.P[0, 0, 0] = 0.0
+
+
+def _random_model(rng, n_states, n_actions, sparsity=0.3):
+    P = rng.random((n_actions, n_states, n_states)) * (rng.random((n_actions, n_states, n_states)) < sparsity)
+    P[:, np.arange(n_states), rng.integers(0, n_states, n_states)] += 0.1
+    P /= P.sum(axis=-1, keepdims=True)
+    return P, rng.uniform(-1.0, 1.0, n_states)
+
+
+@pytest.mark.parametrize("gamma", [0.0, 0.5, 0.9, 0.99])
+def test_exact_value_iteration_is_within_tol_of_the_sweeps(gamma):
+    """The exact solve gives the sweeps' answer: V within tol, same greedy policy."""
+    rng = np.random.default_rng(11)
+    for n_states, n_actions in [(1, 1), (2, 3), (5, 2), (16, 6), (40, 4)]:
+        P, r = _random_model(rng, n_states, n_actions)
+        V, Q = value_iteration(P, r, gamma)
+        swept = value_iteration_result(P, r, gamma)
+        assert np.max(np.abs(V - swept.V)) <= 1e-10
+        assert np.max(np.abs(Q - swept.Q)) <= 1e-10
+        np.testing.assert_array_equal(greedy_policy(Q), greedy_policy(swept.Q))
+        # the fixed point of eq. (1b): H(Q) = Q
+        np.testing.assert_allclose(q_from_v(P, r, gamma, Q.max(axis=1)), Q, atol=1e-9)
+
+
+def test_exact_value_iteration_keeps_exact_ties_and_loose_tolerance():
+    P, r, gamma = two_state_mdp()
+    P = np.concatenate([P, P[1:]])  # action 2 duplicates action 1: tied everywhere
+    V, Q = value_iteration(P, r, gamma)
+    np.testing.assert_array_equal(Q[:, 1], Q[:, 2])
+    assert list(greedy_policy(Q)) == [0, 1]
+    V, _ = value_iteration(P, r, gamma, tol=1e-3)
+    assert np.max(np.abs(V - [2.0, 1.0])) <= 1e-3
+
+
+def test_value_iteration_matches_pymdptoolbox_when_installed():
+    """Same answer as the peer of scripts/bench_solvers.py on random MDPs of 5-60 states."""
+    mdp = pytest.importorskip("mdptoolbox.mdp", reason='pymdptoolbox is the "bench" extra: pip install -e ".[bench]"')
+    rng = np.random.default_rng(12)
+    for n_states in (5, 17, 33, 60):
+        for n_actions in (2, 6):
+            P, r = _random_model(rng, n_states, n_actions)
+            V, Q = value_iteration(P, r, 0.9)
+            peer = mdp.PolicyIteration(P, r, 0.9)
+            peer.run()
+            np.testing.assert_array_equal(greedy_policy(Q), np.array(peer.policy))
+            assert np.max(np.abs(V - np.array(peer.V))) <= 1e-10
