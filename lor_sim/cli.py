@@ -191,6 +191,9 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
     if args.resume and args.world != "physics":
         raise CLIError("--resume continues an interrupted --world physics run; the symbolic tables take seconds "
                        "and keep no checkpoint")
+    if (args.executor != "local" or args.ray_address is not None) and args.world != "physics":
+        raise CLIError("--executor/--ray-address spread the units of --world physics; the symbolic tables are "
+                       "vectorised in one process")
     if args.world == "physics":
         from lor_sim.experiments.physics_tables import reproduce_physics
 
@@ -248,7 +251,8 @@ def cmd_estimate_model(args: argparse.Namespace) -> None:
         raise CLIError("--resume needs the checkpoint of the interrupted run: give --json PATH or --checkpoint PATH")
     checkpoint = _writable(checkpoint)
     data = estimate_model(rollouts=args.rollouts, seed=args.seed, workers=args.workers,
-                          progress=not args.no_progress, checkpoint=checkpoint, resume=args.resume)
+                          progress=not args.no_progress, checkpoint=checkpoint, resume=args.resume,
+                          executor=args.executor, ray_address=args.ray_address)
     agreement = data["agreement"]
     print(
         f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game; "
@@ -283,6 +287,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = _Parser(prog="lor-sim", description="Learning by observation and reinforcement on the recycling game.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    def add_executor(p: argparse.ArgumentParser) -> None:
+        from lor_sim.experiments.executors import EXECUTORS
+
+        p.add_argument("--executor", choices=EXECUTORS, default="local",
+                       help="where the units run: local processes, or Ray (the [ray] extra); same results "
+                            "(default: %(default)s)")
+        p.add_argument("--ray-address", metavar="ADDR", default=None,
+                       help="(--executor ray) 'auto' or HOST:PORT joins a running cluster; without it a local "
+                            "Ray instance of --workers CPUs is started")
 
     def add(name: str, handler: Callable, help_text: str) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -333,6 +347,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model-rollouts", type=positive_int, default=20,
                    help="(physics) rollouts per state and action behind the estimated model")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its partial results")
+    add_executor(p)
 
     p = add("sweep-alpha", cmd_sweep_alpha, "Method 4.2.2 over confidence values alpha (§4.4)")
     p.add_argument("--demo", metavar="FILE", required=True)
@@ -365,6 +380,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from its checkpoint (same rollouts and seed)")
     p.add_argument("--no-progress", action="store_true")
+    add_executor(p)
 
     p = add("render", cmd_render, "render the robot following a policy to an MP4")
     p.add_argument("--policy", metavar="FILE.json")

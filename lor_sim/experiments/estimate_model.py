@@ -89,7 +89,8 @@ def checkpoint_signature(rollouts: int, seed: int) -> dict:
 
 def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
                    progress: bool = True, checkpoint: str | Path | None = None,
-                   resume: bool = False) -> dict:
+                   resume: bool = False, executor: str = "local",
+                   ray_address: str | None = None) -> dict:
     """Runs every state x action ``rollouts`` times and tallies the physics outcomes.
 
     Returns the JSON-ready dict ``{"rollouts", "counts": [a][x][y], "P": [a][x][y],
@@ -110,17 +111,20 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
 
     import mujoco
 
+    from lor_sim.experiments import executors
     from lor_sim.experiments.runner import load_checkpoint, run_units
 
+    executors.check_executor(executor, ray_address)
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
     if resume and checkpoint is not None:  # refuse a bad checkpoint before any work
         for key, results in load_checkpoint(Path(checkpoint), checkpoint_signature(rollouts, seed)).items():
             _check_unit(key, results, rollouts, checkpoint)
+    executors.start(executor, workers, ray_address)  # a missing extra or cluster: before any work
     outcomes = run_units(
         keys, functools.partial(_rollout_unit, seed, rollouts), workers=workers,
         checkpoint=None if checkpoint is None else Path(checkpoint),
         signature=checkpoint_signature(rollouts, seed), resume=resume, progress=progress,
-        description="estimate-model")
+        description="estimate-model", executor=executor, ray_address=ray_address)
     counts = np.zeros((N_ACTIONS, N_STATES, N_STATES), dtype=int)
     faults = np.zeros((N_ACTIONS, N_STATES), dtype=int)
     for key, results in outcomes.items():

@@ -108,12 +108,14 @@ def load_or_estimate_model(
     workers: int = 1,
     progress: bool = True,
     estimate: Callable[..., dict] | None = None,
+    executor: str = "local",
+    ray_address: str | None = None,
 ) -> PhysicsModel:
     """The physics model of ``rollouts`` rollouts per pair from ``seed``, cached at ``path``.
 
     ``path`` defaults to :func:`default_model_path`.  The cache is reused only when
     its rollouts, seed and model hash match (module docstring); otherwise
-    ``estimate(rollouts=, seed=, workers=, progress=)`` (default
+    ``estimate(rollouts=, seed=, workers=, progress=, executor=, ray_address=)`` (default
     :func:`~lor_sim.experiments.estimate_model.estimate_model`) runs and the file is
     rewritten atomically.
     """
@@ -125,7 +127,8 @@ def load_or_estimate_model(
     data = _read_cache(path, signature)
     rebuilt = data is None
     if rebuilt:
-        data = estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress)
+        data = estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress, executor=executor,
+                        ray_address=ray_address)
         for key, value in signature.items():
             if data.get(key) != value:
                 raise ValueError(f"estimate_model returned {key} = {data.get(key)!r}, asked for {value!r}")

@@ -107,7 +107,10 @@ class PhysicsSettings:
     skips them); ``demo_pool``: physics demonstrations per expert for Table 1
     (default ``physics_seeds``, or 20); ``rollouts``: physics rollouts per pair of the
     model; ``workers``: processes (default: the cores); ``out_dir``: checkpoints and
-    reports; ``model_path``: the model cache (default under ``renders/physics``).
+    reports; ``model_path``: the model cache (default under ``renders/physics``);
+    ``executor``: ``"local"`` or ``"ray"``, with ``ray_address`` (``None``: a local Ray
+    instance of ``workers`` CPUs; ``"auto"`` or ``HOST:PORT``: a cluster) -- the same
+    results either way (:mod:`lor_sim.experiments.executors`).
     """
 
     seeds: int = 1000
@@ -126,8 +129,13 @@ class PhysicsSettings:
     model_path: Path | None = None
     resume: bool = False
     progress: bool = True
+    executor: str = "local"
+    ray_address: str | None = None
 
     def __post_init__(self) -> None:
+        from lor_sim.experiments.executors import check_executor
+
+        check_executor(self.executor, self.ray_address)
         for name in ("seeds", "steps", "demo_steps", "table_demo_steps", "robot_games", "max_game_steps",
                      "rollouts", "birl_steps"):
             if getattr(self, name) < 1:
@@ -179,10 +187,19 @@ def _checkpoint(settings: PhysicsSettings, name: str) -> Path:
     return settings.out_dir / f"partial_{name}.json"
 
 
+def _run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, signature: dict,
+               description: str) -> dict:
+    """:func:`~lor_sim.experiments.runner.run_units` with the settings' workers, executor,
+    progress and resume, checkpointed at ``out_dir/partial_<stage>.json``."""
+    return run_units(keys, work, workers=settings.n_workers, checkpoint=_checkpoint(settings, stage),
+                     signature=signature, resume=settings.resume, progress=settings.progress,
+                     description=description, executor=settings.executor, ray_address=settings.ray_address)
+
+
 def physics_model(settings: PhysicsSettings) -> PhysicsModel:
     """The cached physics-estimated model of ``settings.rollouts`` rollouts from ``settings.seed``."""
     return load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
-                                  settings.progress)
+                                  settings.progress, executor=settings.executor, ray_address=settings.ray_address)
 
 
 def physics_optimal_mask(P: np.ndarray) -> np.ndarray:
@@ -288,10 +305,8 @@ def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
 
     signature = {"stage": "demonstrations", "seed": settings.seed, "demo_steps": settings.demo_steps,
                  "table_demo_steps": settings.table_demo_steps, "model_hash": asset_hash()}
-    return run_units(keys, partial(_demo_unit, (settings.seed, settings.demo_steps, settings.table_demo_steps)),
-                     workers=settings.n_workers, checkpoint=_checkpoint(settings, "demonstrations"),
-                     signature=signature, resume=settings.resume, progress=settings.progress,
-                     description="physics demonstrations")
+    work = partial(_demo_unit, (settings.seed, settings.demo_steps, settings.table_demo_steps))
+    return _run_stage(settings, keys, work, "demonstrations", signature, "physics demonstrations")
 
 
 def demo_pool(demos: dict[str, dict], settings: PhysicsSettings) -> dict[str, list[dict]]:
@@ -389,9 +404,7 @@ def run_direct_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, 
     keys = [f"{m}/{e}/{i}" for m, e in _cells() for i in range(n)]
     inputs = DirectInputs(settings.seed, settings.config, P.tolist(), pool)
     signature = {"stage": "table1-direct", **settings.describe(), "inputs": _digest([P.tolist(), pool])}
-    done = run_units(keys, partial(_direct_unit, inputs), workers=settings.n_workers,
-                     checkpoint=_checkpoint(settings, "table1"), signature=signature, resume=settings.resume,
-                     progress=settings.progress, description="table1 on the robot")
+    done = _run_stage(settings, keys, partial(_direct_unit, inputs), "table1", signature, "table1 on the robot")
     fractions, curves, faults = {}, {}, {}
     for m, e in _cells():
         units = [done[f"{m}/{e}/{i}"] for i in range(n)]
@@ -495,10 +508,8 @@ def evaluate_on_robot(policies: dict[str, list[str]], settings: PhysicsSettings,
     keys = [f"{p}/{g}" for p in policies for g in range(settings.robot_games)]
     signature = {"stage": f"robot-{name}", "seed": settings.seed, "max_game_steps": settings.max_game_steps,
                  "inputs": _digest(policies)}
-    done = run_units(keys, partial(_robot_game_unit, (settings.seed, settings.max_game_steps, policies)),
-                     workers=settings.n_workers, checkpoint=_checkpoint(settings, f"robot_{name}"),
-                     signature=signature, resume=settings.resume, progress=settings.progress,
-                     description=f"{name} on the robot")
+    done = _run_stage(settings, keys, partial(_robot_game_unit, (settings.seed, settings.max_game_steps, policies)),
+                      f"robot_{name}", signature, f"{name} on the robot")
     out = {}
     for p in policies:
         games = [done[f"{p}/{g}"] for g in range(settings.robot_games)]
@@ -640,7 +651,8 @@ def settings_from_args(args: argparse.Namespace) -> PhysicsSettings:
         seeds=args.seeds, physics_seeds=args.physics_seeds, seed=args.seed, steps=args.steps,
         rollouts=getattr(args, "model_rollouts", None) or DEFAULT_ROLLOUTS, workers=args.workers,
         out_dir=out_dir, model_path=Path(args.model) if args.model else None, resume=args.resume,
-        progress=not getattr(args, "no_progress", False))
+        progress=not getattr(args, "no_progress", False), executor=getattr(args, "executor", "local"),
+        ray_address=getattr(args, "ray_address", None))
 
 
 def reproduce_physics(args: argparse.Namespace) -> dict:
@@ -648,8 +660,11 @@ def reproduce_physics(args: argparse.Namespace) -> dict:
     from lor_sim.experiments import physics_report as report
     from lor_sim.io import atomic_write_json, check_writable
 
+    from lor_sim.experiments import executors
+
     settings = settings_from_args(args)
     out = check_writable(args.json) if args.json else None
+    executors.start(settings.executor, settings.n_workers, settings.ray_address)  # before any work or output
     what = args.what
     if what == "all":
         path, data = report.report_physics(settings)

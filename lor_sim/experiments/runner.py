@@ -1,24 +1,24 @@
-"""Deterministic, resumable work over local processes.
+"""Deterministic, resumable work over local processes or a Ray cluster.
 
 A long command (``estimate-model``, ``reproduce --world physics``, a sweep) is a set of
 independent *units*, each with a string key and a JSON-serialisable result that depends
 only on the key (its randomness is seeded from the key, never from the order of work).
-:func:`run_units` runs the missing ones -- in this process or over ``workers`` processes
--- with a progress bar, and after each batch rewrites a checkpoint file atomically.  With
-``resume=True`` a checkpoint left by an interrupted run is read back and only the missing
-units run, so the final result is the same as an uninterrupted run's, whatever the worker
-count.
+:func:`run_units` runs the missing ones on an executor chosen by name
+(:mod:`lor_sim.experiments.executors`: ``local`` -- this process or ``workers``
+processes -- or ``ray``) with a progress bar, and after each batch rewrites a checkpoint
+file atomically.  With ``resume=True`` a checkpoint left by an interrupted run is read
+back and only the missing units run, so the final result is the same as an
+uninterrupted run's, whatever the worker count or executor.
 """
 
 from __future__ import annotations
 
 import json
-import multiprocessing
 import os
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from lor_sim.experiments import executors
 from lor_sim.io import atomic_write_json
 
 CHECKPOINT_FORMAT = "lor-checkpoint"
@@ -66,10 +66,15 @@ def run_units(
     progress: bool = True,
     description: str = "runs",
     checkpoint_every: int = 1,
+    executor: str = "local",
+    ray_address: str | None = None,
 ) -> dict[str, Any]:
     """Results of ``work(key)`` for every key, in key order.
 
-    ``work`` must be a module-level function (it is sent to worker processes).
+    ``work`` must be a module-level function (or a ``functools.partial`` of one): it
+    is sent to worker processes.  ``executor`` is ``"local"`` or ``"ray"``
+    (``ray_address``: ``None`` starts a local instance of ``workers`` CPUs, ``"auto"``
+    or ``HOST:PORT`` joins a cluster); see :mod:`lor_sim.experiments.executors`.
     Without ``resume`` an existing checkpoint is overwritten.
     """
     from tqdm import tqdm
@@ -79,36 +84,21 @@ def run_units(
     if checkpoint is not None and resume:
         done = {k: v for k, v in load_checkpoint(checkpoint, signature).items() if k in set(keys)}
     todo = [k for k in keys if k not in done]
+    executors.check_executor(executor, ray_address)
+    results = executors.run(executor, work, todo, workers, ray_address) if todo else iter(())
     bar = tqdm(total=len(keys), initial=len(keys) - len(todo), desc=description, unit="run", disable=not progress)
     since_save = 0
-
-    def record(key: str, value: Any) -> None:
-        nonlocal since_save
-        done[key] = value
-        bar.update()
-        since_save += 1
-        if checkpoint is not None and since_save >= checkpoint_every:
-            save_checkpoint(checkpoint, signature, done)
-            since_save = 0
-
     try:
-        if workers <= 1 or len(todo) <= 1:
-            for key in todo:
-                record(key, work(key))
-        else:
-            context = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-                pending = {pool.submit(work, key): key for key in todo[: 2 * workers]}
-                queue = list(todo[2 * workers :])
-                while pending:
-                    finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for future in finished:
-                        key = pending.pop(future)
-                        record(key, future.result())
-                        if queue:
-                            nxt = queue.pop(0)
-                            pending[pool.submit(work, nxt)] = nxt
+        for key, value in results:
+            done[key] = value
+            bar.update()
+            since_save += 1
+            if checkpoint is not None and since_save >= checkpoint_every:
+                save_checkpoint(checkpoint, signature, done)
+                since_save = 0
     finally:
+        if hasattr(results, "close"):
+            results.close()  # cancels what is still in flight
         bar.close()
         if checkpoint is not None and since_save:
             save_checkpoint(checkpoint, signature, done)

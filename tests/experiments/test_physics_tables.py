@@ -32,7 +32,7 @@ def fake_model(rollouts: int, seed: int) -> dict:
 
 
 def counting_estimator(calls: list):
-    def estimate(rollouts, seed, workers, progress):
+    def estimate(rollouts, seed, workers, progress, executor="local", ray_address=None):
         calls.append((rollouts, seed))
         return fake_model(rollouts, seed)
 
