@@ -55,6 +55,16 @@ def positive_float(text: str) -> float:
     return value
 
 
+def non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative number, got {text!r}") from None
+    if not 0.0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite non-negative number, got {text}")
+    return value
+
+
 def discount(text: str) -> float:
     try:
         value = float(text)
@@ -266,6 +276,19 @@ def cmd_estimate_model(args: argparse.Namespace) -> None:
         checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
 
 
+def cmd_export_minari(args: argparse.Namespace) -> None:
+    from lor_sim.experiments.minari_export import export_minari
+
+    out = _writable(args.json)
+    data = export_minari(expert=args.expert, episodes=args.episodes, seed=args.seed, dataset_id=args.dataset_id,
+                         out=args.out, steps=args.steps, suboptimal_prob=args.suboptimal_prob, jitter=args.jitter,
+                         trajectories=not args.no_trajectories, progress=not args.no_progress)
+    print(f"wrote {data['path']}: {data['episodes']} episodes, {data['total_steps']} steps "
+          f"(MINARI_DATASETS_PATH={args.out}, minari.load_dataset({data['dataset_id']!r}))")
+    if out is not None:
+        _emit_json(data, out)
+
+
 def cmd_render(args: argparse.Namespace) -> None:
     from lor_sim.experiments.demo import render_policy
 
@@ -381,6 +404,28 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue an interrupted run from its checkpoint (same rollouts and seed)")
     p.add_argument("--no-progress", action="store_true")
     add_executor(p)
+
+    p = add("export-minari", cmd_export_minari,
+            "write expert episodes on the robot (lor_sim/RecyclingPhysics-v0) as a Minari dataset")
+    p.add_argument("--expert", choices=EXPERTS, default="optimal", help="who acts (default: %(default)s)")
+    p.add_argument("--episodes", type=positive_int, default=10, help="episodes to record (default: %(default)s)")
+    p.add_argument("--steps", type=positive_int, default=200,
+                   help="primitives per episode, the env's time limit (default: %(default)s)")
+    p.add_argument("--seed", type=non_negative_int, default=0,
+                   help="seed of the episodes' resets and of the expert's choices (default: %(default)s)")
+    p.add_argument("--suboptimal-prob", type=probability, default=DEFAULT_SUBOPTIMAL_PROB,
+                   help="(suboptimal expert) probability of a random other action (default: %(default)s)")
+    p.add_argument("--jitter", type=non_negative_float, default=None, metavar="M",
+                   help="placement jitter of the objects in metres, stored in the dataset's env spec "
+                        "(default: the env's, 0.006)")
+    p.add_argument("--dataset-id", required=True, metavar="ID",
+                   help="Minari dataset id, (namespace/)name-vN, e.g. lor_sim/recycling-optimal-v0; must be new")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="the datasets folder (MINARI_DATASETS_PATH when loading); created if missing")
+    p.add_argument("--no-trajectories", action="store_true",
+                   help="leave out the continuous .npz recording of each episode (about 45 kB per primitive)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
 
     p = add("render", cmd_render, "render the robot following a policy to an MP4")
     p.add_argument("--policy", metavar="FILE.json")

@@ -14,7 +14,12 @@ Sections (each also runnable alone from its own script):
   map) at 640x480 with and without shadows, and MP4 encode rate;
 * ``demo``     -- ``lor-sim demo`` run as a user runs it (a fresh process, a temporary
   ``--out``), its wall time and its split into physics, rendering and encoding (from the
-  ``timings`` of its JSON report).
+  ``timings`` of its JSON report);
+* ``solvers``  -- ``lor_sim.value_iteration`` against pymdptoolbox's ``PolicyIteration`` on
+  random MDPs of 5-60 states, same answers checked (the ``bench`` extra);
+* ``scale``    -- the runner's units on the local and the Ray executor with 1 and 2 workers,
+  throughput as ratios, Ray's start-up apart; per-unit costs of the physics Table 1 and
+  the sizing of Table 1 at 1000 runs per cell (the ``ray`` extra).
 
 Timings are wall-clock on whatever machine runs this (core count, mujoco version and the
 GL renderer are recorded).  The JSON holds every section's figures; a Markdown table of
@@ -203,6 +208,22 @@ def markdown_table(results: dict) -> str:
                      f"{rd['render_fps_no_shadows']:.1f} fps without",
                      f"{rd['render_fps_shadows'] / rd['render_fps_no_shadows']:.2f}"))
         rows.append(("MP4 encode", f"{rd['encode_fps']:.0f} fps", "-", "-"))
+    so = sec.get("solvers", {})
+    if "speedup_vs_peer" in so:
+        t = so["seconds"]
+        rows.append((f"`value_iteration`, {so['mdps']} random MDPs of {so['states'][0]}-{so['states'][1]} states",
+                     f"{t['lor_sim_value_iteration'] * 1e3:.1f} ms ({so['same_answer']}/{so['mdps']} same answer)",
+                     f"{t['peer_policy_iteration'] * 1e3:.1f} ms pymdptoolbox PolicyIteration",
+                     f"x{so['speedup_vs_peer']:.1f}"))
+    sc = sec.get("scale", {})
+    if "throughput_vs_local_2" in sc:
+        runs = sc["runs"]
+        rows.append((f"Ray, 2 workers ({sc['units']} units of {sc['rollouts_per_unit']} primitives)",
+                     f"{runs['ray_2']['units_per_s']:.2f} units/s (start-up {runs['ray_2']['startup_s']:.1f} s)",
+                     f"{runs['local_2']['units_per_s']:.2f} units/s local processes",
+                     f"{sc['throughput_vs_local_2']['ray_2']:.2f}"))
+        rows.append(("1 -> 2 workers", f"Ray x{sc['speedup_2_workers']['ray']:.2f}",
+                     f"local x{sc['speedup_2_workers']['local']:.2f}", "-"))
     dm = sec.get("demo", {})
     if "demo_wall_s" in dm:
         rows.append((f"`lor-sim demo` ({dm['games']} + {dm['games']} games, {dm['frames']} frames)",
@@ -224,7 +245,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--markdown", metavar="PATH", help="also write the Markdown table here")
     parser.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
-    parser.add_argument("--only", nargs="+", default=["table1", "birl", "physics", "render", "demo"])
+    parser.add_argument("--only", nargs="+", default=["table1", "birl", "physics", "render", "demo", "solvers", "scale"],
+                        help="sections to run (default: all)")
     args = parser.parse_args(argv)
     from lor_sim.io import atomic_write_json, atomic_write_text, check_writable
     from lor_sim.render.backend import select_gl_backend

@@ -71,3 +71,31 @@ def test_physics_scene_knows_no_learners_and_no_game():
     for name in ("world.py", "primitives.py", "robot.py", "faults.py"):
         bad = [n for n in _imports(sim / name) if n.startswith(("lor_sim.game",) + learners)]
         assert not bad, f"{name} imports {bad}"
+
+
+def test_optional_extras_are_imported_only_when_used():
+    """Ray and Minari are extras: the runner, the executors, the Minari export and the CLI
+    import with both unavailable, and the local executor runs."""
+    result = run(
+        """
+        import sys
+        sys.modules["ray"] = None
+        sys.modules["minari"] = None
+        import lor_sim.cli, lor_sim.experiments.runner, lor_sim.experiments.executors
+        import lor_sim.experiments.minari_export, lor_sim.experiments.estimate_model
+        from lor_sim.experiments.runner import run_units
+        assert run_units(["1", "2"], str, progress=False) == {"1": "1", "2": "2"}
+        print("ok")
+        """
+    )
+    assert result.returncode == 0, result.stderr
+    assert "ok" in result.stdout
+
+
+def test_executors_know_no_experiment():
+    """The executors run units; they import no game, learner, scene or experiment."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "lor_sim" / "experiments" / "executors.py"
+    bad = [n for n in _imports(path) if n.startswith("lor_sim.") and n != "lor_sim"]
+    assert not bad, f"executors.py imports {bad}"

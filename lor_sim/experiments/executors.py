@@ -139,11 +139,19 @@ def ray_connect(address: str | None, workers: int):
         return ray
     quiet = {"logging_level": logging.WARNING, "log_to_driver": True}
     if address is None:
-        # Workers import the same lor_sim as this process, wherever it comes from.
-        path = os.pathsep.join(p for p in (_package_root(), os.environ.get("PYTHONPATH")) if p)
-        ray.init(address="local", num_cpus=max(1, int(workers)), include_dashboard=False,
-                 object_store_memory=LOCAL_OBJECT_STORE_BYTES,
-                 runtime_env={"env_vars": {"PYTHONPATH": path}}, **quiet)
+        # The instance's workers inherit this environment: make them import the same
+        # lor_sim as this process, wherever it comes from (a runtime_env would do it too,
+        # but its workers cannot be started ahead of the first task).
+        saved = os.environ.get("PYTHONPATH")
+        os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (_package_root(), saved) if p)
+        try:
+            ray.init(address="local", num_cpus=max(1, int(workers)), include_dashboard=False,
+                     object_store_memory=LOCAL_OBJECT_STORE_BYTES, **quiet)
+        finally:
+            if saved is None:
+                os.environ.pop("PYTHONPATH")
+            else:
+                os.environ["PYTHONPATH"] = saved
         return ray
     if address != "auto":
         _probe(address)
