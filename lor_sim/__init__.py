@@ -5,13 +5,50 @@ recycling game) <- ``lor_sim.lor`` (demonstrations and Methods 4.1.1-4.2.2);
 ``lor_sim.sim`` (the MuJoCo scene) is grounded in the game by one small module;
 ``lor_sim.experiments`` and ``lor_sim.cli`` compose them.  Importing this package
 does not import MuJoCo.
+
+The Python API (:mod:`lor_sim.api`) has one function per ``lor-sim`` command, with
+keyword arguments named like its options, each returning the dict its ``--json``
+writes::
+
+    import lor_sim
+    lor_sim.demo(out="renders", games=3, seed=0)
+    t1 = lor_sim.reproduce("table1", seeds=1000, world="symbolic")
+    demo = lor_sim.record_demo(expert="optimal", kind="transitions", seed=3)
+    lor_sim.learn(method="4.2.2", demo=demo, seed=1)["policy"]
 """
 
+from lor_sim.api import (
+    Report,
+    demo,
+    estimate_model,
+    learn,
+    methods,
+    model,
+    record_demo,
+    render_policy,
+    replay,
+    reproduce,
+    sweep_alpha,
+)
 from lor_sim.mdp import value_iteration
 
 __version__ = "0.1.0"
 
-__all__ = ["value_iteration", "__version__"]
+__all__ = [
+    "Report",
+    "demo",
+    "estimate_model",
+    "learn",
+    "methods",
+    "model",
+    "record_demo",
+    "render_policy",
+    "replay",
+    "reproduce",
+    "sweep_alpha",
+    "value_iteration",
+    "__version__",
+]
 
 from lor_sim.envs import register_envs as _register_envs
 

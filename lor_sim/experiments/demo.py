@@ -14,7 +14,6 @@ variants with the physics-estimated model and with learning on the robot itself.
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
 
@@ -98,45 +97,47 @@ def _filmed(scene, renderer, writer, stride, phase, filmstrip_game=None):
     return FilmObserver(renderer, writer, stride, phase, motion_steps, filmstrip_game)
 
 
-def run_demo(args: argparse.Namespace) -> dict:
-    """The main job (see the module docstring); returns the JSON report."""
-    if getattr(args, "symbolic", False):
-        return run_symbolic_demo(args)
+def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", games: int = DEMO_GAMES,
+             seed: int = 0, width: int = 640, height: int = 480, camera: str = "front",
+             progress: bool = True) -> dict:
+    """The main job (see the module docstring); returns the JSON report it writes."""
     from tqdm import tqdm
 
     from lor_sim.experiments.physics_episodes import episode_demonstration, play
     from lor_sim.lor.experts import expert_policy, optimal_policy
-    from lor_sim.render.camera import OffscreenRenderer
+    from lor_sim.render.backend import require_loadable
+    from lor_sim.render.camera import GL_BACKEND, OffscreenRenderer
     from lor_sim.render.filmstrip import make_filmstrip, save_png
     from lor_sim.render.video import VideoWriter
     from lor_sim.experiments.video import video_stride
     from lor_sim.sim import RecyclingScene
 
-    out = Path(args.out)
+    require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
     for path in (video_path, strip_path, json_path):
         check_writable(path)
     t_start = time.perf_counter()
-    scene = RecyclingScene(seed=np.random.SeedSequence([args.seed, 0]))
-    rng = np.random.default_rng([args.seed, 1])
+    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
+    rng = np.random.default_rng([seed, 1])
     stride, fps = video_stride(scene.control_timestep)
-    expected = 2 * args.games * 3
-    with tqdm(total=expected, desc="demo", unit="primitive") as bar, OffscreenRenderer(
-        scene.physics, args.width, args.height, camera=args.camera, shadow_size=1024
+    expected = 2 * games * 3
+    with tqdm(total=expected, desc="demo", unit="primitive", disable=not progress) as bar, OffscreenRenderer(
+        scene.physics, width, height, camera=camera, shadow_size=1024
     ) as renderer, VideoWriter(video_path, fps) as writer:
         film_demo = _filmed(scene, renderer, writer, stride, "demonstration")
-        demo_episode = play(scene, expert_policy(args.expert), rng, games=args.games,
+        demo_episode = play(scene, expert_policy(expert), rng, games=games,
                             observers=(film_demo, _Progress(bar)))
-        demo = episode_demonstration(demo_episode, "transition-rewards", args.expert, args.seed)
-        bar.set_description(f"learning ({args.method})")
+        demo = episode_demonstration(demo_episode, "transition-rewards", expert, seed)
+        bar.set_description(f"learning ({method})")
         t_learn = time.perf_counter()
-        learnt, learn_info = learn_policy(args.method, demo, args.seed)
+        learnt, learn_info = learn_policy(method, demo, seed)
         t_learn = time.perf_counter() - t_learn
         bar.set_description("imitation")
         scene.restart()
         film_imit = _filmed(scene, renderer, writer, stride, "imitation", filmstrip_game=0)
-        imit_episode = play(scene, learnt, rng, games=args.games, observers=(film_imit, _Progress(bar)))
+        imit_episode = play(scene, learnt, rng, games=games, observers=(film_imit, _Progress(bar)))
         bar.total = bar.n
         bar.refresh()
     if not film_imit.tiles:
@@ -144,10 +145,10 @@ def run_demo(args: argparse.Namespace) -> dict:
     save_png(strip_path, make_filmstrip(film_imit.tiles, film_imit.tile_labels))
     wall = time.perf_counter() - t_start
 
-    games = []
+    played = []
     for phase, episode in (("demonstration", demo_episode), ("imitation", imit_episode)):
         for g in episode.games:
-            games.append({"phase": phase, **g, "expert_steps": expert_steps_to_clear(g["start"])})
+            played.append({"phase": phase, **g, "expert_steps": expert_steps_to_clear(g["start"])})
     timings = {
         "wall_s": wall,
         "render_s": film_demo.timings.render + film_imit.timings.render,
@@ -156,12 +157,12 @@ def run_demo(args: argparse.Namespace) -> dict:
         "frames": film_demo.timings.frames + film_imit.timings.frames,
     }
     timings["physics_and_rest_s"] = wall - timings["render_s"] - timings["encode_s"] - t_learn
-    expert_greedy = np.argmax(expert_policy(args.expert), axis=1)
+    expert_greedy = np.argmax(expert_policy(expert), axis=1)
     table = policy_table(expert_greedy, learnt)
     report = {
-        "method": args.method,
-        "expert": args.expert,
-        "seed": args.seed,
+        "method": method,
+        "expert": expert,
+        "seed": seed,
         "world": "physics",
         "expert_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(expert_greedy)},
         "learnt_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(learnt)},
@@ -169,61 +170,69 @@ def run_demo(args: argparse.Namespace) -> dict:
         "policy_table": table,
         "learning": learn_info,
         "demonstration": {"kind": demo.kind, "steps": len(demo), "world": demo.world},
-        "games": games,
+        "games": played,
         "faults": demo_episode.faults + imit_episode.faults,
         "video": str(video_path),
         "video_fps": fps,
         "filmstrip": str(strip_path),
-        "camera": args.camera,
-        "size": [args.width, args.height],
+        "camera": camera,
+        "size": [width, height],
         "timings": timings,
         "optimal_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(optimal_policy())},
         "report": str(json_path),
     }
     atomic_write_json(json_path, report)
-    _print_summary(report)
     return report
 
 
-def _print_summary(report: dict) -> None:
-    print(f"\nMethod {report['method']} learnt from {report['demonstration']['steps']} demonstrated steps "
-          f"of the {report['expert']} expert on the robot.")
-    print("| phase | game | start | steps to clear | expert |")
-    print("|---|---|---|---|---|")
+def demo_summary(report: dict) -> str:
+    """What ``lor-sim demo`` prints: the games against the expert's, timings, the files."""
+    lines = [f"\nMethod {report['method']} learnt from {report['demonstration']['steps']} demonstrated steps "
+             f"of the {report['expert']} expert on the robot.",
+             "| phase | game | start | steps to clear | expert |", "|---|---|---|---|---|"]
     for g in report["games"]:
         steps = g["steps"] if g["cleared"] else f"{g['steps']} (not cleared)"
-        print(f"| {g['phase']} | {g['game'] + 1} | {g['start']} | {steps} | {g['expert_steps']} |")
-    print(f"learnt policy optimal for the true task: {'yes' if report['learnt_policy_optimal'] else 'no'}")
+        lines.append(f"| {g['phase']} | {g['game'] + 1} | {g['start']} | {steps} | {g['expert_steps']} |")
+    lines.append(f"learnt policy optimal for the true task: {'yes' if report['learnt_policy_optimal'] else 'no'}")
     t = report["timings"]
-    print(f"wall {t['wall_s']:.1f} s (render {t['render_s']:.1f}, encode {t['encode_s']:.1f}, "
-          f"learn {t['learn_s']:.1f}, physics and the rest {t['physics_and_rest_s']:.1f}); {t['frames']} frames")
-    print(f"wrote {report['video']}, {report['filmstrip']} and {report['report']}")
+    lines.append(f"wall {t['wall_s']:.1f} s (render {t['render_s']:.1f}, encode {t['encode_s']:.1f}, "
+                 f"learn {t['learn_s']:.1f}, physics and the rest {t['physics_and_rest_s']:.1f}); "
+                 f"{t['frames']} frames")
+    lines.append(f"wrote {report['video']}, {report['filmstrip']} and {report['report']}")
+    return "\n".join(lines)
 
 
-def run_symbolic_demo(args: argparse.Namespace) -> dict:
-    """The symbolic experiment only: Table 1 (1000 runs), Table 2 and Figures 3-6."""
+def run_symbolic_demo(*, out="renders", seed: int = 0) -> tuple[dict, str]:
+    """The symbolic experiment only: Table 1 (1000 runs), Table 2 and Figures 3-6.
+
+    Returns the summary written to ``out/demo_symbolic.json`` and the text to print."""
     from lor_sim.experiments import reproduce as R
     from lor_sim.experiments.known_task import run_known_task
 
-    out = Path(args.out)
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    results = run_known_task(seeds=1000, seed=args.seed)
+    path = check_writable(out / "demo_symbolic.json")
+    results = run_known_task(seeds=1000, seed=seed)
     data1, md1 = R.table1(results=results)
-    data2, md2 = R.table2(seed=args.seed)
+    data2, md2 = R.table2(seed=seed)
     figures = R.figures(out / "figures", results=results)
-    print(md1 + "\n\n" + md2)
     summary = {"world": "symbolic", "table1": data1, "table2": data2, "figures": [str(p) for p in figures]}
-    atomic_write_json(out / "demo_symbolic.json", summary)
-    print(f"\nwrote {out / 'demo_symbolic.json'} and {len(figures)} figures in {out / 'figures'}")
-    return summary
+    atomic_write_json(path, summary)
+    text = f"{md1}\n\n{md2}\n\nwrote {path} and {len(figures)} figures in {out / 'figures'}"
+    return summary, text
 
 
 # ------------------------------------------------------------------ other commands
 
 
-def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, trajectory_path=None):
+def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, trajectory_path=None,
+                                 progress: bool = True):
     """A demonstration by the expert on the robot (``steps`` primitives, cut at the last
-    clear), and optionally its continuous recording."""
+    clear) and, with ``trajectory_path``, its continuous recording saved there.
+
+    Returns ``(demonstration, recording or None)``."""
+    from tqdm import tqdm
+
     from lor_sim.experiments.physics_episodes import TrajectoryRecorder, episode_demonstration, play
     from lor_sim.lor.experts import expert_policy
     from lor_sim.recording import save_recording
@@ -232,20 +241,21 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
     rng = np.random.default_rng([seed, 1])
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
-    if trajectory_path is None:
-        episode = play(scene, policy, rng, steps=steps)
-    else:
-        with TrajectoryRecorder(scene, seed, expert) as recorder:
-            episode = play(scene, policy, rng, steps=steps, observers=(recorder,))
+    recorder = None if trajectory_path is None else TrajectoryRecorder(scene, seed, expert)
+    with tqdm(total=steps, desc="record-demo", unit="primitive", disable=not progress) as bar:
+        observers = (_Progress(bar),) if recorder is None else (recorder, _Progress(bar))
+        if recorder is None:
+            episode = play(scene, policy, rng, steps=steps, observers=observers)
+        else:
+            with recorder:
+                episode = play(scene, policy, rng, steps=steps, observers=observers)
     extra = {"suboptimal_prob": suboptimal_prob} if expert == "suboptimal" else {}
     if episode.faults:
         extra["faults"] = episode.faults
     demo = episode_demonstration(episode, kind, expert, seed, extra)
-    if trajectory_path is not None:
+    if recorder is not None:
         save_recording(recorder.recording, trajectory_path)
-        print(f"wrote {trajectory_path}: {recorder.recording.n_steps} control steps, "
-              f"{len(recorder.recording.primitive_start)} primitives")
-    return demo
+    return demo, None if recorder is None else recorder.recording
 
 
 def _load_policy_file(path: str) -> np.ndarray:
@@ -267,50 +277,37 @@ def _load_policy_file(path: str) -> np.ndarray:
     return out
 
 
-def render_policy(args: argparse.Namespace) -> None:
-    """``lor-sim render``: the robot follows a policy (from a file, or learnt) on video."""
+def render_policy(*, out, policy=None, method: str | None = None, demo=None, games: int = 2, seed: int = 0,
+                  width: int = 640, height: int = 480, camera: str = "front", progress: bool = True) -> dict:
+    """``lor-sim render``: the robot follows a policy (from a file, or learnt by ``method``
+    from the ``Demonstration`` ``demo``) for ``games`` games, filmed to ``out``.
+
+    Returns the games played, the frame count and the frame rate."""
     from tqdm import tqdm
 
     from lor_sim.experiments.physics_episodes import play
     from lor_sim.experiments.video import video_stride
-    from lor_sim.lor.demonstration import load_demonstration
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim import RecyclingScene
 
-    out = check_writable(args.out)
-    if (args.policy is None) == (args.method is None):
+    out = check_writable(out)
+    if (policy is None) == (method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
-    if args.policy is not None:
-        policy = _load_policy_file(args.policy)
+    if policy is not None:
+        actions = _load_policy_file(policy)
     else:
-        if args.demo is None:
-            raise ValueError(f"--method {args.method} needs --demo FILE")
-        policy, _ = learn_policy(args.method, load_demonstration(args.demo), args.seed)
-    scene = RecyclingScene(seed=np.random.SeedSequence([args.seed, 0]))
+        if demo is None:
+            raise ValueError(f"--method {method} needs --demo FILE")
+        actions, _ = learn_policy(method, demo, seed)
+    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
     stride, fps = video_stride(scene.control_timestep)
-    with tqdm(desc="render", unit="primitive") as bar, OffscreenRenderer(
-        scene.physics, args.width, args.height, camera=args.camera, shadow_size=1024
+    with tqdm(desc="render", unit="primitive", disable=not progress) as bar, OffscreenRenderer(
+        scene.physics, width, height, camera=camera, shadow_size=1024
     ) as renderer, VideoWriter(out, fps) as writer:
         film = _filmed(scene, renderer, writer, stride, "imitation")
-        episode = play(scene, policy, np.random.default_rng([args.seed, 1]), games=args.games,
+        episode = play(scene, actions, np.random.default_rng([seed, 1]), games=games,
                        observers=(film, _Progress(bar)))
-    for g in episode.games:
-        print(f"game {g['game'] + 1}: {g['start']} cleared in {g['steps']} steps" if g["cleared"]
-              else f"game {g['game'] + 1}: {g['start']} not cleared ({g.get('fault', 'abandoned')})")
-    print(f"wrote {out} ({film.timings.frames} frames at {fps:g} fps)")
-
-
-def replay_trajectory(args: argparse.Namespace) -> None:
-    """``lor-sim replay``: re-run a recording's controls from its initial state."""
-    from lor_sim.experiments.replay import replay
-
-    out = check_writable(args.out) if args.out else None
-    result = replay(args.trajectory, out, width=args.width, height=args.height, camera=args.camera)
-    if result.diverged_at is None:
-        print(f"replayed {result.primitives} primitives: every discrete state reproduced "
-              f"(largest state difference {result.max_state_error:.3g})")
-    else:
-        raise ValueError(f"{args.trajectory}: replay diverged at {result.diverged_at}")
-    if out is not None:
-        print(f"wrote {out}")
+    return {"video": str(out), "games": episode.games, "frames": film.timings.frames, "fps": fps,
+            "policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(actions)}, "camera": camera,
+            "size": [width, height], "seed": seed}

@@ -53,7 +53,6 @@ Every piece of physics work is one unit of :func:`lor_sim.experiments.runner.run
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import hashlib
 import json
@@ -634,40 +633,24 @@ def tables23_physics(settings: PhysicsSettings, model: PhysicsModel | None = Non
 # ------------------------------------------------------------------ the command
 
 
-def settings_from_args(args: argparse.Namespace) -> PhysicsSettings:
-    out_dir = Path(args.out) if getattr(args, "out", None) else Path("renders/physics")
-    return PhysicsSettings(
-        seeds=args.seeds, physics_seeds=args.physics_seeds, seed=args.seed, steps=args.steps,
-        rollouts=getattr(args, "model_rollouts", None) or DEFAULT_ROLLOUTS, workers=args.workers,
-        out_dir=out_dir, model_path=Path(args.model) if args.model else None, resume=args.resume,
-        progress=not getattr(args, "no_progress", False))
+def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
+    """``lor-sim reproduce table1|table2|table3|figures|all --world physics``.
 
-
-def reproduce_physics(args: argparse.Namespace) -> dict:
-    """``lor-sim reproduce table1|table2|table3|figures|all --world physics``."""
+    Returns the data (what ``--json`` writes) and the text to print: the table in
+    Markdown, or the files written."""
     from lor_sim.experiments import physics_report as report
-    from lor_sim.io import atomic_write_json, check_writable
 
-    settings = settings_from_args(args)
-    out = check_writable(args.json) if args.json else None
-    what = args.what
     if what == "all":
         path, data = report.report_physics(settings)
-        print(f"wrote {path}")
-        return data
+        return data, f"wrote {path}"
     if what in ("table1", "figures"):
         data, model_results, direct_results, symbolic = table1_physics(settings)
-        if what == "figures":
-            for p in report.write_physics_figures(settings.out_dir, symbolic, model_results, direct_results):
-                print(f"wrote {p}")
-        else:
-            print(report.table1_markdown(data))
-    else:
-        from lor_sim.experiments.reproduce import table2, table3
+        if what == "table1":
+            return data, report.table1_markdown(data)
+        paths = report.write_physics_figures(settings.out_dir, symbolic, model_results, direct_results)
+        return {**data, "figures": [str(p) for p in paths]}, "\n".join(f"wrote {p}" for p in paths)
+    from lor_sim.experiments.reproduce import table2, table3
 
-        data = tables23_physics(settings, which=(what,))[what]
-        symbolic = (table2(seed=settings.seed) if what == "table2" else table3(seed=settings.seed))[0]
-        print(report.policy_markdown(what, data, symbolic))
-    if out is not None:
-        atomic_write_json(out, data)
-    return data
+    data = tables23_physics(settings, which=(what,))[what]
+    symbolic = (table2(seed=settings.seed) if what == "table2" else table3(seed=settings.seed))[0]
+    return data, report.policy_markdown(what, data, symbolic)

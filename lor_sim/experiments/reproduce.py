@@ -234,8 +234,10 @@ def differences(data1: dict, data2: dict, data3: dict, rules: dict | None = None
     return "\n".join(lines) + "\n"
 
 
-def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200, progress: bool = True) -> Path:
-    """Tables 1-3, Figures 3-6, the taxonomy and an alpha sweep in ``out_dir/report.md``."""
+def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200,
+               progress: bool = True) -> tuple[Path, dict]:
+    """Tables 1-3, Figures 3-6, the taxonomy and an alpha sweep in ``out_dir/report.md``
+    (and their data in ``report.json``); returns the report's path and the data."""
     from tqdm import tqdm
 
     from lor_sim.experiments.learn import sweep_alpha
@@ -269,8 +271,7 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
         "## Taxonomy (§4.3, §6)\n\n" + taxonomy_markdown(),
         differences(data1, data2, data3, unseen_rule_effect(seeds=seeds, seed=seed, steps=steps)),
     ]
-    atomic_write_json(
-        out_dir / "report.json",
-        {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep, "methods": taxonomy_json()},
-    )
-    return write_report(out_dir, sections)
+    data = {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep,
+            "methods": taxonomy_json(), "figures": [str(p) for p in paths]}
+    atomic_write_json(out_dir / "report.json", data)
+    return write_report(out_dir, sections), data

@@ -30,6 +30,19 @@ DEFAULT_SUBOPTIMAL_PROB = 0.3
 DEFAULT_DEMO_STEPS = 100
 ROLLOUT_UNIFORMS = 3
 """Uniform draws per demonstrated step: action choice, transition, (spare)."""
+MAX_DEMO_STEPS = {"symbolic": 1_000_000, "physics": 20_000}
+"""The longest demonstration each world records: about 10 s of numpy for a symbolic
+one (and a 50 MB file), about 10 minutes of robot time on 2 cores for a physics one."""
+
+
+def check_demo_steps(steps: int, world: str = "symbolic") -> None:
+    """Refuse a demonstration length that is not positive or above ``MAX_DEMO_STEPS[world]``."""
+    limit = MAX_DEMO_STEPS[world]
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    if steps > limit:
+        raise ValueError(f"steps {steps} is above the limit of {limit} for a {world} demonstration; "
+                         f"record several shorter demonstrations instead")
 
 
 def optimal_policy(gamma: float = DEFAULT_GAMMA) -> np.ndarray:
@@ -125,8 +138,7 @@ def record_demonstration(
     suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB,
 ) -> Demonstration:
     """One symbolic demonstration of ``kind`` by ``expert`` from ``seed``."""
-    if steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    check_demo_steps(steps, "symbolic")
     rng = np.random.default_rng(seed)
     start = draw_starts([rng])
     uniforms = rng.random((1, steps, ROLLOUT_UNIFORMS))

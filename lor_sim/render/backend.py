@@ -39,14 +39,31 @@ def _loadable(*names: str) -> bool:
     return False
 
 
+LIBRARIES = {"egl": "EGL", "osmesa": "OSMesa"}
+"""The library each offscreen backend needs (``lib<name>.so``)."""
+
+
 def available_backends() -> list[str]:
     """Offscreen backends whose libraries load here, in order of preference."""
-    found = []
-    if _loadable("EGL"):
-        found.append("egl")
-    if _loadable("OSMesa"):
-        found.append("osmesa")
-    return found
+    return [backend for backend, library in LIBRARIES.items() if _loadable(library)]
+
+
+def backends_hint() -> str:
+    """Which offscreen backends load here, and how to choose one (or what to install)."""
+    found = available_backends()
+    if not found:
+        return INSTALL_HINT
+    return (f"offscreen backends that load here: {', '.join(found)} "
+            f"(set MUJOCO_GL={found[0]}, or unset MUJOCO_GL to let lor_sim choose)")
+
+
+def require_loadable(backend: str) -> None:
+    """Raise :class:`GLBackendUnavailable` if ``backend`` is EGL or OSMesa and its library
+    does not load here (other backends, such as glfw, are left to MuJoCo)."""
+    library = LIBRARIES.get(backend.lower().strip())
+    if library is not None and not _loadable(library):
+        raise GLBackendUnavailable(f"MUJOCO_GL={backend} but lib{library} does not load on this machine; "
+                                   + backends_hint())
 
 
 def select_gl_backend() -> str:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from lor_sim.render.backend import select_gl_backend
+from lor_sim.render.backend import GLBackendUnavailable, backends_hint, require_loadable, select_gl_backend
 
 GL_BACKEND = select_gl_backend()
 """The backend in force (``egl``, ``osmesa`` or whatever ``MUJOCO_GL`` said)."""
@@ -149,9 +149,18 @@ class OffscreenRenderer:
             if shadow_size < 1:
                 raise ValueError(f"shadow_size must be positive, got {shadow_size}")
             self._model.vis.quality.shadowsize = int(shadow_size)
-        self._renderer: mujoco.Renderer | None = mujoco.Renderer(
-            self._model, height=self.height, width=self.width
-        )
+        require_loadable(GL_BACKEND)
+        try:
+            self._renderer: mujoco.Renderer | None = mujoco.Renderer(
+                self._model, height=self.height, width=self.width
+            )
+        except ValueError:
+            raise
+        except Exception as err:  # the GL context could not be made: say which backends would work
+            raise GLBackendUnavailable(
+                f"could not create an offscreen GL context with MUJOCO_GL={GL_BACKEND} "
+                f"({type(err).__name__}: {err}); {backends_hint()}"
+            ) from err
 
     def render(self, data: Any) -> np.ndarray:
         """A ``(height, width, 3)`` uint8 RGB frame of ``data`` seen from the camera.

@@ -1,6 +1,5 @@
 """The physics demonstration / imitation pipeline, rendered for real (EGL on the CPU)."""
 
-import argparse
 import json
 import subprocess
 
@@ -9,7 +8,8 @@ import numpy as np
 import pytest
 
 from lor_sim.cli import main
-from lor_sim.experiments.demo import expert_steps_to_clear, run_demo
+from lor_sim.api import demo as run_demo
+from lor_sim.experiments.demo import expert_steps_to_clear
 from lor_sim.game import STATES, state_index
 from lor_sim.lor.demonstration import load_demonstration
 
@@ -18,9 +18,9 @@ pytestmark = pytest.mark.render
 
 def demo_args(tmp_path, **over):
     args = dict(out=str(tmp_path), method="4.2.1", expert="optimal", games=1, seed=0, width=640,
-                height=480, camera="front", symbolic=False)
+                height=480, camera="front", progress=False)
     args.update(over)
-    return argparse.Namespace(**args)
+    return args
 
 
 def ffprobe(path):
@@ -31,7 +31,7 @@ def ffprobe(path):
 
 
 def test_demo_writes_video_filmstrip_and_report(tmp_path):
-    report = run_demo(demo_args(tmp_path))
+    report = run_demo(**demo_args(tmp_path))
     data = json.loads((tmp_path / "demo.json").read_text())
     assert data["method"] == "4.2.1" and data["world"] == "physics"
     assert set(data["learnt_policy"]) == set(STATES) and data["learnt_policy_optimal"]
@@ -66,7 +66,7 @@ def test_failed_demo_leaves_no_partial_output(tmp_path, monkeypatch):
 
     monkeypatch.setattr(demo_module, "learn_policy", boom)
     with pytest.raises(RuntimeError, match="learner crashed"):
-        run_demo(demo_args(tmp_path))
+        run_demo(**demo_args(tmp_path))
     assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
@@ -142,5 +142,5 @@ def test_expert_steps_to_clear():
 
 @pytest.mark.slow
 def test_default_demo_learns_the_optimal_policy(tmp_path):
-    report = run_demo(demo_args(tmp_path, games=3))
+    report = run_demo(**demo_args(tmp_path, games=3))
     assert report["learnt_policy_optimal"] and report["timings"]["wall_s"] < 180

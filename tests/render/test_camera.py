@@ -136,3 +136,34 @@ def test_shadow_size_is_set_on_the_model(camera_module, tiny_model, tiny_data):
     with camera_module.OffscreenRenderer(tiny_model, shadow_size=1024) as renderer:
         frame = renderer.render(tiny_data)
     assert tiny_model.vis.quality.shadowsize == 1024 and frame.std() > 5
+
+
+def test_a_chosen_backend_whose_library_does_not_load_is_named_with_the_ones_that_do(monkeypatch):
+    from lor_sim.render import backend
+
+    monkeypatch.setattr(backend, "_loadable", lambda *names: names == ("EGL",))
+    with pytest.raises(backend.GLBackendUnavailable) as err:
+        backend.require_loadable("osmesa")
+    message = str(err.value)
+    assert "MUJOCO_GL=osmesa" in message and "libOSMesa" in message and "load here: egl" in message
+    backend.require_loadable("egl")  # loads: nothing raised
+    backend.require_loadable("glfw")  # not an offscreen library we check: left to MuJoCo
+    monkeypatch.setattr(backend, "_loadable", lambda *names: False)
+    with pytest.raises(backend.GLBackendUnavailable, match="apt-get install"):
+        backend.require_loadable("egl")
+
+
+def test_demo_with_a_backend_that_does_not_load_is_one_error_line(tmp_path):
+    from lor_sim.render.backend import available_backends
+
+    if "osmesa" in available_backends():
+        pytest.skip("OSMesa loads here, so MUJOCO_GL=osmesa is a working choice, not an error")
+    env = {**os.environ, "MUJOCO_GL": "osmesa"}
+    env.pop("PYOPENGL_PLATFORM", None)
+    result = subprocess.run([sys.executable, "-m", "lor_sim.cli", "demo", "--games", "1", "--no-progress",
+                             "--out", str(tmp_path / "out")], capture_output=True, text=True, env=env, timeout=300)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and "Traceback" not in result.stderr
+    assert "osmesa" in lines[0] and ", ".join(available_backends()) in lines[0]
+    assert not (tmp_path / "out").exists()

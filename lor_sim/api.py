@@ -1,0 +1,408 @@
+"""The Python API: one function per ``lor-sim`` command, the command line a view of it.
+
+Every function takes keyword arguments named like its command's options
+(``--suboptimal-prob`` -> ``suboptimal_prob``, ``--json`` -> ``json``) with the
+same defaults, and returns a :class:`Report`: the dict its ``--json`` writes
+(a plain ``dict`` subclass), with the summary the command prints in
+``Report.text``.  Output paths (``json=``, ``out=``) are checked before any work
+is done and written atomically.  Bad input raises ``ValueError`` (or one of its
+subclasses: ``DemonstrationError``, ``ModelFileError``, ...), ``KeyError`` or
+``FileNotFoundError`` with a message that says what was wrong and where.
+
+    import lor_sim
+    t1 = lor_sim.reproduce("table1", seeds=1000, world="symbolic")
+    t1["rows"]["4.1.3"]["optimal"]["mean"]
+    print(t1.text)
+
+Importing this module imports neither MuJoCo nor any experiment: each function
+imports what it needs when it is called.
+"""
+
+from __future__ import annotations
+
+import json as _json
+import os
+from pathlib import Path
+from typing import Any, Sequence
+
+PathLike = str | os.PathLike
+
+DEFAULT_ALPHAS = (0.1, 0.3, 1.0, 3.0, 10.0)
+WORLDS = ("symbolic", "physics")
+REPRODUCIBLE = ("table1", "table2", "table3", "figures", "all")
+
+
+class Report(dict):
+    """A command's result: the dict its ``--json`` writes; ``text`` is what it prints."""
+
+    def __init__(self, data: dict | None = None, text: str = ""):
+        super().__init__(data or {})
+        self.text = text
+
+    def __repr__(self) -> str:
+        return f"Report({dict.__repr__(self)})"
+
+
+def _writable(path: PathLike | None) -> Path | None:
+    if path is None:
+        return None
+    from lor_sim.io import check_writable
+
+    return check_writable(path)
+
+
+def _finish(data: dict, text: str, json: Path | None) -> Report:
+    """Write ``data`` to ``json`` (if given) atomically; the text says where it went."""
+    if json is not None:
+        from lor_sim.io import atomic_write_json
+
+        atomic_write_json(json, data)
+        text = f"{text}\nwrote {json}" if text else f"wrote {json}"
+    return Report(data, text)
+
+
+def _check_choice(name: str, value: Any, choices: Sequence) -> None:
+    if value not in choices:
+        raise ValueError(f"unknown {name} {value!r}; expected one of {', '.join(map(str, choices))}")
+
+
+def _demonstration(demo):
+    """A ``Demonstration`` from a path, a parsed demonstration dict, or itself."""
+    from lor_sim.lor.demonstration import Demonstration, demonstration_from_dict, load_demonstration
+
+    if isinstance(demo, Demonstration):
+        return demo
+    if isinstance(demo, dict):
+        return demonstration_from_dict(demo)
+    return load_demonstration(demo)
+
+
+def _policy_table(policy: dict[str, str]) -> str:
+    return "\n".join(f"  {label:7s} {action}" for label, action in policy.items())
+
+
+# ------------------------------------------------------------------ the game and its learners
+
+
+def model(*, gamma: float = 0.9, json: PathLike | None = None) -> Report:
+    """The game's model: ``P[a][x][y]``, ``r[x]``, ``gamma``, state and action names."""
+    from lor_sim.game import ACTIONS, STATES, reward_vector, transition_matrix
+
+    out = _writable(json)
+    if not 0.0 <= gamma < 1.0:
+        raise ValueError(f"gamma must lie in [0, 1), got {gamma!r}")
+    data = {"states": list(STATES), "actions": list(ACTIONS), "P": transition_matrix().tolist(),
+            "r": reward_vector().tolist(), "gamma": gamma}
+    return _finish(data, "" if out else _json.dumps(data, indent=1), out)
+
+
+def record_demo(
+    *,
+    out: PathLike | None = None,
+    expert: str = "optimal",
+    kind: str = "transition-rewards",
+    seed: int = 0,
+    steps: int = 100,
+    suboptimal_prob: float = 0.3,
+    world: str = "symbolic",
+    trajectory: PathLike | None = None,
+    progress: bool = True,
+) -> Report:
+    """An expert's demonstration (§4.1's four kinds), symbolic or played on the robot.
+
+    Returns the demonstration file's dict (``lor-demonstration`` format), written to
+    ``out`` when given; ``trajectory`` (physics only) also saves the continuous
+    recording as ``.npz``.  ``steps`` is capped per world (``MAX_DEMO_STEPS``).
+    """
+    from lor_sim.lor.demonstration import KINDS, save_demonstration
+    from lor_sim.lor.experts import EXPERTS, check_demo_steps
+
+    _check_choice("world", world, WORLDS)
+    _check_choice("expert", expert, EXPERTS)
+    _check_choice("demonstration kind", kind, KINDS)
+    check_demo_steps(steps, world)
+    out_path, trajectory_path = _writable(out), _writable(trajectory)
+    lines = []
+    if world == "symbolic":
+        if trajectory_path is not None:
+            raise ValueError("--trajectory records the physics; use it with --world physics")
+        from lor_sim.lor.experts import record_demonstration
+
+        demo = record_demonstration(expert, kind, seed, steps, suboptimal_prob=suboptimal_prob)
+    else:
+        from lor_sim.experiments.demo import record_physics_demonstration
+
+        demo, recording = record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob,
+                                                       trajectory_path=trajectory_path, progress=progress)
+        if recording is not None:
+            lines.append(f"wrote {trajectory_path}: {recording.n_steps} control steps, "
+                         f"{len(recording.primitive_start)} primitives")
+    summary = f"{len(demo)} steps of a {demo.kind} demonstration by the {demo.expert} expert ({demo.world})"
+    if out_path is not None:
+        save_demonstration(demo, out_path)
+        summary = f"wrote {out_path}: {summary}"
+    return Report(demo.to_dict(), "\n".join(lines + [summary]))
+
+
+def learn(
+    *,
+    method: str,
+    demo=None,
+    seed: int = 0,
+    steps: int = 200,
+    solver: str = "value-iteration",
+    model: str = "known",
+    alpha: float | None = None,
+    chain_steps: int | None = None,
+    json: PathLike | None = None,
+) -> Report:
+    """One learner on one demonstration: ``pure-rl``, Methods ``4.1.1``-``4.2.2``.
+
+    ``demo`` is a demonstration file's path, its parsed dict, or a
+    ``Demonstration``.  ``steps``: Q-learning steps (4.1.x); ``solver``: how 4.2.1
+    solves its goal reward; ``model``, ``alpha``, ``chain_steps``: Method 4.2.2's
+    transition model, confidence and PolicyWalk steps.
+    """
+    from lor_sim.experiments import learn as L
+
+    out = _writable(json)
+    _check_choice("method", method, L.ALL_METHODS)
+    demo = None if demo is None else _demonstration(demo)
+    if demo is None and method != "pure-rl":
+        raise ValueError(f"method {method} needs --demo FILE")
+    if method == "4.2.1":
+        report = L.learn_goal(demo, seed, solver=solver)
+    elif method == "4.2.2":
+        report = L.learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps)
+    else:
+        report = L.learn_known_task(method, demo, seed, steps=steps)
+    data = report.to_json()
+    lines = [f"method {data['method']}"]
+    lines += [f"  {key}: {data[key]}" for key in
+              ("goal_fraction", "total_reward", "goal", "log_likelihood", "acceptance_rate") if key in data]
+    if "reward" in data:
+        lines.append("  reward: " + " ".join(f"{v:g}" for v in data["reward"]))
+    lines += ["policy:", _policy_table(data["policy"]),
+              f"non-optimal for the true task: {', '.join(data['non_optimal_states']) or 'none'}"]
+    return _finish(data, "\n".join(lines), out)
+
+
+def methods(*, json: PathLike | None = None) -> Report:
+    """The taxonomy of imitation-like behaviours (§4.3, §6) as data."""
+    from lor_sim.lor.taxonomy import taxonomy_json, taxonomy_markdown
+
+    out = _writable(json)
+    return _finish(taxonomy_json(), taxonomy_markdown(), out)
+
+
+def sweep_alpha(
+    *,
+    demo,
+    alphas: Sequence[float] = DEFAULT_ALPHAS,
+    seed: int = 0,
+    model: str = "known",
+    chain_steps: int | None = None,
+    chains: int = 3,
+    json: PathLike | None = None,
+) -> Report:
+    """Method 4.2.2 over confidence values ``alphas`` (§4.4), ``chains`` PolicyWalk chains each."""
+    from lor_sim.experiments.learn import sweep_alpha as run_sweep
+
+    out = _writable(json)
+    data, markdown = run_sweep(_demonstration(demo), list(alphas), seed=seed, model=model, n_steps=chain_steps,
+                               chains=chains)
+    return _finish(data, markdown, out)
+
+
+# ------------------------------------------------------------------ the paper's experiments
+
+
+def reproduce(
+    what: str,
+    *,
+    seeds: int = 1000,
+    seed: int = 0,
+    steps: int = 200,
+    json: PathLike | None = None,
+    out: PathLike | None = None,
+    world: str = "symbolic",
+    physics_seeds: int = 20,
+    workers: int | None = None,
+    model: PathLike | None = None,
+    model_rollouts: int = 20,
+    resume: bool = False,
+    progress: bool = True,
+) -> Report:
+    """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report.
+
+    ``world="physics"`` runs them with the robot as the world (demonstrations on the
+    robot, the physics-estimated model cached at ``model``, direct learning on the
+    robot with ``physics_seeds`` runs per cell, over ``workers`` processes, resumable).
+    ``out`` is the folder of figures and reports (default ``renders/figures``,
+    ``renders/report`` or ``renders/physics``).
+    """
+    _check_choice("experiment", what, REPRODUCIBLE)
+    _check_choice("world", world, WORLDS)
+    if world == "physics":
+        from lor_sim.experiments.physics_tables import PhysicsSettings, reproduce_physics
+
+        settings = PhysicsSettings(
+            seeds=seeds, physics_seeds=physics_seeds, seed=seed, steps=steps, rollouts=model_rollouts,
+            workers=workers, out_dir=Path(out) if out else Path("renders/physics"),
+            model_path=Path(model) if model else None, resume=resume, progress=progress)
+        target = _writable(json)
+        data, text = reproduce_physics(what, settings)
+        return _finish(data, text, target)
+    if resume:
+        raise ValueError("--resume continues an interrupted --world physics run; the symbolic tables take "
+                         "seconds and keep no checkpoint")
+    from lor_sim.experiments import reproduce as R
+
+    if what in ("figures", "all"):
+        folder = Path(out or ("renders/figures" if what == "figures" else "renders/report"))
+        folder.mkdir(parents=True, exist_ok=True)
+        if what == "figures":
+            paths = R.figures(folder, seeds=seeds, seed=seed, steps=steps)
+            data = {"figures": [str(p) for p in paths]}
+            return Report(data, "\n".join(f"wrote {p}" for p in paths))
+        path, data = R.report_all(folder, seeds=seeds, seed=seed, steps=steps, progress=progress)
+        return Report({**data, "report": str(path)}, f"wrote {path}")
+    target = _writable(json)
+    if what == "table1":
+        data, markdown = R.table1(seeds=seeds, seed=seed, steps=steps)
+    elif what == "table2":
+        data, markdown = R.table2(seed=seed)
+    else:
+        data, markdown = R.table3(seed=seed)
+    return _finish(data, markdown, target)
+
+
+# ------------------------------------------------------------------ the robot
+
+
+def demo(
+    *,
+    out: PathLike = "renders",
+    method: str = "4.2.1",
+    expert: str = "optimal",
+    games: int = 3,
+    seed: int = 0,
+    width: int = 640,
+    height: int = 480,
+    camera: str = "front",
+    symbolic: bool = False,
+    progress: bool = True,
+) -> Report:
+    """The main job: the robot demonstrates ``games`` games, ``method`` learns from what it
+    saw, the robot imitates; writes ``demo.mp4``, ``demo_filmstrip.png`` and ``demo.json``
+    in ``out``.  ``symbolic=True`` runs the symbolic experiment only (no physics, no video)."""
+    from lor_sim.experiments import demo as D
+
+    if symbolic:
+        data, text = D.run_symbolic_demo(out=out, seed=seed)
+        return Report(data, text)
+    from lor_sim.experiments.learn import ALL_METHODS
+    from lor_sim.lor.experts import EXPERTS
+
+    _check_choice("method", method, ALL_METHODS)
+    _check_choice("expert", expert, EXPERTS)
+    data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,
+                      height=height, camera=camera, progress=progress)
+    return Report(data, D.demo_summary(data))
+
+
+def estimate_model(
+    *,
+    rollouts: int = 20,
+    seed: int = 0,
+    workers: int = 1,
+    json: PathLike | None = None,
+    checkpoint: PathLike | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> Report:
+    """``P[a, x, y]`` from ``rollouts`` physics rollouts of every state and action.
+
+    Partial results are checkpointed after every pair (default ``JSON.partial.json``
+    beside ``json``) and removed when the run completes; ``resume=True`` plays only
+    the pairs the checkpoint lacks and gives the same result.
+    """
+    from lor_sim.experiments.estimate_model import estimate_model as run_estimate
+
+    out = _writable(json)
+    checkpoint = checkpoint or (None if out is None else f"{out}.partial.json")
+    if resume and checkpoint is None:
+        raise ValueError("--resume needs the checkpoint of the interrupted run: give --json PATH or "
+                         "--checkpoint PATH")
+    checkpoint = _writable(checkpoint)
+    data = run_estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress,
+                        checkpoint=checkpoint, resume=resume)
+    agreement = data["agreement"]
+    lines = [f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game; "
+             f"success rate {agreement['success_rate']:.3f}"]
+    lines += [f"  {action}: {rate:.3f}" for action, rate in data["per_action_success"].items()]
+    report = _finish(data, "\n".join(lines), out)
+    if checkpoint is not None:
+        checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
+    return report
+
+
+def render_policy(
+    *,
+    out: PathLike,
+    policy: PathLike | None = None,
+    method: str | None = None,
+    demo=None,
+    games: int = 2,
+    seed: int = 0,
+    width: int = 640,
+    height: int = 480,
+    camera: str = "front",
+    progress: bool = True,
+) -> Report:
+    """``lor-sim render``: the robot follows a policy file (the JSON of ``learn``), or the
+    policy ``method`` learns from ``demo``, for ``games`` games on a video at ``out``."""
+    from lor_sim.experiments.demo import render_policy as run_render
+
+    target = _writable(out)
+    if (policy is None) == (method is None):
+        raise ValueError("give either --policy FILE.json or --method M --demo FILE")
+    if method is not None and demo is None:
+        raise ValueError(f"--method {method} needs --demo FILE")
+    data = run_render(out=target, policy=policy, method=method,
+                      demo=None if demo is None else _demonstration(demo), games=games, seed=seed,
+                      width=width, height=height, camera=camera, progress=progress)
+    lines = [f"game {g['game'] + 1}: {g['start']} cleared in {g['steps']} steps" if g["cleared"]
+             else f"game {g['game'] + 1}: {g['start']} not cleared ({g.get('fault', 'abandoned')})"
+             for g in data["games"]]
+    lines.append(f"wrote {target} ({data['frames']} frames at {data['fps']:g} fps)")
+    return Report(data, "\n".join(lines))
+
+
+def replay(
+    trajectory: PathLike,
+    *,
+    out: PathLike | None = None,
+    width: int = 640,
+    height: int = 480,
+    camera: str = "front",
+) -> Report:
+    """Re-run a recording (``.npz``) from its controls; ``ValueError`` saying where it
+    diverges if it does not reproduce its discrete states; with ``out``, film it."""
+    from dataclasses import asdict
+
+    from lor_sim.experiments.replay import replay as run_replay
+
+    target = _writable(out)
+    result = run_replay(trajectory, target, width=width, height=height, camera=camera)
+    if result.diverged_at is not None:
+        raise ValueError(f"{trajectory}: replay diverged at {result.diverged_at}")
+    text = (f"replayed {result.primitives} primitives: every discrete state reproduced "
+            f"(largest state difference {result.max_state_error:.3g})")
+    if target is not None:
+        text += f"\nwrote {target}"
+    return Report({**asdict(result), "video": None if target is None else str(target)}, text)
+
+
+__all__ = ["Report", "demo", "estimate_model", "learn", "methods", "model", "record_demo", "render_policy",
+           "replay", "reproduce", "sweep_alpha"]
