@@ -105,16 +105,21 @@ def unit_costs(repeats: int) -> dict:
 
 
 def sizing(costs: dict, efficiency: float, runs_per_cell: int = 1000, cores=(2, 16, 64, 256)) -> dict:
-    """Physics Table 1 with ``runs_per_cell`` direct runs per cell from measured unit costs."""
+    """Physics Table 1 with ``runs_per_cell`` direct runs per cell from measured unit costs.
+
+    ``wall_hours`` assumes perfect scaling (core-hours / cores, a lower bound);
+    ``wall_hours_at_efficiency`` divides by the parallel efficiency measured here for
+    Ray from 1 to 2 workers as well (on a shared machine, a pessimistic figure)."""
     from lor_sim.experiments import physics_tables as T
 
     cells = len(T._cells())
     direct, demos = cells * runs_per_cell, 2 * runs_per_cell  # a pool demonstration per run and expert
     primitives = direct * costs["direct_unit_primitives"] + demos * costs["demo_unit_primitives"]
-    core_s = direct * costs["direct_unit_s"] + demos * costs["demo_unit_s"]
+    core_h = (direct * costs["direct_unit_s"] + demos * costs["demo_unit_s"]) / 3600
     return {"runs_per_cell": runs_per_cell, "cells": cells, "direct_units": direct, "demo_units": demos,
-            "primitives": primitives, "core_hours": core_s / 3600, "parallel_efficiency": efficiency,
-            "wall_hours": {str(n): core_s / 3600 / (n * efficiency) for n in cores}}
+            "primitives": primitives, "core_hours": core_h, "parallel_efficiency": efficiency,
+            "wall_hours": {str(n): core_h / n for n in cores},
+            "wall_hours_at_efficiency": {str(n): core_h / (n * efficiency) for n in cores}}
 
 
 def run(quick: bool = False) -> dict:
