@@ -198,7 +198,10 @@ def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob,
 
     policy_cdf = np.cumsum(expert_policy(expert, suboptimal_prob=suboptimal_prob), axis=-1)
     env = gym.make(PHYSICS_ID, max_episode_steps=steps, **env_kwargs)
-    buffers, recordings, faults = [], [], 0
+    # Each recording is saved as soon as its episode ends (it is large); Minari makes the
+    # dataset's folder itself, so they wait beside it and move in once it exists.
+    waiting = folder.parent / ".trajectories"
+    buffers, names, faults = [], [], 0
     try:
         for e in tqdm(range(episodes), desc="export-minari", unit="episode", disable=not progress):
             name = f"{TRAJECTORY_FOLDER}/episode_{e:04d}.npz" if trajectories else None
@@ -206,7 +209,9 @@ def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob,
             buffers.append(buffer)
             faults += episode_faults
             if recording is not None:
-                recordings.append((name, recording))
+                (waiting / name).parent.mkdir(parents=True, exist_ok=True)
+                save_recording(recording, waiting / name)
+                names.append(name)
         dataset = minari.create_dataset_from_buffers(
             dataset_id=dataset_id, buffer=buffers, env=env, eval_env=env.spec,
             algorithm_name=f"lor_sim {expert} expert", author="lor_sim", author_email="-",
@@ -217,15 +222,14 @@ def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob,
             requirements=["lor_sim"])
     finally:
         env.close()
-    for name, recording in recordings:
-        (folder / name).parent.mkdir(parents=True, exist_ok=True)
-        save_recording(recording, folder / name)
+    if names:
+        os.replace(waiting / TRAJECTORY_FOLDER, folder / TRAJECTORY_FOLDER)
     returns = [float(np.sum(ep.rewards)) for ep in dataset.iterate_episodes()]
     return {"dataset_id": dataset_id, "env_id": PHYSICS_ID, "episodes": episodes, "steps": steps,
             "total_steps": int(dataset.total_steps), "expert": expert, "seed": seed,
             "suboptimal_prob": suboptimal_prob if expert == "suboptimal" else None,
             "observation_space": str(dataset.observation_space), "action_space": str(dataset.action_space),
-            "env_kwargs": env_kwargs, "trajectories": [name for name, _ in recordings], "faults": faults,
+            "env_kwargs": env_kwargs, "trajectories": names, "faults": faults,
             "mean_return": float(np.mean(returns)), "minari_version": minari.__version__}
 
 
