@@ -259,7 +259,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", required=True,
                    help="the datasets folder (MINARI_DATASETS_PATH when loading); created if missing")
     p.add_argument("--no-trajectories", dest="trajectories", action="store_false",
-                   help="leave out the continuous .npz recording of each episode (about 45 kB per primitive)")
+                   help="leave out the continuous .npz recording of each episode (about 50 kB per primitive)")
     p.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
     _add_progress(p)
 

@@ -114,7 +114,6 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     from lor_sim.experiments import executors
     from lor_sim.experiments.runner import load_checkpoint, run_units
 
-    executors.check_executor(executor, ray_address)
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
     if resume and checkpoint is not None:  # refuse a bad checkpoint before any work
         for key, results in load_checkpoint(Path(checkpoint), checkpoint_signature(rollouts, seed)).items():
