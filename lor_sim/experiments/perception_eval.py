@@ -495,13 +495,17 @@ def summary_markdown(summary: dict) -> str:
 
 def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 0, camera: str = "front",
                     fps: float = EVAL_FPS, probes: int = 3, workers: int = 1, out: str = "renders/perception",
-                    json_path: str | None = None, resume: bool = False, progress: bool = True) -> dict:
+                    json_path: str | None = None, resume: bool = False, progress: bool = True,
+                    executor: str = "local", ray_address: str | None = None) -> dict:
     """``lor-sim perception-eval``: the summary of :func:`summarise`, plus the files written."""
     from lor_sim.experiments.runner import run_units
     from lor_sim.io import atomic_write_json, check_writable
 
+    from lor_sim.experiments import executors
+
     settings = EvalSettings(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes)
-    _check_camera(camera)
+    check_camera(camera)
+    executors.start(executor, workers, ray_address)
     json_file = check_writable(json_path) if json_path else None
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -513,18 +517,20 @@ def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 
     units = run_units([f"episode/{i}" for i in range(episodes)],
                       partial(episode_unit, settings.to_dict(), str(out_dir / "worst")), workers=workers,
                       checkpoint=out_dir / "partial_perception_eval.json", signature=signature, resume=resume,
-                      progress=progress, description="perception-eval")
+                      progress=progress, description="perception-eval", executor=executor, ray_address=ray_address)
     summary = summarise(settings, units, time.perf_counter() - t0)
     summary["confusion_png"] = str(plot_confusions(summary, png))
     summary["episodes"] = list(units.values())
+    summary = json.loads(json.dumps(summary, default=_json_default))
     if json_file is not None:
-        atomic_write_json(json_file, json.loads(json.dumps(summary, default=_json_default)))
+        atomic_write_json(json_file, summary)
         summary["json"] = str(json_file)
     (out_dir / "partial_perception_eval.json").unlink(missing_ok=True)
     return summary
 
 
-def _check_camera(camera: str) -> None:
+def check_camera(camera: str) -> None:
+    """``ValueError`` naming the scene's cameras unless ``camera`` is one of them."""
     from lor_sim.sim import RecyclingScene
     from lor_sim.sim.calibration import camera_names
 

@@ -344,16 +344,20 @@ def plot_sweep(summary: dict, path: Path) -> Path:
 def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, runs: int = 1000,
                      birl_steps: int = 20_000, camera: str = "front", axes: tuple[str, ...] = tuple(AXES),
                      workers: int = 1, out: str = "renders/perception_sweep", json_path: str | None = None,
-                     resume: bool = False, progress: bool = True) -> dict:
+                     resume: bool = False, progress: bool = True, executor: str = "local",
+                     ray_address: str | None = None) -> dict:
     """``lor-sim perception-sweep``: the report of the module docstring; writes the figure and JSON."""
-    from lor_sim.experiments.perception_eval import _check_camera, _json_default
+    from lor_sim.experiments.perception_eval import _json_default, check_camera
     from lor_sim.experiments.runner import run_units
     from lor_sim.io import atomic_write_json, check_writable
     from lor_sim.sim.world import asset_hash
 
+    from lor_sim.experiments import executors
+
     settings = SweepSettings(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=birl_steps, camera=camera,
                              axes=tuple(axes))
-    _check_camera(camera)
+    check_camera(camera)
+    executors.start(executor, workers, ray_address)
     json_file = check_writable(json_path) if json_path else None
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -363,12 +367,12 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
     films = run_units([f"film/{e}" for e in ("optimal", "suboptimal")], partial(film_unit, (settings.to_dict(),
                       str(out_dir))), workers=workers, checkpoint=out_dir / "partial_sweep_films.json",
                       signature={**base, "stage": "perception-sweep films"}, resume=resume, progress=progress,
-                      description="filming")
+                      description="filming", executor=executor, ray_address=ray_address)
     films = {k.split("/")[1]: v for k, v in films.items()}
     keys = [_level_key(a, v) for a in settings.axes for v in AXES[a]]
     levels = run_units(keys, partial(level_unit, (settings.to_dict(), films)), workers=workers,
                        checkpoint=out_dir / "partial_sweep_levels.json", signature=base, resume=resume,
-                       progress=progress, description="perception-sweep")
+                       progress=progress, description="perception-sweep", executor=executor, ray_address=ray_address)
     truth = {"learning": learn_from({e: _truth_record(f) for e, f in films.items()}, settings)}
     summary = {"settings": settings.to_dict(), "films": {e: {k: f[k] for k in ("video", "fps", "frames", "render_s")}
                                                          for e, f in films.items()},
@@ -376,8 +380,9 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
     summary["finding"] = finding(levels, truth["learning"])
     summary["figure"] = str(plot_sweep(summary, png))
     summary["wall_s"] = time.perf_counter() - t0
+    summary = json.loads(json.dumps(summary, default=_json_default))
     if json_file is not None:
-        atomic_write_json(json_file, json.loads(json.dumps(summary, default=_json_default)))
+        atomic_write_json(json_file, summary)
         summary["json"] = str(json_file)
     for name in ("partial_sweep_films.json", "partial_sweep_levels.json"):
         (out_dir / name).unlink(missing_ok=True)

@@ -30,7 +30,7 @@ from lor_sim.experiments.physics_tables import (
     EXPERTS,
     GAMMA,
     PhysicsSettings,
-    _checkpoint,
+    _run_stage,
     run_model_table1,
     table2_physics,
     table3_physics,
@@ -88,7 +88,6 @@ def _counts(records: list[dict]) -> dict:
 
 def camera_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: bool = True) -> dict[str, dict]:
     """Watched demonstrations keyed ``pool/<expert>/<i>`` (``i < camera_pool``) and ``table/<expert>``."""
-    from lor_sim.experiments.runner import run_units
     from lor_sim.sim.world import asset_hash
 
     keys = []
@@ -98,9 +97,7 @@ def camera_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
         keys += [f"camera/table/{e}" for e in EXPERTS]
     params = (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.perception_fps, settings.camera)
     signature = {"stage": "camera-demonstrations", "params": list(params), "model_hash": asset_hash()}
-    done = run_units(keys, partial(_watch_unit, params), workers=settings.n_workers,
-                     checkpoint=_checkpoint(settings, "camera"), signature=signature, resume=settings.resume,
-                     progress=settings.progress, description="filming and watching")
+    done = _run_stage(settings, keys, partial(_watch_unit, params), "camera", signature, "filming and watching")
     return {k.split("/", 1)[1]: v for k, v in done.items()}
 
 
