@@ -19,7 +19,10 @@ Sections (each also runnable alone from its own script):
   random MDPs of 5-60 states, same answers checked (the ``bench`` extra);
 * ``scale``    -- the runner's units on the local and the Ray executor with 1 and 2 workers,
   throughput as ratios, Ray's start-up apart; per-unit costs of the physics Table 1 and
-  the sizing of Table 1 at 1000 runs per cell (the ``ray`` extra).
+  the sizing of Table 1 at 1000 runs per cell (the ``ray`` extra);
+* ``perception`` -- ``watch`` on a 25 frames/s demonstration video against decoding the same
+  video alone, its real-time factor, and one ``perception-eval`` episode's seconds per
+  primitive projected to 500.
 
 Timings are wall-clock on whatever machine runs this (core count, mujoco version and the
 GL renderer are recorded).  The JSON holds every section's figures; a Markdown table of
@@ -229,6 +232,14 @@ def markdown_table(results: dict) -> str:
         rows.append((f"`lor-sim demo` ({dm['games']} + {dm['games']} games, {dm['frames']} frames)",
                      f"{dm['command_wall_s']:.1f} s", f"physics {dm['physics_share']:.0%}, render "
                      f"{dm['render_share']:.0%}, encode {dm['encode_share']:.0%}", "-"))
+    pe = sec.get("perception", {})
+    if "watch_fps" in pe:
+        rows.append((f"`watch`, {pe['video_frames']} frames of a 25 fps 640x480 video", f"{pe['watch_fps']:.0f} frames/s",
+                     f"{pe['decode_fps']:.0f} frames/s decoding alone", f"{pe['watch_vs_decode']:.2f} "
+                     f"({pe['real_time_factor']:.0f}x real time)"))
+        rows.append((f"`perception-eval`, per primitive at {pe['eval_fps']:g} frames/s",
+                     f"{pe['eval_s_per_primitive']:.2f} s", f"rendering {pe['eval_render_share']:.0%}",
+                     f"{pe['eval_projected_500_s']:.0f} s per 500"))
     for name, value in sec.items():
         if "error" in value or "skipped" in value:
             rows.append((name, value.get("error") or value.get("skipped"), "-", "-"))
@@ -245,7 +256,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--markdown", metavar="PATH", help="also write the Markdown table here")
     parser.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
-    parser.add_argument("--only", nargs="+", default=["table1", "birl", "physics", "render", "demo", "solvers", "scale"],
+    parser.add_argument("--only", nargs="+", default=["table1", "birl", "physics", "render", "demo", "solvers", "scale",
+                                                      "perception"],
                         help="sections to run (default: all)")
     args = parser.parse_args(argv)
     from lor_sim.io import atomic_write_json, atomic_write_text, check_writable

@@ -74,25 +74,42 @@ def test_no_table_in_view_is_unknown_with_the_reason(view):
         assert reading.label is None and reading.reason.startswith("no table in view")
 
 
-def test_an_object_hidden_by_the_arm_is_unknown_not_empty(view, state_frames, camera):
-    """The arm's white forearm held across the left slot, a box behind it: never '(0, b)'."""
+def test_an_object_hidden_by_the_arm_is_unknown_not_empty(view, camera):
+    """The arm held through the grasp's poses in front of a box in the left slot: the reading
+    is right or unknown, never wrong, and unknown where most of the box is hidden (MuJoCo's
+    segmentation says how much)."""
     import mujoco
 
     scene, calibration, table = view
     model, data = scene.physics.model.ptr, scene.physics.data.ptr
+    scene.seed(0)
     scene.arrange("(c, b)")
     saved = scene.get_state()
+    box = next(model.body(f"box_{i}").geomadr[0] for i in (0, 1) if scene.physics.named.data.xpos[f"box_{i}"][2] > 0)
+    segmenter = mujoco.Renderer(model, 480, 640)
+    segmenter.enable_segmentation_rendering()
+
+    def box_pixels():
+        segmenter.update_scene(data, camera="front")
+        seg = segmenter.render()
+        return int(((seg[..., 0] == box) & (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM)).sum())
+
+    whole = box_pixels()
+    joints = [model.jnt_qposadr[model.joint(f"joint{i}").id] for i in range(1, 6)]
     grasp = scene.world.motions["GL"].ctrl
-    readings = []
-    for row in grasp[int(0.2 * len(grasp)):int(0.55 * len(grasp)):4]:
-        data.qpos[[model.jnt_qposadr[model.joint(f"joint{i}").id] for i in range(1, 6)]] = row[:5]
-        mujoco.mj_forward(model, data)
-        readings.append(recognise_state(camera.render(scene.physics), calibration, table))
-    scene.set_state(saved)
-    assert all(r.label in ("(c, b)", None) for r in readings), [r.label for r in readings]
-    assert any(r.label is None for r in readings)  # some poses hide the box: said so
-    hidden = [r for r in readings if r.label is None]
-    assert all(r.reason for r in hidden)
+    seen = []
+    try:
+        for row in grasp[::3]:
+            data.qpos[joints] = row[:5]
+            mujoco.mj_forward(model, data)
+            seen.append((1 - box_pixels() / whole, recognise_state(camera.render(scene.physics), calibration, table)))
+    finally:
+        segmenter.close()
+        scene.set_state(saved)
+    assert all(r.label in ("(c, b)", None) for _, r in seen), [(round(h, 2), r.label) for h, r in seen]
+    mostly_hidden = [r for hidden, r in seen if hidden > 0.6]
+    assert mostly_hidden, "no pose hid the box: the test shows nothing"
+    assert all(r.label is None and r.reason for r in mostly_hidden)
 
 
 def test_a_frame_of_another_size_is_an_error(view, state_frames):
