@@ -35,13 +35,13 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.game.labels import EMPTY_INDEX, N_ACTIONS, N_STATES, STATES, action_index, state_index
+from lor_sim.game.labels import EMPTY_INDEX, N_ACTIONS, N_STATES, action_index, state_index
 
 AXES = {
-    "resolution": [(640, 480), (480, 360), (320, 240), (240, 180), (160, 120)],
-    "noise": [0.0, 6.0, 12.0, 24.0, 40.0],
-    "blur": [0.0, 1.5, 3.0, 5.0, 8.0],
-    "occluder": [0.0, 0.15, 0.3, 0.45, 0.6],
+    "resolution": [(640, 480), (320, 240), (160, 120), (120, 90), (80, 60)],
+    "noise": [0.0, 12.0, 24.0, 40.0, 64.0],
+    "blur": [0.0, 2.0, 4.0, 8.0, 12.0],
+    "occluder": [0.0, 0.2, 0.35, 0.5, 0.65],
     "frame_stride": [1, 2, 3, 4, 6],
 }
 """The levels of each axis; the first is the undegraded camera."""
@@ -100,7 +100,7 @@ def _level_key(axis: str, value) -> str:
 
 def film_unit(params: tuple[dict, str], key: str) -> dict:
     """``film/<expert>``: the expert plays ``steps`` primitives on the robot, filmed."""
-    from lor_sim.experiments.perception_eval import film_episode
+    from lor_sim.experiments.perception_film import film_episode
     from lor_sim.lor.experts import expert_policy
     from lor_sim.sim import RecyclingScene
 
@@ -249,47 +249,96 @@ def _mean_accuracy(level: dict, name: str) -> float | None:
     return sum(values) / sum(totals) if sum(totals) else None
 
 
+def _correlation(a: list[float], b: list[float]) -> float | None:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if len(a) < 3 or a.std() == 0 or b.std() == 0:
+        return None
+    return float(np.corrcoef(a, b)[0, 1])
+
+
+def _losses(level: dict) -> dict[str, float]:
+    """What the camera took from the demonstrations at one level, as shares (0..1)."""
+    experts = [e for e in level["experts"].values() if "states" in e]
+    if not experts:
+        return {"states": 1.0, "actions": 1.0, "steps": 1.0, "wrong": 0.0}
+    share = lambda name: 1 - sum(e[name]["correct"] for e in experts) / max(1, sum(e[name]["n"] for e in experts))
+    steps = 1 - sum(e["demo_steps"] for e in experts) / max(1, sum(e["states"]["n"] - 1 for e in experts))
+    wrong = sum(e[n]["wrong"] for e in experts for n in ("states", "actions"))
+    readings = sum(e[n]["n"] for e in experts for n in ("states", "actions"))
+    return {"states": share("states"), "actions": share("actions"), "steps": max(0.0, steps),
+            "wrong": wrong / max(1, readings)}
+
+
+READS = {"4.1.1": "the path of states only", "4.1.2": "which action was taken in which state",
+         "4.1.3": "the transitions, as a model", "4.1.4": "the transitions with their rewards, replayed in order"}
+"""What each known-task method reads of a demonstration (§4.1)."""
+
+
 def finding(levels: dict[str, dict], truth: dict) -> list[str]:
     """Sentences comparing each method's result at every level with its result from the
-    ground-truth demonstrations, and with the recognition at that level (all from numbers)."""
+    ground-truth demonstrations, and with what the camera lost at that level (all from numbers)."""
     sentences = []
+    count = lambda field: sum(e[n][field] for lv in levels.values() for e in lv["experts"].values() if "states" in e
+                              for n in ("states", "actions"))
+    wrong, unknown, seen = count("wrong"), count("unknown"), count("n")
+    sentences.append(f"Over all levels the watcher gave {wrong} wrong labels ({100 * wrong / max(1, seen):.1f} %) and "
+                     f"{unknown} unknowns ({100 * unknown / max(1, seen):.1f} %) in {seen} readings; unknown steps are "
+                     "left out, so "
+                     + ("a worse camera mostly gives a shorter demonstration rather than a false one."
+                        if wrong * 5 < unknown else "a worse camera gives a demonstration both shorter and partly false."))
+    for axis in dict.fromkeys(k.split("/")[0] for k in levels):
+        keys = [k for k in levels if k.startswith(axis + "/")]
+        broken = next((k for k in keys if _losses(levels[k])["states"] > 0.05 or _losses(levels[k])["actions"] > 0.05),
+                      None)
+        sentences.append(f"{axis}: recognition holds (at most 5 % lost) up to {keys[-1].split('/', 1)[1]}" if broken
+                         is None else f"{axis}: recognition first loses more than 5 % at {broken.split('/', 1)[1]} "
+                         f"({100 * (1 - _losses(levels[broken])['states']):.0f} % of states and "
+                         f"{100 * (1 - _losses(levels[broken])['actions']):.0f} % of actions right).")
     t1 = truth["table1"]
-    worst: dict[str, tuple[float, str]] = {}
+    drops = {m: [] for m in TABLE1_METHODS}
+    losses = {k: _losses(level) for k, level in levels.items()}
     for key, level in levels.items():
-        for method, cells in level["learning"]["table1"].items():
-            for expert, cell in cells.items():
-                drop = t1[method][expert]["mean"] - cell["mean"]
-                if method not in worst or drop > worst[method][0]:
-                    worst[method] = (drop, f"{key} ({expert})")
-    for method in TABLE1_METHODS:
-        drop, where = worst[method]
-        sentences.append(f"Method {method} loses at most {100 * drop:.1f} points of Table 1's goal fraction "
-                         f"(at {where}; {100 * t1[method]['optimal']['mean']:.1f} % from the true optimal "
-                         f"demonstration).")
-    graceful = min(TABLE1_METHODS, key=lambda m: worst[m][0])
-    fragile = max(TABLE1_METHODS, key=lambda m: worst[m][0])
-    sentences.append(f"Of the known-task methods, {graceful} degrades most gracefully and {fragile} least.")
+        for m in TABLE1_METHODS:
+            cells = level["learning"]["table1"][m]
+            drops[m].append(np.mean([t1[m][e]["mean"] - cells[e]["mean"] for e in cells]))
+    mean_drop = {m: float(np.mean(d)) for m, d in drops.items()}
+    for m in TABLE1_METHODS:
+        worst = int(np.argmax(drops[m]))
+        r = {name: _correlation(drops[m], [losses[k][name] for k in levels])
+             for name in ("states", "actions", "steps", "wrong")}
+        best = max((n for n in r if r[n] is not None), key=lambda n: r[n], default=None)
+        what = {"states": "states lost", "actions": "actions lost", "steps": "steps left out",
+                "wrong": "wrong labels"}
+        why = (f"; its losses follow the {what[best]} most closely (r = {r[best]:.2f} across levels; states lost "
+               f"{_r(r['states'])}, actions lost {_r(r['actions'])}, steps left out {_r(r['steps'])}, wrong labels "
+               f"{_r(r['wrong'])})" if best else "")
+        sentences.append(f"Method {m} reads {READS[m]}: {100 * mean_drop[m]:.1f} points of Table 1's goal fraction "
+                         f"lost on average over the levels, at most {100 * drops[m][worst]:.1f} (at "
+                         f"{list(levels)[worst]}){why}.")
+    order = sorted(TABLE1_METHODS, key=lambda m: mean_drop[m])
+    sentences.append(f"Of the known-task methods {order[0]} degrades most gracefully and {order[-1]} least; with "
+                     "no demonstration left every one of them falls back to pure RL.")
     for name, table in (("Method 4.2.1 (Table 2)", "table2"), ("Method 4.2.2 (Table 3)", "table3")):
         base = truth[table]
-        rows = []
-        for key, level in levels.items():
-            for column, value in level["learning"][table].items():
-                if value is None:
-                    rows.append((float("inf"), key, column, value))
-                elif base.get(column) is not None and value > base[column]:
-                    rows.append((value - base[column], key, column, value))
-        if not rows:
-            sentences.append(f"{name} keeps its ground-truth number of non-optimal states at every level.")
-        else:
-            rows.sort(reverse=True)
-            delta, key, column, value = rows[0]
-            level = levels[key]
-            sa, aa = _mean_accuracy(level, "states"), _mean_accuracy(level, "actions")
-            what = "no demonstration left" if value is None else f"{value} non-optimal states"
-            sentences.append(f"{name} is worst at {key} ({column}: {what}, against {base[column]} from the truth), "
-                             f"where {_fmt_pct(sa)} of states and {_fmt_pct(aa)} of actions are recognised; it "
-                             f"errs at {sum(1 for r in rows)} of the levels and columns.")
+        empty = sum(1 for lv in levels.values() for v in lv["learning"][table].values() if v is None)
+        worse = [(v - base[c], k, c, v) for k, lv in levels.items() for c, v in lv["learning"][table].items()
+                 if v is not None and base.get(c) is not None and v > base[c]]
+        cells = sum(len(lv["learning"][table]) for lv in levels.values())
+        if not worse:
+            sentences.append(f"{name} learns a policy as good as from the truth in every cell where a demonstration "
+                             f"is left ({empty} of {cells} cells have none).")
+            continue
+        delta, key, column, value = max(worse)
+        sa, aa = 1 - losses[key]["states"], 1 - losses[key]["actions"]
+        sentences.append(f"{name} is worse than from the truth in {len(worse)} of {cells} cells ({empty} have no "
+                         f"demonstration left); worst at {key} ({column}: {value} non-optimal states against "
+                         f"{base[column]}), where {100 * sa:.0f} % of states and {100 * aa:.0f} % of actions are "
+                         f"recognised and {100 * losses[key]['steps']:.0f} % of the steps are left out.")
     return sentences
+
+
+def _r(value) -> str:
+    return "-" if value is None else f"{value:.2f}"
 
 
 def _fmt_pct(value) -> str:
@@ -374,8 +423,7 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
                        checkpoint=out_dir / "partial_sweep_levels.json", signature=base, resume=resume,
                        progress=progress, description="perception-sweep", executor=executor, ray_address=ray_address)
     truth = {"learning": learn_from({e: _truth_record(f) for e, f in films.items()}, settings)}
-    summary = {"settings": settings.to_dict(), "films": {e: {k: f[k] for k in ("video", "fps", "frames", "render_s")}
-                                                         for e, f in films.items()},
+    summary = {"settings": settings.to_dict(), "films": films,
                "truth": truth, "levels": levels}
     summary["finding"] = finding(levels, truth["learning"])
     summary["figure"] = str(plot_sweep(summary, png))

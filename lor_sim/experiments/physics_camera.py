@@ -44,7 +44,8 @@ PERCEPTION_FPS = 4.0
 
 def _watch_unit(params: tuple, key: str) -> dict:
     """``camera/pool/<expert>/<i>`` or ``camera/table/<expert>``: replay, film, watch."""
-    from lor_sim.experiments.perception_eval import _score, film_episode
+    from lor_sim.experiments.perception_eval import _score
+    from lor_sim.experiments.perception_film import film_episode
     from lor_sim.experiments.physics_tables import TABLE_DEMO_SEED
     from lor_sim.experiments.watching import demonstration_from_watch, scene_view
     from lor_sim.lor.experts import expert_policy

@@ -39,7 +39,7 @@ import numpy as np
 
 from lor_sim.perception.geometry import SLOT_NAMES, CameraCalibration, TableDescription
 from lor_sim.perception.segment import changed_share
-from lor_sim.perception.state import name_colours, table_view
+from lor_sim.perception.state import denoise, name_colours, table_view
 
 WORK_WIDTH = 320
 WORK_HEIGHT = 0.20
@@ -194,7 +194,8 @@ def prepare(frame: np.ndarray, view: HandView) -> tuple[np.ndarray, np.ndarray]:
     """A frame at the working size, as RGB and as HSV."""
     if frame.shape[1] != view.size[0]:
         frame = cv2.resize(frame, view.size, interpolation=cv2.INTER_AREA)
-    return frame, cv2.cvtColor(frame, cv2.COLOR_RGB2HSV)
+    smooth = denoise(frame, view.calibration.width)
+    return frame, cv2.cvtColor(smooth, cv2.COLOR_RGB2HSV)
 
 
 def observe_hand(prepared: tuple[np.ndarray, np.ndarray], back: Background, view: HandView,

@@ -10,7 +10,8 @@ game) changes almost none of them.
 :func:`away_score` is that share: the frame and the rest reference are shrunk to
 ``SMALL_WIDTH`` pixels wide, and a pixel outside the projected hull of the table and the
 space its objects fill (:func:`table_volume`) counts as changed when a colour channel
-differs by more than ``CHANGE_LEVEL``.
+differs by more than ``CHANGE_LEVEL`` -- or, in a noisy video, by more than five times the
+noise the watcher measures between its first two frames (:func:`change_level`).
 :class:`MotionSegmenter` turns the scores into rest intervals and motions: a motion starts
 when the score exceeds ``AWAY_LEVEL`` and ends when it falls back below it; motions shorter
 than ``MIN_MOTION_S`` are blips (compression, a falling object) and count as rest.  While
@@ -29,7 +30,9 @@ from lor_sim.perception.geometry import CameraCalibration, TableDescription
 
 SMALL_WIDTH = 160
 CHANGE_LEVEL = 20
-"""Largest per-channel difference (0..255) that still counts as the same pixel."""
+"""Largest per-channel difference (0..255) that still counts as the same pixel ..."""
+NOISE_FACTOR = 5.0
+"""... or this many times the noise of a video that is noisier (:func:`change_level`)."""
 AWAY_LEVEL = 0.03
 """Share of the pixels outside the table that must change for the arm to be away from home."""
 HOME_LEVEL = 0.006
@@ -78,9 +81,18 @@ def changed_share(a: np.ndarray, b: np.ndarray, region: np.ndarray, level: int =
     return float(cv2.countNonZero(changed_pixels(a, b, level) & region.view(np.uint8)) / total)
 
 
-def away_score(small: np.ndarray, reference: np.ndarray, outside: np.ndarray) -> float:
-    """Share of the outside-table pixels of ``small`` that differ from ``reference``."""
-    return changed_share(small, reference, outside)
+def away_score(small: np.ndarray, reference: np.ndarray, outside: np.ndarray, level: int = CHANGE_LEVEL) -> float:
+    """Share of the outside-table pixels of ``small`` that differ from ``reference`` by more than ``level``."""
+    return changed_share(small, reference, outside, level)
+
+
+def change_level(a: np.ndarray, b: np.ndarray) -> int:
+    """The change level for a video whose two frames ``a`` and ``b`` (shrunk) show the same
+    scene: ``CHANGE_LEVEL``, or ``NOISE_FACTOR`` times the frames' noise if that is larger
+    (the noise's standard deviation from the median absolute difference, robustly)."""
+    difference = cv2.absdiff(a, b)
+    sigma = 1.4826 * float(np.median(difference)) if difference.size else 0.0
+    return int(max(CHANGE_LEVEL, round(NOISE_FACTOR * sigma)))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -120,5 +132,5 @@ class MotionSegmenter:
         return self.index - self.start < self.min_frames
 
 
-__all__ = ["changed_pixels", "changed_share", "table_volume", "AWAY_LEVEL", "HOME_LEVEL", "Motion", "MotionSegmenter", "away_score", "outside_table_mask", "shrink",
+__all__ = ["change_level", "changed_pixels", "changed_share", "table_volume", "AWAY_LEVEL", "HOME_LEVEL", "Motion", "MotionSegmenter", "away_score", "outside_table_mask", "shrink",
            "small_size"]

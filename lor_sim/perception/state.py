@@ -43,6 +43,8 @@ from lor_sim.perception.colour import MIN_VALUE, apply_gains, hsv_of, white_bala
 from lor_sim.perception.geometry import SLOT_NAMES, CameraCalibration, ObjectModel, TableDescription
 
 MIN_CONFIDENCE = 0.5
+DENOISE_SIGMA = 1.0
+"""Pixels (at 640 wide) of the Gaussian every frame is smoothed with before colours are named."""
 HUE_SCALE = 10.0
 """Hue difference (OpenCV units of 2 degrees) that counts as distance 1 when naming colours."""
 MIN_SATURATION = 0.22
@@ -297,7 +299,7 @@ def name_colours(frame: np.ndarray, calibration: CameraCalibration, table: Table
     calibration.check_frame(frame.shape)
     view = table_view(calibration, table)
     x0, y0, x1, y1 = view.roi
-    crop = frame[y0:y1, x0:x1]
+    crop = denoise(frame[y0:y1, x0:x1], calibration.width)
     hsv = cv2.cvtColor(crop, cv2.COLOR_RGB2HSV)
     surface = view.table_mask & surface_like(hsv, table.surface_rgb)
     polygon = int(view.table_mask.sum())
@@ -313,6 +315,14 @@ def name_colours(frame: np.ndarray, calibration: CameraCalibration, table: Table
     recovered = (raw >= 0) & (raw < view.n_objects) & ((named < 0) | (named >= view.n_objects))
     named[recovered] = raw[recovered]
     return NamedPixels(named, hsv, surface, fraction, tuple(float(g) for g in gains))
+
+
+def denoise(image: np.ndarray, frame_width: int) -> np.ndarray:
+    """``image`` smoothed by a Gaussian of ``DENOISE_SIGMA`` pixels (at 640 wide, in
+    proportion otherwise): colours are named from a region's pixels, not from single noisy
+    ones.  Objects are tens of pixels across, so this takes nothing from them."""
+    sigma = DENOISE_SIGMA * frame_width / 640
+    return cv2.GaussianBlur(image, (0, 0), sigma) if sigma >= 0.4 else image
 
 
 def named_pixels(frame: np.ndarray, calibration: CameraCalibration, table: TableDescription,
@@ -433,5 +443,5 @@ def _read_slot(slot: str, detections: list[Detection], hiding: np.ndarray, view:
     return SlotReading(slot, "0", 1.0 - 0.5 * hidden / OCCLUDED_FRACTION, hidden_fraction=hidden)
 
 
-__all__ = ["Detection", "MIN_CONFIDENCE", "NamedPixels", "SlotReading", "StateReading", "TableView", "expected_area",
+__all__ = ["Detection", "MIN_CONFIDENCE", "denoise", "NamedPixels", "SlotReading", "StateReading", "TableView", "expected_area",
            "name_colours", "named_pixels", "occluders", "recognise_state", "table_view"]

@@ -102,6 +102,7 @@ class Watcher:
         self.nominal, self.table, self.fps = calibration, table, float(fps)
         self.min_state, self.min_action, self.register = min_state_confidence, min_action_confidence, register
         self.segmenter = S.MotionSegmenter(fps)
+        self.level = S.CHANGE_LEVEL
         self.index = -1
         self.states: list[StateReading] = []
         self.actions: list[A.ActionReading] = []
@@ -144,7 +145,9 @@ class Watcher:
             self.nominal.check_frame(frame.shape, f"frame {self.index}")
         t0 = time.perf_counter()
         small = S.shrink(frame, self.calibration)
-        score = S.away_score(small, self.reference, self.outside)
+        if self.index == 1:  # the first two frames show the scene at rest: their difference is noise
+            self.level = S.change_level(small, self.reference)
+        score = S.away_score(small, self.reference, self.outside, self.level)
         event = self.segmenter.step(score)
         self.seconds["segment"] += time.perf_counter() - t0
         if event == "start":
@@ -159,7 +162,8 @@ class Watcher:
         else:  # at rest: the frame to read the state from, and perhaps the new reference
             self._previous_rest, self._last_rest = self._last_rest, frame
             self._previous_index, self._last_index = self._last_index, self.index
-            if self._previous_small is not None and S.away_score(small, self._previous_small, self.outside) < S.HOME_LEVEL:
+            if (self._previous_small is not None
+                    and S.away_score(small, self._previous_small, self.outside, self.level) < S.HOME_LEVEL):
                 self.reference = small  # nothing outside the table moves: the scene at rest
         self._previous_small = small
 
@@ -202,7 +206,7 @@ class Watcher:
 
     def _changed_on_table(self, a: np.ndarray, b: np.ndarray) -> bool:
         small_a, small_b = S.shrink(a, self.calibration), S.shrink(b, self.calibration)
-        return S.changed_share(small_a, small_b, self.slots_small) > STILL_LEVEL
+        return S.changed_share(small_a, small_b, self.slots_small, self.level) > STILL_LEVEL
 
     # -- the end -----------------------------------------------------------------
     def finish(self) -> WatchResult:

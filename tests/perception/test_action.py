@@ -1,6 +1,5 @@
 """Action recognition on rendered primitives with known ground truth (pixels only)."""
 
-import numpy as np
 import pytest
 
 from lor_sim.perception.action import ActionReading, recognise_action
