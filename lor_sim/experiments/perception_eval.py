@@ -268,7 +268,8 @@ def summarise(settings: EvalSettings, units: dict[str, dict], wall_s: float) -> 
             seconds[k] = seconds.get(k, 0.0) + v
     frames = sum(u["frames"] for u in units.values())
     residuals = [u["registration"]["residual_px"] for u in units.values()]
-    worst = sorted((p for u in units.values() for p in u["worst"]))[: settings.worst_cases]
+    worst = sorted((p for u in units.values() for p in u["worst"]), key=lambda p: ("_probe_" in p, p))
+    worst = worst[: settings.worst_cases]  # readings of the episodes first, then the probes
     return {
         "settings": settings.to_dict(),
         "states": {**_accuracy(states), "confusion": confusion(states, STATES)},

@@ -188,6 +188,16 @@ def learn_from(records: dict[str, dict], settings: SweepSettings) -> dict:
     return {"table1": table1, "table2": table2, "table3": table3}
 
 
+def pure_rl(settings: SweepSettings) -> float:
+    """Table 1's pure RL (no demonstration) on the same runs: what every method falls back to."""
+    from lor_sim.experiments.known_task import learn_batch, run_streams
+    from lor_sim.mdp.qlearning import QLearningConfig
+
+    config = QLearningConfig(steps=200, gamma=GAMMA)
+    run = learn_batch("pure-rl", None, run_streams(settings.seed, range(settings.runs), config.steps, 1), config)
+    return float(np.mean(run.goal_visits / config.steps))
+
+
 def _recognition(film: dict, result) -> dict:
     from lor_sim.experiments.perception_eval import _score
 
@@ -274,9 +284,10 @@ READS = {"4.1.1": "the path of states only", "4.1.2": "which action was taken in
 """What each known-task method reads of a demonstration (§4.1)."""
 
 
-def finding(levels: dict[str, dict], truth: dict) -> list[str]:
+def finding(levels: dict[str, dict], truth: dict, pure: float) -> list[str]:
     """Sentences comparing each method's result at every level with its result from the
-    ground-truth demonstrations, and with what the camera lost at that level (all from numbers)."""
+    ground-truth demonstrations, with pure RL's ``pure`` (no demonstration), and with what the
+    camera lost at that level (all from numbers)."""
     sentences = []
     count = lambda field: sum(e[n][field] for lv in levels.values() for e in lv["experts"].values() if "states" in e
                               for n in ("states", "actions"))
@@ -316,8 +327,20 @@ def finding(levels: dict[str, dict], truth: dict) -> list[str]:
                          f"lost on average over the levels, at most {100 * drops[m][worst]:.1f} (at "
                          f"{list(levels)[worst]}){why}.")
     order = sorted(TABLE1_METHODS, key=lambda m: mean_drop[m])
-    sentences.append(f"Of the known-task methods {order[0]} degrades most gracefully and {order[-1]} least; with "
-                     "no demonstration left every one of them falls back to pure RL.")
+    below = {m: [k for k, lv in levels.items() if np.mean([c["mean"] for c in lv["learning"]["table1"][m].values()])
+                 < pure - 0.005] for m in TABLE1_METHODS}
+    lowest = {m: min(b, key=lambda k: np.mean([c["mean"] for c in levels[k]["learning"]["table1"][m].values()]))
+              for m, b in below.items() if b}
+    text = (f"Of the known-task methods {order[0]} degrades most gracefully and {order[-1]} least.  With no "
+            f"demonstration left every one of them falls back to pure RL ({100 * pure:.1f} %)")
+    if lowest:
+        text += ("; " + "; ".join(f"{m} falls below it at {len(below[m])} level{'s' if len(below[m]) > 1 else ''} "
+                                  f"(lowest at {k})" for m, k in lowest.items())
+                 + ": a step left out costs a method only part of its head start, a misread step is believed and "
+                   "can cost more than no demonstration at all.")
+    else:
+        text += ", and none falls below it."
+    sentences.append(text)
     for name, table in (("Method 4.2.1 (Table 2)", "table2"), ("Method 4.2.2 (Table 3)", "table3")):
         base = truth[table]
         empty = sum(1 for lv in levels.values() for v in lv["learning"][table].values() if v is None)
@@ -422,10 +445,10 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
     levels = run_units(keys, partial(level_unit, (settings.to_dict(), films)), workers=workers,
                        checkpoint=out_dir / "partial_sweep_levels.json", signature=base, resume=resume,
                        progress=progress, description="perception-sweep", executor=executor, ray_address=ray_address)
-    truth = {"learning": learn_from({e: _truth_record(f) for e, f in films.items()}, settings)}
-    summary = {"settings": settings.to_dict(), "films": films,
-               "truth": truth, "levels": levels}
-    summary["finding"] = finding(levels, truth["learning"])
+    truth = {"learning": learn_from({e: _truth_record(f) for e, f in films.items()}, settings),
+             "pure_rl": pure_rl(settings)}
+    summary = {"settings": settings.to_dict(), "films": films, "truth": truth, "levels": levels}
+    summary["finding"] = finding(levels, truth["learning"], truth["pure_rl"])
     summary["figure"] = str(plot_sweep(summary, png))
     summary["wall_s"] = time.perf_counter() - t0
     summary = json.loads(json.dumps(summary, default=_json_default))

@@ -17,14 +17,23 @@ and placed on the table with the calibration.
 * **The container**: the share of the image over the container that differs from the rest
   frame (the arm carrying a grasp there).
 
-:func:`classify` reads the motion from those observations, in the task's terms: a *touch*
-lowers the hand onto an object from above and never comes down to the surface (its lowest
-fingertip height stays above the top of the smallest object); a *kick* sweeps the closed
-hand along the surface through the slot; a *grasp* comes down to the surface with the
-gripper open and carries what it holds to the container.  The slot is the one nearest
-the fingertips at their lowest.  The confidence is the smallest of the margins (each scaled
-into 0..1) by which the observations clear these decisions; below ``min_confidence``, or
-when the hand was never seen, the action is unknown, with the reason.
+:func:`classify` reads the motion from its features (:func:`motion_features`), in the
+task's terms:
+
+* a *grasp* carries what it holds to the container before the arm comes home, so its motion
+  lasts long: at least ``LONG_MOTION_S`` (touches and kicks return at once, in about half);
+* a *touch* lowers the hand onto an object from above and stops there, above the surface
+  (lowest fingertips higher than ``LOW_LEVEL``), over the slot's centre; a *kick* comes down
+  to the surface beside the slot (``KICK_OFFSET`` or more to its right) and sweeps leftwards
+  through it.  The two cues add into one score, each clipped so that neither alone can
+  overrule a clear reading of the other;
+* the slot is the one nearest the fingertips at their lowest -- for a kick, nearest the
+  point ``KICK_APPROACH`` left of where the hand came down.
+
+The confidence is the smaller of the verb's and the slot's margins (each scaled into 0..1);
+below ``min_confidence``, or when the hand was never seen, the action is unknown, with the
+reason.  The gripper's opening and the container's change are measured and reported as
+evidence, not voted on: in the front camera the motion's length and the hand's path decide.
 """
 
 from __future__ import annotations

@@ -3,8 +3,9 @@
 :func:`recognise_state` finds the objects by colour, shape and size and places them on
 the table with the calibration, then fills the two slots:
 
-1. **The table.**  The table top's corners are projected with the calibration; within that
-   polygon the pixels of the playing surface's colour are found.  If too few are (the
+1. **The table.**  The frame is smoothed a little (:func:`denoise`: colours are read from
+   regions, not single noisy pixels).  The table top's corners are projected with the
+   calibration; within that polygon the pixels of the playing surface's colour are found.  If too few are (the
    camera sees no table), the reading is unknown.  Their median colour white-balances the
    frame (:mod:`lor_sim.perception.colour`); a pixel that takes an object's colour before or
    after the balance is named after that object (a clipped or mixed light fools one of the two).
@@ -16,8 +17,10 @@ the table with the calibration, then fills the two slots:
    A blob's centroid is cast onto the plane of that kind's centre (the slot's surface plus
    the object's half height), which gives its table position; the area its kind would
    have there (the sphere's disc, the cube's hull, from the calibration) is its expected
-   size.  Blobs far smaller than an object are ignored; a blob much larger than expected,
-   or one resting on the table in no slot, makes the reading unknown.
+   size.  Blobs below 6 % of an object are noise; one between that and 20 %, in a
+   slot, is a fragment that makes the slot unknown (an object half hidden or badly lit is
+   never read as nothing); a blob much larger than expected, or one resting on the table
+   in no slot, makes the reading unknown.
 4. **Slots.**  A slot holds the kind whose blobs lie within ``slot_radius`` of its centre;
    two kinds in one slot make the reading unknown.  A slot with no object is empty only
    if it is seen: when something in front of the table (:func:`occluders`: the arm) covers
