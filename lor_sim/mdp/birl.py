@@ -18,6 +18,15 @@ PolicyWalk (R&A, Fig. 3) is a Metropolis chain on the grid that carries the poli
 ``Q^pi``, a linear function of the reward, and policy iteration is re-run (warm-started
 from ``pi``) only when ``pi`` is no longer greedy.  See :func:`policy_walk`.
 
+The reward is a state reward ``r[x]`` (the paper's, ``reward="state"``) or, with
+``reward="state-action"``, a reward ``R[x, a]`` on the same grid per pair: §6's
+*action level*.  A state reward cannot tell apart two actions with the same effect
+(in the recycling game's ``(B, B)`` both touches clear the table, so
+``Q*(x, TL; r) = Q*(x, TR; r)`` for every ``r[x]``); ``R[x, a]`` can.  Everything
+below -- the posterior, the grid, the kernel, PolicyWalk -- is the same with the
+``n x n_actions`` coordinates of ``R`` in place of the ``n`` of ``r`` (flattened in C
+order, coordinate ``x * n_actions + a``).
+
 Notes for a reader of the results:
 
 * the reward is identified only in part: adding a constant to ``r`` or scaling it
@@ -45,8 +54,12 @@ from lor_sim.mdp.solvers import (
     greedy_policy,
     policy_evaluation,
     policy_iteration,
+    policy_matrix,
     validate_model,
 )
+
+REWARD_KINDS = ("state", "state-action")
+"""What the reward depends on: ``r[x]`` (the paper's) or ``R[x, a]`` (§6's action level)."""
 
 GREEDY_TOLERANCE = 1e-9
 """``pi`` counts as greedy for ``Q`` while no action beats ``pi(x)`` by more than this,
@@ -54,8 +67,15 @@ GREEDY_TOLERANCE = 1e-9
 trigger a re-solve; the same tolerance is policy iteration's improvement threshold."""
 
 LogPrior = Callable[[np.ndarray], float]
-"""``log_prior(r) -> float``: the log prior density of a reward ``r[x]`` up to a
-constant; ``-inf`` marks rewards outside its support."""
+"""``log_prior(r) -> float``: the log prior density of a reward (``r[x]`` or ``R[x, a]``)
+up to a constant; ``-inf`` marks rewards outside its support."""
+
+
+def reward_shape(reward: str, n_states: int, n_actions: int) -> tuple[int, ...]:
+    """``(n_states,)`` for a state reward, ``(n_states, n_actions)`` for a state-action one."""
+    if reward not in REWARD_KINDS:
+        raise ValueError(f"unknown reward kind {reward!r}; expected one of {', '.join(REWARD_KINDS)}")
+    return (n_states,) if reward == "state" else (n_states, n_actions)
 
 
 # --------------------------------------------------------------------------- likelihood
@@ -114,7 +134,10 @@ def log_posterior(
     actions: np.ndarray,
     log_prior: LogPrior | None = None,
 ) -> float:
-    """Unnormalised ``log P(r | D)`` (R&A eq. (4)), solving ``Q*(.; r)`` from scratch."""
+    """Unnormalised ``log P(r | D)`` (R&A eq. (4)), solving ``Q*(.; r)`` from scratch.
+
+    ``r`` is ``r[x]`` or ``R[x, a]`` (:func:`~lor_sim.mdp.solvers.policy_iteration` takes both).
+    """
     Q = policy_iteration(P, r, gamma, atol=GREEDY_TOLERANCE).Q
     prior = 0.0 if log_prior is None else float(log_prior(np.asarray(r, dtype=float)))
     return log_likelihood(Q, states, actions, alpha) + prior
@@ -151,24 +174,28 @@ def enumerate_posterior(
     delta: float,
     log_prior: LogPrior | None = None,
     max_points: int = 200_000,
+    reward: str = "state",
 ) -> tuple[np.ndarray, np.ndarray]:
     """The exact posterior on the whole grid, for MDPs small enough to enumerate.
 
-    Returns ``(rewards[g, x], log_post[g])``: every grid point ``g`` in C order of
-    the index array ``k[x]`` (``g = np.ravel_multi_index(k, (L,) * n)`` with
-    ``r = levels[k]``, ``L = len(reward_levels(r_max, delta))``) and its *normalised*
-    log posterior.  Raises ``ValueError`` when the grid has more than ``max_points``.
+    Returns ``(rewards[g, ...], log_post[g])``: every grid point ``g`` in C order of
+    the index array ``k`` over the ``n`` reward coordinates (``g =
+    np.ravel_multi_index(k, (L,) * n)`` with ``r = levels[k]``, ``L =
+    len(reward_levels(r_max, delta))``; ``rewards[g]`` has :func:`reward_shape`) and
+    its *normalised* log posterior.  Raises ``ValueError`` when the grid has more
+    than ``max_points``.
     """
     P = _validated_model(P, gamma)
     levels = reward_levels(r_max, delta)
-    n_states = P.shape[1]
-    n_points = len(levels) ** n_states
+    shape = reward_shape(reward, P.shape[1], P.shape[0])
+    n_coords = int(np.prod(shape))
+    n_points = len(levels) ** n_coords
     if n_points > max_points:
         raise ValueError(
-            f"the grid has {len(levels)}^{n_states} = {n_points} points, more than "
+            f"the grid has {len(levels)}^{n_coords} = {n_points} points, more than "
             f"max_points ({max_points}); use policy_walk to sample it"
         )
-    rewards = np.array(list(product(levels, repeat=n_states)))
+    rewards = np.array(list(product(levels, repeat=n_coords))).reshape((n_points,) + shape)
     log_post = np.array(
         [log_posterior(P, r, gamma, alpha, states, actions, log_prior) for r in rewards]
     )
@@ -219,15 +246,16 @@ def policywalk_kernel(log_post_grid: np.ndarray) -> np.ndarray:
 class BIRLResult:
     """What :func:`policy_walk` returns (Method 4.2.2).
 
-    ``map_reward[x]`` is the paper's "most likely reward": the highest-posterior grid
+    ``map_reward`` (``[x]``, or ``[x, a]`` when ``reward == "state-action"``) is the
+    paper's "most likely reward": the highest-posterior grid
     point the chain visited (the first one, on ties).  ``mean_reward[x]`` is the
-    average of ``chain[burn_in:]``.  ``map_policy`` / ``mean_policy`` are greedy for
+    average of ``chain[burn_in:]`` (same shape).  ``map_policy`` / ``mean_policy`` are greedy for
     ``map_Q`` / ``mean_Q``, the optimal Q-functions of those rewards (ties to the
     lowest action index): the learnt policy is optimal for the chosen estimate.
     ``map_log_likelihood`` / ``mean_log_likelihood`` are :func:`log_likelihood` of the
     demonstration under them, the imitation metric of §4.4.
 
-    ``chain[t, x]`` is the reward after step ``t`` and ``log_posterior_trace[t]`` its
+    ``chain[t, ...]`` is the reward after step ``t`` and ``log_posterior_trace[t]`` its
     unnormalised log posterior (both of length ``n_steps``; the initial reward is not
     included).  ``acceptance_rate`` counts proposals off the grid as rejected.
     ``n_policy_iterations`` is how many times policy iteration was run during the
@@ -250,6 +278,7 @@ class BIRLResult:
     n_policy_iterations: int
     reward_levels: np.ndarray
     alpha: float
+    reward: str = "state"
 
 
 def policy_walk(
@@ -267,19 +296,21 @@ def policy_walk(
     r0: np.ndarray | None = None,
     log_prior: LogPrior | None = None,
     warm_start: bool = True,
+    reward: str = "state",
 ) -> BIRLResult:
     """Sample the BIRL posterior over rewards by PolicyWalk (R&A, Fig. 3; Method 4.2.2).
 
     ``P[a, x, y]`` is the model (known, or estimated: see :func:`birl_from_transitions`),
     ``states[i]``, ``actions[i]`` the demonstrated pairs ``(x_i, a_i)``, ``alpha > 0``
-    the confidence of §4.4.  Rewards live on ``reward_levels(r_max, delta)`` per state;
-    the chain starts at ``r0`` (default: all zeros, the grid's centre) and the prior is
-    ``log_prior`` (default: uniform on the grid).
+    the confidence of §4.4.  ``reward`` is ``"state"`` (``r[x]``, the paper's) or
+    ``"state-action"`` (``R[x, a]``, §6's action level); each of its ``n`` coordinates
+    lives on ``reward_levels(r_max, delta)``; the chain starts at ``r0`` (default: all
+    zeros, the grid's centre) and the prior is ``log_prior`` (default: uniform on the grid).
 
     One step, from reward ``r`` with ``pi`` optimal for it:
 
-    1. pick a state ``x`` and a sign uniformly (``2 n`` moves) and propose
-       ``r' = r +- delta e_x``; a proposal off the grid is a rejected move (the chain
+    1. pick a coordinate ``i`` and a sign uniformly (``2 n`` moves) and propose
+       ``r' = r +- delta e_i``; a proposal off the grid is a rejected move (the chain
        stays), which keeps the proposal symmetric and detailed balance exact;
     2. ``Q^pi(.; r')`` by policy evaluation; if ``pi`` is no longer greedy for it (up to
        :data:`GREEDY_TOLERANCE`), re-run policy iteration from ``pi`` to get ``pi'`` and
@@ -287,7 +318,7 @@ def policy_walk(
     3. accept with probability ``min(1, P(r' | D) / P(r | D))``, in log space.
 
     ``Q^pi`` is linear in the reward, ``Q^pi(.; r) = r @ L_pi`` with
-    ``L_pi[y, x, a] = Q^pi(x, a; e_y)``; ``L_pi`` is built once per policy and cached,
+    ``L_pi[i, (x, a)] = Q^pi(x, a; e_i)``; ``L_pi`` is built once per policy and cached,
     and ``Q`` is recomputed from ``r'`` at every step (no incremental drift).  With
     ``warm_start=False`` every step instead solves ``r'`` from scratch by policy
     iteration from the all-zeros policy; the chain is the same up to round-off.
@@ -299,22 +330,24 @@ def policy_walk(
     """
     P = _validated_model(P, gamma)
     n_actions, n_states, _ = P.shape
+    shape = reward_shape(reward, n_states, n_actions)
     _validate_alpha(alpha)
     counts = demonstration_counts(states, actions, n_states, n_actions)
     levels = reward_levels(r_max, delta)
     n_steps, burn_in = _validate_steps(n_steps, burn_in)
-    k0 = _initial_indices(r0, levels, n_states)
+    k0 = _initial_indices(r0, levels, shape)
     if not isinstance(rng, np.random.Generator):
         raise ValueError(
             f"rng must be a numpy Generator (np.random.default_rng(seed)), got {rng!r}"
         )
 
     def log_post(Q: np.ndarray, r: np.ndarray) -> float:
-        prior = 0.0 if log_prior is None else float(log_prior(r))
+        prior = 0.0 if log_prior is None else float(log_prior(r.reshape(shape)))
         return log_likelihood_from_counts(Q, counts, float(alpha)) + prior
 
-    draws = _random_draws(rng, n_states, n_steps)
-    chain, trace, n_accepted, n_solves = _walk(P, gamma, levels, k0, draws, log_post, warm_start)
+    draws = _random_draws(rng, k0.size, n_steps)
+    chain, trace, n_accepted, n_solves = _walk(P, gamma, levels, k0, draws, log_post, warm_start, shape)
+    chain = chain.reshape((n_steps,) + shape)
 
     best = int(np.argmax(trace))
     map_reward = chain[best].copy()
@@ -338,6 +371,7 @@ def policy_walk(
         n_policy_iterations=n_solves,
         reward_levels=levels,
         alpha=float(alpha),
+        reward=reward,
     )
 
 
@@ -349,14 +383,17 @@ def _walk(
     draws: tuple[np.ndarray, np.ndarray, np.ndarray],
     log_post: Callable[[np.ndarray, np.ndarray], float],
     warm_start: bool,
+    shape: tuple[int, ...],
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """The PolicyWalk loop of :func:`policy_walk` from grid indices ``k0[x]``.
+    """The PolicyWalk loop of :func:`policy_walk` from flat grid indices ``k0[i]``;
+    ``shape`` is the reward's (:func:`reward_shape`).
 
-    Returns ``(chain[t, x], log_posterior_trace[t], n_accepted, n_policy_iterations)``.
+    Returns ``(chain[t, i], log_posterior_trace[t], n_accepted, n_policy_iterations)``.
     """
     n_actions, n_states, _ = P.shape
     coords, signs, log_u = draws
     operators: dict[bytes, np.ndarray] = {}
+    build = _q_operator if len(shape) == 1 else _state_action_q_operator
 
     def q_of(policy: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``Q^pi(x, a; r)`` through the cached linear operator of ``pi``."""
@@ -364,13 +401,16 @@ def _walk(
         if key not in operators:
             if len(operators) >= 4096:
                 operators.clear()
-            operators[key] = _q_operator(P, gamma, policy)
+            operators[key] = build(P, gamma, policy)
         return (r @ operators[key]).reshape(n_states, n_actions)
+
+    def solved(r: np.ndarray, policy0: np.ndarray | None = None):
+        return policy_iteration(P, r.reshape(shape), gamma, policy0=policy0, atol=GREEDY_TOLERANCE)
 
     all_states = np.arange(n_states)
     k = k0.copy()
     r = levels[k]
-    solve = policy_iteration(P, r, gamma, atol=GREEDY_TOLERANCE)
+    solve = solved(r)
     policy = solve.policy
     lp = log_post(q_of(policy, r) if warm_start else solve.Q, r)
     if not np.isfinite(lp):
@@ -379,7 +419,7 @@ def _walk(
             "start it inside the prior's support"
         )
 
-    chain = np.empty((len(coords), n_states))
+    chain = np.empty((len(coords), k.size))
     trace = np.empty(len(coords))
     n_accepted = n_solves = 0
     for t, (x, sign) in enumerate(zip(coords, signs)):
@@ -390,13 +430,11 @@ def _walk(
             if warm_start:
                 policy_new, Q_new = policy, q_of(policy, r_new)
                 if (Q_new.max(axis=1) > Q_new[all_states, policy] + GREEDY_TOLERANCE).any():
-                    policy_new = policy_iteration(
-                        P, r_new, gamma, policy0=policy, atol=GREEDY_TOLERANCE
-                    ).policy
+                    policy_new = solved(r_new, policy).policy
                     n_solves += 1
                     Q_new = q_of(policy_new, r_new)
             else:
-                solve = policy_iteration(P, r_new, gamma, atol=GREEDY_TOLERANCE)
+                solve = solved(r_new)
                 n_solves += 1
                 policy_new, Q_new = solve.policy, solve.Q
             lp_new = log_post(Q_new, r_new)
@@ -431,7 +469,8 @@ def birl_from_transitions(
     pairs ``(x, a)`` never observed filled by the rule ``unseen`` (one of
     :data:`~lor_sim.mdp.estimation.UNSEEN_RULES`; ``None`` takes
     :func:`~lor_sim.mdp.estimation.estimate_transition_model`'s default, documented
-    there).  ``walk_options`` go to :func:`policy_walk`.
+    there).  ``walk_options`` go to :func:`policy_walk` (``reward="state-action"``
+    among them for a reward ``R[x, a]``).
     """
     if P is None:
         if n_states is None or n_actions is None:
@@ -456,12 +495,12 @@ RANDOM_BLOCK = 1024
 
 
 def _random_draws(
-    rng: np.random.Generator, n_states: int, n_steps: int
+    rng: np.random.Generator, n_coords: int, n_steps: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per step: the state to move, the sign of the move and ``log u``, ``u ~ U(0, 1)``."""
+    """Per step: the coordinate to move, the sign of the move and ``log u``, ``u ~ U(0, 1)``."""
     moves, log_u = [], []
     for _ in range(-(-n_steps // RANDOM_BLOCK)):
-        moves.append(rng.integers(2 * n_states, size=RANDOM_BLOCK))
+        moves.append(rng.integers(2 * n_coords, size=RANDOM_BLOCK))
         log_u.append(np.log(rng.random(RANDOM_BLOCK)))
     move = np.concatenate(moves)[:n_steps]
     return move // 2, 2 * (move % 2) - 1, np.concatenate(log_u)[:n_steps]
@@ -477,6 +516,23 @@ def _q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
     unit = np.eye(n_states)
     V_unit = policy_evaluation(P, unit, gamma, policy)
     return bellman_q(P, unit, gamma, V_unit).reshape(n_states, -1)
+
+
+def _state_action_q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
+    """``L[(z, b), (x, a)] = Q^pi(x, a; e_(z, b))`` for a reward ``R[x, a]``, flattened.
+
+    ``Q^pi(x, a) = R(x, a) + gamma sum_y P_a(x, y) V^pi(y)`` and ``V^pi = M R_pi`` with
+    ``M = (I - gamma P_pi)^{-1}`` and ``R_pi(z) = R(z, pi(z))``, so
+    ``L[(z, b), (x, a)] = [z = x, b = a] + gamma [b = pi(z)] sum_y P_a(x, y) M[y, z]``.
+    """
+    n_actions, n_states, _ = P.shape
+    M = np.linalg.inv(np.eye(n_states) - gamma * policy_matrix(P, policy))
+    G = np.einsum("axy,yz->zxa", P, M)
+    chosen = np.zeros((n_states, n_actions))
+    chosen[np.arange(n_states), policy] = 1.0
+    L = gamma * chosen[:, :, None, None] * G[:, None, :, :]
+    n = n_states * n_actions
+    return np.eye(n) + L.reshape(n, n)
 
 
 def _validated_model(P: np.ndarray, gamma: float) -> np.ndarray:
@@ -541,22 +597,24 @@ def _validate_steps(n_steps: int, burn_in: int | None) -> tuple[int, int]:
     return n_steps, int(burn_in)
 
 
-def _initial_indices(r0: np.ndarray | None, levels: np.ndarray, n_states: int) -> np.ndarray:
-    """Grid indices ``k[x]`` of the start ``r0`` (default: the centre, reward 0)."""
+def _initial_indices(r0: np.ndarray | None, levels: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """Flat grid indices ``k[i]`` of the start ``r0`` (default: the centre, reward 0)."""
     centre = (len(levels) - 1) // 2
     if r0 is None:
-        return np.full(n_states, centre)
+        return np.full(int(np.prod(shape)), centre)
     r0 = np.asarray(r0, dtype=float)
-    if r0.shape != (n_states,):
-        raise ValueError(f"r0 must have shape ({n_states},), got {r0.shape}")
+    if r0.shape != shape:
+        raise ValueError(f"r0 must have shape {shape}, got {r0.shape}")
+    r0 = r0.ravel()
     delta = levels[1] - levels[0] if len(levels) > 1 else 1.0
     k = np.round((r0 - levels[0]) / delta).astype(int)
     nearest = levels[np.clip(k, 0, len(levels) - 1)]
     off = np.flatnonzero((k < 0) | (k >= len(levels)) | ~np.isclose(nearest, r0))
     if off.size:
         x = off[0]
+        where = x if len(shape) == 1 else tuple(int(i) for i in np.unravel_index(x, shape))
         raise ValueError(
-            f"r0[{x}] = {r0[x]} is not on the reward grid "
+            f"r0[{where}] = {r0[x]} is not on the reward grid "
             f"{levels[0]}, {levels[0] + delta}, ..., {levels[-1]}"
         )
     return k

@@ -4,7 +4,9 @@ Array layout, used throughout the package:
 
 * ``P[a, x, y]`` -- probability of moving from state ``x`` to ``y`` under action ``a``;
 * ``r[x]``       -- reward received in state ``x`` (the paper takes ``r`` constant in
-  the action and the next state, §3.1);
+  the action and the next state, §3.1); where a reward depends on the action too
+  (§6's action level, Method 4.2.2 with ``r(x, a)``) it is ``R[x, a]`` and the
+  ``state_action_*`` functions and :func:`policy_iteration` take it;
 * ``V[x]``, ``Q[x, a]``, ``policy[x]`` (an action index per state).
 
 Every solver also accepts a leading batch axis (``P[..., a, x, y]``, ``r[..., x]``) so
@@ -136,6 +138,29 @@ def value_iteration_result(
     )
 
 
+def state_action_bellman_q(P: np.ndarray, R: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
+    """``Q[x, a] = R(x, a) + gamma * sum_y P_a(x, y) V(y)``: eq. (1b) with a reward ``R[x, a]``."""
+    return R + gamma * np.einsum("...axy,...y->...xa", P, V)
+
+
+def state_action_value_iteration(
+    P: np.ndarray, R: np.ndarray, gamma: float, tol: float = DEFAULT_TOLERANCE, max_iter: int = 100_000
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(V*, Q*)`` for a reward ``R[x, a]`` by value iteration (same stopping rule as
+    :func:`value_iteration_result`)."""
+    P = np.asarray(P, dtype=float)
+    R = np.asarray(R, dtype=float)
+    threshold = tol * (1.0 - gamma) / (2.0 * gamma) if gamma > 0 else np.inf
+    Q = np.zeros_like(R)
+    for _ in range(max_iter):
+        Q_new = state_action_bellman_q(P, R, gamma, Q.max(axis=-1))
+        residual = float(np.max(np.abs(Q_new - Q)))
+        Q = Q_new
+        if residual < threshold or gamma == 0:
+            return Q.max(axis=-1), Q
+    raise RuntimeError(f"value iteration did not converge in {max_iter} iterations (residual {residual:g})")
+
+
 def value_iteration(
     P: np.ndarray, r: np.ndarray, gamma: float, tol: float = DEFAULT_TOLERANCE
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -213,17 +238,25 @@ def policy_iteration(
 ) -> PolicyIterationResult:
     """Howard's policy iteration from ``policy0`` (default: all action 0).
 
-    Improvement switches an action only when another beats the current one by
-    more than ``atol``, so the result is stable and a warm start that is already
-    greedy returns after one evaluation.
+    ``r`` is a state reward ``r[x]`` or a state-action reward ``R[x, a]`` (then
+    ``V^pi = (I - gamma P_pi)^{-1} R_pi`` with ``R_pi(x) = R(x, pi(x))`` and
+    :func:`state_action_bellman_q`).  Improvement switches an action only when
+    another beats the current one by more than ``atol``, so the result is stable
+    and a warm start that is already greedy returns after one evaluation.
     """
     P = np.asarray(P, dtype=float)
     r = np.asarray(r, dtype=float)
     n_states = P.shape[-1]
+    if r.ndim == 2 and r.shape != (n_states, P.shape[0]):
+        raise ValueError(f"a state-action reward must have shape ({n_states}, {P.shape[0]}), got {r.shape}")
     policy = np.zeros(n_states, dtype=int) if policy0 is None else np.array(policy0, dtype=int)
     for k in range(1, max_iter + 1):
-        V = policy_evaluation(P, r, gamma, policy)
-        Q = bellman_q(P, r, gamma, V)
+        if r.ndim == 2:
+            V = policy_evaluation(P, r[np.arange(n_states), policy], gamma, policy)
+            Q = state_action_bellman_q(P, r, gamma, V)
+        else:
+            V = policy_evaluation(P, r, gamma, policy)
+            Q = bellman_q(P, r, gamma, V)
         current = np.take_along_axis(Q, policy[:, None], axis=-1)[:, 0]
         best = Q.argmax(axis=-1)
         improve = Q[np.arange(n_states), best] > current + atol
