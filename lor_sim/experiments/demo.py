@@ -33,15 +33,16 @@ METHOD_KIND = {**{m: k for m, k in DEMO_KIND.items() if k}, "4.2.1": "states", "
 
 
 def learn_policy(method: str, demo, seed: int) -> tuple[np.ndarray, dict]:
-    """The policy a method learns from a demonstration (and what it reports)."""
+    """The policy a method learns from a demonstration (and what it reports); ``method``
+    is any of :data:`lor_sim.experiments.learn.METHOD_SPECS` (``4.2.2:state-action``:
+    Method 4.2.2 with a reward ``r(x, a)``)."""
     from lor_sim.experiments import learn as L
 
-    if method not in L.ALL_METHODS:
-        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(L.ALL_METHODS)}")
+    method, reward = L.parse_method(method)
     if method == "4.2.1":
         report = L.learn_goal(demo.as_kind("states"), seed)
     elif method == "4.2.2":
-        report = L.learn_birl(demo.as_kind("transitions"), seed)
+        report = L.learn_birl(demo.as_kind("transitions"), seed, reward=reward)
     else:
         kind = METHOD_KIND.get(method)
         report = L.learn_known_task(method, demo.as_kind(kind) if kind else None, seed)
@@ -248,25 +249,6 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     return demo
 
 
-def _load_policy_file(path: str) -> np.ndarray:
-    from lor_sim.game.labels import action_index
-    from lor_sim.io import read_json_file
-
-    data = read_json_file(path)
-    policy = data.get("policy", data.get("learnt_policy")) if isinstance(data, dict) else None
-    if not isinstance(policy, dict):
-        raise ValueError(f"{path}: expected an object with a 'policy' field {{state label: action}}")
-    out = np.full(len(STATES), -1, dtype=int)
-    for label, action in policy.items():
-        try:
-            out[state_index(label)] = action_index(action)
-        except KeyError as err:
-            raise ValueError(f"{path}: field 'policy' entry {label!r}: {err.args[0]}") from None
-    if (out < 0).any():
-        raise ValueError(f"{path}: field 'policy' has no action for state {STATES[int(np.argmax(out < 0))]}")
-    return out
-
-
 def render_policy(args: argparse.Namespace) -> None:
     """``lor-sim render``: the robot follows a policy (from a file, or learnt) on video."""
     from tqdm import tqdm
@@ -282,7 +264,9 @@ def render_policy(args: argparse.Namespace) -> None:
     if (args.policy is None) == (args.method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
     if args.policy is not None:
-        policy = _load_policy_file(args.policy)
+        from lor_sim.lor.policy_file import load_policy_file
+
+        policy = load_policy_file(args.policy)
     else:
         if args.demo is None:
             raise ValueError(f"--method {args.method} needs --demo FILE")

@@ -18,6 +18,21 @@ from lor_sim.mdp.solvers import greedy_policy, optimal_actions, value_iteration
 
 UNKNOWN_TASK_METHODS = ("4.2.1", "4.2.2")
 ALL_METHODS = KNOWN_TASK_METHODS + UNKNOWN_TASK_METHODS
+BIRL_REWARDS = ("state", "state-action")
+"""Method 4.2.2's reward: ``r(x)`` (the paper's) or ``r(x, a)`` (§6's action level)."""
+METHOD_VARIANTS = {"4.2.2:state": ("4.2.2", "state"), "4.2.2:state-action": ("4.2.2", "state-action")}
+"""Method names with an option: ``4.2.2:state-action`` is Method 4.2.2 with ``--reward state-action``."""
+METHOD_SPECS = ALL_METHODS + ("4.2.2:state-action",)
+
+
+def parse_method(spec: str) -> tuple[str, str]:
+    """``(method, reward)`` of a method name such as ``4.1.3``, ``4.2.2`` or
+    ``4.2.2:state-action`` (``reward`` matters to 4.2.2 only; ``"state"`` otherwise)."""
+    if spec in METHOD_VARIANTS:
+        return METHOD_VARIANTS[spec]
+    if spec in ALL_METHODS:
+        return spec, "state"
+    raise ValueError(f"unknown method {spec!r}; expected one of {', '.join(METHOD_SPECS)}")
 
 
 def policy_dict(policy: np.ndarray) -> dict[str, str]:
@@ -124,8 +139,11 @@ def run_birl(
     model: str = "known",
     n_steps: int | None = None,
     gamma: float = 0.9,
+    reward: str = "state",
 ):
-    """Method 4.2.2 (Bayesian IRL) on a transitions demonstration; returns the BIRLResult."""
+    """Method 4.2.2 (Bayesian IRL) on a transitions demonstration; returns the BIRLResult.
+
+    ``reward`` is ``"state"`` (``r(x)``) or ``"state-action"`` (``r(x, a)``)."""
     from lor_sim.lor.demonstration import DemonstrationError
     from lor_sim.mdp.birl import birl_from_transitions
 
@@ -136,6 +154,8 @@ def run_birl(
             )
     if model not in ("known", "estimated"):
         raise ValueError(f"unknown model {model!r}; expected 'known' or 'estimated'")
+    if reward not in BIRL_REWARDS:
+        raise ValueError(f"unknown reward {reward!r}; expected one of {', '.join(BIRL_REWARDS)}")
     alpha = BIRL_DEFAULTS["alpha"] if alpha is None else alpha
     n_steps = BIRL_DEFAULTS["n_steps"] if n_steps is None else n_steps
     ys = demo.y if "y" in demo.fields else np.zeros(len(demo.x), dtype=int)
@@ -152,17 +172,21 @@ def run_birl(
         n_steps=n_steps,
         r_max=BIRL_DEFAULTS["r_max"],
         delta=BIRL_DEFAULTS["delta"],
+        reward=reward,
     )
 
 
 def learn_birl(
     demo: Demonstration, seed: int, alpha: float | None = None, model: str = "known", n_steps: int | None = None,
-    gamma: float = 0.9,
+    gamma: float = 0.9, reward: str = "state",
 ) -> LearnReport:
-    """Method 4.2.2 on one demonstration: MAP reward, its optimal policy and the imitation metric."""
+    """Method 4.2.2 on one demonstration: MAP reward, its optimal policy and the imitation metric.
+
+    ``reward`` (``"state"`` or ``"state-action"``): what the inferred reward depends on;
+    the JSON's ``reward`` is ``r[x]``, or ``r[x][a]`` for a state-action reward."""
     from lor_sim.lor.unknown_task import policy_agreement
 
-    result = run_birl(demo, seed, alpha, model, n_steps, gamma)
+    result = run_birl(demo, seed, alpha, model, n_steps, gamma, reward)
     matched, total = policy_agreement(result.map_policy, demo.x, demo.a)
     return LearnReport(
         "4.2.2",
@@ -171,8 +195,9 @@ def learn_birl(
             "seed": seed,
             "model": model,
             "alpha": result.alpha,
-            "reward": [float(v) for v in result.map_reward],
-            "posterior_mean_reward": [float(v) for v in result.mean_reward],
+            "reward_kind": reward,
+            "reward": result.map_reward.tolist(),
+            "posterior_mean_reward": result.mean_reward.tolist(),
             "log_likelihood": float(result.map_log_likelihood),
             "acceptance_rate": float(result.acceptance_rate),
             "chain_steps": int(len(result.log_posterior_trace)),

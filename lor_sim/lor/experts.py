@@ -5,7 +5,14 @@ An expert is a stochastic policy matrix ``pi[x, a]``:
 * ``optimal`` -- greedy in ``Q*`` of the true task (eq. 1c), ties to the lowest
   action index, so the expert is deterministic;
 * ``suboptimal`` -- the optimal action with probability ``1 - p``, otherwise a
-  uniformly random *other* action (default ``p = 0.3``).
+  uniformly random *other* action (default ``p = 0.3``);
+* ``optimal-left-first`` / ``optimal-right-first`` -- optimal for the true task,
+  with a *style*: where optimal actions tie (:func:`tied_states`: the empty table,
+  ``(B, B)``, ``(c, c)``, ``(b, c)``) they act on the left, resp. right, slot
+  first.  ``optimal`` breaks ties to the lowest action index, which in this game is
+  always a left action, so it plays as ``optimal-left-first``;
+* ``policy:FILE`` -- any policy file (:mod:`lor_sim.lor.policy_file`, the JSON of
+  ``lor-sim learn``) as a deterministic demonstrator.
 
 A demonstration starts in a state drawn uniformly over the 15 non-empty states,
 follows the expert for ``steps`` actions in the game, and is cut after its last
@@ -19,12 +26,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lor_sim.game.labels import EMPTY_INDEX, N_ACTIONS
+from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS
 from lor_sim.game.rules import NON_EMPTY_STATES, reward_vector, transition_matrix
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
-from lor_sim.mdp.solvers import greedy_policy, value_iteration
+from lor_sim.mdp.solvers import greedy_policy, optimal_actions, value_iteration
 
 EXPERTS = ("optimal", "suboptimal")
+"""The paper's two demonstrators (the columns of Tables 1-3)."""
+STYLED_EXPERTS = ("optimal-left-first", "optimal-right-first")
+EXPERT_NAMES = EXPERTS + STYLED_EXPERTS
+"""Every named expert; ``policy:FILE`` names a policy file besides these."""
+TIE_TOLERANCE = 1e-6
+"""Actions within this of ``max_a Q*(x, a)`` count as equally optimal."""
 DEFAULT_GAMMA = 0.9
 DEFAULT_SUBOPTIMAL_PROB = 0.3
 DEFAULT_DEMO_STEPS = 100
@@ -38,17 +51,54 @@ def optimal_policy(gamma: float = DEFAULT_GAMMA) -> np.ndarray:
     return greedy_policy(Q)
 
 
+def true_optimal_actions(gamma: float = DEFAULT_GAMMA, atol: float = TIE_TOLERANCE) -> np.ndarray:
+    """Boolean ``[x, a]``: the actions optimal for the true task (within ``atol`` of ``Q*``)."""
+    _, Q = value_iteration(transition_matrix(), reward_vector(), gamma)
+    return optimal_actions(Q, atol=atol)
+
+
+def tied_states(gamma: float = DEFAULT_GAMMA, atol: float = TIE_TOLERANCE) -> tuple[int, ...]:
+    """States where more than one action is optimal for the true task, from the solved ``Q*``."""
+    return tuple(int(x) for x in np.flatnonzero(true_optimal_actions(gamma, atol).sum(axis=1) > 1))
+
+
+def side_first_policy(side: str, gamma: float = DEFAULT_GAMMA, atol: float = TIE_TOLERANCE) -> np.ndarray:
+    """The optimal policy that, among equally optimal actions, acts on ``side`` (``"L"``
+    or ``"R"``) first: the lowest-index optimal action on that slot, else the
+    lowest-index optimal action."""
+    if side not in ("L", "R"):
+        raise ValueError(f"side must be 'L' or 'R', got {side!r}")
+    optimal = true_optimal_actions(gamma, atol)
+    on_side = np.array([name[1] == side for name in ACTIONS])
+    preferred = optimal & on_side[None, :]
+    return np.where(preferred.any(axis=1), np.argmax(preferred, axis=1), np.argmax(optimal, axis=1))
+
+
+def _one_hot(policy: np.ndarray) -> np.ndarray:
+    pi = np.zeros((len(policy), N_ACTIONS))
+    pi[np.arange(len(policy)), policy] = 1.0
+    return pi
+
+
 def expert_policy(
     expert: str, gamma: float = DEFAULT_GAMMA, suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB
 ) -> np.ndarray:
-    """``pi[x, a]``: the action probabilities of the named expert."""
-    if expert not in EXPERTS:
-        raise ValueError(f"unknown expert {expert!r}; expected one of {', '.join(EXPERTS)}")
+    """``pi[x, a]``: the action probabilities of the named expert (or ``policy:FILE``)."""
+    from lor_sim.lor.policy_file import load_policy_file, policy_file_of
+
+    path = policy_file_of(expert) if isinstance(expert, str) else None
+    if path is not None:
+        return _one_hot(load_policy_file(path))
+    if expert not in EXPERT_NAMES:
+        raise ValueError(
+            f"unknown expert {expert!r}; expected one of {', '.join(EXPERT_NAMES)} or policy:FILE"
+        )
     if not 0.0 <= suboptimal_prob <= 1.0:
         raise ValueError(f"suboptimal probability must lie in [0, 1], got {suboptimal_prob!r}")
+    if expert in STYLED_EXPERTS:
+        return _one_hot(side_first_policy("L" if expert == "optimal-left-first" else "R", gamma))
     best = optimal_policy(gamma)
-    pi = np.zeros((len(best), N_ACTIONS))
-    pi[np.arange(len(best)), best] = 1.0
+    pi = _one_hot(best)
     if expert == "suboptimal":
         pi = (1.0 - suboptimal_prob) * pi + suboptimal_prob * (1.0 - pi) / (N_ACTIONS - 1)
     return pi
@@ -123,11 +173,13 @@ def record_demonstration(
     steps: int = DEFAULT_DEMO_STEPS,
     gamma: float = DEFAULT_GAMMA,
     suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB,
+    rng: np.random.Generator | None = None,
 ) -> Demonstration:
-    """One symbolic demonstration of ``kind`` by ``expert`` from ``seed``."""
+    """One symbolic demonstration of ``kind`` by ``expert`` from ``seed`` (or from the
+    Generator ``rng`` when given; ``seed`` is then only recorded)."""
     if steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed) if rng is None else rng
     start = draw_starts([rng])
     uniforms = rng.random((1, steps, ROLLOUT_UNIFORMS))
     batch = rollout_batch(expert_policy(expert, gamma, suboptimal_prob), start, uniforms)

@@ -65,6 +65,44 @@ estimated from the demonstration (Table 3, "No Model"), leaving ``knows`` empty.
 
 BEHAVIOUR = {entry.method: entry.behaviour for entry in TAXONOMY}
 
+PURE_RL_BEHAVIOUR = "trial and error"
+"""Pure RL sees no demonstration: it is the baseline, not an imitation-like behaviour."""
+VARIANTS = {
+    "4.2.2:state": ("4.2.2", "r(x)", "true imitation"),
+    "4.2.2:state-action": ("4.2.2", "r(x, a)", "true imitation at the action level"),
+}
+"""Method names with an option (the reward of 4.2.2): the method, what the label adds,
+and the behaviour.  §6: with a state reward LOR cannot easily tell action-level from
+program-level learning; a reward ``r(x, a)`` learns at the action level."""
+
+
+def behaviour_of(method: str) -> str:
+    """The behaviour class of a method name (``4.1.2``, ``4.2.2:state-action``, ``pure-rl``)."""
+    if method == "pure-rl":
+        return PURE_RL_BEHAVIOUR
+    if method in VARIANTS:
+        return VARIANTS[method][2]
+    if method not in BEHAVIOUR:
+        raise ValueError(f"unknown method {method!r}; expected pure-rl, one of {', '.join(BEHAVIOUR)} "
+                         f"or {', '.join(VARIANTS)}")
+    return BEHAVIOUR[method]
+
+
+def method_label(method: str) -> str:
+    """A short name for a caption: ``Pure RL``, ``4.1.2``, ``4.2.2 r(x)``, ``4.2.2 r(x, a)``."""
+    if method == "pure-rl":
+        return "Pure RL"
+    if method in VARIANTS:
+        base, extra, _ = VARIANTS[method]
+        return f"{base} {extra}"
+    behaviour_of(method)  # validates
+    return f"{method} r(x)" if method == "4.2.2" else method
+
+
+def caption_of(method: str) -> str:
+    """``"4.2.1: emulation"``: the method and its behaviour class, for a tile or a row."""
+    return f"{method_label(method)}: {behaviour_of(method)}"
+
 
 def taxonomy_json() -> dict:
     """``{"methods": [{"method", "behaviour", "demo_kind", "knows", "uses_demo_as", ...}]}``."""
