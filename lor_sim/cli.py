@@ -75,6 +75,18 @@ def probability(text: str) -> float:
     return value
 
 
+def expert_spec(text: str) -> str:
+    """An expert name or ``policy:FILE`` (the file is read when the command runs)."""
+    from lor_sim.lor.experts import EXPERT_NAMES
+    from lor_sim.lor.policy_file import POLICY_PREFIX
+
+    if text in EXPERT_NAMES or (text.startswith(POLICY_PREFIX) and len(text) > len(POLICY_PREFIX)):
+        return text
+    raise argparse.ArgumentTypeError(
+        f"unknown expert {text!r}; expected one of {', '.join(EXPERT_NAMES)} or {POLICY_PREFIX}FILE"
+    )
+
+
 # ------------------------------------------------------------------- helpers
 
 
@@ -158,7 +170,8 @@ def cmd_learn(args: argparse.Namespace) -> None:
         if args.method == "4.2.1":
             report = L.learn_goal(demo, args.seed, solver=args.solver)
         else:
-            report = L.learn_birl(demo, args.seed, alpha=args.alpha, model=args.model, n_steps=args.chain_steps)
+            report = L.learn_birl(demo, args.seed, alpha=args.alpha, model=args.model, n_steps=args.chain_steps,
+                                  reward=args.reward)
     else:
         report = L.learn_known_task(args.method, demo, args.seed, steps=args.steps)
     data = report.to_json()
@@ -169,7 +182,8 @@ def cmd_learn(args: argparse.Namespace) -> None:
         if key in data:
             print(f"  {key}: {data[key]}")
     if "reward" in data:
-        print("  reward: " + " ".join(f"{v:g}" for v in data["reward"]))
+        rows = data["reward"] if isinstance(data["reward"][0], list) else [data["reward"]]
+        print("  reward: " + " | ".join(" ".join(f"{v:g}" for v in row) for row in rows))
     print("policy:")
     print(_policy_table(data["policy"]))
     print(f"non-optimal for the true task: {', '.join(data['non_optimal_states']) or 'none'}")
@@ -188,6 +202,11 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
     from lor_sim.experiments import reproduce as R
 
     what = args.what
+    if what == "table3-sweep":
+        cmd_table3_sweep(args)
+        return
+    if args.seeds is None:
+        args.seeds = 1000
     if args.resume and args.world != "physics":
         raise CLIError("--resume continues an interrupted --world physics run; the symbolic tables take seconds "
                        "and keep no checkpoint")
@@ -221,6 +240,41 @@ def cmd_reproduce(args: argparse.Namespace) -> None:
         _emit_json(data, out)
 
 
+def cmd_table3_sweep(args: argparse.Namespace) -> None:
+    from lor_sim.experiments.table3_sweep import DEFAULT_SEEDS, table3_sweep
+
+    if args.world != "symbolic":
+        raise CLIError("table3-sweep runs in the symbolic world only")
+    out = _writable(args.json)
+    folder = Path(args.out or "renders/table3_sweep")
+    folder.mkdir(parents=True, exist_ok=True)
+    heatmap = _writable(str(folder / "table3_sweep.png"))
+    checkpoint = _writable(str(folder / "table3_sweep.partial.json"))
+    data = table3_sweep(lengths=args.lengths, alphas=args.alphas, seeds=args.seeds or DEFAULT_SEEDS, seed=args.seed,
+                        chain_steps=args.chain_steps, probes=not args.no_probes, workers=args.workers,
+                        checkpoint=str(checkpoint), resume=args.resume, heatmap=str(heatmap))
+    print(data["markdown"])
+    print(f"wrote {heatmap}")
+    _emit_json(data, out, quiet_stdout=True)
+    checkpoint.unlink(missing_ok=True)
+
+
+def cmd_compare(args: argparse.Namespace) -> None:
+    from lor_sim.experiments.compare import compare
+
+    out = _writable(args.json)
+    _writable(args.video)
+    data = compare(experts=args.experts, methods=args.methods, world=args.world, seed=args.seed, seeds=args.seeds,
+                   demo_steps=args.demo_steps, held_out=args.held_out, video=args.video,
+                   video_width=args.tile_width, video_height=args.tile_height, camera=args.camera,
+                   workers=args.workers)
+    print(data["markdown"])
+    if args.video:
+        print(f"wrote {args.video} ({data['video']['frames']} frames, {data['video']['timings']['wall_s']:.0f} s)")
+    print(f"compare took {data['wall_s']:.1f} s")
+    _emit_json(data, out, quiet_stdout=True)
+
+
 def cmd_sweep_alpha(args: argparse.Namespace) -> None:
     from lor_sim.experiments.learn import sweep_alpha
 
@@ -234,6 +288,16 @@ def cmd_sweep_alpha(args: argparse.Namespace) -> None:
 
 
 def cmd_demo(args: argparse.Namespace) -> None:
+    if args.compare:
+        from lor_sim.experiments.compare import compare_demo
+
+        if args.symbolic:
+            raise CLIError("--compare films the robot; leave out --symbolic")
+        data = compare_demo(out=args.out, seed=args.seed, camera=args.camera)
+        print(data["markdown"])
+        print(f"wrote {data['video']['path']} ({data['video']['frames']} frames) and {data['report']}; "
+              f"took {data['wall_s']:.0f} s")
+        return
     from lor_sim.experiments.demo import run_demo
 
     run_demo(args)
@@ -279,7 +343,12 @@ def cmd_replay(args: argparse.Namespace) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     from lor_sim.lor.demonstration import KINDS
-    from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERTS
+    from lor_sim.experiments import compare as C
+    from lor_sim.experiments import table3_sweep as T3
+    from lor_sim.experiments.learn import BIRL_REWARDS, METHOD_SPECS
+    from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERT_NAMES
+
+    expert_help = f"the demonstrator: {', '.join(EXPERT_NAMES)} or policy:FILE (a policy file, the JSON of learn)"
 
     parser = _Parser(prog="lor-sim", description="Learning by observation and reinforcement on the recycling game.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -294,7 +363,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gamma", type=discount, default=0.9)
 
     p = add("record-demo", cmd_record_demo, "record an expert's demonstration to a JSON file")
-    p.add_argument("--expert", choices=EXPERTS, default="optimal")
+    p.add_argument("--expert", type=expert_spec, default="optimal", help=expert_help + " (default: optimal)")
     p.add_argument("--kind", choices=KINDS, default="transition-rewards")
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--steps", type=positive_int, default=DEFAULT_DEMO_STEPS,
@@ -314,14 +383,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", choices=("known", "estimated"), default="known", help="(4.2.2) the transition model")
     p.add_argument("--alpha", type=positive_float, default=None, help="(4.2.2) confidence in the demonstration")
     p.add_argument("--chain-steps", type=positive_int, default=None, help="(4.2.2) PolicyWalk steps")
+    p.add_argument("--reward", choices=BIRL_REWARDS, default="state",
+                   help="(4.2.2) what the inferred reward depends on: r(x) (the paper's) or r(x, a) (default: state)")
     p.add_argument("--json", metavar="PATH")
 
     p = add("methods", cmd_methods, "print the taxonomy of imitation-like behaviours (§4.3, §6)")
     p.add_argument("--json", metavar="PATH")
 
     p = add("reproduce", cmd_reproduce, "reproduce the paper's tables and figures")
-    p.add_argument("what", choices=("table1", "table2", "table3", "figures", "all"))
-    p.add_argument("--seeds", type=positive_int, default=1000)
+    p.add_argument("what", choices=("table1", "table2", "table3", "figures", "all", "table3-sweep"))
+    p.add_argument("--seeds", type=positive_int, default=None,
+                   help="runs per cell (default: 1000; table3-sweep: 100)")
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--steps", type=positive_int, default=200)
     p.add_argument("--json", metavar="PATH")
@@ -333,6 +405,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model-rollouts", type=positive_int, default=20,
                    help="(physics) rollouts per state and action behind the estimated model")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its partial results")
+    p.add_argument("--lengths", type=positive_int, nargs="+", default=list(T3.DEFAULT_LENGTHS),
+                   help=f"(table3-sweep) demonstration lengths (default: {' '.join(map(str, T3.DEFAULT_LENGTHS))})")
+    p.add_argument("--alphas", type=positive_float, nargs="+", default=list(T3.DEFAULT_ALPHAS),
+                   help=f"(table3-sweep) confidence values (default: {' '.join(f'{a:g}' for a in T3.DEFAULT_ALPHAS)})")
+    p.add_argument("--chain-steps", type=positive_int, default=T3.DEFAULT_CHAIN_STEPS,
+                   help=f"(table3-sweep) PolicyWalk steps per chain (default: {T3.DEFAULT_CHAIN_STEPS}; Table 3 uses 20000)")
+    p.add_argument("--no-probes", action="store_true",
+                   help="(table3-sweep) leave out the probes of what would reach the paper's numbers")
 
     p = add("sweep-alpha", cmd_sweep_alpha, "Method 4.2.2 over confidence values alpha (§4.4)")
     p.add_argument("--demo", metavar="FILE", required=True)
@@ -343,16 +423,42 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--chains", type=positive_int, default=3, help="PolicyWalk chains (seeds) per alpha")
     p.add_argument("--json", metavar="PATH")
 
+    p = add("compare", cmd_compare, "Table 4: what each method copies from demonstrators of different style")
+    p.add_argument("--experts", type=expert_spec, nargs="+", default=list(C.DEFAULT_EXPERTS),
+                   help=f"demonstrators: {', '.join(EXPERT_NAMES)} or policy:FILE "
+                        f"(default: {' '.join(C.DEFAULT_EXPERTS)})")
+    p.add_argument("--methods", nargs="+", default=list(C.DEFAULT_METHODS),
+                   help=f"learners, any of {', '.join(METHOD_SPECS)} (default: all)")
+    p.add_argument("--world", choices=C.WORLDS, default="symbolic",
+                   help="where the demonstrations and the held-out games are played (default: symbolic)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="first seed (default: 0)")
+    p.add_argument("--seeds", type=positive_int, default=None,
+                   help=f"runs per row (default: {C.DEFAULT_SEEDS['symbolic']} symbolic, {C.DEFAULT_SEEDS['physics']} physics)")
+    p.add_argument("--demo-steps", type=positive_int, default=C.DEFAULT_DEMO_STEPS,
+                   help=f"expert steps per demonstration (default: {C.DEFAULT_DEMO_STEPS})")
+    p.add_argument("--held-out", type=positive_int, default=None,
+                   help=f"held-out games per row (default: {C.DEFAULT_HELD_OUT['symbolic']} symbolic, "
+                        f"{C.DEFAULT_HELD_OUT['physics']} physics)")
+    p.add_argument("--video", metavar="FILE.mp4", help="also film the demonstrator and the learners side by side on the robot")
+    p.add_argument("--tile-width", type=positive_int, default=320, help="(video) tile width in pixels (default: 320)")
+    p.add_argument("--tile-height", type=positive_int, default=240, help="(video) tile height in pixels (default: 240)")
+    p.add_argument("--camera", default="front", help="(video) camera (default: front)")
+    p.add_argument("--workers", type=positive_int, default=None, help="processes (default: the cores)")
+    p.add_argument("--json", metavar="PATH", help="write the result (rows, finding, Table 4) as JSON")
+
     p = add("demo", cmd_demo, "the main job: the robot demonstrates, learns and imitates, on video")
     p.add_argument("--out", metavar="DIR", default="renders")
     p.add_argument("--method", default="4.2.1")
-    p.add_argument("--expert", choices=EXPERTS, default="optimal")
+    p.add_argument("--expert", type=expert_spec, default="optimal", help=expert_help + " (default: optimal)")
     p.add_argument("--games", type=positive_int, default=3)
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--width", type=positive_int, default=640)
     p.add_argument("--height", type=positive_int, default=480)
     p.add_argument("--camera", default="front")
     p.add_argument("--symbolic", action="store_true", help="run the symbolic experiment only (no physics, no video)")
+    p.add_argument("--compare", action="store_true",
+                   help="the comparison instead: a right-first demonstrator, emulation (4.2.1) and true imitation "
+                        "(4.2.2, r(x) and r(x, a)) side by side on the robot (OUT/compare.mp4, OUT/compare.json)")
 
     p = add("estimate-model", cmd_estimate_model, "estimate P from physics rollouts of every state and action")
     p.add_argument("--rollouts", type=positive_int, default=20)

@@ -235,16 +235,18 @@ def differences(data1: dict, data2: dict, data3: dict, rules: dict | None = None
 
 
 def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200, progress: bool = True) -> Path:
-    """Tables 1-3, Figures 3-6, the taxonomy and an alpha sweep in ``out_dir/report.md``."""
+    """Tables 1-3, Figures 3-6, the taxonomy, an alpha sweep and Table 4 (the behaviour classes
+    told apart, :func:`lor_sim.experiments.compare.compare`) in ``out_dir/report.md``."""
     from tqdm import tqdm
 
+    from lor_sim.experiments.compare import compare
     from lor_sim.experiments.learn import sweep_alpha
     from lor_sim.io import atomic_write_json
     from lor_sim.lor.taxonomy import taxonomy_json, taxonomy_markdown
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    bar = tqdm(total=5, desc="reproduce all", unit="part", disable=not progress)
+    bar = tqdm(total=6, desc="reproduce all", unit="part", disable=not progress)
     results = run_known_task(seeds=seeds, seed=seed, steps=steps)
     data1, md1 = table1(results=results)
     bar.update()
@@ -257,6 +259,8 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     sweep_demo = table_demonstration("optimal", seed, "transitions")
     data_sweep, md_sweep = sweep_alpha(sweep_demo, [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0], seed=seed)
     bar.update()
+    data4 = compare(seed=seed, progress=False)
+    bar.update()
     bar.close()
     figure_md = "\n".join(f"![{p.stem}]({p.name})" for p in paths)
     sections = [
@@ -267,10 +271,12 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
         md3,
         "## Imitation metric (§4.4): the confidence parameter alpha\n\n" + md_sweep,
         "## Taxonomy (§4.3, §6)\n\n" + taxonomy_markdown(),
+        "## Table 4 (beyond the paper): emulation and imitation told apart\n\n" + data4["markdown"],
         differences(data1, data2, data3, unseen_rule_effect(seeds=seeds, seed=seed, steps=steps)),
     ]
     atomic_write_json(
         out_dir / "report.json",
-        {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep, "methods": taxonomy_json()},
+        {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep, "methods": taxonomy_json(),
+         "table4": data4},
     )
     return write_report(out_dir, sections)

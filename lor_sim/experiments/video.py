@@ -90,11 +90,12 @@ class FilmObserver:
             self._caption = Caption(c.phase, c.game, c.step, state, c.action, c.reward)
 
 
-def video_stride(control_timestep: float) -> tuple[int, float]:
-    """Control steps per frame and the exact frame rate that plays in real time."""
+def video_stride(control_timestep: float, fps: float = VIDEO_FPS) -> tuple[int, float]:
+    """Control steps per frame for about ``fps`` frames per second, and the exact frame
+    rate that plays them in real time."""
     from lor_sim.render.video import frame_stride, playback_fps
 
-    stride = frame_stride(control_timestep, VIDEO_FPS)
+    stride = frame_stride(control_timestep, fps)
     return stride, float(playback_fps(control_timestep, stride))
 
 

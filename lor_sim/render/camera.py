@@ -118,6 +118,9 @@ class OffscreenRenderer:
             set on the model before the GL context is made.  On a CPU
             rasteriser 1024 renders about 3x faster than 4096, with softer
             shadow edges.
+        minimum: the smallest ``(width, height)`` accepted; a video's frames
+            are at least :data:`MIN_WIDTH` x :data:`MIN_HEIGHT`, a tile of a
+            grid video (which is larger as a whole) may be smaller.
 
     Use as ``with OffscreenRenderer(model, camera="front") as r: frame = r.render(data)``.
     """
@@ -131,10 +134,11 @@ class OffscreenRenderer:
         shadows: bool = True,
         reflections: bool = True,
         shadow_size: int | None = None,
+        minimum: tuple[int, int] = (MIN_WIDTH, MIN_HEIGHT),
     ) -> None:
-        if width < MIN_WIDTH or height < MIN_HEIGHT:
+        if width < minimum[0] or height < minimum[1]:
             raise ValueError(
-                f"frame size {width}x{height} is below the minimum {MIN_WIDTH}x{MIN_HEIGHT}"
+                f"frame size {width}x{height} is below the minimum {minimum[0]}x{minimum[1]}"
             )
         self._model = as_model(model)
         self.camera = camera

@@ -1,0 +1,173 @@
+"""Table 4 in Markdown and its finding, written from :func:`lor_sim.experiments.compare.compare`'s numbers.
+
+Every sentence of the finding quotes numbers of the result's ``rows``, ``summaries``
+and ``model``: what each behaviour class copies (the goal, the route, the choice
+among equals) and what it does not.
+"""
+
+from __future__ import annotations
+
+from lor_sim.experiments.compare import FOLLOWS, IGNORES
+from lor_sim.game.labels import N_ACTIONS, N_STATES
+from lor_sim.lor.taxonomy import method_label
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.0f} %"
+
+
+def _ci(stat: dict, scale: float = 1.0, digits: int = 1, unit: str = "") -> str:
+    lo, hi = stat["ci95"]
+    return f"{scale * stat['mean']:.{digits}f}{unit} [{scale * lo:.{digits}f}, {scale * hi:.{digits}f}]"
+
+
+def table4_markdown(data: dict) -> str:
+    """Table 4 with its legend and the finding below it."""
+    ties = data["model"]["tie_states"]
+    errors = any(row["errors_copied"] is not None for row in data["rows"] if row["method"] != "demonstrator")
+    head = ["demonstrator", "method", "behaviour", "agreement"] + [f"copies {s}" for s in ties]
+    head += (["errors copied"] if errors else []) + ["optimal states", "goal share", "steps to clear"]
+    lines = [
+        f"Table 4 (beyond the paper): what each method copies from each demonstrator, {data['world']} world; "
+        f"{data['seeds']} runs per row (demonstrations of {data['demo_steps']} steps), the same "
+        f"{data['held_out']} held-out starts for every row; mean [95% CI] over runs.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
+    for row in data["rows"]:
+        cells = [row["expert"], row["label"], row["behaviour"], _ci(row["agreement"], 100, 0, " %")]
+        cells += [_pct(row["ties"][s]) for s in ties]
+        if errors:
+            cells.append("-" if row["errors_copied"] is None else _ci(row["errors_copied"], 100, 0, " %"))
+        cells += [_ci(row["optimal_states"]), _ci(row["goal_fraction"], 100, 1, " %"),
+                  f"{row['steps_to_clear']['mean']:.2f} ({_pct(row['cleared'])} cleared)"]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "agreement: share of the 16 states where the learnt action is the demonstrator's; copies (x): share of "
+        "runs in which the learnt action in tie state x (optimal actions tie there) is the demonstrator's "
+        "choice; optimal states: of 16, for the true task; goal share: expected share of 200 steps at the empty "
+        f"table following the policy; steps to clear: primitives per held-out game (a game not cleared in "
+        f"{data['max_game_steps']} counts as {data['max_game_steps']}).",
+        "",
+        "Finding (from the numbers above and in the JSON):",
+        "",
+    ]
+    lines += [f"* {sentence}" for sentence in data["finding"]]
+    return "\n".join(lines)
+
+
+def _and(items) -> str:
+    items = list(items)
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _list(states: list[str], rates: dict[str, float]) -> str:
+    return ", ".join(f"{s} {_pct(rates[s])}" for s in states) if states else "none"
+
+
+def _knows(method: str) -> tuple[str, ...]:
+    from lor_sim.lor.taxonomy import TAXONOMY, VARIANTS
+
+    if method == "pure-rl":
+        return ("reward",)
+    base = VARIANTS[method][0] if method in VARIANTS else method
+    return next(e.knows for e in TAXONOMY if e.method == base)
+
+
+def _verdict(states: list[str], rates: dict[str, float]) -> str:
+    """``"yes"`` when every state's rate is at least FOLLOWS, ``"no"`` when all are at most IGNORES."""
+    if not states:
+        return "none"
+    if all(rates[s] >= FOLLOWS for s in states):
+        return "yes"
+    if all(rates[s] <= IGNORES for s in states):
+        return "no"
+    return "part"
+
+
+def _method_sentence(summary: dict, data: dict) -> tuple[str, tuple[str, ...]]:
+    """What one method copies: the goal (is it optimal for the true task), the route (the
+    choice among equals where the tied actions lead to different states) and the action
+    (where they have the same effect).  Returns the sentence and the names of what it copies."""
+    method = summary["method"]
+    mine = [r for r in data["rows"] if r["method"] == method]
+    follows = summary["follows_ties"]
+    blind = data["model"]["indistinguishable_by_state_reward"]
+    route = [s for s in data["model"]["tie_states"] if s not in blind]
+    optimal = min(r["optimal_states"]["mean"] for r in mine)
+    goal = min(r["goal_fraction"]["mean"] for r in mine)
+    knows = _knows(method)
+    told = f"told {' and '.join(knows)}" if knows else "told nothing"
+    text = (f"**{method_label(method)}** ({summary['behaviour']}; {told}): optimal in at least {optimal:.1f}/16 "
+            f"states, goal share at least {100 * goal:.1f} %")
+    copies, not_copied, partly, names = [], [], [], []
+    if "reward" not in knows:
+        (copies if optimal >= 15.5 else partly).append("the goal")
+        names += ["the goal"] if optimal >= 15.5 else []
+    for name, states in (("the route", route), ("the action among equals", blind)):
+        verdict = _verdict(states, follows)
+        bucket = {"yes": copies, "no": not_copied, "part": partly}.get(verdict)
+        if bucket is not None:
+            bucket.append(f"{name} ({_list(states, follows)})")
+        names += [name] if verdict == "yes" else []
+    if copies:
+        text += "; copies " + " and ".join(copies)
+    if not_copied:
+        text += ("; but not " if copies else "; copies neither ") + " nor ".join(not_copied)
+    if partly:
+        text += "; in part " + " and ".join(partly)
+    same = summary["same_policy_across_experts"]
+    if same is not None:
+        text += f"; its policies from the {len(data['experts'])} demonstrators agree in {same['mean']:.1f}/16 states"
+    return text + ".", tuple(names)
+
+
+def _state_vs_action(data: dict) -> str | None:
+    """§6: what the state-action reward copies that the state reward cannot."""
+    by = {s["method"]: s for s in data["summaries"]}
+    if "4.2.2" not in by or "4.2.2:state-action" not in by:
+        return None
+    blind = data["model"]["indistinguishable_by_state_reward"]
+    seen = [s for s in data["model"]["tie_states"] if s not in blind]
+    state, action = by["4.2.2"]["follows_ties"], by["4.2.2:state-action"]["follows_ties"]
+    return (f"Action level against program level (§6): in {', '.join(blind) or 'no state'} the equally optimal "
+            f"actions lead to the same next states (read off the model), so no state reward can tell them apart; "
+            f"4.2.2 with r(x) follows the demonstrator there in {_list(blind, state)} of runs, and where they lead "
+            f"to different states in {_list(seen, state)}; with r(x, a) it follows it in {_list(blind, action)} "
+            f"and {_list(seen, action)}.  The price: PolicyWalk over {N_STATES * N_ACTIONS} reward coordinates "
+            f"instead of {N_STATES}, "
+            f"{by['4.2.2:state-action']['learn_s']:.2f} s against {by['4.2.2']['learn_s']:.2f} s of learning per "
+            f"run here (steps/s in scripts/bench.py).")
+
+
+def _errors(data: dict) -> str | None:
+    rows = [r for r in data["rows"] if r["method"] != "demonstrator" and r["errors_copied"] is not None]
+    if not rows:
+        return None
+    parts = [f"{r['label']} {_pct(r['errors_copied']['mean'])}" for r in rows]
+    return ("Where a demonstrator's action is not optimal, the share of those states in which the learner "
+            "copies it: " + "; ".join(f"{e}: " + ", ".join(p for p, r in zip(parts, rows) if r["expert"] == e)
+                                      for e in dict.fromkeys(r["expert"] for r in rows)) + ".")
+
+
+def finding(data: dict) -> list[str]:
+    """Sentences, each quoting the numbers it rests on."""
+    said = [_method_sentence(s, data) for s in data["summaries"]]
+    groups: dict[tuple[str, ...], list[str]] = {}
+    for summary, (_, names) in zip(data["summaries"], said):
+        groups.setdefault(names, []).append(method_label(summary["method"]))
+    sentences = ["Copied from the demonstrations -- " + "; ".join(
+        f"{_and(names) if names else 'nothing'}: {', '.join(methods)}" for names, methods in groups.items())
+        + " (pure RL and the 4.1.x learners are told the reward, so they have the goal without copying it; a "
+        f"choice among equals counts as copied when the learner makes the demonstrator's choice in at least "
+        f"{_pct(FOLLOWS)} of the runs of every demonstrator)."]
+    sentences += [text for text, _ in said]
+    for extra in (_state_vs_action(data), _errors(data)):
+        if extra:
+            sentences.append(extra)
+    visited = data["demonstrations"]
+    sentences.append("Every demonstration showed all tie states in " + ", ".join(
+        f"{_pct(v['all_tie_states_visited'])} of the {e} runs" for e, v in visited.items()) + ".")
+    return sentences
