@@ -7,14 +7,17 @@ Sections (each also runnable alone from its own script):
 
 * ``table1``   -- ``reproduce table1`` with 1000 seeds x 10 cells, vectorised, against a
   plain per-seed loop (``q_learning_reference``) timed on a subset and scaled;
-* ``birl``     -- PolicyWalk steps/s against re-solving the MDP at every step;
+* ``birl``     -- PolicyWalk steps/s against re-solving the MDP at every step, and over a
+  state-action reward ``r(x, a)`` against the state reward;
 * ``physics``  -- the env's primitive loop against raw ``mujoco.mj_step`` on the same model,
   ms per primitive;
 * ``render``   -- frames/s of the real scene (its ``front`` camera, the demo's 1024 shadow
   map) at 640x480 with and without shadows, and MP4 encode rate;
 * ``demo``     -- ``lor-sim demo`` run as a user runs it (a fresh process, a temporary
   ``--out``), its wall time and its split into physics, rendering and encoding (from the
-  ``timings`` of its JSON report).
+  ``timings`` of its JSON report);
+* ``compare``  -- ``lor-sim compare`` (Table 4, symbolic) and ``lor-sim demo --compare``
+  (physics, with the grid video) in fresh processes, their wall times and the video's split.
 
 Timings are wall-clock on whatever machine runs this (core count, mujoco version and the
 GL renderer are recorded).  The JSON holds every section's figures; a Markdown table of
@@ -137,7 +140,37 @@ def bench_demo(quick: bool = False) -> dict:
     }
 
 
-SECTIONS = {"table1": bench_table1, "render": bench_render, "demo": bench_demo}
+def _timed_command(args: list[str], folder: str) -> tuple[float, dict]:
+    import subprocess
+
+    t0 = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "lor_sim.cli", *args], capture_output=True, text=True, cwd=HERE.parent)
+    wall = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise RuntimeError(f"lor-sim {args[0]} exited {done.returncode}: {done.stderr.strip().splitlines()[-1:]}")
+    return wall, json.loads((Path(folder) / "out.json").read_text()) if (Path(folder) / "out.json").exists() else {}
+
+
+def bench_compare(quick: bool = False) -> dict:
+    """``lor-sim compare`` (symbolic Table 4) and ``lor-sim demo --compare`` (the grid video)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        seeds = ["--seeds", "3"] if quick else []
+        compare_wall, table = _timed_command(["compare", *seeds, "--json", str(Path(folder) / "out.json")], folder)
+        out = {"compare_command_wall_s": compare_wall, "compare_wall_s": table["wall_s"], "compare_seeds": table["seeds"],
+               "compare_target_s": 30.0}
+        if not quick:
+            video_wall, _ = _timed_command(["demo", "--compare", "--out", folder], folder)
+            report = json.loads((Path(folder) / "compare.json").read_text())
+            v = report["video"]
+            out.update(demo_compare_command_wall_s=video_wall, demo_compare_wall_s=report["wall_s"],
+                       video_wall_s=v["timings"]["wall_s"], video_render_s=v["timings"]["render_s"],
+                       video_frames=v["frames"], video_tiles=len(v["tiles"]), demo_compare_target_s=180.0)
+    return out
+
+
+SECTIONS = {"table1": bench_table1, "render": bench_render, "demo": bench_demo, "compare": bench_compare}
 
 
 def run_sections(names: list[str], quick: bool) -> dict:
@@ -190,6 +223,10 @@ def markdown_table(results: dict) -> str:
         rows.append((f"PolicyWalk, {birl['policywalk_steps']} steps", f"{birl['steps_per_s']:.0f} steps/s",
                      f"{birl['policywalk_steps'] / birl['resolve_seconds']:.0f} steps/s re-solving",
                      f"x{birl['speedup_vs_resolve']:.1f}"))
+    if "state_action_steps_per_s" in birl:
+        rows.append((f"PolicyWalk over r(x, a), {birl['policywalk_steps']} steps",
+                     f"{birl['state_action_steps_per_s']:.0f} steps/s", f"{birl['steps_per_s']:.0f} steps/s over r(x)",
+                     f"{birl['state_action_ratio']:.2f}"))
     ph = sec.get("physics", {})
     if "loop_ratio" in ph:
         rows.append(("physics env vs raw `mj_step`", f"{ph['env_steps_per_s']:.0f} steps/s",
@@ -208,6 +245,14 @@ def markdown_table(results: dict) -> str:
         rows.append((f"`lor-sim demo` ({dm['games']} + {dm['games']} games, {dm['frames']} frames)",
                      f"{dm['command_wall_s']:.1f} s", f"physics {dm['physics_share']:.0%}, render "
                      f"{dm['render_share']:.0%}, encode {dm['encode_share']:.0%}", "-"))
+    cp = sec.get("compare", {})
+    if "compare_command_wall_s" in cp:
+        rows.append((f"`lor-sim compare` (Table 4, {cp['compare_seeds']} runs per row)",
+                     f"{cp['compare_command_wall_s']:.1f} s", "target 30 s", "-"))
+    if "demo_compare_command_wall_s" in cp:
+        rows.append((f"`lor-sim demo --compare` ({cp['video_tiles']} tiles, {cp['video_frames']} frames)",
+                     f"{cp['demo_compare_command_wall_s']:.1f} s",
+                     f"video {cp['video_wall_s']:.0f} s, of which render {cp['video_render_s']:.0f} s", "target 180 s"))
     for name, value in sec.items():
         if "error" in value or "skipped" in value:
             rows.append((name, value.get("error") or value.get("skipped"), "-", "-"))
@@ -224,7 +269,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", metavar="PATH")
     parser.add_argument("--markdown", metavar="PATH", help="also write the Markdown table here")
     parser.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
-    parser.add_argument("--only", nargs="+", default=["table1", "birl", "physics", "render", "demo"])
+    parser.add_argument("--only", nargs="+", default=["table1", "birl", "physics", "render", "demo", "compare"])
     args = parser.parse_args(argv)
     from lor_sim.io import atomic_write_json, atomic_write_text, check_writable
     from lor_sim.render.backend import select_gl_backend

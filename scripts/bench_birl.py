@@ -4,7 +4,9 @@ Times 10,000 PolicyWalk steps with the warm-started, cached-operator path of
 :func:`lor_sim.mdp.birl.policy_walk`, and in the same run the same chain (same seed)
 re-solving the MDP from scratch by policy iteration at every step
 (``warm_start=False``), scaled to the same number of steps when run shorter.  The
-target is under 2 s on one core.
+target is under 2 s on one core.  Also in the same run: the same chain length over a
+state-action reward ``r(x, a)`` (Method 4.2.2 at §6's action level, 96 coordinates
+instead of 16), as steps/s and as a ratio to the state reward's.
 
     python scripts/bench_birl.py [--quick]
 """
@@ -32,13 +34,13 @@ N_STEPS = 10_000
 SEED = 0
 
 
-def _timed_walk(P, states, actions, n_steps, warm_start, repeats):
+def _timed_walk(P, states, actions, n_steps, warm_start, repeats, reward="state"):
     best, result = np.inf, None
     for _ in range(repeats):
         start = time.perf_counter()
         result = policy_walk(
             P, states, actions, GAMMA, ALPHA, np.random.default_rng(SEED),
-            n_steps=n_steps, warm_start=warm_start,
+            n_steps=n_steps, warm_start=warm_start, reward=reward,
         )
         best = min(best, time.perf_counter() - start)
     return best, result
@@ -61,6 +63,7 @@ def run(quick: bool = False) -> dict:
     resolve_seconds, slow = _timed_walk(P, states, actions, resolve_steps, False, 1)
     resolve_scaled = resolve_seconds * N_STEPS / resolve_steps
     same_chain = bool(np.array_equal(fast.chain[:resolve_steps], slow.chain))
+    sa_seconds, sa = _timed_walk(P, states, actions, N_STEPS, True, 1 if quick else 3, reward="state-action")
     return {
         "policywalk_steps": N_STEPS,
         "seconds": seconds,
@@ -71,6 +74,11 @@ def run(quick: bool = False) -> dict:
         "resolve_seconds": resolve_scaled,
         "speedup_vs_resolve": resolve_scaled / seconds,
         "same_chain": same_chain,
+        "state_action_seconds": sa_seconds,
+        "state_action_steps_per_s": N_STEPS / sa_seconds,
+        "state_action_ratio": seconds / sa_seconds,
+        "state_action_policy_iterations": sa.n_policy_iterations,
+        "state_action_optimal_states": int(optimal_actions(Q)[states, sa.map_policy].sum()),
         "optimal_states": int(optimal_actions(Q)[states, fast.map_policy].sum()),
         "target_seconds": 2.0,
         "meets_target": seconds < 2.0,
@@ -94,6 +102,11 @@ def main() -> None:
         f"speed-up x{report['speedup_vs_resolve']:.1f}; same chain: {report['same_chain']}"
     )
     print(f"learnt policy optimal in {report['optimal_states']} of 16 states")
+    print(
+        f"state-action reward r(x, a): {report['state_action_steps_per_s']:.0f} steps/s, "
+        f"x{report['state_action_ratio']:.2f} the state reward's; optimal in "
+        f"{report['state_action_optimal_states']} of 16 states"
+    )
 
 
 if __name__ == "__main__":

@@ -71,3 +71,32 @@ def test_physics_scene_knows_no_learners_and_no_game():
     for name in ("world.py", "primitives.py", "robot.py", "faults.py"):
         bad = [n for n in _imports(sim / name) if n.startswith(("lor_sim.game",) + learners)]
         assert not bad, f"{name} imports {bad}"
+
+
+def test_compare_and_the_table3_sweep_need_no_mujoco_in_the_symbolic_world():
+    """Table 4 and the sweep compose the numpy layers; only the robot and the video need MuJoCo."""
+    result = run(
+        """
+        import sys
+        sys.modules["mujoco"] = None
+        sys.modules["dm_control"] = None
+        import lor_sim.lor.policy_file, lor_sim.experiments.table3_sweep, lor_sim.experiments.table3_sweep_report
+        from lor_sim.experiments.compare import compare
+        data = compare(experts=["optimal-right-first"], methods=["4.2.1"], seeds=1, held_out=2, workers=1,
+                       progress=False)
+        assert data["rows"][1]["method"] == "4.2.1"
+        print("ok")
+        """
+    )
+    assert result.returncode == 0, result.stderr
+    assert "ok" in result.stdout
+
+
+def test_the_lor_layer_knows_no_experiment_and_no_physics():
+    from pathlib import Path
+
+    lor = Path(__file__).resolve().parents[1] / "lor_sim" / "lor"
+    for path in lor.glob("*.py"):
+        bad = [n for n in _imports(path) if n.startswith(("lor_sim.experiments", "lor_sim.sim", "lor_sim.render",
+                                                         "mujoco", "dm_control"))]
+        assert not bad, f"{path.name} imports {bad}"

@@ -26,6 +26,10 @@ A row per (demonstrator, method), mean [95% CI] over ``seeds`` runs:
   every row (a game not cleared in :data:`MAX_GAME_STEPS` counts as that many), and
   ``cleared``, the share cleared.
 
+In the physics world the demonstrations and the held-out games are played on the
+robot; where a method plans with a model or learns by trial and error it uses the
+game's symbolic model, as ``lor-sim demo`` does.
+
 Runs: run ``r`` of ``seed`` uses the demonstration ``lor-sim record-demo --expert E
 --seed seed+r --steps demo_steps`` (``--world physics`` on the robot) and the
 learner seed ``seed + r`` of ``lor-sim learn``, for every expert and method (common

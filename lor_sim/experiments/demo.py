@@ -113,6 +113,7 @@ def run_demo(args: argparse.Namespace) -> dict:
     from lor_sim.experiments.video import video_stride
     from lor_sim.sim import RecyclingScene
 
+    expert_pi = expert_policy(args.expert)  # an unknown expert or a bad policy file fails here, before any work
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
@@ -127,7 +128,7 @@ def run_demo(args: argparse.Namespace) -> dict:
         scene.physics, args.width, args.height, camera=args.camera, shadow_size=1024
     ) as renderer, VideoWriter(video_path, fps) as writer:
         film_demo = _filmed(scene, renderer, writer, stride, "demonstration")
-        demo_episode = play(scene, expert_policy(args.expert), rng, games=args.games,
+        demo_episode = play(scene, expert_pi, rng, games=args.games,
                             observers=(film_demo, _Progress(bar)))
         demo = episode_demonstration(demo_episode, "transition-rewards", args.expert, args.seed)
         bar.set_description(f"learning ({args.method})")
@@ -157,7 +158,7 @@ def run_demo(args: argparse.Namespace) -> dict:
         "frames": film_demo.timings.frames + film_imit.timings.frames,
     }
     timings["physics_and_rest_s"] = wall - timings["render_s"] - timings["encode_s"] - t_learn
-    expert_greedy = np.argmax(expert_policy(args.expert), axis=1)
+    expert_greedy = np.argmax(expert_pi, axis=1)
     table = policy_table(expert_greedy, learnt)
     report = {
         "method": args.method,
@@ -230,9 +231,9 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     from lor_sim.recording import save_recording
     from lor_sim.sim import RecyclingScene
 
+    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
     scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
     rng = np.random.default_rng([seed, 1])
-    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
     if trajectory_path is None:
         episode = play(scene, policy, rng, steps=steps)
     else:

@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from lor_sim.cli import main
 from lor_sim.experiments.learn import expected_goal_fraction, learn_birl, sweep_alpha
 from lor_sim.experiments.reproduce import table2, table3
@@ -61,3 +63,16 @@ def test_cli_table2_table3_sweep(tmp_path):
                  "--chain-steps", "2000", "--json", str(learnt)]) == 0
     data = json.loads(learnt.read_text())
     assert data["method"] == "4.2.2" and len(data["reward"]) == 16 and "log_likelihood" in data
+
+
+@pytest.mark.slow
+def test_reproduce_all_reports_table_4(tmp_path):
+    import json
+
+    from lor_sim.experiments.reproduce import report_all
+
+    report = report_all(tmp_path, seeds=30, progress=False)
+    text = report.read_text()
+    assert "## Table 4 (beyond the paper)" in text and "Action level against program level" in text
+    data = json.loads((tmp_path / "report.json").read_text())
+    assert data["table4"]["experts"] == ["optimal-left-first", "optimal-right-first"]
