@@ -65,14 +65,18 @@ def sweep_finding(data: dict) -> list[str]:
             text += f"no cell reaches the paper's {paper}"
         text += (f"; the highest mean is {_cell_text(cell)} (length {n}, alpha {a}), the largest single run "
                  f"{largest}, and at most {100 * share:.0f} % of a cell's runs reach {paper}.  From length "
-                 f"{lengths[0]} to {lengths[-1]} the mean falls " + ", ".join(
+                 f"{lengths[0]} to {lengths[-1]} the mean goes " + ", ".join(
                      f"{lo:.2f} -> {hi:.2f} (alpha {a2})" for a2, (lo, hi) in trend.items()) + ".")
+        if len(grid[lengths[0]]) > 1 and all(len({c["mean"] for c in row.values()}) == 1 for row in grid.values()):
+            text += ("  Every length gives the same count for every alpha: the confidence does not move this column, "
+                     "the states the demonstration shows do.")
         out.append(text)
     probes = data["probes"]
     for column in ("no-model", "suboptimal") if probes else ():
         paper = data["paper"][column]
         hits = [name for name, c in probes[column].items() if reaches(c, paper)]
-        parts = ", ".join(f"{name}: {_cell_text(c)} (largest run {c['max']})" for name, c in probes[column].items())
+        parts = ", ".join(f"{name}: {_cell_text(c)} (largest run {c['max']}, {100 * c['share_at_least_paper']:.0f} % "
+                          f"of runs at {paper} or more)" for name, c in probes[column].items())
         verdict = (f"reach {paper}: " + ", ".join(hits)) if hits else f"none reaches {paper} on average"
         out.append(f"What would reach the {column} column's {paper} (alpha {probes['alpha']:g}): {parts}; {verdict}.")
     return out
