@@ -228,6 +228,8 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
         len(jumps) and (jumps.min() < 0 or jumps.max() >= max(len(acts), 1) or np.any(np.diff(jumps) <= 0))
     ):
         raise fail(f"field 'jumps' must be increasing step indices inside 0..{len(acts) - 1}")
+    if data["primitive_start"].ndim != 1:
+        raise fail(f"field 'primitive_start' must be a list of step indices, got shape {data['primitive_start'].shape}")
     K = len(data["primitive_start"])
     for name in _INT_ARRAYS:
         arr = data[name]
