@@ -160,7 +160,8 @@ def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int,
         from lor_sim.experiments.demo import record_physics_demonstration
         from lor_sim.sim import RecyclingScene
 
-        demo = record_physics_demonstration(expert, "transition-rewards", run_seed, demo_steps, suboptimal_prob)
+        demo, _ = record_physics_demonstration(expert, "transition-rewards", run_seed, demo_steps, suboptimal_prob,
+                                               progress=False)
         scene = RecyclingScene(seed=np.random.SeedSequence([seed, HELD_OUT_STREAM]))
     else:
         demo = record_demonstration(expert, "transition-rewards", run_seed, demo_steps, GAMMA, suboptimal_prob)
@@ -267,8 +268,8 @@ def compare(
     held_out: int | None = None,
     suboptimal_prob: float = 0.3,
     video: str | None = None,
-    video_width: int = 320,
-    video_height: int = 240,
+    tile_width: int = 320,
+    tile_height: int = 240,
     camera: str = "front",
     workers: int | None = None,
     progress: bool = True,
@@ -316,7 +317,7 @@ def compare(
     if video is not None:
         from lor_sim.experiments.compare_video import grid_video
 
-        data["video"] = grid_video(video, data, seed=seed, width=video_width, height=video_height,
+        data["video"] = grid_video(video, data, seed=seed, width=tile_width, height=tile_height,
                                    camera=camera, progress=progress)
     data["wall_s"] = time.perf_counter() - t0
     return data
@@ -382,7 +383,7 @@ def compare_demo(*, out: str = "renders", seed: int = 0, width: int = 320, heigh
     for path in (video, report):
         check_writable(path)
     data = compare(experts=DEMO_EXPERTS, methods=DEMO_METHODS, world="physics", seed=seed, seeds=1,
-                   held_out=10, video=str(video), video_width=width, video_height=height, camera=camera,
+                   held_out=10, video=str(video), tile_width=width, tile_height=height, camera=camera,
                    progress=progress)
     data["report"] = str(report)
     atomic_write_json(report, data)

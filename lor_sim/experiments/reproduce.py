@@ -234,9 +234,11 @@ def differences(data1: dict, data2: dict, data3: dict, rules: dict | None = None
     return "\n".join(lines) + "\n"
 
 
-def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200, progress: bool = True) -> Path:
+def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200,
+               progress: bool = True) -> tuple[Path, dict]:
     """Tables 1-3, Figures 3-6, the taxonomy, an alpha sweep and Table 4 (the behaviour classes
-    told apart, :func:`lor_sim.experiments.compare.compare`) in ``out_dir/report.md``."""
+    told apart, :func:`lor_sim.experiments.compare.compare`) in ``out_dir/report.md`` (and
+    their data in ``report.json``); returns the report's path and the data."""
     from tqdm import tqdm
 
     from lor_sim.experiments.compare import compare
@@ -274,9 +276,7 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
         "## Table 4 (beyond the paper): emulation and imitation told apart\n\n" + data4["markdown"],
         differences(data1, data2, data3, unseen_rule_effect(seeds=seeds, seed=seed, steps=steps)),
     ]
-    atomic_write_json(
-        out_dir / "report.json",
-        {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep, "methods": taxonomy_json(),
-         "table4": data4},
-    )
-    return write_report(out_dir, sections)
+    data = {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep,
+            "methods": taxonomy_json(), "table4": data4, "figures": [str(p) for p in paths]}
+    atomic_write_json(out_dir / "report.json", data)
+    return write_report(out_dir, sections), data

@@ -117,9 +117,13 @@ def table3_sweep(
     resume: bool = False,
     heatmap: str | None = None,
     progress: bool = True,
+    executor: str = "local",
+    ray_address: str | None = None,
 ) -> dict:
     """The sweep (module docstring); returns the JSON-ready result with ``cells``,
-    ``probes``, ``paper``, ``finding`` and ``markdown``; ``heatmap`` writes the PNG."""
+    ``probes``, ``paper``, ``finding`` and ``markdown``; ``heatmap`` writes the PNG.
+    ``executor``/``ray_address`` choose where the units run (local processes or Ray),
+    with the same results."""
     from lor_sim.experiments.runner import default_workers, run_units
 
     lengths, alphas = [int(n) for n in lengths], [float(a) for a in alphas]
@@ -142,7 +146,8 @@ def table3_sweep(
     work = partial(sweep_unit, alphas=tuple(alphas), seed=seed, chain_steps=chain_steps)
     units = run_units(keys + probe_keys, work, workers=workers or default_workers(),
                       checkpoint=None if checkpoint is None else Path(checkpoint), signature=signature,
-                      resume=resume, progress=progress, description="table3-sweep", checkpoint_every=25)
+                      resume=resume, progress=progress, description="table3-sweep", checkpoint_every=25,
+                      executor=executor, ray_address=ray_address)
     cells = {c: {str(n): {f"{a:g}": _cell([units[f"{c}/{n}/{r}"] for r in range(seeds)], f"{a:g}", PAPER[c])
                           for a in alphas} for n in lengths} for c in COLUMNS}
     data = {"lengths": lengths, "alphas": alphas, "seeds": seeds, "seed": seed, "chain_steps": chain_steps,

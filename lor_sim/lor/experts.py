@@ -43,6 +43,19 @@ DEFAULT_SUBOPTIMAL_PROB = 0.3
 DEFAULT_DEMO_STEPS = 100
 ROLLOUT_UNIFORMS = 3
 """Uniform draws per demonstrated step: action choice, transition, (spare)."""
+MAX_DEMO_STEPS = {"symbolic": 1_000_000, "physics": 20_000}
+"""The longest demonstration each world records: about 10 s of numpy for a symbolic
+one (and a 50 MB file), about 10 minutes of robot time on 2 cores for a physics one."""
+
+
+def check_demo_steps(steps: int, world: str = "symbolic") -> None:
+    """Refuse a demonstration length that is not positive or above ``MAX_DEMO_STEPS[world]``."""
+    limit = MAX_DEMO_STEPS[world]
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    if steps > limit:
+        raise ValueError(f"steps {steps} is above the limit of {limit} for a {world} demonstration; "
+                         f"record several shorter demonstrations instead")
 
 
 def optimal_policy(gamma: float = DEFAULT_GAMMA) -> np.ndarray:
@@ -74,6 +87,13 @@ def side_first_policy(side: str, gamma: float = DEFAULT_GAMMA, atol: float = TIE
     return np.where(preferred.any(axis=1), np.argmax(preferred, axis=1), np.argmax(optimal, axis=1))
 
 
+def check_expert(expert: str, gamma: float = DEFAULT_GAMMA) -> str:
+    """``expert`` if it names an expert (:data:`EXPERT_NAMES`) or a readable policy file
+    (``policy:FILE``); else one ``ValueError`` (a ``PolicyFileError`` for a bad file)."""
+    expert_policy(expert, gamma)
+    return expert
+
+
 def _one_hot(policy: np.ndarray) -> np.ndarray:
     pi = np.zeros((len(policy), N_ACTIONS))
     pi[np.arange(len(policy)), policy] = 1.0
@@ -86,7 +106,9 @@ def expert_policy(
     """``pi[x, a]``: the action probabilities of the named expert (or ``policy:FILE``)."""
     from lor_sim.lor.policy_file import load_policy_file, policy_file_of
 
-    path = policy_file_of(expert) if isinstance(expert, str) else None
+    if not isinstance(expert, str):
+        raise ValueError(f"an expert is a name or policy:FILE, got {expert!r}")
+    path = policy_file_of(expert)
     if path is not None:
         return _one_hot(load_policy_file(path))
     if expert not in EXPERT_NAMES:
@@ -177,8 +199,7 @@ def record_demonstration(
 ) -> Demonstration:
     """One symbolic demonstration of ``kind`` by ``expert`` from ``seed`` (or from the
     Generator ``rng`` when given; ``seed`` is then only recorded)."""
-    if steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    check_demo_steps(steps, "symbolic")
     rng = np.random.default_rng(seed) if rng is None else rng
     start = draw_starts([rng])
     uniforms = rng.random((1, steps, ROLLOUT_UNIFORMS))
