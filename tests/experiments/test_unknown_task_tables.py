@@ -71,8 +71,8 @@ def test_reproduce_all_reports_table_4(tmp_path):
 
     from lor_sim.experiments.reproduce import report_all
 
-    report = report_all(tmp_path, seeds=30, progress=False)
+    report, data = report_all(tmp_path, seeds=30, progress=False)
     text = report.read_text()
     assert "## Table 4 (beyond the paper)" in text and "Action level against program level" in text
-    data = json.loads((tmp_path / "report.json").read_text())
+    assert json.loads((tmp_path / "report.json").read_text())["table4"] == data["table4"]
     assert data["table4"]["experts"] == ["optimal-left-first", "optimal-right-first"]
