@@ -161,8 +161,11 @@ def finding(data: dict) -> list[str]:
     sentences = ["Copied from the demonstrations -- " + "; ".join(
         f"{_and(names) if names else 'nothing'}: {', '.join(methods)}" for names, methods in groups.items())
         + " (pure RL and the 4.1.x learners are told the reward, so they have the goal without copying it; a "
-        f"choice among equals counts as copied when the learner makes the demonstrator's choice in at least "
-        f"{_pct(FOLLOWS)} of the runs of every demonstrator)."]
+        f"choice among equals counts as copied when, in at least {_pct(FOLLOWS)} of the runs, the learner makes "
+        f"each demonstrator's own choice from that demonstrator's demonstration; the percentages quoted below are "
+        f"these shares of runs that follow every demonstrator at once, so a learner that ignores the "
+        f"demonstration and always picks one side scores 0 % even where the table shows it agreeing with "
+        f"one demonstrator)."]
     sentences += [text for text, _ in said]
     for extra in (_state_vs_action(data), _errors(data)):
         if extra:
