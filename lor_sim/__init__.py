@@ -19,6 +19,7 @@ writes::
 
 from lor_sim.api import (
     Report,
+    compare,
     demo,
     estimate_model,
     export_minari,
@@ -40,6 +41,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Report",
+    "compare",
     "demo",
     "estimate_model",
     "export_minari",

@@ -29,7 +29,14 @@ PathLike = str | os.PathLike
 
 DEFAULT_ALPHAS = (0.1, 0.3, 1.0, 3.0, 10.0)
 WORLDS = ("symbolic", "physics")
-REPRODUCIBLE = ("table1", "table2", "table3", "figures", "all")
+REPRODUCIBLE = ("table1", "table2", "table3", "figures", "all", "table3-sweep")
+SWEEP_LENGTHS = (10, 30, 100, 300)
+SWEEP_ALPHAS = (0.01, 0.1, 1.0, 10.0)
+SWEEP_CHAIN_STEPS = 5_000
+"""``reproduce table3-sweep``'s defaults (those of :mod:`lor_sim.experiments.table3_sweep`)."""
+COMPARE_EXPERTS = ("optimal-left-first", "optimal-right-first")
+COMPARE_METHODS = ("pure-rl", "4.1.1", "4.1.2", "4.1.3", "4.1.4", "4.2.1", "4.2.2", "4.2.2:state-action")
+"""``compare``'s defaults (those of :mod:`lor_sim.experiments.compare`)."""
 
 
 class Report(dict):
@@ -122,10 +129,10 @@ def record_demo(
     (``MAX_DEMO_STEPS``).
     """
     from lor_sim.lor.demonstration import KINDS, save_demonstration
-    from lor_sim.lor.experts import EXPERTS, check_demo_steps
+    from lor_sim.lor.experts import check_demo_steps, check_expert
 
     _check_choice("world", world, WORLDS)
-    _check_choice("expert", expert, EXPERTS)
+    check_expert(expert)
     _check_choice("demonstration kind", kind, KINDS)
     check_demo_steps(steps, world)
     out_path, trajectory_path, video_path = _writable(out), _writable(trajectory), _writable(video)
@@ -174,26 +181,29 @@ def learn(
     model: str = "known",
     alpha: float | None = None,
     chain_steps: int | None = None,
+    reward: str = "state",
     json: PathLike | None = None,
 ) -> Report:
     """One learner on one demonstration: ``pure-rl``, Methods ``4.1.1``-``4.2.2``.
 
     ``demo`` is a demonstration file's path, its parsed dict, or a
     ``Demonstration``.  ``steps``: Q-learning steps (4.1.x); ``solver``: how 4.2.1
-    solves its goal reward; ``model``, ``alpha``, ``chain_steps``: Method 4.2.2's
-    transition model, confidence and PolicyWalk steps.
+    solves its goal reward; ``model``, ``alpha``, ``chain_steps``, ``reward``: Method
+    4.2.2's transition model, confidence, PolicyWalk steps and what its reward depends
+    on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).
     """
     from lor_sim.experiments import learn as L
 
     out = _writable(json)
     _check_choice("method", method, L.ALL_METHODS)
+    _check_choice("reward", reward, L.BIRL_REWARDS)
     demo = None if demo is None else _demonstration(demo)
     if demo is None and method != "pure-rl":
         raise ValueError(f"method {method} needs --demo FILE")
     if method == "4.2.1":
         report = L.learn_goal(demo, seed, solver=solver)
     elif method == "4.2.2":
-        report = L.learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps)
+        report = L.learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps, reward=reward)
     else:
         report = L.learn_known_task(method, demo, seed, steps=steps)
     data = report.to_json()
@@ -201,7 +211,8 @@ def learn(
     lines += [f"  {key}: {data[key]}" for key in
               ("goal_fraction", "total_reward", "goal", "log_likelihood", "acceptance_rate") if key in data]
     if "reward" in data:
-        lines.append("  reward: " + " ".join(f"{v:g}" for v in data["reward"]))
+        rows = data["reward"] if isinstance(data["reward"][0], list) else [data["reward"]]
+        lines.append("  reward: " + " | ".join(" ".join(f"{v:g}" for v in row) for row in rows))
     lines += ["policy:", _policy_table(data["policy"]),
               f"non-optimal for the true task: {', '.join(data['non_optimal_states']) or 'none'}"]
     return _finish(data, "\n".join(lines), out)
@@ -240,7 +251,7 @@ def sweep_alpha(
 def reproduce(
     what: str,
     *,
-    seeds: int = 1000,
+    seeds: int | None = None,
     seed: int = 0,
     steps: int = 200,
     json: PathLike | None = None,
@@ -257,8 +268,16 @@ def reproduce(
     perception: str = "ground-truth",
     camera_pool: int = 4,
     perception_fps: float = 4.0,
+    lengths: Sequence[int] = SWEEP_LENGTHS,
+    alphas: Sequence[float] = SWEEP_ALPHAS,
+    chain_steps: int = SWEEP_CHAIN_STEPS,
+    probes: bool = True,
 ) -> Report:
-    """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report.
+    """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report; or
+    ``table3-sweep``, Table 3 as a distribution over demonstration ``lengths`` x
+    ``alphas`` (``seeds`` per cell, default 100; ``chain_steps`` PolicyWalk steps; the
+    heatmap and checkpoint in ``out``, default ``renders/table3_sweep``; ``probes``:
+    what would reach the paper's numbers), spread over ``workers`` or Ray.
 
     ``world="physics"`` runs them with the robot as the world (demonstrations on the
     robot, the physics-estimated model cached at ``model``, direct learning on the
@@ -276,6 +295,13 @@ def reproduce(
     _check_choice("perception", perception, ("ground-truth", "camera"))
     if perception == "camera" and world != "physics":
         raise ValueError("--perception camera watches the robot: use it with --world physics")
+    if what == "table3-sweep":
+        if perception != "ground-truth":
+            raise ValueError("--perception camera is for Tables 1-3 on the robot, not table3-sweep")
+        return _table3_sweep(seeds=seeds, seed=seed, json=json, out=out, world=world, workers=workers,
+                             resume=resume, progress=progress, executor=executor, ray_address=ray_address,
+                             lengths=lengths, alphas=alphas, chain_steps=chain_steps, probes=probes)
+    seeds = 1000 if seeds is None else seeds
     if world == "physics":
         from lor_sim.experiments.physics_tables import PhysicsSettings, reproduce_physics
 
@@ -315,6 +341,62 @@ def reproduce(
     return _finish(data, markdown, target)
 
 
+def _table3_sweep(*, seeds, seed, json, out, world, workers, resume, progress, executor, ray_address, lengths,
+                  alphas, chain_steps, probes) -> Report:
+    from lor_sim.experiments import table3_sweep as T3
+
+    if world != "symbolic":
+        raise ValueError("table3-sweep runs in the symbolic world only")
+    target = _writable(json)
+    folder = Path(out or "renders/table3_sweep")
+    heatmap, checkpoint = folder / "table3_sweep.png", folder / "table3_sweep.partial.json"
+    folder.mkdir(parents=True, exist_ok=True)
+    data = T3.table3_sweep(
+        lengths=lengths, alphas=alphas, seeds=T3.DEFAULT_SEEDS if seeds is None else seeds, seed=seed,
+        chain_steps=chain_steps, probes=probes, workers=workers,
+        checkpoint=str(checkpoint), resume=resume, heatmap=str(heatmap), progress=progress, executor=executor,
+        ray_address=ray_address)
+    report = _finish(data, f"{data['markdown']}\nwrote {heatmap}", target)
+    checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
+    return report
+
+
+def compare(
+    *,
+    experts: Sequence[str] = COMPARE_EXPERTS,
+    methods: Sequence[str] = COMPARE_METHODS,
+    world: str = "symbolic",
+    seed: int = 0,
+    seeds: int | None = None,
+    demo_steps: int = 300,
+    held_out: int | None = None,
+    video: PathLike | None = None,
+    tile_width: int = 320,
+    tile_height: int = 240,
+    camera: str = "front",
+    workers: int | None = None,
+    json: PathLike | None = None,
+    progress: bool = True,
+) -> Report:
+    """Table 4: every method learns from every demonstrator; what each behaviour class
+    copies (the goal, the route, the choice among equals), with the finding written from
+    the numbers (:mod:`lor_sim.experiments.compare`).  ``experts`` default to the two
+    styled ones, ``methods`` to all (``4.2.2:state-action`` included); ``video`` films the
+    demonstrators and learners side by side on the robot in tiles of ``tile_width`` x
+    ``tile_height``."""
+    from lor_sim.experiments import compare as C
+
+    target, film = _writable(json), _writable(video)
+    data = C.compare(experts=experts, methods=methods, world=world, seed=seed, seeds=seeds,
+                     demo_steps=demo_steps, held_out=held_out, video=None if film is None else str(film),
+                     tile_width=tile_width, tile_height=tile_height, camera=camera, workers=workers, progress=progress)
+    lines = [data["markdown"]]
+    if film is not None:
+        lines.append(f"wrote {film} ({data['video']['frames']} frames, {data['video']['timings']['wall_s']:.0f} s)")
+    lines.append(f"compare took {data['wall_s']:.1f} s")
+    return _finish(data, "\n".join(lines), target)
+
+
 # ------------------------------------------------------------------ the robot
 
 
@@ -330,23 +412,39 @@ def demo(
     camera: str = "front",
     symbolic: bool = False,
     perception: str = "ground-truth",
+    compare: bool = False,
     progress: bool = True,
 ) -> Report:
     """The main job: the robot demonstrates ``games`` games, ``method`` learns from what it
     saw, the robot imitates; writes ``demo.mp4``, ``demo_filmstrip.png`` and ``demo.json``
-    in ``out``.  ``symbolic=True`` runs the symbolic experiment only (no physics, no video).
+    in ``out``.  ``symbolic=True`` runs the symbolic experiment only (no physics, no video);
+    ``compare=True`` makes the comparison video instead
+    (:func:`lor_sim.experiments.compare.compare_demo`: ``compare.mp4``, ``compare.json``).
     ``perception="camera"``: the method learns from the demonstration as the camera saw it
     (its raw video ``demo_camera.mp4``, watched into ``demo_seen.json``)."""
     from lor_sim.experiments import demo as D
 
+    if compare:
+        if symbolic:
+            raise ValueError("--compare films the robot; leave out --symbolic")
+        if perception != "ground-truth":
+            raise ValueError("--compare learns from the robot's own reading of the demonstration; leave out "
+                             "--perception")
+        from lor_sim.experiments.compare import compare_demo
+
+        data = compare_demo(out=out, seed=seed, camera=camera, progress=progress)
+        return Report(data, f"{data['markdown']}\nwrote {data['video']['path']} ({data['video']['frames']} frames) "
+                            f"and {data['report']}; took {data['wall_s']:.0f} s")
     if symbolic:
+        if perception != "ground-truth":
+            raise ValueError("--perception camera watches the robot; leave out --symbolic")
         data, text = D.run_symbolic_demo(out=out, seed=seed)
         return Report(data, text)
-    from lor_sim.experiments.learn import ALL_METHODS
-    from lor_sim.lor.experts import EXPERTS
+    from lor_sim.experiments.learn import METHOD_SPECS
+    from lor_sim.lor.experts import check_expert
 
-    _check_choice("method", method, ALL_METHODS)
-    _check_choice("expert", expert, EXPERTS)
+    _check_choice("method", method, METHOD_SPECS)
+    check_expert(expert)
     _check_choice("perception", perception, ("ground-truth", "camera"))
     data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,
                       height=height, camera=camera, perception=perception, progress=progress)
@@ -576,5 +674,5 @@ def perception_sweep(
     return _finish(summary, sweep_markdown(summary) + f"\nwrote {summary['figure']}", target)
 
 
-__all__ = ["Report", "demo", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
+__all__ = ["Report", "compare", "demo", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
            "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "sweep_alpha", "watch"]

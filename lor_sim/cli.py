@@ -104,6 +104,17 @@ def probability(text: str) -> float:
     return value
 
 
+def expert_spec(text: str) -> str:
+    """An expert name or ``policy:FILE`` (the file is read when the command runs)."""
+    from lor_sim.lor.experts import EXPERT_NAMES
+    from lor_sim.lor.policy_file import POLICY_PREFIX
+
+    if text in EXPERT_NAMES or (text.startswith(POLICY_PREFIX) and len(text) > len(POLICY_PREFIX)):
+        return text
+    raise argparse.ArgumentTypeError(
+        f"unknown expert {text!r}; expected one of {', '.join(EXPERT_NAMES)} or {POLICY_PREFIX}FILE"
+    )
+
 
 # -------------------------------------------------------------------- parser
 
@@ -131,9 +142,19 @@ def _add_video(p: argparse.ArgumentParser, width: int = 640, height: int = 480) 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``lor-sim`` parser; each subcommand's ``handler`` names its :mod:`lor_sim.api` function."""
+    from lor_sim import api
     from lor_sim.api import DEFAULT_ALPHAS, REPRODUCIBLE, WORLDS
+    from lor_sim.experiments import compare as C
+    from lor_sim.experiments.learn import BIRL_REWARDS, METHOD_SPECS
     from lor_sim.lor.demonstration import KINDS
-    from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERTS, MAX_DEMO_STEPS
+    from lor_sim.lor.experts import (
+        DEFAULT_DEMO_STEPS,
+        DEFAULT_SUBOPTIMAL_PROB,
+        EXPERT_NAMES,
+        MAX_DEMO_STEPS,
+    )
+
+    experts_help = f"{', '.join(EXPERT_NAMES)} or policy:FILE (a policy file, the JSON of learn)"
 
     parser = _Parser(prog="lor-sim", description="Learning by observation and reinforcement on the recycling game.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -148,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gamma", type=discount, default=0.9, help="discount factor recorded with the model")
 
     p = add("record-demo", "record an expert's demonstration to a JSON file")
-    p.add_argument("--expert", choices=EXPERTS, default="optimal", help="who demonstrates")
+    p.add_argument("--expert", type=expert_spec, default="optimal", help=f"who demonstrates: {experts_help}")
     p.add_argument("--kind", choices=KINDS, default="transition-rewards",
                    help="what the learner observes (§4.1): states, state-action pairs, transitions, or "
                         "transitions with rewards")
@@ -233,14 +254,20 @@ def build_parser() -> argparse.ArgumentParser:
                    help="(4.2.2) confidence in the demonstration (default 1)")
     p.add_argument("--chain-steps", type=positive_int, default=None,
                    help="(4.2.2) PolicyWalk steps (default 20000)")
+    p.add_argument("--reward", choices=BIRL_REWARDS, default="state",
+                   help="(4.2.2) what the inferred reward depends on: the state r(x) (the paper's) or the state "
+                        "and action r(x, a) (§6's action level)")
     p.add_argument("--json", metavar="PATH", help="write the result (policy, metrics) to this file")
 
     p = add("methods", "print the taxonomy of imitation-like behaviours (§4.3, §6)")
     p.add_argument("--json", metavar="PATH", help="also write the taxonomy as JSON")
 
     p = add("reproduce", "reproduce the paper's tables and figures")
-    p.add_argument("what", choices=REPRODUCIBLE, help="which table or figures, or all of them in one report")
-    p.add_argument("--seeds", type=positive_int, default=1000, help="runs per Table 1 cell")
+    p.add_argument("what", choices=REPRODUCIBLE,
+                   help="which table or figures, all of them in one report, or table3-sweep (Table 3 over "
+                        "demonstration length x alpha)")
+    p.add_argument("--seeds", type=positive_int, default=None,
+                   help="runs per Table 1 cell (default 1000), or per table3-sweep cell (default 100)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="master random seed")
     p.add_argument("--steps", type=positive_int, default=200, help="learning steps per Table 1 run")
     p.add_argument("--json", metavar="PATH", help="write the table's data to this file")
@@ -252,7 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--physics-seeds", type=non_negative_int, default=20,
                    help="(physics) Table 1 runs per cell learning directly on the robot; 0 skips them")
     p.add_argument("--workers", type=positive_int, default=None,
-                   help="(physics) worker processes (default: the machine's cores)")
+                   help="(physics, table3-sweep) worker processes (default: the machine's cores)")
     p.add_argument("--model", metavar="PATH",
                    help="(physics) the cached physics-estimated model (default "
                         "renders/physics/model_K<rollouts>_seed<seed>.json)")
@@ -267,7 +294,41 @@ def build_parser() -> argparse.ArgumentParser:
                    help="(--perception camera) Table 1 demonstrations per expert filmed and watched")
     p.add_argument("--perception-fps", type=positive_float, default=4.0,
                    help="(--perception camera) frames per second the demonstrations are filmed at")
+                   help="(physics, table3-sweep) continue an interrupted run from its partial results")
+    p.add_argument("--lengths", type=positive_int, nargs="+", default=list(api.SWEEP_LENGTHS),
+                   help="(table3-sweep) demonstration lengths")
+    p.add_argument("--alphas", type=positive_float, nargs="+", default=list(api.SWEEP_ALPHAS),
+                   help="(table3-sweep) confidence values alpha")
+    p.add_argument("--chain-steps", type=positive_int, default=api.SWEEP_CHAIN_STEPS,
+                   help="(table3-sweep) PolicyWalk steps per chain (Table 3 uses 20000)")
+    p.add_argument("--no-probes", dest="probes", action="store_false",
+                   help="(table3-sweep) leave out the probes of what would reach the paper's numbers")
     _add_executor(p)
+    _add_progress(p)
+
+    p = add("compare", "Table 4: what each method copies from demonstrators of different style (§4.3, §6)")
+    p.add_argument("--experts", type=expert_spec, nargs="+", default=list(api.COMPARE_EXPERTS),
+                   help=f"the demonstrators: {experts_help}")
+    p.add_argument("--methods", nargs="+", default=list(api.COMPARE_METHODS),
+                   help=f"the learners, any of {', '.join(METHOD_SPECS)} (4.2.2:state-action: 4.2.2 with r(x, a))")
+    p.add_argument("--world", choices=WORLDS, default="symbolic",
+                   help="where the demonstrations and the held-out games are played")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the first run")
+    p.add_argument("--seeds", type=positive_int, default=None,
+                   help=f"runs per row (default {C.DEFAULT_SEEDS['symbolic']} symbolic, "
+                        f"{C.DEFAULT_SEEDS['physics']} physics)")
+    p.add_argument("--demo-steps", type=positive_int, default=C.DEFAULT_DEMO_STEPS,
+                   help="expert steps per demonstration")
+    p.add_argument("--held-out", type=positive_int, default=None,
+                   help=f"held-out games per row (default {C.DEFAULT_HELD_OUT['symbolic']} symbolic, "
+                        f"{C.DEFAULT_HELD_OUT['physics']} physics)")
+    p.add_argument("--video", metavar="FILE.mp4",
+                   help="also film the demonstrators and learners side by side on the robot")
+    p.add_argument("--tile-width", type=positive_int, default=320, help="(video) tile width in pixels")
+    p.add_argument("--tile-height", type=positive_int, default=240, help="(video) tile height in pixels")
+    p.add_argument("--camera", default="front", help="(video) the scene camera: front, top, side or behind")
+    p.add_argument("--workers", type=positive_int, default=None, help="worker processes (default: the cores)")
+    p.add_argument("--json", metavar="PATH", help="write the rows, the finding and Table 4 to this file")
     _add_progress(p)
 
     p = add("sweep-alpha", "Method 4.2.2 over confidence values alpha (§4.4)")
@@ -285,8 +346,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("demo", "the main job: the robot demonstrates, learns and imitates, on video")
     p.add_argument("--out", metavar="DIR", default="renders", help="folder for demo.mp4, demo_filmstrip.png, demo.json")
     p.add_argument("--method", default="4.2.1", help="the method that learns from the demonstration "
-                   "(pure-rl, 4.1.1-4.1.4, 4.2.1, 4.2.2)")
-    p.add_argument("--expert", choices=EXPERTS, default="optimal", help="who demonstrates on the robot")
+                   "(pure-rl, 4.1.1-4.1.4, 4.2.1, 4.2.2, 4.2.2:state-action)")
+    p.add_argument("--expert", type=expert_spec, default="optimal",
+                   help=f"who demonstrates on the robot: {experts_help}")
     p.add_argument("--games", type=positive_int, default=3, help="games demonstrated, then games imitated")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (starts, jitter, learner)")
     _add_video(p)
@@ -294,6 +356,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--perception", choices=("ground-truth", "camera"), default="ground-truth",
                    help="learn from the demonstration as the physics reads it, or as the camera sees it (its raw "
                         "video demo_camera.mp4 is watched)")
+    p.add_argument("--compare", action="store_true",
+                   help="the comparison video instead: a right-first demonstrator, emulation (4.2.1) and true "
+                        "imitation (4.2.2 with r(x) and r(x, a)) side by side on the robot (OUT/compare.mp4, "
+                        "OUT/compare.json; tiles 320x240)")
     _add_progress(p)
 
     p = add("estimate-model", "estimate P from physics rollouts of every state and action")
@@ -310,7 +376,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_progress(p)
 
     p = add("export-minari", "write expert episodes on the robot (lor_sim/RecyclingPhysics-v0) as a Minari dataset")
-    p.add_argument("--expert", choices=EXPERTS, default="optimal", help="who acts")
+    p.add_argument("--expert", type=expert_spec, default="optimal", help=f"who acts: {experts_help}")
     p.add_argument("--episodes", type=positive_int, default=10, help="episodes to record")
     p.add_argument("--steps", type=positive_int, default=200, help="primitives per episode (the env's time limit)")
     p.add_argument("--seed", type=non_negative_int, default=0,

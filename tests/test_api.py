@@ -136,3 +136,13 @@ def test_the_example_runs():
                             text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert "4.2.2" in result.stdout and "Table 1" in result.stdout
+
+
+def test_the_api_defaults_of_compare_and_the_sweep_are_the_experiments():
+    from lor_sim import api
+    from lor_sim.experiments import compare as C
+    from lor_sim.experiments import table3_sweep as T3
+
+    assert api.COMPARE_EXPERTS == C.DEFAULT_EXPERTS and api.COMPARE_METHODS == C.DEFAULT_METHODS
+    assert (api.SWEEP_LENGTHS, api.SWEEP_ALPHAS, api.SWEEP_CHAIN_STEPS) == (
+        T3.DEFAULT_LENGTHS, T3.DEFAULT_ALPHAS, T3.DEFAULT_CHAIN_STEPS)

@@ -150,10 +150,12 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
     "observation_space", "action_space", "trajectories", "faults", "mean_return",
     "minari_version"}``.  ``jitter`` (metres, default the env's) is passed to the env and
     so stored in the dataset's env spec: ``recover_environment()`` rebuilds the same world."""
-    from lor_sim.lor.experts import DEFAULT_SUBOPTIMAL_PROB, EXPERTS
+    from lor_sim.lor.experts import DEFAULT_SUBOPTIMAL_PROB, check_expert
 
-    if expert not in EXPERTS:
-        raise MinariExportError(f"unknown expert {expert!r}; expected one of {', '.join(EXPERTS)}")
+    try:
+        check_expert(expert)  # a name, or policy:FILE read now
+    except ValueError as err:
+        raise MinariExportError(str(err)) from None
     for name, value in (("episodes", episodes), ("steps", steps)):
         if type(value) is not int or value < 1:
             raise MinariExportError(f"{name} must be a positive integer, got {value!r}")

@@ -122,6 +122,9 @@ class OffscreenRenderer:
             model (``<visual><quality offsamples=.../>``, MuJoCo's default 4), set
             before the GL context is made; 0 renders about 3x faster on a CPU
             rasteriser, with aliased edges.
+        minimum: the smallest ``(width, height)`` accepted; a video's frames
+            are at least :data:`MIN_WIDTH` x :data:`MIN_HEIGHT`, a tile of a
+            grid video (which is larger as a whole) may be smaller.
 
     Use as ``with OffscreenRenderer(model, camera="front") as r: frame = r.render(data)``.
     """
@@ -136,10 +139,11 @@ class OffscreenRenderer:
         reflections: bool = True,
         shadow_size: int | None = None,
         multisamples: int | None = None,
+        minimum: tuple[int, int] = (MIN_WIDTH, MIN_HEIGHT),
     ) -> None:
-        if width < MIN_WIDTH or height < MIN_HEIGHT:
+        if width < minimum[0] or height < minimum[1]:
             raise ValueError(
-                f"frame size {width}x{height} is below the minimum {MIN_WIDTH}x{MIN_HEIGHT}"
+                f"frame size {width}x{height} is below the minimum {minimum[0]}x{minimum[1]}"
             )
         self._model = as_model(model)
         self.camera = camera

@@ -140,7 +140,7 @@ def test_an_existing_dataset_id_is_refused_and_left_alone(exported, capsys):
 @pytest.mark.parametrize("argv, message", [
     (["--dataset-id", "no-version"], "malformed Minari dataset id"),
     (["--dataset-id", "x-v0", "--episodes", "0"], "positive integer"),
-    (["--dataset-id", "x-v0", "--expert", "nobody"], "invalid choice"),
+    (["--dataset-id", "x-v0", "--expert", "nobody"], "unknown expert 'nobody'"),
 ])
 def test_bad_arguments_write_nothing(tmp_path, capsys, argv, message):
     out = tmp_path / "datasets"
