@@ -286,7 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model-rollouts", type=positive_int, default=20,
                    help="(physics) rollouts per state and action behind the estimated model")
     p.add_argument("--resume", action="store_true",
-                   help="(physics) continue an interrupted run from its partial results")
+                   help="(physics, table3-sweep) continue an interrupted run from its partial results")
     p.add_argument("--perception", choices=("ground-truth", "camera"), default="ground-truth",
                    help="(physics) learn from the demonstrations as the physics reads them, or also as the camera "
                         "sees them (filmed and watched), side by side")
@@ -294,7 +294,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help="(--perception camera) Table 1 demonstrations per expert filmed and watched")
     p.add_argument("--perception-fps", type=positive_float, default=4.0,
                    help="(--perception camera) frames per second the demonstrations are filmed at")
-                   help="(physics, table3-sweep) continue an interrupted run from its partial results")
     p.add_argument("--lengths", type=positive_int, nargs="+", default=list(api.SWEEP_LENGTHS),
                    help="(table3-sweep) demonstration lengths")
     p.add_argument("--alphas", type=positive_float, nargs="+", default=list(api.SWEEP_ALPHAS),
