@@ -12,7 +12,9 @@
 
   The fingers are 60 mm wide along the hand's x axis (across the kick's path), so a
   kick strikes a ball off the slot centre with a flat face; the fingertip touch sites
-  cover that width.
+  cover that width.  They open to 70 mm from the hand's axis each (a 140 mm gap, for
+  a box up to 40 mm off a slot centre) and close against a stop 22 mm from it, wider
+  than a small ball; the gripper servo squeezes with up to 20 N.
 
   Finger contacts: the finger geoms collide with boxes through the contype/
   conaffinity bits; their contacts with balls are the explicit low-friction pairs
@@ -81,13 +83,13 @@
                       material="arm_dark"/>
                 <site name="grip" pos="0 0 0.10" size="0.006" rgba="1 0 0 0"/>
                 <body name="finger_left" pos="0 0 0.04" gravcomp="1">
-                  <joint name="finger_left" class="finger" range="0.022 0.055"/>
+                  <joint name="finger_left" class="finger" range="0.022 0.070"/>
                   <geom name="finger_left" class="finger" size="0.030 0.006 0.03" pos="0 0.006 0.03"/>
                   <site name="fingertip_left" type="box" pos="0 0.006 0.058" size="0.033 0.009 0.006"
                         rgba="0 1 0 0"/>
                 </body>
                 <body name="finger_right" pos="0 0 0.04" gravcomp="1">
-                  <joint name="finger_right" class="finger" range="-0.055 -0.022"/>
+                  <joint name="finger_right" class="finger" range="-0.070 -0.022"/>
                   <geom name="finger_right" class="finger" size="0.030 0.006 0.03" pos="0 -0.006 0.03"/>
                   <site name="fingertip_right" type="box" pos="0 -0.006 0.058" size="0.033 0.009 0.006"
                         rgba="0 1 0 0"/>
@@ -112,8 +114,8 @@
     <position class="arm5" name="joint3" joint="joint3" ctrlrange="-0.3 2.9"/>
     <position class="arm5" name="joint4" joint="joint4" ctrlrange="-1.0 3.3" kp="100" kv="2"/>
     <position class="arm5" name="joint5" joint="joint5" ctrlrange="-3.1 3.1" kp="20" kv="0.5"/>
-    <position class="arm5" name="gripper" joint="finger_left" ctrlrange="0.015 0.055" kp="1000" kv="20"
-              forcerange="-12 12"/>
+    <position class="arm5" name="gripper" joint="finger_left" ctrlrange="0.005 0.070" kp="1000" kv="20"
+              forcerange="-20 20"/>
   </actuator>
 
   <sensor>

@@ -8,23 +8,27 @@
   y -0.30..0.30.  Sites `slot_left` (y = +0.12) and `slot_right` (y = -0.12) mark the
   slot centres on the playing surface.
 
-  The playing surface (class "surface") is a shallow profile across y, laid on the
-  table top; no point of it is more than 9 mm above z = 0.40:
-    * the right slot is the bottom of a 1.9-degree V (it centres balls); right of it
-      a strip of thick felt (class "catch", high rolling friction, contact priority
-      over the objects) stops a ball rolling back from a blocked kick;
-    * from it a 1.7-degree ramp rises leftwards to the left slot, which is a small
-      dimple (1 mm drop on its right side, 3 mm rise on its left side); across x the
-      dimple is a 1 mm deep V too (geoms surface_pit_*, 5.7 degrees), so the left slot
-      is a pit that re-centres a ball pushed along x by an off-centre collision;
-    * left of the dimple a flat shelf runs to the table's left edge, where balls
+  The playing surface is laid on the table top, nowhere more than 7 mm above it; it
+  is generated from its design by scripts/table_surface.py (slopes, lengths and why
+  are there).  Both slots are shallow inverted pyramids that roll a small ball placed
+  up to about 23 mm off the centre back onto a pad of thick felt at the centre
+  (class "pad", rolling friction 2 mm, contact priority over the objects), which
+  takes its last speed:
+    * the right slot is the bottom of a V across y: its right arm rises to the rail
+      and carries a strip of thick felt (class "catch", rolling friction 20 mm) that
+      stops a ball rolling back from a blocked kick;
+    * from it a 1-degree ramp rises leftwards, steepening to 4 degrees over the last
+      12 mm before a crest 23 mm right of the left slot centre;
+    * the left slot is 0.5 mm below the crest, with walls that rise 1.5 mm (left) and
+      2.2 mm (along x), so the ball struck by a blocked kick stays in it;
+    * left of it a shelf runs down at 1 degree to the table's left edge, where balls
       kicked to the left fall off onto the floor.
   A ball kicked leftwards from the right slot must climb the ramp; if an object sits
-  in the left slot the ball stops against it and rolls back down into the right
-  slot (the blocked kick of the paper's section 5).  A rail along the right edge
-  keeps returning balls on the table, and two 9 mm lane rails along y (x = 0.352 and
-  0.448, from the right rail to short of the left slot) keep a ball deflected by an
-  off-centre collision in line with the slots.
+  in the left slot the ball stops against it below the crest and rolls back down into
+  the right slot (the blocked kick of the paper's section 5).  A rail along the right
+  edge keeps returning balls on the table, and two 6 mm lane rails along y (47 mm
+  either side of the slots' centre line, over the right arm and the ramp) keep a
+  ball deflected by an off-centre collision in line with the slots.
 
   Collision bits: world and objects contype 1; robot geoms contype 2 / conaffinity 0,
   so the robot touches only boxes (conaffinity 3) and, through the explicit pairs
@@ -54,6 +58,9 @@
       <default class="surface">
         <geom type="box" material="felt"/>
       </default>
+      <default class="pad">
+        <geom type="box" material="felt" priority="3" condim="6" friction="0.8 0.005 0.002"/>
+      </default>
       <default class="catch">
         <geom type="box" material="catch" priority="3" condim="6" friction="1.0 0.005 0.02"/>
       </default>
@@ -67,7 +74,7 @@
         <geom type="sphere" priority="1" condim="6"/>
       </default>
       <default class="box">
-        <geom type="box" conaffinity="3" condim="3" friction="1.0 0.005 0.0001"/>
+        <geom type="box" priority="1" conaffinity="3" condim="3" friction="1.0 0.005 0.0001"/>
       </default>
     </default>
   </default>
@@ -115,27 +122,36 @@
       <geom class="decor" type="box" pos="0.57 0.27 0.18" size="0.02 0.02 0.18" material="wood"/>
       <geom class="decor" type="box" pos="0.23 -0.27 0.18" size="0.02 0.02 0.18" material="wood"/>
       <geom class="decor" type="box" pos="0.57 -0.27 0.18" size="0.02 0.02 0.18" material="wood"/>
-      <geom name="surface_right_rise" class="surface" pos="0.40 -0.250167 0.399336" euler="-0.033321 0 0" size="0.20 0.050028 0.005"/>
-      <geom name="surface_catch" class="catch" pos="0.40 -0.170167 0.396669" euler="-0.033321 0 0" size="0.20 0.030017 0.005"/>
-      <geom name="surface_right_lip" class="surface" pos="0.40 -0.130167 0.395336" euler="-0.033321 0 0" size="0.20 0.010006 0.005"/>
-      <geom name="surface_ramp" class="surface" pos="0.40 -0.004848 0.398502" euler="0.030425 0 0" size="0.20 0.115053 0.005"/>
-      <geom name="surface_dimple_in" class="surface" pos="0.40 0.114502 0.401525" euler="-0.099669 0 0" size="0.20 0.005025 0.005"/>
-      <geom name="surface_dimple_out" class="surface" pos="0.40 0.135498 0.402525" euler="0.099669 0 0" size="0.20 0.015075 0.005"/>
-      <geom name="surface_pit_near" class="surface" pos="0.394502 0.12 0.401525" euler="0 0.099669 0" size="0.005025 0.010 0.005"/>
-      <geom name="surface_pit_far" class="surface" pos="0.405498 0.12 0.401525" euler="0 -0.099669 0" size="0.005025 0.010 0.005"/>
-      <geom name="surface_pit_rim_near" class="surface" pos="0.295 0.12 0.402" size="0.095 0.010 0.005"/>
-      <geom name="surface_pit_rim_far" class="surface" pos="0.505 0.12 0.402" size="0.095 0.010 0.005"/>
-      <geom name="surface_shelf" class="surface" pos="0.40 0.225000 0.404000" euler="0.000000 0 0" size="0.20 0.075000 0.005"/>
-      <geom name="lane_near" class="static" type="box" pos="0.352 -0.075 0.4045" size="0.003 0.175 0.0045"
-            material="rail"/>
-      <geom name="lane_far" class="static" type="box" pos="0.448 -0.075 0.4045" size="0.003 0.175 0.0045"
-            material="rail"/>
-      <geom name="rail_right" class="static" type="box" pos="0.40 -0.295 0.4125" size="0.20 0.005 0.0125"
-            material="rail"/>
-      <geom class="decor" type="cylinder" pos="0.40 0.12 0.4065" size="0.035 0.0005" material="slot_mark"/>
-      <geom class="decor" type="cylinder" pos="0.40 -0.12 0.4005" size="0.035 0.0005" material="slot_mark"/>
-      <site name="slot_left" pos="0.40 0.12 0.406" size="0.01" rgba="1 1 1 0"/>
-      <site name="slot_right" pos="0.40 -0.12 0.400" size="0.01" rgba="1 1 1 0"/>
+      <!-- BEGIN playing surface: generated by scripts/table_surface.py, do not edit by hand -->
+      <geom name="surface_right_rise" class="surface" pos="0.4 -0.242666 0.399066" euler="-0.033161 0 0" size="0.2 0.057532 0.005"/>
+      <geom name="surface_catch" class="catch" pos="0.4 -0.165166 0.396496" euler="-0.033161 0 0" size="0.2 0.020011 0.005"/>
+      <geom name="surface_right_lip" class="surface" pos="0.4 -0.132666 0.395417" euler="-0.033161 0 0" size="0.2 0.012507 0.005"/>
+      <geom name="surface_right_far" class="surface" pos="0.421605 -0.12 0.395451" euler="0 -0.020944 0" size="0.023505 0.045 0.005"/>
+      <geom name="surface_right_near" class="surface" pos="0.378395 -0.12 0.395451" euler="0 0.020944 0" size="0.023505 0.045 0.005"/>
+      <geom name="surface_right_pad" class="pad" pos="0.4 -0.12 0.39815" size="0.005 0.005 0.002"/>
+      <geom name="surface_ramp" class="surface" pos="0.4 -0.017413 0.39679" euler="0.017453 0 0" size="0.2 0.102516 0.005"/>
+      <geom name="surface_step" class="surface" pos="0.4 0.091349 0.39901" euler="0.069813 0 0" size="0.2 0.006015 0.005"/>
+      <geom name="surface_basin_right" class="surface" pos="0.4 0.109395 0.399157" euler="-0.020944 0 0" size="0.045 0.012503 0.005"/>
+      <geom name="surface_basin_left" class="surface" pos="0.4 0.134105 0.39923" euler="0.020944 0 0" size="0.045 0.016004 0.005"/>
+      <geom name="surface_basin_left_wall" class="surface" pos="0.4 0.156805 0.399971" euler="0.061087 0 0" size="0.045 0.008516 0.005"/>
+      <geom name="surface_basin_far" class="surface" pos="0.414105 0.131 0.39923" euler="0 -0.020944 0" size="0.016004 0.034 0.005"/>
+      <geom name="surface_basin_near" class="surface" pos="0.385895 0.131 0.39923" euler="0 0.020944 0" size="0.016004 0.034 0.005"/>
+      <geom name="surface_basin_far_wall" class="surface" pos="0.437023 0.131 0.400275" euler="0 -0.10472 0" size="0.008547 0.034 0.005"/>
+      <geom name="surface_basin_near_wall" class="surface" pos="0.362977 0.131 0.400275" euler="0 0.10472 0" size="0.008547 0.034 0.005"/>
+      <geom name="surface_left_pad" class="pad" pos="0.4 0.12 0.402086" size="0.005 0.005 0.002"/>
+      <geom name="surface_rim_near" class="surface" pos="0.2775 0.131 0.401141" euler="0 0 0" size="0.0775 0.034 0.005"/>
+      <geom name="surface_rim_far" class="surface" pos="0.5225 0.131 0.401141" euler="0 0 0" size="0.0775 0.034 0.005"/>
+      <geom name="surface_shelf" class="surface" pos="0.4 0.232413 0.399304" euler="-0.017453 0 0" size="0.2 0.06751 0.005"/>
+      <geom name="lane_near_right" class="static" pos="0.35 -0.160199 0.40133" euler="-0.033161 0 0" size="0.003 0.040022 0.006" type="box" material="rail"/>
+      <geom name="lane_near" class="static" pos="0.35 -0.024895 0.401659" euler="0.017453 0 0" size="0.003 0.095014 0.006" type="box" material="rail"/>
+      <geom name="lane_far_right" class="static" pos="0.45 -0.160199 0.40133" euler="-0.033161 0 0" size="0.003 0.040022 0.006" type="box" material="rail"/>
+      <geom name="lane_far" class="static" pos="0.45 -0.024895 0.401659" euler="0.017453 0 0" size="0.003 0.095014 0.006" type="box" material="rail"/>
+      <geom name="rail_right" class="static" type="box" pos="0.4 -0.295 0.4125" size="0.2 0.005 0.0125" material="rail"/>
+      <geom class="decor" type="cylinder" pos="0.4 0.12 0.404536" size="0.025 0.0005" material="slot_mark"/>
+      <geom class="decor" type="cylinder" pos="0.4 -0.12 0.4006" size="0.025 0.0005" material="slot_mark"/>
+      <site name="slot_left" pos="0.4 0.12 0.403936" size="0.01" rgba="1 1 1 0"/>
+      <site name="slot_right" pos="0.4 -0.12 0.4" size="0.01" rgba="1 1 1 0"/>
+      <!-- END playing surface -->
     </body>
 
     <!-- The container for boxes, on the robot's right beside the table. -->
@@ -160,12 +176,12 @@
     <!-- The objects, parked 1 m below the floor until a game places them. -->
     <body name="large_ball_0" pos="-0.5 1.5 -1.0">
       <freejoint name="large_ball_0"/>
-      <geom name="large_ball_0" class="ball" size="0.045" mass="1.0" friction="0.8 0.005 0.02"
+      <geom name="large_ball_0" class="ball" size="0.045" mass="1.5" friction="0.8 0.005 0.03"
             material="large_ball"/>
     </body>
     <body name="large_ball_1" pos="-0.8 1.5 -1.0">
       <freejoint name="large_ball_1"/>
-      <geom name="large_ball_1" class="ball" size="0.045" mass="1.0" friction="0.8 0.005 0.02"
+      <geom name="large_ball_1" class="ball" size="0.045" mass="1.5" friction="0.8 0.005 0.03"
             material="large_ball"/>
     </body>
     <body name="box_0" pos="-1.1 1.5 -1.0">
@@ -209,5 +225,19 @@
     <exclude body1="small_ball_0" body2="large_ball_1"/>
     <exclude body1="small_ball_1" body2="large_ball_0"/>
     <exclude body1="small_ball_1" body2="large_ball_1"/>
+    <!-- Small ball x box: a rubber ball bounces off a box (restitution about 0.5), so a
+         ball stopped by a box after a blocked kick rolls back down the ramp. -->
+    <pair geom1="small_ball_0" geom2="box_0" condim="6" friction="0.8 0.8 0.002 0.0002 0.0002"
+          solref="0.01 0.2"/>
+    <pair geom1="small_ball_0" geom2="box_1" condim="6" friction="0.8 0.8 0.002 0.0002 0.0002"
+          solref="0.01 0.2"/>
+    <pair geom1="small_ball_1" geom2="box_0" condim="6" friction="0.8 0.8 0.002 0.0002 0.0002"
+          solref="0.01 0.2"/>
+    <pair geom1="small_ball_1" geom2="box_1" condim="6" friction="0.8 0.8 0.002 0.0002 0.0002"
+          solref="0.01 0.2"/>
+    <exclude body1="small_ball_0" body2="box_0"/>
+    <exclude body1="small_ball_0" body2="box_1"/>
+    <exclude body1="small_ball_1" body2="box_0"/>
+    <exclude body1="small_ball_1" body2="box_1"/>
   </contact>
 </mujoco>

@@ -11,6 +11,11 @@ When an action leaves the table empty, the next action (whatever it is) is playe
 by the robot and then the game restarts: new objects are placed in the slots,
 uniformly over the 15 non-empty states, with seeded jitter -- the restart of the
 paper's game and of its transition model ``P[a, (0, 0), :]``.
+
+With ``randomize=True`` every game (every ``arrange`` and every restart) also draws
+a :class:`~lor_sim.sim.randomization.Variation` -- each object's mass, friction and
+size, the actuators' gains -- from the same Generator, before the placement jitter,
+and applies it to the model; ``variation`` is the one in force.
 """
 
 from __future__ import annotations
@@ -23,10 +28,24 @@ from lor_sim.game.rules import NON_EMPTY_STATES
 from lor_sim.sim.abstraction import AbstractionError, TableGeometry, abstract_state
 from lor_sim.sim.faults import PhysicsFault, UnreadableState
 from lor_sim.sim.primitives import TOUCH_THRESHOLD
+from lor_sim.sim.randomization import DEFAULT_RANGES, Variation, VariationRanges, sample_variation
 from lor_sim.sim.world import Callback, RecyclingWorld, asset_hash
 
 JITTER = 0.006
 """Half-width (m) of the uniform jitter of each placed object's x and y."""
+
+
+def check_jitter(jitter, limit: float) -> float:
+    """``jitter`` as a float, or ``ValueError`` if it is not a number in ``[0, limit]``
+    (``limit``: the slot radius -- an object placed farther along x or y is not in its slot)."""
+    try:
+        value = float(jitter)
+    except (TypeError, ValueError):
+        raise ValueError(f"jitter must be a number of metres, got {jitter!r}") from None
+    if not 0.0 <= value <= limit:  # also refuses NaN
+        raise ValueError(f"jitter must be between 0 and {limit:g} m (the slot radius: an object placed "
+                         f"farther from its slot centre is not in the slot), got {jitter!r}")
+    return value
 
 BODY_PREFIX = {"B": "large_ball", "c": "box", "b": "small_ball"}
 RESTART_SETTLE = 0.3
@@ -44,7 +63,10 @@ class RecyclingScene:
     Args:
       seed: an int, ``SeedSequence`` or ``numpy.random.Generator`` for the jitter
         of placed objects and the uniform restart.
-      jitter: half-width in metres of each placed object's uniform x/y offset.
+      jitter: half-width in metres of each placed object's uniform x/y offset, at
+        most the slot radius (:func:`check_jitter`).
+      randomize: draw a physical :class:`~lor_sim.sim.randomization.Variation`
+        for every game (module docstring), within ``ranges``.
 
     Attributes:
       physics: the ``dm_control.mujoco.Physics``.
@@ -52,14 +74,18 @@ class RecyclingScene:
       substeps: physics steps per control step.
     """
 
-    def __init__(self, seed=0, jitter: float = JITTER):
+    def __init__(self, seed=0, jitter: float = JITTER, randomize: bool = False,
+                 ranges: VariationRanges = DEFAULT_RANGES):
         self.world = RecyclingWorld()
         self.physics = self.world.physics
         self.control_timestep = self.world.control_timestep
         self.substeps = self.world.substeps
-        self.jitter = float(jitter)
-        self.rng = _generator(seed)
         self.geometry = TableGeometry.from_physics(self.physics)
+        self.jitter = check_jitter(jitter, self.geometry.slot_radius)
+        if not isinstance(ranges, VariationRanges):
+            raise TypeError(f"ranges must be a VariationRanges, got {type(ranges).__name__}")
+        self.randomize, self.ranges = bool(randomize), ranges
+        self.rng = _generator(seed)
         self.label: str | None = None
         self.arrange(self.random_state_label())
 
@@ -84,6 +110,17 @@ class RecyclingScene:
         return self.world.model_xml()
 
     @property
+    def variation(self) -> Variation:
+        """The physical parameters of the game in progress (nominal unless ``randomize``)."""
+        return self.world.variation
+
+    def set_variation(self, variation: Variation):
+        """Applies ``variation`` to the model and re-reads the objects' sizes (for replay)."""
+        self.world.apply_variation(variation)
+        self.geometry = TableGeometry.from_physics(self.physics, self.geometry.slot_radius,
+                                                   self.geometry.rest_tolerance)
+
+    @property
     def model_hash(self) -> str:
         """sha256 of the asset XML files."""
         return asset_hash()
@@ -95,6 +132,7 @@ class RecyclingScene:
         world = self.world
         world.reset()
         world._running = "arrange"
+        self._new_game()
         self._place(left, right)
         try:
             world.settle(callback, min_time=RESTART_SETTLE)
@@ -147,8 +185,17 @@ class RecyclingScene:
         for name in world.parked:
             if not world.parked[name]:
                 world.park(name)
-        self._place(*slots_of(self.random_state_label()))
+        label = self.random_state_label()
+        self._new_game()
+        self._place(*slots_of(label))
         world.settle(callback, min_time=RESTART_SETTLE)
+
+    def _new_game(self):
+        """A fresh variation for the new game (with ``randomize``), from the scene's Generator."""
+        if self.randomize:
+            world = self.world
+            self.set_variation(sample_variation(self.rng, len(world.nominal.bodies), world.model.nu,
+                                                self.ranges))
 
     def _place(self, left: str, right: str):
         for slot, kind, copy in (("left", left, 0), ("right", right, 1)):
@@ -165,4 +212,4 @@ class RecyclingScene:
             raise UnreadableState(primitive, before, str(error)) from error
 
 
-__all__ = ["JITTER", "RecyclingScene"]
+__all__ = ["JITTER", "RecyclingScene", "check_jitter"]

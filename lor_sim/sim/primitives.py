@@ -12,12 +12,16 @@ lies in the slot, and what it achieves is decided by the physics alone.
 
 * **Grasp**: open the fingers above the slot, lower them around the object,
   close (the fingers stop 44 mm apart), lift, carry over the container, open.
-* **Kick**: lower the closed fingers to the right of the slot at 12 mm above the
-  surface and sweep leftwards (+y) through the slot at a set speed, so the leading
-  finger strikes an object at its lower half; then lift and go home.  The left
-  kick is faster (the ball must leave the left slot's dimple and roll off the
-  left edge); the right kick is slower, so a ball it sends leftwards has to climb
-  the ramp to the left slot and rolls back when something there stops it.
+* **Kick**: lower the closed fingers 80 mm right of the slot centre, 12 mm above
+  the surface, and strike leftwards (+y) with a trapezoidal speed profile: the
+  hand is at full speed when the leading finger meets a small ball resting at the
+  centre (its face 20 mm off) and brakes to rest just short of (left kick) or just
+  past (right kick) the centre; then lift and go home.  Because the strike stops
+  there, a heavy object that a kick cannot launch is pushed at most until its
+  face is at the stopping point, however often it is kicked.  The right kick is
+  faster: its ball must climb the ramp to the left slot (and rolls back when
+  something there stops it); the left kick only lifts its ball over the left
+  slot's wall, and the shelf beyond runs down to the table's edge.
 * **Touch**: lower the closed fingers to ``TOUCH_HEIGHT`` above the slot, hold,
   lift.  Only a large ball reaches that high; the fingertip touch sensor then
   reads a force, which triggers the table's clearing (:func:`plan_sweep`).
@@ -44,12 +48,15 @@ GRASP_HEIGHT = 0.012
 """Fingertips above the slot surface when closing on an object."""
 CARRY_HEIGHT = 0.17
 KICK_HEIGHT = 0.012
-KICK_CLEARANCE = 0.050
-"""Slot centre to the leading finger face at the start of a kick (ball 20 mm + room)."""
-KICK_FOLLOW_THROUGH = {"L": 0.010, "R": 0.005}
-"""Slot centre to the leading finger face at the end of the sweep."""
-KICK_SPEED = {"L": 0.70, "R": 0.55}
-"""Sweep speed of the hand (m/s)."""
+KICK_CLEARANCE = 0.080
+"""Slot centre to the leading finger face at the start of a kick: a ball 20 mm in
+radius resting up to 35 mm right of the centre (on the right slot's felt) is clear."""
+KICK_ACCEL, KICK_DECEL = 6.0, 12.0
+"""m/s^2 of the strike's speed-up and braking (the arm's servos track both)."""
+KICK_FOLLOW_THROUGH = {"L": -0.004, "R": 0.005}
+"""Slot centre to the leading finger face where the strike comes to rest (+ is left)."""
+KICK_SPEED = {"L": 0.45, "R": 0.60}
+"""Full speed of the strike (m/s)."""
 TOUCH_HEIGHT = 0.075
 """Fingertips above the slot surface at the bottom of a touch: below the top of a
 large ball (90 mm), above a box (50 mm) or a small ball (40 mm)."""
@@ -74,6 +81,27 @@ class Motion:
     @property
     def steps(self) -> int:
         return len(self.ctrl)
+
+
+def _trapezoid(distance: float, speed: float, accel: float, decel: float, dt: float) -> np.ndarray:
+    """Fractions of ``distance`` at the end of each control step of a trapezoidal
+    velocity profile: up to ``speed`` at ``accel``, cruise, down to rest at ``decel``."""
+    t_a, t_d = speed / accel, speed / decel
+    cruise = distance - 0.5 * speed * (t_a + t_d)
+    if cruise < 0:
+        raise ValueError(f"a kick of {distance} m is too short to reach {speed} m/s")
+    total = t_a + cruise / speed + t_d
+    t = np.arange(1, int(np.ceil(total / dt)) + 1) * dt
+
+    def position(t):
+        if t <= t_a:
+            return 0.5 * accel * t * t
+        if t <= total - t_d:
+            return 0.5 * speed * t_a + speed * (t - t_a)
+        r = max(total - t, 0.0)
+        return distance - 0.5 * decel * r * r
+
+    return np.array([position(v) / distance for v in t])
 
 
 def _smooth(n: int) -> np.ndarray:
@@ -109,10 +137,11 @@ class _Planner:
         self._record(phase, rows)
         self.joints, self.tip, self.gripper = goal, np.asarray(tip, float), g1
 
-    def line(self, phase: str, tip, duration: float, linear: bool = False):
+    def line(self, phase: str, tip, duration: float, linear: bool = False, s_values=None):
         """Straight Cartesian move of the fingertips, IK at every control step."""
         n = self._steps(duration)
-        s_values = np.arange(1, n + 1) / n if linear else _smooth(n)
+        if s_values is None:
+            s_values = np.arange(1, n + 1) / n if linear else _smooth(n)
         start, goal = self.tip, np.asarray(tip, float)
         rows = [solve_ik(start + s * (goal - start)).ctrl(self.gripper) for s in s_values]
         self._record(phase, rows)
@@ -166,7 +195,8 @@ def plan_primitive(name: str, slot, container, control_dt: float) -> Motion:
         plan.joint_move("reach", start + 0.10 * up, 0.4)
         plan.line("lower", start, 0.25)
         plan.hold("poise", 0.05)
-        plan.line("strike", end, (hand_end - hand_start) / KICK_SPEED[side], linear=True)
+        s_values = _trapezoid(hand_end - hand_start, KICK_SPEED[side], KICK_ACCEL, KICK_DECEL, control_dt)
+        plan.line("strike", end, len(s_values) * control_dt, s_values=s_values)
         plan.hold("follow", 0.05)
         plan.line("withdraw", end + 0.12 * up, 0.25)
         plan.joint_move("home", HOME_FINGERTIP, 0.4)

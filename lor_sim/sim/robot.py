@@ -26,9 +26,9 @@ FOREARM = 0.30
 HAND_LENGTH = 0.16
 """Joint-4 axis to the fingertips."""
 
-GRIPPER_OPEN = 0.055
-"""Gripper command: each finger 55 mm from the hand's axis (110 mm gap)."""
-GRIPPER_CLOSED = 0.015
+GRIPPER_OPEN = 0.070
+"""Gripper command: each finger 70 mm from the hand's axis (140 mm gap)."""
+GRIPPER_CLOSED = 0.005
 """Gripper command below the fingers' 22 mm stop, so a held box is squeezed."""
 FINGER_STOP = 0.022
 """The fingers' joint limit: closed fingers are 44 mm apart, wider than a small ball."""

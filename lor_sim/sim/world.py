@@ -26,6 +26,7 @@ from dm_control import mujoco as dm_mujoco
 from lor_sim.sim import primitives
 from lor_sim.sim.faults import PhysicsFault, find_divergence
 from lor_sim.sim.primitives import Motion, plan_primitive, plan_sweep
+from lor_sim.sim.randomization import NominalModel, Variation, apply_variation
 
 OBJECT_KINDS = ("large_ball", "box", "small_ball")
 OBJECT_BODIES = tuple(f"{kind}_{i}" for kind in OBJECT_KINDS for i in (0, 1))
@@ -100,11 +101,10 @@ class RecyclingWorld:
         self.body_ids = np.array([m.body(n).id for n in OBJECT_BODIES])
         self.qpos_adr = np.array([m.jnt_qposadr[m.body_jntadr[b]] for b in self.body_ids])
         self.dof_adr = np.array([m.jnt_dofadr[m.body_jntadr[b]] for b in self.body_ids])
-        self.half_heights = {n: float(m.geom_size[m.body_geomadr[m.body(n).id]][
-            0 if n.startswith(("large", "small")) else 2]) for n in OBJECT_BODIES}
         self.park_positions = {n: m.body(n).pos.copy() for n in OBJECT_BODIES}
-        self.weights = {n: float(m.body_subtreemass[m.body(n).id] * -m.opt.gravity[2])
-                        for n in OBJECT_BODIES}
+        self.nominal = NominalModel.read(m, OBJECT_BODIES)
+        self.variation = Variation.nominal(len(OBJECT_BODIES), m.nu)
+        self._read_objects()
         mujoco.mj_forward(m, self.data)
         self.slot_positions = {s: named.data.site_xpos[f"slot_{s}"].copy() for s in SLOTS}
         self.container = named.data.site_xpos["container"].copy()
@@ -133,6 +133,27 @@ class RecyclingWorld:
         self._speed_weights = np.array([1.0, 1.0, 1.0, 0.02, 0.02, 0.02])
         self._parked_mask = np.ones(len(OBJECT_BODIES), dtype=bool)
         self.reset()
+
+    # -- variation ---------------------------------------------------------------
+    def apply_variation(self, variation: Variation):
+        """Sets the model's object masses, frictions, sizes and actuator gains to
+        ``variation`` (factors on the compiled model; :meth:`Variation.nominal`
+        restores it).  Parked objects are held by their new weight."""
+        apply_variation(self.model, self.data, self.nominal, variation)
+        self.variation = variation
+        self._read_objects()
+        for name in OBJECT_BODIES:
+            if self.parked[name]:
+                self.data.xfrc_applied[self.model.body(name).id, 2] = self.weights[name]
+        self._jumped = True
+
+    def _read_objects(self):
+        """Sizes (resting half-heights) and weights of the objects, from the model."""
+        m = self.model
+        self.half_heights = {n: float(m.geom_size[g][0 if n.startswith(("large", "small")) else 2])
+                             for n, g in zip(OBJECT_BODIES, self.nominal.geoms)}
+        self.weights = {n: float(m.body_mass[b] * -m.opt.gravity[2])
+                        for n, b in zip(OBJECT_BODIES, self.nominal.bodies)}
 
     # -- state -------------------------------------------------------------------
     def reset(self):

@@ -73,7 +73,7 @@ def place_state(label: str, rng: np.random.Generator) -> dict[str, np.ndarray]:
         if kind == "0":
             continue
         name = f"{BODY_PREFIX[kind]}_{copies[kind].pop()}"
-        jitter = np.append(rng.uniform(-0.05, 0.05, size=2), rng.uniform(-0.005, 0.005))
+        jitter = np.append(rng.uniform(-0.035, 0.035, size=2), rng.uniform(-0.005, 0.005))
         positions[name] = resting(name, slot, jitter)
     return positions
 
