@@ -77,6 +77,21 @@ def _demonstration(demo):
     return load_demonstration(demo)
 
 
+def _physics_world(world: str, jitter: float | None, randomize: bool) -> float | None:
+    """Checks the robot-world options: ``jitter`` (metres) and ``randomize`` belong to the
+    physics world; the jitter must be a number in ``[0, MAX_JITTER]``."""
+    if world != "physics":
+        if jitter is not None or randomize:
+            raise ValueError("--jitter and --randomize set up the robot's world; they do not apply to the "
+                             "symbolic game")
+        return None
+    if jitter is None:
+        return None
+    from lor_sim.sim.grounding import check_jitter
+
+    return check_jitter(jitter)
+
+
 def _policy_table(policy: dict[str, str]) -> str:
     return "\n".join(f"  {label:7s} {action}" for label, action in policy.items())
 
@@ -107,12 +122,16 @@ def record_demo(
     world: str = "symbolic",
     trajectory: PathLike | None = None,
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
     """An expert's demonstration (§4.1's four kinds), symbolic or played on the robot.
 
     Returns the demonstration file's dict (``lor-demonstration`` format), written to
     ``out`` when given; ``trajectory`` (physics only) also saves the continuous
     recording as ``.npz``.  ``steps`` is capped per world (``MAX_DEMO_STEPS``).
+    ``jitter`` (metres, default 0.006) and ``randomize`` (physics only) set up the
+    robot's world: where objects are placed, and per-game physical parameters.
     """
     from lor_sim.lor.demonstration import KINDS, save_demonstration
     from lor_sim.lor.experts import EXPERTS, check_demo_steps
@@ -121,6 +140,7 @@ def record_demo(
     _check_choice("expert", expert, EXPERTS)
     _check_choice("demonstration kind", kind, KINDS)
     check_demo_steps(steps, world)
+    jitter = _physics_world(world, jitter, randomize)
     out_path, trajectory_path = _writable(out), _writable(trajectory)
     lines = []
     if world == "symbolic":
@@ -133,7 +153,8 @@ def record_demo(
         from lor_sim.experiments.demo import record_physics_demonstration
 
         demo, recording = record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob,
-                                                       trajectory_path=trajectory_path, progress=progress)
+                                                       trajectory_path=trajectory_path, progress=progress,
+                                                       jitter=jitter, randomize=randomize)
         if recording is not None:
             lines.append(f"wrote {trajectory_path}: {recording.n_steps} control steps, "
                          f"{len(recording.primitive_start)} primitives")
@@ -232,24 +253,30 @@ def reproduce(
     model_rollouts: int = 20,
     resume: bool = False,
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
     """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report.
 
     ``world="physics"`` runs them with the robot as the world (demonstrations on the
     robot, the physics-estimated model cached at ``model``, direct learning on the
-    robot with ``physics_seeds`` runs per cell, over ``workers`` processes, resumable).
-    ``out`` is the folder of figures and reports (default ``renders/figures``,
-    ``renders/report`` or ``renders/physics``).
+    robot with ``physics_seeds`` runs per cell, over ``workers`` processes, resumable),
+    with objects placed within ``jitter`` metres of the slot centres (default 0.006)
+    and, with ``randomize``, per-game physical parameters.  ``out`` is the folder of
+    figures and reports (default ``renders/figures``, ``renders/report`` or
+    ``renders/physics``).
     """
     _check_choice("experiment", what, REPRODUCIBLE)
     _check_choice("world", world, WORLDS)
+    jitter = _physics_world(world, jitter, randomize)
     if world == "physics":
         from lor_sim.experiments.physics_tables import PhysicsSettings, reproduce_physics
 
         settings = PhysicsSettings(
             seeds=seeds, physics_seeds=physics_seeds, seed=seed, steps=steps, rollouts=model_rollouts,
             workers=workers, out_dir=Path(out) if out else Path("renders/physics"),
-            model_path=Path(model) if model else None, resume=resume, progress=progress)
+            model_path=Path(model) if model else None, resume=resume, progress=progress, jitter=jitter,
+            randomize=randomize)
         target = _writable(json)
         data, text = reproduce_physics(what, settings)
         return _finish(data, text, target)
@@ -292,12 +319,16 @@ def demo(
     camera: str = "front",
     symbolic: bool = False,
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
     """The main job: the robot demonstrates ``games`` games, ``method`` learns from what it
     saw, the robot imitates; writes ``demo.mp4``, ``demo_filmstrip.png`` and ``demo.json``
-    in ``out``.  ``symbolic=True`` runs the symbolic experiment only (no physics, no video)."""
+    in ``out``.  ``symbolic=True`` runs the symbolic experiment only (no physics, no video).
+    ``jitter`` (metres, default 0.006) and ``randomize`` set up the robot's world."""
     from lor_sim.experiments import demo as D
 
+    jitter = _physics_world("symbolic" if symbolic else "physics", jitter, randomize)
     if symbolic:
         data, text = D.run_symbolic_demo(out=out, seed=seed)
         return Report(data, text)
@@ -307,7 +338,7 @@ def demo(
     _check_choice("method", method, ALL_METHODS)
     _check_choice("expert", expert, EXPERTS)
     data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,
-                      height=height, camera=camera, progress=progress)
+                      height=height, camera=camera, progress=progress, jitter=jitter, randomize=randomize)
     return Report(data, D.demo_summary(data))
 
 
@@ -320,15 +351,21 @@ def estimate_model(
     checkpoint: PathLike | None = None,
     resume: bool = False,
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
-    """``P[a, x, y]`` from ``rollouts`` physics rollouts of every state and action.
+    """``P[a, x, y]`` from ``rollouts`` physics rollouts of every state and action, with
+    each non-empty pair's success (outcome = the game's) and its Wilson 95 % interval.
 
-    Partial results are checkpointed after every pair (default ``JSON.partial.json``
-    beside ``json``) and removed when the run completes; ``resume=True`` plays only
-    the pairs the checkpoint lacks and gives the same result.
+    Objects are placed within ``jitter`` metres of the slot centres (default 0.006);
+    ``randomize`` gives every rollout its own masses, frictions, sizes and actuator
+    gains.  Partial results are checkpointed after every pair (default
+    ``JSON.partial.json`` beside ``json``) and removed when the run completes;
+    ``resume=True`` plays only the pairs the checkpoint lacks and gives the same result.
     """
     from lor_sim.experiments.estimate_model import estimate_model as run_estimate
 
+    jitter = _physics_world("physics", jitter, randomize)
     out = _writable(json)
     checkpoint = checkpoint or (None if out is None else f"{out}.partial.json")
     if resume and checkpoint is None:
@@ -336,15 +373,34 @@ def estimate_model(
                          "--checkpoint PATH")
     checkpoint = _writable(checkpoint)
     data = run_estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress,
-                        checkpoint=checkpoint, resume=resume)
-    agreement = data["agreement"]
-    lines = [f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game; "
-             f"success rate {agreement['success_rate']:.3f}"]
-    lines += [f"  {action}: {rate:.3f}" for action, rate in data["per_action_success"].items()]
-    report = _finish(data, "\n".join(lines), out)
+                        checkpoint=checkpoint, resume=resume, jitter=jitter, randomize=randomize)
+    report = _finish(data, estimate_summary(data), out)
     if checkpoint is not None:
         checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
     return report
+
+
+def estimate_summary(data: dict) -> str:
+    """What ``estimate-model`` prints: agreement with Wilson intervals, the pairs that failed."""
+    agreement = data["agreement"]
+    lo, hi = agreement["wilson95"]
+    world = (f"jitter {1000 * data['jitter_m']:g} mm, " +
+             ("randomised physics" if data["randomize"] else "nominal physics"))
+    lines = [f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game ({world}); "
+             f"{agreement['successes']}/{agreement['trials']} rollouts succeed, "
+             f"{agreement['success_rate']:.4f} [95% {lo:.4f}, {hi:.4f}]"]
+    for action, stats in data["per_action"].items():
+        lo, hi = stats["wilson95"]
+        lines.append(f"  {action}: {stats['success_rate']:.3f} [{lo:.3f}, {hi:.3f}]")
+    failing = [p for p in data["pairs"] if p["successes"] < p["rollouts"]]
+    if failing:
+        lines.append(f"pairs with failed rollouts ({len(failing)}):")
+        for p in failing:
+            lo, hi = p["wilson95"]
+            seen = ", ".join(f"{label} x{n}" for label, n in p["counts"].items())
+            lines.append(f"  {p['state']} {p['action']}: {p['successes']}/{p['rollouts']} [{lo:.2f}, {hi:.2f}] "
+                         f"(expected {p['expected']}; seen {seen or 'nothing'}; {p['faults']} faults)")
+    return "\n".join(lines)
 
 
 def render_policy(
@@ -359,11 +415,15 @@ def render_policy(
     height: int = 480,
     camera: str = "front",
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
     """``lor-sim render``: the robot follows a policy file (the JSON of ``learn``), or the
-    policy ``method`` learns from ``demo``, for ``games`` games on a video at ``out``."""
+    policy ``method`` learns from ``demo``, for ``games`` games on a video at ``out``,
+    in the world ``jitter`` (metres, default 0.006) and ``randomize`` set up."""
     from lor_sim.experiments.demo import render_policy as run_render
 
+    jitter = _physics_world("physics", jitter, randomize)
     target = _writable(out)
     if (policy is None) == (method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
@@ -371,7 +431,8 @@ def render_policy(
         raise ValueError(f"--method {method} needs --demo FILE")
     data = run_render(out=target, policy=policy, method=method,
                       demo=None if demo is None else _demonstration(demo), games=games, seed=seed,
-                      width=width, height=height, camera=camera, progress=progress)
+                      width=width, height=height, camera=camera, progress=progress, jitter=jitter,
+                      randomize=randomize)
     lines = [f"game {g['game'] + 1}: {g['start']} cleared in {g['steps']} steps" if g["cleared"]
              else f"game {g['game'] + 1}: {g['start']} not cleared ({g.get('fault', 'abandoned')})"
              for g in data["games"]]

@@ -103,6 +103,28 @@ def _add_progress(p: argparse.ArgumentParser) -> None:
                    help="do not draw progress bars (on stderr)")
 
 
+def metres(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a length in metres, got {text!r}") from None
+
+
+JITTER, MAX_JITTER = 0.006, 0.045
+"""``lor_sim.sim.grounding``'s default and largest jitter, repeated so that the parser
+imports no MuJoCo (a test keeps the two in step)."""
+
+
+def _add_world(p: argparse.ArgumentParser, physics_only: str = "") -> None:
+    """``--jitter`` and ``--randomize``: where objects are placed, and per-game physics."""
+    p.add_argument("--jitter", type=metres, default=None, metavar="M",
+                   help=f"{physics_only}half-width in metres of the uniform x/y offset of every placed object "
+                        f"from its slot centre, at most {MAX_JITTER:g} (the slot radius) (default: {JITTER:g})")
+    p.add_argument("--randomize", action="store_true",
+                   help=f"{physics_only}every game draws its own object masses and frictions (+-20%%), sizes "
+                        "(+-5%%) and actuator gains (+-10%%)")
+
+
 def _add_video(p: argparse.ArgumentParser, width: int = 640, height: int = 480) -> None:
     p.add_argument("--width", type=positive_int, default=width, help="video frame width in pixels (at least 640)")
     p.add_argument("--height", type=positive_int, default=height, help="video frame height in pixels (at least 480)")
@@ -142,6 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--world", choices=WORLDS, default="symbolic", help="the game's rules, or the MuJoCo robot")
     p.add_argument("--trajectory", metavar="FILE", help="(physics) also save the continuous recording (.npz)")
     p.add_argument("--out", metavar="FILE", required=True, help="the demonstration file to write (JSON)")
+    _add_world(p, "(physics) ")
     _add_progress(p)
 
     p = add("learn", "learn from a demonstration with one method")
@@ -184,6 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="(physics) rollouts per state and action behind the estimated model")
     p.add_argument("--resume", action="store_true",
                    help="(physics) continue an interrupted run from its partial results")
+    _add_world(p, "(physics) ")
     _add_progress(p)
 
     p = add("sweep-alpha", "Method 4.2.2 over confidence values alpha (§4.4)")
@@ -207,6 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (starts, jitter, learner)")
     _add_video(p)
     p.add_argument("--symbolic", action="store_true", help="run the symbolic experiment only (no physics, no video)")
+    _add_world(p)
     _add_progress(p)
 
     p = add("estimate-model", "estimate P from physics rollouts of every state and action")
@@ -218,7 +243,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="partial results, rewritten after every state-action pair (default: PATH.partial.json "
                         "beside --json; removed when the run completes)")
     p.add_argument("--resume", action="store_true",
-                   help="continue an interrupted run from its checkpoint (same rollouts and seed)")
+                   help="continue an interrupted run from its checkpoint (same rollouts, seed and world)")
+    _add_world(p)
     _add_progress(p)
 
     p = add("render", "render the robot following a policy to an MP4")
@@ -229,6 +255,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (starts, jitter, learner)")
     _add_video(p)
     p.add_argument("--out", metavar="FILE.mp4", required=True, help="the video to write")
+    _add_world(p)
     _add_progress(p)
 
     p = add("replay", "re-render a recorded trajectory and check it reproduces its states")

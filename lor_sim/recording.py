@@ -17,7 +17,13 @@ Arrays (``T`` control steps):
   ``K`` primitives: primitive ``k`` runs over steps ``[start, end)``;
 * ``primitive_state``, ``primitive_next_state`` ``[K]`` -- the abstract state read before
   and after it (indices into the 16 labels), ``primitive_action`` ``[K]`` its action index;
-* ``primitive_game`` ``[K]`` -- the game number (games end at the empty table).
+* ``primitive_game`` ``[K]`` -- the game number (games end at the empty table);
+* ``variation_start`` ``[V]`` -- control steps from which a physical variation is in
+  force (:class:`lor_sim.sim.randomization.Variation`: the first at step 0, then one
+  per randomised game; each is set at a jump), and its factors ``variation_mass``,
+  ``variation_friction``, ``variation_size`` ``[V, objects]`` and
+  ``variation_actuator_gain`` ``[V, actuators]``; replay applies each before its step,
+  so a randomised episode replays bit for bit.
 
 Metadata (scalars and strings, stored as 0-d arrays): ``format`` (``lor-trajectory``),
 ``version``, ``model_sha256`` (hash of the compiled model's XML), ``mujoco_version``,
@@ -39,7 +45,9 @@ from lor_sim.game.labels import N_ACTIONS, N_STATES
 from lor_sim.io import atomic_path
 
 FORMAT = "lor-trajectory"
-VERSION = 1
+VERSION = 2
+"""Version 2 added the variation arrays; version 1 files (nominal physics) still load."""
+VARIATION_FIELDS = ("mass", "friction", "size", "actuator_gain")
 
 
 class TrajectoryError(ValueError):
@@ -67,6 +75,8 @@ class Recording:
     primitive_action: list[int] = field(default_factory=list)
     primitive_game: list[int] = field(default_factory=list)
     jumps: list[int] = field(default_factory=list)
+    variations: list[tuple[int, dict]] = field(default_factory=list)
+    """``(control step, Variation.to_dict())`` from which each variation is in force."""
     _pending_reward: float = 0.0
 
     @property
@@ -116,7 +126,15 @@ class Recording:
             "primitive_action": np.array(self.primitive_action, dtype=np.int64),
             "primitive_game": np.array(self.primitive_game, dtype=np.int64),
             "jumps": np.array(self.jumps, dtype=np.int64),
+            **self._variation_arrays(),
         }
+
+    def _variation_arrays(self) -> dict[str, np.ndarray]:
+        out = {"variation_start": np.array([t for t, _ in self.variations], dtype=np.int64)}
+        for name in VARIATION_FIELDS:
+            rows = [v[name] for _, v in self.variations]
+            out[f"variation_{name}"] = np.array(rows, dtype=np.float64) if rows else np.zeros((0, 0))
+        return out
 
 
 def save_recording(recording: Recording, path: str | os.PathLike) -> Path:
@@ -147,6 +165,8 @@ class Trajectory:
     primitive_action: np.ndarray
     primitive_game: np.ndarray
     jumps: np.ndarray
+    variations: tuple[tuple[int, dict], ...] = ()
+    """``(control step, factors by field)``, as :attr:`Recording.variations`."""
 
     @property
     def n_primitives(self) -> int:
@@ -209,12 +229,13 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
                     raise fail(f"field {key!r} must be a scalar, got shape {value.shape}")
                 meta[key] = _meta_value(value, kind, key, fail)
             data = {k: archive[k] for k in ("observations", "actions", "rewards", "jumps") + _INT_ARRAYS}
+            variation_arrays = {n: archive[n] for n in _VARIATION_ARRAYS if n in names}
         except (ValueError, zipfile.BadZipFile, EOFError, OSError) as err:
             raise fail(f"corrupt field ({err})") from None
     if meta["format"] != FORMAT:
         raise fail(f"field 'format' is {meta['format']!r}, expected {FORMAT!r}")
-    if meta["version"] != VERSION:
-        raise fail(f"field 'version' is {meta['version']}; this program reads version {VERSION}")
+    if meta["version"] not in (1, VERSION):
+        raise fail(f"field 'version' is {meta['version']}; this program reads versions 1 and {VERSION}")
     obs, acts = data["observations"], data["actions"]
     if obs.ndim != 2 or acts.ndim != 2 or len(obs) != len(acts) + 1:
         raise fail(f"fields 'observations' {obs.shape} and 'actions' {acts.shape} must be [T+1, n] and [T, m]")
@@ -243,4 +264,29 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
         if K and (arr.min() < 0 or arr.max() >= limit):
             bad = int(np.argmax((arr < 0) | (arr >= limit)))
             raise fail(f"primitive {bad}: field {name!r} = {arr[bad]} is outside 0..{limit - 1}")
-    return Trajectory(str(path), meta, **data)
+    variations = _variations(variation_arrays, fail, len(acts)) if meta["version"] >= 2 else ()
+    return Trajectory(str(path), meta, **data, variations=variations)
+
+
+_VARIATION_ARRAYS = ("variation_start",) + tuple(f"variation_{n}" for n in VARIATION_FIELDS)
+
+
+def _variations(arrays: dict, fail, n_steps: int) -> tuple[tuple[int, dict], ...]:
+    """The variation records of a version-2 file, checked field by field."""
+    missing = [n for n in _VARIATION_ARRAYS if n not in arrays]
+    if missing:
+        raise fail(f"missing field {missing[0]!r}")
+    start = arrays["variation_start"]
+    V = len(start)
+    if start.ndim != 1 or not np.issubdtype(start.dtype, np.integer) or (V and (
+            start[0] != 0 or start.max() >= max(n_steps, 1) or np.any(np.diff(start) <= 0))):
+        raise fail(f"field 'variation_start' must be increasing step indices from 0 inside 0..{n_steps - 1}")
+    out = []
+    for name in VARIATION_FIELDS:
+        values = arrays[f"variation_{name}"]
+        if V and (values.ndim != 2 or len(values) != V or not np.issubdtype(values.dtype, np.floating)
+                  or not np.all(np.isfinite(values)) or np.any(values <= 0)):
+            raise fail(f"field 'variation_{name}' must be {V} rows of positive finite factors")
+    for k in range(V):
+        out.append((int(start[k]), {name: arrays[f"variation_{name}"][k].tolist() for name in VARIATION_FIELDS}))
+    return tuple(out)

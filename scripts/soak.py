@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Soak run: thousands of primitives on the physics robot, filmed, checked after every one.
 
-    python scripts/soak.py [--primitives N] [--frames-per-minute F] [--seed S] [--json PATH]
+    python scripts/soak.py [--primitives N] [--frames-per-minute F] [--seed S] [--jitter M] [--randomize]
+                           [--json PATH]
 
 The robot plays the recycling game with an epsilon-greedy expert (the optimal
 action, else with probability ``--epsilon`` a uniformly random one, so every
@@ -24,11 +25,16 @@ After every primitive it checks that
 * every object is parked (at its park position, at rest) or in play inside the
   world's bounds, on the table or in the container;
 
-and records the resident memory (``/proc/self/statm``).  It also compares each
-outcome with the game's rule (``lor_sim.game.rules.outcome``; the physics may
-disagree now and then, the counts are reported) and, as ``play`` does, restarts a
-game not cleared in ``--max-game-steps`` primitives (default 20): such a *stuck*
-game (the robot repeating a primitive that no longer works) fails the soak.  After a warm-up
+* the outcome is the game's rule (``lor_sim.game.rules.outcome``, used here for
+  comparison only): a physics outcome that disagrees with the game is a failure,
+  listed with its start, action and result;
+
+and records the resident memory (``/proc/self/statm``).  As ``play`` does, it
+restarts a game not cleared in ``--max-game-steps`` primitives (default 20): such a
+*stuck* game (the robot repeating a primitive that no longer works) fails the soak.
+Objects are placed with ``--jitter`` (default the scene's, 6 mm) and, with
+``--randomize``, every game draws its own masses, frictions, sizes and actuator
+gains.  After a warm-up
 (``--warmup``, default 10 % of the primitives, at least 20) it fits a line to the
 memory against the primitive count: the slope, in MB per 1000 primitives, must stay
 below ``--max-slope`` (default 2.0 MB / 1000 primitives; allocator noise on a 2000-
@@ -147,6 +153,8 @@ def soak(
     camera: str = "front",
     progress: bool = True,
     max_game_steps: int = MAX_GAME_STEPS,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> dict:
     """Run the soak (module docstring) and return its JSON-ready summary (``ok`` says it passed)."""
     from tqdm import tqdm
@@ -154,7 +162,7 @@ def soak(
     from lor_sim.game.labels import ACTIONS, STATES
     from lor_sim.game.rules import outcome
     from lor_sim.lor.experts import optimal_policy
-    from lor_sim.sim import PhysicsFault, RecyclingScene
+    from lor_sim.sim import JITTER, PhysicsFault, RecyclingScene
     from lor_sim.sim.abstraction import AbstractionError
 
     import mujoco
@@ -164,7 +172,8 @@ def soak(
     if frames_per_minute < 0:
         raise ValueError(f"frames_per_minute must be >= 0, got {frames_per_minute}")
     warmup = max(20, primitives // 10) if warmup is None else warmup
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
+    jitter = JITTER if jitter is None else jitter
+    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
     world, data = scene.world, scene.world.data
     rng = np.random.default_rng([seed, 1])
     expert = optimal_policy()
@@ -222,6 +231,7 @@ def soak(
             if x != 0 and label in STATES and STATES.index(label) != outcome(x, a):
                 key = f"{STATES[x]} {ACTIONS[a]} -> {label} (rule: {STATES[outcome(x, a)]})"
                 mismatches[key] = mismatches.get(key, 0) + 1
+                violation(step, f"outcome against the game's rule: {key}")
             cleared += x != 0 and label == STATES[0]
             in_game = 0 if x == 0 else in_game + 1
             if in_game >= max_game_steps and label != STATES[0]:
@@ -243,6 +253,8 @@ def soak(
         "primitives": primitives,
         "seed": seed,
         "epsilon": epsilon,
+        "jitter_m": jitter,
+        "randomize": bool(randomize),
         "games_cleared": int(cleared),
         "wall_s": wall,
         "median_ms_per_primitive": 1000 * float(np.median(per_primitive)),
@@ -308,17 +320,29 @@ def main(argv: list[str] | None = None) -> int:
                         help="MB per 1000 primitives of memory growth tolerated")
     parser.add_argument("--max-game-steps", type=int, default=MAX_GAME_STEPS,
                         help="primitives after which an uncleared game counts as stuck and restarts")
-    parser.add_argument("--json", metavar="PATH")
-    parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument("--jitter", type=float, default=None, metavar="M",
+                        help="half-width in metres of the placement jitter (default: the scene's, 0.006)")
+    parser.add_argument("--randomize", action="store_true",
+                        help="draw masses, frictions, sizes and actuator gains for every game")
+    parser.add_argument("--json", metavar="PATH", help="write the summary to this file")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     if args.primitives < 1 or args.seed < 0 or args.frames_per_minute < 0 or not 0 <= args.epsilon <= 1:
         parser.error("--primitives must be >= 1, --seed and --frames-per-minute >= 0, --epsilon in [0, 1]")
+    if args.jitter is not None:
+        from lor_sim.sim.grounding import check_jitter
+
+        try:
+            check_jitter(args.jitter)
+        except ValueError as err:
+            parser.error(f"--jitter: {err}")
     if args.json:
         from lor_sim.io import check_writable
 
         check_writable(args.json)
     result = soak(args.primitives, args.frames_per_minute, args.seed, args.epsilon, args.warmup,
-                  args.max_slope, progress=not args.no_progress, max_game_steps=args.max_game_steps)
+                  args.max_slope, progress=not args.no_progress, max_game_steps=args.max_game_steps,
+                  jitter=args.jitter, randomize=args.randomize)
     print("\n".join(summary_lines(result)))
     if args.json:
         from lor_sim.io import atomic_write_json

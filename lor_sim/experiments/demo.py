@@ -28,6 +28,13 @@ METHOD_KIND = {**{m: k for m, k in DEMO_KIND.items() if k}, "4.2.1": "states", "
 """The demonstration kind each method reads (pure RL reads none: it gets transitions)."""
 
 
+def _jitter(jitter: float | None) -> float:
+    """The placement jitter of a physics command: the scene's default, or checked."""
+    from lor_sim.sim.grounding import JITTER, check_jitter
+
+    return JITTER if jitter is None else check_jitter(jitter)
+
+
 # ------------------------------------------------------------------ learning
 
 
@@ -99,8 +106,10 @@ def _filmed(scene, renderer, writer, stride, phase, filmstrip_game=None):
 
 def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", games: int = DEMO_GAMES,
              seed: int = 0, width: int = 640, height: int = 480, camera: str = "front",
-             progress: bool = True) -> dict:
-    """The main job (see the module docstring); returns the JSON report it writes."""
+             progress: bool = True, jitter: float | None = None, randomize: bool = False) -> dict:
+    """The main job (see the module docstring); returns the JSON report it writes.
+
+    ``jitter`` (metres, default the scene's) and ``randomize`` choose the robot's world."""
     from tqdm import tqdm
 
     from lor_sim.experiments.physics_episodes import episode_demonstration, play
@@ -113,13 +122,14 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     from lor_sim.sim import RecyclingScene
 
     require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
+    jitter = _jitter(jitter)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
     for path in (video_path, strip_path, json_path):
         check_writable(path)
     t_start = time.perf_counter()
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
+    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
     rng = np.random.default_rng([seed, 1])
     stride, fps = video_stride(scene.control_timestep)
     expected = 2 * games * 3
@@ -164,6 +174,8 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         "expert": expert,
         "seed": seed,
         "world": "physics",
+        "jitter_m": jitter,
+        "randomize": bool(randomize),
         "expert_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(expert_greedy)},
         "learnt_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(learnt)},
         "learnt_policy_optimal": all(row["optimal"] for row in table),
@@ -187,8 +199,11 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
 
 def demo_summary(report: dict) -> str:
     """What ``lor-sim demo`` prints: the games against the expert's, timings, the files."""
+    world = (f"objects placed within {1000 * report['jitter_m']:g} mm of the slot centres, "
+             + ("each game with its own masses, frictions, sizes and actuator gains" if report["randomize"]
+                else "nominal physics"))
     lines = [f"\nMethod {report['method']} learnt from {report['demonstration']['steps']} demonstrated steps "
-             f"of the {report['expert']} expert on the robot.",
+             f"of the {report['expert']} expert on the robot ({world}).",
              "| phase | game | start | steps to clear | expert |", "|---|---|---|---|---|"]
     for g in report["games"]:
         steps = g["steps"] if g["cleared"] else f"{g['steps']} (not cleared)"
@@ -226,9 +241,10 @@ def run_symbolic_demo(*, out="renders", seed: int = 0) -> tuple[dict, str]:
 
 
 def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, trajectory_path=None,
-                                 progress: bool = True):
+                                 progress: bool = True, jitter: float | None = None, randomize: bool = False):
     """A demonstration by the expert on the robot (``steps`` primitives, cut at the last
-    clear) and, with ``trajectory_path``, its continuous recording saved there.
+    clear) and, with ``trajectory_path``, its continuous recording saved there.  The
+    demonstration records the world it was played in (``jitter_m``, ``randomize``).
 
     Returns ``(demonstration, recording or None)``."""
     from tqdm import tqdm
@@ -238,7 +254,8 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     from lor_sim.recording import save_recording
     from lor_sim.sim import RecyclingScene
 
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
+    jitter = _jitter(jitter)
+    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
     rng = np.random.default_rng([seed, 1])
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
     recorder = None if trajectory_path is None else TrajectoryRecorder(scene, seed, expert)
@@ -250,6 +267,7 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
             with recorder:
                 episode = play(scene, policy, rng, steps=steps, observers=observers)
     extra = {"suboptimal_prob": suboptimal_prob} if expert == "suboptimal" else {}
+    extra.update({"jitter_m": jitter, "randomize": bool(randomize)})
     if episode.faults:
         extra["faults"] = episode.faults
     demo = episode_demonstration(episode, kind, expert, seed, extra)
@@ -278,7 +296,8 @@ def _load_policy_file(path: str) -> np.ndarray:
 
 
 def render_policy(*, out, policy=None, method: str | None = None, demo=None, games: int = 2, seed: int = 0,
-                  width: int = 640, height: int = 480, camera: str = "front", progress: bool = True) -> dict:
+                  width: int = 640, height: int = 480, camera: str = "front", progress: bool = True,
+                  jitter: float | None = None, randomize: bool = False) -> dict:
     """``lor-sim render``: the robot follows a policy (from a file, or learnt by ``method``
     from the ``Demonstration`` ``demo``) for ``games`` games, filmed to ``out``.
 
@@ -300,7 +319,8 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
         if demo is None:
             raise ValueError(f"--method {method} needs --demo FILE")
         actions, _ = learn_policy(method, demo, seed)
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
+    jitter = _jitter(jitter)
+    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
     stride, fps = video_stride(scene.control_timestep)
     with tqdm(desc="render", unit="primitive", disable=not progress) as bar, OffscreenRenderer(
         scene.physics, width, height, camera=camera, shadow_size=1024
@@ -310,4 +330,4 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
                        observers=(film, _Progress(bar)))
     return {"video": str(out), "games": episode.games, "frames": film.timings.frames, "fps": fps,
             "policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(actions)}, "camera": camera,
-            "size": [width, height], "seed": seed}
+            "size": [width, height], "seed": seed, "jitter_m": jitter, "randomize": bool(randomize)}

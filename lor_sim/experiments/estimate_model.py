@@ -8,15 +8,24 @@ symbolic game's outcome (``lor_sim.game.rules.outcome``, used here for compariso
 only); the 90 non-empty pairs are scored.  From the empty table the rollouts
 sample the physics restart.
 
-Rollout ``(x, a, k)`` draws its jitter from ``SeedSequence([seed, x, a, k])``, so the
-result is the same whatever the number of worker processes.  A rollout that
-faults (divergence, or an end state with no honest label) counts in ``faults``
-and towards no outcome.
+The world is honestly stochastic: every rollout counts, once, as it fell out (no
+retries).  Each non-empty pair reports its successes (outcome = the game's) with a
+Wilson 95 % interval (``pairs``), and so do the whole model and each primitive.  A
+rollout that faults (divergence, or an end state with no honest label) counts in
+``faults`` and towards no outcome -- and as a failure of its pair.
+
+Objects are placed with ``jitter`` (half-width in metres, uniform in x and y) and,
+with ``randomize``, each rollout is its own game with its own masses, frictions,
+sizes and actuator gains.  Rollout ``(x, a, k)`` draws everything from
+``SeedSequence([seed, x, a, k])``, so the result is the same whatever the number of
+worker processes.
 
 The 96 pairs are the units of :func:`lor_sim.experiments.runner.run_units`: with a
 ``checkpoint`` path the outcomes so far are rewritten atomically after every pair,
 and ``resume=True`` reads them back and plays only the missing pairs, so an
-interrupted run resumed gives the same JSON as an uninterrupted one.
+interrupted run resumed gives the same JSON as an uninterrupted one.  The
+checkpoint's signature holds the rollouts, the seed and the world (scene hash,
+jitter, randomisation), so a run of another world is never resumed from it.
 """
 
 from __future__ import annotations
@@ -28,24 +37,26 @@ import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import NON_EMPTY_STATES, outcome
+from lor_sim.mdp.estimation import wilson_interval
 
-_SCENE = None
+_SCENES: dict = {}
 
 
-def _scene():
-    global _SCENE
-    if _SCENE is None:
+def _scene(jitter: float, randomize: bool):
+    """One scene per worker process and world (building one costs ~0.2 s)."""
+    key = (float(jitter), bool(randomize))
+    if key not in _SCENES:
         from lor_sim.sim import RecyclingScene
 
-        _SCENE = RecyclingScene(seed=0)
-    return _SCENE
+        _SCENES[key] = RecyclingScene(seed=0, jitter=jitter, randomize=randomize)
+    return _SCENES[key]
 
 
-def _rollout_batch(seed: int, x: int, a: int, rollouts: int) -> tuple[int, int, list[int]]:
+def _rollout_batch(seed: int, x: int, a: int, rollouts: int, jitter: float, randomize: bool) -> list[int]:
     """Outcome indices (-1 for a fault) of ``rollouts`` plays of action a from state x."""
     from lor_sim.sim.faults import PhysicsFault
 
-    scene = _scene()
+    scene = _scene(jitter, randomize)
     results = []
     for k in range(rollouts):
         scene.seed(np.random.default_rng(np.random.SeedSequence([seed, x, a, k])))
@@ -54,7 +65,7 @@ def _rollout_batch(seed: int, x: int, a: int, rollouts: int) -> tuple[int, int, 
             results.append(state_index(scene.execute(ACTIONS[a])))
         except PhysicsFault:
             results.append(-1)
-    return x, a, results
+    return results
 
 
 def pair_key(x: int, a: int) -> str:
@@ -62,10 +73,11 @@ def pair_key(x: int, a: int) -> str:
     return f"{x},{a}"
 
 
-def _rollout_unit(seed: int, rollouts: int, key: str) -> list[int]:
+def _rollout_unit(params: tuple, key: str) -> list[int]:
     """One runner unit: the outcomes of pair ``key`` (module level: sent to workers)."""
+    seed, rollouts, jitter, randomize = params
     x, a = (int(part) for part in key.split(","))
-    return _rollout_batch(seed, x, a, rollouts)[2]
+    return _rollout_batch(seed, x, a, rollouts, jitter, randomize)
 
 
 def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
@@ -79,48 +91,98 @@ def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
                               f"-1..{N_STATES - 1}, holds {results!r}; delete it to start afresh")
 
 
-def checkpoint_signature(rollouts: int, seed: int) -> dict:
-    """What a checkpoint must match to be resumed: rollouts, seed and the scene's hash."""
-    from lor_sim.sim.world import asset_hash
+def _world(jitter: float | None, randomize: bool) -> tuple[float, dict]:
+    """The checked jitter and the world's signature (scene hash, jitter, randomisation)."""
+    from lor_sim.sim.grounding import JITTER, check_jitter, world_signature
 
+    jitter = JITTER if jitter is None else check_jitter(jitter)
+    return jitter, world_signature(jitter, randomize)
+
+
+def checkpoint_signature(rollouts: int, seed: int, jitter: float | None = None, randomize: bool = False) -> dict:
+    """What a checkpoint must match to be resumed: rollouts, seed and the world."""
     return {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed),
-            "model_hash": asset_hash()}
+            **_world(jitter, randomize)[1]}
+
+
+def _rate(successes: int, trials: int) -> dict:
+    lo, hi = wilson_interval(successes, trials)
+    return {"successes": int(successes), "trials": int(trials),
+            "success_rate": float(successes / trials) if trials else None, "wilson95": [lo, hi]}
+
+
+def _score(counts: np.ndarray, faults: np.ndarray, rollouts: int) -> dict:
+    """Agreement with the game: per non-empty pair, per primitive and overall."""
+    pairs, mismatches, per_action, per_action_rate = [], [], {}, {}
+    matches = total_good = 0
+    for a, name in enumerate(ACTIONS):
+        good = 0
+        for x in NON_EMPTY_STATES:
+            expected = outcome(x, a)
+            k = int(counts[a, x, expected])
+            good += k
+            observed = {STATES[y]: int(c) for y, c in enumerate(counts[a, x]) if c}
+            pairs.append({"state": STATES[x], "action": name, "expected": STATES[expected],
+                          "rollouts": rollouts, "faults": int(faults[a, x]), "counts": observed,
+                          **_rate(k, rollouts)})
+            if counts[a, x].sum() and int(np.argmax(counts[a, x])) == expected:
+                matches += 1
+            else:
+                mismatches.append({"state": STATES[x], "action": name, "expected": STATES[expected],
+                                   "counts": observed, "faults": int(faults[a, x])})
+        trials = rollouts * len(NON_EMPTY_STATES)
+        per_action[name] = float(good / trials)
+        per_action_rate[name] = _rate(good, trials)
+        total_good += good
+    trials = rollouts * len(NON_EMPTY_STATES) * N_ACTIONS
+    overall = _rate(total_good, trials)
+    return {"agreement": {"pairs": len(NON_EMPTY_STATES) * N_ACTIONS, "mode_matches": matches,
+                          "success_rate": overall["success_rate"], "successes": overall["successes"],
+                          "trials": trials, "wilson95": overall["wilson95"],
+                          "pairs_below_one": sum(1 for p in pairs if p["successes"] < rollouts)},
+            "per_action_success": per_action, "per_action": per_action_rate, "pairs": pairs,
+            "mismatches": mismatches}
 
 
 def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
                    progress: bool = True, checkpoint: str | Path | None = None,
-                   resume: bool = False) -> dict:
+                   resume: bool = False, jitter: float | None = None, randomize: bool = False) -> dict:
     """Runs every state x action ``rollouts`` times and tallies the physics outcomes.
 
     Returns the JSON-ready dict ``{"rollouts", "counts": [a][x][y], "P": [a][x][y],
-    "agreement": {"pairs", "mode_matches", "success_rate"}, "per_action_success":
-    {"TL": f, ...}, "faults", "mismatches", "jitter_m", "seed", "mujoco_version",
-    "model_hash"}``.  ``success_rate`` is the fraction of the non-empty rollouts
-    whose outcome is the symbolic one.
+    "agreement": {"pairs", "mode_matches", "success_rate", "successes", "trials",
+    "wilson95", "pairs_below_one"}, "per_action_success": {"TL": f, ...},
+    "per_action": {"TL": {"successes", "trials", "success_rate", "wilson95"}, ...},
+    "pairs": [{"state", "action", "expected", "rollouts", "successes", "faults",
+    "counts", "success_rate", "wilson95"}, ...] (the 90 non-empty pairs), "faults",
+    "mismatches", "restart_counts", "jitter_m", "randomize", "variation_ranges",
+    "seed", "mujoco_version", "model_hash"}``.  ``success_rate`` is the fraction of
+    the non-empty rollouts whose outcome is the symbolic one.
 
-    ``checkpoint``: a JSON file rewritten atomically after every pair with the
-    outcomes so far; with ``resume=True`` a checkpoint of the same rollouts, seed
-    and scene is read back and only the missing pairs are played (one of another
-    run raises :class:`~lor_sim.experiments.runner.CheckpointError`).
+    ``jitter`` (metres, default the scene's 6 mm, at most ``MAX_JITTER``) and
+    ``randomize`` choose the world.  ``checkpoint``: a JSON file rewritten atomically
+    after every pair with the outcomes so far; with ``resume=True`` a checkpoint of
+    the same rollouts, seed and world is read back and only the missing pairs are
+    played (one of another run raises
+    :class:`~lor_sim.experiments.runner.CheckpointError`).
     """
-    if rollouts < 1:
-        raise ValueError(f"rollouts must be at least 1, got {rollouts}")
-    from lor_sim.sim.grounding import JITTER  # chooses the GL backend, then MuJoCo
-    from lor_sim.sim.world import asset_hash
+    if type(rollouts) is not int or rollouts < 1:
+        raise ValueError(f"rollouts must be a positive integer, got {rollouts!r}")
+    jitter, world = _world(jitter, randomize)  # chooses the GL backend, then MuJoCo
 
     import mujoco
 
     from lor_sim.experiments.runner import load_checkpoint, run_units
 
+    signature = {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed), **world}
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
     if resume and checkpoint is not None:  # refuse a bad checkpoint before any work
-        for key, results in load_checkpoint(Path(checkpoint), checkpoint_signature(rollouts, seed)).items():
+        for key, results in load_checkpoint(Path(checkpoint), signature).items():
             _check_unit(key, results, rollouts, checkpoint)
     outcomes = run_units(
-        keys, functools.partial(_rollout_unit, seed, rollouts), workers=workers,
-        checkpoint=None if checkpoint is None else Path(checkpoint),
-        signature=checkpoint_signature(rollouts, seed), resume=resume, progress=progress,
-        description="estimate-model")
+        keys, functools.partial(_rollout_unit, (seed, rollouts, jitter, bool(randomize))), workers=workers,
+        checkpoint=None if checkpoint is None else Path(checkpoint), signature=signature, resume=resume,
+        progress=progress, description="estimate-model")
     counts = np.zeros((N_ACTIONS, N_STATES, N_STATES), dtype=int)
     faults = np.zeros((N_ACTIONS, N_STATES), dtype=int)
     for key, results in outcomes.items():
@@ -134,39 +196,16 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
 
     totals = counts.sum(axis=2, keepdims=True)
     P = np.divide(counts, totals, out=np.zeros(counts.shape), where=totals > 0)
-    matches, successes, trials = 0, 0, 0
-    per_action = {}
-    mismatches = []
-    for a, name in enumerate(ACTIONS):
-        good = 0
-        for x in NON_EMPTY_STATES:
-            expected = outcome(x, a)
-            good += int(counts[a, x, expected])
-            if totals[a, x, 0] and int(np.argmax(counts[a, x])) == expected:
-                matches += 1
-            else:
-                mismatches.append({"state": STATES[x], "action": name,
-                                   "expected": STATES[expected],
-                                   "counts": {STATES[y]: int(c) for y, c in
-                                              enumerate(counts[a, x]) if c},
-                                   "faults": int(faults[a, x])})
-        per_action[name] = float(good / (rollouts * len(NON_EMPTY_STATES)))
-        successes += good
-        trials += rollouts * len(NON_EMPTY_STATES)
     return {
         "rollouts": rollouts,
         "counts": counts.tolist(),
         "P": P.tolist(),
-        "agreement": {"pairs": len(NON_EMPTY_STATES) * N_ACTIONS, "mode_matches": matches,
-                      "success_rate": float(successes / trials)},
-        "per_action_success": per_action,
+        **_score(counts, faults, rollouts),
         "faults": faults.tolist(),
-        "mismatches": mismatches,
         "restart_counts": counts[:, EMPTY_INDEX].sum(axis=0).tolist(),
-        "jitter_m": JITTER,
         "seed": seed,
         "mujoco_version": mujoco.__version__,
-        "model_hash": asset_hash(),
+        **world,
     }
 
 

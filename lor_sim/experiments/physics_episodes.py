@@ -183,7 +183,9 @@ class TrajectoryRecorder:
     Before each control step it stores the integration state (via the world's
     ``pre_step`` hook) and the inputs the step will use -- the actuator controls and
     the sweeper's mocap position -- and marks steps that follow a direct state change
-    (objects placed or parked), which replay must restore rather than integrate.
+    (objects placed or parked), which replay must restore rather than integrate.  At
+    the first step, and at every jump where the game's physical variation changed (a
+    randomised game began), it stores the variation, which replay applies first.
     """
 
     def __init__(self, scene, seed: int, expert: str = "", phase: str = "demonstration"):
@@ -202,6 +204,7 @@ class TrajectoryRecorder:
         )
         self.jumps: list[int] = []
         self._label_before: str | None = None
+        self._variation = None
 
     def __enter__(self):
         self.world.pre_step = self._pre_step
@@ -214,11 +217,15 @@ class TrajectoryRecorder:
 
     def _pre_step(self, physics, jumped: bool) -> None:
         data = self.world.data
+        step = len(self.recording.actions)
         self.recording.observations.append(self.world.get_state())
         self.recording.actions.append(np.concatenate([data.ctrl, data.mocap_pos.ravel()]))
         self.recording.rewards.append(0.0)
         if jumped:
-            self.jumps.append(len(self.recording.actions) - 1)
+            self.jumps.append(step)
+        if (step == 0 or jumped) and self.world.variation != self._variation:
+            self._variation = self.world.variation
+            self.recording.variations.append((step, self._variation.to_dict()))
 
     def begin(self, game, step, state, action, reward_so_far):
         self.recording.begin_primitive(state_index(state), ACTIONS.index(action), game,

@@ -7,10 +7,13 @@ with a model), the physics experiments use ``P[a, x, y]`` estimated from the rob
 
 The estimate costs ``96 x rollouts`` primitives (about 45 s for the default 20
 rollouts on two processes), so it is kept in a JSON file: ``estimate_model``'s whole
-output.  A cached file is used only when its *signature* -- rollout count, seed and
-``model_hash`` (sha256 of the scene's XML, :func:`lor_sim.sim.asset_hash`) -- matches
-the request; otherwise the model is estimated again and the file rewritten
-atomically.  Editing the scene therefore invalidates every cache.
+output.  A cached file is used only when its *signature* -- rollout count, seed,
+``model_hash`` (sha256 of the scene's XML, :func:`lor_sim.sim.asset_hash`) and the
+world (placement jitter, randomisation and its ranges,
+:func:`lor_sim.sim.grounding.world_signature`) -- matches the request; otherwise the
+model is estimated again and the file rewritten atomically.  Editing the scene
+therefore invalidates every cache, and a randomised model never reuses a nominal
+one's file (nor the other way round).
 
 Pairs whose rollouts all faulted have no outcome: their row of ``P`` is made a
 self-loop ("the action changed nothing"), the game's own rule for an action that
@@ -31,19 +34,35 @@ from lor_sim.io import atomic_write_json
 DEFAULT_ROLLOUTS = 20
 """Physics rollouts per state and action behind the cached model."""
 DEFAULT_CACHE_DIR = Path("renders/physics")
-SIGNATURE_FIELDS = ("rollouts", "seed", "model_hash")
+SIGNATURE_FIELDS = ("rollouts", "seed", "model_hash", "jitter_m", "randomize", "variation_ranges")
 
 
-def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: Path = DEFAULT_CACHE_DIR) -> Path:
-    """``renders/physics/model_K{rollouts}_seed{seed}.json``."""
-    return Path(folder) / f"model_K{rollouts}_seed{seed}.json"
+def _jitter(jitter: float | None) -> float:
+    from lor_sim.sim.grounding import JITTER, check_jitter
+
+    return JITTER if jitter is None else check_jitter(jitter)
 
 
-def model_signature(rollouts: int, seed: int) -> dict:
-    """What a cached model must match to be reused: rollouts, seed and the scene's hash."""
-    from lor_sim.sim.world import asset_hash
+def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: Path = DEFAULT_CACHE_DIR,
+                       jitter: float | None = None, randomize: bool = False) -> Path:
+    """``renders/physics/model_K{rollouts}_seed{seed}.json``; a jitter other than the
+    default adds ``_jitter{mm}mm``, randomisation ``_randomized``."""
+    from lor_sim.sim.grounding import JITTER
 
-    return {"rollouts": int(rollouts), "seed": int(seed), "model_hash": asset_hash()}
+    name = f"model_K{rollouts}_seed{seed}"
+    if jitter is not None and float(jitter) != JITTER:
+        name += f"_jitter{1000 * float(jitter):g}mm"
+    if randomize:
+        name += "_randomized"
+    return Path(folder) / f"{name}.json"
+
+
+def model_signature(rollouts: int, seed: int, jitter: float | None = None, randomize: bool = False) -> dict:
+    """What a cached model must match to be reused: rollouts, seed and the world
+    (the scene's hash, the jitter, the randomisation)."""
+    from lor_sim.sim.grounding import world_signature
+
+    return {"rollouts": int(rollouts), "seed": int(seed), **world_signature(_jitter(jitter), randomize)}
 
 
 @dataclass(frozen=True)
@@ -108,24 +127,28 @@ def load_or_estimate_model(
     workers: int = 1,
     progress: bool = True,
     estimate: Callable[..., dict] | None = None,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> PhysicsModel:
     """The physics model of ``rollouts`` rollouts per pair from ``seed``, cached at ``path``.
 
     ``path`` defaults to :func:`default_model_path`.  The cache is reused only when
-    its rollouts, seed and model hash match (module docstring); otherwise
-    ``estimate(rollouts=, seed=, workers=, progress=)`` (default
+    its rollouts, seed and world match (module docstring); otherwise
+    ``estimate(rollouts=, seed=, workers=, progress=, jitter=, randomize=)`` (default
     :func:`~lor_sim.experiments.estimate_model.estimate_model`) runs and the file is
     rewritten atomically.
     """
     if estimate is None:
         from lor_sim.experiments.estimate_model import estimate_model as estimate
-    path = default_model_path(rollouts, seed) if path is None else Path(path)
+    jitter = _jitter(jitter)
+    path = default_model_path(rollouts, seed, jitter=jitter, randomize=randomize) if path is None else Path(path)
     start = time.perf_counter()
-    signature = model_signature(rollouts, seed)
+    signature = model_signature(rollouts, seed, jitter, randomize)
     data = _read_cache(path, signature)
     rebuilt = data is None
     if rebuilt:
-        data = estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress)
+        data = estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress, jitter=jitter,
+                        randomize=randomize)
         for key, value in signature.items():
             if data.get(key) != value:
                 raise ValueError(f"estimate_model returned {key} = {data.get(key)!r}, asked for {value!r}")

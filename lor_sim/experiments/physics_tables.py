@@ -106,7 +106,10 @@ class PhysicsSettings:
     skips them); ``demo_pool``: physics demonstrations per expert for Table 1
     (default ``physics_seeds``, or 20); ``rollouts``: physics rollouts per pair of the
     model; ``workers``: processes (default: the cores); ``out_dir``: checkpoints and
-    reports; ``model_path``: the model cache (default under ``renders/physics``).
+    reports; ``model_path``: the model cache (default under ``renders/physics``, one
+    file per world).  ``jitter`` (metres; default the scene's 6 mm) and ``randomize``
+    choose the robot's world for every physics part: model, demonstrations, direct
+    learning and robot games.
     """
 
     seeds: int = 1000
@@ -125,8 +128,14 @@ class PhysicsSettings:
     model_path: Path | None = None
     resume: bool = False
     progress: bool = True
+    jitter: float | None = None
+    randomize: bool = False
 
     def __post_init__(self) -> None:
+        from lor_sim.sim.grounding import JITTER, check_jitter
+
+        object.__setattr__(self, "jitter", JITTER if self.jitter is None else check_jitter(self.jitter))
+        object.__setattr__(self, "randomize", bool(self.randomize))
         for name in ("seeds", "steps", "demo_steps", "table_demo_steps", "robot_games", "max_game_steps",
                      "rollouts", "birl_steps"):
             if getattr(self, name) < 1:
@@ -146,11 +155,23 @@ class PhysicsSettings:
     def config(self) -> QLearningConfig:
         return QLearningConfig(steps=self.steps, gamma=GAMMA)
 
+    @property
+    def world(self) -> tuple[float, bool]:
+        """``(jitter, randomize)``: what every physics unit builds its scenes with."""
+        return self.jitter, self.randomize
+
+    def world_signature(self) -> dict:
+        """The scene's hash, the jitter and the randomisation (part of every signature)."""
+        from lor_sim.sim.grounding import world_signature
+
+        return world_signature(self.jitter, self.randomize)
+
     def describe(self) -> dict:
         """The settings that shape the results (not workers, paths or progress)."""
         keep = ("seeds", "physics_seeds", "seed", "steps", "demo_steps", "table_demo_steps", "robot_games",
                 "max_game_steps", "rollouts", "birl_steps")
-        return {**{k: getattr(self, k) for k in keep}, "demo_pool": self.pool_size}
+        world = {k: v for k, v in self.world_signature().items() if k != "model_hash"}
+        return {**{k: getattr(self, k) for k in keep}, "demo_pool": self.pool_size, **world}
 
 
 @dataclass
@@ -181,7 +202,7 @@ def _checkpoint(settings: PhysicsSettings, name: str) -> Path:
 def physics_model(settings: PhysicsSettings) -> PhysicsModel:
     """The cached physics-estimated model of ``settings.rollouts`` rollouts from ``settings.seed``."""
     return load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
-                                  settings.progress)
+                                  settings.progress, jitter=settings.jitter, randomize=settings.randomize)
 
 
 def physics_optimal_mask(P: np.ndarray) -> np.ndarray:
@@ -199,10 +220,12 @@ def physics_ceiling(P: np.ndarray) -> float:
 # ------------------------------------------------------------------ robot primitives
 
 
-def _new_scene(seed_sequence):
+def _new_scene(seed_sequence, world: tuple[float, bool]):
+    """A scene of the run's world ``(jitter, randomize)``, seeded from ``seed_sequence``."""
     from lor_sim.sim import RecyclingScene
 
-    return RecyclingScene(seed=seed_sequence)
+    jitter, randomize = world
+    return RecyclingScene(seed=seed_sequence, jitter=jitter, randomize=randomize)
 
 
 def _arrange(scene, label: str, faults: list) -> str:
@@ -251,29 +274,29 @@ class RobotWorld:
 # ------------------------------------------------------------------ demonstrations
 
 
-def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int) -> dict:
+def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int, world: tuple[float, bool]) -> dict:
     """``steps`` primitives of the expert on a fresh scene, cut at the last clear."""
     from lor_sim.experiments.physics_episodes import episode_demonstration, play
 
-    episode = play(_new_scene(scene_seed), expert_policy(expert, GAMMA), rng, steps=steps)
+    episode = play(_new_scene(scene_seed, world), expert_policy(expert, GAMMA), rng, steps=steps)
     demo = episode_demonstration(episode, "transition-rewards", expert, None)
     physics_faults = sum(1 for f in episode.faults if "type" in f)
     return {"x": demo.x.tolist(), "a": demo.a.tolist(), "r": demo.r.tolist(), "y": demo.y.tolist(),
             "faults": physics_faults, "abandoned_games": len(episode.faults) - physics_faults}
 
 
-def _demo_unit(params: tuple[int, int, int], key: str) -> dict:
+def _demo_unit(params: tuple, key: str) -> dict:
     """``pool/<expert>/<i>`` (Table 1's pool) or ``table/<expert>`` (Tables 2-3)."""
-    seed, demo_steps, table_demo_steps = params
+    seed, demo_steps, table_demo_steps, world = params
     parts = key.split("/")
     if parts[0] == "pool":
         expert, run = parts[1], int(parts[2])
         scene_ss, policy_ss = np.random.SeedSequence([seed, run, DEMO_STREAM]).spawn(2)
-        return _record(expert, scene_ss, np.random.default_rng(policy_ss), demo_steps)
+        return _record(expert, scene_ss, np.random.default_rng(policy_ss), demo_steps, world)
     expert = parts[1]
     demo_seed = seed + TABLE_DEMO_SEED[expert]  # as ``lor-sim record-demo --world physics``
     return _record(expert, np.random.SeedSequence([demo_seed, 0]), np.random.default_rng([demo_seed, 1]),
-                   table_demo_steps)
+                   table_demo_steps, world)
 
 
 def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: bool = True) -> dict[str, dict]:
@@ -283,11 +306,10 @@ def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
         keys += [f"pool/{e}/{i}" for e in EXPERTS for i in range(settings.pool_size)]
     if tables:
         keys += [f"table/{e}" for e in EXPERTS]
-    from lor_sim.sim.world import asset_hash
-
     signature = {"stage": "demonstrations", "seed": settings.seed, "demo_steps": settings.demo_steps,
-                 "table_demo_steps": settings.table_demo_steps, "model_hash": asset_hash()}
-    return run_units(keys, partial(_demo_unit, (settings.seed, settings.demo_steps, settings.table_demo_steps)),
+                 "table_demo_steps": settings.table_demo_steps, **settings.world_signature()}
+    params = (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.world)
+    return run_units(keys, partial(_demo_unit, params),
                      workers=settings.n_workers, checkpoint=_checkpoint(settings, "demonstrations"),
                      signature=signature, resume=settings.resume, progress=settings.progress,
                      description="physics demonstrations")
@@ -359,6 +381,7 @@ class DirectInputs:
     config: QLearningConfig
     P: list
     pool: dict[str, list[dict]]
+    world: tuple[float, bool]
 
 
 def _direct_unit(inputs: DirectInputs, key: str) -> dict:
@@ -375,7 +398,7 @@ def _direct_unit(inputs: DirectInputs, key: str) -> dict:
         Q0 = initial_q_batch(method, x, a, rw, y, np.ones(x.shape, bool), P, r, inputs.config)[0]
     learn_rng = np.random.default_rng(np.random.SeedSequence([inputs.seed, run]).spawn(2)[1])
     start = STATES[int(draw_starts([learn_rng])[0])]
-    world = RobotWorld(_new_scene(np.random.SeedSequence([inputs.seed, run, DIRECT_SCENE_STREAM])), r)
+    world = RobotWorld(_new_scene(np.random.SeedSequence([inputs.seed, run, DIRECT_SCENE_STREAM]), inputs.world), r)
     x0 = world.start(start)
     result = q_learning_env(world, x0, Q0, learn_rng, inputs.config, goal_state=EMPTY_INDEX)
     return {"goal_visits": int(result.goal_visits), "rewards": [int(v) for v in result.rewards],
@@ -386,7 +409,7 @@ def run_direct_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, 
     """Table 1 learnt on the robot: ``physics_seeds`` runs per cell; ``(results, faults)``."""
     n = settings.physics_seeds
     keys = [f"{m}/{e}/{i}" for m, e in _cells() for i in range(n)]
-    inputs = DirectInputs(settings.seed, settings.config, P.tolist(), pool)
+    inputs = DirectInputs(settings.seed, settings.config, P.tolist(), pool, settings.world)
     signature = {"stage": "table1-direct", **settings.describe(), "inputs": _digest([P.tolist(), pool])}
     done = run_units(keys, partial(_direct_unit, inputs), workers=settings.n_workers,
                      checkpoint=_checkpoint(settings, "table1"), signature=signature, resume=settings.resume,
@@ -462,14 +485,14 @@ def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None,
 # ------------------------------------------------------------------ policies on the robot
 
 
-def _robot_game_unit(params: tuple[int, int, dict], key: str) -> dict:
+def _robot_game_unit(params: tuple, key: str) -> dict:
     """``<policy>/<game>``: one game from robot start ``game``, at most ``max_steps`` primitives."""
     from lor_sim.sim.faults import PhysicsFault
 
-    seed, max_steps, policies = params
+    seed, max_steps, policies, world = params
     name, game = key.rsplit("/", 1)
     policy = [ACTIONS.index(a) for a in policies[name]]
-    scene = _new_scene(np.random.SeedSequence([seed, ROBOT_STREAM, int(game)]))
+    scene = _new_scene(np.random.SeedSequence([seed, ROBOT_STREAM, int(game)]), world)
     start = label = scene.label
     steps, cleared, fault = 0, False, None
     while steps < max_steps and not cleared:
@@ -493,8 +516,9 @@ def evaluate_on_robot(policies: dict[str, list[str]], settings: PhysicsSettings,
     """
     keys = [f"{p}/{g}" for p in policies for g in range(settings.robot_games)]
     signature = {"stage": f"robot-{name}", "seed": settings.seed, "max_game_steps": settings.max_game_steps,
-                 "inputs": _digest(policies)}
-    done = run_units(keys, partial(_robot_game_unit, (settings.seed, settings.max_game_steps, policies)),
+                 "inputs": _digest(policies), **settings.world_signature()}
+    params = (settings.seed, settings.max_game_steps, policies, settings.world)
+    done = run_units(keys, partial(_robot_game_unit, params),
                      workers=settings.n_workers, checkpoint=_checkpoint(settings, f"robot_{name}"),
                      signature=signature, resume=settings.resume, progress=settings.progress,
                      description=f"{name} on the robot")

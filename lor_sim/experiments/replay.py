@@ -3,9 +3,11 @@
 The recording's first state is restored, then each control step's inputs (actuator
 controls and the sweeper's mocap position) are applied and integrated; at the steps
 where the episode set the state directly (objects placed or parked, ``jumps``) the
-recorded state is restored instead.  At the end of every primitive the abstract
-state read off the replayed physics must equal the recorded one; the first mismatch
-is reported with its primitive, step and both labels.
+recorded state is restored instead, after the game's recorded physical variation
+(randomised masses, frictions, sizes, gains) is applied where one begins.  At the
+end of every primitive the abstract state read off the replayed physics must equal
+the recorded one; the first mismatch is reported with its primitive, step and both
+labels.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ class ReplayResult:
 
 def replay(path, video: Path | None = None, width: int = 640, height: int = 480, camera: str = "front") -> ReplayResult:
     """Replay ``path``; with ``video``, also render it (captions from the recording)."""
-    from lor_sim.sim import PhysicsFault, RecyclingScene
+    from lor_sim.sim import PhysicsFault, RecyclingScene, Variation
     from lor_sim.sim.abstraction import AbstractionError
 
     trajectory = load_trajectory(path)
@@ -52,13 +54,31 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
             f"does not match the scene ({nstate}/{nu + 3 * world.model.nmocap})"
         )
     jumps = set(int(j) for j in trajectory.jumps)
+    variations = {}
+    for step, factors in trajectory.variations:
+        try:
+            variations[step] = Variation.from_dict(factors)
+        except ValueError as err:
+            raise TrajectoryError(f"{path}: variation at step {step}: {err}") from None
+    if variations and not set(variations) <= jumps | {0}:
+        raise TrajectoryError(f"{path}: field 'variation_start' names steps that are not jumps")
     end_of = {int(e): k for k, e in enumerate(trajectory.primitive_end)}
     film = _film(scene, trajectory, video, width, height, camera)
     max_error, diverged, states = 0.0, None, []
+    def vary(step: int) -> None:
+        try:
+            scene.set_variation(variations[step])
+        except ValueError as err:
+            raise TrajectoryError(f"{path}: variation at step {step}: {err}") from None
+
+    if 0 in variations:
+        vary(0)
     world.set_state(trajectory.observations[0])
     completed = False
     try:
         for t in range(len(trajectory.actions)):
+            if t in variations and t:
+                vary(t)
             if t in jumps:
                 world.set_state(trajectory.observations[t])
             world.data.ctrl[:] = trajectory.actions[t, :nu]

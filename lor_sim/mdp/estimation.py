@@ -60,3 +60,22 @@ def estimate_transition_model(
 ) -> np.ndarray:
     """``P_hat[a, x, y]`` from observed triplets (Method 4.1.3); see the module doc."""
     return model_from_counts(transition_counts(xs, actions, ys, n_states, n_actions), unseen)
+
+
+def wilson_interval(successes, trials, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % for ``z = 1.96``).
+
+    Unlike the normal approximation it stays inside [0, 1] and is honest at the
+    edges: 20 successes in 20 trials give [0.839, 1], not [1, 1].  ``trials = 0``
+    gives the uninformative [0, 1].
+    """
+    n, k = int(trials), int(successes)
+    if n < 0 or not 0 <= k <= n:
+        raise ValueError(f"need 0 <= successes <= trials, got {k} of {n}")
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    denominator = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denominator
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))

@@ -13,7 +13,8 @@ except Exception:  # no GL library here: physics still works, rendering will say
 
 from lor_sim.sim.env import ENV_ID, RecyclingPhysicsEnv, register  # noqa: E402
 from lor_sim.sim.faults import PhysicsFault, UnreadableState  # noqa: E402
-from lor_sim.sim.grounding import JITTER, RecyclingScene  # noqa: E402
+from lor_sim.sim.grounding import JITTER, MAX_JITTER, RecyclingScene, check_jitter  # noqa: E402
+from lor_sim.sim.randomization import Variation, VariationRanges  # noqa: E402
 from lor_sim.sim.world import CONTROL_TIMESTEP, RecyclingWorld, asset_hash  # noqa: E402
 
 register()
@@ -22,11 +23,15 @@ __all__ = [
     "CONTROL_TIMESTEP",
     "ENV_ID",
     "JITTER",
+    "MAX_JITTER",
     "PhysicsFault",
     "RecyclingPhysicsEnv",
     "RecyclingScene",
     "RecyclingWorld",
     "UnreadableState",
+    "Variation",
+    "VariationRanges",
     "asset_hash",
+    "check_jitter",
     "register",
 ]

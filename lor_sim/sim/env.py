@@ -16,7 +16,7 @@ from lor_sim.game.labels import N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import reward_vector
 from lor_sim.envs import PHYSICS_ID, register_envs
 from lor_sim.sim.faults import PhysicsFault
-from lor_sim.sim.grounding import JITTER, RecyclingScene
+from lor_sim.sim.grounding import JITTER, RecyclingScene, check_jitter
 
 
 class RecyclingPhysicsEnv(gym.Env):
@@ -51,20 +51,28 @@ class RecyclingPhysicsEnv(gym.Env):
     ## Info
     ``label`` (the state label), ``sim_time`` (seconds of simulated time).
 
+    ## Arguments
+    ``jitter`` (metres, default 6 mm, at most the slot radius): half-width of the
+    uniform x/y offset of every placed object; ``randomize``: every game draws its
+    own object masses, frictions and sizes and actuator gains
+    (:mod:`lor_sim.sim.randomization`); ``info["variation"]`` then holds them.
+    ``render_mode="rgb_array"``, ``camera``, ``width``, ``height``: frames.
+
     ## Version history
-    * v0: initial version.
+    * v0: initial version; ``jitter`` and ``randomize`` keywords.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, render_mode: str | None = None, jitter: float = JITTER,
+    def __init__(self, render_mode: str | None = None, jitter: float = JITTER, randomize: bool = False,
                  camera: str = "front", width: int = 640, height: int = 480):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         self.observation_space = spaces.Discrete(N_STATES)
         self.action_space = spaces.Discrete(N_ACTIONS)
-        self.jitter = jitter
+        self.jitter = check_jitter(jitter)
+        self.randomize = bool(randomize)
         self.camera, self.width, self.height = camera, int(width), int(height)
         self.scene: RecyclingScene | None = None
         self._rewards = reward_vector()
@@ -72,7 +80,7 @@ class RecyclingPhysicsEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if self.scene is None:
-            self.scene = RecyclingScene(seed=self.np_random, jitter=self.jitter)
+            self.scene = RecyclingScene(seed=self.np_random, jitter=self.jitter, randomize=self.randomize)
         else:
             self.scene.seed(self.np_random)
         label = self.scene.restart()
@@ -105,7 +113,10 @@ class RecyclingPhysicsEnv(gym.Env):
         self.scene = None
 
     def _info(self, label: str) -> dict:
-        return {"label": label, "sim_time": float(self.scene.physics.data.time)}
+        info = {"label": label, "sim_time": float(self.scene.physics.data.time)}
+        if self.randomize:
+            info["variation"] = self.scene.variation
+        return info
 
 
 ENV_ID = PHYSICS_ID

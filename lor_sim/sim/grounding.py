@@ -33,9 +33,12 @@ from lor_sim.sim.world import Callback, RecyclingWorld, asset_hash
 
 JITTER = 0.006
 """Half-width (m) of the uniform jitter of each placed object's x and y."""
+MAX_JITTER = 0.045
+"""The largest jitter: the slots' capture radius (the abstraction's ``slot_radius``).
+An object placed farther along x or y from its slot centre is not in its slot."""
 
 
-def check_jitter(jitter, limit: float) -> float:
+def check_jitter(jitter, limit: float = MAX_JITTER) -> float:
     """``jitter`` as a float, or ``ValueError`` if it is not a number in ``[0, limit]``
     (``limit``: the slot radius -- an object placed farther along x or y is not in its slot)."""
     try:
@@ -49,6 +52,19 @@ def check_jitter(jitter, limit: float) -> float:
 
 BODY_PREFIX = {"B": "large_ball", "c": "box", "b": "small_ball"}
 RESTART_SETTLE = 0.3
+RESTART_TRIES = 10
+"""Fresh states :meth:`RecyclingScene.restart` draws before it gives up: a placement
+far off the slot centres (a large jitter) can leave objects in no slot."""
+
+
+def world_signature(jitter: float = JITTER, randomize: bool = False,
+                    ranges: VariationRanges = DEFAULT_RANGES) -> dict:
+    """What a physics result depends on besides its own settings: the scene's asset
+    hash, the placement jitter and the randomisation (its ranges, when on).  Part of
+    every cache and checkpoint signature, so a randomised or jittered run never reuses
+    a nominal one's results."""
+    return {"model_hash": asset_hash(), "jitter_m": float(jitter), "randomize": bool(randomize),
+            "variation_ranges": ranges.describe() if randomize else None}
 
 
 def _generator(seed) -> np.random.Generator:
@@ -87,7 +103,7 @@ class RecyclingScene:
         self.randomize, self.ranges = bool(randomize), ranges
         self.rng = _generator(seed)
         self.label: str | None = None
-        self.arrange(self.random_state_label())
+        self.restart()
 
     # -- seeding and state -------------------------------------------------------
     def seed(self, seed):
@@ -176,8 +192,18 @@ class RecyclingScene:
         return self.label
 
     def restart(self, callback: Callback = None) -> str:
-        """Restarts the game cleanly: a fresh uniform non-empty state, arranged."""
-        return self.arrange(self.random_state_label(), callback)
+        """Restarts the game cleanly: a fresh uniform non-empty state, arranged.
+
+        A placement that faults (with a large jitter an object can roll out of its
+        slot) is followed by another fresh state, up to ``RESTART_TRIES`` in all; the
+        last fault is raised if every one failed."""
+        for attempt in range(RESTART_TRIES):
+            try:
+                return self.arrange(self.random_state_label(), callback)
+            except PhysicsFault:
+                if attempt == RESTART_TRIES - 1:
+                    raise
+        raise AssertionError("unreachable")
 
     # -- helpers -----------------------------------------------------------------
     def _restart(self, callback: Callback):
@@ -212,4 +238,4 @@ class RecyclingScene:
             raise UnreadableState(primitive, before, str(error)) from error
 
 
-__all__ = ["JITTER", "RecyclingScene", "check_jitter"]
+__all__ = ["JITTER", "MAX_JITTER", "RecyclingScene", "check_jitter", "world_signature"]

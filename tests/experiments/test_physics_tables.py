@@ -22,19 +22,19 @@ from lor_sim.io import atomic_write_json
 from lor_sim.lor.known_task import METHODS
 
 
-def fake_model(rollouts: int, seed: int) -> dict:
+def fake_model(rollouts: int, seed: int, jitter=None, randomize: bool = False) -> dict:
     """estimate_model's fields, with the game's P standing in for the physics'."""
     P = transition_matrix()
-    return {**model_signature(rollouts, seed), "P": P.tolist(), "counts": (P * rollouts).round().astype(int).tolist(),
+    return {**model_signature(rollouts, seed, jitter, randomize), "P": P.tolist(), "counts": (P * rollouts).round().astype(int).tolist(),
             "agreement": {"pairs": 90, "mode_matches": 90, "success_rate": 1.0},
             "per_action_success": {a: 1.0 for a in ACTIONS}, "faults": np.zeros((6, 16), int).tolist(),
             "mismatches": []}
 
 
 def counting_estimator(calls: list):
-    def estimate(rollouts, seed, workers, progress):
-        calls.append((rollouts, seed))
-        return fake_model(rollouts, seed)
+    def estimate(rollouts, seed, workers, progress, jitter, randomize):
+        calls.append((rollouts, seed) if (jitter, randomize) == (0.006, False) else (rollouts, seed, jitter, randomize))
+        return fake_model(rollouts, seed, jitter, randomize)
 
     return estimate
 
@@ -56,6 +56,27 @@ def test_model_cache_reused_when_the_signature_matches_and_rebuilt_otherwise(tmp
     assert load_or_estimate_model(path, rollouts=2, seed=4, estimate=estimate, progress=False).rebuilt
     assert calls == [(1, 0), (1, 0), (2, 0), (2, 4)]
     assert json.loads(path.read_text())["rollouts"] == 2
+
+
+def test_a_randomised_or_jittered_model_never_reuses_another_worlds_cache(tmp_path):
+    path, calls = tmp_path / "model.json", []
+    estimate = counting_estimator(calls)
+    load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False)
+    randomised = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False, randomize=True)
+    jittered = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False, jitter=0.02)
+    assert randomised.rebuilt and jittered.rebuilt
+    assert calls == [(1, 0), (1, 0, 0.006, True), (1, 0, 0.02, False)]
+    assert randomised.signature["randomize"] and randomised.signature["variation_ranges"]["mass"] == 0.2
+    assert jittered.signature["jitter_m"] == 0.02 and not jittered.signature["randomize"]
+    assert not load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False,
+                                      jitter=0.02).rebuilt  # the file now holds the jittered world
+
+
+def test_default_model_paths_name_the_world():
+    from lor_sim.experiments.physics_model import default_model_path
+
+    assert default_model_path(20, 0).name == "model_K20_seed0.json"
+    assert default_model_path(20, 0, jitter=0.015, randomize=True).name == "model_K20_seed0_jitter15mm_randomized.json"
 
 
 def test_unobserved_pairs_become_self_loops():
