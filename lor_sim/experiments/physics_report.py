@@ -27,6 +27,7 @@ from lor_sim.experiments.physics_tables import (
     physics_optimal_mask,
     record_demonstrations,
     table1_physics,
+    table1_randomized,
     tables23_physics,
 )
 from lor_sim.game.labels import EMPTY_INDEX, STATES, action_index
@@ -53,9 +54,41 @@ def _name(method: str) -> str:
 # ------------------------------------------------------------------ Table 1
 
 
+def world_text(settings: dict) -> str:
+    """``settings`` (a run's ``describe()``) as words: the jitter and the physics."""
+    physics = ("each game with its own object masses, frictions, sizes and actuator gains"
+               if settings.get("randomize") else "nominal physics")
+    return f"objects placed within {1000 * settings['jitter_m']:g} mm of the slot centres, {physics}"
+
+
+def _agree_cell(a: dict) -> str:
+    if a["agree"] is None:
+        return "n/a (one run)"
+    lo, hi = a["difference_ci95"]
+    return (f"{'yes' if a['agree'] else '**no**'} ({100 * a['difference']:+.1f} "
+            f"[{100 * lo:+.1f}, {100 * hi:+.1f}])")
+
+
+def _table1_rows(data: dict, expert: str) -> list[str]:
+    direct, rnd = data.get("physics_direct"), data.get("randomized")
+    lines = []
+    for m in METHODS:
+        row = [_name(m), _pct(PAPER_TABLE1[m][expert]), _cell(data["symbolic"]["rows"][m][expert]),
+               _cell(data["rows"][m][expert])]
+        row += [_cell(direct["rows"][m][expert]), _agree_cell(data["agreement"][m][expert])] if direct else ["", ""]
+        if rnd:
+            rdirect = rnd.get("physics_direct")
+            row += [_cell(rnd["rows"][m][expert]), _cell(rdirect["rows"][m][expert]) if rdirect else ""]
+        lines.append("| " + " | ".join(row) + " |")
+    ceiling = f"| ceiling (optimal policy, long run) | | {_pct(data['symbolic_ceiling'])} | {_pct(data['ceiling'])} | | |"
+    lines.append(ceiling + (f" {_pct(rnd['ceiling'])} | |" if rnd else ""))
+    return lines
+
+
 def table1_markdown(data: dict) -> str:
-    """Per expert: paper | symbolic | physics model | physics direct | agreement."""
-    direct = data.get("physics_direct")
+    """Per expert: paper | symbolic | physics model | physics direct | agreement, and the
+    randomised robot's model and direct columns when the report ran them."""
+    direct, rnd = data.get("physics_direct"), data.get("randomized")
     s = data["settings"]["physics"]
     lines = [
         f"Table 1 on the robot: % of the {data['steps']} learning steps at the goal (empty table), mean "
@@ -63,37 +96,27 @@ def table1_markdown(data: dict) -> str:
         f"{data['seeds']} runs on the model estimated from {s['rollouts']} physics rollouts per pair, "
         f"demonstrations from a pool of {s['demo_pool']} physics demonstrations per expert.  Physics direct: "
         + (f"{direct['seeds']} runs per cell learning on the robot, every step a primitive." if direct
-           else "not run (--physics-seeds 0)."),
-    ]
+           else "not run (--physics-seeds 0).") + f"  The robot: {world_text(s)}."]
+    if rnd:
+        lines[0] += (f"  Randomised model and direct: the same runs on the randomised robot "
+                     f"({world_text(rnd['settings'])}), with its own estimated model, demonstrations and "
+                     "direct learning.")
+    header = "| | paper | symbolic | physics model | physics direct | agree (direct - model [95% CI]) |"
+    rule = "|---|---|---|---|---|---|"
+    if rnd:
+        header, rule = header + " randomised model | randomised direct |", rule + "---|---|"
     for expert in EXPERTS:
-        lines += ["", f"**{expert} demonstration**", "",
-                  "| | paper | symbolic | physics model | physics direct | agree (direct - model [95% CI]) |",
-                  "|---|---|---|---|---|---|"]
-        for m in METHODS:
-            row = [_name(m), _pct(PAPER_TABLE1[m][expert]), _cell(data["symbolic"]["rows"][m][expert]),
-                   _cell(data["rows"][m][expert])]
-            if direct:
-                row.append(_cell(direct["rows"][m][expert]))
-                a = data["agreement"][m][expert]
-                if a["agree"] is None:
-                    row.append("n/a (one run)")
-                else:
-                    lo, hi = a["difference_ci95"]
-                    row.append(f"{'yes' if a['agree'] else '**no**'} ({100 * a['difference']:+.1f} "
-                               f"[{100 * lo:+.1f}, {100 * hi:+.1f}])")
-            else:
-                row += ["", ""]
-            lines.append("| " + " | ".join(row) + " |")
-        lines.append(f"| ceiling (optimal policy, long run) | | {_pct(data['symbolic_ceiling'])} | "
-                     f"{_pct(data['ceiling'])} | | |")
-    if direct:
-        total = sum(direct["faults"].values())
-        lines += ["", f"Physics faults during the direct runs: {total} in "
-                      f"{direct['seeds'] * (2 * len(METHODS) - 1) * data['steps']} primitives."]
-    pool = data["demo_pool"]
-    lines += ["", "Demonstration pool: " + "; ".join(
-        f"{e} {p['size']} demonstrations, {p['mean_length']:.1f} steps on average, {p['faults']} faults"
-        for e, p in pool.items()) + "."]
+        lines += ["", f"**{expert} demonstration**", "", header, rule] + _table1_rows(data, expert)
+    for name, run in (("", data), ("randomised ", rnd)):
+        if run and run.get("physics_direct"):
+            d = run["physics_direct"]
+            lines += ["", f"Physics faults during the {name}direct runs: {sum(d['faults'].values())} in "
+                          f"{d['seeds'] * (2 * len(METHODS) - 1) * data['steps']} primitives."]
+    for name, run in (("Demonstration pool", data), ("Randomised demonstration pool", rnd)):
+        if run:
+            lines += ["", f"{name}: " + "; ".join(
+                f"{e} {p['size']} demonstrations, {p['mean_length']:.1f} steps on average, {p['faults']} faults"
+                for e, p in run["demo_pool"].items()) + "."]
     return "\n".join(lines)
 
 
@@ -295,6 +318,47 @@ def table1_differences(data: dict, P: np.ndarray) -> list[str]:
     return out
 
 
+def model_agreement_text(m: dict) -> str:
+    """A model's agreement with the game, with its Wilson interval where it has one."""
+    a = m["agreement"]
+    text = (f"{a['mode_matches']}/{a['pairs']} pairs' most frequent outcome is the game's, "
+            f"primitive success rate {a['success_rate']:.3f}")
+    if "wilson95" in a:
+        text += f" [95% {a['wilson95'][0]:.3f}, {a['wilson95'][1]:.3f}] over {a['trials']} rollouts"
+    faults = m.get("faulted_rollouts", int(np.sum(m.get("faults", 0))))
+    return text + f", {faults} faulted rollouts."
+
+
+def randomized_differences(data: dict) -> list[str]:
+    """Sentences comparing Table 1 on the randomised robot with the nominal one (generated)."""
+    rnd = data.get("randomized")
+    if not rnd:
+        return []
+    diffs = [(m, e, *_diff(data["rows"][m][e], rnd["rows"][m][e])) for m in METHODS for e in EXPERTS]
+    outside = [f"{m}/{e} ({100 * d:+.1f})" for m, e, d, lo, hi in diffs if lo > 0 or hi < 0]
+    text = (f"**Table 1 on the randomised robot** ({world_text(rnd['settings'])}).  Its estimated model: "
+            + model_agreement_text(rnd["model"]) + f"  The ceiling moves from {_pct(data['ceiling'])} to "
+            f"{_pct(rnd['ceiling'])}.  ")
+    text += ("Randomised-model cells whose difference from the nominal model's leaves the 95% interval: "
+             + ", ".join(outside) + "." if outside else
+             "Every randomised-model cell lies within the 95% interval of the nominal model's: the learners meet "
+             "the same world.")
+    out = [text]
+    for world, rows in (("randomised model", rnd["rows"]),
+                        ("randomised direct", (rnd.get("physics_direct") or {}).get("rows"))):
+        if rows is None:
+            continue
+        above = [m for m in METHODS[1:] for e in ("optimal",) if _diff(rows["pure-rl"][e], rows[m][e])[1] > 0]
+        out.append(f"**Table 1, {world}, optimal demonstration.** Above pure RL beyond the 95% interval: "
+                   + (", ".join(above) if above else "none") + ".")
+    if rnd.get("agreement"):
+        agree = sum(1 for m in METHODS for e in EXPERTS if rnd["agreement"][m][e]["agree"])
+        faults = sum(rnd["physics_direct"]["faults"].values())
+        out.append(f"**Randomised direct against randomised model.** The difference's 95% interval contains 0 in "
+                   f"{agree} of {2 * len(METHODS)} cells, with {faults} physics faults in the randomised direct runs.")
+    return out
+
+
 def _explain_state(x: int, ours: str, sym: str, P: np.ndarray, data: dict, column: str) -> str:
     true_mask, phys_mask = true_optimal_mask(GAMMA), physics_optimal_mask(P)
     label = STATES[x]
@@ -379,20 +443,25 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
         demos = record_demonstrations(settings)
     data1, model_results, direct_results, symbolic_results = table1_physics(settings, model, demos, timings)
     tables = tables23_physics(settings, model, demos, timings=timings)
+    randomized = table1_randomized(settings, timings)
+    if randomized is not None:
+        data1["randomized"] = randomized
     with timings.part("tables23_symbolic"):
         symbolic2, md2_sym = R.table2(seed=settings.seed)
         symbolic3, md3_sym = R.table3(seed=settings.seed, n_steps=settings.birl_steps)
     with timings.part("figures"):
         figures = write_physics_figures(out_dir, symbolic_results, model_results, direct_results)
     timings.seconds["total"] = time.perf_counter() - start
-    differences = (table1_differences(data1, model.P) + policy_differences("table2", tables["table2"], symbolic2, model.P)
+    differences = (table1_differences(data1, model.P) + randomized_differences(data1)
+                   + policy_differences("table2", tables["table2"], symbolic2, model.P)
                    + policy_differences("table3", tables["table3"], symbolic3, model.P))
     m = model.data
     model_md = (f"Model: {m['rollouts']} physics rollouts per state and action from seed {m['seed']} "
                 f"({'estimated now' if model.rebuilt else 'read from the cache'} {model.path}, scene hash "
-                f"{m['model_hash'][:12]}...): {m['agreement']['mode_matches']}/{m['agreement']['pairs']} pairs' "
-                f"most frequent outcome is the game's, primitive success rate {m['agreement']['success_rate']:.3f}, "
-                f"{int(np.sum(m.get('faults', 0)))} faulted rollouts.")
+                f"{m['model_hash'][:12]}..., {world_text(m)}): " + model_agreement_text(m))
+    if randomized is not None:
+        model_md += ("  Randomised robot's model (" + world_text(randomized["model"]) + ", "
+                     f"{randomized['model']['path']}): " + model_agreement_text(randomized["model"]))
     sections = [
         "# lor_sim: the paper's experiments on the physics robot",
         "Paper, symbolic game and simulated robot side by side.  Demonstrations are played by the expert "

@@ -54,6 +54,7 @@ Every piece of physics work is one unit of :func:`lor_sim.experiments.runner.run
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import hashlib
 import json
 import time
@@ -96,6 +97,8 @@ MAX_GAME_STEPS = 10
 optimal expert needs at most 3)."""
 MAX_RESTARTS = 5
 DEMO_STREAM, DIRECT_SCENE_STREAM, ROBOT_STREAM = 1, 2, 3
+RANDOMIZED_JITTER = 0.015
+"""Placement jitter (m) of the randomised robot of the report's second Table 1."""
 
 
 @dataclass(frozen=True)
@@ -130,6 +133,7 @@ class PhysicsSettings:
     progress: bool = True
     jitter: float | None = None
     randomize: bool = False
+    randomized_table1: bool = True
 
     def __post_init__(self) -> None:
         from lor_sim.sim.grounding import JITTER, check_jitter
@@ -187,6 +191,20 @@ class Timings:
             yield
         finally:
             self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - start
+
+
+def randomized_settings(settings: PhysicsSettings) -> PhysicsSettings:
+    """The same run on the randomised robot: per-game masses, frictions, sizes and gains,
+    objects within ``RANDOMIZED_JITTER`` (or the run's own jitter, if larger) of the
+    slot centres; its own checkpoints (``out_dir/randomized``) and model cache (beside
+    the run's, named for its world by ``default_model_path``)."""
+    from lor_sim.experiments.physics_model import DEFAULT_CACHE_DIR, default_model_path
+
+    jitter = max(settings.jitter, RANDOMIZED_JITTER)
+    folder = DEFAULT_CACHE_DIR if settings.model_path is None else Path(settings.model_path).parent
+    return dataclasses.replace(settings, jitter=jitter, randomize=True, out_dir=Path(settings.out_dir) / "randomized",
+                               model_path=default_model_path(settings.rollouts, settings.seed, folder, jitter, True),
+                               randomized_table1=False)
 
 
 def _digest(obj) -> str:
@@ -480,6 +498,25 @@ def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None,
                 for e in EXPERTS} for m in METHODS}
     data["timings"] = dict(timings.seconds)
     return data, model_results, direct_results, symbolic
+
+
+def table1_randomized(settings: PhysicsSettings, timings: Timings | None = None) -> dict | None:
+    """Table 1 (model and direct) on the randomised robot of :func:`randomized_settings`,
+    for the report; ``None`` when ``settings`` turn it off or are randomised already.
+
+    Returns its settings, ``rows`` (model), ``ceiling``, ``physics_direct``,
+    ``agreement``, ``model`` and ``demo_pool``; its parts' wall seconds go into
+    ``timings`` as ``randomized_<part>``."""
+    if not settings.randomized_table1 or settings.randomize:
+        return None
+    randomized = randomized_settings(settings)
+    parts = Timings()
+    data, *_ = table1_physics(randomized, timings=parts)
+    if timings is not None:
+        for name, seconds in parts.seconds.items():
+            timings.seconds[f"randomized_{name}"] = seconds
+    keep = ("seeds", "rows", "ceiling", "physics_direct", "agreement", "model", "demo_pool")
+    return {"settings": randomized.describe(), **{k: data[k] for k in keep if k in data}}
 
 
 # ------------------------------------------------------------------ policies on the robot

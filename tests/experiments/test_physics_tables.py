@@ -115,6 +115,8 @@ def tiny_runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("physics")
     model_path = root / "model.json"
     atomic_write_json(model_path, fake_model(1, 0))
+    randomized = T.randomized_settings(tiny_settings(root, model_path, 1))
+    atomic_write_json(randomized.model_path, fake_model(1, 0, randomized.jitter, True))
     runs = {}
     for workers in (1, 2):
         settings = tiny_settings(root / f"w{workers}", model_path, workers)
@@ -156,6 +158,11 @@ def test_json_has_the_symbolic_shapes_plus_world(tiny_runs):
     assert all(set(a) >= {"agree", "overlap", "difference_ci95"} for row in t1["agreement"].values()
                for a in row.values())
     assert t1["physics_direct"]["seeds"] == 2 and t1["seeds"] == 20
+    randomized = t1["randomized"]
+    assert randomized["settings"]["randomize"] and randomized["settings"]["jitter_m"] == T.RANDOMIZED_JITTER
+    assert randomized["model"]["randomize"] and set(randomized["rows"]) == set(METHODS)
+    assert set(randomized["physics_direct"]["rows"]) == set(METHODS)
+    assert not t1["settings"]["physics"]["randomize"] and t1["settings"]["physics"]["jitter_m"] == 0.006
     for name, symbolic in (("table2", R.table2()[0]), ("table3", R.table3(n_steps=500)[0])):
         table = data[name]
         assert table["world"] == "physics" and set(symbolic) <= set(table)
@@ -171,6 +178,7 @@ def test_report_puts_paper_symbolic_and_physics_side_by_side(tiny_runs):
     settings, path, data = tiny_runs[1]
     text = Path(path).read_text()
     assert "| | paper | symbolic | physics model | physics direct |" in text
+    assert "randomised model | randomised direct |" in text and "Table 1 on the randomised robot" in text
     assert "optimal: paper | symbolic | physics" in text and "## Differences, and why" in text
     assert len(data["differences"]) >= 6
     for name in data["figures"]:
