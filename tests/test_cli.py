@@ -80,6 +80,18 @@ def test_reproduce_figures(tmp_path):
         (["record-demo", "--out", "no/such/folder/d.json"], "does not exist"),
         (["sweep-alpha", "--demo", "d.json", "--alphas", "0"], "positive"),
         (["frobnicate"], "invalid choice"),
+        (["estimate-model", "--jitter", "-0.01"], "jitter must be between 0 and 0.045"),
+        (["estimate-model", "--jitter", "nan"], "jitter must be between 0 and 0.045"),
+        (["estimate-model", "--jitter", "0.05", "--json", "m.json"], "the slot radius"),
+        (["estimate-model", "--jitter", "2cm"], "expected a length in metres"),
+        (["record-demo", "--world", "physics", "--jitter", "inf", "--out", "d.json"], "jitter must be"),
+        (["record-demo", "--jitter", "0.01", "--out", "d.json"], "do not apply to the symbolic game"),
+        (["record-demo", "--randomize", "--out", "d.json"], "do not apply to the symbolic game"),
+        (["reproduce", "table1", "--jitter", "0.01"], "do not apply to the symbolic game"),
+        (["reproduce", "all", "--world", "physics", "--jitter", "-1"], "jitter must be"),
+        (["demo", "--symbolic", "--randomize"], "do not apply to the symbolic game"),
+        (["demo", "--jitter", "0.5"], "jitter must be"),
+        (["render", "--policy", "p.json", "--jitter", "-0.1", "--out", "v.mp4"], "jitter must be"),
     ],
 )
 def test_bad_input_is_one_error_line_and_exit_2(tmp_path, capsys, args, needle):
@@ -92,6 +104,15 @@ def test_bad_input_is_one_error_line_and_exit_2(tmp_path, capsys, args, needle):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error:") and needle in err[0]
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_world_option_defaults_are_the_scenes():
+    """The parser repeats the scene's default and largest jitter (so that it imports no MuJoCo)."""
+    from lor_sim import cli
+    from lor_sim.sim.grounding import JITTER, MAX_JITTER, RecyclingScene
+
+    assert (cli.JITTER, cli.MAX_JITTER) == (JITTER, MAX_JITTER)
+    assert RecyclingScene(seed=0).geometry.slot_radius == pytest.approx(MAX_JITTER)
 
 
 def test_malformed_demo_file_names_the_step(tmp_path, capsys):

@@ -71,3 +71,24 @@ def test_physics_scene_knows_no_learners_and_no_game():
     for name in ("world.py", "primitives.py", "robot.py", "faults.py"):
         bad = [n for n in _imports(sim / name) if n.startswith(("lor_sim.game",) + learners)]
         assert not bad, f"{name} imports {bad}"
+
+
+def test_physics_scene_never_consults_the_games_outcome_rules():
+    """No module of ``lor_sim.sim`` imports (or reaches through a module) the game's ``outcome``
+    or ``transition_matrix``: what an action does on the robot is what the physics does."""
+    import ast
+    from pathlib import Path
+
+    forbidden = {"outcome", "transition_matrix"}
+    sim = Path(__file__).resolve().parents[1] / "lor_sim" / "sim"
+    for path in sorted(sim.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("lor_sim"):
+                bad = forbidden & {alias.name for alias in node.names}
+                assert not bad, f"{path.name} imports {sorted(bad)} from {node.module}"
+            if isinstance(node, ast.Import):
+                bad = [a.name for a in node.names if a.name.startswith("lor_sim.game.rules")]
+                assert not bad, f"{path.name} imports the game's rules module {bad}"
+            if isinstance(node, ast.Attribute) and node.attr in forbidden:
+                raise AssertionError(f"{path.name} line {node.lineno} reaches {node.attr}")

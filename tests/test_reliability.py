@@ -56,6 +56,7 @@ FIELDS = sorted([
     "format", "version", "model_sha256", "mujoco_version", "control_dt", "physics_steps_per_control",
     "seed", "expert", "phase", "observations", "actions", "rewards", "jumps", "primitive_start",
     "primitive_end", "primitive_state", "primitive_next_state", "primitive_action", "primitive_game",
+    "variation_start", "variation_mass", "variation_friction", "variation_size", "variation_actuator_gain",
 ])
 JUNK_ARRAYS = st.one_of(
     st.sampled_from([np.array("lor-trajectory"), np.array("x"), np.array(2), np.array(-1), np.array(np.nan),
@@ -121,6 +122,10 @@ def test_malformed_trajectories_fail_cleanly(tmp_path_factory, capsys, case, cut
     ("rewards", np.array([np.nan]), "field 'rewards'"),
     ("primitive_action", np.array([0, 9, 1]), "field 'primitive_action' = 9"),
     ("jumps", np.array([5, 3]), "field 'jumps'"),
+    ("variation_start", np.array([3]), "field 'variation_start'"),
+    ("variation_mass", np.array([[1.0, -1.0, 1.0, 1.0, 1.0, 1.0]]), "field 'variation_mass'"),
+    ("variation_size", None, "missing field 'variation_size'"),
+    ("variation_actuator_gain", np.array([[1.0, 1.0]]), "variation at step 0"),
 ])
 def test_trajectory_errors_name_the_file_and_field_and_write_no_video(tmp_path, capsys, field, value, message):
     arrays = dict(valid_trajectory())
@@ -158,6 +163,14 @@ def test_a_valid_trajectory_replays(tmp_path, capsys):
     _write_npz(path, valid_trajectory(), None, None)
     assert main(["replay", str(path)]) == 0
     assert "every discrete state reproduced" in capsys.readouterr().out
+
+
+def test_a_version_1_trajectory_without_variations_still_replays(tmp_path, capsys):
+    arrays = {k: v for k, v in valid_trajectory().items() if not k.startswith("variation_")}
+    arrays["version"] = np.array(1)
+    path = tmp_path / "episode.npz"
+    _write_npz(path, arrays, None, None)
+    assert main(["replay", str(path)]) == 0, capsys.readouterr().err
 
 
 # ------------------------------------------------------------------ policy files

@@ -52,6 +52,27 @@ def test_soak_without_frames_runs_the_checks_only(soak_script):
     assert result["ok"] and result["frames"] == 0 and result["violations"] == 0
 
 
+def test_an_outcome_against_the_games_rule_fails_the_soak(soak_script, monkeypatch):
+    """The soak compares every outcome with the rule: a disagreement is a violation, not a statistic
+    (here the rule is made to disagree with the physics for every Grasp)."""
+    import lor_sim.game.rules as rules
+
+    true_outcome = rules.outcome
+    monkeypatch.setattr(rules, "outcome", lambda x, a: x if a in (4, 5) else true_outcome(x, a))
+    result = soak_script.soak(primitives=40, frames_per_minute=0, seed=2, epsilon=0.5, progress=False)
+    grasps = sum(n for what, n in result["rule_mismatch_counts"].items() if " G" in what)
+    assert not result["ok"] and result["rule_mismatches"] > 0 and grasps == result["rule_mismatches"]
+    assert result["violations"] >= result["rule_mismatches"]
+    assert any("against the game's rule" in v["problem"] for v in result["first_violations"])
+
+
+def test_soak_on_the_randomised_jittered_world(soak_script):
+    result = soak_script.soak(primitives=40, frames_per_minute=0, seed=4, progress=False, jitter=0.02,
+                              randomize=True)
+    assert result["ok"], soak_script.summary_lines(result)
+    assert result["randomize"] and result["jitter_m"] == 0.02 and result["rule_mismatches"] == 0
+
+
 def test_object_check_finds_an_object_out_of_the_world_and_a_drifting_parked_one(soak_script, scene):
     world = scene.world
     scene.arrange("(c, b)")
@@ -95,6 +116,11 @@ def long_soak(soak_script):
     return soak_script.soak(progress=False)
 
 
+@pytest.fixture(scope="module")
+def long_randomized_soak(soak_script):
+    return soak_script.soak(progress=False, frames_per_minute=0, jitter=0.02, randomize=True, seed=1)
+
+
 @pytest.mark.slow
 @pytest.mark.render
 def test_long_soak_keeps_every_invariant(soak_script, long_soak):
@@ -108,3 +134,10 @@ def test_long_soak_keeps_every_invariant(soak_script, long_soak):
 @pytest.mark.render
 def test_long_soak_has_no_stuck_game(soak_script, long_soak):
     assert long_soak["stuck_games"] == 0, soak_script.summary_lines(long_soak)
+
+
+@pytest.mark.slow
+def test_long_randomized_soak_keeps_every_invariant_and_the_games_rule(soak_script, long_randomized_soak):
+    result = long_randomized_soak
+    assert result["primitives"] >= 2000 and result["ok"], soak_script.summary_lines(result)
+    assert result["faults"] == 0 and result["stuck_games"] == 0 and result["rule_mismatches"] == 0

@@ -79,10 +79,9 @@ class RecyclingPhysicsEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        if self.scene is None:
-            self.scene = RecyclingScene(seed=self.np_random, jitter=self.jitter, randomize=self.randomize)
-        else:
-            self.scene.seed(self.np_random)
+        if self.scene is None:  # built once; its own first arrange does not touch np_random
+            self.scene = RecyclingScene(seed=0, jitter=self.jitter, randomize=self.randomize)
+        self.scene.seed(self.np_random)  # so reset(seed=s) is the same, first call or later
         label = self.scene.restart()
         return state_index(label), self._info(label)
 

@@ -105,6 +105,26 @@ def test_replay_renders_a_recording(tmp_path):
     assert len(list(iio.imiter(video))) == steps // 2  # one frame every 2 control steps: 25 fps real time
 
 
+def test_a_randomised_jittered_recording_replays_bit_for_bit(tmp_path):
+    """Every game of the recording has its own masses, frictions, sizes and gains; replay applies
+    each where its game began and reproduces every recorded state exactly."""
+    from lor_sim.experiments.replay import replay
+    from lor_sim.recording import load_trajectory
+
+    trajectory, demo = tmp_path / "t.npz", tmp_path / "d.json"
+    assert main(["record-demo", "--world", "physics", "--seed", "2", "--steps", "12", "--jitter", "0.02",
+                 "--randomize", "--out", str(demo), "--trajectory", str(trajectory), "--no-progress"]) == 0
+    loaded = load_trajectory(trajectory)
+    assert loaded.meta["version"] == 2 and len(loaded.variations) >= 3
+    assert loaded.variations[0][0] == 0 and all(t in set(loaded.jumps.tolist()) for t, _ in loaded.variations[1:])
+    sizes = {tuple(v["size"]) for _, v in loaded.variations}
+    assert len(sizes) == len(loaded.variations) and (1.0,) * 6 not in sizes
+    result = replay(trajectory)
+    assert result.diverged_at is None and result.max_state_error == 0.0
+    data = json.loads(demo.read_text())
+    assert data["jitter_m"] == 0.02 and data["randomize"] is True
+
+
 def test_replay_reports_where_it_diverges(tmp_path):
     trajectory = tmp_path / "t.npz"
     assert main(["record-demo", "--world", "physics", "--seed", "4", "--steps", "6",

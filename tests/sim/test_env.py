@@ -148,3 +148,17 @@ def test_a_warning_counter_alone_is_a_fault(env):
         scene.physics.data.warning[int(mujoco.mjtWarning.mjWARN_CONTACTFULL)].number = 1
     fault = _inject_and_step(env, flag)
     assert "CONTACTFULL" in fault.warning
+
+
+def test_make_takes_jitter_and_randomize_and_refuses_a_bad_jitter():
+    environment = gym.make(ENV_ID, jitter=0.02, randomize=True)
+    obs, info = environment.reset(seed=4)
+    assert environment.unwrapped.scene.jitter == 0.02 and environment.unwrapped.scene.randomize
+    assert not info["variation"].is_nominal
+    first = info["variation"]
+    environment.reset(seed=4)
+    assert environment.unwrapped.scene.variation == first  # seeded
+    environment.close()
+    for bad in (-0.01, float("nan"), 0.05, "wide"):
+        with pytest.raises(ValueError, match="jitter must"):
+            gym.make(ENV_ID, jitter=bad)

@@ -15,12 +15,12 @@ from lor_sim.game.rules import NON_EMPTY_STATES
 SEQUENCE = ("KR", "TL", "GL", "KL")
 
 
-def _rollout_digest(seed: int) -> str:
+def _rollout_digest(seed: int, jitter: float = 0.006, randomize: bool = False) -> str:
     import hashlib
 
     from lor_sim.sim import RecyclingScene
 
-    scene = RecyclingScene(seed=seed)
+    scene = RecyclingScene(seed=seed, jitter=jitter, randomize=randomize)
     for action in SEQUENCE:
         scene.execute(action)
     data = scene.physics.data
@@ -41,6 +41,41 @@ def test_restart_draws_are_uniform_and_seeded(scene):
 
 def test_same_seed_same_physics_in_process():
     assert _rollout_digest(5) == _rollout_digest(5)
+    assert _rollout_digest(5, 0.02, True) == _rollout_digest(5, 0.02, True)
+
+
+def test_two_seeds_place_objects_differently_and_one_seed_the_same():
+    from lor_sim.sim import RecyclingScene
+
+    def placed(seed, jitter=0.02):
+        scene = RecyclingScene(seed=seed, jitter=jitter)
+        scene.seed(seed)
+        scene.arrange("(c, b)")
+        return scene.world.data.qpos.copy(), scene.get_state()
+
+    (q1, s1), (q1b, s1b), (q2, _) = placed(1), placed(1), placed(2)
+    np.testing.assert_array_equal(s1, s1b)
+    moved = np.abs(q1 - q2).max()
+    assert moved > 0.001, f"seeds 1 and 2 placed the objects within {moved * 1000:.2f} mm of each other"
+    assert np.abs(placed(1, 0.0)[0] - placed(2, 0.0)[0]).max() < 1e-9  # without jitter the seed does not matter
+
+
+def test_the_jitter_is_uniform_over_the_square_it_names(scene):
+    """Placement offsets of many arranges fill +-J in x and y (read back from the placed bodies)."""
+    jitter, offsets = 0.02, []
+    scene.jitter = jitter
+    try:
+        for k in range(40):
+            scene.seed(np.random.default_rng([9, k]))
+            world = scene.world
+            world.reset()
+            scene._place("c", "0")
+            offsets.append(world.data.xpos[world.model.body("box_0").id][:2] - world.slot_positions["left"][:2])
+    finally:
+        scene.jitter = 0.006
+    offsets = np.array(offsets)
+    assert np.abs(offsets).max() <= jitter + 1e-9 and np.abs(offsets).max() > 0.8 * jitter
+    assert abs(offsets.mean()) < 0.006
 
 
 def test_arrange_is_independent_of_history(scene):
@@ -66,11 +101,12 @@ def test_state_restore_replays_bit_identically(scene):
 
 
 @pytest.mark.slow
-def test_same_seed_same_physics_across_processes():
-    code = textwrap.dedent("""
+@pytest.mark.parametrize("jitter, randomize", [(0.006, False), (0.02, True)])
+def test_same_seed_same_physics_across_processes(jitter, randomize):
+    code = textwrap.dedent(f"""
         from tests.sim.test_grounding import _rollout_digest
-        print(_rollout_digest(5))
+        print(_rollout_digest(5, {jitter}, {randomize}))
     """)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()[-1]
-    assert out == _rollout_digest(5)
+    assert out == _rollout_digest(5, jitter, randomize)

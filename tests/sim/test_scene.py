@@ -66,3 +66,35 @@ def test_motions_are_planned_once(scene):
 def test_model_xml_and_hash(scene):
     assert "<mujoco" in scene.model_xml()
     assert len(scene.model_hash) == 64
+
+
+def test_the_playing_surface_is_the_one_its_design_generates():
+    """``assets/scene.xml``'s surface block is what ``scripts/table_surface.py`` writes from its design."""
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[2] / "scripts" / "table_surface.py"
+    spec = importlib.util.spec_from_file_location("table_surface", script)
+    module = importlib.util.module_from_spec(spec)
+    import sys
+
+    sys.modules.setdefault("table_surface", module)  # dataclasses look their module up
+    spec.loader.exec_module(module)
+    text = module.SCENE.read_text()
+    assert module.render_scene(text) == text, "run python scripts/table_surface.py"
+    _, heights = module.surface_lines()
+    assert all(0.0 <= h - 0.40 <= 0.008 for h in heights.values()), heights  # within the rest tolerance
+
+
+def test_slot_sites_sit_on_the_pads_and_objects_keep_their_looks():
+    model = mujoco.MjModel.from_xml_path(str(world.scene_path()))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    for slot in ("left", "right"):
+        site = data.site(f"slot_{slot}").xpos
+        pad = model.geom(f"surface_{slot}_pad")
+        top = data.geom(f"surface_{slot}_pad").xpos[2] + pad.size[2]
+        assert abs(top - site[2]) < 0.0005 and np.allclose(data.geom(f"surface_{slot}_pad").xpos[:2], site[:2])
+    colours = {name: tuple(model.mat(name).rgba.round(2)) for name in ("large_ball", "box", "small_ball", "felt")}
+    assert colours == {"large_ball": (0.85, 0.15, 0.12, 1.0), "box": (0.95, 0.7, 0.15, 1.0),
+                       "small_ball": (0.2, 0.55, 0.95, 1.0), "felt": (0.16, 0.42, 0.28, 1.0)}

@@ -1,0 +1,104 @@
+"""Physical domain randomisation: sampled as data, applied in one place, restorable, seeded."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from lor_sim.sim import RecyclingScene, Variation, VariationRanges
+from lor_sim.sim.randomization import DEFAULT_RANGES, NominalModel, apply_variation, sample_variation
+from lor_sim.sim.world import OBJECT_BODIES, RecyclingWorld, scene_path
+
+FIELDS = ("body_mass", "body_inertia", "geom_size", "geom_rbound", "geom_aabb", "geom_friction", "pair_friction",
+          "actuator_gainprm", "actuator_biasprm", "body_invweight0", "dof_invweight0", "body_subtreemass")
+
+
+def _snapshot(model) -> dict:
+    return {name: getattr(model, name).copy() for name in FIELDS}
+
+
+def test_samples_lie_in_the_ranges_and_follow_the_generator():
+    draws = [sample_variation(np.random.default_rng(seed), 6, 6) for seed in range(200)]
+    for field, r in DEFAULT_RANGES.describe().items():
+        values = np.array([getattr(v, field) for v in draws])
+        assert values.min() >= 1 - r and values.max() <= 1 + r
+        assert values.min() < 1 - 0.8 * r and values.max() > 1 + 0.8 * r  # the range is used
+    assert sample_variation(np.random.default_rng(3), 6, 6) == sample_variation(np.random.default_rng(3), 6, 6)
+    assert sample_variation(np.random.default_rng(3), 6, 6) != sample_variation(np.random.default_rng(4), 6, 6)
+
+
+def test_variation_and_ranges_refuse_nonsense():
+    with pytest.raises(ValueError, match="positive and finite"):
+        Variation((1.0, -1.0), (1.0, 1.0), (1.0, 1.0), (1.0,))
+    with pytest.raises(ValueError, match="one factor per object"):
+        Variation((1.0, 1.0), (1.0,), (1.0, 1.0), (1.0,))
+    with pytest.raises(ValueError, match="in \\[0, 1\\)"):
+        VariationRanges(mass=1.5)
+    with pytest.raises(ValueError, match="in \\[0, 1\\)"):
+        VariationRanges(size=float("nan"))
+    v = sample_variation(np.random.default_rng(0), 6, 6)
+    assert Variation.from_dict(v.to_dict()) == v and not v.is_nominal
+    assert Variation.nominal(6, 6).is_nominal
+
+
+def test_applying_a_variation_scales_the_model_and_nominal_restores_it_bit_for_bit():
+    world = RecyclingWorld()
+    model = world.model
+    compiled = _snapshot(model)
+    v = sample_variation(np.random.default_rng(7), len(OBJECT_BODIES), model.nu)
+    world.apply_variation(v)
+    for i, name in enumerate(OBJECT_BODIES):
+        body, geom = model.body(name).id, model.body(name).geomadr[0]
+        assert model.body_mass[body] == pytest.approx(compiled["body_mass"][body] * v.mass[i])
+        np.testing.assert_allclose(model.geom_size[geom], compiled["geom_size"][geom] * v.size[i])
+        np.testing.assert_allclose(model.geom_friction[geom], compiled["geom_friction"][geom] * v.friction[i])
+        assert world.weights[name] == pytest.approx(model.body_mass[body] * 9.81)
+    np.testing.assert_allclose(model.actuator_gainprm[:, 0], compiled["actuator_gainprm"][:, 0] * v.actuator_gain)
+    np.testing.assert_allclose(model.actuator_biasprm[:, 1], -model.actuator_gainprm[:, 0])  # a servo, not offset
+    assert not np.array_equal(model.body_invweight0, compiled["body_invweight0"])  # constants recomputed
+    world.apply_variation(Variation.nominal(len(OBJECT_BODIES), model.nu))
+    fresh = mujoco.MjModel.from_xml_path(str(scene_path()))
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(model, name), getattr(fresh, name), err_msg=name)
+
+
+def test_apply_keeps_the_integration_state():
+    world = RecyclingWorld()
+    world.place("box_0", "left")
+    mujoco.mj_step(world.model, world.data, 20)
+    before = world.get_state()
+    apply_variation(world.model, world.data, NominalModel.read(world.model, OBJECT_BODIES),
+                    sample_variation(np.random.default_rng(1), len(OBJECT_BODIES), world.model.nu))
+    np.testing.assert_array_equal(world.get_state(), before)
+
+
+def test_every_game_draws_its_own_variation_and_the_abstraction_reads_its_sizes():
+    scene = RecyclingScene(seed=11, jitter=0.015, randomize=True)
+    seen = {scene.variation}
+    for label in ("(b, c)", "(B, b)", "(c, 0)"):
+        scene.arrange(label)
+        seen.add(scene.variation)
+        for i, name in enumerate(OBJECT_BODIES):
+            nominal = scene.world.nominal.geom_size[i][0 if "ball" in name else 2]
+            assert scene.geometry.object_half_heights[name] == pytest.approx(nominal * scene.variation.size[i])
+        assert scene.abstract_state() == label
+    assert len(seen) == 4
+    scene.arrange("(0, B)")
+    assert scene.execute("TR") == "(0, 0)"
+    before = scene.variation
+    scene.execute("TL")  # the action at the empty table restarts the game: a new draw
+    assert scene.variation != before and scene.label != "(0, 0)"
+
+
+def test_same_seed_same_variations_and_nominal_without_randomize():
+    a = RecyclingScene(seed=5, randomize=True)
+    b = RecyclingScene(seed=5, randomize=True)
+    assert a.variation == b.variation and not a.variation.is_nominal
+    a.arrange("(c, b)")
+    b.arrange("(c, b)")
+    assert a.variation == b.variation
+    np.testing.assert_array_equal(a.get_state(), b.get_state())
+    plain = RecyclingScene(seed=5)
+    plain.arrange("(c, b)")
+    assert plain.variation.is_nominal
