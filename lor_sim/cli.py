@@ -110,7 +110,7 @@ def metres(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a length in metres, got {text!r}") from None
 
 
-JITTER, MAX_JITTER = 0.006, 0.045
+JITTER, MAX_JITTER = 0.006, 0.040
 """``lor_sim.sim.grounding``'s default and largest jitter, repeated so that the parser
 imports no MuJoCo (a test keeps the two in step)."""
 

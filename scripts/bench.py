@@ -197,6 +197,13 @@ def markdown_table(results: dict) -> str:
         rows.append(("ms per primitive (median)", f"{ph['median_ms_per_primitive']:.1f} ms",
                      f"{ph['median_sim_s_per_primitive']:.2f} s simulated",
                      f"{ph['real_time_factor']:.0f}x real time"))
+        rnd = ph.get("randomized", {})
+        if "loop_ratio" in rnd:
+            rows.append(("randomised, +-20 mm: env vs raw `mj_step`", f"{rnd['env_steps_per_s']:.0f} steps/s",
+                         f"{rnd['raw_steps_per_s']:.0f} steps/s", f"{rnd['loop_ratio']:.2f}"))
+            rows.append(("randomised, +-20 mm: ms per primitive (median)", f"{rnd['median_ms_per_primitive']:.1f} ms",
+                         f"{rnd['median_sim_s_per_primitive']:.2f} s simulated",
+                         f"{rnd['real_time_factor']:.0f}x real time"))
     rd = sec.get("render", {})
     if "render_fps_shadows" in rd:
         rows.append((f"render {rd['width']}x{rd['height']}, shadows", f"{rd['render_fps_shadows']:.1f} fps",

@@ -11,7 +11,9 @@
   fault checks, abstraction);
 * ``loop_ratio``: env over raw (target >= 0.85);
 * ``median_ms_per_primitive`` and ``real_time_factor`` (simulated over wall
-  seconds, target >= 20) of those primitives, one core.
+  seconds, target >= 20) of those primitives, one core;
+* ``randomized``: the same figures on the randomised robot with objects placed
+  within +-20 mm (``RecyclingScene(jitter=0.02, randomize=True)``).
 
 Run standalone: ``python scripts/bench_physics.py [--quick] [--json PATH]``.
 """
@@ -26,13 +28,21 @@ import numpy as np
 
 
 def run(quick: bool = False) -> dict:
+    """The nominal figures, with the randomised robot's under ``randomized``."""
+    out = measure(quick)
+    out["randomized"] = measure(quick, jitter=0.02, randomize=True)
+    return out
+
+
+def measure(quick: bool = False, jitter: float | None = None, randomize: bool = False) -> dict:
     from lor_sim.game.labels import ACTIONS, STATES
     from lor_sim.game.rules import NON_EMPTY_STATES
-    from lor_sim.sim import RecyclingScene  # chooses the GL backend before MuJoCo
+    from lor_sim.sim import JITTER, RecyclingScene  # chooses the GL backend before MuJoCo
 
     import mujoco
 
-    scene = RecyclingScene(seed=0)
+    jitter = JITTER if jitter is None else jitter
+    scene = RecyclingScene(seed=0, jitter=jitter, randomize=randomize)
     world = scene.world
     model, data = world.model, world.data
     rng = np.random.default_rng(0)
@@ -89,6 +99,8 @@ def run(quick: bool = False) -> dict:
         "median_sim_s_per_primitive": env_sim / len(pairs),
         "real_time_factor": env_sim / env_wall,
         "timestep": model.opt.timestep,
+        "jitter_m": jitter,
+        "randomize": randomize,
         "mujoco_version": mujoco.__version__,
     }
 

@@ -68,7 +68,7 @@ def test_physics_scene_knows_no_learners_and_no_game():
     for path in sim.glob("*.py"):
         bad = [n for n in _imports(path) if n.startswith(learners)]
         assert not bad, f"{path.name} imports {bad}"
-    for name in ("world.py", "primitives.py", "robot.py", "faults.py"):
+    for name in ("world.py", "primitives.py", "robot.py", "faults.py", "randomization.py"):
         bad = [n for n in _imports(sim / name) if n.startswith(("lor_sim.game",) + learners)]
         assert not bad, f"{name} imports {bad}"
 

@@ -34,7 +34,7 @@ from lor_sim.io import atomic_write_json
 DEFAULT_ROLLOUTS = 20
 """Physics rollouts per state and action behind the cached model."""
 DEFAULT_CACHE_DIR = Path("renders/physics")
-SIGNATURE_FIELDS = ("rollouts", "seed", "model_hash", "jitter_m", "randomize", "variation_ranges")
+SIGNATURE_FIELDS = ("rollouts", "seed", "model_hash", "jitter_m", "randomize", "variation_ranges", "slot_radius_m")
 
 
 def _jitter(jitter: float | None) -> float:

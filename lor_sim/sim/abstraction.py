@@ -56,9 +56,9 @@ from lor_sim.game.labels import OBJECTS, state_label
 REST_TOLERANCE = 0.010
 """Metres an object's centre may sit above or below its resting height."""
 
-SLOT_RADIUS_FRACTION = 0.1875
+SLOT_RADIUS_FRACTION = 1 / 6
 """Default slot capture radius as a fraction of the distance between slot centres
-(45 mm for the scene's slots 240 mm apart)."""
+(40 mm for the scene's slots 240 mm apart)."""
 
 OBJECT_PREFIXES: Mapping[str, str] = types.MappingProxyType(
     {"large_ball_": "B", "box_": "c", "small_ball_": "b"}

@@ -33,7 +33,7 @@ from lor_sim.sim.world import Callback, RecyclingWorld, asset_hash
 
 JITTER = 0.006
 """Half-width (m) of the uniform jitter of each placed object's x and y."""
-MAX_JITTER = 0.045
+MAX_JITTER = 0.040
 """The largest jitter: the slots' capture radius (the abstraction's ``slot_radius``).
 An object placed farther along x or y from its slot centre is not in its slot."""
 
@@ -60,11 +60,11 @@ far off the slot centres (a large jitter) can leave objects in no slot."""
 def world_signature(jitter: float = JITTER, randomize: bool = False,
                     ranges: VariationRanges = DEFAULT_RANGES) -> dict:
     """What a physics result depends on besides its own settings: the scene's asset
-    hash, the placement jitter and the randomisation (its ranges, when on).  Part of
-    every cache and checkpoint signature, so a randomised or jittered run never reuses
-    a nominal one's results."""
+    hash, the placement jitter, the randomisation (its ranges, when on) and the slots'
+    capture radius the states are read with.  Part of every cache and checkpoint
+    signature, so a randomised or jittered run never reuses a nominal one's results."""
     return {"model_hash": asset_hash(), "jitter_m": float(jitter), "randomize": bool(randomize),
-            "variation_ranges": ranges.describe() if randomize else None}
+            "variation_ranges": ranges.describe() if randomize else None, "slot_radius_m": MAX_JITTER}
 
 
 def _generator(seed) -> np.random.Generator:

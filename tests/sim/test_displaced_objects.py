@@ -1,13 +1,13 @@
 """Objects off their slot centre: the blocked kick keeps the left ball in its slot, and
 every primitive still does what the game's rule says on displaced objects.
 
-The bug these pin down (``scripts/soak.py``, seed 0, primitive 549): in ``(b, b)`` the
-right kick's ball reaches the left ball a few mm off centre in x (the strike gives it
-about 14 mm/s of x velocity), the off-centre impact pushed the left ball along the left
-slot, which was a trough along x, and it rolled about 40 mm towards the robot -- still
-read as in the left slot, but out of reach of the left kick, so the game stuck.  The
-left slot is now a pit (``surface_pit_*``) that re-centres a ball in x as the dimple
-does in y, and the fingers (the kick's contact face) are 60 mm wide in x.
+The bug these first pinned down (``scripts/soak.py``, seed 0, primitive 549, on an older
+table): in ``(b, b)`` the right kick's ball reached the left ball a few mm off centre in x,
+the off-centre impact pushed the left ball along the left slot, and it rolled about 40 mm
+towards the robot -- still read as in the left slot, but out of reach of the left kick,
+so the game stuck.  The left slot is now a shallow inverted pyramid with a felt pad at its
+centre (``surface_basin_*``, ``surface_left_pad``) that rolls a ball back from anywhere
+inside its crest, and the fingers (the kick's contact face) are 60 mm wide in x.
 """
 
 from __future__ import annotations
