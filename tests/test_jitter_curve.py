@@ -1,0 +1,69 @@
+"""scripts/jitter_curve.py: points are estimate-model runs, cached by signature; the summary is honest."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "jitter_curve.py"
+
+
+@pytest.fixture(scope="module")
+def curve_script():
+    spec = importlib.util.spec_from_file_location("jitter_curve", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("jitter_curve", module)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _fake_estimate(calls):
+    def estimate_model(*, rollouts, seed, workers, progress, jitter, randomize, checkpoint, resume):
+        calls.append((jitter, randomize))
+        failures = int(round(1000 * jitter)) // 10  # one failing rollout per 10 mm
+        pair = {"state": "(b, 0)", "action": "TL", "expected": "(b, 0)", "successes": rollouts - failures,
+                "rollouts": rollouts, "faults": failures, "counts": {"(b, 0)": rollouts - failures}}
+        trials = 90 * rollouts
+        return {"agreement": {"successes": trials - failures, "trials": trials,
+                              "success_rate": (trials - failures) / trials, "wilson95": [0.9, 1.0],
+                              "mode_matches": 90},
+                "faults": [[failures]], "per_action": {"TL": {"success_rate": 1.0}},
+                "pairs": [pair] if failures else []}
+    return estimate_model
+
+
+def test_points_are_cached_by_signature_and_the_summary_says_where_it_falls_off(curve_script, tmp_path,
+                                                                                monkeypatch):
+    from lor_sim.experiments import estimate_model as E
+
+    calls = []
+    monkeypatch.setattr(E, "estimate_model", _fake_estimate(calls))
+    curve = curve_script.jitter_curve(jitters_mm=[0, 15, 20, 30], rollouts=2, workers=1, cache=tmp_path,
+                                      progress=False)
+    assert len(calls) == 8 and curve["worlds"]["nominal"][3]["successes"] == 177
+    again = curve_script.jitter_curve(jitters_mm=[0, 15, 20, 30], rollouts=2, workers=1, cache=tmp_path,
+                                      progress=False)
+    assert len(calls) == 8 and again["worlds"] == curve["worlds"]  # read back, not re-run
+    curve_script.jitter_curve(jitters_mm=[0], rollouts=3, workers=1, cache=tmp_path, progress=False)
+    assert len(calls) == 10  # another signature: run again
+    text = "\n".join(curve_script.summary_lines(curve))
+    assert "target nominal: >= 99.5 % at 20 mm: 98.89 % (NOT met)" in text
+    assert "target randomized: >= 99 % at 15 mm: 99.44 % (met)" in text
+    assert "nominal: below 99.5 % from 15 mm" in text
+    assert curve_script.falls_off(curve["worlds"]["nominal"], 0.9) is None
+    png = curve_script.plot(curve, tmp_path / "curve.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    json.dumps(curve)  # JSON-ready
+
+
+def test_bad_arguments_are_one_usage_error(curve_script, tmp_path, capsys):
+    for argv in (["--jitters-mm", "50"], ["--jitters-mm", "-1"], ["--rollouts", "0"],
+                 ["--json", str(tmp_path / "no" / "c.json")]):
+        with pytest.raises(SystemExit) as exit_info:
+            curve_script.main(argv)
+        assert exit_info.value.code == 2
+        assert "error:" in capsys.readouterr().err
