@@ -97,7 +97,7 @@ class RecyclingScene:
         self.control_timestep = self.world.control_timestep
         self.substeps = self.world.substeps
         self.geometry = TableGeometry.from_physics(self.physics)
-        self.jitter = check_jitter(jitter, self.geometry.slot_radius)
+        self.jitter = check_jitter(jitter)
         if not isinstance(ranges, VariationRanges):
             raise TypeError(f"ranges must be a VariationRanges, got {type(ranges).__name__}")
         self.randomize, self.ranges = bool(randomize), ranges

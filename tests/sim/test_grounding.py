@@ -110,3 +110,12 @@ def test_same_seed_same_physics_across_processes(jitter, randomize):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()[-1]
     assert out == _rollout_digest(5, jitter, randomize)
+
+
+def test_the_largest_jitter_is_accepted_and_one_beyond_refused():
+    from lor_sim.sim import MAX_JITTER, RecyclingScene
+
+    assert RecyclingScene(seed=0, jitter=MAX_JITTER).jitter == MAX_JITTER
+    for bad in (MAX_JITTER * 1.001, -1e-9, float("nan"), float("inf"), "2 cm", None):
+        with pytest.raises(ValueError, match="jitter must"):
+            RecyclingScene(seed=0, jitter=bad)
