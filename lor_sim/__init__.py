@@ -19,8 +19,10 @@ writes::
 
 from lor_sim.api import (
     Report,
+    compare,
     demo,
     estimate_model,
+    export_minari,
     learn,
     methods,
     model,
@@ -36,8 +38,10 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Report",
+    "compare",
     "demo",
     "estimate_model",
+    "export_minari",
     "learn",
     "methods",
     "model",

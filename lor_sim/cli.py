@@ -74,6 +74,16 @@ def positive_float(text: str) -> float:
     return value
 
 
+def non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative number, got {text!r}") from None
+    if not 0.0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite non-negative number, got {text}")
+    return value
+
+
 def discount(text: str) -> float:
     try:
         value = float(text)
@@ -93,6 +103,17 @@ def probability(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a probability in [0, 1], got {text}")
     return value
 
+
+def expert_spec(text: str) -> str:
+    """An expert name or ``policy:FILE`` (the file is read when the command runs)."""
+    from lor_sim.lor.experts import EXPERT_NAMES
+    from lor_sim.lor.policy_file import POLICY_PREFIX
+
+    if text in EXPERT_NAMES or (text.startswith(POLICY_PREFIX) and len(text) > len(POLICY_PREFIX)):
+        return text
+    raise argparse.ArgumentTypeError(
+        f"unknown expert {text!r}; expected one of {', '.join(EXPERT_NAMES)} or {POLICY_PREFIX}FILE"
+    )
 
 
 # -------------------------------------------------------------------- parser
@@ -125,6 +146,16 @@ def _add_world(p: argparse.ArgumentParser, physics_only: str = "") -> None:
                         "(+-5%%) and actuator gains (+-10%%)")
 
 
+def _add_executor(p: argparse.ArgumentParser) -> None:
+    from lor_sim.experiments.executors import EXECUTORS
+
+    p.add_argument("--executor", choices=EXECUTORS, default="local",
+                   help="where the units run: local processes, or Ray (the [ray] extra); the same results")
+    p.add_argument("--ray-address", metavar="ADDR", default=None,
+                   help="(--executor ray) 'auto' or HOST:PORT joins a running cluster; without it a local Ray "
+                        "instance of --workers CPUs is started")
+
+
 def _add_video(p: argparse.ArgumentParser, width: int = 640, height: int = 480) -> None:
     p.add_argument("--width", type=positive_int, default=width, help="video frame width in pixels (at least 640)")
     p.add_argument("--height", type=positive_int, default=height, help="video frame height in pixels (at least 480)")
@@ -133,9 +164,19 @@ def _add_video(p: argparse.ArgumentParser, width: int = 640, height: int = 480) 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``lor-sim`` parser; each subcommand's ``handler`` names its :mod:`lor_sim.api` function."""
+    from lor_sim import api
     from lor_sim.api import DEFAULT_ALPHAS, REPRODUCIBLE, WORLDS
+    from lor_sim.experiments import compare as C
+    from lor_sim.experiments.learn import BIRL_REWARDS, METHOD_SPECS
     from lor_sim.lor.demonstration import KINDS
-    from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERTS, MAX_DEMO_STEPS
+    from lor_sim.lor.experts import (
+        DEFAULT_DEMO_STEPS,
+        DEFAULT_SUBOPTIMAL_PROB,
+        EXPERT_NAMES,
+        MAX_DEMO_STEPS,
+    )
+
+    experts_help = f"{', '.join(EXPERT_NAMES)} or policy:FILE (a policy file, the JSON of learn)"
 
     parser = _Parser(prog="lor-sim", description="Learning by observation and reinforcement on the recycling game.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -150,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gamma", type=discount, default=0.9, help="discount factor recorded with the model")
 
     p = add("record-demo", "record an expert's demonstration to a JSON file")
-    p.add_argument("--expert", choices=EXPERTS, default="optimal", help="who demonstrates")
+    p.add_argument("--expert", type=expert_spec, default="optimal", help=f"who demonstrates: {experts_help}")
     p.add_argument("--kind", choices=KINDS, default="transition-rewards",
                    help="what the learner observes (§4.1): states, state-action pairs, transitions, or "
                         "transitions with rewards")
@@ -180,14 +221,20 @@ def build_parser() -> argparse.ArgumentParser:
                    help="(4.2.2) confidence in the demonstration (default 1)")
     p.add_argument("--chain-steps", type=positive_int, default=None,
                    help="(4.2.2) PolicyWalk steps (default 20000)")
+    p.add_argument("--reward", choices=BIRL_REWARDS, default="state",
+                   help="(4.2.2) what the inferred reward depends on: the state r(x) (the paper's) or the state "
+                        "and action r(x, a) (§6's action level)")
     p.add_argument("--json", metavar="PATH", help="write the result (policy, metrics) to this file")
 
     p = add("methods", "print the taxonomy of imitation-like behaviours (§4.3, §6)")
     p.add_argument("--json", metavar="PATH", help="also write the taxonomy as JSON")
 
     p = add("reproduce", "reproduce the paper's tables and figures")
-    p.add_argument("what", choices=REPRODUCIBLE, help="which table or figures, or all of them in one report")
-    p.add_argument("--seeds", type=positive_int, default=1000, help="runs per Table 1 cell")
+    p.add_argument("what", choices=REPRODUCIBLE,
+                   help="which table or figures, all of them in one report, or table3-sweep (Table 3 over "
+                        "demonstration length x alpha)")
+    p.add_argument("--seeds", type=positive_int, default=None,
+                   help="runs per Table 1 cell (default 1000), or per table3-sweep cell (default 100)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="master random seed")
     p.add_argument("--steps", type=positive_int, default=200, help="learning steps per Table 1 run")
     p.add_argument("--json", metavar="PATH", help="write the table's data to this file")
@@ -199,15 +246,49 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--physics-seeds", type=non_negative_int, default=20,
                    help="(physics) Table 1 runs per cell learning directly on the robot; 0 skips them")
     p.add_argument("--workers", type=positive_int, default=None,
-                   help="(physics) worker processes (default: the machine's cores)")
+                   help="(physics, table3-sweep) worker processes (default: the machine's cores)")
     p.add_argument("--model", metavar="PATH",
                    help="(physics) the cached physics-estimated model (default "
                         "renders/physics/model_K<rollouts>_seed<seed>.json)")
     p.add_argument("--model-rollouts", type=positive_int, default=20,
                    help="(physics) rollouts per state and action behind the estimated model")
     p.add_argument("--resume", action="store_true",
-                   help="(physics) continue an interrupted run from its partial results")
+                   help="(physics, table3-sweep) continue an interrupted run from its partial results")
+    p.add_argument("--lengths", type=positive_int, nargs="+", default=list(api.SWEEP_LENGTHS),
+                   help="(table3-sweep) demonstration lengths")
+    p.add_argument("--alphas", type=positive_float, nargs="+", default=list(api.SWEEP_ALPHAS),
+                   help="(table3-sweep) confidence values alpha")
+    p.add_argument("--chain-steps", type=positive_int, default=api.SWEEP_CHAIN_STEPS,
+                   help="(table3-sweep) PolicyWalk steps per chain (Table 3 uses 20000)")
+    p.add_argument("--no-probes", dest="probes", action="store_false",
+                   help="(table3-sweep) leave out the probes of what would reach the paper's numbers")
+    _add_executor(p)
     _add_world(p, "(physics) ")
+    _add_progress(p)
+
+    p = add("compare", "Table 4: what each method copies from demonstrators of different style (§4.3, §6)")
+    p.add_argument("--experts", type=expert_spec, nargs="+", default=list(api.COMPARE_EXPERTS),
+                   help=f"the demonstrators: {experts_help}")
+    p.add_argument("--methods", nargs="+", default=list(api.COMPARE_METHODS),
+                   help=f"the learners, any of {', '.join(METHOD_SPECS)} (4.2.2:state-action: 4.2.2 with r(x, a))")
+    p.add_argument("--world", choices=WORLDS, default="symbolic",
+                   help="where the demonstrations and the held-out games are played")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the first run")
+    p.add_argument("--seeds", type=positive_int, default=None,
+                   help=f"runs per row (default {C.DEFAULT_SEEDS['symbolic']} symbolic, "
+                        f"{C.DEFAULT_SEEDS['physics']} physics)")
+    p.add_argument("--demo-steps", type=positive_int, default=C.DEFAULT_DEMO_STEPS,
+                   help="expert steps per demonstration")
+    p.add_argument("--held-out", type=positive_int, default=None,
+                   help=f"held-out games per row (default {C.DEFAULT_HELD_OUT['symbolic']} symbolic, "
+                        f"{C.DEFAULT_HELD_OUT['physics']} physics)")
+    p.add_argument("--video", metavar="FILE.mp4",
+                   help="also film the demonstrators and learners side by side on the robot")
+    p.add_argument("--tile-width", type=positive_int, default=320, help="(video) tile width in pixels")
+    p.add_argument("--tile-height", type=positive_int, default=240, help="(video) tile height in pixels")
+    p.add_argument("--camera", default="front", help="(video) the scene camera: front, top, side or behind")
+    p.add_argument("--workers", type=positive_int, default=None, help="worker processes (default: the cores)")
+    p.add_argument("--json", metavar="PATH", help="write the rows, the finding and Table 4 to this file")
     _add_progress(p)
 
     p = add("sweep-alpha", "Method 4.2.2 over confidence values alpha (§4.4)")
@@ -225,12 +306,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("demo", "the main job: the robot demonstrates, learns and imitates, on video")
     p.add_argument("--out", metavar="DIR", default="renders", help="folder for demo.mp4, demo_filmstrip.png, demo.json")
     p.add_argument("--method", default="4.2.1", help="the method that learns from the demonstration "
-                   "(pure-rl, 4.1.1-4.1.4, 4.2.1, 4.2.2)")
-    p.add_argument("--expert", choices=EXPERTS, default="optimal", help="who demonstrates on the robot")
+                   "(pure-rl, 4.1.1-4.1.4, 4.2.1, 4.2.2, 4.2.2:state-action)")
+    p.add_argument("--expert", type=expert_spec, default="optimal",
+                   help=f"who demonstrates on the robot: {experts_help}")
     p.add_argument("--games", type=positive_int, default=3, help="games demonstrated, then games imitated")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (starts, jitter, learner)")
     _add_video(p)
     p.add_argument("--symbolic", action="store_true", help="run the symbolic experiment only (no physics, no video)")
+    p.add_argument("--compare", action="store_true",
+                   help="the comparison video instead: a right-first demonstrator, emulation (4.2.1) and true "
+                        "imitation (4.2.2 with r(x) and r(x, a)) side by side on the robot (OUT/compare.mp4, "
+                        "OUT/compare.json; tiles 320x240)")
     _add_world(p)
     _add_progress(p)
 
@@ -244,7 +330,28 @@ def build_parser() -> argparse.ArgumentParser:
                         "beside --json; removed when the run completes)")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from its checkpoint (same rollouts, seed and world)")
+    _add_executor(p)
     _add_world(p)
+    _add_progress(p)
+
+    p = add("export-minari", "write expert episodes on the robot (lor_sim/RecyclingPhysics-v0) as a Minari dataset")
+    p.add_argument("--expert", type=expert_spec, default="optimal", help=f"who acts: {experts_help}")
+    p.add_argument("--episodes", type=positive_int, default=10, help="episodes to record")
+    p.add_argument("--steps", type=positive_int, default=200, help="primitives per episode (the env's time limit)")
+    p.add_argument("--seed", type=non_negative_int, default=0,
+                   help="seed of the episodes' resets and of the expert's choices")
+    p.add_argument("--suboptimal-prob", type=probability, default=DEFAULT_SUBOPTIMAL_PROB,
+                   help="(suboptimal expert) probability of a uniformly random non-optimal action")
+    p.add_argument("--jitter", type=non_negative_float, default=None, metavar="M",
+                   help="placement jitter of the objects in metres, stored in the dataset's env spec "
+                        "(default: the env's, 0.006)")
+    p.add_argument("--dataset-id", required=True, metavar="ID",
+                   help="a new Minari dataset id, (namespace/)name-vN, e.g. lor_sim/recycling-optimal-v0")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="the datasets folder (MINARI_DATASETS_PATH when loading); created if missing")
+    p.add_argument("--no-trajectories", dest="trajectories", action="store_false",
+                   help="leave out the continuous .npz recording of each episode (about 50 kB per primitive)")
+    p.add_argument("--json", metavar="PATH", help="also write the summary as JSON")
     _add_progress(p)
 
     p = add("render", "render the robot following a policy to an MP4")

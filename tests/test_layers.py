@@ -92,3 +92,60 @@ def test_physics_scene_never_consults_the_games_outcome_rules():
                 assert not bad, f"{path.name} imports the game's rules module {bad}"
             if isinstance(node, ast.Attribute) and node.attr in forbidden:
                 raise AssertionError(f"{path.name} line {node.lineno} reaches {node.attr}")
+
+
+def test_optional_extras_are_imported_only_when_used():
+    """Ray and Minari are extras: the runner, the executors, the Minari export and the CLI
+    import with both unavailable, and the local executor runs."""
+    result = run(
+        """
+        import sys
+        sys.modules["ray"] = None
+        sys.modules["minari"] = None
+        import lor_sim.cli, lor_sim.experiments.runner, lor_sim.experiments.executors
+        import lor_sim.experiments.minari_export, lor_sim.experiments.estimate_model
+        from lor_sim.experiments.runner import run_units
+        assert run_units(["1", "2"], str, progress=False) == {"1": "1", "2": "2"}
+        print("ok")
+        """
+    )
+    assert result.returncode == 0, result.stderr
+    assert "ok" in result.stdout
+
+
+def test_executors_know_no_experiment():
+    """The executors run units; they import no game, learner, scene or experiment."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "lor_sim" / "experiments" / "executors.py"
+    bad = [n for n in _imports(path) if n.startswith("lor_sim.") and n != "lor_sim"]
+    assert not bad, f"executors.py imports {bad}"
+
+
+def test_compare_and_the_table3_sweep_need_no_mujoco_in_the_symbolic_world():
+    """Table 4 and the sweep compose the numpy layers; only the robot and the video need MuJoCo."""
+    result = run(
+        """
+        import sys
+        sys.modules["mujoco"] = None
+        sys.modules["dm_control"] = None
+        import lor_sim.lor.policy_file, lor_sim.experiments.table3_sweep, lor_sim.experiments.table3_sweep_report
+        from lor_sim.experiments.compare import compare
+        data = compare(experts=["optimal-right-first"], methods=["4.2.1"], seeds=1, held_out=2, workers=1,
+                       progress=False)
+        assert data["rows"][1]["method"] == "4.2.1"
+        print("ok")
+        """
+    )
+    assert result.returncode == 0, result.stderr
+    assert "ok" in result.stdout
+
+
+def test_the_lor_layer_knows_no_experiment_and_no_physics():
+    from pathlib import Path
+
+    lor = Path(__file__).resolve().parents[1] / "lor_sim" / "lor"
+    for path in lor.glob("*.py"):
+        bad = [n for n in _imports(path) if n.startswith(("lor_sim.experiments", "lor_sim.sim", "lor_sim.render",
+                                                         "mujoco", "dm_control"))]
+        assert not bad, f"{path.name} imports {bad}"

@@ -39,15 +39,16 @@ def _jitter(jitter: float | None) -> float:
 
 
 def learn_policy(method: str, demo, seed: int) -> tuple[np.ndarray, dict]:
-    """The policy a method learns from a demonstration (and what it reports)."""
+    """The policy a method learns from a demonstration (and what it reports); ``method``
+    is any of :data:`lor_sim.experiments.learn.METHOD_SPECS` (``4.2.2:state-action``:
+    Method 4.2.2 with a reward ``r(x, a)``)."""
     from lor_sim.experiments import learn as L
 
-    if method not in L.ALL_METHODS:
-        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(L.ALL_METHODS)}")
+    method, reward = L.parse_method(method)
     if method == "4.2.1":
         report = L.learn_goal(demo.as_kind("states"), seed)
     elif method == "4.2.2":
-        report = L.learn_birl(demo.as_kind("transitions"), seed)
+        report = L.learn_birl(demo.as_kind("transitions"), seed, reward=reward)
     else:
         kind = METHOD_KIND.get(method)
         report = L.learn_known_task(method, demo.as_kind(kind) if kind else None, seed)
@@ -123,6 +124,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
 
     require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
     jitter = _jitter(jitter)
+    expert_pi = expert_policy(expert)  # an unknown expert or a bad policy file fails here, before any work
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
@@ -137,7 +139,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         scene.physics, width, height, camera=camera, shadow_size=1024
     ) as renderer, VideoWriter(video_path, fps) as writer:
         film_demo = _filmed(scene, renderer, writer, stride, "demonstration")
-        demo_episode = play(scene, expert_policy(expert), rng, games=games,
+        demo_episode = play(scene, expert_pi, rng, games=games,
                             observers=(film_demo, _Progress(bar)))
         demo = episode_demonstration(demo_episode, "transition-rewards", expert, seed)
         bar.set_description(f"learning ({method})")
@@ -167,7 +169,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         "frames": film_demo.timings.frames + film_imit.timings.frames,
     }
     timings["physics_and_rest_s"] = wall - timings["render_s"] - timings["encode_s"] - t_learn
-    expert_greedy = np.argmax(expert_policy(expert), axis=1)
+    expert_greedy = np.argmax(expert_pi, axis=1)
     table = policy_table(expert_greedy, learnt)
     report = {
         "method": method,
@@ -255,9 +257,9 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     from lor_sim.sim import RecyclingScene
 
     jitter = _jitter(jitter)
+    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
     scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
     rng = np.random.default_rng([seed, 1])
-    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
     recorder = None if trajectory_path is None else TrajectoryRecorder(scene, seed, expert)
     with tqdm(total=steps, desc="record-demo", unit="primitive", disable=not progress) as bar:
         observers = (_Progress(bar),) if recorder is None else (recorder, _Progress(bar))
@@ -274,25 +276,6 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     if recorder is not None:
         save_recording(recorder.recording, trajectory_path)
     return demo, None if recorder is None else recorder.recording
-
-
-def _load_policy_file(path: str) -> np.ndarray:
-    from lor_sim.game.labels import action_index
-    from lor_sim.io import read_json_file
-
-    data = read_json_file(path)
-    policy = data.get("policy", data.get("learnt_policy")) if isinstance(data, dict) else None
-    if not isinstance(policy, dict):
-        raise ValueError(f"{path}: expected an object with a 'policy' field {{state label: action}}")
-    out = np.full(len(STATES), -1, dtype=int)
-    for label, action in policy.items():
-        try:
-            out[state_index(label)] = action_index(action)
-        except KeyError as err:
-            raise ValueError(f"{path}: field 'policy' entry {label!r}: {err.args[0]}") from None
-    if (out < 0).any():
-        raise ValueError(f"{path}: field 'policy' has no action for state {STATES[int(np.argmax(out < 0))]}")
-    return out
 
 
 def render_policy(*, out, policy=None, method: str | None = None, demo=None, games: int = 2, seed: int = 0,
@@ -314,7 +297,9 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
     if (policy is None) == (method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
     if policy is not None:
-        actions = _load_policy_file(policy)
+        from lor_sim.lor.policy_file import load_policy_file
+
+        actions = load_policy_file(policy)
     else:
         if demo is None:
             raise ValueError(f"--method {method} needs --demo FILE")

@@ -146,7 +146,8 @@ def _score(counts: np.ndarray, faults: np.ndarray, rollouts: int) -> dict:
 
 def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
                    progress: bool = True, checkpoint: str | Path | None = None,
-                   resume: bool = False, jitter: float | None = None, randomize: bool = False) -> dict:
+                   resume: bool = False, jitter: float | None = None, randomize: bool = False,
+                   executor: str = "local", ray_address: str | None = None) -> dict:
     """Runs every state x action ``rollouts`` times and tallies the physics outcomes.
 
     Returns the JSON-ready dict ``{"rollouts", "counts": [a][x][y], "P": [a][x][y],
@@ -172,6 +173,7 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
 
     import mujoco
 
+    from lor_sim.experiments import executors
     from lor_sim.experiments.runner import load_checkpoint, run_units
 
     signature = {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed), **world}
@@ -179,10 +181,11 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     if resume and checkpoint is not None:  # refuse a bad checkpoint before any work
         for key, results in load_checkpoint(Path(checkpoint), signature).items():
             _check_unit(key, results, rollouts, checkpoint)
+    executors.start(executor, workers, ray_address)  # a missing extra or cluster: before any work
     outcomes = run_units(
         keys, functools.partial(_rollout_unit, (seed, rollouts, jitter, bool(randomize))), workers=workers,
         checkpoint=None if checkpoint is None else Path(checkpoint), signature=signature, resume=resume,
-        progress=progress, description="estimate-model")
+        progress=progress, description="estimate-model", executor=executor, ray_address=ray_address)
     counts = np.zeros((N_ACTIONS, N_STATES, N_STATES), dtype=int)
     faults = np.zeros((N_ACTIONS, N_STATES), dtype=int)
     for key, results in outcomes.items():

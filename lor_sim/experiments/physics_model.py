@@ -129,12 +129,14 @@ def load_or_estimate_model(
     estimate: Callable[..., dict] | None = None,
     jitter: float | None = None,
     randomize: bool = False,
+    executor: str = "local",
+    ray_address: str | None = None,
 ) -> PhysicsModel:
     """The physics model of ``rollouts`` rollouts per pair from ``seed``, cached at ``path``.
 
     ``path`` defaults to :func:`default_model_path`.  The cache is reused only when
     its rollouts, seed and world match (module docstring); otherwise
-    ``estimate(rollouts=, seed=, workers=, progress=, jitter=, randomize=)`` (default
+    ``estimate(rollouts=, seed=, workers=, progress=, jitter=, randomize=, executor=, ray_address=)`` (default
     :func:`~lor_sim.experiments.estimate_model.estimate_model`) runs and the file is
     rewritten atomically.
     """
@@ -148,7 +150,7 @@ def load_or_estimate_model(
     rebuilt = data is None
     if rebuilt:
         data = estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress, jitter=jitter,
-                        randomize=randomize)
+                        randomize=randomize, executor=executor, ray_address=ray_address)
         for key, value in signature.items():
             if data.get(key) != value:
                 raise ValueError(f"estimate_model returned {key} = {data.get(key)!r}, asked for {value!r}")

@@ -110,9 +110,11 @@ class PhysicsSettings:
     (default ``physics_seeds``, or 20); ``rollouts``: physics rollouts per pair of the
     model; ``workers``: processes (default: the cores); ``out_dir``: checkpoints and
     reports; ``model_path``: the model cache (default under ``renders/physics``, one
-    file per world).  ``jitter`` (metres; default the scene's 6 mm) and ``randomize``
-    choose the robot's world for every physics part: model, demonstrations, direct
-    learning and robot games.
+    file per world); ``executor``: ``"local"`` or ``"ray"``, with ``ray_address``
+    (``None``: a local Ray instance of ``workers`` CPUs; ``"auto"`` or ``HOST:PORT``: a
+    cluster) -- the same results either way (:mod:`lor_sim.experiments.executors`).
+    ``jitter`` (metres; default the scene's 6 mm) and ``randomize`` choose the robot's
+    world for every physics part: model, demonstrations, direct learning and robot games.
     """
 
     seeds: int = 1000
@@ -131,13 +133,17 @@ class PhysicsSettings:
     model_path: Path | None = None
     resume: bool = False
     progress: bool = True
+    executor: str = "local"
+    ray_address: str | None = None
     jitter: float | None = None
     randomize: bool = False
     randomized_table1: bool = True
 
     def __post_init__(self) -> None:
+        from lor_sim.experiments.executors import check_executor
         from lor_sim.sim.grounding import JITTER, check_jitter
 
+        check_executor(self.executor, self.ray_address)
         object.__setattr__(self, "jitter", JITTER if self.jitter is None else check_jitter(self.jitter))
         object.__setattr__(self, "randomize", bool(self.randomize))
         for name in ("seeds", "steps", "demo_steps", "table_demo_steps", "robot_games", "max_game_steps",
@@ -217,10 +223,20 @@ def _checkpoint(settings: PhysicsSettings, name: str) -> Path:
     return settings.out_dir / f"partial_{name}.json"
 
 
+def _run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, signature: dict,
+               description: str) -> dict:
+    """:func:`~lor_sim.experiments.runner.run_units` with the settings' workers, executor,
+    progress and resume, checkpointed at ``out_dir/partial_<stage>.json``."""
+    return run_units(keys, work, workers=settings.n_workers, checkpoint=_checkpoint(settings, stage),
+                     signature=signature, resume=settings.resume, progress=settings.progress,
+                     description=description, executor=settings.executor, ray_address=settings.ray_address)
+
+
 def physics_model(settings: PhysicsSettings) -> PhysicsModel:
     """The cached physics-estimated model of ``settings.rollouts`` rollouts from ``settings.seed``."""
     return load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
-                                  settings.progress, jitter=settings.jitter, randomize=settings.randomize)
+                                  settings.progress, jitter=settings.jitter, randomize=settings.randomize,
+                                  executor=settings.executor, ray_address=settings.ray_address)
 
 
 def physics_optimal_mask(P: np.ndarray) -> np.ndarray:
@@ -326,11 +342,8 @@ def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
         keys += [f"table/{e}" for e in EXPERTS]
     signature = {"stage": "demonstrations", "seed": settings.seed, "demo_steps": settings.demo_steps,
                  "table_demo_steps": settings.table_demo_steps, **settings.world_signature()}
-    params = (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.world)
-    return run_units(keys, partial(_demo_unit, params),
-                     workers=settings.n_workers, checkpoint=_checkpoint(settings, "demonstrations"),
-                     signature=signature, resume=settings.resume, progress=settings.progress,
-                     description="physics demonstrations")
+    work = partial(_demo_unit, (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.world))
+    return _run_stage(settings, keys, work, "demonstrations", signature, "physics demonstrations")
 
 
 def demo_pool(demos: dict[str, dict], settings: PhysicsSettings) -> dict[str, list[dict]]:
@@ -429,9 +442,7 @@ def run_direct_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, 
     keys = [f"{m}/{e}/{i}" for m, e in _cells() for i in range(n)]
     inputs = DirectInputs(settings.seed, settings.config, P.tolist(), pool, settings.world)
     signature = {"stage": "table1-direct", **settings.describe(), "inputs": _digest([P.tolist(), pool])}
-    done = run_units(keys, partial(_direct_unit, inputs), workers=settings.n_workers,
-                     checkpoint=_checkpoint(settings, "table1"), signature=signature, resume=settings.resume,
-                     progress=settings.progress, description="table1 on the robot")
+    done = _run_stage(settings, keys, partial(_direct_unit, inputs), "table1", signature, "table1 on the robot")
     fractions, curves, faults = {}, {}, {}
     for m, e in _cells():
         units = [done[f"{m}/{e}/{i}"] for i in range(n)]
@@ -555,10 +566,8 @@ def evaluate_on_robot(policies: dict[str, list[str]], settings: PhysicsSettings,
     signature = {"stage": f"robot-{name}", "seed": settings.seed, "max_game_steps": settings.max_game_steps,
                  "inputs": _digest(policies), **settings.world_signature()}
     params = (settings.seed, settings.max_game_steps, policies, settings.world)
-    done = run_units(keys, partial(_robot_game_unit, params),
-                     workers=settings.n_workers, checkpoint=_checkpoint(settings, f"robot_{name}"),
-                     signature=signature, resume=settings.resume, progress=settings.progress,
-                     description=f"{name} on the robot")
+    done = _run_stage(settings, keys, partial(_robot_game_unit, params), f"robot_{name}", signature,
+                      f"{name} on the robot")
     out = {}
     for p in policies:
         games = [done[f"{p}/{g}"] for g in range(settings.robot_games)]
@@ -699,8 +708,10 @@ def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
 
     Returns the data (what ``--json`` writes) and the text to print: the table in
     Markdown, or the files written."""
+    from lor_sim.experiments import executors
     from lor_sim.experiments import physics_report as report
 
+    executors.start(settings.executor, settings.n_workers, settings.ray_address)  # before any work or output
     if what == "all":
         path, data = report.report_physics(settings)
         return data, f"wrote {path}"

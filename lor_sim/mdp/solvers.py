@@ -4,7 +4,9 @@ Array layout, used throughout the package:
 
 * ``P[a, x, y]`` -- probability of moving from state ``x`` to ``y`` under action ``a``;
 * ``r[x]``       -- reward received in state ``x`` (the paper takes ``r`` constant in
-  the action and the next state, §3.1);
+  the action and the next state, §3.1); where a reward depends on the action too
+  (§6's action level, Method 4.2.2 with ``r(x, a)``) it is ``R[x, a]`` and the
+  ``state_action_*`` functions and :func:`policy_iteration` take it;
 * ``V[x]``, ``Q[x, a]``, ``policy[x]`` (an action index per state).
 
 Every solver also accepts a leading batch axis (``P[..., a, x, y]``, ``r[..., x]``) so
@@ -136,12 +138,82 @@ def value_iteration_result(
     )
 
 
+def state_action_bellman_q(P: np.ndarray, R: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
+    """``Q[x, a] = R(x, a) + gamma * sum_y P_a(x, y) V(y)``: eq. (1b) with a reward ``R[x, a]``."""
+    return R + gamma * np.einsum("...axy,...y->...xa", P, V)
+
+
+def state_action_value_iteration(
+    P: np.ndarray, R: np.ndarray, gamma: float, tol: float = DEFAULT_TOLERANCE, max_iter: int = 100_000
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(V*, Q*)`` for a reward ``R[x, a]`` by value iteration (same stopping rule as
+    :func:`value_iteration_result`)."""
+    P = np.asarray(P, dtype=float)
+    R = np.asarray(R, dtype=float)
+    threshold = tol * (1.0 - gamma) / (2.0 * gamma) if gamma > 0 else np.inf
+    Q = np.zeros_like(R)
+    for _ in range(max_iter):
+        Q_new = state_action_bellman_q(P, R, gamma, Q.max(axis=-1))
+        residual = float(np.max(np.abs(Q_new - Q)))
+        Q = Q_new
+        if residual < threshold or gamma == 0:
+            return Q.max(axis=-1), Q
+    raise RuntimeError(f"value iteration did not converge in {max_iter} iterations (residual {residual:g})")
+
+
+WARM_SWEEPS = 3
+"""Sweeps of the operator **H** from ``V = r`` before the exact solve of
+:func:`value_iteration` (measured on random MDPs of 5-60 states: fewest solves for
+their cost)."""
+
+
 def value_iteration(
     P: np.ndarray, r: np.ndarray, gamma: float, tol: float = DEFAULT_TOLERANCE
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(V*, Q*)`` by value iteration (§3.2, eq. 1a-1b); ``Q*`` indexed ``Q[x, a]``."""
-    result = value_iteration_result(P, r, gamma, tol=tol)
-    return result.V, result.Q
+    """``(V*, Q*)`` of eq. (1a)-(1b) within ``tol`` (sup norm); ``Q*`` indexed ``Q[x, a]``.
+
+    For one MDP (``P[a, x, y]``, ``r[x]``) the fixed point of **H** (§3.2) is found
+    exactly rather than approached: :data:`WARM_SWEEPS` sweeps of **H** give a greedy
+    policy, which is evaluated exactly (``V = (I - gamma P_pi)^{-1} r``) and improved
+    (Howard) until no action beats it by more than ``tol * (1 - gamma)``; then
+    ``||V - V*|| <= tol`` (Bellman residual bound), the same guarantee as iterating
+    :func:`value_iteration_result` to its threshold, in a handful of linear solves
+    instead of hundreds of sweeps.  Batched inputs (leading axes) are iterated with
+    :func:`value_iteration_result`.
+    """
+    P = np.asarray(P, dtype=float)
+    r = np.asarray(r, dtype=float)
+    if P.ndim != 3 or r.ndim != 1:
+        result = value_iteration_result(P, r, gamma, tol=tol)
+        return result.V, result.Q
+    return _solve_exact(P, r, float(gamma), tol)
+
+
+def _solve_exact(P: np.ndarray, r: np.ndarray, gamma: float, tol: float,
+                 max_iter: int = 1000) -> tuple[np.ndarray, np.ndarray]:
+    """Warm-started policy iteration for :func:`value_iteration` (one MDP)."""
+    n_actions, n_states, _ = P.shape
+    rows = P.reshape(n_actions * n_states, n_states)  # row a * n + x is P[a, x, :]
+    x = np.arange(n_states)
+
+    def q_of(V: np.ndarray) -> np.ndarray:
+        return r[:, None] + gamma * (rows @ V).reshape(n_actions, n_states).T
+
+    Q = q_of(r)
+    for _ in range(WARM_SWEEPS - 1):
+        Q = q_of(Q.max(axis=1))
+    policy = Q.argmax(axis=1)
+    identity = np.eye(n_states)
+    margin = tol * (1.0 - gamma)
+    for _ in range(max_iter):
+        V = np.linalg.solve(identity - gamma * P[policy, x], r)
+        Q = q_of(V)
+        best = Q.argmax(axis=1)
+        improve = Q[x, best] > Q[x, policy] + margin
+        if not improve.any():
+            return V, Q
+        policy = np.where(improve, best, policy)
+    raise RuntimeError(f"value iteration (exact policy solve) did not settle in {max_iter} improvements")
 
 
 def policy_matrix(P: np.ndarray, policy: np.ndarray) -> np.ndarray:
@@ -213,17 +285,25 @@ def policy_iteration(
 ) -> PolicyIterationResult:
     """Howard's policy iteration from ``policy0`` (default: all action 0).
 
-    Improvement switches an action only when another beats the current one by
-    more than ``atol``, so the result is stable and a warm start that is already
-    greedy returns after one evaluation.
+    ``r`` is a state reward ``r[x]`` or a state-action reward ``R[x, a]`` (then
+    ``V^pi = (I - gamma P_pi)^{-1} R_pi`` with ``R_pi(x) = R(x, pi(x))`` and
+    :func:`state_action_bellman_q`).  Improvement switches an action only when
+    another beats the current one by more than ``atol``, so the result is stable
+    and a warm start that is already greedy returns after one evaluation.
     """
     P = np.asarray(P, dtype=float)
     r = np.asarray(r, dtype=float)
     n_states = P.shape[-1]
+    if r.ndim == 2 and r.shape != (n_states, P.shape[0]):
+        raise ValueError(f"a state-action reward must have shape ({n_states}, {P.shape[0]}), got {r.shape}")
     policy = np.zeros(n_states, dtype=int) if policy0 is None else np.array(policy0, dtype=int)
     for k in range(1, max_iter + 1):
-        V = policy_evaluation(P, r, gamma, policy)
-        Q = bellman_q(P, r, gamma, V)
+        if r.ndim == 2:
+            V = policy_evaluation(P, r[np.arange(n_states), policy], gamma, policy)
+            Q = state_action_bellman_q(P, r, gamma, V)
+        else:
+            V = policy_evaluation(P, r, gamma, policy)
+            Q = bellman_q(P, r, gamma, V)
         current = np.take_along_axis(Q, policy[:, None], axis=-1)[:, 0]
         best = Q.argmax(axis=-1)
         improve = Q[np.arange(n_states), best] > current + atol

@@ -32,7 +32,7 @@ def fake_model(rollouts: int, seed: int, jitter=None, randomize: bool = False) -
 
 
 def counting_estimator(calls: list):
-    def estimate(rollouts, seed, workers, progress, jitter, randomize):
+    def estimate(rollouts, seed, workers, progress, jitter, randomize, executor="local", ray_address=None):
         calls.append((rollouts, seed) if (jitter, randomize) == (0.006, False) else (rollouts, seed, jitter, randomize))
         return fake_model(rollouts, seed, jitter, randomize)
 
