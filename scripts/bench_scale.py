@@ -34,9 +34,10 @@ TARGET = 0.8
 def _estimate_units(rollouts: int):
     from lor_sim.experiments.estimate_model import _rollout_unit, pair_key
     from lor_sim.game.labels import N_ACTIONS, N_STATES
+    from lor_sim.sim import JITTER
 
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
-    return keys, partial(_rollout_unit, 0, rollouts)
+    return keys, partial(_rollout_unit, (0, rollouts, JITTER, False))
 
 
 def time_executor(executor: str, workers: int, keys, work) -> dict:
@@ -86,12 +87,13 @@ def unit_costs(repeats: int) -> dict:
     from lor_sim.experiments import physics_tables as T
     from lor_sim.game.rules import transition_matrix
 
-    demo_work = partial(T._demo_unit, (0, T.DEFAULT_DEMO_STEPS, T.TABLE_DEMO_STEPS))
+    demo_work = partial(T._demo_unit, (0, T.DEFAULT_DEMO_STEPS, T.TABLE_DEMO_STEPS, T.PhysicsSettings().world))
     demo_work("pool/optimal/99")  # warm-up: imports, first scene
     start = time.perf_counter()
     pool = {e: [demo_work(f"pool/{e}/{i}") for i in range(repeats)] for e in T.EXPERTS}
     demo_s = (time.perf_counter() - start) / (2 * repeats)
-    inputs = T.DirectInputs(0, T.PhysicsSettings().config, np.asarray(transition_matrix()).tolist(), pool)
+    inputs = T.DirectInputs(0, T.PhysicsSettings().config, np.asarray(transition_matrix()).tolist(), pool,
+                            T.PhysicsSettings().world)
     methods = [m for m, e in T._cells() if e == "optimal"]
     start = time.perf_counter()
     for i in range(repeats):
