@@ -50,6 +50,7 @@ def check_jitter(jitter, limit: float = MAX_JITTER) -> float:
                          f"farther from its slot centre is not in the slot), got {jitter!r}")
     return value
 
+
 BODY_PREFIX = {"B": "large_ball", "c": "box", "b": "small_ball"}
 RESTART_SETTLE = 0.3
 RESTART_TRIES = 10

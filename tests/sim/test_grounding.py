@@ -53,7 +53,7 @@ def test_two_seeds_place_objects_differently_and_one_seed_the_same():
         scene.arrange("(c, b)")
         return scene.world.data.qpos.copy(), scene.get_state()
 
-    (q1, s1), (q1b, s1b), (q2, _) = placed(1), placed(1), placed(2)
+    (q1, s1), (_, s1b), (q2, _) = placed(1), placed(1), placed(2)
     np.testing.assert_array_equal(s1, s1b)
     moved = np.abs(q1 - q2).max()
     assert moved > 0.001, f"seeds 1 and 2 placed the objects within {moved * 1000:.2f} mm of each other"
