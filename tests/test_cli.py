@@ -91,6 +91,8 @@ def test_reproduce_figures(tmp_path):
         (["reproduce", "all", "--world", "physics", "--jitter", "-1"], "jitter must be"),
         (["demo", "--symbolic", "--randomize"], "do not apply to the symbolic game"),
         (["demo", "--jitter", "0.5"], "jitter must be"),
+        (["demo", "--compare", "--randomize"], "leave out --jitter and --randomize"),
+        (["reproduce", "table3-sweep", "--jitter", "0.01"], "do not apply to the symbolic game"),
         (["render", "--policy", "p.json", "--jitter", "-0.1", "--out", "v.mp4"], "jitter must be"),
     ],
 )
