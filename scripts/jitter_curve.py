@@ -133,10 +133,9 @@ def plot(curve: dict, path: Path) -> Path:
         hi = np.array([100 * p["wilson95"][1] for p in points])
         ax.plot(x, y, "o-", color=colour, label=label, linewidth=1.6, markersize=4)
         ax.fill_between(x, lo, hi, color=colour, alpha=0.2, linewidth=0)
-    for world, (jitter, level) in TARGETS.items():
-        ax.plot([1000 * jitter], [100 * level], marker="v", color="black", markersize=7, linestyle="none")
-    ax.annotate("targets", (1000 * TARGETS["nominal"][0], 100 * TARGETS["nominal"][1]), textcoords="offset points",
-                xytext=(6, -14), fontsize=8)
+    targets = [(1000 * j, 100 * r) for j, r in TARGETS.values()]
+    ax.plot(*zip(*targets), marker="v", color="black", markersize=7, linestyle="none",
+            label="targets: >= 99.5 % at 20 mm (nominal), >= 99 % at 15 mm (randomised)")
     ax.set_xlabel("placement jitter: objects within +-J mm of the slot centre (x and y)")
     ax.set_ylabel("rollouts ending in the game's outcome (%)")
     ax.set_title(f"Primitive success against jitter ({curve['rollouts_per_pair']} rollouts x 90 pairs per point, "
