@@ -13,9 +13,10 @@ right (-) to its left (+), and every facet spans the table in x unless said:
   ``right_arm_deg`` to the rail, the ramp rises to the left -- and of a V across x
   (``right_x_deg`` out to ``right_half_x``), so a small ball rolls to the centre,
   where a pad of thick felt (``pad_half``, class ``pad``: rolling friction 0.002 m)
-  takes its last speed.  A strip of felt (class ``catch``, rolling friction 0.02 m)
-  on the right arm, ``catch_near``..``catch_far`` right of the centre, stops a ball
-  rolling back from a blocked kick.
+  takes its last speed.  Between ``catch_near`` and ``catch_far`` right of the centre
+  the arm is a steeper strip of felt (``catch_deg``, class ``catch``, rolling friction
+  1.2 mm): a ball rolling back from a blocked kick runs up it, loses its speed and rolls
+  back onto the pad, so the next kick finds it where a placed ball would be.
 * **Ramp**: rises at ``ramp_deg`` from the right slot, then at ``step_deg`` over the
   last ``step`` before the crest, ``crest`` right of the left slot centre.  A ball
   rolling back after a blocked kick starts below the crest and rolls down.
@@ -67,8 +68,9 @@ class SurfaceDesign:
     right_x_deg: float = 1.2
     right_half_x: float = 0.045
     right_half_y: float = 0.045
-    catch_near: float = 0.025
-    catch_far: float = 0.065
+    catch_near: float = 0.015
+    catch_far: float = 0.045
+    catch_deg: float = 6.0
     ramp_deg: float = 1.0
     step: float = 0.012
     step_deg: float = 4.0
@@ -127,9 +129,18 @@ def surface_lines(design: SurfaceDesign = SurfaceDesign()) -> tuple[list[str], d
     y_r, y_l = SLOT_Y["right"], SLOT_Y["left"]
     z_r = TABLE_Z
     lines = []
-    # right slot: the arm (with the catch strip), the x walls, the pad
-    arm = lambda y: z_r + slope(d.right_arm_deg) * (y_r - y)  # noqa: E731
+    # right slot: the arm (with the catch strip, steeper), the x walls, the pad
     c0, c1 = y_r - d.catch_far, y_r - d.catch_near
+    s_arm, s_catch = slope(d.right_arm_deg), slope(d.catch_deg)
+
+    def arm(y):  # the right arm's height at y (y <= y_r)
+        z = z_r + s_arm * (y_r - max(y, c1))
+        if y < c1:
+            z += s_catch * (c1 - max(y, c0))
+        if y < c0:
+            z += s_arm * (c0 - y)
+        return z
+
     lines.append(facet("surface_right_rise", "surface", X, (TABLE_Y[0], c0), (arm(TABLE_Y[0]), arm(c0)), "y"))
     lines.append(facet("surface_catch", "catch", X, (c0, c1), (arm(c0), arm(c1)), "y"))
     lines.append(facet("surface_right_lip", "surface", X, (c1, y_r), (arm(c1), z_r), "y"))
@@ -176,8 +187,9 @@ def surface_lines(design: SurfaceDesign = SurfaceDesign()) -> tuple[list[str], d
     y0, y1 = d.lane_y
     for name, side in (("lane_near", -1), ("lane_far", 1)):
         xs = (SLOT_X + side * lane_x - 0.003, SLOT_X + side * lane_x + 0.003)
-        lines.append(facet(f"{name}_right", "static", xs, (y0, y_r), (arm(y0) + d.lane_height, z_r + d.lane_height),
-                           "y", 0.006, rail))
+        for part, (ya, yb) in (("right", (y0, c0)), ("catch", (c0, c1)), ("lip", (c1, y_r))):
+            lines.append(facet(f"{name}_{part}", "static", xs, (ya, yb), (arm(ya) + d.lane_height, arm(yb) + d.lane_height),
+                               "y", 0.006, rail))
         lines.append(facet(name, "static", xs, (y_r, y1), (z_r + d.lane_height, ramp(y1) + d.lane_height),
                            "y", 0.006, rail))
     lines.append('<geom name="rail_right" class="static" type="box" pos="0.4 -0.295 0.4125" size="0.2 0.005 0.0125" '

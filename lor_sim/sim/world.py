@@ -36,9 +36,14 @@ CONTROL_TIMESTEP = 0.02
 """Seconds per control step (one row of a motion's command table)."""
 SETTLE_SPEED = 0.004
 """m/s (and rad/s x 0.02 m) below which every object on the table counts as at rest."""
-SETTLE_HOLD = 0.2
-"""Seconds the objects must stay below ``SETTLE_SPEED`` to count as settled."""
-SETTLE_MAX_TIME = 3.0
+SETTLE_HOLD = 0.3
+"""Seconds the objects must stay below ``SETTLE_SPEED`` to count as settled: longer than a
+ball rocking on the 1-degree ramp spends below it at a turning point (about 0.15 s)."""
+SETTLE_CHECK_STEPS = 2
+"""Control steps between two stillness checks while settling."""
+SETTLE_MAX_TIME = 5.0
+"""Seconds of settling after which the scene is read anyway (a small ball rocking back onto a
+pad after a blocked kick takes up to about 4.2 s)."""
 PLACE_CLEARANCE = 0.002
 """Metres above its resting height an object is placed, then dropped."""
 
@@ -278,18 +283,19 @@ class RecyclingWorld:
         """Holds the robot at home until objects on or above the table are at rest.
 
         At rest means every such object below ``SETTLE_SPEED`` at each check, every
-        5 control steps, for ``SETTLE_HOLD`` seconds running (a ball at the turning
-        point of a roll is still for an instant only).  Returns the seconds waited.
+        ``SETTLE_CHECK_STEPS`` control steps, for ``SETTLE_HOLD`` seconds running (a
+        ball at the turning point of a roll is still for an instant only).  Returns the
+        seconds waited.
         """
         self.data.ctrl[:] = self.home_ctrl
         min_steps = int(round(min_time / self.control_timestep))
         max_steps = int(round(max_time / self.control_timestep))
-        hold_checks = int(round(SETTLE_HOLD / (5 * self.control_timestep)))
+        hold_checks = int(round(SETTLE_HOLD / (SETTLE_CHECK_STEPS * self.control_timestep)))
         floor = self.table_top_z - 0.05
         still = 0
         for n in range(1, max_steps + 1):
             self.step(callback)
-            if n % 5:
+            if n % SETTLE_CHECK_STEPS:
                 continue
             still = still + 1 if self._objects_still(floor) else 0
             if still >= hold_checks and n >= min_steps:

@@ -19,8 +19,10 @@ from lor_sim.game.labels import ACTIONS, STATES, slots_of
 from lor_sim.game.rules import NON_EMPTY_STATES, outcome
 from lor_sim.sim.grounding import BODY_PREFIX
 
-STILL_MM = 3.0
-"""How far a wrong action may move an object it does not act on (mm)."""
+STILL_MM = 4.0
+"""How far a wrong action may move an object it does not act on (mm).  The largest measured is a
+grasp closing on a large ball that rests against the lower edge of the right arm's felt strip: the
+fingers lift it off that edge and it rolls 3.7 mm towards the slot centre."""
 BODY_PREFIX_INV = {v: k for k, v in BODY_PREFIX.items()}
 
 
@@ -66,8 +68,26 @@ def test_blocked_right_kick_moves_the_ball_to_the_left_object_and_back(scene, le
     closest = np.min(np.hypot(path[:, 0] - other[1], path[:, 1] - other[0]))  # horizontal centre distance
     assert path[:, 0].max() - slot_right[1] > 0.15, "the kick did not send the ball up the ramp"
     assert closest < reach + 0.012, f"the ball stopped {1000 * (closest - reach):.0f} mm short of the left object"
-    assert np.linalg.norm(_offset(scene, "small_ball_1", "right")) < scene.geometry.slot_radius
+    assert np.linalg.norm(_offset(scene, "small_ball_1", "right")) < 0.0015  # back on the pad
     assert np.linalg.norm(scene.world.object_positions()[left][:2] - other[:2]) < 0.005  # the left object stays
+
+
+@pytest.mark.parametrize("left, clear", [("small_ball_0", "KL"), ("box_0", "GL")])
+def test_a_ball_back_from_a_blocked_kick_rests_and_is_kicked_off_later(scene, left, clear):
+    """The soak's case (seed 0, primitive 1217, on the first right arm: flat felt with 20 mm of
+    rolling friction): a blocked kick sends the right ball back; the left object is cleared; an
+    inert action follows; the right ball must rest (no creeping meanwhile), and the next right
+    kick must still send it off the table."""
+    kind = "b" if left.startswith("small") else "c"
+    assert _place(scene, {left: ("left", (0.0, 0.0)), "small_ball_1": ("right", (0.0, 0.0))}) == f"({kind}, b)"
+    assert scene.execute("KR") == f"({kind}, b)"
+    assert scene.execute(clear) == "(0, b)"
+    rest = _offset(scene, "small_ball_1", "right")
+    assert np.linalg.norm(rest) < 0.0015  # back on the pad, where a placed ball would rest
+    assert scene.execute("GL") == "(0, b)"  # nothing in the left slot: the robot moves, nothing else
+    moved = np.linalg.norm(_offset(scene, "small_ball_1", "right") - rest)
+    assert moved < 0.0005, f"the ball stopped at {np.round(1000 * rest, 1)} mm crept {1000 * moved:.1f} mm"
+    assert scene.execute("KR") == "(0, 0)", f"the ball resting at {np.round(1000 * rest, 1)} mm stayed on the table"
 
 
 @pytest.mark.parametrize("right_offset", [(0.0, 0.0), (0.02, 0.02), (-0.02, -0.02), (0.02, -0.02)])
@@ -139,5 +159,10 @@ def test_slots_hold_objects_placed_within_20_mm_and_centre_small_balls(scene, ki
         rest = _offset(scene, body, slot)
         if kind == "b":
             assert np.linalg.norm(rest) < 0.0015, f"small ball placed at {offset} rests at {np.round(1000 * rest, 1)} mm"
+        elif kind == "B" and slot == "right" and offset[1] < -0.015:
+            # placed on the right arm's 6-degree felt strip (15-45 mm right of the centre): a large
+            # ball rolls down it towards the centre, never away, and stays in the slot
+            assert abs(rest[0] - offset[0]) < 0.003, f"{body} placed at {offset} slid to {rest} across the slot"
+            assert offset[1] - 0.001 < rest[1] < 0.0, f"{body} placed at {offset} rolled to {rest}"
         else:
             assert np.linalg.norm(rest - offset) < 0.003, f"{body} placed at {offset} slid to {rest}"
