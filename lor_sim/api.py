@@ -84,6 +84,21 @@ def _demonstration(demo):
     return load_demonstration(demo)
 
 
+def _physics_world(world: str, jitter: float | None, randomize: bool) -> float | None:
+    """Checks the robot-world options: ``jitter`` (metres) and ``randomize`` belong to the
+    physics world; the jitter must be a number in ``[0, MAX_JITTER]``."""
+    if world != "physics":
+        if jitter is not None or randomize:
+            raise ValueError("--jitter and --randomize set up the robot's world; they do not apply to the "
+                             "symbolic game")
+        return None
+    if jitter is None:
+        return None
+    from lor_sim.sim.grounding import check_jitter
+
+    return check_jitter(jitter)
+
+
 def _policy_table(policy: dict[str, str]) -> str:
     return "\n".join(f"  {label:7s} {action}" for label, action in policy.items())
 
@@ -118,6 +133,8 @@ def record_demo(
     width: int = 640,
     height: int = 480,
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
     """An expert's demonstration (§4.1's four kinds), symbolic or played on the robot.
 
@@ -126,7 +143,9 @@ def record_demo(
     recording as ``.npz``; ``video`` (physics only) the scene camera ``camera``'s raw
     H.264 video (``width`` x ``height``, 25 frames/s, real time, no captions) of exactly
     the demonstration's steps, for ``watch``.  ``steps`` is capped per world
-    (``MAX_DEMO_STEPS``).
+    (``MAX_DEMO_STEPS``).  ``jitter`` (metres, default 0.006) and ``randomize`` (physics
+    only) set up the robot's world: where objects are placed, and per-game physical
+    parameters.
     """
     from lor_sim.lor.demonstration import KINDS, save_demonstration
     from lor_sim.lor.experts import check_demo_steps, check_expert
@@ -135,6 +154,7 @@ def record_demo(
     check_expert(expert)
     _check_choice("demonstration kind", kind, KINDS)
     check_demo_steps(steps, world)
+    jitter = _physics_world(world, jitter, randomize)
     out_path, trajectory_path, video_path = _writable(out), _writable(trajectory), _writable(video)
     lines = []
     if world == "symbolic":
@@ -153,14 +173,16 @@ def record_demo(
 
         check_camera(camera)
         demo, info = record_camera_demonstration(expert, kind, seed, steps, suboptimal_prob, video_path,
-                                                 camera=camera, width=width, height=height, progress=progress)
+                                                 camera=camera, width=width, height=height, progress=progress,
+                                                 jitter=jitter, randomize=randomize)
         lines.append(f"wrote {video_path}: {info['frames']} frames at {info['fps']:g} fps ({info['duration_s']:.1f} s, "
                      f"camera {camera!r}, {width}x{height})")
     else:
         from lor_sim.experiments.demo import record_physics_demonstration
 
         demo, recording = record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob,
-                                                       trajectory_path=trajectory_path, progress=progress)
+                                                       trajectory_path=trajectory_path, progress=progress,
+                                                       jitter=jitter, randomize=randomize)
         if recording is not None:
             lines.append(f"wrote {trajectory_path}: {recording.n_steps} control steps, "
                          f"{len(recording.primitive_start)} primitives")
@@ -272,6 +294,8 @@ def reproduce(
     alphas: Sequence[float] = SWEEP_ALPHAS,
     chain_steps: int = SWEEP_CHAIN_STEPS,
     probes: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
     """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report; or
     ``table3-sweep``, Table 3 as a distribution over demonstration ``lengths`` x
@@ -281,17 +305,20 @@ def reproduce(
 
     ``world="physics"`` runs them with the robot as the world (demonstrations on the
     robot, the physics-estimated model cached at ``model``, direct learning on the
-    robot with ``physics_seeds`` runs per cell, over ``workers`` processes, resumable).
-    ``out`` is the folder of figures and reports (default ``renders/figures``,
-    ``renders/report`` or ``renders/physics``).  ``executor="ray"`` runs the physics
-    units on Ray (``ray_address``: ``None`` starts a local instance of ``workers`` CPUs,
-    ``"auto"`` or ``HOST:PORT`` joins a cluster), with the same results.
+    robot with ``physics_seeds`` runs per cell, over ``workers`` processes, resumable),
+    with objects placed within ``jitter`` metres of the slot centres (default 0.006)
+    and, with ``randomize``, per-game physical parameters.  ``out`` is the folder of
+    figures and reports (default ``renders/figures``, ``renders/report`` or
+    ``renders/physics``).  ``executor="ray"`` runs the physics units on Ray
+    (``ray_address``: ``None`` starts a local instance of ``workers`` CPUs, ``"auto"`` or
+    ``HOST:PORT`` joins a cluster), with the same results.
     ``perception="camera"`` (physics) also films each demonstration and learns from what
     the camera saw, beside the ground truth: ``camera_pool`` demonstrations per expert for
     Table 1, filmed at ``perception_fps`` (:mod:`lor_sim.experiments.physics_camera`).
     """
     _check_choice("experiment", what, REPRODUCIBLE)
     _check_choice("world", world, WORLDS)
+    jitter = _physics_world("symbolic" if what == "table3-sweep" else world, jitter, randomize)
     _check_choice("perception", perception, ("ground-truth", "camera"))
     if perception == "camera" and world != "physics":
         raise ValueError("--perception camera watches the robot: use it with --world physics")
@@ -309,8 +336,8 @@ def reproduce(
             seeds=seeds, physics_seeds=physics_seeds, seed=seed, steps=steps, rollouts=model_rollouts,
             workers=workers, out_dir=Path(out) if out else Path("renders/physics"),
             model_path=Path(model) if model else None, resume=resume, progress=progress,
-            executor=executor, ray_address=ray_address, perception=perception, camera_pool=camera_pool,
-            perception_fps=perception_fps)
+            executor=executor, ray_address=ray_address, jitter=jitter, randomize=randomize,
+            perception=perception, camera_pool=camera_pool, perception_fps=perception_fps)
         target = _writable(json)
         data, text = reproduce_physics(what, settings)
         return _finish(data, text, target)
@@ -414,6 +441,8 @@ def demo(
     perception: str = "ground-truth",
     compare: bool = False,
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
     """The main job: the robot demonstrates ``games`` games, ``method`` learns from what it
     saw, the robot imitates; writes ``demo.mp4``, ``demo_filmstrip.png`` and ``demo.json``
@@ -421,9 +450,13 @@ def demo(
     ``compare=True`` makes the comparison video instead
     (:func:`lor_sim.experiments.compare.compare_demo`: ``compare.mp4``, ``compare.json``).
     ``perception="camera"``: the method learns from the demonstration as the camera saw it
-    (its raw video ``demo_camera.mp4``, watched into ``demo_seen.json``)."""
+    (its raw video ``demo_camera.mp4``, watched into ``demo_seen.json``).
+    ``jitter`` (metres, default 0.006) and ``randomize`` set up the robot's world."""
     from lor_sim.experiments import demo as D
 
+    jitter = _physics_world("symbolic" if symbolic else "physics", jitter, randomize)
+    if compare and (jitter is not None or randomize):
+        raise ValueError("--compare films the nominal robot; leave out --jitter and --randomize")
     if compare:
         if symbolic:
             raise ValueError("--compare films the robot; leave out --symbolic")
@@ -447,7 +480,8 @@ def demo(
     check_expert(expert)
     _check_choice("perception", perception, ("ground-truth", "camera"))
     data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,
-                      height=height, camera=camera, perception=perception, progress=progress)
+                      height=height, camera=camera, perception=perception, progress=progress, jitter=jitter,
+                      randomize=randomize)
     return Report(data, D.demo_summary(data))
 
 
@@ -460,20 +494,26 @@ def estimate_model(
     checkpoint: PathLike | None = None,
     resume: bool = False,
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
     executor: str = "local",
     ray_address: str | None = None,
 ) -> Report:
-    """``P[a, x, y]`` from ``rollouts`` physics rollouts of every state and action.
+    """``P[a, x, y]`` from ``rollouts`` physics rollouts of every state and action, with
+    each non-empty pair's success (outcome = the game's) and its Wilson 95 % interval.
 
-    Partial results are checkpointed after every pair (default ``JSON.partial.json``
-    beside ``json``) and removed when the run completes; ``resume=True`` plays only
-    the pairs the checkpoint lacks and gives the same result.  ``executor="ray"``
-    plays the pairs on Ray (``ray_address``: ``None`` starts a local instance of
-    ``workers`` CPUs, ``"auto"`` or ``HOST:PORT`` joins a cluster), bit for bit the
-    same JSON.
+    Objects are placed within ``jitter`` metres of the slot centres (default 0.006);
+    ``randomize`` gives every rollout its own masses, frictions, sizes and actuator
+    gains.  Partial results are checkpointed after every pair (default
+    ``JSON.partial.json`` beside ``json``) and removed when the run completes;
+    ``resume=True`` plays only the pairs the checkpoint lacks and gives the same result.
+    ``executor="ray"`` plays the pairs on Ray (``ray_address``: ``None`` starts a local
+    instance of ``workers`` CPUs, ``"auto"`` or ``HOST:PORT`` joins a cluster), bit for
+    bit the same JSON.
     """
     from lor_sim.experiments.estimate_model import estimate_model as run_estimate
 
+    jitter = _physics_world("physics", jitter, randomize)
     out = _writable(json)
     checkpoint = checkpoint or (None if out is None else f"{out}.partial.json")
     if resume and checkpoint is None:
@@ -481,15 +521,35 @@ def estimate_model(
                          "--checkpoint PATH")
     checkpoint = _writable(checkpoint)
     data = run_estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress,
-                        checkpoint=checkpoint, resume=resume, executor=executor, ray_address=ray_address)
-    agreement = data["agreement"]
-    lines = [f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game; "
-             f"success rate {agreement['success_rate']:.3f}"]
-    lines += [f"  {action}: {rate:.3f}" for action, rate in data["per_action_success"].items()]
-    report = _finish(data, "\n".join(lines), out)
+                        checkpoint=checkpoint, resume=resume, jitter=jitter, randomize=randomize,
+                        executor=executor, ray_address=ray_address)
+    report = _finish(data, estimate_summary(data), out)
     if checkpoint is not None:
         checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
     return report
+
+
+def estimate_summary(data: dict) -> str:
+    """What ``estimate-model`` prints: agreement with Wilson intervals, the pairs that failed."""
+    agreement = data["agreement"]
+    lo, hi = agreement["wilson95"]
+    world = (f"jitter {1000 * data['jitter_m']:g} mm, " +
+             ("randomised physics" if data["randomize"] else "nominal physics"))
+    lines = [f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game ({world}); "
+             f"{agreement['successes']}/{agreement['trials']} rollouts succeed, "
+             f"{agreement['success_rate']:.4f} [95% {lo:.4f}, {hi:.4f}]"]
+    for action, stats in data["per_action"].items():
+        lo, hi = stats["wilson95"]
+        lines.append(f"  {action}: {stats['success_rate']:.3f} [{lo:.3f}, {hi:.3f}]")
+    failing = [p for p in data["pairs"] if p["successes"] < p["rollouts"]]
+    if failing:
+        lines.append(f"pairs with failed rollouts ({len(failing)}):")
+        for p in failing:
+            lo, hi = p["wilson95"]
+            seen = ", ".join(f"{label} x{n}" for label, n in p["counts"].items())
+            lines.append(f"  {p['state']} {p['action']}: {p['successes']}/{p['rollouts']} [{lo:.2f}, {hi:.2f}] "
+                         f"(expected {p['expected']}; seen {seen or 'nothing'}; {p['faults']} faults)")
+    return "\n".join(lines)
 
 
 def export_minari(
@@ -533,11 +593,15 @@ def render_policy(
     height: int = 480,
     camera: str = "front",
     progress: bool = True,
+    jitter: float | None = None,
+    randomize: bool = False,
 ) -> Report:
     """``lor-sim render``: the robot follows a policy file (the JSON of ``learn``), or the
-    policy ``method`` learns from ``demo``, for ``games`` games on a video at ``out``."""
+    policy ``method`` learns from ``demo``, for ``games`` games on a video at ``out``,
+    in the world ``jitter`` (metres, default 0.006) and ``randomize`` set up."""
     from lor_sim.experiments.demo import render_policy as run_render
 
+    jitter = _physics_world("physics", jitter, randomize)
     target = _writable(out)
     if (policy is None) == (method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
@@ -545,7 +609,8 @@ def render_policy(
         raise ValueError(f"--method {method} needs --demo FILE")
     data = run_render(out=target, policy=policy, method=method,
                       demo=None if demo is None else _demonstration(demo), games=games, seed=seed,
-                      width=width, height=height, camera=camera, progress=progress)
+                      width=width, height=height, camera=camera, progress=progress, jitter=jitter,
+                      randomize=randomize)
     lines = [f"game {g['game'] + 1}: {g['start']} cleared in {g['steps']} steps" if g["cleared"]
              else f"game {g['game'] + 1}: {g['start']} not cleared ({g.get('fault', 'abandoned')})"
              for g in data["games"]]

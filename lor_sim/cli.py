@@ -124,6 +124,28 @@ def _add_progress(p: argparse.ArgumentParser) -> None:
                    help="do not draw progress bars (on stderr)")
 
 
+def metres(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a length in metres, got {text!r}") from None
+
+
+JITTER, MAX_JITTER = 0.006, 0.040
+"""``lor_sim.sim.grounding``'s default and largest jitter, repeated so that the parser
+imports no MuJoCo (a test keeps the two in step)."""
+
+
+def _add_world(p: argparse.ArgumentParser, physics_only: str = "") -> None:
+    """``--jitter`` and ``--randomize``: where objects are placed, and per-game physics."""
+    p.add_argument("--jitter", type=metres, default=None, metavar="M",
+                   help=f"{physics_only}half-width in metres of the uniform x/y offset of every placed object "
+                        f"from its slot centre, at most {MAX_JITTER:g} (the slot radius) (default: {JITTER:g})")
+    p.add_argument("--randomize", action="store_true",
+                   help=f"{physics_only}every game draws its own object masses and frictions (+-20%%), sizes "
+                        "(+-5%%) and actuator gains (+-10%%)")
+
+
 def _add_executor(p: argparse.ArgumentParser) -> None:
     from lor_sim.experiments.executors import EXECUTORS
 
@@ -189,6 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--width", type=positive_int, default=640, help="(with --video) frame width in pixels")
     p.add_argument("--height", type=positive_int, default=480, help="(with --video) frame height in pixels")
     p.add_argument("--out", metavar="FILE", required=True, help="the demonstration file to write (JSON)")
+    _add_world(p, "(physics) ")
     _add_progress(p)
 
     p = add("watch", "watch a video of the demonstrator and write the demonstration it shows")
@@ -303,6 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-probes", dest="probes", action="store_false",
                    help="(table3-sweep) leave out the probes of what would reach the paper's numbers")
     _add_executor(p)
+    _add_world(p, "(physics) ")
     _add_progress(p)
 
     p = add("compare", "Table 4: what each method copies from demonstrators of different style (§4.3, §6)")
@@ -359,6 +383,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the comparison video instead: a right-first demonstrator, emulation (4.2.1) and true "
                         "imitation (4.2.2 with r(x) and r(x, a)) side by side on the robot (OUT/compare.mp4, "
                         "OUT/compare.json; tiles 320x240)")
+    _add_world(p)
     _add_progress(p)
 
     p = add("estimate-model", "estimate P from physics rollouts of every state and action")
@@ -370,8 +395,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="partial results, rewritten after every state-action pair (default: PATH.partial.json "
                         "beside --json; removed when the run completes)")
     p.add_argument("--resume", action="store_true",
-                   help="continue an interrupted run from its checkpoint (same rollouts and seed)")
+                   help="continue an interrupted run from its checkpoint (same rollouts, seed and world)")
     _add_executor(p)
+    _add_world(p)
     _add_progress(p)
 
     p = add("export-minari", "write expert episodes on the robot (lor_sim/RecyclingPhysics-v0) as a Minari dataset")
@@ -402,6 +428,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (starts, jitter, learner)")
     _add_video(p)
     p.add_argument("--out", metavar="FILE.mp4", required=True, help="the video to write")
+    _add_world(p)
     _add_progress(p)
 
     p = add("replay", "re-render a recorded trajectory and check it reproduces its states")

@@ -118,8 +118,12 @@ def _same_steps(a, b) -> bool:
 
 def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, suboptimal_prob: float, video,
                                 camera: str = "front", width: int = 640, height: int = 480,
-                                fps: float = CAMERA_FPS, crf: int = VIDEO_CRF, progress: bool = True):
-    """A physics demonstration and its raw camera video (module docstring); ``(demo, video_info)``."""
+                                fps: float = CAMERA_FPS, crf: int = VIDEO_CRF, progress: bool = True,
+                                jitter: float | None = None, randomize: bool = False):
+    """A physics demonstration and its raw camera video (module docstring); ``(demo, video_info)``.
+
+    ``jitter`` (metres, default the scene's) and ``randomize`` choose the robot's world, as for
+    :func:`lor_sim.experiments.demo.record_physics_demonstration`; the demonstration records them."""
     from tqdm import tqdm
 
     from lor_sim.experiments.physics_episodes import episode_demonstration, play
@@ -128,13 +132,20 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim import RecyclingScene
 
+    from lor_sim.sim.grounding import JITTER, check_jitter
+
+    jitter = JITTER if jitter is None else check_jitter(jitter)
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
-    first = play(RecyclingScene(seed=np.random.SeedSequence([seed, 0])), policy, np.random.default_rng([seed, 1]),
-                 steps=steps)
+
+    def new_scene():
+        return RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
+
+    first = play(new_scene(), policy, np.random.default_rng([seed, 1]), steps=steps)
     extra = {"suboptimal_prob": suboptimal_prob} if expert == "suboptimal" else {}
+    extra.update({"jitter_m": jitter, "randomize": bool(randomize)})
     demo = episode_demonstration(first, kind, expert, seed, dict(extra))
     kept = _raw_steps(first, len(demo) if kind != "states" else len(demo) - 1)
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]))
+    scene = new_scene()
     stride, exact_fps = camera_stride(scene.control_timestep, fps)
     with tqdm(total=kept, desc="filming", unit="primitive", disable=not progress) as bar, OffscreenRenderer(
         scene.physics, width, height, camera=camera, **CAMERA_RENDER

@@ -54,6 +54,7 @@ Every piece of physics work is one unit of :func:`lor_sim.experiments.runner.run
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import hashlib
 import json
 import time
@@ -99,6 +100,8 @@ DEMO_STREAM, DIRECT_SCENE_STREAM, ROBOT_STREAM = 1, 2, 3
 PERCEPTIONS = ("ground-truth", "camera")
 """How the learner sees the demonstrations: as the physics abstraction reads them, or through
 the camera (:mod:`lor_sim.experiments.physics_camera`)."""
+RANDOMIZED_JITTER = 0.015
+"""Placement jitter (m) of the randomised robot of the report's second Table 1."""
 
 
 @dataclass(frozen=True)
@@ -109,10 +112,12 @@ class PhysicsSettings:
     skips them); ``demo_pool``: physics demonstrations per expert for Table 1
     (default ``physics_seeds``, or 20); ``rollouts``: physics rollouts per pair of the
     model; ``workers``: processes (default: the cores); ``out_dir``: checkpoints and
-    reports; ``model_path``: the model cache (default under ``renders/physics``);
-    ``executor``: ``"local"`` or ``"ray"``, with ``ray_address`` (``None``: a local Ray
-    instance of ``workers`` CPUs; ``"auto"`` or ``HOST:PORT``: a cluster) -- the same
-    results either way (:mod:`lor_sim.experiments.executors`).
+    reports; ``model_path``: the model cache (default under ``renders/physics``, one
+    file per world); ``executor``: ``"local"`` or ``"ray"``, with ``ray_address``
+    (``None``: a local Ray instance of ``workers`` CPUs; ``"auto"`` or ``HOST:PORT``: a
+    cluster) -- the same results either way (:mod:`lor_sim.experiments.executors`).
+    ``jitter`` (metres; default the scene's 6 mm) and ``randomize`` choose the robot's
+    world for every physics part: model, demonstrations, direct learning and robot games.
     """
 
     seeds: int = 1000
@@ -137,15 +142,21 @@ class PhysicsSettings:
     camera_pool: int = 4
     perception_fps: float = 4.0
     camera: str = "front"
+    jitter: float | None = None
+    randomize: bool = False
+    randomized_table1: bool = True
 
     def __post_init__(self) -> None:
         from lor_sim.experiments.executors import check_executor
+        from lor_sim.sim.grounding import JITTER, check_jitter
 
         check_executor(self.executor, self.ray_address)
         if self.perception not in PERCEPTIONS:
             raise ValueError(f"perception must be one of {', '.join(PERCEPTIONS)}, got {self.perception!r}")
         if self.camera_pool < 1 or not self.perception_fps > 0:
             raise ValueError("camera_pool must be positive and perception_fps above 0")
+        object.__setattr__(self, "jitter", JITTER if self.jitter is None else check_jitter(self.jitter))
+        object.__setattr__(self, "randomize", bool(self.randomize))
         for name in ("seeds", "steps", "demo_steps", "table_demo_steps", "robot_games", "max_game_steps",
                      "rollouts", "birl_steps"):
             if getattr(self, name) < 1:
@@ -165,11 +176,23 @@ class PhysicsSettings:
     def config(self) -> QLearningConfig:
         return QLearningConfig(steps=self.steps, gamma=GAMMA)
 
+    @property
+    def world(self) -> tuple[float, bool]:
+        """``(jitter, randomize)``: what every physics unit builds its scenes with."""
+        return self.jitter, self.randomize
+
+    def world_signature(self) -> dict:
+        """The scene's hash, the jitter and the randomisation (part of every signature)."""
+        from lor_sim.sim.grounding import world_signature
+
+        return world_signature(self.jitter, self.randomize)
+
     def describe(self) -> dict:
         """The settings that shape the results (not workers, paths or progress)."""
         keep = ("seeds", "physics_seeds", "seed", "steps", "demo_steps", "table_demo_steps", "robot_games",
                 "max_game_steps", "rollouts", "birl_steps")
-        return {**{k: getattr(self, k) for k in keep}, "demo_pool": self.pool_size}
+        world = {k: v for k, v in self.world_signature().items() if k != "model_hash"}
+        return {**{k: getattr(self, k) for k in keep}, "demo_pool": self.pool_size, **world}
 
 
 @dataclass
@@ -185,6 +208,20 @@ class Timings:
             yield
         finally:
             self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - start
+
+
+def randomized_settings(settings: PhysicsSettings) -> PhysicsSettings:
+    """The same run on the randomised robot: per-game masses, frictions, sizes and gains,
+    objects within ``RANDOMIZED_JITTER`` (or the run's own jitter, if larger) of the
+    slot centres; its own checkpoints (``out_dir/randomized``) and model cache (beside
+    the run's, named for its world by ``default_model_path``)."""
+    from lor_sim.experiments.physics_model import DEFAULT_CACHE_DIR, default_model_path
+
+    jitter = max(settings.jitter, RANDOMIZED_JITTER)
+    folder = DEFAULT_CACHE_DIR if settings.model_path is None else Path(settings.model_path).parent
+    return dataclasses.replace(settings, jitter=jitter, randomize=True, out_dir=Path(settings.out_dir) / "randomized",
+                               model_path=default_model_path(settings.rollouts, settings.seed, folder, jitter, True),
+                               randomized_table1=False)
 
 
 def _digest(obj) -> str:
@@ -209,7 +246,8 @@ def _run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, sig
 def physics_model(settings: PhysicsSettings) -> PhysicsModel:
     """The cached physics-estimated model of ``settings.rollouts`` rollouts from ``settings.seed``."""
     return load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
-                                  settings.progress, executor=settings.executor, ray_address=settings.ray_address)
+                                  settings.progress, jitter=settings.jitter, randomize=settings.randomize,
+                                  executor=settings.executor, ray_address=settings.ray_address)
 
 
 def physics_optimal_mask(P: np.ndarray) -> np.ndarray:
@@ -227,10 +265,12 @@ def physics_ceiling(P: np.ndarray) -> float:
 # ------------------------------------------------------------------ robot primitives
 
 
-def _new_scene(seed_sequence):
+def _new_scene(seed_sequence, world: tuple[float, bool]):
+    """A scene of the run's world ``(jitter, randomize)``, seeded from ``seed_sequence``."""
     from lor_sim.sim import RecyclingScene
 
-    return RecyclingScene(seed=seed_sequence)
+    jitter, randomize = world
+    return RecyclingScene(seed=seed_sequence, jitter=jitter, randomize=randomize)
 
 
 def _arrange(scene, label: str, faults: list) -> str:
@@ -279,29 +319,29 @@ class RobotWorld:
 # ------------------------------------------------------------------ demonstrations
 
 
-def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int) -> dict:
+def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int, world: tuple[float, bool]) -> dict:
     """``steps`` primitives of the expert on a fresh scene, cut at the last clear."""
     from lor_sim.experiments.physics_episodes import episode_demonstration, play
 
-    episode = play(_new_scene(scene_seed), expert_policy(expert, GAMMA), rng, steps=steps)
+    episode = play(_new_scene(scene_seed, world), expert_policy(expert, GAMMA), rng, steps=steps)
     demo = episode_demonstration(episode, "transition-rewards", expert, None)
     physics_faults = sum(1 for f in episode.faults if "type" in f)
     return {"x": demo.x.tolist(), "a": demo.a.tolist(), "r": demo.r.tolist(), "y": demo.y.tolist(),
             "faults": physics_faults, "abandoned_games": len(episode.faults) - physics_faults}
 
 
-def _demo_unit(params: tuple[int, int, int], key: str) -> dict:
+def _demo_unit(params: tuple, key: str) -> dict:
     """``pool/<expert>/<i>`` (Table 1's pool) or ``table/<expert>`` (Tables 2-3)."""
-    seed, demo_steps, table_demo_steps = params
+    seed, demo_steps, table_demo_steps, world = params
     parts = key.split("/")
     if parts[0] == "pool":
         expert, run = parts[1], int(parts[2])
         scene_ss, policy_ss = np.random.SeedSequence([seed, run, DEMO_STREAM]).spawn(2)
-        return _record(expert, scene_ss, np.random.default_rng(policy_ss), demo_steps)
+        return _record(expert, scene_ss, np.random.default_rng(policy_ss), demo_steps, world)
     expert = parts[1]
     demo_seed = seed + TABLE_DEMO_SEED[expert]  # as ``lor-sim record-demo --world physics``
     return _record(expert, np.random.SeedSequence([demo_seed, 0]), np.random.default_rng([demo_seed, 1]),
-                   table_demo_steps)
+                   table_demo_steps, world)
 
 
 def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: bool = True) -> dict[str, dict]:
@@ -311,11 +351,9 @@ def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
         keys += [f"pool/{e}/{i}" for e in EXPERTS for i in range(settings.pool_size)]
     if tables:
         keys += [f"table/{e}" for e in EXPERTS]
-    from lor_sim.sim.world import asset_hash
-
     signature = {"stage": "demonstrations", "seed": settings.seed, "demo_steps": settings.demo_steps,
-                 "table_demo_steps": settings.table_demo_steps, "model_hash": asset_hash()}
-    work = partial(_demo_unit, (settings.seed, settings.demo_steps, settings.table_demo_steps))
+                 "table_demo_steps": settings.table_demo_steps, **settings.world_signature()}
+    work = partial(_demo_unit, (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.world))
     return _run_stage(settings, keys, work, "demonstrations", signature, "physics demonstrations")
 
 
@@ -385,6 +423,7 @@ class DirectInputs:
     config: QLearningConfig
     P: list
     pool: dict[str, list[dict]]
+    world: tuple[float, bool]
 
 
 def _direct_unit(inputs: DirectInputs, key: str) -> dict:
@@ -401,7 +440,7 @@ def _direct_unit(inputs: DirectInputs, key: str) -> dict:
         Q0 = initial_q_batch(method, x, a, rw, y, np.ones(x.shape, bool), P, r, inputs.config)[0]
     learn_rng = np.random.default_rng(np.random.SeedSequence([inputs.seed, run]).spawn(2)[1])
     start = STATES[int(draw_starts([learn_rng])[0])]
-    world = RobotWorld(_new_scene(np.random.SeedSequence([inputs.seed, run, DIRECT_SCENE_STREAM])), r)
+    world = RobotWorld(_new_scene(np.random.SeedSequence([inputs.seed, run, DIRECT_SCENE_STREAM]), inputs.world), r)
     x0 = world.start(start)
     result = q_learning_env(world, x0, Q0, learn_rng, inputs.config, goal_state=EMPTY_INDEX)
     return {"goal_visits": int(result.goal_visits), "rewards": [int(v) for v in result.rewards],
@@ -412,7 +451,7 @@ def run_direct_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, 
     """Table 1 learnt on the robot: ``physics_seeds`` runs per cell; ``(results, faults)``."""
     n = settings.physics_seeds
     keys = [f"{m}/{e}/{i}" for m, e in _cells() for i in range(n)]
-    inputs = DirectInputs(settings.seed, settings.config, P.tolist(), pool)
+    inputs = DirectInputs(settings.seed, settings.config, P.tolist(), pool, settings.world)
     signature = {"stage": "table1-direct", **settings.describe(), "inputs": _digest([P.tolist(), pool])}
     done = _run_stage(settings, keys, partial(_direct_unit, inputs), "table1", signature, "table1 on the robot")
     fractions, curves, faults = {}, {}, {}
@@ -483,17 +522,36 @@ def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None,
     return data, model_results, direct_results, symbolic
 
 
+def table1_randomized(settings: PhysicsSettings, timings: Timings | None = None) -> dict | None:
+    """Table 1 (model and direct) on the randomised robot of :func:`randomized_settings`,
+    for the report; ``None`` when ``settings`` turn it off or are randomised already.
+
+    Returns its settings, ``rows`` (model), ``ceiling``, ``physics_direct``,
+    ``agreement``, ``model`` and ``demo_pool``; its parts' wall seconds go into
+    ``timings`` as ``randomized_<part>``."""
+    if not settings.randomized_table1 or settings.randomize:
+        return None
+    randomized = randomized_settings(settings)
+    parts = Timings()
+    data, *_ = table1_physics(randomized, timings=parts)
+    if timings is not None:
+        for name, seconds in parts.seconds.items():
+            timings.seconds[f"randomized_{name}"] = seconds
+    keep = ("seeds", "rows", "ceiling", "physics_direct", "agreement", "model", "demo_pool")
+    return {"settings": randomized.describe(), **{k: data[k] for k in keep if k in data}}
+
+
 # ------------------------------------------------------------------ policies on the robot
 
 
-def _robot_game_unit(params: tuple[int, int, dict], key: str) -> dict:
+def _robot_game_unit(params: tuple, key: str) -> dict:
     """``<policy>/<game>``: one game from robot start ``game``, at most ``max_steps`` primitives."""
     from lor_sim.sim.faults import PhysicsFault
 
-    seed, max_steps, policies = params
+    seed, max_steps, policies, world = params
     name, game = key.rsplit("/", 1)
     policy = [ACTIONS.index(a) for a in policies[name]]
-    scene = _new_scene(np.random.SeedSequence([seed, ROBOT_STREAM, int(game)]))
+    scene = _new_scene(np.random.SeedSequence([seed, ROBOT_STREAM, int(game)]), world)
     start = label = scene.label
     steps, cleared, fault = 0, False, None
     while steps < max_steps and not cleared:
@@ -517,9 +575,10 @@ def evaluate_on_robot(policies: dict[str, list[str]], settings: PhysicsSettings,
     """
     keys = [f"{p}/{g}" for p in policies for g in range(settings.robot_games)]
     signature = {"stage": f"robot-{name}", "seed": settings.seed, "max_game_steps": settings.max_game_steps,
-                 "inputs": _digest(policies)}
-    done = _run_stage(settings, keys, partial(_robot_game_unit, (settings.seed, settings.max_game_steps, policies)),
-                      f"robot_{name}", signature, f"{name} on the robot")
+                 "inputs": _digest(policies), **settings.world_signature()}
+    params = (settings.seed, settings.max_game_steps, policies, settings.world)
+    done = _run_stage(settings, keys, partial(_robot_game_unit, params), f"robot_{name}", signature,
+                      f"{name} on the robot")
     out = {}
     for p in policies:
         games = [done[f"{p}/{g}"] for g in range(settings.robot_games)]

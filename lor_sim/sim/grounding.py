@@ -11,6 +11,11 @@ When an action leaves the table empty, the next action (whatever it is) is playe
 by the robot and then the game restarts: new objects are placed in the slots,
 uniformly over the 15 non-empty states, with seeded jitter -- the restart of the
 paper's game and of its transition model ``P[a, (0, 0), :]``.
+
+With ``randomize=True`` every game (every ``arrange`` and every restart) also draws
+a :class:`~lor_sim.sim.randomization.Variation` -- each object's mass, friction and
+size, the actuators' gains -- from the same Generator, before the placement jitter,
+and applies it to the model; ``variation`` is the one in force.
 """
 
 from __future__ import annotations
@@ -23,13 +28,44 @@ from lor_sim.game.rules import NON_EMPTY_STATES
 from lor_sim.sim.abstraction import AbstractionError, TableGeometry, abstract_state
 from lor_sim.sim.faults import PhysicsFault, UnreadableState
 from lor_sim.sim.primitives import TOUCH_THRESHOLD
+from lor_sim.sim.randomization import DEFAULT_RANGES, Variation, VariationRanges, sample_variation
 from lor_sim.sim.world import Callback, RecyclingWorld, asset_hash
 
 JITTER = 0.006
 """Half-width (m) of the uniform jitter of each placed object's x and y."""
+MAX_JITTER = 0.040
+"""The largest jitter: the slots' capture radius (the abstraction's ``slot_radius``).
+An object placed farther along x or y from its slot centre is not in its slot."""
+
+
+def check_jitter(jitter, limit: float = MAX_JITTER) -> float:
+    """``jitter`` as a float, or ``ValueError`` if it is not a number in ``[0, limit]``
+    (``limit``: the slot radius -- an object placed farther along x or y is not in its slot)."""
+    try:
+        value = float(jitter)
+    except (TypeError, ValueError):
+        raise ValueError(f"jitter must be a number of metres, got {jitter!r}") from None
+    if not 0.0 <= value <= limit:  # also refuses NaN
+        raise ValueError(f"jitter must be between 0 and {limit:g} m (the slot radius: an object placed "
+                         f"farther from its slot centre is not in the slot), got {jitter!r}")
+    return value
+
 
 BODY_PREFIX = {"B": "large_ball", "c": "box", "b": "small_ball"}
 RESTART_SETTLE = 0.3
+RESTART_TRIES = 10
+"""Fresh states :meth:`RecyclingScene.restart` draws before it gives up: a placement
+far off the slot centres (a large jitter) can leave objects in no slot."""
+
+
+def world_signature(jitter: float = JITTER, randomize: bool = False,
+                    ranges: VariationRanges = DEFAULT_RANGES) -> dict:
+    """What a physics result depends on besides its own settings: the scene's asset
+    hash, the placement jitter, the randomisation (its ranges, when on) and the slots'
+    capture radius the states are read with.  Part of every cache and checkpoint
+    signature, so a randomised or jittered run never reuses a nominal one's results."""
+    return {"model_hash": asset_hash(), "jitter_m": float(jitter), "randomize": bool(randomize),
+            "variation_ranges": ranges.describe() if randomize else None, "slot_radius_m": MAX_JITTER}
 
 
 def _generator(seed) -> np.random.Generator:
@@ -44,7 +80,10 @@ class RecyclingScene:
     Args:
       seed: an int, ``SeedSequence`` or ``numpy.random.Generator`` for the jitter
         of placed objects and the uniform restart.
-      jitter: half-width in metres of each placed object's uniform x/y offset.
+      jitter: half-width in metres of each placed object's uniform x/y offset, at
+        most the slot radius (:func:`check_jitter`).
+      randomize: draw a physical :class:`~lor_sim.sim.randomization.Variation`
+        for every game (module docstring), within ``ranges``.
 
     Attributes:
       physics: the ``dm_control.mujoco.Physics``.
@@ -52,16 +91,20 @@ class RecyclingScene:
       substeps: physics steps per control step.
     """
 
-    def __init__(self, seed=0, jitter: float = JITTER):
+    def __init__(self, seed=0, jitter: float = JITTER, randomize: bool = False,
+                 ranges: VariationRanges = DEFAULT_RANGES):
         self.world = RecyclingWorld()
         self.physics = self.world.physics
         self.control_timestep = self.world.control_timestep
         self.substeps = self.world.substeps
-        self.jitter = float(jitter)
-        self.rng = _generator(seed)
         self.geometry = TableGeometry.from_physics(self.physics)
+        self.jitter = check_jitter(jitter)
+        if not isinstance(ranges, VariationRanges):
+            raise TypeError(f"ranges must be a VariationRanges, got {type(ranges).__name__}")
+        self.randomize, self.ranges = bool(randomize), ranges
+        self.rng = _generator(seed)
         self.label: str | None = None
-        self.arrange(self.random_state_label())
+        self.restart()
 
     # -- seeding and state -------------------------------------------------------
     def seed(self, seed):
@@ -84,6 +127,17 @@ class RecyclingScene:
         return self.world.model_xml()
 
     @property
+    def variation(self) -> Variation:
+        """The physical parameters of the game in progress (nominal unless ``randomize``)."""
+        return self.world.variation
+
+    def set_variation(self, variation: Variation):
+        """Applies ``variation`` to the model and re-reads the objects' sizes (for replay)."""
+        self.world.apply_variation(variation)
+        self.geometry = TableGeometry.from_physics(self.physics, self.geometry.slot_radius,
+                                                   self.geometry.rest_tolerance)
+
+    @property
     def model_hash(self) -> str:
         """sha256 of the asset XML files."""
         return asset_hash()
@@ -95,6 +149,7 @@ class RecyclingScene:
         world = self.world
         world.reset()
         world._running = "arrange"
+        self._new_game()
         self._place(left, right)
         try:
             world.settle(callback, min_time=RESTART_SETTLE)
@@ -138,8 +193,18 @@ class RecyclingScene:
         return self.label
 
     def restart(self, callback: Callback = None) -> str:
-        """Restarts the game cleanly: a fresh uniform non-empty state, arranged."""
-        return self.arrange(self.random_state_label(), callback)
+        """Restarts the game cleanly: a fresh uniform non-empty state, arranged.
+
+        A placement that faults (with a large jitter an object can roll out of its
+        slot) is followed by another fresh state, up to ``RESTART_TRIES`` in all; the
+        last fault is raised if every one failed."""
+        for attempt in range(RESTART_TRIES):
+            try:
+                return self.arrange(self.random_state_label(), callback)
+            except PhysicsFault:
+                if attempt == RESTART_TRIES - 1:
+                    raise
+        raise AssertionError("unreachable")
 
     # -- helpers -----------------------------------------------------------------
     def _restart(self, callback: Callback):
@@ -147,8 +212,17 @@ class RecyclingScene:
         for name in world.parked:
             if not world.parked[name]:
                 world.park(name)
-        self._place(*slots_of(self.random_state_label()))
+        label = self.random_state_label()
+        self._new_game()
+        self._place(*slots_of(label))
         world.settle(callback, min_time=RESTART_SETTLE)
+
+    def _new_game(self):
+        """A fresh variation for the new game (with ``randomize``), from the scene's Generator."""
+        if self.randomize:
+            world = self.world
+            self.set_variation(sample_variation(self.rng, len(world.nominal.bodies), world.model.nu,
+                                                self.ranges))
 
     def _place(self, left: str, right: str):
         for slot, kind, copy in (("left", left, 0), ("right", right, 1)):
@@ -165,4 +239,4 @@ class RecyclingScene:
             raise UnreadableState(primitive, before, str(error)) from error
 
 
-__all__ = ["JITTER", "RecyclingScene"]
+__all__ = ["JITTER", "MAX_JITTER", "RecyclingScene", "check_jitter", "world_signature"]

@@ -26,6 +26,7 @@ from dm_control import mujoco as dm_mujoco
 from lor_sim.sim import primitives
 from lor_sim.sim.faults import PhysicsFault, find_divergence
 from lor_sim.sim.primitives import Motion, plan_primitive, plan_sweep
+from lor_sim.sim.randomization import NominalModel, Variation, apply_variation
 
 OBJECT_KINDS = ("large_ball", "box", "small_ball")
 OBJECT_BODIES = tuple(f"{kind}_{i}" for kind in OBJECT_KINDS for i in (0, 1))
@@ -35,9 +36,14 @@ CONTROL_TIMESTEP = 0.02
 """Seconds per control step (one row of a motion's command table)."""
 SETTLE_SPEED = 0.004
 """m/s (and rad/s x 0.02 m) below which every object on the table counts as at rest."""
-SETTLE_HOLD = 0.2
-"""Seconds the objects must stay below ``SETTLE_SPEED`` to count as settled."""
-SETTLE_MAX_TIME = 3.0
+SETTLE_HOLD = 0.3
+"""Seconds the objects must stay below ``SETTLE_SPEED`` to count as settled: longer than a
+ball rocking on the 1-degree ramp spends below it at a turning point (about 0.15 s)."""
+SETTLE_CHECK_STEPS = 2
+"""Control steps between two stillness checks while settling."""
+SETTLE_MAX_TIME = 5.0
+"""Seconds of settling after which the scene is read anyway (a small ball rocking back onto a
+pad after a blocked kick takes up to about 4.2 s)."""
 PLACE_CLEARANCE = 0.002
 """Metres above its resting height an object is placed, then dropped."""
 
@@ -100,11 +106,10 @@ class RecyclingWorld:
         self.body_ids = np.array([m.body(n).id for n in OBJECT_BODIES])
         self.qpos_adr = np.array([m.jnt_qposadr[m.body_jntadr[b]] for b in self.body_ids])
         self.dof_adr = np.array([m.jnt_dofadr[m.body_jntadr[b]] for b in self.body_ids])
-        self.half_heights = {n: float(m.geom_size[m.body_geomadr[m.body(n).id]][
-            0 if n.startswith(("large", "small")) else 2]) for n in OBJECT_BODIES}
         self.park_positions = {n: m.body(n).pos.copy() for n in OBJECT_BODIES}
-        self.weights = {n: float(m.body_subtreemass[m.body(n).id] * -m.opt.gravity[2])
-                        for n in OBJECT_BODIES}
+        self.nominal = NominalModel.read(m, OBJECT_BODIES)
+        self.variation = Variation.nominal(len(OBJECT_BODIES), m.nu)
+        self._read_objects()
         mujoco.mj_forward(m, self.data)
         self.slot_positions = {s: named.data.site_xpos[f"slot_{s}"].copy() for s in SLOTS}
         self.container = named.data.site_xpos["container"].copy()
@@ -133,6 +138,27 @@ class RecyclingWorld:
         self._speed_weights = np.array([1.0, 1.0, 1.0, 0.02, 0.02, 0.02])
         self._parked_mask = np.ones(len(OBJECT_BODIES), dtype=bool)
         self.reset()
+
+    # -- variation ---------------------------------------------------------------
+    def apply_variation(self, variation: Variation):
+        """Sets the model's object masses, frictions, sizes and actuator gains to
+        ``variation`` (factors on the compiled model; :meth:`Variation.nominal`
+        restores it).  Parked objects are held by their new weight."""
+        apply_variation(self.model, self.data, self.nominal, variation)
+        self.variation = variation
+        self._read_objects()
+        for name in OBJECT_BODIES:
+            if self.parked[name]:
+                self.data.xfrc_applied[self.model.body(name).id, 2] = self.weights[name]
+        self._jumped = True
+
+    def _read_objects(self):
+        """Sizes (resting half-heights) and weights of the objects, from the model."""
+        m = self.model
+        self.half_heights = {n: float(m.geom_size[g][0 if n.startswith(("large", "small")) else 2])
+                             for n, g in zip(OBJECT_BODIES, self.nominal.geoms)}
+        self.weights = {n: float(m.body_mass[b] * -m.opt.gravity[2])
+                        for n, b in zip(OBJECT_BODIES, self.nominal.bodies)}
 
     # -- state -------------------------------------------------------------------
     def reset(self):
@@ -257,18 +283,19 @@ class RecyclingWorld:
         """Holds the robot at home until objects on or above the table are at rest.
 
         At rest means every such object below ``SETTLE_SPEED`` at each check, every
-        5 control steps, for ``SETTLE_HOLD`` seconds running (a ball at the turning
-        point of a roll is still for an instant only).  Returns the seconds waited.
+        ``SETTLE_CHECK_STEPS`` control steps, for ``SETTLE_HOLD`` seconds running (a
+        ball at the turning point of a roll is still for an instant only).  Returns the
+        seconds waited.
         """
         self.data.ctrl[:] = self.home_ctrl
         min_steps = int(round(min_time / self.control_timestep))
         max_steps = int(round(max_time / self.control_timestep))
-        hold_checks = int(round(SETTLE_HOLD / (5 * self.control_timestep)))
+        hold_checks = int(round(SETTLE_HOLD / (SETTLE_CHECK_STEPS * self.control_timestep)))
         floor = self.table_top_z - 0.05
         still = 0
         for n in range(1, max_steps + 1):
             self.step(callback)
-            if n % 5:
+            if n % SETTLE_CHECK_STEPS:
                 continue
             still = still + 1 if self._objects_still(floor) else 0
             if still >= hold_checks and n >= min_steps:

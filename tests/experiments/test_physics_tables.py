@@ -22,19 +22,19 @@ from lor_sim.io import atomic_write_json
 from lor_sim.lor.known_task import METHODS
 
 
-def fake_model(rollouts: int, seed: int) -> dict:
+def fake_model(rollouts: int, seed: int, jitter=None, randomize: bool = False) -> dict:
     """estimate_model's fields, with the game's P standing in for the physics'."""
     P = transition_matrix()
-    return {**model_signature(rollouts, seed), "P": P.tolist(), "counts": (P * rollouts).round().astype(int).tolist(),
+    return {**model_signature(rollouts, seed, jitter, randomize), "P": P.tolist(), "counts": (P * rollouts).round().astype(int).tolist(),
             "agreement": {"pairs": 90, "mode_matches": 90, "success_rate": 1.0},
             "per_action_success": {a: 1.0 for a in ACTIONS}, "faults": np.zeros((6, 16), int).tolist(),
             "mismatches": []}
 
 
 def counting_estimator(calls: list):
-    def estimate(rollouts, seed, workers, progress, executor="local", ray_address=None):
-        calls.append((rollouts, seed))
-        return fake_model(rollouts, seed)
+    def estimate(rollouts, seed, workers, progress, jitter, randomize, executor="local", ray_address=None):
+        calls.append((rollouts, seed) if (jitter, randomize) == (0.006, False) else (rollouts, seed, jitter, randomize))
+        return fake_model(rollouts, seed, jitter, randomize)
 
     return estimate
 
@@ -56,6 +56,27 @@ def test_model_cache_reused_when_the_signature_matches_and_rebuilt_otherwise(tmp
     assert load_or_estimate_model(path, rollouts=2, seed=4, estimate=estimate, progress=False).rebuilt
     assert calls == [(1, 0), (1, 0), (2, 0), (2, 4)]
     assert json.loads(path.read_text())["rollouts"] == 2
+
+
+def test_a_randomised_or_jittered_model_never_reuses_another_worlds_cache(tmp_path):
+    path, calls = tmp_path / "model.json", []
+    estimate = counting_estimator(calls)
+    load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False)
+    randomised = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False, randomize=True)
+    jittered = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False, jitter=0.02)
+    assert randomised.rebuilt and jittered.rebuilt
+    assert calls == [(1, 0), (1, 0, 0.006, True), (1, 0, 0.02, False)]
+    assert randomised.signature["randomize"] and randomised.signature["variation_ranges"]["mass"] == 0.2
+    assert jittered.signature["jitter_m"] == 0.02 and not jittered.signature["randomize"]
+    assert not load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False,
+                                      jitter=0.02).rebuilt  # the file now holds the jittered world
+
+
+def test_default_model_paths_name_the_world():
+    from lor_sim.experiments.physics_model import default_model_path
+
+    assert default_model_path(20, 0).name == "model_K20_seed0.json"
+    assert default_model_path(20, 0, jitter=0.015, randomize=True).name == "model_K20_seed0_jitter15mm_randomized.json"
 
 
 def test_unobserved_pairs_become_self_loops():
@@ -94,6 +115,8 @@ def tiny_runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("physics")
     model_path = root / "model.json"
     atomic_write_json(model_path, fake_model(1, 0))
+    randomized = T.randomized_settings(tiny_settings(root, model_path, 1))
+    atomic_write_json(randomized.model_path, fake_model(1, 0, randomized.jitter, True))
     runs = {}
     for workers in (1, 2):
         settings = tiny_settings(root / f"w{workers}", model_path, workers)
@@ -135,6 +158,11 @@ def test_json_has_the_symbolic_shapes_plus_world(tiny_runs):
     assert all(set(a) >= {"agree", "overlap", "difference_ci95"} for row in t1["agreement"].values()
                for a in row.values())
     assert t1["physics_direct"]["seeds"] == 2 and t1["seeds"] == 20
+    randomized = t1["randomized"]
+    assert randomized["settings"]["randomize"] and randomized["settings"]["jitter_m"] == T.RANDOMIZED_JITTER
+    assert randomized["model"]["randomize"] and set(randomized["rows"]) == set(METHODS)
+    assert set(randomized["physics_direct"]["rows"]) == set(METHODS)
+    assert not t1["settings"]["physics"]["randomize"] and t1["settings"]["physics"]["jitter_m"] == 0.006
     for name, symbolic in (("table2", R.table2()[0]), ("table3", R.table3(n_steps=500)[0])):
         table = data[name]
         assert table["world"] == "physics" and set(symbolic) <= set(table)
@@ -150,6 +178,7 @@ def test_report_puts_paper_symbolic_and_physics_side_by_side(tiny_runs):
     settings, path, data = tiny_runs[1]
     text = Path(path).read_text()
     assert "| | paper | symbolic | physics model | physics direct |" in text
+    assert "randomised model | randomised direct |" in text and "Table 1 on the randomised robot" in text
     assert "optimal: paper | symbolic | physics" in text and "## Differences, and why" in text
     assert len(data["differences"]) >= 6
     for name in data["figures"]:
