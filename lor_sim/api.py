@@ -562,6 +562,7 @@ def export_minari(
     seed: int = 0,
     suboptimal_prob: float = 0.3,
     jitter: float | None = None,
+    randomize: bool = False,
     trajectories: bool = True,
     json: PathLike | None = None,
     progress: bool = True,
@@ -574,7 +575,7 @@ def export_minari(
 
     target = _writable(json)
     data = run_export(expert=expert, episodes=episodes, seed=seed, dataset_id=dataset_id, out=out, steps=steps,
-                      suboptimal_prob=suboptimal_prob, jitter=jitter, trajectories=trajectories,
+                      suboptimal_prob=suboptimal_prob, jitter=jitter, randomize=randomize, trajectories=trajectories,
                       progress=progress)
     text = (f"wrote {data['path']}: {data['episodes']} episodes, {data['total_steps']} steps "
             f"(MINARI_DATASETS_PATH={out}, minari.load_dataset({data['dataset_id']!r}))")
@@ -691,20 +692,22 @@ def perception_eval(
     resume: bool = False,
     executor: str = "local",
     ray_address: str | None = None,
+    randomize: bool = True,
     progress: bool = True,
 ) -> Report:
     """State and action recognition against the physics' ground truth over ``episodes``
     filmed episodes of ``steps`` primitives under randomised viewing (lights, camera moved
     by up to 2 cm / 2 degrees, colours, H.264, placement jitter, the arm held in front of
-    the objects in ``probes`` extra frames each): accuracies, confusion matrices (JSON and
-    ``out/perception_confusion.png``), worst cases as images in ``out/worst``
-    (:mod:`lor_sim.experiments.perception_eval`)."""
+    the objects in ``probes`` extra frames each) and, with ``randomize``, randomised
+    physics (object sizes within 5 %, masses, frictions, gains): accuracies, confusion
+    matrices (JSON and ``out/perception_confusion.png``), worst cases as images in
+    ``out/worst`` (:mod:`lor_sim.experiments.perception_eval`)."""
     from lor_sim.experiments.perception_eval import perception_eval as run_eval, summary_markdown
 
     target = _writable(json)
     summary = run_eval(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
                        workers=workers, out=str(out), json_path=None, resume=resume, progress=progress,
-                       executor=executor, ray_address=ray_address)
+                       executor=executor, ray_address=ray_address, randomize=randomize)
     text = summary_markdown(summary) + f"\nwrote {summary['confusion_png']}"
     return _finish(summary, text, target)
 

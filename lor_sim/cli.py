@@ -143,7 +143,8 @@ def _add_world(p: argparse.ArgumentParser, physics_only: str = "") -> None:
                         f"from its slot centre, at most {MAX_JITTER:g} (the slot radius) (default: {JITTER:g})")
     p.add_argument("--randomize", action="store_true",
                    help=f"{physics_only}every game draws its own object masses and frictions (+-20%%), sizes "
-                        "(+-5%%) and actuator gains (+-10%%)")
+                        "(+-5%%) and actuator gains (+-10%%); the scene's lights, camera poses (+-2 cm, +-2 deg) "
+                        "and object colours are drawn once")
 
 
 def _add_executor(p: argparse.ArgumentParser) -> None:
@@ -237,6 +238,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="frames per second the episodes are filmed at (record-demo films at 25)")
     p.add_argument("--probes", type=non_negative_int, default=3,
                    help="frames per episode with the arm held partly in front of the objects")
+    p.add_argument("--nominal-physics", dest="randomize", action="store_false",
+                   help="every game with the nominal masses, frictions, sizes and gains (default: randomised, as "
+                        "--randomize draws them)")
     p.add_argument("--workers", type=positive_int, default=1, help="worker processes")
     p.add_argument("--out", metavar="DIR", default="renders/perception",
                    help="folder for the confusion PNG, the worst cases and the checkpoint")
@@ -408,9 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seed of the episodes' resets and of the expert's choices")
     p.add_argument("--suboptimal-prob", type=probability, default=DEFAULT_SUBOPTIMAL_PROB,
                    help="(suboptimal expert) probability of a uniformly random non-optimal action")
-    p.add_argument("--jitter", type=non_negative_float, default=None, metavar="M",
-                   help="placement jitter of the objects in metres, stored in the dataset's env spec "
-                        "(default: the env's, 0.006)")
+    _add_world(p, "stored in the dataset's env spec: ")
     p.add_argument("--dataset-id", required=True, metavar="ID",
                    help="a new Minari dataset id, (namespace/)name-vN, e.g. lor_sim/recycling-optimal-v0")
     p.add_argument("--out", metavar="DIR", required=True,

@@ -23,7 +23,10 @@ Arrays (``T`` control steps):
   per randomised game; each is set at a jump), and its factors ``variation_mass``,
   ``variation_friction``, ``variation_size`` ``[V, objects]`` and
   ``variation_actuator_gain`` ``[V, actuators]``; replay applies each before its step,
-  so a randomised episode replays bit for bit.
+  so a randomised episode replays bit for bit;
+* ``viewing`` (optional, a JSON string) -- the scene's viewing conditions
+  (:class:`lor_sim.sim.appearance.ViewingConditions`: lights, camera poses, object
+  colours) when they are not the nominal ones; replay renders its video in them.
 
 Metadata (scalars and strings, stored as 0-d arrays): ``format`` (``lor-trajectory``),
 ``version``, ``model_sha256`` (hash of the compiled model's XML), ``mujoco_version``,
@@ -34,6 +37,7 @@ Loading checks every field and raises :class:`TrajectoryError` naming the file a
 
 from __future__ import annotations
 
+import json
 import os
 import zipfile
 from dataclasses import dataclass, field
@@ -77,6 +81,8 @@ class Recording:
     jumps: list[int] = field(default_factory=list)
     variations: list[tuple[int, dict]] = field(default_factory=list)
     """``(control step, Variation.to_dict())`` from which each variation is in force."""
+    viewing: dict | None = None
+    """The scene's ``ViewingConditions.to_dict()``; ``None`` for the nominal look."""
     _pending_reward: float = 0.0
 
     @property
@@ -127,6 +133,7 @@ class Recording:
             "primitive_game": np.array(self.primitive_game, dtype=np.int64),
             "jumps": np.array(self.jumps, dtype=np.int64),
             **self._variation_arrays(),
+            **({} if self.viewing is None else {"viewing": np.array(json.dumps(self.viewing))}),
         }
 
     def _variation_arrays(self) -> dict[str, np.ndarray]:
@@ -167,6 +174,8 @@ class Trajectory:
     jumps: np.ndarray
     variations: tuple[tuple[int, dict], ...] = ()
     """``(control step, factors by field)``, as :attr:`Recording.variations`."""
+    viewing: dict | None = None
+    """The recorded viewing conditions (parsed JSON), or ``None`` for the nominal look."""
 
     @property
     def n_primitives(self) -> int:
@@ -230,6 +239,7 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
                 meta[key] = _meta_value(value, kind, key, fail)
             data = {k: archive[k] for k in ("observations", "actions", "rewards", "jumps") + _INT_ARRAYS}
             variation_arrays = {n: archive[n] for n in _VARIATION_ARRAYS if n in names}
+            viewing = archive["viewing"] if "viewing" in names else None
         except (ValueError, zipfile.BadZipFile, EOFError, OSError) as err:
             raise fail(f"corrupt field ({err})") from None
     if meta["format"] != FORMAT:
@@ -267,7 +277,16 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
             bad = int(np.argmax((arr < 0) | (arr >= limit)))
             raise fail(f"primitive {bad}: field {name!r} = {arr[bad]} is outside 0..{limit - 1}")
     variations = _variations(variation_arrays, fail, len(acts)) if meta["version"] >= 2 else ()
-    return Trajectory(str(path), meta, **data, variations=variations)
+    if viewing is not None:
+        if viewing.shape != () or not np.issubdtype(viewing.dtype, np.str_):
+            raise fail("field 'viewing' must be a JSON string")
+        try:
+            viewing = json.loads(viewing.item())
+        except ValueError as err:
+            raise fail(f"field 'viewing' is not JSON ({err})") from None
+        if not isinstance(viewing, dict):
+            raise fail("field 'viewing' must be a JSON object")
+    return Trajectory(str(path), meta, **data, variations=variations, viewing=viewing)
 
 
 _VARIATION_ARRAYS = ("variation_start",) + tuple(f"variation_{n}" for n in VARIATION_FIELDS)

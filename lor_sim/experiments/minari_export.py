@@ -143,13 +143,16 @@ def play_episode(env, policy_cdf: np.ndarray, seed: int, episode: int, trajector
 
 def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0, dataset_id: str,
                   out: str | Path, steps: int = DEFAULT_STEPS, suboptimal_prob: float | None = None,
-                  jitter: float | None = None, trajectories: bool = True, progress: bool = True) -> dict:
+                  jitter: float | None = None, randomize: bool = False, trajectories: bool = True,
+                  progress: bool = True) -> dict:
     """Write ``episodes`` expert episodes of ``steps`` primitives on the robot as the Minari
     dataset ``dataset_id`` under ``out`` (module docstring); returns the JSON-ready summary
     ``{"dataset_id", "path", "env_id", "episodes", "steps", "total_steps", "expert", "seed",
     "observation_space", "action_space", "trajectories", "faults", "mean_return",
-    "minari_version"}``.  ``jitter`` (metres, default the env's) is passed to the env and
-    so stored in the dataset's env spec: ``recover_environment()`` rebuilds the same world."""
+    "minari_version"}``.  ``jitter`` (metres, default the env's) and ``randomize`` (every
+    game its own masses, frictions, sizes and gains; the trajectories hold them) are passed
+    to the env and so stored in the dataset's env spec: ``recover_environment()`` rebuilds
+    the same world."""
     from lor_sim.lor.experts import DEFAULT_SUBOPTIMAL_PROB, check_expert
 
     try:
@@ -159,8 +162,13 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
     for name, value in (("episodes", episodes), ("steps", steps)):
         if type(value) is not int or value < 1:
             raise MinariExportError(f"{name} must be a positive integer, got {value!r}")
-    if jitter is not None and not (isinstance(jitter, (int, float)) and 0.0 <= float(jitter) < float("inf")):
-        raise MinariExportError(f"jitter must be a finite number of metres >= 0, got {jitter!r}")
+    if jitter is not None:
+        from lor_sim.sim.grounding import check_jitter
+
+        try:
+            jitter = check_jitter(jitter)
+        except (TypeError, ValueError) as err:
+            raise MinariExportError(str(err)) from None
     if suboptimal_prob is not None and not 0.0 <= float(suboptimal_prob) <= 1.0:
         raise MinariExportError(f"suboptimal_prob must be a probability in [0, 1], got {suboptimal_prob!r}")
     minari = import_minari()
@@ -178,6 +186,8 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
     try:
         with _datasets_root(staging):
             env_kwargs = {} if jitter is None else {"jitter": float(jitter)}
+            if randomize:
+                env_kwargs["randomize"] = True
             summary = _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob, env_kwargs,
                                trajectories, progress, staging / dataset_id)
         _move_into_place(staging, out, dataset_id)

@@ -4,7 +4,10 @@ Every *episode* is one unit of :func:`lor_sim.experiments.runner.run_units` (key
 ``episode/<i>``, seeded from the key only), so the evaluation has ``--workers``,
 checkpoints, ``--resume`` and a progress bar, and runs on any executor of the runner:
 
-1. a fresh scene (placement jitter drawn per episode), viewing conditions drawn from
+1. a fresh scene (placement jitter drawn per episode; with ``randomize``, the default, every
+   game with its own masses, frictions, sizes within 5 % and gains, as
+   ``--randomize`` gives them -- the watcher is told only the nominal sizes), viewing
+   conditions drawn from
    :func:`lor_sim.sim.appearance.sample_conditions` (lights moved, dimmed, brightened and
    tinted; the camera moved by up to 2 cm and turned by up to 2 degrees per axis; object
    colours varied) and an x264 quality drawn from ``crf``;
@@ -65,6 +68,7 @@ class EvalSettings:
     suboptimal_prob: float = 0.5
     probes: int = 3
     worst_cases: int = 12
+    randomize: bool = True
 
     def __post_init__(self):
         for name in ("episodes", "steps", "width", "height"):
@@ -117,10 +121,12 @@ def episode_unit(settings_dict: dict, out_dir: str | None, key: str) -> dict:
     scene_ss, policy_ss, look_ss, probe_ss = np.random.SeedSequence([settings.seed, episode, 7]).spawn(4)
     look = np.random.default_rng(look_ss)
     jitter = float(look.uniform(*settings.jitter))
-    scene = RecyclingScene(seed=np.random.default_rng(scene_ss), jitter=jitter)
+    scene = RecyclingScene(seed=np.random.default_rng(scene_ss), jitter=jitter, randomize=settings.randomize,
+                           appearance=None)  # the viewing conditions are this evaluation's own, below
     model = scene.physics.model.ptr
-    calibration = camera_calibration(scene.physics, settings.camera, settings.width, settings.height)
-    table = table_description(scene.physics)
+    nominal = RecyclingScene(seed=0).physics  # what the watcher is told: the nominal camera and table
+    calibration = camera_calibration(nominal, settings.camera, settings.width, settings.height)
+    table = table_description(nominal)
     conditions = sample_conditions(model, look)
     crf = int(look.integers(settings.crf[0], settings.crf[1] + 1))
     policy = expert_policy("suboptimal", suboptimal_prob=settings.suboptimal_prob)
@@ -356,14 +362,15 @@ def summary_markdown(summary: dict) -> str:
 def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 0, camera: str = "front",
                     fps: float = EVAL_FPS, probes: int = 3, workers: int = 1, out: str = "renders/perception",
                     json_path: str | None = None, resume: bool = False, progress: bool = True,
-                    executor: str = "local", ray_address: str | None = None) -> dict:
+                    executor: str = "local", ray_address: str | None = None, randomize: bool = True) -> dict:
     """``lor-sim perception-eval``: the summary of :func:`summarise`, plus the files written."""
     from lor_sim.experiments.runner import run_units
     from lor_sim.io import atomic_write_json, check_writable
 
     from lor_sim.experiments import executors
 
-    settings = EvalSettings(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes)
+    settings = EvalSettings(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
+                            randomize=randomize)
     check_camera(camera)
     executors.start(executor, workers, ray_address)
     json_file = check_writable(json_path) if json_path else None

@@ -2,9 +2,10 @@
 
 The physics tables (:mod:`lor_sim.experiments.physics_tables`) learn from the
 demonstrations as the physics abstraction reads them (ground truth).  With the camera,
-each of those demonstrations is played again on the robot from the same seeds -- the same
-primitives, the same outcomes -- filmed by the scene camera at ``perception_fps`` frames
-per second, and watched (:mod:`lor_sim.perception.watch`); the methods then learn from the
+each of those demonstrations is played again on the robot from the same seeds, in the same
+world (jitter, randomisation) -- the same primitives, the same outcomes -- filmed by the
+scene camera (with a randomised world, in the scene's own viewing conditions) at
+``perception_fps`` frames per second, and watched (:mod:`lor_sim.perception.watch`); the methods then learn from the
 watched demonstration (transitions, unknown steps left out, cut after its last visit to
 the empty table, rewards ``r(x)`` of the known task where Method 4.1.4 needs them).
 
@@ -30,6 +31,7 @@ from lor_sim.experiments.physics_tables import (
     EXPERTS,
     GAMMA,
     PhysicsSettings,
+    _new_scene,
     _run_stage,
     run_model_table1,
     table2_physics,
@@ -51,18 +53,17 @@ def _watch_unit(params: tuple, key: str) -> dict:
     from lor_sim.lor.experts import expert_policy
     from lor_sim.perception.video import read_frames
     from lor_sim.perception.watch import watch_frames
-    from lor_sim.sim import RecyclingScene
 
-    seed, demo_steps, table_demo_steps, fps, camera = params
+    seed, demo_steps, table_demo_steps, fps, camera, world = params
     parts = key.split("/")[1:]
     if parts[0] == "pool":
         expert, run = parts[1], int(parts[2])
         scene_ss, policy_ss = np.random.SeedSequence([seed, run, DEMO_STREAM]).spawn(2)
-        scene, rng, steps = RecyclingScene(seed=scene_ss), np.random.default_rng(policy_ss), demo_steps
+        scene, rng, steps = _new_scene(scene_ss, world), np.random.default_rng(policy_ss), demo_steps
     else:
         expert = parts[1]
         demo_seed = seed + TABLE_DEMO_SEED[expert]
-        scene = RecyclingScene(seed=np.random.SeedSequence([demo_seed, 0]))
+        scene = _new_scene(np.random.SeedSequence([demo_seed, 0]), world)
         rng, steps = np.random.default_rng([demo_seed, 1]), table_demo_steps
     calibration, table = scene_view(camera, 640, 480)
     with tempfile.TemporaryDirectory() as folder:
@@ -89,15 +90,14 @@ def _counts(records: list[dict]) -> dict:
 
 def camera_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: bool = True) -> dict[str, dict]:
     """Watched demonstrations keyed ``pool/<expert>/<i>`` (``i < camera_pool``) and ``table/<expert>``."""
-    from lor_sim.sim.world import asset_hash
-
     keys = []
     if pool:
         keys += [f"camera/pool/{e}/{i}" for e in EXPERTS for i in range(settings.camera_pool)]
     if tables:
         keys += [f"camera/table/{e}" for e in EXPERTS]
-    params = (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.perception_fps, settings.camera)
-    signature = {"stage": "camera-demonstrations", "params": list(params), "model_hash": asset_hash()}
+    params = (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.perception_fps, settings.camera,
+              settings.world)
+    signature = {"stage": "camera-demonstrations", "params": list(params[:5]), **settings.world_signature()}
     done = _run_stage(settings, keys, partial(_watch_unit, params), "camera", signature, "filming and watching")
     return {k.split("/", 1)[1]: v for k, v in done.items()}
 

@@ -185,7 +185,8 @@ class TrajectoryRecorder:
     the sweeper's mocap position -- and marks steps that follow a direct state change
     (objects placed or parked), which replay must restore rather than integrate.  At
     the first step, and at every jump where the game's physical variation changed (a
-    randomised game began), it stores the variation, which replay applies first.
+    randomised game began), it stores the variation, which replay applies first; the
+    scene's viewing conditions, when not nominal, go with the recording for replay's video.
     """
 
     def __init__(self, scene, seed: int, expert: str = "", phase: str = "demonstration"):
@@ -201,6 +202,7 @@ class TrajectoryRecorder:
             seed=int(seed),
             expert=expert,
             phase=phase,
+            viewing=None if scene.viewing == type(scene.viewing)() else scene.viewing.to_dict(),
         )
         self.jumps: list[int] = []
         self._label_before: str | None = None

@@ -62,6 +62,13 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
             raise TrajectoryError(f"{path}: variation at step {step}: {err}") from None
     if variations and not set(variations) <= jumps | {0}:
         raise TrajectoryError(f"{path}: field 'variation_start' names steps that are not jumps")
+    if trajectory.viewing is not None:
+        from lor_sim.sim.appearance import ViewingConditions
+
+        try:
+            scene.set_viewing(ViewingConditions.from_dict(trajectory.viewing, f"{path}: field 'viewing'"))
+        except ValueError as err:
+            raise TrajectoryError(str(err)) from None
     end_of = {int(e): k for k, e in enumerate(trajectory.primitive_end)}
     film = _film(scene, trajectory, video, width, height, camera)
     max_error, diverged, states = 0.0, None, []

@@ -15,10 +15,18 @@ paper's game and of its transition model ``P[a, (0, 0), :]``.
 With ``randomize=True`` every game (every ``arrange`` and every restart) also draws
 a :class:`~lor_sim.sim.randomization.Variation` -- each object's mass, friction and
 size, the actuators' gains -- from the same Generator, before the placement jitter,
-and applies it to the model; ``variation`` is the one in force.
+and applies it to the model; ``variation`` is the one in force.  The visual part of
+the randomisation -- :class:`~lor_sim.sim.appearance.ViewingConditions`: lights moved,
+dimmed and tinted, every camera moved by up to 2 cm / 2 degrees, object colours varied --
+is drawn once per scene, first, from the same Generator (``appearance``: its ranges;
+``None`` keeps the nominal look): a camera and its lights stay where they are over a
+recording while every game brings its own physics.  ``viewing`` is the one in force; it
+changes what is rendered, never the motion.
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import mujoco
 import numpy as np
@@ -26,6 +34,8 @@ import numpy as np
 from lor_sim.game.labels import ACTIONS, EMPTY_TABLE, STATES, slots_of
 from lor_sim.game.rules import NON_EMPTY_STATES
 from lor_sim.sim.abstraction import AbstractionError, TableGeometry, abstract_state
+from lor_sim.sim.appearance import AppearanceRanges, Saved, ViewingConditions, apply_conditions, \
+    restore_conditions, sample_conditions
 from lor_sim.sim.faults import PhysicsFault, UnreadableState
 from lor_sim.sim.primitives import TOUCH_THRESHOLD
 from lor_sim.sim.randomization import DEFAULT_RANGES, Variation, VariationRanges, sample_variation
@@ -58,14 +68,24 @@ RESTART_TRIES = 10
 far off the slot centres (a large jitter) can leave objects in no slot."""
 
 
+DEFAULT_APPEARANCE = AppearanceRanges()
+"""The viewing conditions' ranges of a randomised scene."""
+
+
 def world_signature(jitter: float = JITTER, randomize: bool = False,
-                    ranges: VariationRanges = DEFAULT_RANGES) -> dict:
+                    ranges: VariationRanges = DEFAULT_RANGES,
+                    appearance: AppearanceRanges | None = DEFAULT_APPEARANCE) -> dict:
     """What a physics result depends on besides its own settings: the scene's asset
-    hash, the placement jitter, the randomisation (its ranges, when on) and the slots'
-    capture radius the states are read with.  Part of every cache and checkpoint
+    hash, the placement jitter, the randomisation (its ranges, when on, the physical and
+    the visual: the viewing conditions are drawn from the same Generator first) and the
+    slots' capture radius the states are read with.  Part of every cache and checkpoint
     signature, so a randomised or jittered run never reuses a nominal one's results."""
+    visual = None
+    if randomize and appearance is not None:
+        visual = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(appearance).items()}
     return {"model_hash": asset_hash(), "jitter_m": float(jitter), "randomize": bool(randomize),
-            "variation_ranges": ranges.describe() if randomize else None, "slot_radius_m": MAX_JITTER}
+            "variation_ranges": ranges.describe() if randomize else None, "appearance_ranges": visual,
+            "slot_radius_m": MAX_JITTER}
 
 
 def _generator(seed) -> np.random.Generator:
@@ -83,7 +103,8 @@ class RecyclingScene:
       jitter: half-width in metres of each placed object's uniform x/y offset, at
         most the slot radius (:func:`check_jitter`).
       randomize: draw a physical :class:`~lor_sim.sim.randomization.Variation`
-        for every game (module docstring), within ``ranges``.
+        for every game (module docstring), within ``ranges``, and the scene's
+        viewing conditions within ``appearance`` (``None``: the nominal look).
 
     Attributes:
       physics: the ``dm_control.mujoco.Physics``.
@@ -92,7 +113,8 @@ class RecyclingScene:
     """
 
     def __init__(self, seed=0, jitter: float = JITTER, randomize: bool = False,
-                 ranges: VariationRanges = DEFAULT_RANGES):
+                 ranges: VariationRanges = DEFAULT_RANGES,
+                 appearance: AppearanceRanges | None = DEFAULT_APPEARANCE):
         self.world = RecyclingWorld()
         self.physics = self.world.physics
         self.control_timestep = self.world.control_timestep
@@ -101,9 +123,14 @@ class RecyclingScene:
         self.jitter = check_jitter(jitter)
         if not isinstance(ranges, VariationRanges):
             raise TypeError(f"ranges must be a VariationRanges, got {type(ranges).__name__}")
-        self.randomize, self.ranges = bool(randomize), ranges
+        if appearance is not None and not isinstance(appearance, AppearanceRanges):
+            raise TypeError(f"appearance must be an AppearanceRanges or None, got {type(appearance).__name__}")
+        self.randomize, self.ranges, self.appearance = bool(randomize), ranges, appearance
         self.rng = _generator(seed)
         self.label: str | None = None
+        self._viewing, self._viewing_saved = ViewingConditions(), None
+        if self.randomize and appearance is not None:
+            self.set_viewing(sample_conditions(self.world.model, self.rng, appearance))
         self.restart()
 
     # -- seeding and state -------------------------------------------------------
@@ -130,6 +157,23 @@ class RecyclingScene:
     def variation(self) -> Variation:
         """The physical parameters of the game in progress (nominal unless ``randomize``)."""
         return self.world.variation
+
+    @property
+    def viewing(self) -> ViewingConditions:
+        """The viewing conditions the scene is rendered in (nominal unless ``randomize``)."""
+        return self._viewing
+
+    def set_viewing(self, conditions: ViewingConditions):
+        """Renders the scene in ``conditions`` from now on (the previous ones undone first;
+        ``ViewingConditions()`` is the nominal look).  The physics is not touched."""
+        if not isinstance(conditions, ViewingConditions):
+            raise TypeError(f"conditions must be ViewingConditions, got {type(conditions).__name__}")
+        model, data = self.world.model, self.world.data
+        if self._viewing_saved is not None:
+            restore_conditions(model, self._viewing_saved, data)
+            self._viewing, self._viewing_saved = ViewingConditions(), None
+        self._viewing_saved = apply_conditions(model, conditions, data)
+        self._viewing = conditions
 
     def set_variation(self, variation: Variation):
         """Applies ``variation`` to the model and re-reads the objects' sizes (for replay)."""

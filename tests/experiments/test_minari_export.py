@@ -177,4 +177,23 @@ def test_jitter_is_stored_in_the_env_spec_and_recovered(tmp_path, monkeypatch, c
     assert env.spec.kwargs == {"jitter": 0.004} and env.unwrapped.jitter == 0.004
     env.close()
     assert main(["export-minari", "--jitter", "nan", "--dataset-id", "k-v0", "--out", str(out)]) == 2
-    assert "non-negative" in error_line(capsys)
+    assert "jitter must be between 0 and 0.04" in error_line(capsys)
+    assert main(["export-minari", "--jitter", "0.05", "--dataset-id", "k-v0", "--out", str(out)]) == 2
+    assert "slot radius" in error_line(capsys)
+
+
+@needs_minari
+def test_randomize_is_stored_in_the_env_spec_and_the_trajectories_hold_each_games_physics(tmp_path, monkeypatch):
+    from lor_sim.recording import load_trajectory
+
+    out = tmp_path / "datasets"
+    assert main(["export-minari", "--episodes", "1", "--steps", "6", "--randomize", "--dataset-id", "r-v0",
+                 "--out", str(out), "--no-progress"]) == 0
+    dataset = load(out, monkeypatch, "r-v0")
+    env = dataset.recover_environment()
+    assert env.spec.kwargs == {"randomize": True} and env.unwrapped.randomize
+    env.close()
+    episode = next(dataset.iterate_episodes())
+    path = out / "r-v0" / episode.infos["trajectory"][0].decode()
+    trajectory = load_trajectory(path)
+    assert trajectory.variations and trajectory.viewing is not None

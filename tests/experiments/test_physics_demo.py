@@ -123,6 +123,51 @@ def test_a_randomised_jittered_recording_replays_bit_for_bit(tmp_path):
     assert result.diverged_at is None and result.max_state_error == 0.0
     data = json.loads(demo.read_text())
     assert data["jitter_m"] == 0.02 and data["randomize"] is True
+    assert loaded.viewing is not None and loaded.viewing["cameras"]  # the scene's look goes with it
+
+
+def test_replay_films_a_randomised_recording_in_its_own_viewing_conditions(tmp_path):
+    """The recorded viewing conditions (lights, the camera moved) are the ones replay renders in:
+    its first frame is the recording scene's, not the nominal scene's."""
+    from lor_sim.experiments.replay import replay
+    from lor_sim.recording import load_trajectory
+    from lor_sim.render.camera import OffscreenRenderer
+    from lor_sim.sim import RecyclingScene
+    from lor_sim.sim.appearance import ViewingConditions
+
+    trajectory = tmp_path / "t.npz"
+    assert main(["record-demo", "--world", "physics", "--seed", "4", "--steps", "1", "--randomize",
+                 "--out", str(tmp_path / "d.json"), "--trajectory", str(trajectory), "--no-progress"]) == 0
+    viewing = ViewingConditions.from_dict(load_trajectory(trajectory).viewing)
+    video = tmp_path / "replay.mp4"
+    replay(trajectory, video=video)
+    first = next(iter(iio.imiter(video))).astype(float)
+    scene = RecyclingScene(seed=0)
+    scene.set_state(load_trajectory(trajectory).observations[0])
+    frames = {}
+    for name, look in (("recorded", viewing), ("nominal", ViewingConditions())):
+        scene.set_viewing(look)
+        with OffscreenRenderer(scene.physics, 640, 480, camera="front") as renderer:
+            frames[name] = renderer.render(scene.physics).astype(float)
+    error = {k: float(np.mean(np.abs(f - first))) for k, f in frames.items()}
+    assert error["recorded"] < 0.5 * error["nominal"], error
+
+
+def test_a_malformed_viewing_field_is_named(tmp_path):
+    from lor_sim.experiments.replay import replay
+    from lor_sim.recording import TrajectoryError
+
+    trajectory = tmp_path / "t.npz"
+    assert main(["record-demo", "--world", "physics", "--seed", "4", "--steps", "1", "--randomize",
+                 "--out", str(tmp_path / "d.json"), "--trajectory", str(trajectory), "--no-progress"]) == 0
+    with np.load(trajectory, allow_pickle=False) as data:
+        arrays = dict(data)
+    for bad, says in (('{"format": "lor-viewing-conditions", "lights": [{"name": "no_such_light"}]}', "no_such_light"),
+                      ("[1, 2", "not JSON")):
+        broken = tmp_path / "broken.npz"
+        np.savez(broken, **{**arrays, "viewing": np.array(bad)})
+        with pytest.raises(TrajectoryError, match=says):
+            replay(broken)
 
 
 def test_replay_reports_where_it_diverges(tmp_path):

@@ -102,3 +102,36 @@ def test_same_seed_same_variations_and_nominal_without_randomize():
     plain = RecyclingScene(seed=5)
     plain.arrange("(c, b)")
     assert plain.variation.is_nominal
+
+
+def test_a_randomised_scene_draws_its_viewing_conditions_once_and_they_never_move_anything():
+    """``randomize`` also varies the look (lights, cameras within 2 cm / 2 degrees, colours), drawn
+    once per scene from its Generator: the same seed gives the same look, every game keeps it,
+    and rendering conditions change no motion."""
+    from lor_sim.sim.appearance import ViewingConditions
+    from lor_sim.sim.grounding import world_signature
+
+    a, b = RecyclingScene(seed=8, randomize=True), RecyclingScene(seed=8, randomize=True)
+    assert a.viewing == b.viewing != ViewingConditions()
+    front = a.viewing.camera("front")
+    assert max(map(abs, front.offset)) <= 0.02 and max(map(abs, front.turn_deg)) <= 2.0
+    look = a.viewing
+    a.arrange("(b, c)")
+    assert a.execute("KL") == "(0, c)" and a.viewing == look  # a new game, the same look
+    assert RecyclingScene(seed=8).viewing == ViewingConditions()
+    assert RecyclingScene(seed=8, randomize=True, appearance=None).viewing == ViewingConditions()
+    cam = mujoco.mj_name2id(a.world.model, mujoco.mjtObj.mjOBJ_CAMERA, "front")
+    moved = a.world.model.cam_pos[cam].copy()
+    a.set_viewing(ViewingConditions())  # undone exactly
+    np.testing.assert_array_equal(a.world.model.cam_pos[cam], RecyclingScene(seed=0).world.model.cam_pos[cam])
+    a.set_viewing(look)
+    np.testing.assert_array_equal(a.world.model.cam_pos[cam], moved)
+    # the look takes part in the signature: a randomised cache from before it is not reused
+    assert world_signature(0.01, True)["appearance_ranges"] and world_signature(0.01, False)["appearance_ranges"] is None
+    # the same physics under any look
+    c, d = RecyclingScene(seed=3, randomize=True, appearance=None), RecyclingScene(seed=3, randomize=True, appearance=None)
+    d.set_viewing(look)
+    for scene in (c, d):
+        scene.arrange("(B, b)")
+        scene.execute("KR")
+    np.testing.assert_array_equal(c.get_state(), d.get_state())
