@@ -12,24 +12,12 @@ inside its crest, and the fingers (the kick's contact face) are 60 mm wide in x.
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
 
 from lor_sim.game.labels import ACTIONS, STATES
 from lor_sim.game.rules import outcome
-
-
-def _place(scene, objects):
-    """Places ``{body: (slot, (dx, dy))}`` at exact offsets, settles, reads the label."""
-    world = scene.world
-    world.reset()
-    for body, (slot, offset) in objects.items():
-        world.place(body, slot, np.asarray(offset, dtype=float))
-    mujoco.mj_forward(world.model, world.data)
-    world.settle(min_time=0.3)
-    scene.label = scene.abstract_state()
-    return scene.label
+from tests.sim.placing import place as _place
 
 
 def _offset_from_slot(scene, body, slot):

@@ -11,31 +11,19 @@
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
 
 from lor_sim.game.labels import ACTIONS, STATES, slots_of
 from lor_sim.game.rules import NON_EMPTY_STATES, outcome
 from lor_sim.sim.grounding import BODY_PREFIX
+from tests.sim.placing import place as _place
 
 STILL_MM = 4.0
 """How far a wrong action may move an object it does not act on (mm).  The largest measured is a
 grasp closing on a large ball that rests against the lower edge of the right arm's felt strip: the
 fingers lift it off that edge and it rolls 3.7 mm towards the slot centre."""
 BODY_PREFIX_INV = {v: k for k, v in BODY_PREFIX.items()}
-
-
-def _place(scene, objects):
-    """``{body: (slot, (dx, dy))}`` placed at those offsets, settled, read."""
-    world = scene.world
-    world.reset()
-    for body, (slot, offset) in objects.items():
-        world.place(body, slot, np.asarray(offset, dtype=float))
-    mujoco.mj_forward(world.model, world.data)
-    world.settle(min_time=0.3)
-    scene.label = scene.abstract_state()
-    return scene.label
 
 
 def _offset(scene, body, slot):
