@@ -11,6 +11,7 @@ try:
 except Exception:  # no GL library here: physics still works, rendering will say why
     pass
 
+from lor_sim.sim.appearance import AppearanceRanges, ViewingConditions  # noqa: E402
 from lor_sim.sim.env import ENV_ID, RecyclingPhysicsEnv, register  # noqa: E402
 from lor_sim.sim.faults import PhysicsFault, UnreadableState  # noqa: E402
 from lor_sim.sim.grounding import JITTER, MAX_JITTER, RecyclingScene, check_jitter  # noqa: E402
@@ -20,6 +21,7 @@ from lor_sim.sim.world import CONTROL_TIMESTEP, RecyclingWorld, asset_hash  # no
 register()
 
 __all__ = [
+    "AppearanceRanges",
     "CONTROL_TIMESTEP",
     "ENV_ID",
     "JITTER",
@@ -31,6 +33,7 @@ __all__ = [
     "UnreadableState",
     "Variation",
     "VariationRanges",
+    "ViewingConditions",
     "asset_hash",
     "check_jitter",
     "register",
