@@ -296,6 +296,7 @@ def reproduce(
     probes: bool = True,
     jitter: float | None = None,
     randomize: bool = False,
+    randomized_table1: bool = True,
 ) -> Report:
     """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report; or
     ``table3-sweep``, Table 3 as a distribution over demonstration ``lengths`` x
@@ -307,7 +308,9 @@ def reproduce(
     robot, the physics-estimated model cached at ``model``, direct learning on the
     robot with ``physics_seeds`` runs per cell, over ``workers`` processes, resumable),
     with objects placed within ``jitter`` metres of the slot centres (default 0.006)
-    and, with ``randomize``, per-game physical parameters.  ``out`` is the folder of
+    and, with ``randomize``, per-game physical parameters; ``all`` on the nominal robot
+    also runs Table 1 on the randomised one (``randomized_table1``, about half the run's
+    time).  ``out`` is the folder of
     figures and reports (default ``renders/figures``, ``renders/report`` or
     ``renders/physics``).  ``executor="ray"`` runs the physics units on Ray
     (``ray_address``: ``None`` starts a local instance of ``workers`` CPUs, ``"auto"`` or
@@ -337,7 +340,8 @@ def reproduce(
             workers=workers, out_dir=Path(out) if out else Path("renders/physics"),
             model_path=Path(model) if model else None, resume=resume, progress=progress,
             executor=executor, ray_address=ray_address, jitter=jitter, randomize=randomize,
-            perception=perception, camera_pool=camera_pool, perception_fps=perception_fps)
+            perception=perception, camera_pool=camera_pool, perception_fps=perception_fps,
+            randomized_table1=randomized_table1)
         target = _writable(json)
         data, text = reproduce_physics(what, settings)
         return _finish(data, text, target)

@@ -321,6 +321,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="(--perception camera) Table 1 demonstrations per expert filmed and watched")
     p.add_argument("--perception-fps", type=positive_float, default=4.0,
                    help="(--perception camera) frames per second the demonstrations are filmed at")
+    p.add_argument("--no-randomized-table1", dest="randomized_table1", action="store_false",
+                   help="(physics, all) leave out Table 1 on the randomised robot beside the nominal one (about "
+                        "half the run's time)")
     p.add_argument("--lengths", type=positive_int, nargs="+", default=list(api.SWEEP_LENGTHS),
                    help="(table3-sweep) demonstration lengths")
     p.add_argument("--alphas", type=positive_float, nargs="+", default=list(api.SWEEP_ALPHAS),

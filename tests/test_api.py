@@ -146,3 +146,16 @@ def test_the_api_defaults_of_compare_and_the_sweep_are_the_experiments():
     assert api.COMPARE_EXPERTS == C.DEFAULT_EXPERTS and api.COMPARE_METHODS == C.DEFAULT_METHODS
     assert (api.SWEEP_LENGTHS, api.SWEEP_ALPHAS, api.SWEEP_CHAIN_STEPS) == (
         T3.DEFAULT_LENGTHS, T3.DEFAULT_ALPHAS, T3.DEFAULT_CHAIN_STEPS)
+
+
+def test_the_physics_report_can_leave_out_the_randomised_table1(monkeypatch):
+    """``--no-randomized-table1`` reaches the physics settings (the report then runs the nominal
+    robot only); by default the randomised Table 1 is part of ``reproduce all --world physics``."""
+    import lor_sim.experiments.physics_tables as T
+    from lor_sim.cli import main
+
+    seen = []
+    monkeypatch.setattr(T, "reproduce_physics", lambda what, settings: (seen.append(settings) or {}, "ok"))
+    assert main(["reproduce", "all", "--world", "physics", "--no-randomized-table1", "--no-progress"]) == 0
+    assert main(["reproduce", "all", "--world", "physics", "--no-progress"]) == 0
+    assert [s.randomized_table1 for s in seen] == [False, True]
