@@ -1,7 +1,5 @@
 """The perception commands' bad input: one ``error:`` line, exit status 2, nothing written."""
 
-import pytest
-
 from lor_sim.cli import main
 
 

@@ -34,8 +34,8 @@ import numpy as np
 from lor_sim.game.labels import ACTIONS, EMPTY_TABLE, STATES, slots_of
 from lor_sim.game.rules import NON_EMPTY_STATES
 from lor_sim.sim.abstraction import AbstractionError, TableGeometry, abstract_state
-from lor_sim.sim.appearance import AppearanceRanges, Saved, ViewingConditions, apply_conditions, \
-    restore_conditions, sample_conditions
+from lor_sim.sim.appearance import (AppearanceRanges, ViewingConditions, apply_conditions, restore_conditions,
+                                    sample_conditions)
 from lor_sim.sim.faults import PhysicsFault, UnreadableState
 from lor_sim.sim.primitives import TOUCH_THRESHOLD
 from lor_sim.sim.randomization import DEFAULT_RANGES, Variation, VariationRanges, sample_variation
