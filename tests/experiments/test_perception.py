@@ -41,13 +41,14 @@ def test_perception_eval_is_the_same_for_any_worker_count_and_after_resume(tmp_p
 
 @pytest.mark.slow
 def test_perception_sweep_degrades_and_learns(tmp_path):
-    from lor_sim.experiments.perception_sweep import perception_sweep, sweep_markdown
+    from lor_sim.experiments.perception_sweep import AXES, perception_sweep, sweep_markdown
 
     s = perception_sweep(steps=8, runs=20, birl_steps=200, axes=("resolution", "frame_stride"),
                          out=str(tmp_path / "sweep"), json_path=str(tmp_path / "sweep.json"), progress=False)
-    assert set(s["levels"]) == {"resolution/640x480", "resolution/480x360", "resolution/320x240", "resolution/240x180",
-                                "resolution/160x120", "frame_stride/1", "frame_stride/2", "frame_stride/3",
-                                "frame_stride/4", "frame_stride/6"}
+    assert set(s["levels"]) == {"resolution/640x480", "resolution/320x240", "resolution/160x120",
+                                "resolution/120x90", "resolution/80x60", "frame_stride/1", "frame_stride/2",
+                                "frame_stride/3", "frame_stride/4", "frame_stride/6"}
+    assert len(s["levels"]) == len(AXES["resolution"]) + len(AXES["frame_stride"])
     first = s["levels"]["resolution/640x480"]
     assert first["experts"]["optimal"]["states"]["n"] > 0
     assert set(first["learning"]["table1"]) == {"4.1.1", "4.1.2", "4.1.3", "4.1.4"}
