@@ -132,9 +132,9 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim import RecyclingScene
 
-    from lor_sim.sim.grounding import JITTER, check_jitter
+    from lor_sim.experiments.demo import _jitter
 
-    jitter = JITTER if jitter is None else check_jitter(jitter)
+    jitter = _jitter(jitter)
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
 
     def new_scene():

@@ -116,7 +116,7 @@ def episode_unit(settings_dict: dict, out_dir: str | None, key: str) -> dict:
     from lor_sim.perception.watch import watch_frames
     from lor_sim.sim import RecyclingScene
     from lor_sim.sim.appearance import sample_conditions
-    from lor_sim.sim.calibration import camera_calibration, table_description
+    from lor_sim.experiments.watching import scene_view
 
     settings = EvalSettings(**{k: tuple(v) if isinstance(v, list) else v for k, v in settings_dict.items()})
     episode = int(key.split("/")[1])
@@ -126,9 +126,7 @@ def episode_unit(settings_dict: dict, out_dir: str | None, key: str) -> dict:
     scene = RecyclingScene(seed=np.random.default_rng(scene_ss), jitter=jitter, randomize=settings.randomize,
                            appearance=None)  # the viewing conditions are this evaluation's own, below
     model = scene.physics.model.ptr
-    nominal = RecyclingScene(seed=0).physics  # what the watcher is told: the nominal camera and table
-    calibration = camera_calibration(nominal, settings.camera, settings.width, settings.height)
-    table = table_description(nominal)
+    calibration, table = scene_view(settings.camera, settings.width, settings.height)  # the nominal camera, table
     conditions = sample_conditions(model, look)
     crf = int(look.integers(settings.crf[0], settings.crf[1] + 1))
     policy = expert_policy("suboptimal", suboptimal_prob=settings.suboptimal_prob)

@@ -202,7 +202,7 @@ class TrajectoryRecorder:
             seed=int(seed),
             expert=expert,
             phase=phase,
-            viewing=None if scene.viewing == type(scene.viewing)() else scene.viewing.to_dict(),
+            viewing=None if scene.viewing.is_nominal else scene.viewing.to_dict(),
         )
         self.jumps: list[int] = []
         self._label_before: str | None = None

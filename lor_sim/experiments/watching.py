@@ -26,6 +26,8 @@ reason, the states and actions seen, and timings against the video's own duratio
 
 from __future__ import annotations
 
+import functools
+
 import time
 
 import numpy as np
@@ -106,9 +108,11 @@ def with_known_rewards(demo: Demonstration) -> Demonstration:
                          demo.world, demo.seed, dict(demo.extra))
 
 
+@functools.lru_cache(maxsize=16)
 def scene_view(camera: str, width: int, height: int):
     """The calibration of the scene camera ``camera`` for ``width`` x ``height`` frames and the
-    table description (nothing else of the simulator reaches the watcher)."""
+    table description (nothing else of the simulator reaches the watcher), from the nominal
+    scene; computed once per process (both are frozen, with read-only arrays)."""
     from lor_sim.sim import RecyclingScene
     from lor_sim.sim.calibration import camera_calibration, table_description
 

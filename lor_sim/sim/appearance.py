@@ -97,6 +97,11 @@ class ViewingConditions:
         if not 0 <= self.headlight < 10:
             raise ValueError(f"headlight factor must be in [0, 10), got {self.headlight}")
 
+    @property
+    def is_nominal(self) -> bool:
+        """Whether these conditions change nothing (the scene's own look)."""
+        return self == ViewingConditions()
+
     def camera(self, name: str) -> CameraChange | None:
         return next((c for c in self.cameras if c.name == name), None)
 
