@@ -5,7 +5,8 @@ real camera gives -- ``(H, W, 3)`` uint8 RGB frames and an OpenCV calibration --
 description of the table as data; it imports numpy and OpenCV only, never the simulator.
 
 * :mod:`~lor_sim.perception.geometry` -- ``CameraCalibration`` (``K``, distortion,
-  ``rvec``/``tvec``, size) and ``TableDescription`` (surface height, slots, objects);
+  ``rvec``/``tvec``, size) and ``TableDescription`` (surface height, slots, objects, the
+  table's drawing as boxes);
 * :mod:`~lor_sim.perception.colour` -- white balance against the table, colours by name;
 * :mod:`~lor_sim.perception.registration` -- the camera's pose corrected from the table;
 * :mod:`~lor_sim.perception.state` -- one frame at rest -> one of the 16 states;

@@ -193,7 +193,7 @@ def background(reference: np.ndarray, view: HandView, table: TableDescription) -
     tv = table_view(view.calibration, table)
     x0, y0, x1, y1 = tv.roi
     visible = np.zeros((view.size[1], view.size[0]), bool)
-    visible[y0:y1, x0:x1] = (colours.named >= 0) & tv.table_mask
+    visible[y0:y1, x0:x1] = (colours.named >= 0) & (colours.named < tv.robot_from) & tv.table_mask
     surface = colours.hsv[..., 2][colours.surface]
     value = float(np.median(surface)) if surface.size else 128.0
     return Background(visible, value, small)

@@ -13,8 +13,11 @@ be told it: the height of the playing surface, where the two slots are and how f
 its centre an object still counts as in a slot, the table's footprint, where the
 container stands, what the objects look like (shape, size, nominal colour) and the
 nominal colour of the demonstrator's hand.  ``surface_rgb`` is the playing surface's colour
-and ``table_rgbs`` every colour the empty table shows (surface, rails, marks, wood).  It holds no pixel position: everything in it
-is in world metres, so it stays true when the camera moves.
+and ``table_rgbs`` every colour the empty table shows (surface, rails, marks, wood);
+``robot_rgbs`` the colours of the robot's paint (never the table's); ``parts`` the table's
+drawing, its solid parts as boxes (:class:`TablePart`), which the registration matches to the
+table's silhouette.  It holds no pixel position: everything in it is in world metres, so it
+stays true when the camera moves.
 
 Both are frozen, JSON-able (``to_dict`` / ``from_dict``) and built from the physics scene
 by :mod:`lor_sim.sim.calibration`; nothing here knows the simulator.
@@ -222,6 +225,54 @@ class ObjectModel:
         return dataclasses.asdict(self) | {"rgb": list(self.rgb)}
 
 
+_BOX_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+_BOX_EDGES = tuple((i, j) for i in range(8) for j in range(i + 1, 8) if np.abs(_BOX_SIGNS[i] - _BOX_SIGNS[j]).sum() == 2)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class TablePart:
+    """One solid, box-shaped part of the table as built (the top, a leg, a rail, a felt
+    panel): its centre, its orientation (``rotation``: columns are the box's axes in the
+    world) and its half sizes, in world metres -- the table's drawing, as a workshop has it."""
+
+    centre: np.ndarray
+    rotation: np.ndarray
+    half_size: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "centre", _array("part centre", self.centre, (3,)))
+        rotation = _array("part rotation", self.rotation, (3, 3))
+        if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-6) or np.linalg.det(rotation) < 0:
+            raise CalibrationError(f"a part's rotation must be a rotation matrix, got {rotation.tolist()}")
+        object.__setattr__(self, "rotation", rotation)
+        half = _array("part half_size", self.half_size, (3,))
+        if np.any(half <= 0):
+            raise CalibrationError(f"a part's half sizes must be positive, got {half.tolist()}")
+        object.__setattr__(self, "half_size", half)
+
+    def corners(self) -> np.ndarray:
+        """The box's eight corners ``(8, 3)``."""
+        return self.centre + (_BOX_SIGNS * self.half_size) @ self.rotation.T
+
+    def edge_points(self, spacing: float) -> np.ndarray:
+        """Points ``(N, 3)`` along the box's twelve edges, at most ``spacing`` metres apart."""
+        corners = self.corners()
+        out = []
+        for i, j in _BOX_EDGES:
+            n = max(2, int(math.ceil(np.linalg.norm(corners[j] - corners[i]) / spacing)) + 1)
+            out.append(corners[i] + np.linspace(0, 1, n)[:, None] * (corners[j] - corners[i]))
+        return np.vstack(out)
+
+    @classmethod
+    def spanning(cls, corners: np.ndarray) -> "TablePart":
+        """The axis-aligned box whose corners' bounds are those of ``corners`` ``(N, 3)``."""
+        lo, hi = np.min(corners, axis=0), np.max(corners, axis=0)
+        return cls((lo + hi) / 2, np.eye(3), (hi - lo) / 2)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"centre": self.centre.tolist(), "rotation": self.rotation.tolist(), "half_size": self.half_size.tolist()}
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class TableDescription:
     """The table as data, in world metres (module docstring).
@@ -243,6 +294,10 @@ class TableDescription:
     container_half_extents: np.ndarray
     objects: tuple[ObjectModel, ...]
     hand_rgb: tuple[float, float, float]
+    parts: tuple[TablePart, ...] = ()
+    """The table's solid parts (legs included); empty: the slab of :meth:`slab_corners` alone."""
+    robot_rgbs: tuple[tuple[float, float, float], ...] = ()
+    """Colours of the demonstrator's body (its paint), which are never the table's."""
 
     def __post_init__(self) -> None:
         slots = dict(self.slots)
@@ -268,6 +323,9 @@ class TableDescription:
         rgbs = tuple(_rgb(f"table_rgbs[{i}]", c) for i, c in enumerate(self.table_rgbs))
         object.__setattr__(self, "table_rgbs", rgbs if self.surface_rgb in rgbs else (self.surface_rgb,) + rgbs)
         object.__setattr__(self, "hand_rgb", _rgb("hand_rgb", self.hand_rgb))
+        object.__setattr__(self, "robot_rgbs", tuple(_rgb(f"robot_rgbs[{i}]", c) for i, c in enumerate(self.robot_rgbs)))
+        parts = tuple(p if isinstance(p, TablePart) else TablePart(**p) for p in self.parts)
+        object.__setattr__(self, "parts", parts)
         objects = tuple(o if isinstance(o, ObjectModel) else ObjectModel(**o) for o in self.objects)
         symbols = [o.symbol for o in objects]
         if not objects or len(set(symbols)) != len(symbols):
@@ -296,6 +354,10 @@ class TableDescription:
         top = max(float(c[2]) for c in self.slots.values())
         return np.vstack([self.table_corners(top), self.table_corners(self.plane_z - self.table_thickness)])
 
+    def solid_parts(self) -> tuple[TablePart, ...]:
+        """:attr:`parts`, or the slab alone when the description has none."""
+        return self.parts or (TablePart.spanning(self.slab_corners()),)
+
     def to_dict(self) -> dict[str, Any]:
         return {"format": "lor-table-description",
                 "slots": {s: c.tolist() for s, c in self.slots.items()}, "slot_radius": self.slot_radius,
@@ -304,7 +366,8 @@ class TableDescription:
                 "table_rgbs": [list(c) for c in self.table_rgbs],
                 "container_centre": self.container_centre.tolist(),
                 "container_half_extents": self.container_half_extents.tolist(),
-                "objects": [o.to_dict() for o in self.objects], "hand_rgb": list(self.hand_rgb)}
+                "objects": [o.to_dict() for o in self.objects], "hand_rgb": list(self.hand_rgb),
+                "parts": [p.to_dict() for p in self.parts], "robot_rgbs": [list(c) for c in self.robot_rgbs]}
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "<table description>") -> "TableDescription":
@@ -312,8 +375,13 @@ class TableDescription:
             raise CalibrationError(f"{source}: not a table description (expected "
                                    f"\"format\": \"lor-table-description\")")
         fields = {f.name for f in dataclasses.fields(cls)}
+        optional = {"parts", "robot_rgbs"}
         try:
-            kwargs = {k: data[k] for k in fields}
+            kwargs = {k: data[k] for k in fields if k not in optional or k in data}
+            if not isinstance(kwargs.get("parts", []), list) or not all(isinstance(p, dict) for p in kwargs.get("parts", [])):
+                raise CalibrationError("parts must be a list of objects")
+            if "parts" in kwargs:
+                kwargs["parts"] = tuple(TablePart(**p) for p in kwargs["parts"])
             if not isinstance(kwargs["objects"], list) or not all(isinstance(o, dict) for o in kwargs["objects"]):
                 raise CalibrationError("objects must be a list of objects")
             kwargs["objects"] = tuple(ObjectModel(**o) for o in kwargs["objects"])

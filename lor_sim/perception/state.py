@@ -10,8 +10,9 @@ the table with the calibration, then fills the two slots:
    frame (:mod:`lor_sim.perception.colour`); a pixel that takes an object's colour before or
    after the balance is named after that object (a clipped or mixed light fools one of the two).
 2. **Colours.**  Every pixel around the table is named after the nearest colour, in hue and
-   saturation (:func:`_name_pixels`), among the objects' and the table's own colours;
-   pixels far from all of them stay unnamed, and so do greys (white, grey and black are not
+   saturation (:func:`_name_pixels`), among the objects' and the table's own colours and
+   the robot's paint (an orange arm link is not the table's brown wood); pixels far from all
+   of them stay unnamed, and so do greys (white, grey and black are not
    told apart under changing light).
 3. **Blobs.**  Each object colour's pixels, opened to drop thin lines, form connected blobs.
    A blob's centroid is cast onto the plane of that kind's centre (the slot's surface plus
@@ -145,9 +146,15 @@ class TableView:
     table_mask: np.ndarray  # bool, ROI-sized: inside the table top's polygon
     slot_pixels: dict[str, np.ndarray]  # slot -> (2,) pixel of its centre
     slot_discs: dict[str, np.ndarray]  # slot -> bool ROI mask of the disc the largest object covers
-    reference_hsv: np.ndarray  # (K, 3) OpenCV HSV of the objects' colours then the table's
+    reference_hsv: np.ndarray  # (K, 3) OpenCV HSV of the objects' colours, the table's, then the robot's
     n_objects: int
     neutral: np.ndarray  # indices of references too grey to tell apart (never named)
+    n_table: int
+
+    @property
+    def robot_from(self) -> int:
+        """Names from this index on are the robot's paint."""
+        return self.n_objects + self.n_table
 
 
 def _polygon_mask(shape, polygon: np.ndarray, offset) -> np.ndarray:
@@ -182,9 +189,11 @@ def table_view(calibration: CameraCalibration, table: TableDescription) -> Table
     radius = max(o.half_height for o in table.objects)
     slot_pixels = {s: calibration.project(c)[0] for s, c in table.slots.items()}
     discs = {s: _polygon_mask(shape, calibration.project(_disc(c, radius)), (x0, y0)) for s, c in table.slots.items()}
-    references = np.array([hsv_of(o.rgb) for o in table.objects] + [hsv_of(c) for c in table.table_rgbs])
+    references = np.array([hsv_of(o.rgb) for o in table.objects] + [hsv_of(c) for c in table.table_rgbs]
+                          + [hsv_of(c) for c in table.robot_rgbs])
     neutral = np.flatnonzero(references[:, 1] < NEUTRAL_CHROMA * 255)
-    return TableView((x0, y0, x1, y1), table_mask, slot_pixels, discs, references, len(table.objects), neutral)
+    return TableView((x0, y0, x1, y1), table_mask, slot_pixels, discs, references, len(table.objects), neutral,
+                     len(table.table_rgbs))
 
 
 def expected_area(calibration: CameraCalibration, model: ObjectModel, centre: np.ndarray) -> float:
@@ -406,13 +415,13 @@ def occluders(hsv: np.ndarray, named: np.ndarray, view: TableView, surface_v: fl
     """Pixels of the table top that something in front of it covers (bool, ROI-sized).
 
     Three kinds: dark greys (a hand; shadows on the felt stay saturated), saturated colours
-    that are none of the table's or the objects' (an arm's paint), and greys belonging to a
+    that are none of the table's or the objects' (the arm's known paint, or any other), and greys belonging to a
     grey region that reaches beyond the table top's outline -- an arm link lying across the
     table; the slot marks and highlights, grey too, lie wholly inside it.
     """
     value, sat = hsv[..., 2], hsv[..., 1]
     dark = (value < 0.5 * surface_v) & (sat < 100)
-    unnamed = (named == -1) & (value >= MIN_VALUE) & (sat >= 100)
+    unnamed = ((named == -1) & (value >= MIN_VALUE) & (sat >= 100)) | (named >= view.robot_from)
     grey = ((sat < GREY_SATURATION) & (value >= MIN_VALUE)).astype(np.uint8)
     _, labels = cv2.connectedComponents(grey, connectivity=8)
     outside = np.unique(labels[(grey > 0) & ~view.table_mask])

@@ -10,8 +10,10 @@ MuJoCo's ``x, -y, -z``.
 :func:`table_description` reads the table by name: the playing surface height and the
 slot centres and capture radius of :class:`~lor_sim.sim.abstraction.TableGeometry`, the
 container, and each kind of object's shape, size and material colour (the first body of
-each kind), the felt's colour and the fingers' colour.  These are the facts a person
-would be told about the table; the watcher gets nothing else from the simulator.
+each kind), the felt's colour, the fingers' colour, the colours of the robot's paint, and
+the table's visible boxes as its drawing (top, legs, rails, felt panels, where the scene puts
+them).  These are the facts a person would be told about the table and the robot; the
+watcher gets nothing else from the simulator.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from lor_sim.perception.geometry import CameraCalibration, ObjectModel, TableDescription, pinhole_calibration
+from lor_sim.perception.geometry import CameraCalibration, ObjectModel, TableDescription, TablePart, pinhole_calibration
 from lor_sim.sim.abstraction import OBJECT_PREFIXES, TABLE_TOP_GEOM, TableGeometry
 
 SURFACE_MATERIAL = "felt"
@@ -28,6 +30,8 @@ TABLE_BODY = "table"
 """The body whose visible geoms are the table (their colours are the empty table's)."""
 HAND_MATERIAL = "finger"
 """The gripper fingers' material (the demonstrator's hand colour)."""
+ROBOT_ROOT = "pedestal"
+"""The demonstrator's root body: the colours of its visible geoms are the robot's paint."""
 
 
 def _model_data(physics):
@@ -105,9 +109,43 @@ def _table_rgbs(model) -> tuple[tuple[float, float, float], ...]:
     return tuple(colours)
 
 
+def _visible_geoms(model, root: int) -> list[int]:
+    """Visible geoms of body ``root`` and of every body below it."""
+    bodies = {root}
+    for body in range(model.nbody):  # parents come before their children
+        if model.body_parentid[body] in bodies and body != 0:
+            bodies.add(body)
+    return [g for g in range(model.ngeom) if model.geom_bodyid[g] in bodies and model.geom_rgba[g][3] > 0
+            and model.geom_group[g] < 3]
+
+
+def _table_parts(model, data) -> tuple[TablePart, ...]:
+    """The table body's visible boxes, in world coordinates (after the last forward)."""
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, TABLE_BODY)
+    parts = []
+    for geom in range(model.ngeom):
+        if (model.geom_bodyid[geom] == body and model.geom_rgba[geom][3] > 0
+                and model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_BOX):
+            parts.append(TablePart(data.geom_xpos[geom].copy(), data.geom_xmat[geom].reshape(3, 3).copy(),
+                                   model.geom_size[geom].copy()))
+    return tuple(parts)
+
+
+def _robot_rgbs(model) -> tuple[tuple[float, float, float], ...]:
+    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ROBOT_ROOT)
+    if root < 0:
+        raise ValueError(f"the scene has no body {ROBOT_ROOT!r}")
+    colours = []
+    for geom in _visible_geoms(model, root):
+        rgb = _rgb_of_geom(model, geom)
+        if rgb not in colours:
+            colours.append(rgb)
+    return tuple(colours)
+
+
 def table_description(physics) -> TableDescription:
     """The table of the scene as data (module docstring)."""
-    model, _ = _model_data(physics)
+    model, data = _model_data(physics)
     geometry = TableGeometry.from_physics(physics)
     return TableDescription(
         slots={"left": geometry.slot_left, "right": geometry.slot_right},
@@ -122,6 +160,8 @@ def table_description(physics) -> TableDescription:
         container_half_extents=geometry.container_half_extents,
         objects=_object_models(model),
         hand_rgb=_material_rgb(model, HAND_MATERIAL),
+        parts=_table_parts(model, data),
+        robot_rgbs=_robot_rgbs(model),
     )
 
 

@@ -1,5 +1,6 @@
 """The camera calibration and table description as data: projection, back-projection, files."""
 
+import dataclasses
 import math
 
 import cv2
@@ -7,7 +8,7 @@ import numpy as np
 import pytest
 
 from lor_sim.perception.geometry import CalibrationError, CameraCalibration, ObjectModel, TableDescription, \
-    pinhole_calibration
+    TablePart, pinhole_calibration
 
 
 def _camera(width=640, height=480):
@@ -104,3 +105,29 @@ def test_table_corners_and_slab():
     assert table.object("c").name == "box"
     with pytest.raises(KeyError):
         table.object("b")
+
+
+def test_table_parts_are_boxes_and_an_old_description_has_the_slab():
+    table = _table()
+    assert table.parts == () and len(table.solid_parts()) == 1
+    slab = table.solid_parts()[0]
+    assert np.allclose(np.sort(slab.corners(), axis=0), np.sort(table.slab_corners(), axis=0))
+    turn = cv2.Rodrigues(np.array([0.0, 0.0, math.pi / 4]))[0]
+    leg = TablePart([0.23, 0.27, 0.18], turn, [0.02, 0.02, 0.18])
+    corners = leg.corners()
+    assert corners.shape == (8, 3) and np.allclose(corners.mean(axis=0), leg.centre)
+    assert np.allclose(np.ptp(corners[:, 2]), 0.36) and np.allclose(np.ptp(corners[:, 0]), 0.04 * math.sqrt(2))
+    points = leg.edge_points(0.01)
+    assert len(points) >= 12 * 2 and np.all(np.abs((points - leg.centre) @ turn) <= leg.half_size + 1e-12)
+    with_parts = dataclasses.replace(table, parts=(leg,), robot_rgbs=((0.95, 0.45, 0.1),))
+    back = TableDescription.from_dict(with_parts.to_dict())
+    assert back.to_dict() == with_parts.to_dict() and len(back.parts) == 1
+    old = with_parts.to_dict()
+    del old["parts"], old["robot_rgbs"]
+    assert TableDescription.from_dict(old).parts == ()
+    with pytest.raises(CalibrationError, match="half sizes must be positive"):
+        TablePart([0, 0, 0], np.eye(3), [0.1, 0.0, 0.1])
+    with pytest.raises(CalibrationError, match="rotation matrix"):
+        TablePart([0, 0, 0], 2 * np.eye(3), [0.1, 0.1, 0.1])
+    with pytest.raises(CalibrationError, match="parts must be a list"):
+        TableDescription.from_dict(with_parts.to_dict() | {"parts": "legs"})

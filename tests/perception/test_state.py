@@ -44,26 +44,81 @@ def test_the_evidence_places_each_object_in_its_slot(view, state_frames):
         assert 0.6 < d.area_ratio < 1.4
 
 
+def _filmed_under(view, camera, conditions, label):
+    """``label`` arranged and filmed under ``conditions``; the frame and the moved camera's true
+    calibration (read from the simulator, for the test only)."""
+    from lor_sim.sim.appearance import applied
+    from lor_sim.sim.calibration import camera_calibration
+
+    scene = view[0]
+    scene.arrange(label)
+    with applied(scene.physics.model.ptr, conditions, scene.physics.data.ptr):
+        return camera.render(scene.physics), camera_calibration(scene.physics, "front")
+
+
 def test_moved_camera_is_registered_on_the_table(view, camera):
     """The camera turned and shifted (viewing conditions), the calibration not: registration
     finds the pose and the states read right."""
-    from lor_sim.sim.appearance import CameraChange, ViewingConditions, applied
-    from lor_sim.sim.calibration import camera_calibration
+    from lor_sim.sim.appearance import CameraChange, ViewingConditions
 
-    scene, calibration, table = view
-    model, data = scene.physics.model.ptr, scene.physics.data.ptr
+    _, calibration, table = view
     moved = ViewingConditions(cameras=(CameraChange("front", (0.015, -0.02, 0.01), (1.8, -1.5, 2.0)),))
-    scene.arrange("(c, b)")
-    with applied(model, moved, data):
-        frame = camera.render(scene.physics)
-        truth = camera_calibration(scene.physics, "front")
+    frame, truth = _filmed_under(view, camera, moved, "(c, b)")
     probe = np.vstack([table.slots["left"], table.slots["right"]])
     registration = register_table(frame, calibration, table)
     assert registration.corrected, registration.reason
     before = np.abs(calibration.project(probe) - truth.project(probe)).max()
     after = np.abs(registration.calibration.project(probe) - truth.project(probe)).max()
-    assert before > 15 and after < 5, (before, after)
+    assert before > 15 and after < 3, (before, after)
     assert recognise_state(frame, registration.calibration, table).label == "(c, b)"
+
+
+@pytest.mark.parametrize("draw", [0, 1, 2])
+def test_registration_finds_cameras_bumped_by_drawn_viewing_conditions(view, camera, draw):
+    """Lights, colours and the camera pose drawn as the evaluation draws them: the slots land
+    within 3 px of where the moved camera really sees them, from one frame of the table."""
+    from lor_sim.sim.appearance import sample_conditions
+
+    scene, calibration, table = view
+    conditions = sample_conditions(scene.physics.model.ptr, np.random.default_rng([11, draw]))
+    frame, truth = _filmed_under(view, camera, conditions, "(B, c)")
+    probe = np.vstack([table.slots["left"], table.slots["right"]])
+    registration = register_table(frame, calibration, table)
+    assert registration.corrected, registration.reason
+    after = np.linalg.norm(registration.calibration.project(probe) - truth.project(probe), axis=1).max()
+    assert after < 3.0, (draw, after, registration.to_dict())
+    assert registration.inlier_fraction > 0.7
+
+
+def test_the_arms_paint_is_named_the_robots_not_the_tables(view, state_frames):
+    """The orange links are near the wood in hue; named after the robot's paint, they are
+    neither table outline for the registration nor table under a slot."""
+    import mujoco
+
+    from lor_sim.perception.state import name_colours, table_view
+
+    scene, calibration, table = view
+    model, data = scene.physics.model.ptr, scene.physics.data.ptr
+    accent = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, "arm_accent")
+    geoms = [g for g in range(model.ngeom) if model.geom_matid[g] == accent]
+    assert geoms
+    segmenter = mujoco.Renderer(model, 480, 640)
+    segmenter.enable_segmentation_rendering()
+    try:
+        scene.arrange("(0, 0)")
+        segmenter.update_scene(data, camera="front")
+        seg = segmenter.render()
+    finally:
+        segmenter.close()
+    painted = np.isin(seg[..., 0], geoms) & (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM)
+    tv = table_view(calibration, table)
+    x0, y0, x1, y1 = tv.roi
+    named = name_colours(state_frames["(0, 0)"], calibration, table).named
+    inside = painted[y0:y1, x0:x1]
+    assert inside.sum() > 200, "no orange link in the region examined: the test shows nothing"
+    names = named[inside]
+    assert np.mean(names >= tv.robot_from) > 0.9
+    assert np.mean((names >= tv.n_objects) & (names < tv.robot_from)) < 0.1  # edges blurred into the wood
 
 
 def test_no_table_in_view_is_unknown_with_the_reason(view):

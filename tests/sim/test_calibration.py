@@ -15,6 +15,14 @@ def test_table_description_reads_the_scene(scene):
     assert table.surface_rgb == pytest.approx((0.16, 0.42, 0.28))
     assert table.table_thickness == pytest.approx(0.04)
     assert len(table.table_rgbs) >= 3
+    # The drawing: every visible box of the table (top, four legs, rails, felt panels), and the top's
+    # bounds are the footprint the description gives.
+    assert len(table.parts) >= 10
+    top = max(table.parts, key=lambda p: np.prod(p.half_size[:2]))
+    corners = top.corners()
+    assert np.allclose(corners[:, :2].min(axis=0), table.table_xy_min) and np.allclose(corners[:, :2].max(axis=0), table.table_xy_max)
+    assert sum(1 for p in table.parts if p.half_size[2] > 0.1) == 4  # the legs
+    assert (0.95, 0.45, 0.1) in table.robot_rgbs and table.surface_rgb not in table.robot_rgbs
 
 
 def test_unknown_camera_names_the_scene_cameras(scene):
