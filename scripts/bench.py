@@ -236,19 +236,13 @@ def markdown_table(results: dict) -> str:
                      f"{birl['state_action_steps_per_s']:.0f} steps/s", f"{birl['steps_per_s']:.0f} steps/s over r(x)",
                      f"{birl['state_action_ratio']:.2f}"))
     ph = sec.get("physics", {})
-    if "loop_ratio" in ph:
-        rows.append(("physics env vs raw `mj_step`", f"{ph['env_steps_per_s']:.0f} steps/s",
-                     f"{ph['raw_steps_per_s']:.0f} steps/s", f"{ph['loop_ratio']:.2f}"))
-        rows.append(("ms per primitive (median)", f"{ph['median_ms_per_primitive']:.1f} ms",
-                     f"{ph['median_sim_s_per_primitive']:.2f} s simulated",
-                     f"{ph['real_time_factor']:.0f}x real time"))
-        rnd = ph.get("randomized", {})
-        if "loop_ratio" in rnd:
-            rows.append(("randomised, +-20 mm: env vs raw `mj_step`", f"{rnd['env_steps_per_s']:.0f} steps/s",
-                         f"{rnd['raw_steps_per_s']:.0f} steps/s", f"{rnd['loop_ratio']:.2f}"))
-            rows.append(("randomised, +-20 mm: ms per primitive (median)", f"{rnd['median_ms_per_primitive']:.1f} ms",
-                         f"{rnd['median_sim_s_per_primitive']:.2f} s simulated",
-                         f"{rnd['real_time_factor']:.0f}x real time"))
+    for prefix, world in (("", ph), ("randomised, +-20 mm: ", ph.get("randomized", {}))):
+        if "loop_ratio" in world:
+            rows.append((f"{prefix or 'physics '}env vs raw `mj_step`", f"{world['env_steps_per_s']:.0f} steps/s",
+                         f"{world['raw_steps_per_s']:.0f} steps/s", f"{world['loop_ratio']:.2f}"))
+            rows.append((f"{prefix}ms per primitive (median)", f"{world['median_ms_per_primitive']:.1f} ms",
+                         f"{world['median_sim_s_per_primitive']:.2f} s simulated",
+                         f"{world['real_time_factor']:.0f}x real time"))
     rd = sec.get("render", {})
     if "render_fps_shadows" in rd:
         rows.append((f"render {rd['width']}x{rd['height']}, shadows", f"{rd['render_fps_shadows']:.1f} fps",

@@ -2,23 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
-from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "jitter_curve.py"
+from tests.scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def curve_script():
-    spec = importlib.util.spec_from_file_location("jitter_curve", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("jitter_curve", module)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("jitter_curve")
 
 
 def _fake_estimate(calls):

@@ -6,22 +6,16 @@ The long soak (2000 primitives, >= 200 frames per minute) runs on demand:
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "soak.py"
-
+from tests.scripts import load_script
 
 @pytest.fixture(scope="module")
 def soak_script():
-    spec = importlib.util.spec_from_file_location("soak", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("soak")
 
 
 @pytest.fixture(scope="module")

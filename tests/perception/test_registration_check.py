@@ -2,24 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
-from pathlib import Path
 
 import pytest
 
+from tests.scripts import load_script
+
 pytestmark = pytest.mark.render
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "registration_check.py"
-
-
 def _script():
-    spec = importlib.util.spec_from_file_location("registration_check", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("registration_check", module)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("registration_check")
 
 
 def test_bumped_cameras_are_found_again_within_a_few_pixels(tmp_path, capsys):

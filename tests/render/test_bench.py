@@ -2,22 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
 
+from tests.scripts import load_script
+
 pytestmark = pytest.mark.render
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "bench_render.py"
-
-
 def _load_script():
-    spec = importlib.util.spec_from_file_location("bench_render", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("bench_render")
 
 
 def test_bench_reports_render_and_encode_fps(tmp_path):

@@ -70,16 +70,9 @@ def test_model_xml_and_hash(scene):
 
 def test_the_playing_surface_is_the_one_its_design_generates():
     """``assets/scene.xml``'s surface block is what ``scripts/table_surface.py`` writes from its design."""
-    import importlib.util
-    from pathlib import Path
+    from tests.scripts import load_script
 
-    script = Path(__file__).resolve().parents[2] / "scripts" / "table_surface.py"
-    spec = importlib.util.spec_from_file_location("table_surface", script)
-    module = importlib.util.module_from_spec(spec)
-    import sys
-
-    sys.modules.setdefault("table_surface", module)  # dataclasses look their module up
-    spec.loader.exec_module(module)
+    module = load_script("table_surface")
     text = module.SCENE.read_text()
     assert module.render_scene(text) == text, "run python scripts/table_surface.py"
     _, heights = module.surface_lines()
