@@ -459,9 +459,9 @@ def demo(
     from lor_sim.experiments import demo as D
 
     jitter = _physics_world("symbolic" if symbolic else "physics", jitter, randomize)
-    if compare and (jitter is not None or randomize):
-        raise ValueError("--compare films the nominal robot; leave out --jitter and --randomize")
     if compare:
+        if jitter is not None or randomize:
+            raise ValueError("--compare films the nominal robot; leave out --jitter and --randomize")
         if symbolic:
             raise ValueError("--compare films the robot; leave out --symbolic")
         if perception != "ground-truth":

@@ -114,19 +114,25 @@ def bench_render(quick: bool = False) -> dict:
                       n_frames=15 if quick else 60, shadow_size=1024)
 
 
+def _timed_command(args: list[str]) -> float:
+    """Seconds ``lor-sim ARGS`` takes in a fresh process (its last error line if it fails)."""
+    import subprocess
+
+    t0 = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "lor_sim.cli", *args], capture_output=True, text=True, cwd=HERE.parent)
+    wall = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise RuntimeError(f"lor-sim {args[0]} exited {done.returncode}: {done.stderr.strip().splitlines()[-1:]}")
+    return wall
+
+
 def bench_demo(quick: bool = False) -> dict:
     """``lor-sim demo`` in a fresh process with a temporary ``--out``; its timings split."""
-    import subprocess
     import tempfile
 
     games = 1 if quick else 3
     with tempfile.TemporaryDirectory() as folder:
-        command = [sys.executable, "-m", "lor_sim.cli", "demo", "--out", folder, "--games", str(games)]
-        t0 = time.perf_counter()
-        done = subprocess.run(command, capture_output=True, text=True, cwd=HERE.parent)
-        wall = time.perf_counter() - t0
-        if done.returncode != 0:
-            raise RuntimeError(f"lor-sim demo exited {done.returncode}: {done.stderr.strip().splitlines()[-1:]}")
+        wall = _timed_command(["demo", "--out", folder, "--games", str(games)])
         report = json.loads((Path(folder) / "demo.json").read_text())
     t = report["timings"]
     inside = t["wall_s"]
@@ -148,28 +154,18 @@ def bench_demo(quick: bool = False) -> dict:
     }
 
 
-def _timed_command(args: list[str], folder: str) -> tuple[float, dict]:
-    import subprocess
-
-    t0 = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "lor_sim.cli", *args], capture_output=True, text=True, cwd=HERE.parent)
-    wall = time.perf_counter() - t0
-    if done.returncode != 0:
-        raise RuntimeError(f"lor-sim {args[0]} exited {done.returncode}: {done.stderr.strip().splitlines()[-1:]}")
-    return wall, json.loads((Path(folder) / "out.json").read_text()) if (Path(folder) / "out.json").exists() else {}
-
-
 def bench_compare(quick: bool = False) -> dict:
     """``lor-sim compare`` (symbolic Table 4) and ``lor-sim demo --compare`` (the grid video)."""
     import tempfile
 
     with tempfile.TemporaryDirectory() as folder:
         seeds = ["--seeds", "3"] if quick else []
-        compare_wall, table = _timed_command(["compare", *seeds, "--json", str(Path(folder) / "out.json")], folder)
+        compare_wall = _timed_command(["compare", *seeds, "--json", str(Path(folder) / "out.json")])
+        table = json.loads((Path(folder) / "out.json").read_text())
         out = {"compare_command_wall_s": compare_wall, "compare_wall_s": table["wall_s"], "compare_seeds": table["seeds"],
                "compare_target_s": 30.0}
         if not quick:
-            video_wall, _ = _timed_command(["demo", "--compare", "--out", folder], folder)
+            video_wall = _timed_command(["demo", "--compare", "--out", folder])
             report = json.loads((Path(folder) / "compare.json").read_text())
             v = report["video"]
             out.update(demo_compare_command_wall_s=video_wall, demo_compare_wall_s=report["wall_s"],
@@ -236,8 +232,9 @@ def markdown_table(results: dict) -> str:
                      f"{birl['state_action_steps_per_s']:.0f} steps/s", f"{birl['steps_per_s']:.0f} steps/s over r(x)",
                      f"{birl['state_action_ratio']:.2f}"))
     ph = sec.get("physics", {})
-    for prefix, world in (("", ph), ("randomised, +-20 mm: ", ph.get("randomized", {}))):
+    for randomised, world in ((False, ph), (True, ph.get("randomized", {}))):
         if "loop_ratio" in world:
+            prefix = f"randomised, +-{1000 * world['jitter_m']:g} mm: " if randomised else ""
             rows.append((f"{prefix or 'physics '}env vs raw `mj_step`", f"{world['env_steps_per_s']:.0f} steps/s",
                          f"{world['raw_steps_per_s']:.0f} steps/s", f"{world['loop_ratio']:.2f}"))
             rows.append((f"{prefix}ms per primitive (median)", f"{world['median_ms_per_primitive']:.1f} ms",

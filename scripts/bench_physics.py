@@ -37,11 +37,11 @@ def run(quick: bool = False) -> dict:
 def measure(quick: bool = False, jitter: float | None = None, randomize: bool = False) -> dict:
     from lor_sim.game.labels import ACTIONS, STATES
     from lor_sim.game.rules import NON_EMPTY_STATES
-    from lor_sim.sim import JITTER, RecyclingScene  # chooses the GL backend before MuJoCo
+    from lor_sim.sim import RecyclingScene, scene_jitter  # chooses the GL backend before MuJoCo
 
     import mujoco
 
-    jitter = JITTER if jitter is None else jitter
+    jitter = scene_jitter(jitter)
     scene = RecyclingScene(seed=0, jitter=jitter, randomize=randomize)
     world = scene.world
     model, data = world.model, world.data

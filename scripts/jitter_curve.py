@@ -72,7 +72,8 @@ def jitter_curve(*, jitters_mm=DEFAULT_JITTERS_MM, rollouts: int = DEFAULT_ROLLO
     """Both worlds at every jitter (module docstring); the JSON-ready curve."""
     import mujoco
 
-    from lor_sim.sim.grounding import world_signature
+    from lor_sim.sim.randomization import DEFAULT_RANGES
+    from lor_sim.sim.world import asset_hash
 
     worlds = {}
     for world, randomize in (("nominal", False), ("randomized", True)):
@@ -80,8 +81,8 @@ def jitter_curve(*, jitters_mm=DEFAULT_JITTERS_MM, rollouts: int = DEFAULT_ROLLO
                                      cache=Path(cache), progress=progress) for mm in jitters_mm]
     return {"rollouts_per_pair": rollouts, "pairs": 90, "seed": seed, "jitters_mm": list(jitters_mm),
             "worlds": worlds, "targets": {w: {"jitter_m": j, "success_rate": r} for w, (j, r) in TARGETS.items()},
-            "variation_ranges": world_signature(0.0, True)["variation_ranges"],
-            "model_hash": world_signature()["model_hash"], "mujoco_version": mujoco.__version__}
+            "variation_ranges": DEFAULT_RANGES.describe(), "model_hash": asset_hash(),
+            "mujoco_version": mujoco.__version__}
 
 
 def falls_off(points: list[dict], level: float) -> float | None:
@@ -124,8 +125,10 @@ def plot(curve: dict, path: Path) -> Path:
     from lor_sim.io import atomic_path
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
-    for world, colour, label in (("nominal", "tab:blue", "nominal physics"),
-                                 ("randomized", "tab:orange", "randomised (mass, friction +-20 %, size +-5 %, gains +-10 %)")):
+    r = {k: f"{100 * v:g}" for k, v in curve["variation_ranges"].items()}
+    randomised = (f"randomised (mass +-{r['mass']} %, friction +-{r['friction']} %, size +-{r['size']} %, "
+                  f"gains +-{r['actuator_gain']} %)")
+    for world, colour, label in (("nominal", "tab:blue", "nominal physics"), ("randomized", "tab:orange", randomised)):
         points = curve["worlds"][world]
         x = np.array([1000 * p["jitter_m"] for p in points])
         y = np.array([100 * p["success_rate"] for p in points])
@@ -152,7 +155,7 @@ def plot(curve: dict, path: Path) -> Path:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--jitters-mm", type=float, nargs="+", default=list(DEFAULT_JITTERS_MM),
-                        help="jitters to measure, in mm (at most 45, the slot radius)")
+                        help="jitters to measure, in mm (at most 40, the slot radius)")
     parser.add_argument("--rollouts", type=int, default=DEFAULT_ROLLOUTS, help="rollouts per state and action")
     parser.add_argument("--seed", type=int, default=0, help="seed of the rollouts")
     parser.add_argument("--workers", type=int, default=2, help="worker processes")

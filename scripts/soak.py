@@ -162,7 +162,7 @@ def soak(
     from lor_sim.game.labels import ACTIONS, STATES
     from lor_sim.game.rules import outcome
     from lor_sim.lor.experts import optimal_policy
-    from lor_sim.sim import JITTER, PhysicsFault, RecyclingScene
+    from lor_sim.sim import PhysicsFault, RecyclingScene, scene_jitter
     from lor_sim.sim.abstraction import AbstractionError
 
     import mujoco
@@ -172,7 +172,7 @@ def soak(
     if frames_per_minute < 0:
         raise ValueError(f"frames_per_minute must be >= 0, got {frames_per_minute}")
     warmup = max(20, primitives // 10) if warmup is None else warmup
-    jitter = JITTER if jitter is None else jitter
+    jitter = scene_jitter(jitter)
     scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
     world, data = scene.world, scene.world.data
     rng = np.random.default_rng([seed, 1])

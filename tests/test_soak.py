@@ -13,6 +13,7 @@ import pytest
 
 from tests.scripts import load_script
 
+
 @pytest.fixture(scope="module")
 def soak_script():
     return load_script("soak")

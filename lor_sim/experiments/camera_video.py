@@ -100,14 +100,6 @@ class ProgressObserver:
         self.bar.update()
 
 
-def camera_stride(control_timestep: float, fps: float) -> tuple[int, float]:
-    """Control steps per frame and the exact real-time rate for about ``fps`` frames/s."""
-    from lor_sim.render.video import frame_stride, playback_fps
-
-    stride = frame_stride(control_timestep, fps)
-    return stride, float(playback_fps(control_timestep, stride))
-
-
 def lead_in_frames(fps: float) -> int:
     return max(2, int(round(LEAD_IN_S * fps)))
 
@@ -129,12 +121,13 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     from lor_sim.experiments.physics_episodes import episode_demonstration, play
     from lor_sim.lor.experts import expert_policy
     from lor_sim.render.camera import OffscreenRenderer
+    from lor_sim.experiments.video import video_stride
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim import RecyclingScene
 
-    from lor_sim.experiments.demo import _jitter
+    from lor_sim.sim.grounding import scene_jitter
 
-    jitter = _jitter(jitter)
+    jitter = scene_jitter(jitter)
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
 
     def new_scene():
@@ -146,7 +139,7 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     demo = episode_demonstration(first, kind, expert, seed, dict(extra))
     kept = _raw_steps(first, len(demo) if kind != "states" else len(demo) - 1)
     scene = new_scene()
-    stride, exact_fps = camera_stride(scene.control_timestep, fps)
+    stride, exact_fps = video_stride(scene.control_timestep, fps)
     with tqdm(total=kept, desc="filming", unit="primitive", disable=not progress) as bar, OffscreenRenderer(
         scene.physics, width, height, camera=camera, **CAMERA_RENDER
     ) as renderer, VideoWriter(video, exact_fps, crf=crf) as writer:
@@ -183,5 +176,5 @@ def _cut(episode, n: int):
     return PhysicsEpisode(steps=episode.steps[:n], faults=episode.faults)
 
 
-__all__ = ["CAMERA_FPS", "CAMERA_RENDER", "CameraObserver", "ProgressObserver", "camera_stride", "lead_in_frames",
+__all__ = ["CAMERA_FPS", "CAMERA_RENDER", "CameraObserver", "ProgressObserver", "lead_in_frames",
            "record_camera_demonstration"]

@@ -51,14 +51,14 @@ from lor_sim.experiments.learn import METHOD_SPECS, expected_goal_fraction, pars
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_STATES, STATES
 from lor_sim.game.rules import NON_EMPTY_STATES, outcome, transition_matrix
 from lor_sim.lor.experts import (
-    EXPERT_NAMES,
     STYLED_EXPERTS,
+    check_expert,
     expert_policy,
+    one_hot_policy,
     record_demonstration,
     tied_states,
     true_optimal_actions,
 )
-from lor_sim.lor.policy_file import policy_file_of
 from lor_sim.lor.taxonomy import behaviour_of, caption_of, method_label
 
 WORLDS = ("symbolic", "physics")
@@ -85,11 +85,7 @@ def check_experts(experts) -> list[str]:
     if not experts:
         raise ValueError("give at least one expert (--experts E1 E2 ...)")
     for expert in experts:
-        if not isinstance(expert, str):
-            raise ValueError(f"expert {expert!r} must be a name")
-        if policy_file_of(expert) is None and expert not in EXPERT_NAMES:
-            raise ValueError(f"unknown expert {expert!r}; expected one of {', '.join(EXPERT_NAMES)} or policy:FILE")
-        expert_policy(expert, GAMMA)  # a policy file that is not one fails here, before any work
+        check_expert(expert, GAMMA)  # a policy file that is not one fails here, before any work
     if len(set(experts)) != len(experts):
         raise ValueError(f"expert listed twice in {experts}")
     return experts
@@ -141,12 +137,6 @@ def _physics_games(pi: np.ndarray, starts: list[int], seed: int, scene) -> list[
     return out
 
 
-def _one_hot(policy: np.ndarray) -> np.ndarray:
-    pi = np.zeros((len(policy), len(ACTIONS)))
-    pi[np.arange(len(policy)), policy] = 1.0
-    return pi
-
-
 def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int, demo_steps: int,
              held_out: int, suboptimal_prob: float = 0.3) -> dict:
     """Unit ``"<expert index>/<run>"``: the demonstration, every method's policy and every
@@ -179,7 +169,7 @@ def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int,
         t0 = time.perf_counter()
         policy, _ = learn_policy(method, demo, run_seed)
         learn_s = time.perf_counter() - t0
-        rows[method] = {"policy": [ACTIONS[int(a)] for a in policy], "games": games(_one_hot(policy)),
+        rows[method] = {"policy": [ACTIONS[int(a)] for a in policy], "games": games(one_hot_policy(policy)),
                         "learn_s": learn_s}
     visited = sorted({int(x) for x in demo.x} | {int(demo.y[-1])})
     return {"demonstration": {"steps": len(demo), "states_visited": len(visited),
@@ -229,14 +219,11 @@ def _method_summary(method: str, rows: list[dict], experts: list[str], n_runs: i
     """What one method does across demonstrators: the choices among equals it follows
     (copied in every demonstrator's runs) and how far its policies depend on the demonstrator."""
     mine = {r["expert"]: r for r in rows if r["method"] == method}
-    ties = [STATES[x] for x in tied_states(GAMMA)]
-    follows = {s: float(np.mean([all(_index(mine[e]["policies"][run])[STATES.index(s)]
-                                     == _index(mine[e]["demonstrator_policy"])[STATES.index(s)] for e in experts)
-                                 for run in range(n_runs)])) for s in ties}
-    same = []
-    for run in range(n_runs):
-        chosen = np.array([_index(mine[e]["policies"][run]) for e in experts])
-        same.append(float((chosen == chosen[0]).all(axis=0).sum()))
+    chosen = np.array([[_index(mine[e]["policies"][run]) for e in experts] for run in range(n_runs)])  # [run, e, x]
+    shown = np.array([_index(mine[e]["demonstrator_policy"]) for e in experts])  # [e, x]
+    copied = (chosen == shown[None]).all(axis=1)  # [run, x]: every demonstrator's choice copied
+    follows = {STATES[x]: float(copied[:, x].mean()) for x in tied_states(GAMMA)}
+    same = [float((c == c[0]).all(axis=0).sum()) for c in chosen]
     return {"method": method, "behaviour": behaviour_of(method), "follows_ties": follows,
             "same_policy_across_experts": _stat(same) if len(experts) > 1 else None,
             "learn_s": float(np.mean([r["learn_s"] for r in mine.values()]))}
@@ -309,7 +296,6 @@ def compare(
     data.update(world=world, seed=seed, seeds=seeds, demo_steps=demo_steps, held_out=held_out,
                 held_out_starts=[STATES[s] for s in held_out_starts(seed, held_out)],
                 max_game_steps=MAX_GAME_STEPS, suboptimal_prob=suboptimal_prob)
-    data["wall_s"] = time.perf_counter() - t0
     from lor_sim.experiments.compare_report import finding, table4_markdown
 
     data["finding"] = finding(data)

@@ -64,11 +64,8 @@ def _tiles(data: dict) -> list[dict]:
     for expert in data["experts"]:
         for row in (r for r in data["rows"] if r["expert"] == expert):
             demonstrator = row["method"] == "demonstrator"
-            pi = expert_policy(expert, suboptimal_prob=data.get("suboptimal_prob", 0.3)) if demonstrator else None
-            if pi is None:
-                policy = np.array([ACTIONS.index(a) for a in row["policies"][0]])
-                pi = np.zeros((len(policy), len(ACTIONS)))
-                pi[np.arange(len(policy)), policy] = 1.0
+            pi = (expert_policy(expert, suboptimal_prob=data["suboptimal_prob"]) if demonstrator
+                  else np.array([ACTIONS.index(a) for a in row["policies"][0]]))  # play takes either
             tiles.append({"expert": expert, "method": row["method"], "caption": row["caption"], "pi": pi,
                           "phase": "demonstration" if demonstrator else "imitation"})
     return tiles

@@ -28,13 +28,6 @@ METHOD_KIND = {**{m: k for m, k in DEMO_KIND.items() if k}, "4.2.1": "states", "
 """The demonstration kind each method reads (pure RL reads none: it gets transitions)."""
 
 
-def _jitter(jitter: float | None) -> float:
-    """The placement jitter of a physics command: the scene's default, or checked."""
-    from lor_sim.sim.grounding import JITTER, check_jitter
-
-    return JITTER if jitter is None else check_jitter(jitter)
-
-
 # ------------------------------------------------------------------ learning
 
 
@@ -75,9 +68,9 @@ def expert_steps_to_clear(start: str, gamma: float = 0.9) -> int:
 
 
 def policy_table(expert: np.ndarray, learnt: np.ndarray, gamma: float = 0.9) -> list[dict]:
-    from lor_sim.experiments.learn import true_optimal_mask
+    from lor_sim.lor.experts import true_optimal_actions
 
-    mask = true_optimal_mask(gamma)
+    mask = true_optimal_actions(gamma)
     return [
         {"state": STATES[x], "expert": ACTIONS[int(expert[x])], "learnt": ACTIONS[int(learnt[x])],
          "optimal": bool(mask[x, int(learnt[x])])}
@@ -155,9 +148,10 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     from lor_sim.render.video import VideoWriter
     from lor_sim.experiments.video import video_stride
     from lor_sim.sim import RecyclingScene
+    from lor_sim.sim.grounding import scene_jitter
 
     require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
-    jitter = _jitter(jitter)
+    jitter = scene_jitter(jitter)
     expert_pi = expert_policy(expert)  # an unknown expert or a bad policy file fails here, before any work
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -253,9 +247,9 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
 
 def demo_summary(report: dict) -> str:
     """What ``lor-sim demo`` prints: the games against the expert's, timings, the files."""
-    world = (f"objects placed within {1000 * report['jitter_m']:g} mm of the slot centres, "
-             + ("each game with its own masses, frictions, sizes and actuator gains" if report["randomize"]
-                else "nominal physics"))
+    from lor_sim.experiments.physics_report import world_text
+
+    world = world_text(report)
     lines = [f"\nMethod {report['method']} learnt from {report['demonstration']['steps']} demonstrated steps "
              f"of the {report['expert']} expert on the robot ({world})."]
     if "watched" in report:
@@ -313,8 +307,9 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     from lor_sim.lor.experts import expert_policy
     from lor_sim.recording import save_recording
     from lor_sim.sim import RecyclingScene
+    from lor_sim.sim.grounding import scene_jitter
 
-    jitter = _jitter(jitter)
+    jitter = scene_jitter(jitter)
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
     scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
     rng = np.random.default_rng([seed, 1])
@@ -350,6 +345,7 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim import RecyclingScene
+    from lor_sim.sim.grounding import scene_jitter
 
     out = check_writable(out)
     if (policy is None) == (method is None):
@@ -362,7 +358,7 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
         if demo is None:
             raise ValueError(f"--method {method} needs --demo FILE")
         actions, _ = learn_policy(method, demo, seed)
-    jitter = _jitter(jitter)
+    jitter = scene_jitter(jitter)
     scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
     stride, fps = video_stride(scene.control_timestep)
     with tqdm(desc="render", unit="primitive", disable=not progress) as bar, OffscreenRenderer(

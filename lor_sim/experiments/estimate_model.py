@@ -93,16 +93,19 @@ def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
 
 def _world(jitter: float | None, randomize: bool) -> tuple[float, dict]:
     """The checked jitter and the world's signature (scene hash, jitter, randomisation)."""
-    from lor_sim.sim.grounding import JITTER, check_jitter, world_signature
+    from lor_sim.sim.grounding import scene_jitter, world_signature
 
-    jitter = JITTER if jitter is None else check_jitter(jitter)
+    jitter = scene_jitter(jitter)
     return jitter, world_signature(jitter, randomize)
+
+
+def _signature(rollouts: int, seed: int, world: dict) -> dict:
+    return {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed), **world}
 
 
 def checkpoint_signature(rollouts: int, seed: int, jitter: float | None = None, randomize: bool = False) -> dict:
     """What a checkpoint must match to be resumed: rollouts, seed and the world."""
-    return {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed),
-            **_world(jitter, randomize)[1]}
+    return _signature(rollouts, seed, _world(jitter, randomize)[1])
 
 
 def _rate(successes: int, trials: int) -> dict:
@@ -176,7 +179,7 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     from lor_sim.experiments import executors
     from lor_sim.experiments.runner import load_checkpoint, run_units
 
-    signature = {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed), **world}
+    signature = _signature(rollouts, seed, world)
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
     if resume and checkpoint is not None:  # refuse a bad checkpoint before any work
         for key, results in load_checkpoint(Path(checkpoint), signature).items():

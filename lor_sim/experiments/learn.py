@@ -10,16 +10,17 @@ import numpy as np
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES
 from lor_sim.game.rules import NON_EMPTY_STATES, reward_vector, transition_matrix
 from lor_sim.lor.demonstration import Demonstration
+from lor_sim.lor.experts import true_optimal_actions
 from lor_sim.lor.known_task import METHODS as KNOWN_TASK_METHODS
 from lor_sim.lor.known_task import initial_q
 from lor_sim.lor.unknown_task import learn_goal_state
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning
-from lor_sim.mdp.solvers import greedy_policy, optimal_actions, value_iteration
+from lor_sim.mdp.birl import REWARD_KINDS as BIRL_REWARDS
+from lor_sim.mdp.solvers import greedy_policy
 
 UNKNOWN_TASK_METHODS = ("4.2.1", "4.2.2")
 ALL_METHODS = KNOWN_TASK_METHODS + UNKNOWN_TASK_METHODS
-BIRL_REWARDS = ("state", "state-action")
-"""Method 4.2.2's reward: ``r(x)`` (the paper's) or ``r(x, a)`` (§6's action level)."""
+# BIRL_REWARDS: Method 4.2.2's reward, ``r(x)`` (the paper's) or ``r(x, a)`` (§6's action level).
 METHOD_VARIANTS = {"4.2.2:state": ("4.2.2", "state"), "4.2.2:state-action": ("4.2.2", "state-action")}
 """Method names with an option: ``4.2.2:state-action`` is Method 4.2.2 with ``--reward state-action``."""
 METHOD_SPECS = ALL_METHODS + ("4.2.2:state-action",)
@@ -39,14 +40,8 @@ def policy_dict(policy: np.ndarray) -> dict[str, str]:
     return {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(policy)}
 
 
-def true_optimal_mask(gamma: float) -> np.ndarray:
-    """``[x, a]``: actions optimal for the true task."""
-    _, Q = value_iteration(transition_matrix(), reward_vector(), gamma)
-    return optimal_actions(Q, atol=1e-6)
-
-
 def non_optimal_states(policy: np.ndarray, gamma: float) -> list[str]:
-    mask = true_optimal_mask(gamma)
+    mask = true_optimal_actions(gamma)
     return [STATES[x] for x, a in enumerate(policy) if not mask[x, int(a)]]
 
 

@@ -38,14 +38,15 @@ class TruthObserver:
 def film_episode(scene, policy, rng, steps: int, video: Path, camera: str, width: int, height: int, fps: float,
                  crf: int, conditions=None) -> dict:
     """Play ``steps`` primitives filmed into ``video``; the truth, spans and render timings."""
-    from lor_sim.experiments.camera_video import CAMERA_RENDER, CameraObserver, camera_stride, lead_in_frames
+    from lor_sim.experiments.camera_video import CAMERA_RENDER, CameraObserver, lead_in_frames
+    from lor_sim.experiments.video import video_stride
     from lor_sim.experiments.physics_episodes import play
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim.appearance import ViewingConditions, applied
 
     physics = scene.physics
-    stride, exact = camera_stride(scene.control_timestep, fps)
+    stride, exact = video_stride(scene.control_timestep, fps)
     with applied(physics.model.ptr, conditions or ViewingConditions(), physics.data.ptr), OffscreenRenderer(
         physics, width, height, camera=camera, **CAMERA_RENDER
     ) as renderer, VideoWriter(video, exact, crf=crf) as writer:

@@ -97,7 +97,8 @@ def camera_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
         keys += [f"camera/table/{e}" for e in EXPERTS]
     params = (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.perception_fps, settings.camera,
               settings.world)
-    signature = {"stage": "camera-demonstrations", "params": list(params[:5]), **settings.world_signature()}
+    signature = {"stage": "camera-demonstrations", "params": list(params[:-1]),  # the world: in its own signature
+                 **settings.world_signature()}
     done = _run_stage(settings, keys, partial(_watch_unit, params), "camera", signature, "filming and watching")
     return {k.split("/", 1)[1]: v for k, v in done.items()}
 

@@ -37,12 +37,6 @@ DEFAULT_CACHE_DIR = Path("renders/physics")
 SIGNATURE_FIELDS = ("rollouts", "seed", "model_hash", "jitter_m", "randomize", "variation_ranges", "slot_radius_m")
 
 
-def _jitter(jitter: float | None) -> float:
-    from lor_sim.sim.grounding import JITTER, check_jitter
-
-    return JITTER if jitter is None else check_jitter(jitter)
-
-
 def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: Path = DEFAULT_CACHE_DIR,
                        jitter: float | None = None, randomize: bool = False) -> Path:
     """``renders/physics/model_K{rollouts}_seed{seed}.json``; a jitter other than the
@@ -60,9 +54,9 @@ def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: 
 def model_signature(rollouts: int, seed: int, jitter: float | None = None, randomize: bool = False) -> dict:
     """What a cached model must match to be reused: rollouts, seed and the world
     (the scene's hash, the jitter, the randomisation)."""
-    from lor_sim.sim.grounding import world_signature
+    from lor_sim.sim.grounding import scene_jitter, world_signature
 
-    return {"rollouts": int(rollouts), "seed": int(seed), **world_signature(_jitter(jitter), randomize)}
+    return {"rollouts": int(rollouts), "seed": int(seed), **world_signature(scene_jitter(jitter), randomize)}
 
 
 @dataclass(frozen=True)
@@ -142,7 +136,9 @@ def load_or_estimate_model(
     """
     if estimate is None:
         from lor_sim.experiments.estimate_model import estimate_model as estimate
-    jitter = _jitter(jitter)
+    from lor_sim.sim.grounding import scene_jitter
+
+    jitter = scene_jitter(jitter)
     path = default_model_path(rollouts, seed, jitter=jitter, randomize=randomize) if path is None else Path(path)
     start = time.perf_counter()
     signature = model_signature(rollouts, seed, jitter, randomize)

@@ -17,7 +17,6 @@ import numpy as np
 
 from lor_sim.experiments.figures import FIGURE_OF_METHOD
 from lor_sim.experiments.known_task import PAPER_TABLE1, KnownTaskResults, mean_ci95
-from lor_sim.experiments.learn import true_optimal_mask
 from lor_sim.experiments.physics_tables import (
     EXPERTS,
     GAMMA,
@@ -33,6 +32,7 @@ from lor_sim.experiments.physics_tables import (
 from lor_sim.game.labels import EMPTY_INDEX, STATES, action_index
 from lor_sim.game.rules import NON_EMPTY_STATES, transition_matrix
 from lor_sim.io import atomic_path, atomic_write_json, atomic_write_text
+from lor_sim.lor.experts import true_optimal_actions
 from lor_sim.lor.known_task import METHODS
 
 PAPER_OF = {"table2": "PAPER_TABLE2", "table3": "PAPER_TABLE3"}
@@ -130,7 +130,7 @@ def policy_markdown(name: str, data: dict, symbolic: dict) -> str:
 
     paper = getattr(R, PAPER_OF[name])
     columns = list(paper)
-    mask = true_optimal_mask(GAMMA)
+    mask = true_optimal_actions(GAMMA)
 
     def cell(x: int, action: str) -> str:
         return action if mask[x, action_index(action)] else f"**{action}**"
@@ -360,7 +360,7 @@ def randomized_differences(data: dict) -> list[str]:
 
 
 def _explain_state(x: int, ours: str, sym: str, P: np.ndarray, data: dict, column: str) -> str:
-    true_mask, phys_mask = true_optimal_mask(GAMMA), physics_optimal_mask(P)
+    true_mask, phys_mask = true_optimal_actions(GAMMA), physics_optimal_mask(P)
     label = STATES[x]
     a, b = action_index(ours), action_index(sym)
     if true_mask[x, a] and true_mask[x, b]:
@@ -382,7 +382,7 @@ def policy_differences(name: str, data: dict, symbolic: dict, P: np.ndarray) -> 
     for column in paper:
         diff = [x for x, s in enumerate(STATES) if data[column][s] != symbolic[column][s]]
         n_phys, n_paper = len(data["non_optimal"][column]), sum(
-            not true_optimal_mask(GAMMA)[x, action_index(a)] for x, a in enumerate(paper[column]))
+            not true_optimal_actions(GAMMA)[x, action_index(a)] for x, a in enumerate(paper[column]))
         text = (f"**Table {name[-1]}, {column}.** Physics policy: {n_phys} non-optimal "
                 f"states (paper {n_paper}).  ")
         if diff:

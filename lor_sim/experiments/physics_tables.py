@@ -148,14 +148,14 @@ class PhysicsSettings:
 
     def __post_init__(self) -> None:
         from lor_sim.experiments.executors import check_executor
-        from lor_sim.sim.grounding import JITTER, check_jitter
+        from lor_sim.sim.grounding import scene_jitter
 
         check_executor(self.executor, self.ray_address)
         if self.perception not in PERCEPTIONS:
             raise ValueError(f"perception must be one of {', '.join(PERCEPTIONS)}, got {self.perception!r}")
         if self.camera_pool < 1 or not self.perception_fps > 0:
             raise ValueError("camera_pool must be positive and perception_fps above 0")
-        object.__setattr__(self, "jitter", JITTER if self.jitter is None else check_jitter(self.jitter))
+        object.__setattr__(self, "jitter", scene_jitter(self.jitter))
         object.__setattr__(self, "randomize", bool(self.randomize))
         for name in ("seeds", "steps", "demo_steps", "table_demo_steps", "robot_games", "max_game_steps",
                      "rollouts", "birl_steps"):

@@ -8,11 +8,11 @@ import numpy as np
 
 from lor_sim.experiments.figures import write_figures
 from lor_sim.experiments.known_task import PAPER_TABLE1, KnownTaskResults, run_known_task, unseen_rule_effect
-from lor_sim.experiments.learn import non_optimal_states, policy_dict, true_optimal_mask
+from lor_sim.experiments.learn import non_optimal_states, policy_dict
 from lor_sim.game.labels import ACTIONS, STATES, action_index
 from lor_sim.game.rules import transition_matrix
 from lor_sim.io import atomic_write_text
-from lor_sim.lor.experts import record_demonstration
+from lor_sim.lor.experts import record_demonstration, true_optimal_actions
 from lor_sim.lor.known_task import METHODS
 from lor_sim.lor.unknown_task import learn_goal_state
 
@@ -79,7 +79,7 @@ def figures(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200, r
 
 def policy_table_markdown(title: str, ours: dict[str, list[str]], paper: dict[str, list[str]]) -> str:
     """Rows = states; for each column ours and the paper's, non-optimal actions in bold."""
-    mask = true_optimal_mask(GAMMA)
+    mask = true_optimal_actions(GAMMA)
 
     def cell(x: int, action: str) -> str:
         return action if mask[x, action_index(action)] else f"**{action}**"
@@ -208,7 +208,7 @@ def differences(data1: dict, data2: dict, data3: dict, rules: dict | None = None
             f"{100 * rules['pure-rl']:.1f} %.  A self-loop makes the untried actions at the empty table a phantom "
             "+10 loop that inflates every value."
         )
-    mask = true_optimal_mask(GAMMA)
+    mask = true_optimal_actions(GAMMA)
     for name, data, paper in (("Table 2", data2, PAPER_TABLE2), ("Table 3", data3, PAPER_TABLE3)):
         for column, paper_actions in paper.items():
             ours = [data[column][label] for label in STATES]

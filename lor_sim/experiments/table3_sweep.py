@@ -155,7 +155,6 @@ def table3_sweep(
                          "suboptimal_prob": DEFAULT_SUBOPTIMAL_PROB},
             "paper": PAPER, "cells": cells,
             "probes": _probe_cells(units, seeds) if probes else {}}
-    data["wall_s"] = time.perf_counter() - t0
     from lor_sim.experiments.table3_sweep_report import heatmap_png, sweep_finding, sweep_markdown
 
     data["finding"] = sweep_finding(data)

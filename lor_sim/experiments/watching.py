@@ -27,7 +27,6 @@ reason, the states and actions seen, and timings against the video's own duratio
 from __future__ import annotations
 
 import functools
-
 import time
 
 import numpy as np

@@ -94,7 +94,8 @@ def check_expert(expert: str, gamma: float = DEFAULT_GAMMA) -> str:
     return expert
 
 
-def _one_hot(policy: np.ndarray) -> np.ndarray:
+def one_hot_policy(policy: np.ndarray) -> np.ndarray:
+    """``pi[x, a]`` of a deterministic policy given as one action index per state."""
     pi = np.zeros((len(policy), N_ACTIONS))
     pi[np.arange(len(policy)), policy] = 1.0
     return pi
@@ -110,7 +111,7 @@ def expert_policy(
         raise ValueError(f"an expert is a name or policy:FILE, got {expert!r}")
     path = policy_file_of(expert)
     if path is not None:
-        return _one_hot(load_policy_file(path))
+        return one_hot_policy(load_policy_file(path))
     if expert not in EXPERT_NAMES:
         raise ValueError(
             f"unknown expert {expert!r}; expected one of {', '.join(EXPERT_NAMES)} or policy:FILE"
@@ -118,9 +119,9 @@ def expert_policy(
     if not 0.0 <= suboptimal_prob <= 1.0:
         raise ValueError(f"suboptimal probability must lie in [0, 1], got {suboptimal_prob!r}")
     if expert in STYLED_EXPERTS:
-        return _one_hot(side_first_policy("L" if expert == "optimal-left-first" else "R", gamma))
+        return one_hot_policy(side_first_policy("L" if expert == "optimal-left-first" else "R", gamma))
     best = optimal_policy(gamma)
-    pi = _one_hot(best)
+    pi = one_hot_policy(best)
     if expert == "suboptimal":
         pi = (1.0 - suboptimal_prob) * pi + suboptimal_prob * (1.0 - pi) / (N_ACTIONS - 1)
     return pi

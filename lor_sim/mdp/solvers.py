@@ -143,24 +143,6 @@ def state_action_bellman_q(P: np.ndarray, R: np.ndarray, gamma: float, V: np.nda
     return R + gamma * np.einsum("...axy,...y->...xa", P, V)
 
 
-def state_action_value_iteration(
-    P: np.ndarray, R: np.ndarray, gamma: float, tol: float = DEFAULT_TOLERANCE, max_iter: int = 100_000
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(V*, Q*)`` for a reward ``R[x, a]`` by value iteration (same stopping rule as
-    :func:`value_iteration_result`)."""
-    P = np.asarray(P, dtype=float)
-    R = np.asarray(R, dtype=float)
-    threshold = tol * (1.0 - gamma) / (2.0 * gamma) if gamma > 0 else np.inf
-    Q = np.zeros_like(R)
-    for _ in range(max_iter):
-        Q_new = state_action_bellman_q(P, R, gamma, Q.max(axis=-1))
-        residual = float(np.max(np.abs(Q_new - Q)))
-        Q = Q_new
-        if residual < threshold or gamma == 0:
-            return Q.max(axis=-1), Q
-    raise RuntimeError(f"value iteration did not converge in {max_iter} iterations (residual {residual:g})")
-
-
 WARM_SWEEPS = 3
 """Sweeps of the operator **H** from ``V = r`` before the exact solve of
 :func:`value_iteration` (measured on random MDPs of 5-60 states: fewest solves for

@@ -127,6 +127,16 @@ def _on_silhouette(calibration: CameraCalibration, rvec, tvec, parts, points_px:
     return on
 
 
+def _seen(calibration: CameraCalibration, rvec, tvec, parts, points: np.ndarray, inner: np.ndarray):
+    """The model points' pixels with this pose, and which of them count: on the parts'
+    outline and inside the region examined (outside it nothing is observed)."""
+    pixels = _project(calibration, rvec, tvec, points)
+    used = _on_silhouette(calibration, rvec, tvec, parts, pixels)
+    ij = np.round(pixels[used]).astype(int)
+    used[used] = inner[ij[:, 1], ij[:, 0]]
+    return pixels, used
+
+
 def _pose(rvec0, tvec0, delta: np.ndarray):
     """The pose turned by ``delta[:3]`` (camera frame) and shifted by ``delta[3:]``."""
     turn = cv2.Rodrigues(delta[:3])[0]
@@ -155,13 +165,8 @@ def register_table(frame: np.ndarray, calibration: CameraCalibration, table: Tab
     delta = np.zeros(6)
     step = 1e-4
     prior = np.diag([0.0] * 3 + [1.0 / 0.02 ** 2] * 3) * 0.05  # translations beyond ~2 cm are unlikely
-    used = np.zeros(len(points), bool)
     for c in np.repeat(np.array(TUKEY_SCHEDULE), ITERATIONS // len(TUKEY_SCHEDULE)):
-        rvec, tvec = _pose(work.rvec, work.tvec, delta)
-        pixels = _project(work, rvec, tvec, points)
-        used = _on_silhouette(work, rvec, tvec, parts, pixels)
-        ij = np.round(pixels).astype(int)
-        used[used] = inner[ij[used, 1], ij[used, 0]]  # the region examined: outside it nothing is observed
+        pixels, used = _seen(work, *_pose(work.rvec, work.tvec, delta), parts, points, inner)
         if used.sum() < 20:
             break
         p = pixels[used]
@@ -181,11 +186,7 @@ def register_table(frame: np.ndarray, calibration: CameraCalibration, table: Tab
         delta = delta - np.linalg.solve(H + 1e-9 * np.eye(6), g)
     rvec, tvec = _pose(calibration.rvec, calibration.tvec, delta)
     corrected = dataclasses.replace(calibration, rvec=rvec, tvec=tvec)
-    final_work = dataclasses.replace(work, rvec=rvec, tvec=tvec)
-    pixels = _project(final_work, rvec, tvec, points)
-    used = _on_silhouette(final_work, rvec, tvec, parts, pixels)
-    ij = np.round(pixels).astype(int)
-    used[used] = inner[ij[used, 1], ij[used, 0]]
+    pixels, used = _seen(work, rvec, tvec, parts, points, inner)
     final = _sample(distance, pixels[used]) if used.any() else np.zeros(0)
     c = TUKEY_SCHEDULE[-1]
     inliers = final < c

@@ -20,8 +20,8 @@ its own, by these rules in this order:
 5. **Resting** -- ``|z - (table_top_z + half_height)| <= rest_tolerance``
    (default ``REST_TOLERANCE`` = 10 mm, which absorbs contact penetration and
    settling).  It is in a slot if its horizontal distance to that slot's centre
-   is ``<= slot_radius`` (default ``SLOT_RADIUS_FRACTION`` = 0.3 of the distance
-   between the slot centres; it must stay below half of it, so no point is in
+   is ``<= slot_radius`` (default ``SLOT_RADIUS_FRACTION`` = 1/6 of the distance
+   between the slot centres, 40 mm; it must stay below half of it, so no point is in
    both slots).  Resting on the table in no slot -- between the slots or anywhere
    else on the table -- has no honest label (error).
 6. **Above resting height** by more than the tolerance: if another object's centre

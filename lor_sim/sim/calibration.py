@@ -96,17 +96,11 @@ def _object_models(model) -> tuple[ObjectModel, ...]:
     return tuple(found[s] for s in OBJECT_PREFIXES.values() if s in found)
 
 
-def _table_rgbs(model) -> tuple[tuple[float, float, float], ...]:
-    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, TABLE_BODY)
+def _body(model, name: str) -> int:
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     if body < 0:
-        raise ValueError(f"the scene has no body {TABLE_BODY!r}")
-    colours = []
-    for geom in range(model.ngeom):
-        if model.geom_bodyid[geom] == body and model.geom_rgba[geom][3] > 0:
-            rgb = _rgb_of_geom(model, geom)
-            if rgb not in colours:
-                colours.append(rgb)
-    return tuple(colours)
+        raise ValueError(f"the scene has no body {name!r}")
+    return body
 
 
 def _visible_geoms(model, root: int) -> list[int]:
@@ -119,28 +113,16 @@ def _visible_geoms(model, root: int) -> list[int]:
             and model.geom_group[g] < 3]
 
 
+def _colours(model, geoms: list[int]) -> tuple[tuple[float, float, float], ...]:
+    """The distinct colours of ``geoms``, in order."""
+    return tuple(dict.fromkeys(_rgb_of_geom(model, g) for g in geoms))
+
+
 def _table_parts(model, data) -> tuple[TablePart, ...]:
-    """The table body's visible boxes, in world coordinates (after the last forward)."""
-    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, TABLE_BODY)
-    parts = []
-    for geom in range(model.ngeom):
-        if (model.geom_bodyid[geom] == body and model.geom_rgba[geom][3] > 0
-                and model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_BOX):
-            parts.append(TablePart(data.geom_xpos[geom].copy(), data.geom_xmat[geom].reshape(3, 3).copy(),
-                                   model.geom_size[geom].copy()))
-    return tuple(parts)
-
-
-def _robot_rgbs(model) -> tuple[tuple[float, float, float], ...]:
-    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ROBOT_ROOT)
-    if root < 0:
-        raise ValueError(f"the scene has no body {ROBOT_ROOT!r}")
-    colours = []
-    for geom in _visible_geoms(model, root):
-        rgb = _rgb_of_geom(model, geom)
-        if rgb not in colours:
-            colours.append(rgb)
-    return tuple(colours)
+    """The table's visible boxes, in world coordinates (after the last forward)."""
+    return tuple(TablePart(data.geom_xpos[g].copy(), data.geom_xmat[g].reshape(3, 3).copy(), model.geom_size[g].copy())
+                 for g in _visible_geoms(model, _body(model, TABLE_BODY))
+                 if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX)
 
 
 def table_description(physics) -> TableDescription:
@@ -155,13 +137,13 @@ def table_description(physics) -> TableDescription:
         table_xy_min=geometry.table_xy_min,
         table_xy_max=geometry.table_xy_max,
         surface_rgb=_material_rgb(model, SURFACE_MATERIAL),
-        table_rgbs=_table_rgbs(model),
+        table_rgbs=_colours(model, _visible_geoms(model, _body(model, TABLE_BODY))),
         container_centre=geometry.container_centre,
         container_half_extents=geometry.container_half_extents,
         objects=_object_models(model),
         hand_rgb=_material_rgb(model, HAND_MATERIAL),
         parts=_table_parts(model, data),
-        robot_rgbs=_robot_rgbs(model),
+        robot_rgbs=_colours(model, _visible_geoms(model, _body(model, ROBOT_ROOT))),
     )
 
 

@@ -16,7 +16,8 @@ from lor_sim.game.labels import N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import reward_vector
 from lor_sim.envs import PHYSICS_ID, register_envs
 from lor_sim.sim.faults import PhysicsFault
-from lor_sim.sim.grounding import JITTER, RecyclingScene, check_jitter
+from lor_sim.sim.appearance import sample_conditions
+from lor_sim.sim.grounding import DEFAULT_APPEARANCE, JITTER, RecyclingScene, check_jitter
 
 
 class RecyclingPhysicsEnv(gym.Env):
@@ -55,7 +56,9 @@ class RecyclingPhysicsEnv(gym.Env):
     ``jitter`` (metres, default 6 mm, at most the slot radius): half-width of the
     uniform x/y offset of every placed object; ``randomize``: every game draws its
     own object masses, frictions and sizes and actuator gains
-    (:mod:`lor_sim.sim.randomization`); ``info["variation"]`` then holds them.
+    (:mod:`lor_sim.sim.randomization`); ``info["variation"]`` then holds them.  With
+    ``randomize`` the scene's look (lights, camera pose, colours) is drawn once per env, from
+    the first ``reset``'s seed, and kept (``info["viewing"]``).
     ``render_mode="rgb_array"``, ``camera``, ``width``, ``height``: frames.
 
     ## Version history
@@ -80,7 +83,11 @@ class RecyclingPhysicsEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if self.scene is None:  # built once; its own first arrange does not touch np_random
-            self.scene = RecyclingScene(seed=0, jitter=self.jitter, randomize=self.randomize)
+            self.scene = RecyclingScene(seed=0, jitter=self.jitter, randomize=self.randomize, appearance=None)
+            if self.randomize:  # the look (lights, camera, colours): once per env, from the first reset's
+                # seed, by a child of np_random's seed sequence, so that np_random's own stream is untouched
+                look = np.random.default_rng(self.np_random.bit_generator.seed_seq.spawn(1)[0])
+                self.scene.set_viewing(sample_conditions(self.scene.world.model, look, DEFAULT_APPEARANCE))
         self.scene.seed(self.np_random)  # so reset(seed=s) is the same, first call or later
         label = self.scene.restart()
         return state_index(label), self._info(label)
@@ -115,6 +122,7 @@ class RecyclingPhysicsEnv(gym.Env):
         info = {"label": label, "sim_time": float(self.scene.physics.data.time)}
         if self.randomize:
             info["variation"] = self.scene.variation
+            info["viewing"] = self.scene.viewing
         return info
 
 

@@ -61,6 +61,12 @@ def check_jitter(jitter, limit: float = MAX_JITTER) -> float:
     return value
 
 
+def scene_jitter(jitter) -> float:
+    """The placement jitter a physics command runs with: the scene's default :data:`JITTER`
+    for ``None``, anything else checked by :func:`check_jitter`."""
+    return JITTER if jitter is None else check_jitter(jitter)
+
+
 BODY_PREFIX = {"B": "large_ball", "c": "box", "b": "small_ball"}
 RESTART_SETTLE = 0.3
 RESTART_TRIES = 10
@@ -242,13 +248,12 @@ class RecyclingScene:
         A placement that faults (with a large jitter an object can roll out of its
         slot) is followed by another fresh state, up to ``RESTART_TRIES`` in all; the
         last fault is raised if every one failed."""
-        for attempt in range(RESTART_TRIES):
+        for _ in range(RESTART_TRIES - 1):
             try:
                 return self.arrange(self.random_state_label(), callback)
             except PhysicsFault:
-                if attempt == RESTART_TRIES - 1:
-                    raise
-        raise AssertionError("unreachable")
+                pass
+        return self.arrange(self.random_state_label(), callback)
 
     # -- helpers -----------------------------------------------------------------
     def _restart(self, callback: Callback):
@@ -283,4 +288,4 @@ class RecyclingScene:
             raise UnreadableState(primitive, before, str(error)) from error
 
 
-__all__ = ["JITTER", "MAX_JITTER", "RecyclingScene", "check_jitter", "world_signature"]
+__all__ = ["JITTER", "MAX_JITTER", "RecyclingScene", "check_jitter", "scene_jitter", "world_signature"]

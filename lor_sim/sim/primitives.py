@@ -137,11 +137,12 @@ class _Planner:
         self._record(phase, rows)
         self.joints, self.tip, self.gripper = goal, np.asarray(tip, float), g1
 
-    def line(self, phase: str, tip, duration: float, linear: bool = False, s_values=None):
-        """Straight Cartesian move of the fingertips, IK at every control step."""
-        n = self._steps(duration)
+    def line(self, phase: str, tip, duration: float | None = None, s_values=None):
+        """Straight Cartesian move of the fingertips, IK at every control step: over
+        ``duration`` seconds with a smooth profile, or along the given path fractions
+        ``s_values`` (one per control step)."""
         if s_values is None:
-            s_values = np.arange(1, n + 1) / n if linear else _smooth(n)
+            s_values = _smooth(self._steps(duration))
         start, goal = self.tip, np.asarray(tip, float)
         rows = [solve_ik(start + s * (goal - start)).ctrl(self.gripper) for s in s_values]
         self._record(phase, rows)
@@ -196,7 +197,7 @@ def plan_primitive(name: str, slot, container, control_dt: float) -> Motion:
         plan.line("lower", start, 0.25)
         plan.hold("poise", 0.05)
         s_values = _trapezoid(hand_end - hand_start, KICK_SPEED[side], KICK_ACCEL, KICK_DECEL, control_dt)
-        plan.line("strike", end, len(s_values) * control_dt, s_values=s_values)
+        plan.line("strike", end, s_values=s_values)
         plan.hold("follow", 0.05)
         plan.line("withdraw", end + 0.12 * up, 0.25)
         plan.joint_move("home", HOME_FINGERTIP, 0.4)

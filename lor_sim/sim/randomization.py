@@ -21,9 +21,9 @@ After a change :func:`mujoco.mj_setConst` recomputes the model's derived constan
 (inverse weights, subtree masses), exactly as the compiler does: applying
 :meth:`Variation.nominal` gives back the compiled model bit for bit.
 
-The camera-side variation (lights, colours) is meant to join this dataclass as
-further fields with nominal defaults, sampled after the physical ones, so that a
-recording or a signature holds one record per game.
+The camera-side variation (lights, colours, the camera's pose) is apart, in
+:mod:`lor_sim.sim.appearance`: drawn once per scene rather than per game, and never
+touching the motion.
 """
 
 from __future__ import annotations

@@ -104,9 +104,10 @@ def test_agreement_of_two_samples():
 
 
 def tiny_settings(out_dir: Path, model_path: Path, workers: int, resume: bool = False) -> T.PhysicsSettings:
+    """The randomised Table 1 (a second report's worth of work) with 1 worker only."""
     return T.PhysicsSettings(seeds=20, physics_seeds=2, steps=20, demo_steps=30, table_demo_steps=40, robot_games=2,
                              birl_steps=2000, rollouts=1, workers=workers, out_dir=out_dir, model_path=model_path,
-                             resume=resume, progress=False)
+                             resume=resume, progress=False, randomized_table1=workers == 1)
 
 
 @pytest.fixture(scope="module")
@@ -125,9 +126,13 @@ def tiny_runs(tmp_path_factory):
 
 
 def test_one_and_two_workers_give_identical_results(tiny_runs):
-    (_, _, one), (_, _, two) = tiny_runs[1], tiny_runs[2]
-    assert comparable(one) == comparable(two)
-    assert one["workers"] == 1 and two["workers"] == 2
+    (_, _, first), (_, _, second) = tiny_runs[1], tiny_runs[2]
+    assert first["workers"] == 1 and second["workers"] == 2
+    one, two = json.loads(comparable(first)), json.loads(comparable(second))
+    assert "randomized" in one["table1"] and "randomized" not in two["table1"]
+    del one["table1"]["randomized"]
+    assert set(two.pop("differences")) <= set(one.pop("differences"))  # one's also speak of the randomised rows
+    assert one == two
 
 
 def test_resume_reads_every_unit_back_from_the_checkpoints(tiny_runs, monkeypatch):

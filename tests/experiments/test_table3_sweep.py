@@ -28,7 +28,7 @@ def test_cells_are_means_and_intervals_over_the_seeds(sweep):
             assert list(row) == ["0.1", "1"]
             for cell in row.values():
                 lo, hi = cell["ci95"]
-                assert 0 <= lo <= cell["mean"] <= hi <= 16 or (lo < 0 and cell["mean"] >= 0)
+                assert lo <= cell["mean"] <= hi and 0 <= cell["mean"] <= 16  # a t interval may reach below 0
                 assert cell["runs"] + cell["no_demonstration"] == 4 and cell["max"] <= 16
     # Short demonstrations show few states; long ones all sixteen.
     assert data["cells"]["no-model"]["10"]["1"]["states_visited"] < 16 == data["cells"]["no-model"]["300"]["1"]["states_visited"]

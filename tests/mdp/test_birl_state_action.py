@@ -24,7 +24,6 @@ from lor_sim.mdp import (
     policy_evaluation,
     policy_iteration,
     state_action_bellman_q,
-    state_action_value_iteration,
     value_iteration,
 )
 from lor_sim.mdp.birl import (
@@ -75,10 +74,18 @@ def long_chain(request):
 # --------------------------------------------------------------------- solvers with R[x, a]
 
 
+def _value_iteration_reference(P, R, gamma, sweeps=2000):
+    """Plain value iteration over ``R[x, a]`` (the operator of eq. 1b swept until it stands)."""
+    Q = np.zeros_like(R)
+    for _ in range(sweeps):
+        Q = state_action_bellman_q(P, R, gamma, Q.max(axis=-1))
+    return Q.max(axis=-1), Q
+
+
 def test_state_action_solvers_agree_and_reduce_to_the_state_reward():
     rng = np.random.default_rng(0)
     R = rng.normal(size=(3, 2))
-    V_vi, Q_vi = state_action_value_iteration(TINY_P, R, GAMMA)
+    V_vi, Q_vi = _value_iteration_reference(TINY_P, R, GAMMA)
     solved = policy_iteration(TINY_P, R, GAMMA)
     np.testing.assert_allclose(solved.Q, Q_vi, atol=1e-8)
     np.testing.assert_allclose(solved.V, V_vi, atol=1e-8)

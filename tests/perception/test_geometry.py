@@ -118,7 +118,11 @@ def test_table_parts_are_boxes_and_an_old_description_has_the_slab():
     assert corners.shape == (8, 3) and np.allclose(corners.mean(axis=0), leg.centre)
     assert np.allclose(np.ptp(corners[:, 2]), 0.36) and np.allclose(np.ptp(corners[:, 0]), 0.04 * math.sqrt(2))
     points = leg.edge_points(0.01)
-    assert len(points) >= 12 * 2 and np.all(np.abs((points - leg.centre) @ turn) <= leg.half_size + 1e-12)
+    local = np.abs((points - leg.centre) @ turn)  # in the box's own axes
+    assert np.all(local <= leg.half_size + 1e-12)
+    on_faces = np.isclose(local, leg.half_size, atol=1e-12).sum(axis=1)
+    assert np.all(on_faces >= 2)  # on an edge: at the box's limits along two axes at least
+    assert len(points) >= 4 * 37 + 8 * 5  # 4 edges of 0.36 m and 8 of 0.04 m, at most 1 cm apart
     with_parts = dataclasses.replace(table, parts=(leg,), robot_rgbs=((0.95, 0.45, 0.1),))
     back = TableDescription.from_dict(with_parts.to_dict())
     assert back.to_dict() == with_parts.to_dict() and len(back.parts) == 1

@@ -10,6 +10,7 @@ from tests.scripts import load_script
 
 pytestmark = pytest.mark.render
 
+
 def _load_script():
     return load_script("bench_render")
 

@@ -162,3 +162,25 @@ def test_make_takes_jitter_and_randomize_and_refuses_a_bad_jitter():
     for bad in (-0.01, float("nan"), 0.05, "wide"):
         with pytest.raises(ValueError, match="jitter must"):
             gym.make(ENV_ID, jitter=bad)
+
+
+def test_a_randomised_env_has_its_own_look_from_its_first_seed():
+    """The look (lights, camera, colours) is drawn per env from the first reset's seed, kept over
+    later resets, and draws nothing from the env's own stream: the game is the same as a
+    nominal-look env's."""
+    def first_reset(seed):
+        environment = gym.make(ENV_ID, randomize=True)
+        obs, info = environment.reset(seed=seed)
+        return environment, obs, info
+
+    a, obs_a, info_a = first_reset(1)
+    b, obs_b, info_b = first_reset(2)
+    c, obs_c, info_c = first_reset(1)
+    assert not info_a["viewing"].is_nominal
+    assert info_a["viewing"] != info_b["viewing"] and info_a["viewing"] == info_c["viewing"]
+    assert (obs_a, info_a["variation"]) == (obs_c, info_c["variation"])
+    _, info_again = a.reset(seed=2)
+    assert info_again["viewing"] == info_a["viewing"]  # kept: the camera and the lights stay put
+    assert info_again["variation"] == info_b["variation"]  # the game follows the seed alone
+    for environment in (a, b, c):
+        environment.close()

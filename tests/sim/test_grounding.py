@@ -62,7 +62,7 @@ def test_two_seeds_place_objects_differently_and_one_seed_the_same():
 
 def test_the_jitter_is_uniform_over_the_square_it_names(scene):
     """Placement offsets of many arranges fill +-J in x and y (read back from the placed bodies)."""
-    jitter, offsets = 0.02, []
+    jitter, offsets, before = 0.02, [], scene.jitter
     scene.jitter = jitter
     try:
         for k in range(40):
@@ -72,10 +72,13 @@ def test_the_jitter_is_uniform_over_the_square_it_names(scene):
             scene._place("c", "0")
             offsets.append(world.data.xpos[world.model.body("box_0").id][:2] - world.slot_positions["left"][:2])
     finally:
-        scene.jitter = 0.006
+        scene.jitter = before
     offsets = np.array(offsets)
     assert np.abs(offsets).max() <= jitter + 1e-9 and np.abs(offsets).max() > 0.8 * jitter
-    assert abs(offsets.mean()) < 0.006
+    # Uniform on [-J, J] per axis: mean 0 (standard error J / sqrt(3 * 40) = 1.8 mm), half within J / 2.
+    assert np.all(np.abs(offsets.mean(axis=0)) < 0.3 * jitter), offsets.mean(axis=0)
+    inner = np.mean(np.abs(offsets) < jitter / 2, axis=0)
+    assert np.all((0.3 < inner) & (inner < 0.7)), inner
 
 
 def test_arrange_is_independent_of_history(scene):

@@ -106,13 +106,13 @@ def _inert_cases():
 def test_wrong_touches_grasps_and_empty_kicks_leave_every_object_where_it_was(scene, state, action):
     for k in range(2):
         scene.seed(np.random.default_rng([STATES.index(state), ACTIONS.index(action), k]))
-        scene.jitter = 0.02
+        jitter, scene.jitter = scene.jitter, 0.02
         try:
             assert scene.arrange(state) == state
             before = {n: p for n, p in scene.world.object_positions().items() if not scene.world.parked[n]}
             assert scene.execute(action) == state
         finally:
-            scene.jitter = 0.006
+            scene.jitter = jitter
         after = scene.world.object_positions()
         moved = {n: 1000 * float(np.linalg.norm((after[n] - p)[:2])) for n, p in before.items()}
         assert max(moved.values()) < STILL_MM, f"{action} on {state} moved objects by {moved} mm"
@@ -130,7 +130,7 @@ def test_repeated_wrong_kicks_push_a_heavy_object_no_further_than_the_strike_sto
         assert scene.execute(action) == label, "a wrong kick pushed the object out of its slot"
         offsets.append(_offset(scene, body, slot)[1])
     steps = np.abs(np.diff(offsets))
-    assert max(offsets) < 0.040, f"pushed to {1000 * max(offsets):.0f} mm off the slot centre"
+    assert np.abs(offsets).max() < 0.040, f"pushed to {1000 * np.abs(offsets).max():.0f} mm off the slot centre"
     assert steps[-3:].max() < 0.002, f"still moving {np.round(1000 * steps, 1)} mm per kick"
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -135,3 +137,13 @@ def test_a_randomised_scene_draws_its_viewing_conditions_once_and_they_never_mov
         scene.arrange("(B, b)")
         scene.execute("KR")
     np.testing.assert_array_equal(c.get_state(), d.get_state())
+
+
+def test_trajectory_files_store_the_fields_a_variation_has():
+    """``recording`` (no MuJoCo import) keeps its own copy of the field names; it must stay the
+    variation's, or a randomised trajectory would lose a field."""
+    from lor_sim.recording import VARIATION_FIELDS
+    from lor_sim.sim.randomization import PHYSICAL_FIELDS
+
+    assert VARIATION_FIELDS == PHYSICAL_FIELDS
+    assert set(PHYSICAL_FIELDS) == {f.name for f in dataclasses.fields(Variation)}
