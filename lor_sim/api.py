@@ -33,10 +33,10 @@ REPRODUCIBLE = ("table1", "table2", "table3", "figures", "all", "table3-sweep")
 SWEEP_LENGTHS = (10, 30, 100, 300)
 SWEEP_ALPHAS = (0.01, 0.1, 1.0, 10.0)
 SWEEP_CHAIN_STEPS = 5_000
-"""``reproduce table3-sweep``'s defaults (those of :mod:`lor_sim.experiments.table3_sweep`)."""
+"""``reproduce table3-sweep``'s defaults (those of :mod:`lor_sim.experiments.tables.table3_sweep`)."""
 COMPARE_EXPERTS = ("optimal-left-first", "optimal-right-first")
 COMPARE_METHODS = ("pure-rl", "4.1.1", "4.1.2", "4.1.3", "4.1.4", "4.2.1", "4.2.2", "4.2.2:state-action")
-"""``compare``'s defaults (those of :mod:`lor_sim.experiments.compare`)."""
+"""``compare``'s defaults (those of :mod:`lor_sim.experiments.tables.table4`)."""
 
 
 class Report(dict):
@@ -94,7 +94,7 @@ def _physics_world(world: str, jitter: float | None, randomize: bool) -> float |
         return None
     if jitter is None:
         return None
-    from lor_sim.sim.grounding import check_jitter
+    from lor_sim.sim.scene import check_jitter
 
     return check_jitter(jitter)
 
@@ -168,8 +168,8 @@ def record_demo(
             raise ValueError("give --video or --trajectory, not both (each replays the demonstration its own way)")
         if video_path.suffix.lower() != ".mp4":
             raise ValueError(f"--video must be an .mp4 file, got {str(video_path)!r}")
-        from lor_sim.experiments.camera_video import record_camera_demonstration
-        from lor_sim.experiments.perception_eval import check_camera
+        from lor_sim.experiments.episodes.camera import record_camera_demonstration
+        from lor_sim.experiments.perception.eval import check_camera
 
         check_camera(camera)
         demo, info = record_camera_demonstration(expert, kind, seed, steps, suboptimal_prob, video_path,
@@ -178,7 +178,7 @@ def record_demo(
         lines.append(f"wrote {video_path}: {info['frames']} frames at {info['fps']:g} fps ({info['duration_s']:.1f} s, "
                      f"camera {camera!r}, {width}x{height})")
     else:
-        from lor_sim.experiments.demo import record_physics_demonstration
+        from lor_sim.experiments.commands.demo import record_physics_demonstration
 
         demo, recording = record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob,
                                                        trajectory_path=trajectory_path, progress=progress,
@@ -214,7 +214,7 @@ def learn(
     4.2.2's transition model, confidence, PolicyWalk steps and what its reward depends
     on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).
     """
-    from lor_sim.experiments import learn as L
+    from lor_sim.lor import methods as L
 
     out = _writable(json)
     _check_choice("method", method, L.ALL_METHODS)
@@ -259,7 +259,7 @@ def sweep_alpha(
     json: PathLike | None = None,
 ) -> Report:
     """Method 4.2.2 over confidence values ``alphas`` (§4.4), ``chains`` PolicyWalk chains each."""
-    from lor_sim.experiments.learn import sweep_alpha as run_sweep
+    from lor_sim.lor.methods import sweep_alpha as run_sweep
 
     out = _writable(json)
     data, markdown = run_sweep(_demonstration(demo), list(alphas), seed=seed, model=model, n_steps=chain_steps,
@@ -317,7 +317,7 @@ def reproduce(
     ``HOST:PORT`` joins a cluster), with the same results.
     ``perception="camera"`` (physics) also films each demonstration and learns from what
     the camera saw, beside the ground truth: ``camera_pool`` demonstrations per expert for
-    Table 1, filmed at ``perception_fps`` (:mod:`lor_sim.experiments.physics_camera`).
+    Table 1, filmed at ``perception_fps`` (:mod:`lor_sim.experiments.tables.camera`).
     """
     _check_choice("experiment", what, REPRODUCIBLE)
     _check_choice("world", world, WORLDS)
@@ -333,7 +333,7 @@ def reproduce(
                              lengths=lengths, alphas=alphas, chain_steps=chain_steps, probes=probes)
     seeds = 1000 if seeds is None else seeds
     if world == "physics":
-        from lor_sim.experiments.physics_tables import PhysicsSettings, reproduce_physics
+        from lor_sim.experiments.tables.physics import PhysicsSettings, reproduce_physics
 
         settings = PhysicsSettings(
             seeds=seeds, physics_seeds=physics_seeds, seed=seed, steps=steps, rollouts=model_rollouts,
@@ -351,7 +351,7 @@ def reproduce(
     if executor != "local" or ray_address is not None:
         raise ValueError("--executor/--ray-address spread the units of --world physics; the symbolic tables "
                          "are vectorised in one process")
-    from lor_sim.experiments import reproduce as R
+    from lor_sim.experiments.commands import reproduce as R
 
     if what in ("figures", "all"):
         folder = Path(out or ("renders/figures" if what == "figures" else "renders/report"))
@@ -374,7 +374,7 @@ def reproduce(
 
 def _table3_sweep(*, seeds, seed, json, out, world, workers, resume, progress, executor, ray_address, lengths,
                   alphas, chain_steps, probes) -> Report:
-    from lor_sim.experiments import table3_sweep as T3
+    from lor_sim.experiments.tables import table3_sweep as T3
 
     if world != "symbolic":
         raise ValueError("table3-sweep runs in the symbolic world only")
@@ -411,11 +411,11 @@ def compare(
 ) -> Report:
     """Table 4: every method learns from every demonstrator; what each behaviour class
     copies (the goal, the route, the choice among equals), with the finding written from
-    the numbers (:mod:`lor_sim.experiments.compare`).  ``experts`` default to the two
+    the numbers (:mod:`lor_sim.experiments.tables.table4`).  ``experts`` default to the two
     styled ones, ``methods`` to all (``4.2.2:state-action`` included); ``video`` films the
     demonstrators and learners side by side on the robot in tiles of ``tile_width`` x
     ``tile_height``."""
-    from lor_sim.experiments import compare as C
+    from lor_sim.experiments.tables import table4 as C
 
     target, film = _writable(json), _writable(video)
     data = C.compare(experts=experts, methods=methods, world=world, seed=seed, seeds=seeds,
@@ -452,11 +452,11 @@ def demo(
     saw, the robot imitates; writes ``demo.mp4``, ``demo_filmstrip.png`` and ``demo.json``
     in ``out``.  ``symbolic=True`` runs the symbolic experiment only (no physics, no video);
     ``compare=True`` makes the comparison video instead
-    (:func:`lor_sim.experiments.compare.compare_demo`: ``compare.mp4``, ``compare.json``).
+    (:func:`lor_sim.experiments.tables.table4.compare_demo`: ``compare.mp4``, ``compare.json``).
     ``perception="camera"``: the method learns from the demonstration as the camera saw it
     (its raw video ``demo_camera.mp4``, watched into ``demo_seen.json``).
     ``jitter`` (metres, default 0.006) and ``randomize`` set up the robot's world."""
-    from lor_sim.experiments import demo as D
+    from lor_sim.experiments.commands import demo as D
 
     jitter = _physics_world("symbolic" if symbolic else "physics", jitter, randomize)
     if compare:
@@ -467,7 +467,7 @@ def demo(
         if perception != "ground-truth":
             raise ValueError("--compare learns from the robot's own reading of the demonstration; leave out "
                              "--perception")
-        from lor_sim.experiments.compare import compare_demo
+        from lor_sim.experiments.tables.table4 import compare_demo
 
         data = compare_demo(out=out, seed=seed, camera=camera, progress=progress)
         return Report(data, f"{data['markdown']}\nwrote {data['video']['path']} ({data['video']['frames']} frames) "
@@ -477,7 +477,7 @@ def demo(
             raise ValueError("--perception camera watches the robot; leave out --symbolic")
         data, text = D.run_symbolic_demo(out=out, seed=seed)
         return Report(data, text)
-    from lor_sim.experiments.learn import METHOD_SPECS
+    from lor_sim.lor.methods import METHOD_SPECS
     from lor_sim.lor.experts import check_expert
 
     _check_choice("method", method, METHOD_SPECS)
@@ -515,7 +515,7 @@ def estimate_model(
     instance of ``workers`` CPUs, ``"auto"`` or ``HOST:PORT`` joins a cluster), bit for
     bit the same JSON.
     """
-    from lor_sim.experiments.estimate_model import estimate_model as run_estimate
+    from lor_sim.experiments.tables.model import estimate_model as run_estimate
 
     jitter = _physics_world("physics", jitter, randomize)
     out = _writable(json)
@@ -574,8 +574,8 @@ def export_minari(
     """``episodes`` expert episodes of ``steps`` primitives on ``lor_sim/RecyclingPhysics-v0``
     as the Minari dataset ``dataset_id`` in the datasets folder ``out`` (the ``minari``
     extra); load it with ``MINARI_DATASETS_PATH=out`` and ``minari.load_dataset(dataset_id)``.
-    Fields, infos and trajectories: :mod:`lor_sim.experiments.minari_export`."""
-    from lor_sim.experiments.minari_export import export_minari as run_export
+    Fields, infos and trajectories: :mod:`lor_sim.experiments.commands.minari`."""
+    from lor_sim.experiments.commands.minari import export_minari as run_export
 
     target = _writable(json)
     data = run_export(expert=expert, episodes=episodes, seed=seed, dataset_id=dataset_id, out=out, steps=steps,
@@ -604,7 +604,7 @@ def render_policy(
     """``lor-sim render``: the robot follows a policy file (the JSON of ``learn``), or the
     policy ``method`` learns from ``demo``, for ``games`` games on a video at ``out``,
     in the world ``jitter`` (metres, default 0.006) and ``randomize`` set up."""
-    from lor_sim.experiments.demo import render_policy as run_render
+    from lor_sim.experiments.commands.demo import render_policy as run_render
 
     jitter = _physics_world("physics", jitter, randomize)
     target = _writable(out)
@@ -635,7 +635,7 @@ def replay(
     diverges if it does not reproduce its discrete states; with ``out``, film it."""
     from dataclasses import asdict
 
-    from lor_sim.experiments.replay import replay as run_replay
+    from lor_sim.experiments.episodes.replay import replay as run_replay
 
     target = _writable(out)
     result = run_replay(trajectory, target, width=width, height=height, camera=camera)
@@ -666,8 +666,8 @@ def watch(
     actions recognised from the pixels with the scene camera ``camera``'s calibration for
     ``width`` x ``height`` frames, written to ``out`` as a standard demonstration of
     ``kind`` (``"perception": "camera"``, per-step ``"confidences"``); the report lists
-    the steps found, the unknowns and the timings (:mod:`lor_sim.experiments.watching`)."""
-    from lor_sim.experiments.watching import watch_video
+    the steps found, the unknowns and the timings (:mod:`lor_sim.experiments.perception.watching`)."""
+    from lor_sim.experiments.perception.watching import watch_video
 
     target = _writable(json)
     report = watch_video(str(video), kind=kind, out=str(out), json_path=None, camera=camera, width=width,
@@ -705,8 +705,8 @@ def perception_eval(
     the objects in ``probes`` extra frames each) and, with ``randomize``, randomised
     physics (object sizes within 5 %, masses, frictions, gains): accuracies, confusion
     matrices (JSON and ``out/perception_confusion.png``), worst cases as images in
-    ``out/worst`` (:mod:`lor_sim.experiments.perception_eval`)."""
-    from lor_sim.experiments.perception_eval import perception_eval as run_eval, summary_markdown
+    ``out/worst`` (:mod:`lor_sim.experiments.perception.eval`)."""
+    from lor_sim.experiments.perception.eval import perception_eval as run_eval, summary_markdown
 
     target = _writable(json)
     summary = run_eval(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
@@ -736,8 +736,8 @@ def perception_sweep(
     """The camera degraded step by step along ``axes`` (§6, partial observability):
     recognition, and Methods 4.1.1-4.2.2 learnt from the degraded demonstrations (Table 1
     goal fraction over ``runs`` runs, Tables 2-3 non-optimal states), with a figure and a
-    finding written from the numbers (:mod:`lor_sim.experiments.perception_sweep`)."""
-    from lor_sim.experiments.perception_sweep import perception_sweep as run_sweep, sweep_markdown
+    finding written from the numbers (:mod:`lor_sim.experiments.perception.sweep`)."""
+    from lor_sim.experiments.perception.sweep import perception_sweep as run_sweep, sweep_markdown
 
     target = _writable(json)
     summary = run_sweep(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=chain_steps, camera=camera,

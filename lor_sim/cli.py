@@ -132,7 +132,7 @@ def metres(text: str) -> float:
 
 
 JITTER, MAX_JITTER = 0.006, 0.040
-"""``lor_sim.sim.grounding``'s default and largest jitter, repeated so that the parser
+"""``lor_sim.sim.scene``'s default and largest jitter, repeated so that the parser
 imports no MuJoCo (a test keeps the two in step)."""
 
 
@@ -148,7 +148,7 @@ def _add_world(p: argparse.ArgumentParser, physics_only: str = "") -> None:
 
 
 def _add_executor(p: argparse.ArgumentParser) -> None:
-    from lor_sim.experiments.executors import EXECUTORS
+    from lor_sim.experiments.core.executors import EXECUTORS
 
     p.add_argument("--executor", choices=EXECUTORS, default="local",
                    help="where the units run: local processes, or Ray (the [ray] extra); the same results")
@@ -167,8 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``lor-sim`` parser; each subcommand's ``handler`` names its :mod:`lor_sim.api` function."""
     from lor_sim import api
     from lor_sim.api import DEFAULT_ALPHAS, REPRODUCIBLE, WORLDS
-    from lor_sim.experiments import compare as C
-    from lor_sim.experiments.learn import BIRL_REWARDS, METHOD_SPECS
+    from lor_sim.experiments.tables import table4 as C
+    from lor_sim.lor.methods import BIRL_REWARDS, METHOD_SPECS
     from lor_sim.lor.demonstration import KINDS
     from lor_sim.lor.experts import (
         DEFAULT_DEMO_STEPS,
@@ -226,7 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height", type=positive_int, default=480, help="frame height the calibration is for")
     _add_progress(p)
 
-    from lor_sim.experiments.perception_eval import EVAL_FPS, EVAL_STEPS
+    from lor_sim.experiments.perception.eval import EVAL_FPS, EVAL_STEPS
 
     p = add("perception-eval", "measure state and action recognition against the physics' ground truth over "
                                "varied viewing")
@@ -249,7 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_executor(p)
     _add_progress(p)
 
-    from lor_sim.experiments.perception_sweep import AXES, BASE_FPS
+    from lor_sim.experiments.perception.sweep import AXES, BASE_FPS
 
     p = add("perception-sweep", "degrade the camera step by step; measure recognition and what Methods "
                                 "4.1.1-4.2.2 learn (§6)")

@@ -61,13 +61,13 @@ def _load(name: str):
 
 def bench_table1(quick: bool = False) -> dict:
     """Vectorised Table 1 against the plain per-seed loop of the same runs."""
-    from lor_sim.experiments.known_task import (
+    from lor_sim.experiments.tables.table1 import (
         demonstrations,
         run_known_task,
         run_streams,
     )
     from lor_sim.game import EMPTY_INDEX, reward_vector, transition_matrix
-    from lor_sim.lor.known_task import DEMO_KIND, METHODS, initial_q_batch
+    from lor_sim.lor.initial_q import DEMO_KIND, METHODS, initial_q_batch
     from lor_sim.mdp.qlearning import QLearningConfig, q_learning_reference
 
     seeds = 200 if quick else 1000

@@ -26,10 +26,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def run(quick: bool = False) -> dict:
-    from lor_sim.experiments.camera_video import record_camera_demonstration
-    from lor_sim.experiments.perception_eval import EVAL_FPS, EvalSettings, episode_unit
-    from lor_sim.experiments.watching import scene_view
-    from lor_sim.perception.video import open_video, read_frames
+    from lor_sim.experiments.episodes.camera import record_camera_demonstration
+    from lor_sim.experiments.perception.eval import EVAL_FPS, EvalSettings, episode_unit
+    from lor_sim.experiments.perception.watching import scene_view
+    from lor_sim.perception.frames import open_video, read_frames
     from lor_sim.perception.watch import watch_frames
 
     steps = 8 if quick else 20

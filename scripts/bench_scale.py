@@ -32,7 +32,7 @@ TARGET = 0.8
 
 
 def _estimate_units(rollouts: int):
-    from lor_sim.experiments.estimate_model import _rollout_unit, pair_key
+    from lor_sim.experiments.tables.model import _rollout_unit, pair_key
     from lor_sim.game.labels import N_ACTIONS, N_STATES
     from lor_sim.sim import JITTER
 
@@ -42,8 +42,8 @@ def _estimate_units(rollouts: int):
 
 def time_executor(executor: str, workers: int, keys, work) -> dict:
     """Wall seconds of one run (start-up and shut-down included) and its results."""
-    from lor_sim.experiments import executors
-    from lor_sim.experiments.runner import run_units
+    from lor_sim.experiments.core import executors
+    from lor_sim.experiments.core.runner import run_units
 
     start = time.perf_counter()
     startup = 0.0
@@ -84,7 +84,7 @@ def unit_costs(repeats: int) -> dict:
     """Seconds per direct-learning unit and per pool demonstration, timed here."""
     import numpy as np
 
-    from lor_sim.experiments import physics_tables as T
+    from lor_sim.experiments.tables import physics as T
     from lor_sim.game.rules import transition_matrix
 
     demo_work = partial(T._demo_unit, (0, T.DEFAULT_DEMO_STEPS, T.TABLE_DEMO_STEPS, T.PhysicsSettings().world))
@@ -112,7 +112,7 @@ def sizing(costs: dict, efficiency: float, runs_per_cell: int = 1000, cores=(2, 
     ``wall_hours`` assumes perfect scaling (core-hours / cores, a lower bound);
     ``wall_hours_at_efficiency`` divides by the parallel efficiency measured here for
     Ray from 1 to 2 workers as well (on a shared machine, a pessimistic figure)."""
-    from lor_sim.experiments import physics_tables as T
+    from lor_sim.experiments.tables import physics as T
 
     cells = len(T._cells())
     direct, demos = cells * runs_per_cell, 2 * runs_per_cell  # a pool demonstration per run and expert

@@ -38,7 +38,7 @@ def curve_point(jitter: float, randomize: bool, *, rollouts: int, seed: int, wor
                 progress: bool = True) -> dict:
     """One point of the curve: ``estimate_model`` at ``jitter``, read from ``cache`` when
     a run of the same rollouts, seed and world is there."""
-    from lor_sim.experiments.estimate_model import checkpoint_signature, estimate_model
+    from lor_sim.experiments.tables.model import checkpoint_signature, estimate_model
     from lor_sim.io import atomic_write_json, read_json_file
 
     name = f"point_{1000 * jitter:g}mm_{'randomized' if randomize else 'nominal'}.json"
@@ -166,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     args = parser.parse_args(argv)
     from lor_sim.io import atomic_write_json, check_writable
-    from lor_sim.sim.grounding import check_jitter
+    from lor_sim.sim.scene import check_jitter
 
     try:
         for mm in args.jitters_mm:

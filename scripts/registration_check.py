@@ -30,10 +30,10 @@ def one_draw(seed: int, draw: int, crf: int) -> dict:
     import mujoco
     import numpy as np
 
-    from lor_sim.experiments.camera_video import CAMERA_RENDER
-    from lor_sim.experiments.watching import scene_view
+    from lor_sim.experiments.episodes.camera import CAMERA_RENDER
+    from lor_sim.experiments.perception.watching import scene_view
     from lor_sim.perception.registration import register_table
-    from lor_sim.perception.video import read_frames
+    from lor_sim.perception.frames import read_frames
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim import RecyclingScene

@@ -330,7 +330,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.primitives < 1 or args.seed < 0 or args.frames_per_minute < 0 or not 0 <= args.epsilon <= 1:
         parser.error("--primitives must be >= 1, --seed and --frames-per-minute >= 0, --epsilon in [0, 1]")
     if args.jitter is not None:
-        from lor_sim.sim.grounding import check_jitter
+        from lor_sim.sim.scene import check_jitter
 
         try:
             check_jitter(args.jitter)

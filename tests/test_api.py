@@ -140,8 +140,8 @@ def test_the_example_runs():
 
 def test_the_api_defaults_of_compare_and_the_sweep_are_the_experiments():
     from lor_sim import api
-    from lor_sim.experiments import compare as C
-    from lor_sim.experiments import table3_sweep as T3
+    from lor_sim.experiments.tables import table4 as C
+    from lor_sim.experiments.tables import table3_sweep as T3
 
     assert api.COMPARE_EXPERTS == C.DEFAULT_EXPERTS and api.COMPARE_METHODS == C.DEFAULT_METHODS
     assert (api.SWEEP_LENGTHS, api.SWEEP_ALPHAS, api.SWEEP_CHAIN_STEPS) == (
@@ -151,7 +151,7 @@ def test_the_api_defaults_of_compare_and_the_sweep_are_the_experiments():
 def test_the_physics_report_can_leave_out_the_randomised_table1(monkeypatch):
     """``--no-randomized-table1`` reaches the physics settings (the report then runs the nominal
     robot only); by default the randomised Table 1 is part of ``reproduce all --world physics``."""
-    import lor_sim.experiments.physics_tables as T
+    import lor_sim.experiments.tables.physics as T
     from lor_sim.cli import main
 
     seen = []

@@ -111,7 +111,7 @@ def test_bad_input_is_one_error_line_and_exit_2(tmp_path, capsys, args, needle):
 def test_world_option_defaults_are_the_scenes():
     """The parser repeats the scene's default and largest jitter (so that it imports no MuJoCo)."""
     from lor_sim import cli
-    from lor_sim.sim.grounding import JITTER, MAX_JITTER, RecyclingScene
+    from lor_sim.sim.scene import JITTER, MAX_JITTER, RecyclingScene
 
     assert (cli.JITTER, cli.MAX_JITTER) == (JITTER, MAX_JITTER)
     assert RecyclingScene(seed=0).geometry.slot_radius == pytest.approx(MAX_JITTER)

@@ -31,7 +31,7 @@ def _fake_estimate(calls):
 
 def test_points_are_cached_by_signature_and_the_summary_says_where_it_falls_off(curve_script, tmp_path,
                                                                                 monkeypatch):
-    from lor_sim.experiments import estimate_model as E
+    from lor_sim.experiments.tables import model as E
 
     calls = []
     monkeypatch.setattr(E, "estimate_model", _fake_estimate(calls))

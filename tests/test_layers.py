@@ -15,8 +15,8 @@ def test_math_and_game_layers_work_with_mujoco_unavailable():
         import sys
         sys.modules["mujoco"] = None        # any import of mujoco now fails
         sys.modules["dm_control"] = None
-        import lor_sim, lor_sim.mdp, lor_sim.game, lor_sim.game.env, lor_sim.lor.known_task
-        import lor_sim.lor.unknown_task, lor_sim.lor.taxonomy, lor_sim.experiments.known_task, lor_sim.cli
+        import lor_sim, lor_sim.mdp, lor_sim.game, lor_sim.game.env, lor_sim.lor.initial_q
+        import lor_sim.lor.unknown_task, lor_sim.lor.taxonomy, lor_sim.experiments.tables.table1, lor_sim.cli
         from lor_sim import value_iteration
         from lor_sim.game import transition_matrix, reward_vector
         V, Q = value_iteration(transition_matrix(), reward_vector(), 0.9)
@@ -96,7 +96,7 @@ def test_perception_reads_pixels_and_data_only():
         import lor_sim, lor_sim.game.labels
         before = set(sys.modules)
         import lor_sim.perception.geometry, lor_sim.perception.state, lor_sim.perception.action
-        import lor_sim.perception.watch, lor_sim.perception.video, lor_sim.perception.degrade
+        import lor_sim.perception.watch, lor_sim.perception.frames, lor_sim.perception.degrade
         import lor_sim.perception.registration, lor_sim.perception.debug
         bad = [m for m in set(sys.modules) - before if m.startswith("lor_sim") and not m.startswith("lor_sim.perception")]
         assert not bad, bad
@@ -146,9 +146,9 @@ def test_optional_extras_are_imported_only_when_used():
         import sys
         sys.modules["ray"] = None
         sys.modules["minari"] = None
-        import lor_sim.cli, lor_sim.experiments.runner, lor_sim.experiments.executors
-        import lor_sim.experiments.minari_export, lor_sim.experiments.estimate_model
-        from lor_sim.experiments.runner import run_units
+        import lor_sim.cli, lor_sim.experiments.core.runner, lor_sim.experiments.core.executors
+        import lor_sim.experiments.commands.minari, lor_sim.experiments.tables.model
+        from lor_sim.experiments.core.runner import run_units
         assert run_units(["1", "2"], str, progress=False) == {"1": "1", "2": "2"}
         print("ok")
         """
@@ -173,8 +173,8 @@ def test_compare_and_the_table3_sweep_need_no_mujoco_in_the_symbolic_world():
         import sys
         sys.modules["mujoco"] = None
         sys.modules["dm_control"] = None
-        import lor_sim.lor.policy_file, lor_sim.experiments.table3_sweep, lor_sim.experiments.table3_sweep_report
-        from lor_sim.experiments.compare import compare
+        import lor_sim.lor.policy_file, lor_sim.experiments.tables.table3_sweep, lor_sim.experiments.reports.table3_sweep
+        from lor_sim.experiments.tables.table4 import compare
         data = compare(experts=["optimal-right-first"], methods=["4.2.1"], seeds=1, held_out=2, workers=1,
                        progress=False)
         assert data["rows"][1]["method"] == "4.2.1"

@@ -42,7 +42,7 @@ def fails_cleanly(capsys, argv, folder: Path, before: set[str]) -> str:
 @functools.lru_cache(maxsize=1)
 def valid_trajectory() -> dict[str, np.ndarray]:
     """The arrays of a short real recording (three primitives of the optimal expert)."""
-    from lor_sim.experiments.physics_episodes import TrajectoryRecorder, play
+    from lor_sim.experiments.episodes.play import TrajectoryRecorder, play
     from lor_sim.lor.experts import expert_policy
     from lor_sim.sim import RecyclingScene
 
@@ -255,7 +255,7 @@ MODEL_CASES = {
 
 @pytest.mark.parametrize("case", sorted(MODEL_CASES))
 def test_malformed_model_files_name_the_file_and_field(tmp_path, case):
-    from lor_sim.experiments.estimate_model import ModelFileError, load_model_file
+    from lor_sim.experiments.tables.model import ModelFileError, load_model_file
 
     text, message = MODEL_CASES[case]
     path = tmp_path / "model.json"
@@ -266,7 +266,7 @@ def test_malformed_model_files_name_the_file_and_field(tmp_path, case):
 
 
 def test_a_valid_model_file_loads(tmp_path):
-    from lor_sim.experiments.estimate_model import load_model_file
+    from lor_sim.experiments.tables.model import load_model_file
     from lor_sim.game.rules import transition_matrix
 
     path = tmp_path / "model.json"
@@ -402,7 +402,7 @@ class Interrupted(KeyboardInterrupt):
 
 
 def test_interrupted_estimate_model_resumes_to_the_same_json(tmp_path, capsys, monkeypatch):
-    import lor_sim.experiments.estimate_model as E
+    import lor_sim.experiments.tables.model as E
 
     base = ["estimate-model", "--rollouts", "1", "--seed", "5", "--no-progress"]
     whole = tmp_path / "whole.json"
@@ -436,8 +436,8 @@ def test_interrupted_estimate_model_resumes_to_the_same_json(tmp_path, capsys, m
 
 
 def test_a_tampered_checkpoint_is_refused(tmp_path, capsys):
-    from lor_sim.experiments.estimate_model import checkpoint_signature
-    from lor_sim.experiments.runner import save_checkpoint
+    from lor_sim.experiments.tables.model import checkpoint_signature
+    from lor_sim.experiments.core.runner import save_checkpoint
 
     partial = tmp_path / "model.json.partial.json"
     save_checkpoint(partial, checkpoint_signature(1, 0), {"0,0": [3, 4]})

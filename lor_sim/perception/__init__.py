@@ -13,7 +13,7 @@ description of the table as data; it imports numpy and OpenCV only, never the si
 * :mod:`~lor_sim.perception.action` -- the frames of one primitive -> one of the 6 actions;
 * :mod:`~lor_sim.perception.segment` -- a continuous video cut into primitives;
 * :mod:`~lor_sim.perception.watch` -- the watcher: a video -> states and actions;
-* :mod:`~lor_sim.perception.video` -- reading videos; :mod:`~lor_sim.perception.degrade` --
+* :mod:`~lor_sim.perception.frames` -- reading videos; :mod:`~lor_sim.perception.degrade` --
   a worse camera; :mod:`~lor_sim.perception.debug` -- evidence drawn on frames.
 
 Every recogniser returns a label (``None`` when it cannot tell), a confidence, a reason and

@@ -14,7 +14,7 @@ except Exception:  # no GL library here: physics still works, rendering will say
 from lor_sim.sim.appearance import AppearanceRanges, ViewingConditions  # noqa: E402
 from lor_sim.sim.env import ENV_ID, RecyclingPhysicsEnv, register  # noqa: E402
 from lor_sim.sim.faults import PhysicsFault, UnreadableState  # noqa: E402
-from lor_sim.sim.grounding import JITTER, MAX_JITTER, RecyclingScene, check_jitter, scene_jitter  # noqa: E402
+from lor_sim.sim.scene import JITTER, MAX_JITTER, RecyclingScene, check_jitter, scene_jitter  # noqa: E402
 from lor_sim.sim.randomization import Variation, VariationRanges  # noqa: E402
 from lor_sim.sim.world import CONTROL_TIMESTEP, RecyclingWorld, asset_hash  # noqa: E402
 

@@ -17,7 +17,7 @@ from lor_sim.game.rules import reward_vector
 from lor_sim.envs import PHYSICS_ID, register_envs
 from lor_sim.sim.faults import PhysicsFault
 from lor_sim.sim.appearance import sample_conditions
-from lor_sim.sim.grounding import DEFAULT_APPEARANCE, JITTER, RecyclingScene, check_jitter
+from lor_sim.sim.scene import DEFAULT_APPEARANCE, JITTER, RecyclingScene, check_jitter
 
 
 class RecyclingPhysicsEnv(gym.Env):

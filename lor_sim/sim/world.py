@@ -1,7 +1,7 @@
 """The recycling scene's physics: loading, objects, motions, clearing, settling.
 
 This module knows bodies, sites and motions by name, never the game's labels
-(that is :mod:`lor_sim.sim.grounding`).  Stepping goes straight to
+(that is :mod:`lor_sim.sim.scene`).  Stepping goes straight to
 ``mujoco.mj_step`` on the ``dm_control`` Physics' model and data,
 ``substeps`` physics steps per control step, with the command table of a
 :class:`~lor_sim.sim.primitives.Motion` copied into ``data.ctrl`` row by row.

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from lor_sim.cli import main
-from lor_sim.experiments.compare import compare, held_out_starts, indistinguishable_ties
-from lor_sim.experiments.learn import expected_goal_fraction
+from lor_sim.experiments.tables.table4 import compare, held_out_starts, indistinguishable_ties
+from lor_sim.lor.methods import expected_goal_fraction
 from lor_sim.game import ACTIONS, STATES, slots_of
 from lor_sim.lor.experts import side_first_policy
 
@@ -144,7 +144,7 @@ def test_cli_compare_writes_table_4_and_its_json(tmp_path, capsys):
 
 def test_a_styled_expert_on_the_robot_acts_on_its_side():
     """--expert optimal-right-first in the physics world: the robot touches the right ball in (B, B)."""
-    from lor_sim.experiments.physics_episodes import play
+    from lor_sim.experiments.episodes.play import play
     from lor_sim.lor.experts import expert_policy
     from lor_sim.sim import RecyclingScene
 

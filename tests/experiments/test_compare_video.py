@@ -5,8 +5,8 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from lor_sim.experiments.compare import compare
-from lor_sim.experiments.compare_video import default_starts, grid_video
+from lor_sim.experiments.tables.table4 import compare
+from lor_sim.experiments.episodes.grid import default_starts, grid_video
 from lor_sim.render.filmstrip import filmstrip_layout
 
 pytestmark = pytest.mark.render
@@ -52,7 +52,7 @@ def test_the_video_is_the_grid_the_report_describes(filmed):
 def test_same_seed_same_scene_in_every_tile(filmed):
     """Two tiles with the same policy, each on its own scene, film the same pixels (the
     scenes are reseeded alike for the game); below the caption they are identical."""
-    from lor_sim.experiments.compare_video import SHADOW_SIZE, TILE_MINIMUM, VIDEO_STREAM, _play_tile, _tiles
+    from lor_sim.experiments.episodes.grid import SHADOW_SIZE, TILE_MINIMUM, VIDEO_STREAM, _play_tile, _tiles
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.overlay import banner_height
     from lor_sim.sim import RecyclingScene

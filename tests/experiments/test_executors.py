@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 from lor_sim.cli import main
-from lor_sim.experiments import executors
-from lor_sim.experiments.executors import ExecutorError
-from lor_sim.experiments.runner import run_units
+from lor_sim.experiments.core import executors
+from lor_sim.experiments.core.executors import ExecutorError
+from lor_sim.experiments.core.runner import run_units
 
 try:
     import ray
@@ -141,7 +141,7 @@ def _partial(function, *args):
 
 @needs_ray
 def test_estimate_model_on_ray_is_bit_for_bit_the_local_json(local_ray, tmp_path):
-    from lor_sim.experiments.estimate_model import estimate_model
+    from lor_sim.experiments.tables.model import estimate_model
 
     local = estimate_model(rollouts=1, seed=3, workers=1, progress=False)
     remote = estimate_model(rollouts=1, seed=3, workers=2, progress=False, executor="ray")
@@ -150,7 +150,7 @@ def test_estimate_model_on_ray_is_bit_for_bit_the_local_json(local_ray, tmp_path
 
 @needs_ray
 def test_a_physics_table_stage_on_ray_is_bit_for_bit_the_local_one(local_ray, tmp_path):
-    from lor_sim.experiments import physics_tables as T
+    from lor_sim.experiments.tables import physics as T
 
     def settings(name, **executor):
         return T.PhysicsSettings(seeds=20, physics_seeds=2, steps=20, demo_steps=30, table_demo_steps=40,

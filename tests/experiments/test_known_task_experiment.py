@@ -1,7 +1,7 @@
 import numpy as np
 
-from lor_sim.experiments.known_task import goal_fraction_ceiling, mean_ci95, run_known_task
-from lor_sim.experiments.reproduce import table1
+from lor_sim.experiments.tables.table1 import goal_fraction_ceiling, mean_ci95, run_known_task
+from lor_sim.experiments.commands.reproduce import table1
 
 
 def test_table1_has_the_papers_shape():

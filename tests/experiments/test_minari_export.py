@@ -93,7 +93,7 @@ def test_recover_environment_rebuilds_the_physics_env(exported, monkeypatch):
 
 @needs_minari
 def test_each_episode_trajectory_replays_to_its_minari_steps(exported, monkeypatch):
-    from lor_sim.experiments.replay import replay
+    from lor_sim.experiments.episodes.replay import replay
     from lor_sim.recording import load_trajectory
 
     root, summary = exported
@@ -111,7 +111,7 @@ def test_each_episode_trajectory_replays_to_its_minari_steps(exported, monkeypat
 
 @needs_minari
 def test_same_seed_same_dataset(exported, tmp_path, monkeypatch):
-    from lor_sim.experiments.minari_export import export_minari
+    from lor_sim.experiments.commands.minari import export_minari
 
     root, _ = exported
     again = export_minari(expert="optimal", episodes=2, steps=4, seed=3, dataset_id=DATASET, out=tmp_path,
@@ -151,7 +151,7 @@ def test_bad_arguments_write_nothing(tmp_path, capsys, argv, message):
 
 @needs_minari
 def test_an_interrupted_export_leaves_nothing(tmp_path, monkeypatch):
-    from lor_sim.experiments import minari_export as M
+    from lor_sim.experiments.commands import minari as M
 
     real, calls = M.play_episode, []
 

@@ -8,7 +8,7 @@ pytestmark = pytest.mark.render
 
 
 def test_perception_eval_scores_against_the_physics(tmp_path):
-    from lor_sim.experiments.perception_eval import perception_eval, summary_markdown
+    from lor_sim.experiments.perception.eval import perception_eval, summary_markdown
 
     summary = perception_eval(episodes=1, steps=3, probes=1, seed=1, out=str(tmp_path / "eval"),
                               json_path=str(tmp_path / "eval.json"), progress=False)
@@ -29,7 +29,7 @@ def test_perception_eval_scores_against_the_physics(tmp_path):
 
 @pytest.mark.slow
 def test_perception_eval_is_the_same_for_any_worker_count_and_after_resume(tmp_path):
-    from lor_sim.experiments.perception_eval import perception_eval
+    from lor_sim.experiments.perception.eval import perception_eval
 
     def run(folder, workers):
         s = perception_eval(episodes=2, steps=2, probes=1, seed=2, workers=workers, out=str(tmp_path / folder),
@@ -41,7 +41,7 @@ def test_perception_eval_is_the_same_for_any_worker_count_and_after_resume(tmp_p
 
 @pytest.mark.slow
 def test_perception_sweep_degrades_and_learns(tmp_path):
-    from lor_sim.experiments.perception_sweep import AXES, perception_sweep, sweep_markdown
+    from lor_sim.experiments.perception.sweep import AXES, perception_sweep, sweep_markdown
 
     s = perception_sweep(steps=8, runs=20, birl_steps=200, axes=("resolution", "frame_stride"),
                          out=str(tmp_path / "sweep"), json_path=str(tmp_path / "sweep.json"), progress=False)
@@ -60,8 +60,8 @@ def test_perception_sweep_degrades_and_learns(tmp_path):
 
 @pytest.mark.slow
 def test_tables_learnt_from_the_camera(tmp_path):
-    from lor_sim.experiments import physics_camera as C
-    from lor_sim.experiments.physics_tables import PhysicsSettings, physics_model, record_demonstrations
+    from lor_sim.experiments.tables import camera as C
+    from lor_sim.experiments.tables.physics import PhysicsSettings, physics_model, record_demonstrations
 
     settings = PhysicsSettings(seeds=20, physics_seeds=0, demo_steps=8, table_demo_steps=10, demo_pool=1,
                                rollouts=1, birl_steps=200, robot_games=1, workers=1, out_dir=tmp_path,

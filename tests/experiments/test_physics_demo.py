@@ -9,7 +9,7 @@ import pytest
 
 from lor_sim.cli import main
 from lor_sim.api import demo as run_demo
-from lor_sim.experiments.demo import expert_steps_to_clear
+from lor_sim.experiments.commands.demo import expert_steps_to_clear
 from lor_sim.game import STATES, state_index
 from lor_sim.lor.demonstration import load_demonstration
 
@@ -59,7 +59,7 @@ def test_demo_writes_video_filmstrip_and_report(tmp_path):
 
 
 def test_failed_demo_leaves_no_partial_output(tmp_path, monkeypatch):
-    import lor_sim.experiments.demo as demo_module
+    import lor_sim.experiments.commands.demo as demo_module
 
     def boom(*args, **kwargs):
         raise RuntimeError("learner crashed")
@@ -84,7 +84,7 @@ def test_physics_demonstration_file_feeds_every_learner(tmp_path):
             args += ["--chain-steps", "2000"]
         assert main(args) == 0, method
     # The recording replays to the same discrete states, bit for bit.
-    from lor_sim.experiments.replay import replay
+    from lor_sim.experiments.episodes.replay import replay
 
     result = replay(trajectory)
     assert result.diverged_at is None and result.max_state_error == 0.0
@@ -108,7 +108,7 @@ def test_replay_renders_a_recording(tmp_path):
 def test_a_randomised_jittered_recording_replays_bit_for_bit(tmp_path):
     """Every game of the recording has its own masses, frictions, sizes and gains; replay applies
     each where its game began and reproduces every recorded state exactly."""
-    from lor_sim.experiments.replay import replay
+    from lor_sim.experiments.episodes.replay import replay
     from lor_sim.recording import load_trajectory
 
     trajectory, demo = tmp_path / "t.npz", tmp_path / "d.json"
@@ -129,7 +129,7 @@ def test_a_randomised_jittered_recording_replays_bit_for_bit(tmp_path):
 def test_replay_films_a_randomised_recording_in_its_own_viewing_conditions(tmp_path):
     """The recorded viewing conditions (lights, the camera moved) are the ones replay renders in:
     its first frame is the recording scene's, not the nominal scene's."""
-    from lor_sim.experiments.replay import replay
+    from lor_sim.experiments.episodes.replay import replay
     from lor_sim.recording import load_trajectory
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.sim import RecyclingScene
@@ -154,7 +154,7 @@ def test_replay_films_a_randomised_recording_in_its_own_viewing_conditions(tmp_p
 
 
 def test_a_malformed_viewing_field_is_named(tmp_path):
-    from lor_sim.experiments.replay import replay
+    from lor_sim.experiments.episodes.replay import replay
     from lor_sim.recording import TrajectoryError
 
     trajectory = tmp_path / "t.npz"
@@ -179,7 +179,7 @@ def test_replay_reports_where_it_diverges(tmp_path):
     arrays["actions"][:, :] = 0.0  # the robot no longer moves: the recorded outcomes cannot happen
     tampered = tmp_path / "tampered.npz"
     np.savez(tampered, **arrays)
-    from lor_sim.experiments.replay import replay
+    from lor_sim.experiments.episodes.replay import replay
 
     result = replay(tampered)
     assert result.diverged_at is not None and "primitive 0" in result.diverged_at

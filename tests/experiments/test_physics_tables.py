@@ -13,13 +13,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lor_sim.experiments import physics_tables as T
-from lor_sim.experiments.physics_model import load_or_estimate_model, model_signature, sampleable_model
-from lor_sim.experiments.physics_report import comparable, report_physics
+from lor_sim.experiments.tables import physics as T
+from lor_sim.experiments.tables.model_cache import load_or_estimate_model, model_signature, sampleable_model
+from lor_sim.experiments.reports.physics import comparable, report_physics
 from lor_sim.game.labels import ACTIONS, STATES
 from lor_sim.game.rules import transition_matrix
 from lor_sim.io import atomic_write_json
-from lor_sim.lor.known_task import METHODS
+from lor_sim.lor.initial_q import METHODS
 
 
 def fake_model(rollouts: int, seed: int, jitter=None, randomize: bool = False) -> dict:
@@ -73,7 +73,7 @@ def test_a_randomised_or_jittered_model_never_reuses_another_worlds_cache(tmp_pa
 
 
 def test_default_model_paths_name_the_world():
-    from lor_sim.experiments.physics_model import default_model_path
+    from lor_sim.experiments.tables.model_cache import default_model_path
 
     assert default_model_path(20, 0).name == "model_K20_seed0.json"
     assert default_model_path(20, 0, jitter=0.015, randomize=True).name == "model_K20_seed0_jitter15mm_randomized.json"
@@ -149,7 +149,7 @@ def test_resume_reads_every_unit_back_from_the_checkpoints(tiny_runs, monkeypatc
 
 
 def test_json_has_the_symbolic_shapes_plus_world(tiny_runs):
-    from lor_sim.experiments import reproduce as R
+    from lor_sim.experiments.commands import reproduce as R
 
     _, _, data = tiny_runs[1]
     t1 = data["table1"]
@@ -206,8 +206,8 @@ def test_cli_table1_physics_json(tmp_path):
 
 
 def test_malformed_model_cache_is_reported_not_overwritten(tmp_path):
-    from lor_sim.experiments.estimate_model import ModelFileError
-    from lor_sim.experiments.physics_model import load_or_estimate_model
+    from lor_sim.experiments.tables.model import ModelFileError
+    from lor_sim.experiments.tables.model_cache import load_or_estimate_model
 
     path = tmp_path / "model.json"
     path.write_text('{"rollouts": 1, "P": [[0.5')

@@ -3,7 +3,7 @@ import json
 import numpy as np
 import pytest
 
-from lor_sim.experiments.runner import CheckpointError, run_units
+from lor_sim.experiments.core.runner import CheckpointError, run_units
 
 
 def noisy_square(key: str) -> dict:

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from lor_sim.cli import main
-from lor_sim.experiments.table3_sweep import COLUMNS, SWEEP_STREAM, sweep_unit, table3_sweep
-from lor_sim.experiments.table3_sweep_report import reaches
+from lor_sim.experiments.tables.table3_sweep import COLUMNS, SWEEP_STREAM, sweep_unit, table3_sweep
+from lor_sim.experiments.reports.table3_sweep import reaches
 from lor_sim.lor.experts import record_demonstration
 
 SMALL = dict(lengths=(10, 300), alphas=(0.1, 1.0), seeds=4, chain_steps=300, workers=1, progress=False)

@@ -3,7 +3,7 @@ import pytest
 
 from lor_sim.game import reward_vector, state_index, action_index, transition_matrix
 from lor_sim.lor.demonstration import DemonstrationError, demonstration_from_dict
-from lor_sim.lor.known_task import initial_q
+from lor_sim.lor.initial_q import initial_q
 from lor_sim.mdp import value_iteration
 from lor_sim.mdp.qlearning import QLearningConfig
 

@@ -42,7 +42,7 @@ def test_method_4_2_1_by_q_learning_agrees_with_value_iteration():
     demo = record_demonstration("optimal", "states", seed=0)
     vi = learn_goal_state(demo, P)
     ql = learn_goal_state(demo, P, solver="q-learning", rng=np.random.default_rng(0), q_steps=20_000)
-    from lor_sim.experiments.learn import non_optimal_states
+    from lor_sim.lor.methods import non_optimal_states
 
     assert non_optimal_states(ql.policy, 0.9) == []
     assert vi.solver == "value-iteration" and ql.solver == "q-learning"

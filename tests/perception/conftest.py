@@ -23,7 +23,7 @@ def view():
 
 @pytest.fixture(scope="session")
 def camera(view):
-    from lor_sim.experiments.camera_video import CAMERA_RENDER
+    from lor_sim.experiments.episodes.camera import CAMERA_RENDER
     from lor_sim.render.camera import OffscreenRenderer
 
     scene = view[0]
@@ -48,7 +48,7 @@ def state_frames(view, camera):
 @pytest.fixture(scope="session")
 def demo_video(tmp_path_factory):
     """A short physics demonstration and its raw camera video (record-demo --video)."""
-    from lor_sim.experiments.camera_video import record_camera_demonstration
+    from lor_sim.experiments.episodes.camera import record_camera_demonstration
 
     folder = tmp_path_factory.mktemp("demo_video")
     video = folder / "demo.mp4"

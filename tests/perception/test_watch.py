@@ -5,13 +5,13 @@ import json
 import numpy as np
 import pytest
 
-from lor_sim.experiments.watching import demonstration_from_watch, watch_video
+from lor_sim.experiments.perception.watching import demonstration_from_watch, watch_video
 from lor_sim.lor.demonstration import load_demonstration
 from lor_sim.perception.action import ActionReading
 from lor_sim.perception.geometry import CalibrationError
 from lor_sim.perception.registration import Registration
 from lor_sim.perception.state import StateReading
-from lor_sim.perception.video import VideoError, open_video, read_frames
+from lor_sim.perception.frames import VideoError, open_video, read_frames
 from lor_sim.perception.watch import NoRobotError, NoTableError, WatchResult, watch_frames
 from tests.perception.conftest import paint_top_rows
 
@@ -52,7 +52,7 @@ def test_the_video_is_real_time_and_ends_with_the_demonstration(demo_video):
 
 @pytest.mark.render
 def test_every_learner_reads_the_watched_file_unchanged(demo_video, tmp_path):
-    from lor_sim.experiments import learn as L
+    from lor_sim.lor import methods as L
 
     video, _, _ = demo_video
     out = tmp_path / "seen.json"
@@ -83,7 +83,7 @@ def test_painted_top_rows_and_a_second_watch_change_nothing(demo_video):
 
 
 def _view():
-    from lor_sim.experiments.watching import scene_view
+    from lor_sim.experiments.perception.watching import scene_view
 
     return (None,) + scene_view("front", 640, 480)
 

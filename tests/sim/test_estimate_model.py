@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lor_sim.experiments.estimate_model import estimate_model
+from lor_sim.experiments.tables.model import estimate_model
 
 
 @pytest.mark.slow
@@ -36,7 +36,7 @@ def test_every_pair_follows_the_game_from_hand_placed_starts(jitter, randomize, 
 def test_pairs_carry_counts_and_wilson_intervals(monkeypatch):
     """Every non-empty pair reports its successes with a Wilson 95 % interval; failures stay in
     the counts (here a fake physics that fails one rollout in four of GL)."""
-    from lor_sim.experiments import estimate_model as E
+    from lor_sim.experiments.tables import model as E
     from lor_sim.game.labels import ACTIONS
     from lor_sim.game.rules import outcome
 
@@ -59,8 +59,8 @@ def test_pairs_carry_counts_and_wilson_intervals(monkeypatch):
 
 
 def test_a_checkpoint_of_another_world_is_refused(tmp_path, monkeypatch):
-    from lor_sim.experiments import estimate_model as E
-    from lor_sim.experiments.runner import CheckpointError
+    from lor_sim.experiments.tables import model as E
+    from lor_sim.experiments.core.runner import CheckpointError
     from lor_sim.game.rules import outcome
 
     monkeypatch.setattr(E, "_rollout_batch", lambda seed, x, a, n, j, r: [outcome(x, a) if x else 1] * n)

@@ -16,7 +16,7 @@ import pytest
 
 from lor_sim.game.labels import ACTIONS, STATES, slots_of
 from lor_sim.game.rules import NON_EMPTY_STATES, outcome
-from lor_sim.sim.grounding import BODY_PREFIX
+from lor_sim.sim.scene import BODY_PREFIX
 from tests.sim.placing import place as _place
 
 STILL_MM = 4.0

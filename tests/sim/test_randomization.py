@@ -111,7 +111,7 @@ def test_a_randomised_scene_draws_its_viewing_conditions_once_and_they_never_mov
     once per scene from its Generator: the same seed gives the same look, every game keeps it,
     and rendering conditions change no motion."""
     from lor_sim.sim.appearance import ViewingConditions
-    from lor_sim.sim.grounding import world_signature
+    from lor_sim.sim.scene import world_signature
 
     a, b = RecyclingScene(seed=8, randomize=True), RecyclingScene(seed=8, randomize=True)
     assert a.viewing == b.viewing != ViewingConditions()

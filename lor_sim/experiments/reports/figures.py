@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.known_task import KnownTaskResults, mean_ci95
+from lor_sim.experiments.tables.table1 import KnownTaskResults, mean_ci95
 from lor_sim.io import atomic_path
 
 FIGURE_OF_METHOD = {"4.1.1": 3, "4.1.2": 4, "4.1.3": 5, "4.1.4": 6}

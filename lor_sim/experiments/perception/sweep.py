@@ -17,7 +17,7 @@ in front of the table, and fewer frames per primitive.  At every level:
    (known model for both experts, and the "no model" column), each counted in non-optimal
    states.
 
-Each level is one unit of :func:`lor_sim.experiments.runner.run_units` (key
+Each level is one unit of :func:`lor_sim.experiments.core.runner.run_units` (key
 ``<axis>/<value>``), so the sweep has ``--workers``, checkpoints and ``--resume``.  The
 report holds every number, two figures (recognition against degradation; Table 1 goal
 fraction and Table 3 non-optimal states against degradation) and a finding written from the
@@ -100,7 +100,7 @@ def _level_key(axis: str, value) -> str:
 
 def film_unit(params: tuple[dict, str], key: str) -> dict:
     """``film/<expert>``: the expert plays ``steps`` primitives on the robot, filmed."""
-    from lor_sim.experiments.perception_film import film_episode
+    from lor_sim.experiments.episodes.truth import film_episode
     from lor_sim.lor.experts import expert_policy
     from lor_sim.sim import RecyclingScene
 
@@ -135,7 +135,7 @@ def _truth_record(film: dict) -> dict:
 
 
 def _watched_record(result) -> dict:
-    from lor_sim.experiments.watching import demonstration_from_watch
+    from lor_sim.experiments.perception.watching import demonstration_from_watch
 
     demo, account = demonstration_from_watch(result, "transitions")
     if demo is None:
@@ -147,9 +147,9 @@ def _watched_record(result) -> dict:
 def learn_from(records: dict[str, dict], settings: SweepSettings) -> dict:
     """Methods 4.1.1-4.1.4 (goal fraction), 4.2.1 and 4.2.2 (non-optimal states) on the game's
     model from each expert's demonstration record ``{"x", "a", "y"}`` (empty: no demonstration)."""
-    from lor_sim.experiments.known_task import learn_batch, mean_ci95, run_streams
-    from lor_sim.experiments.learn import BIRL_DEFAULTS, non_optimal_states
-    from lor_sim.experiments.physics_tables import pool_rollouts
+    from lor_sim.experiments.tables.table1 import learn_batch, mean_ci95, run_streams
+    from lor_sim.lor.methods import BIRL_DEFAULTS, non_optimal_states
+    from lor_sim.experiments.tables.physics import pool_rollouts
     from lor_sim.game.rules import reward_vector, transition_matrix
     from lor_sim.lor.demonstration import from_transitions
     from lor_sim.lor.unknown_task import learn_goal_state
@@ -190,7 +190,7 @@ def learn_from(records: dict[str, dict], settings: SweepSettings) -> dict:
 
 def pure_rl(settings: SweepSettings) -> float:
     """Table 1's pure RL (no demonstration) on the same runs: what every method falls back to."""
-    from lor_sim.experiments.known_task import learn_batch, run_streams
+    from lor_sim.experiments.tables.table1 import learn_batch, run_streams
     from lor_sim.mdp.qlearning import QLearningConfig
 
     config = QLearningConfig(steps=200, gamma=GAMMA)
@@ -199,7 +199,7 @@ def pure_rl(settings: SweepSettings) -> float:
 
 
 def _recognition(film: dict, result) -> dict:
-    from lor_sim.experiments.perception_eval import _score
+    from lor_sim.experiments.perception.eval import _score
 
     scored = _score(film, result)
     out = {}
@@ -216,8 +216,8 @@ def _recognition(film: dict, result) -> dict:
 
 def level_unit(params: tuple[dict, dict], key: str) -> dict:
     """``<axis>/<value>``: degrade, watch, score and learn at one level (module docstring)."""
-    from lor_sim.experiments.watching import scene_view
-    from lor_sim.perception.video import read_frames
+    from lor_sim.experiments.perception.watching import scene_view
+    from lor_sim.perception.frames import read_frames
     from lor_sim.perception.watch import NoRobotError, NoTableError, watch_frames
 
     settings_dict, films = params
@@ -419,12 +419,12 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
                      resume: bool = False, progress: bool = True, executor: str = "local",
                      ray_address: str | None = None) -> dict:
     """``lor-sim perception-sweep``: the report of the module docstring; writes the figure and JSON."""
-    from lor_sim.experiments.perception_eval import _json_default, check_camera
-    from lor_sim.experiments.runner import run_units
+    from lor_sim.experiments.perception.eval import _json_default, check_camera
+    from lor_sim.experiments.core.runner import run_units
     from lor_sim.io import atomic_write_json, check_writable
     from lor_sim.sim.world import asset_hash
 
-    from lor_sim.experiments import executors
+    from lor_sim.experiments.core import executors
 
     settings = SweepSettings(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=birl_steps, camera=camera,
                              axes=tuple(axes))

@@ -21,7 +21,7 @@ A row per (demonstrator, method), mean [95% CI] over ``seeds`` runs:
   task (a ``policy:FILE`` demonstrator may err), the share the learner copies;
 * ``optimal_states`` -- states (of 16) where the learnt action is optimal for the true task;
 * ``goal_fraction`` -- expected share of 200 steps at the empty table following the
-  policy (exact, :func:`~lor_sim.experiments.learn.expected_goal_fraction`);
+  policy (exact, :func:`~lor_sim.lor.methods.expected_goal_fraction`);
 * ``steps_to_clear`` -- mean primitives per game on the *same* held-out starts for
   every row (a game not cleared in :data:`MAX_GAME_STEPS` counts as that many), and
   ``cleared``, the share cleared.
@@ -37,7 +37,7 @@ random numbers: two styled demonstrators with one seed play the same games).  Th
 held-out starts are drawn once from ``SeedSequence([seed, HELD_OUT_STREAM])``; on the
 robot, held-out game ``g`` is played on a scene seeded ``SeedSequence([seed,
 HELD_OUT_STREAM, g])``, the same jitter for every row.  Each (expert, run) is one unit
-of :func:`~lor_sim.experiments.runner.run_units`, seeded from its key only.
+of :func:`~lor_sim.experiments.core.runner.run_units`, seeded from its key only.
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ from functools import partial
 
 import numpy as np
 
-from lor_sim.experiments.learn import METHOD_SPECS, expected_goal_fraction, parse_method
+from lor_sim.lor.methods import METHOD_SPECS, expected_goal_fraction, parse_method
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_STATES, STATES
 from lor_sim.game.rules import NON_EMPTY_STATES, outcome, transition_matrix
 from lor_sim.lor.experts import (
@@ -125,7 +125,7 @@ def _symbolic_game(pi: np.ndarray, start: int, rng: np.random.Generator) -> int 
 
 def _physics_games(pi: np.ndarray, starts: list[int], seed: int, scene) -> list[int | None]:
     """The held-out games on the robot: game ``g`` on ``scene`` reseeded from ``[seed, HELD_OUT_STREAM, g]``."""
-    from lor_sim.experiments.physics_episodes import play
+    from lor_sim.experiments.episodes.play import play
 
     out = []
     for g, start in enumerate(starts):
@@ -141,13 +141,13 @@ def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int,
              held_out: int, suboptimal_prob: float = 0.3) -> dict:
     """Unit ``"<expert index>/<run>"``: the demonstration, every method's policy and every
     policy's held-out games (see the module docstring)."""
-    from lor_sim.experiments.demo import learn_policy
+    from lor_sim.experiments.commands.demo import learn_policy
 
     index, run = (int(part) for part in key.split("/"))
     expert, run_seed = experts[index], seed + run
     pi = expert_policy(expert, GAMMA, suboptimal_prob)
     if world == "physics":
-        from lor_sim.experiments.demo import record_physics_demonstration
+        from lor_sim.experiments.commands.demo import record_physics_demonstration
         from lor_sim.sim import RecyclingScene
 
         demo, _ = record_physics_demonstration(expert, "transition-rewards", run_seed, demo_steps, suboptimal_prob,
@@ -181,7 +181,7 @@ def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int,
 
 
 def _stat(values) -> dict:
-    from lor_sim.experiments.known_task import mean_ci95
+    from lor_sim.experiments.tables.table1 import mean_ci95
 
     mean, lo, hi = mean_ci95(np.asarray(values, dtype=float))
     return {"mean": float(mean), "ci95": [float(lo), float(hi)]}
@@ -268,9 +268,9 @@ def compare(
     it follows, how much its policy depends on the demonstrator), ``model`` (the tie
     states, and those no state reward can tell apart), ``finding`` (sentences built
     from these numbers), ``markdown`` (Table 4 and the finding) and, with ``video``,
-    the grid video's report (:func:`lor_sim.experiments.compare_video.grid_video`).
+    the grid video's report (:func:`lor_sim.experiments.episodes.grid.grid_video`).
     """
-    from lor_sim.experiments.runner import default_workers, run_units
+    from lor_sim.experiments.core.runner import default_workers, run_units
 
     if world not in WORLDS:
         raise ValueError(f"unknown world {world!r}; expected one of {', '.join(WORLDS)}")
@@ -296,12 +296,12 @@ def compare(
     data.update(world=world, seed=seed, seeds=seeds, demo_steps=demo_steps, held_out=held_out,
                 held_out_starts=[STATES[s] for s in held_out_starts(seed, held_out)],
                 max_game_steps=MAX_GAME_STEPS, suboptimal_prob=suboptimal_prob)
-    from lor_sim.experiments.compare_report import finding, table4_markdown
+    from lor_sim.experiments.reports.table4 import finding, table4_markdown
 
     data["finding"] = finding(data)
     data["markdown"] = table4_markdown(data)
     if video is not None:
-        from lor_sim.experiments.compare_video import grid_video
+        from lor_sim.experiments.episodes.grid import grid_video
 
         data["video"] = grid_video(video, data, seed=seed, width=tile_width, height=tile_height,
                                    camera=camera, progress=progress)

@@ -3,14 +3,14 @@
 Where a method of the paper assumes the model is known (Method 4.1.1's ``Q0``, the
 world a model-based learner samples, Method 4.2.1 with value iteration, Method 4.2.2
 with a model), the physics experiments use ``P[a, x, y]`` estimated from the robot by
-:func:`lor_sim.experiments.estimate_model.estimate_model`, never the game's rules.
+:func:`lor_sim.experiments.tables.model.estimate_model`, never the game's rules.
 
 The estimate costs ``96 x rollouts`` primitives (about 45 s for the default 20
 rollouts on two processes), so it is kept in a JSON file: ``estimate_model``'s whole
 output.  A cached file is used only when its *signature* -- rollout count, seed,
 ``model_hash`` (sha256 of the scene's XML, :func:`lor_sim.sim.asset_hash`) and the
 world (placement jitter, randomisation and its ranges,
-:func:`lor_sim.sim.grounding.world_signature`) -- matches the request; otherwise the
+:func:`lor_sim.sim.scene.world_signature`) -- matches the request; otherwise the
 model is estimated again and the file rewritten atomically.  Editing the scene
 therefore invalidates every cache, and a randomised model never reuses a nominal
 one's file (nor the other way round).
@@ -41,7 +41,7 @@ def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: 
                        jitter: float | None = None, randomize: bool = False) -> Path:
     """``renders/physics/model_K{rollouts}_seed{seed}.json``; a jitter other than the
     default adds ``_jitter{mm}mm``, randomisation ``_randomized``."""
-    from lor_sim.sim.grounding import JITTER
+    from lor_sim.sim.scene import JITTER
 
     name = f"model_K{rollouts}_seed{seed}"
     if jitter is not None and float(jitter) != JITTER:
@@ -54,7 +54,7 @@ def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: 
 def model_signature(rollouts: int, seed: int, jitter: float | None = None, randomize: bool = False) -> dict:
     """What a cached model must match to be reused: rollouts, seed and the world
     (the scene's hash, the jitter, the randomisation)."""
-    from lor_sim.sim.grounding import scene_jitter, world_signature
+    from lor_sim.sim.scene import scene_jitter, world_signature
 
     return {"rollouts": int(rollouts), "seed": int(seed), **world_signature(scene_jitter(jitter), randomize)}
 
@@ -101,10 +101,10 @@ def _read_cache(path: Path, signature: dict) -> dict | None:
     """The cached model, ``None`` if there is none or it was made for another signature.
 
     A file that exists but is not a valid model (truncated, hand-edited) raises
-    :class:`~lor_sim.experiments.estimate_model.ModelFileError` naming the file and
+    :class:`~lor_sim.experiments.tables.model.ModelFileError` naming the file and
     field rather than being silently overwritten.
     """
-    from lor_sim.experiments.estimate_model import load_model_file
+    from lor_sim.experiments.tables.model import load_model_file
 
     if not path.exists():
         return None
@@ -131,12 +131,12 @@ def load_or_estimate_model(
     ``path`` defaults to :func:`default_model_path`.  The cache is reused only when
     its rollouts, seed and world match (module docstring); otherwise
     ``estimate(rollouts=, seed=, workers=, progress=, jitter=, randomize=, executor=, ray_address=)`` (default
-    :func:`~lor_sim.experiments.estimate_model.estimate_model`) runs and the file is
+    :func:`~lor_sim.experiments.tables.model.estimate_model`) runs and the file is
     rewritten atomically.
     """
     if estimate is None:
-        from lor_sim.experiments.estimate_model import estimate_model as estimate
-    from lor_sim.sim.grounding import scene_jitter
+        from lor_sim.experiments.tables.model import estimate_model as estimate
+    from lor_sim.sim.scene import scene_jitter
 
     jitter = scene_jitter(jitter)
     path = default_model_path(rollouts, seed, jitter=jitter, randomize=randomize) if path is None else Path(path)

@@ -1,7 +1,7 @@
 """Interchangeable executors for the runner's units: ``local`` processes or a Ray cluster.
 
 A *unit* is ``work(key) -> JSON-ready result``, seeded from its key only
-(:mod:`lor_sim.experiments.runner`).  An executor takes ``work`` and the keys still to
+(:mod:`lor_sim.experiments.core.runner`).  An executor takes ``work`` and the keys still to
 run and yields ``(key, result)`` pairs as the units finish, in whatever order; the
 runner records them (progress bar, checkpoint).  Because a unit's result depends on
 its key alone, every executor gives the same results, bit for bit.

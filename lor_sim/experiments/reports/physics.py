@@ -1,7 +1,7 @@
 """The physics reproduction as Markdown: paper, symbolic and physics side by side.
 
 :func:`report_physics` (``lor-sim reproduce all --world physics``) runs every part of
-:mod:`lor_sim.experiments.physics_tables` once -- the model, one batch of physics
+:mod:`lor_sim.experiments.tables.physics` once -- the model, one batch of physics
 demonstrations for all tables, Table 1 two ways, Tables 2-3 with their robot games --
 plus the symbolic tables, and writes ``report.md``, ``report.json`` and the figures
 into the output folder.  The "differences" section is generated from the numbers:
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.figures import FIGURE_OF_METHOD
-from lor_sim.experiments.known_task import PAPER_TABLE1, KnownTaskResults, mean_ci95
-from lor_sim.experiments.physics_tables import (
+from lor_sim.experiments.reports.figures import FIGURE_OF_METHOD
+from lor_sim.experiments.tables.table1 import PAPER_TABLE1, KnownTaskResults, mean_ci95
+from lor_sim.experiments.tables.physics import (
     EXPERTS,
     GAMMA,
     PhysicsSettings,
@@ -33,7 +33,7 @@ from lor_sim.game.labels import EMPTY_INDEX, STATES, action_index
 from lor_sim.game.rules import NON_EMPTY_STATES, transition_matrix
 from lor_sim.io import atomic_path, atomic_write_json, atomic_write_text
 from lor_sim.lor.experts import true_optimal_actions
-from lor_sim.lor.known_task import METHODS
+from lor_sim.lor.initial_q import METHODS
 
 PAPER_OF = {"table2": "PAPER_TABLE2", "table3": "PAPER_TABLE3"}
 
@@ -126,7 +126,7 @@ def table1_markdown(data: dict) -> str:
 def policy_markdown(name: str, data: dict, symbolic: dict) -> str:
     """States x (paper, symbolic, physics) per column, non-optimal actions in bold and
     counted; then each physics policy on the robot beside the expert."""
-    from lor_sim.experiments import reproduce as R
+    from lor_sim.experiments.commands import reproduce as R
 
     paper = getattr(R, PAPER_OF[name])
     columns = list(paper)
@@ -375,7 +375,7 @@ def _explain_state(x: int, ours: str, sym: str, P: np.ndarray, data: dict, colum
 
 
 def policy_differences(name: str, data: dict, symbolic: dict, P: np.ndarray) -> list[str]:
-    from lor_sim.experiments import reproduce as R
+    from lor_sim.experiments.commands import reproduce as R
 
     paper = getattr(R, PAPER_OF[name])
     out = []
@@ -431,7 +431,7 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
     """Everything in ``settings.out_dir``: ``report.md``, ``report.json`` and Figs. 3-6."""
     import time
 
-    from lor_sim.experiments import reproduce as R
+    from lor_sim.experiments.commands import reproduce as R
 
     start = time.perf_counter()
     out_dir = Path(settings.out_dir)
@@ -453,7 +453,7 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
         figures = write_physics_figures(out_dir, symbolic_results, model_results, direct_results)
     camera = None
     if settings.perception == "camera":
-        from lor_sim.experiments import physics_camera as C
+        from lor_sim.experiments.tables import camera as C
 
         with timings.part("camera"):
             watched = C.camera_demonstrations(settings)

@@ -121,7 +121,7 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
 
 class _ReplayFilm:
     def __init__(self, scene, trajectory, video, width, height, camera):
-        from lor_sim.experiments.video import FilmObserver, video_stride
+        from lor_sim.experiments.episodes.film import FilmObserver, video_stride
         from lor_sim.render.camera import OffscreenRenderer
         from lor_sim.render.video import VideoWriter
 

@@ -20,7 +20,7 @@ sizes and actuator gains.  Rollout ``(x, a, k)`` draws everything from
 ``SeedSequence([seed, x, a, k])``, so the result is the same whatever the number of
 worker processes.
 
-The 96 pairs are the units of :func:`lor_sim.experiments.runner.run_units`: with a
+The 96 pairs are the units of :func:`lor_sim.experiments.core.runner.run_units`: with a
 ``checkpoint`` path the outcomes so far are rewritten atomically after every pair,
 and ``resume=True`` reads them back and plays only the missing pairs, so an
 interrupted run resumed gives the same JSON as an uninterrupted one.  The
@@ -82,7 +82,7 @@ def _rollout_unit(params: tuple, key: str) -> list[int]:
 
 def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
     """Refuse a checkpointed unit that no run of ``rollouts`` rollouts could have written."""
-    from lor_sim.experiments.runner import CheckpointError
+    from lor_sim.experiments.core.runner import CheckpointError
 
     pairs = {pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)}
     if key not in pairs or not isinstance(results, list) or len(results) != rollouts or any(
@@ -93,7 +93,7 @@ def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
 
 def _world(jitter: float | None, randomize: bool) -> tuple[float, dict]:
     """The checked jitter and the world's signature (scene hash, jitter, randomisation)."""
-    from lor_sim.sim.grounding import scene_jitter, world_signature
+    from lor_sim.sim.scene import scene_jitter, world_signature
 
     jitter = scene_jitter(jitter)
     return jitter, world_signature(jitter, randomize)
@@ -168,7 +168,7 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     after every pair with the outcomes so far; with ``resume=True`` a checkpoint of
     the same rollouts, seed and world is read back and only the missing pairs are
     played (one of another run raises
-    :class:`~lor_sim.experiments.runner.CheckpointError`).
+    :class:`~lor_sim.experiments.core.runner.CheckpointError`).
     """
     if type(rollouts) is not int or rollouts < 1:
         raise ValueError(f"rollouts must be a positive integer, got {rollouts!r}")
@@ -176,8 +176,8 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
 
     import mujoco
 
-    from lor_sim.experiments import executors
-    from lor_sim.experiments.runner import load_checkpoint, run_units
+    from lor_sim.experiments.core import executors
+    from lor_sim.experiments.core.runner import load_checkpoint, run_units
 
     signature = _signature(rollouts, seed, world)
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]

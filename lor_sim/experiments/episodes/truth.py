@@ -38,9 +38,9 @@ class TruthObserver:
 def film_episode(scene, policy, rng, steps: int, video: Path, camera: str, width: int, height: int, fps: float,
                  crf: int, conditions=None) -> dict:
     """Play ``steps`` primitives filmed into ``video``; the truth, spans and render timings."""
-    from lor_sim.experiments.camera_video import CAMERA_RENDER, CameraObserver, lead_in_frames
-    from lor_sim.experiments.video import video_stride
-    from lor_sim.experiments.physics_episodes import play
+    from lor_sim.experiments.episodes.camera import CAMERA_RENDER, CameraObserver, lead_in_frames
+    from lor_sim.experiments.episodes.film import video_stride
+    from lor_sim.experiments.episodes.play import play
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim.appearance import ViewingConditions, applied
@@ -116,7 +116,7 @@ def probe_frames(scene, rng, count: int, camera: str, width: int, height: int, c
     import cv2
     import mujoco
 
-    from lor_sim.experiments.camera_video import CAMERA_RENDER
+    from lor_sim.experiments.episodes.camera import CAMERA_RENDER
     from lor_sim.game.labels import slots_of
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.sim.appearance import applied

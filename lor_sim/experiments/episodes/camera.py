@@ -1,7 +1,7 @@
 """The demonstrator as a camera sees it: raw video of physics episodes (no captions, no overlays).
 
-:class:`CameraObserver` watches :func:`lor_sim.experiments.physics_episodes.play` like the
-captioned :class:`~lor_sim.experiments.video.FilmObserver`, but hands on the bare frames of
+:class:`CameraObserver` watches :func:`lor_sim.experiments.episodes.play.play` like the
+captioned :class:`~lor_sim.experiments.episodes.film.FilmObserver`, but hands on the bare frames of
 one scene camera every ``stride`` control steps -- what a real camera beside the robot
 would record.  Frames are rendered with :data:`CAMERA_RENDER`: shadows on (1024 map), no
 multisampling and no reflections, which renders about three times faster on a CPU
@@ -115,17 +115,17 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     """A physics demonstration and its raw camera video (module docstring); ``(demo, video_info)``.
 
     ``jitter`` (metres, default the scene's) and ``randomize`` choose the robot's world, as for
-    :func:`lor_sim.experiments.demo.record_physics_demonstration`; the demonstration records them."""
+    :func:`lor_sim.experiments.commands.demo.record_physics_demonstration`; the demonstration records them."""
     from tqdm import tqdm
 
-    from lor_sim.experiments.physics_episodes import episode_demonstration, play
+    from lor_sim.experiments.episodes.play import episode_demonstration, play
     from lor_sim.lor.experts import expert_policy
     from lor_sim.render.camera import OffscreenRenderer
-    from lor_sim.experiments.video import video_stride
+    from lor_sim.experiments.episodes.film import video_stride
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim import RecyclingScene
 
-    from lor_sim.sim.grounding import scene_jitter
+    from lor_sim.sim.scene import scene_jitter
 
     jitter = scene_jitter(jitter)
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
@@ -171,7 +171,7 @@ def _raw_steps(episode, good: int) -> int:
 
 
 def _cut(episode, n: int):
-    from lor_sim.experiments.physics_episodes import PhysicsEpisode
+    from lor_sim.experiments.episodes.play import PhysicsEpisode
 
     return PhysicsEpisode(steps=episode.steps[:n], faults=episode.faults)
 

@@ -6,14 +6,14 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.figures import write_figures
-from lor_sim.experiments.known_task import PAPER_TABLE1, KnownTaskResults, run_known_task, unseen_rule_effect
-from lor_sim.experiments.learn import non_optimal_states, policy_dict
+from lor_sim.experiments.reports.figures import write_figures
+from lor_sim.experiments.tables.table1 import PAPER_TABLE1, KnownTaskResults, run_known_task, unseen_rule_effect
+from lor_sim.lor.methods import non_optimal_states, policy_dict
 from lor_sim.game.labels import ACTIONS, STATES, action_index
 from lor_sim.game.rules import transition_matrix
 from lor_sim.io import atomic_write_text
 from lor_sim.lor.experts import record_demonstration, true_optimal_actions
-from lor_sim.lor.known_task import METHODS
+from lor_sim.lor.initial_q import METHODS
 from lor_sim.lor.unknown_task import learn_goal_state
 
 GAMMA = 0.9
@@ -135,7 +135,7 @@ def table_demonstration(expert: str, seed: int, kind: str):
 def table3(seed: int = 0, alpha: float | None = None, n_steps: int | None = None):
     """Method 4.2.2 (Bayesian IRL): optimal and suboptimal demonstrations with the known
     model, and the optimal one with the model estimated from the demonstration."""
-    from lor_sim.experiments.learn import BIRL_DEFAULTS, learn_birl
+    from lor_sim.lor.methods import BIRL_DEFAULTS, learn_birl
 
     columns = {"optimal": ("optimal", "known"), "suboptimal": ("suboptimal", "known"), "no-model": ("optimal", "estimated")}
     ours, data = {}, {"settings": {**BIRL_DEFAULTS, "demo_steps": TABLE_DEMO_STEPS, "gamma": GAMMA}}
@@ -237,12 +237,12 @@ def differences(data1: dict, data2: dict, data3: dict, rules: dict | None = None
 def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200,
                progress: bool = True) -> tuple[Path, dict]:
     """Tables 1-3, Figures 3-6, the taxonomy, an alpha sweep and Table 4 (the behaviour classes
-    told apart, :func:`lor_sim.experiments.compare.compare`) in ``out_dir/report.md`` (and
+    told apart, :func:`lor_sim.experiments.tables.table4.compare`) in ``out_dir/report.md`` (and
     their data in ``report.json``); returns the report's path and the data."""
     from tqdm import tqdm
 
-    from lor_sim.experiments.compare import compare
-    from lor_sim.experiments.learn import sweep_alpha
+    from lor_sim.experiments.tables.table4 import compare
+    from lor_sim.lor.methods import sweep_alpha
     from lor_sim.io import atomic_write_json
     from lor_sim.lor.taxonomy import taxonomy_json, taxonomy_markdown
 

@@ -1,6 +1,6 @@
 """Videos and filmstrips of physics episodes (the paper's Fig. 7).
 
-:class:`FilmObserver` watches :func:`lor_sim.experiments.physics_episodes.play`: every
+:class:`FilmObserver` watches :func:`lor_sim.experiments.episodes.play.play`: every
 ``stride`` control steps it renders the named camera, draws the caption (phase, game and
 step, the abstract state, the action, the reward so far) and appends the frame to an
 MP4 that plays in real time; for the primitives of one chosen game it also keeps a

@@ -8,7 +8,7 @@ actions tie (:func:`lor_sim.lor.experts.tied_states`): where demonstrators of
 different style differ, and so where the behaviour classes part.
 
 Each tile is captioned like ``lor-sim demo``'s video (phase, game and step, state,
-action, reward so far; :class:`lor_sim.experiments.video.FilmObserver`) and labelled
+action, reward so far; :class:`lor_sim.experiments.episodes.film.FilmObserver`) and labelled
 underneath with the method and its behaviour class (:func:`lor_sim.lor.taxonomy.caption_of`);
 one row per demonstrator, its own tile first.  Within a game the tiles play in real
 time side by side; one that has cleared the table holds its last frame until every
@@ -73,8 +73,8 @@ def _tiles(data: dict) -> list[dict]:
 
 def _play_tile(tile, scene, renderer, stride, start, game, seed) -> tuple[list, dict]:
     """One game of one tile: its captioned frames (the last one after the game) and result."""
-    from lor_sim.experiments.physics_episodes import play
-    from lor_sim.experiments.video import FilmObserver
+    from lor_sim.experiments.episodes.play import play
+    from lor_sim.experiments.episodes.film import FilmObserver
     from lor_sim.render.overlay import Caption, draw_caption
 
     scene.seed(np.random.SeedSequence([seed, VIDEO_STREAM, game]))
@@ -106,11 +106,11 @@ def grid_video(
     fps: float = GRID_FPS,
     progress: bool = True,
 ) -> dict:
-    """Film the tiles of :func:`lor_sim.experiments.compare.compare`'s result ``data`` (module
+    """Film the tiles of :func:`lor_sim.experiments.tables.table4.compare`'s result ``data`` (module
     docstring) to the MP4 ``path``; returns what was filmed, per tile and game, and timings."""
     from tqdm import tqdm
 
-    from lor_sim.experiments.video import video_stride
+    from lor_sim.experiments.episodes.film import video_stride
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.filmstrip import filmstrip_layout, make_filmstrip
     from lor_sim.render.video import VideoWriter

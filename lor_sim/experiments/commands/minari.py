@@ -109,7 +109,7 @@ def play_episode(env, policy_cdf: np.ndarray, seed: int, episode: int, trajector
     probabilities) on ``env`` until it truncates; ``(EpisodeBuffer, recording or None, faults)``."""
     from minari.data_collector import EpisodeBuffer
 
-    from lor_sim.experiments.physics_episodes import TrajectoryRecorder
+    from lor_sim.experiments.episodes.play import TrajectoryRecorder
     from lor_sim.game.labels import ACTIONS, EMPTY_INDEX
 
     rng = np.random.default_rng(np.random.SeedSequence([seed, episode, 1]))
@@ -163,7 +163,7 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
         if type(value) is not int or value < 1:
             raise MinariExportError(f"{name} must be a positive integer, got {value!r}")
     if jitter is not None:
-        from lor_sim.sim.grounding import check_jitter
+        from lor_sim.sim.scene import check_jitter
 
         try:
             jitter = check_jitter(jitter)
@@ -227,7 +227,7 @@ def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob,
         dataset = minari.create_dataset_from_buffers(
             dataset_id=dataset_id, buffer=buffers, env=env, eval_env=env.spec,
             algorithm_name=f"lor_sim {expert} expert", author="lor_sim", author_email="-",
-            code_permalink="lor_sim.experiments.minari_export",
+            code_permalink="lor_sim.experiments.commands.minari",
             description=(f"{episodes} episodes of {steps} primitives by the {expert} expert on the MuJoCo "
                          f"robot of the recycling game (seed {seed}); infos carry the state label, simulated "
                          "time, faults and the path of each episode's continuous trajectory"),

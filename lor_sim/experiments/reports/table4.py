@@ -1,4 +1,4 @@
-"""Table 4 in Markdown and its finding, written from :func:`lor_sim.experiments.compare.compare`'s numbers.
+"""Table 4 in Markdown and its finding, written from :func:`lor_sim.experiments.tables.table4.compare`'s numbers.
 
 Every sentence of the finding quotes numbers of the result's ``rows``, ``summaries``
 and ``model``: what each behaviour class copies (the goal, the route, the choice
@@ -7,7 +7,7 @@ among equals) and what it does not.
 
 from __future__ import annotations
 
-from lor_sim.experiments.compare import FOLLOWS, IGNORES
+from lor_sim.experiments.tables.table4 import FOLLOWS, IGNORES
 from lor_sim.game.labels import N_ACTIONS, N_STATES
 from lor_sim.lor.taxonomy import method_label
 

@@ -1,15 +1,15 @@
 """The paper's Tables 1-3 with the physics robot as the world (``reproduce --world physics``).
 
-The symbolic experiments (:mod:`lor_sim.experiments.known_task`,
-:mod:`lor_sim.experiments.reproduce`) run again with three things taken from the
+The symbolic experiments (:mod:`lor_sim.experiments.tables.table1`,
+:mod:`lor_sim.experiments.commands.reproduce`) run again with three things taken from the
 robot instead of the game's rules:
 
 * **demonstrations** are played by the expert on the robot
-  (:func:`lor_sim.experiments.physics_episodes.play`), every action a primitive;
+  (:func:`lor_sim.experiments.episodes.play.play`), every action a primitive;
 * **the model**, wherever a method assumes it is known (4.1.1's ``Q0``, the world of
   the model-based learner, 4.2.1 with value iteration, 4.2.2's "optimal" and
   "suboptimal" columns), is ``P[a, x, y]`` estimated from physics rollouts
-  (:mod:`lor_sim.experiments.physics_model`, cached); the reward is the game's true
+  (:mod:`lor_sim.experiments.tables.model_cache`, cached); the reward is the game's true
   ``r(x)`` (the known task of §4.1);
 * **learning and execution** happen on the robot itself: Table 1's direct learners
   run Q-learning against the physics, and Tables 2-3's policies are played there.
@@ -44,7 +44,7 @@ run ``i`` -- scene ``SeedSequence([seed, i, 2])``; robot game ``g`` -- scene
 2-3's demonstrations -- those of ``lor-sim record-demo --world physics --seed
 seed+k --steps 300`` (``k`` = 0 optimal, 1 suboptimal).
 
-Every piece of physics work is one unit of :func:`lor_sim.experiments.runner.run_units`
+Every piece of physics work is one unit of :func:`lor_sim.experiments.core.runner.run_units`
 (keys ``pool/<expert>/<i>``, ``table/<expert>``, ``<method>/<expert>/<i>``,
 ``<policy>/<game>``), seeded from its key only, so the results are the same for any
 ``--workers`` and an interrupted run continues with ``--resume`` from the checkpoints
@@ -64,25 +64,25 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.known_task import (
+from lor_sim.experiments.tables.table1 import (
     KnownTaskResults,
     learn_batch,
     mean_ci95,
     run_streams,
 )
-from lor_sim.experiments.learn import BIRL_DEFAULTS, non_optimal_states, policy_dict
-from lor_sim.experiments.physics_model import DEFAULT_ROLLOUTS, PhysicsModel, load_or_estimate_model
-from lor_sim.experiments.reproduce import (
+from lor_sim.lor.methods import BIRL_DEFAULTS, non_optimal_states, policy_dict
+from lor_sim.experiments.tables.model_cache import DEFAULT_ROLLOUTS, PhysicsModel, load_or_estimate_model
+from lor_sim.experiments.commands.reproduce import (
     PAPER_TABLE2,
     PAPER_TABLE3,
     TABLE_DEMO_SEED,
     TABLE_DEMO_STEPS,
 )
-from lor_sim.experiments.runner import default_workers, run_units
+from lor_sim.experiments.core.runner import default_workers, run_units
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, EMPTY_TABLE, N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import reward_vector
 from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, EXPERTS, Rollouts, draw_starts, expert_policy, optimal_policy
-from lor_sim.lor.known_task import DEMO_KIND, METHODS, initial_q_batch
+from lor_sim.lor.initial_q import DEMO_KIND, METHODS, initial_q_batch
 from lor_sim.lor.demonstration import Demonstration, from_transitions
 from lor_sim.mdp.qlearning import QLearningConfig, q_learning_env
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, policy_matrix, stationary_distribution, value_iteration
@@ -99,7 +99,7 @@ MAX_RESTARTS = 5
 DEMO_STREAM, DIRECT_SCENE_STREAM, ROBOT_STREAM = 1, 2, 3
 PERCEPTIONS = ("ground-truth", "camera")
 """How the learner sees the demonstrations: as the physics abstraction reads them, or through
-the camera (:mod:`lor_sim.experiments.physics_camera`)."""
+the camera (:mod:`lor_sim.experiments.tables.camera`)."""
 RANDOMIZED_JITTER = 0.015
 """Placement jitter (m) of the randomised robot of the report's second Table 1."""
 
@@ -115,7 +115,7 @@ class PhysicsSettings:
     reports; ``model_path``: the model cache (default under ``renders/physics``, one
     file per world); ``executor``: ``"local"`` or ``"ray"``, with ``ray_address``
     (``None``: a local Ray instance of ``workers`` CPUs; ``"auto"`` or ``HOST:PORT``: a
-    cluster) -- the same results either way (:mod:`lor_sim.experiments.executors`).
+    cluster) -- the same results either way (:mod:`lor_sim.experiments.core.executors`).
     ``jitter`` (metres; default the scene's 6 mm) and ``randomize`` choose the robot's
     world for every physics part: model, demonstrations, direct learning and robot games.
     """
@@ -147,8 +147,8 @@ class PhysicsSettings:
     randomized_table1: bool = True
 
     def __post_init__(self) -> None:
-        from lor_sim.experiments.executors import check_executor
-        from lor_sim.sim.grounding import scene_jitter
+        from lor_sim.experiments.core.executors import check_executor
+        from lor_sim.sim.scene import scene_jitter
 
         check_executor(self.executor, self.ray_address)
         if self.perception not in PERCEPTIONS:
@@ -183,7 +183,7 @@ class PhysicsSettings:
 
     def world_signature(self) -> dict:
         """The scene's hash, the jitter and the randomisation (part of every signature)."""
-        from lor_sim.sim.grounding import world_signature
+        from lor_sim.sim.scene import world_signature
 
         return world_signature(self.jitter, self.randomize)
 
@@ -215,7 +215,7 @@ def randomized_settings(settings: PhysicsSettings) -> PhysicsSettings:
     objects within ``RANDOMIZED_JITTER`` (or the run's own jitter, if larger) of the
     slot centres; its own checkpoints (``out_dir/randomized``) and model cache (beside
     the run's, named for its world by ``default_model_path``)."""
-    from lor_sim.experiments.physics_model import DEFAULT_CACHE_DIR, default_model_path
+    from lor_sim.experiments.tables.model_cache import DEFAULT_CACHE_DIR, default_model_path
 
     jitter = max(settings.jitter, RANDOMIZED_JITTER)
     folder = DEFAULT_CACHE_DIR if settings.model_path is None else Path(settings.model_path).parent
@@ -236,7 +236,7 @@ def _checkpoint(settings: PhysicsSettings, name: str) -> Path:
 
 def _run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, signature: dict,
                description: str) -> dict:
-    """:func:`~lor_sim.experiments.runner.run_units` with the settings' workers, executor,
+    """:func:`~lor_sim.experiments.core.runner.run_units` with the settings' workers, executor,
     progress and resume, checkpointed at ``out_dir/partial_<stage>.json``."""
     return run_units(keys, work, workers=settings.n_workers, checkpoint=_checkpoint(settings, stage),
                      signature=signature, resume=settings.resume, progress=settings.progress,
@@ -321,7 +321,7 @@ class RobotWorld:
 
 def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int, world: tuple[float, bool]) -> dict:
     """``steps`` primitives of the expert on a fresh scene, cut at the last clear."""
-    from lor_sim.experiments.physics_episodes import episode_demonstration, play
+    from lor_sim.experiments.episodes.play import episode_demonstration, play
 
     episode = play(_new_scene(scene_seed, world), expert_policy(expert, GAMMA), rng, steps=steps)
     demo = episode_demonstration(episode, "transition-rewards", expert, None)
@@ -490,7 +490,7 @@ def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None,
     ``rows``, ``paper``, ``settings``) for the model-based runs, plus ``world``,
     ``physics_direct`` (same ``rows`` shape), ``agreement``, ``symbolic`` and ``model``.
     """
-    from lor_sim.experiments.known_task import goal_fraction_ceiling, run_known_task
+    from lor_sim.experiments.tables.table1 import goal_fraction_ceiling, run_known_task
 
     timings = Timings() if timings is None else timings
     if model is None:
@@ -719,8 +719,8 @@ def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
 
     Returns the data (what ``--json`` writes) and the text to print: the table in
     Markdown, or the files written."""
-    from lor_sim.experiments import executors
-    from lor_sim.experiments import physics_report as report
+    from lor_sim.experiments.core import executors
+    from lor_sim.experiments.reports import physics as report
 
     executors.start(settings.executor, settings.n_workers, settings.ray_address)  # before any work or output
     if what == "all":
@@ -733,7 +733,7 @@ def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
         if what == "table1":
             text = report.table1_markdown(data)
             if camera:
-                from lor_sim.experiments import physics_camera as C
+                from lor_sim.experiments.tables import camera as C
 
                 watched = C.camera_demonstrations(settings, tables=False)
                 data["camera"] = C.table1_camera(settings, physics_model(settings).P, demos, watched)
@@ -741,13 +741,13 @@ def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
             return data, text
         paths = report.write_physics_figures(settings.out_dir, symbolic, model_results, direct_results)
         return {**data, "figures": [str(p) for p in paths]}, "\n".join(f"wrote {p}" for p in paths)
-    from lor_sim.experiments.reproduce import table2, table3
+    from lor_sim.experiments.commands.reproduce import table2, table3
 
     data = tables23_physics(settings, which=(what,))[what]
     symbolic = (table2(seed=settings.seed) if what == "table2" else table3(seed=settings.seed))[0]
     text = report.policy_markdown(what, data, symbolic)
     if camera:
-        from lor_sim.experiments import physics_camera as C
+        from lor_sim.experiments.tables import camera as C
 
         watched = C.camera_demonstrations(settings, pool=False)
         both = C.tables23_camera(settings, physics_model(settings), watched)

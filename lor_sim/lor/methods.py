@@ -11,8 +11,8 @@ from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES
 from lor_sim.game.rules import NON_EMPTY_STATES, reward_vector, transition_matrix
 from lor_sim.lor.demonstration import Demonstration
 from lor_sim.lor.experts import true_optimal_actions
-from lor_sim.lor.known_task import METHODS as KNOWN_TASK_METHODS
-from lor_sim.lor.known_task import initial_q
+from lor_sim.lor.initial_q import METHODS as KNOWN_TASK_METHODS
+from lor_sim.lor.initial_q import initial_q
 from lor_sim.lor.unknown_task import learn_goal_state
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning
 from lor_sim.mdp.birl import REWARD_KINDS as BIRL_REWARDS

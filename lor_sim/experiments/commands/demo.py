@@ -21,7 +21,7 @@ import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
 from lor_sim.io import atomic_write_json, check_writable
-from lor_sim.lor.known_task import DEMO_KIND
+from lor_sim.lor.initial_q import DEMO_KIND
 
 DEMO_GAMES = 3
 METHOD_KIND = {**{m: k for m, k in DEMO_KIND.items() if k}, "4.2.1": "states", "4.2.2": "transitions"}
@@ -33,9 +33,9 @@ METHOD_KIND = {**{m: k for m, k in DEMO_KIND.items() if k}, "4.2.1": "states", "
 
 def learn_policy(method: str, demo, seed: int) -> tuple[np.ndarray, dict]:
     """The policy a method learns from a demonstration (and what it reports); ``method``
-    is any of :data:`lor_sim.experiments.learn.METHOD_SPECS` (``4.2.2:state-action``:
+    is any of :data:`lor_sim.lor.methods.METHOD_SPECS` (``4.2.2:state-action``:
     Method 4.2.2 with a reward ``r(x, a)``)."""
-    from lor_sim.experiments import learn as L
+    from lor_sim.lor import methods as L
 
     method, reward = L.parse_method(method)
     if method == "4.2.1":
@@ -45,7 +45,7 @@ def learn_policy(method: str, demo, seed: int) -> tuple[np.ndarray, dict]:
     else:
         kind = METHOD_KIND.get(method)
         if demo.kind == "transitions" and kind == "transition-rewards":  # watched: r(x) of the known task
-            from lor_sim.experiments.watching import with_known_rewards
+            from lor_sim.experiments.perception.watching import with_known_rewards
 
             demo = with_known_rewards(demo)
         elif demo.kind == "transitions" and kind == "states":  # 4.1.1 reads each triplet's (x, y): no gap is bridged
@@ -98,7 +98,7 @@ class _Progress:
 
 
 def _filmed(scene, renderer, writer, stride, phase, filmstrip_game=None, raw=None):
-    from lor_sim.experiments.video import FilmObserver
+    from lor_sim.experiments.episodes.film import FilmObserver
 
     motion_steps = {name: motion.steps for name, motion in scene.world.motions.items()}
     return FilmObserver(renderer, writer, stride, phase, motion_steps, filmstrip_game, raw)
@@ -107,7 +107,7 @@ def _filmed(scene, renderer, writer, stride, phase, filmstrip_game=None, raw=Non
 def _watched(raw_path: Path, camera: str, width: int, height: int, truth) -> tuple:
     """The demonstration the camera's raw video shows, cut after its last visit to the empty
     table, and what the watching found (beside the ground truth ``truth``)."""
-    from lor_sim.experiments.watching import watch_video
+    from lor_sim.experiments.perception.watching import watch_video
 
     seen_path = raw_path.with_name("demo_seen.json")
     report = watch_video(str(raw_path), kind="transitions", out=str(seen_path), camera=camera, width=width,
@@ -140,15 +140,15 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     ``perception="camera"`` learns from the demonstration as the camera saw it."""
     from tqdm import tqdm
 
-    from lor_sim.experiments.physics_episodes import episode_demonstration, play
+    from lor_sim.experiments.episodes.play import episode_demonstration, play
     from lor_sim.lor.experts import expert_policy, optimal_policy
     from lor_sim.render.backend import require_loadable
     from lor_sim.render.camera import GL_BACKEND, OffscreenRenderer
     from lor_sim.render.filmstrip import make_filmstrip, save_png
     from lor_sim.render.video import VideoWriter
-    from lor_sim.experiments.video import video_stride
+    from lor_sim.experiments.episodes.film import video_stride
     from lor_sim.sim import RecyclingScene
-    from lor_sim.sim.grounding import scene_jitter
+    from lor_sim.sim.scene import scene_jitter
 
     require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
     jitter = scene_jitter(jitter)
@@ -171,7 +171,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         raw = VideoWriter(raw_path, fps) if camera_view else None
         film_demo = _filmed(scene, renderer, writer, stride, "demonstration", raw=raw.append if raw else None)
         if raw is not None:  # the camera starts filming with the table at rest
-            from lor_sim.experiments.camera_video import lead_in_frames
+            from lor_sim.experiments.episodes.camera import lead_in_frames
 
             still = renderer.render(scene.physics)
             for _ in range(lead_in_frames(fps)):
@@ -247,7 +247,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
 
 def demo_summary(report: dict) -> str:
     """What ``lor-sim demo`` prints: the games against the expert's, timings, the files."""
-    from lor_sim.experiments.physics_report import world_text
+    from lor_sim.experiments.reports.physics import world_text
 
     world = world_text(report)
     lines = [f"\nMethod {report['method']} learnt from {report['demonstration']['steps']} demonstrated steps "
@@ -275,8 +275,8 @@ def run_symbolic_demo(*, out="renders", seed: int = 0) -> tuple[dict, str]:
     """The symbolic experiment only: Table 1 (1000 runs), Table 2 and Figures 3-6.
 
     Returns the summary written to ``out/demo_symbolic.json`` and the text to print."""
-    from lor_sim.experiments import reproduce as R
-    from lor_sim.experiments.known_task import run_known_task
+    from lor_sim.experiments.commands import reproduce as R
+    from lor_sim.experiments.tables.table1 import run_known_task
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -303,11 +303,11 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     Returns ``(demonstration, recording or None)``."""
     from tqdm import tqdm
 
-    from lor_sim.experiments.physics_episodes import TrajectoryRecorder, episode_demonstration, play
+    from lor_sim.experiments.episodes.play import TrajectoryRecorder, episode_demonstration, play
     from lor_sim.lor.experts import expert_policy
     from lor_sim.recording import save_recording
     from lor_sim.sim import RecyclingScene
-    from lor_sim.sim.grounding import scene_jitter
+    from lor_sim.sim.scene import scene_jitter
 
     jitter = scene_jitter(jitter)
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
@@ -340,12 +340,12 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
     Returns the games played, the frame count and the frame rate."""
     from tqdm import tqdm
 
-    from lor_sim.experiments.physics_episodes import play
-    from lor_sim.experiments.video import video_stride
+    from lor_sim.experiments.episodes.play import play
+    from lor_sim.experiments.episodes.film import video_stride
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.video import VideoWriter
     from lor_sim.sim import RecyclingScene
-    from lor_sim.sim.grounding import scene_jitter
+    from lor_sim.sim.scene import scene_jitter
 
     out = check_writable(out)
     if (policy is None) == (method is None):

@@ -1,6 +1,6 @@
 """``reproduce --world physics --perception camera``: the tables learnt from what the camera saw.
 
-The physics tables (:mod:`lor_sim.experiments.physics_tables`) learn from the
+The physics tables (:mod:`lor_sim.experiments.tables.physics`) learn from the
 demonstrations as the physics abstraction reads them (ground truth).  With the camera,
 each of those demonstrations is played again on the robot from the same seeds, in the same
 world (jitter, randomisation) -- the same primitives, the same outcomes -- filmed by the
@@ -14,7 +14,7 @@ so Table 1's camera column watches a pool of ``camera_pool`` demonstrations per 
 (run ``i`` learns from camera demonstration ``i mod camera_pool``), and compares with the
 same model-based runs on the same pool's ground truth; Tables 2-3 watch their two
 300-step demonstrations.  Every filmed demonstration is one unit of
-:func:`lor_sim.experiments.runner.run_units` (keys ``camera/pool/<expert>/<i>``,
+:func:`lor_sim.experiments.core.runner.run_units` (keys ``camera/pool/<expert>/<i>``,
 ``camera/table/<expert>``), checkpointed in ``partial_camera.json``.
 """
 
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.physics_tables import (
+from lor_sim.experiments.tables.physics import (
     DEMO_STREAM,
     EXPERTS,
     GAMMA,
@@ -46,12 +46,12 @@ PERCEPTION_FPS = 4.0
 
 def _watch_unit(params: tuple, key: str) -> dict:
     """``camera/pool/<expert>/<i>`` or ``camera/table/<expert>``: replay, film, watch."""
-    from lor_sim.experiments.perception_eval import _score
-    from lor_sim.experiments.perception_film import film_episode
-    from lor_sim.experiments.physics_tables import TABLE_DEMO_SEED
-    from lor_sim.experiments.watching import demonstration_from_watch, scene_view
+    from lor_sim.experiments.perception.eval import _score
+    from lor_sim.experiments.episodes.truth import film_episode
+    from lor_sim.experiments.tables.physics import TABLE_DEMO_SEED
+    from lor_sim.experiments.perception.watching import demonstration_from_watch, scene_view
     from lor_sim.lor.experts import expert_policy
-    from lor_sim.perception.video import read_frames
+    from lor_sim.perception.frames import read_frames
     from lor_sim.perception.watch import watch_frames
 
     seed, demo_steps, table_demo_steps, fps, camera, world = params
@@ -136,7 +136,7 @@ def camera_markdown(table1: dict | None = None, tables: dict | None = None, trut
     """Ground truth and camera side by side: Table 1 (``table1``) and whichever of Tables 2-3
     ``tables`` holds (``truth_tables``: the same tables from the ground truth)."""
     from lor_sim.game.labels import STATES
-    from lor_sim.lor.known_task import METHODS
+    from lor_sim.lor.initial_q import METHODS
 
     lines = []
     if table1 is not None:

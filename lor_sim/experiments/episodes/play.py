@@ -5,7 +5,7 @@ demonstration format (:mod:`lor_sim.lor`): a *policy* (``pi[x, a]`` action
 probabilities, or a deterministic ``policy[x]``) chooses from the abstract state
 read off the physics; every action is a real primitive.  Observers see each
 primitive start and end and every control step, which is how recordings
-(:class:`TrajectoryRecorder`) and videos (:mod:`lor_sim.experiments.video`) are made.
+(:class:`TrajectoryRecorder`) and videos (:mod:`lor_sim.experiments.episodes.film`) are made.
 
 A *game* starts in a non-empty state and ends when the table is empty; the action
 taken at the empty table (which restarts the game) opens the next game, as in the

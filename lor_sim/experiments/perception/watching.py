@@ -126,7 +126,7 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
 
     from lor_sim.io import atomic_write_json, check_writable
     from lor_sim.lor.demonstration import save_demonstration
-    from lor_sim.perception.video import open_video, read_frames
+    from lor_sim.perception.frames import open_video, read_frames
     from lor_sim.perception.watch import Watcher
 
     if kind not in KINDS_WATCHED:

@@ -1,6 +1,6 @@
 """``lor-sim perception-eval``: the watcher against the physics' ground truth, over varied viewing.
 
-Every *episode* is one unit of :func:`lor_sim.experiments.runner.run_units` (key
+Every *episode* is one unit of :func:`lor_sim.experiments.core.runner.run_units` (key
 ``episode/<i>``, seeded from the key only), so the evaluation has ``--workers``,
 checkpoints, ``--resume`` and a progress bar, and runs on any executor of the runner:
 
@@ -109,14 +109,14 @@ def _label(reading) -> str:
 
 def episode_unit(settings_dict: dict, out_dir: str | None, key: str) -> dict:
     """``episode/<i>``: film, watch and score one episode (module docstring)."""
-    from lor_sim.experiments.perception_film import film_episode, probe_frames
+    from lor_sim.experiments.episodes.truth import film_episode, probe_frames
     from lor_sim.lor.experts import expert_policy
     from lor_sim.perception.state import recognise_state
-    from lor_sim.perception.video import read_frames
+    from lor_sim.perception.frames import read_frames
     from lor_sim.perception.watch import watch_frames
     from lor_sim.sim import RecyclingScene
     from lor_sim.sim.appearance import sample_conditions
-    from lor_sim.experiments.watching import scene_view
+    from lor_sim.experiments.perception.watching import scene_view
 
     settings = EvalSettings(**{k: tuple(v) if isinstance(v, list) else v for k, v in settings_dict.items()})
     episode = int(key.split("/")[1])
@@ -198,7 +198,7 @@ def _save_worst(records, probes, probe_results, video, watched, table, out_dir, 
     from lor_sim.io import atomic_path
     from lor_sim.perception.debug import draw_action, draw_state
     from lor_sim.perception.state import recognise_state
-    from lor_sim.perception.video import read_frames
+    from lor_sim.perception.frames import read_frames
 
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
@@ -364,10 +364,10 @@ def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 
                     json_path: str | None = None, resume: bool = False, progress: bool = True,
                     executor: str = "local", ray_address: str | None = None, randomize: bool = True) -> dict:
     """``lor-sim perception-eval``: the summary of :func:`summarise`, plus the files written."""
-    from lor_sim.experiments.runner import run_units
+    from lor_sim.experiments.core.runner import run_units
     from lor_sim.io import atomic_write_json, check_writable
 
-    from lor_sim.experiments import executors
+    from lor_sim.experiments.core import executors
 
     settings = EvalSettings(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
                             randomize=randomize)

@@ -3,7 +3,7 @@ over demonstration length x confidence alpha, with 95% intervals over many seeds
 
 The paper reports one run of Table 3: 12 non-optimal states learnt from a suboptimal
 demonstration (known model) and 9 from an optimal one without a model; one run of
-ours gives 0 and 0 (:func:`lor_sim.experiments.reproduce.table3`).  This sweep asks
+ours gives 0 and 0 (:func:`lor_sim.experiments.commands.reproduce.table3`).  This sweep asks
 where in (length, alpha) the paper's numbers fall.
 
 Columns: ``suboptimal`` (the suboptimal expert, known model) and ``no-model`` (the
@@ -21,7 +21,7 @@ demonstrations (no-model) and a demonstrator that errs more often (suboptimal,
 probability ``p`` of a non-optimal action), at alpha = 1.
 
 Each (column, length, run) -- or (probe, run) -- is one unit of
-:func:`~lor_sim.experiments.runner.run_units` (key ``"<column>/<length>/<run>"``, all
+:func:`~lor_sim.experiments.core.runner.run_units` (key ``"<column>/<length>/<run>"``, all
 alphas inside), so ``workers``, checkpoints and ``resume`` apply.
 """
 
@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.learn import BIRL_DEFAULTS, non_optimal_states
+from lor_sim.lor.methods import BIRL_DEFAULTS, non_optimal_states
 from lor_sim.game.labels import N_ACTIONS, N_STATES
 from lor_sim.game.rules import transition_matrix
 from lor_sim.lor.demonstration import DemonstrationError
@@ -91,7 +91,7 @@ def sweep_unit(key: str, *, alphas: tuple, seed: int, chain_steps: int) -> dict:
 def _cell(units: list[dict], alpha: str, paper: int) -> dict:
     """Mean [95% CI] of the non-optimal states over the runs that had a demonstration, the
     largest single run, and the share of runs at or above the paper's number."""
-    from lor_sim.experiments.known_task import mean_ci95
+    from lor_sim.experiments.tables.table1 import mean_ci95
 
     values = [u["non_optimal"][alpha] for u in units if u["non_optimal"] is not None]
     if not values:
@@ -124,7 +124,7 @@ def table3_sweep(
     ``probes``, ``paper``, ``finding`` and ``markdown``; ``heatmap`` writes the PNG.
     ``executor``/``ray_address`` choose where the units run (local processes or Ray),
     with the same results."""
-    from lor_sim.experiments.runner import default_workers, run_units
+    from lor_sim.experiments.core.runner import default_workers, run_units
 
     lengths, alphas = [int(n) for n in lengths], [float(a) for a in alphas]
     if not lengths or not alphas:
@@ -155,7 +155,7 @@ def table3_sweep(
                          "suboptimal_prob": DEFAULT_SUBOPTIMAL_PROB},
             "paper": PAPER, "cells": cells,
             "probes": _probe_cells(units, seeds) if probes else {}}
-    from lor_sim.experiments.table3_sweep_report import heatmap_png, sweep_finding, sweep_markdown
+    from lor_sim.experiments.reports.table3_sweep import heatmap_png, sweep_finding, sweep_markdown
 
     data["finding"] = sweep_finding(data)
     data["markdown"] = sweep_markdown(data)

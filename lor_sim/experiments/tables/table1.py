@@ -26,7 +26,7 @@ from lor_sim.lor.experts import (
     optimal_policy,
     rollout_batch,
 )
-from lor_sim.lor.known_task import DEMO_KIND, METHODS, initial_q_batch
+from lor_sim.lor.initial_q import DEMO_KIND, METHODS, initial_q_batch
 from lor_sim.mdp.qlearning import QLearningConfig, QLearningRun, draw_uniforms, q_learning
 from lor_sim.mdp.solvers import policy_matrix, stationary_distribution
 

@@ -4,7 +4,7 @@ A long command (``estimate-model``, ``reproduce --world physics``, a sweep) is a
 independent *units*, each with a string key and a JSON-serialisable result that depends
 only on the key (its randomness is seeded from the key, never from the order of work).
 :func:`run_units` runs the missing ones on an executor chosen by name
-(:mod:`lor_sim.experiments.executors`: ``local`` -- this process or ``workers``
+(:mod:`lor_sim.experiments.core.executors`: ``local`` -- this process or ``workers``
 processes -- or ``ray``) with a progress bar, and after each batch rewrites a checkpoint
 file atomically.  With ``resume=True`` a checkpoint left by an interrupted run is read
 back and only the missing units run, so the final result is the same as an
@@ -18,7 +18,7 @@ import os
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from lor_sim.experiments import executors
+from lor_sim.experiments.core import executors
 from lor_sim.io import atomic_write_json
 
 CHECKPOINT_FORMAT = "lor-checkpoint"
@@ -74,7 +74,7 @@ def run_units(
     ``work`` must be a module-level function (or a ``functools.partial`` of one): it
     is sent to worker processes.  ``executor`` is ``"local"`` or ``"ray"``
     (``ray_address``: ``None`` starts a local instance of ``workers`` CPUs, ``"auto"``
-    or ``HOST:PORT`` joins a cluster); see :mod:`lor_sim.experiments.executors`.
+    or ``HOST:PORT`` joins a cluster); see :mod:`lor_sim.experiments.core.executors`.
     Without ``resume`` an existing checkpoint is overwritten.
     """
     from tqdm import tqdm
