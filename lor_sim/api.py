@@ -214,20 +214,15 @@ def learn(
     4.2.2's transition model, confidence, PolicyWalk steps and what its reward depends
     on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).
     """
-    from lor_sim.lor import methods as L
+    from lor_sim.lor.methods import BIRL_REWARDS, learn as run_learn
+    from lor_sim.lor.registry import LEARNERS
 
     out = _writable(json)
-    _check_choice("method", method, L.ALL_METHODS)
-    _check_choice("reward", reward, L.BIRL_REWARDS)
+    _check_choice("method", method, LEARNERS)
+    _check_choice("reward", reward, BIRL_REWARDS)
     demo = None if demo is None else _demonstration(demo)
-    if demo is None and method != "pure-rl":
-        raise ValueError(f"method {method} needs --demo FILE")
-    if method == "4.2.1":
-        report = L.learn_goal(demo, seed, solver=solver)
-    elif method == "4.2.2":
-        report = L.learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps, reward=reward)
-    else:
-        report = L.learn_known_task(method, demo, seed, steps=steps)
+    report = run_learn(method, demo, seed, steps=steps, solver=solver, model=model, alpha=alpha,
+                       chain_steps=chain_steps, reward=reward)
     data = report.to_json()
     lines = [f"method {data['method']}"]
     lines += [f"  {key}: {data[key]}" for key in
@@ -242,7 +237,7 @@ def learn(
 
 def methods(*, json: PathLike | None = None) -> Report:
     """The taxonomy of imitation-like behaviours (§4.3, §6) as data."""
-    from lor_sim.lor.taxonomy import taxonomy_json, taxonomy_markdown
+    from lor_sim.lor.registry import taxonomy_json, taxonomy_markdown
 
     out = _writable(json)
     return _finish(taxonomy_json(), taxonomy_markdown(), out)
@@ -395,7 +390,7 @@ def _table3_sweep(*, seeds, seed, json, out, world, workers, resume, progress, e
 def compare(
     *,
     experts: Sequence[str] = COMPARE_EXPERTS,
-    methods: Sequence[str] = COMPARE_METHODS,
+    methods: Sequence[str] | None = None,
     world: str = "symbolic",
     seed: int = 0,
     seeds: int | None = None,
@@ -418,7 +413,7 @@ def compare(
     from lor_sim.experiments.tables import table4 as C
 
     target, film = _writable(json), _writable(video)
-    data = C.compare(experts=experts, methods=methods, world=world, seed=seed, seeds=seeds,
+    data = C.compare(experts=experts, methods=C.DEFAULT_METHODS if methods is None else methods, world=world, seed=seed, seeds=seeds,
                      demo_steps=demo_steps, held_out=held_out, video=None if film is None else str(film),
                      tile_width=tile_width, tile_height=tile_height, camera=camera, workers=workers, progress=progress)
     lines = [data["markdown"]]
@@ -477,10 +472,10 @@ def demo(
             raise ValueError("--perception camera watches the robot; leave out --symbolic")
         data, text = D.run_symbolic_demo(out=out, seed=seed)
         return Report(data, text)
-    from lor_sim.lor.methods import METHOD_SPECS
     from lor_sim.lor.experts import check_expert
+    from lor_sim.lor.registry import METHOD_IDS
 
-    _check_choice("method", method, METHOD_SPECS)
+    _check_choice("method", method, METHOD_IDS)
     check_expert(expert)
     _check_choice("perception", perception, ("ground-truth", "camera"))
     data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,

@@ -168,7 +168,8 @@ def build_parser() -> argparse.ArgumentParser:
     from lor_sim import api
     from lor_sim.api import DEFAULT_ALPHAS, REPRODUCIBLE, WORLDS
     from lor_sim.experiments.tables import table4 as C
-    from lor_sim.lor.methods import BIRL_REWARDS, METHOD_SPECS
+    from lor_sim.lor.methods import BIRL_REWARDS
+    from lor_sim.lor.registry import LEARNERS, METHOD_IDS
     from lor_sim.lor.demonstration import KINDS
     from lor_sim.lor.experts import (
         DEFAULT_DEMO_STEPS,
@@ -269,7 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_progress(p)
 
     p = add("learn", "learn from a demonstration with one method")
-    p.add_argument("--method", required=True, help="pure-rl, 4.1.1, 4.1.2, 4.1.3, 4.1.4, 4.2.1 or 4.2.2")
+    p.add_argument("--method", required=True, choices=LEARNERS, help="the learner")
     p.add_argument("--demo", metavar="FILE", help="the demonstration file (needed by every method but pure-rl)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed of the learner")
     p.add_argument("--steps", type=positive_int, default=200, help="(4.1.x, pure-rl) Q-learning steps")
@@ -339,8 +340,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = add("compare", "Table 4: what each method copies from demonstrators of different style (§4.3, §6)")
     p.add_argument("--experts", type=expert_spec, nargs="+", default=list(api.COMPARE_EXPERTS),
                    help=f"the demonstrators: {experts_help}")
-    p.add_argument("--methods", nargs="+", default=list(api.COMPARE_METHODS),
-                   help=f"the learners, any of {', '.join(METHOD_SPECS)} (4.2.2:state-action: 4.2.2 with r(x, a))")
+    p.add_argument("--methods", nargs="+", default=list(METHOD_IDS),
+                   help=f"the learners, any of {', '.join(METHOD_IDS)} (4.2.2:state-action: 4.2.2 with r(x, a))")
     p.add_argument("--world", choices=WORLDS, default="symbolic",
                    help="where the demonstrations and the held-out games are played")
     p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the first run")
@@ -375,8 +376,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = add("demo", "the main job: the robot demonstrates, learns and imitates, on video")
     p.add_argument("--out", metavar="DIR", default="renders", help="folder for demo.mp4, demo_filmstrip.png, demo.json")
-    p.add_argument("--method", default="4.2.1", help="the method that learns from the demonstration "
-                   "(pure-rl, 4.1.1-4.1.4, 4.2.1, 4.2.2, 4.2.2:state-action)")
+    p.add_argument("--method", default="4.2.1", choices=METHOD_IDS,
+                   help="the method that learns from the demonstration")
     p.add_argument("--expert", type=expert_spec, default="optimal",
                    help=f"who demonstrates on the robot: {experts_help}")
     p.add_argument("--games", type=positive_int, default=3, help="games demonstrated, then games imitated")

@@ -67,7 +67,8 @@ def bench_table1(quick: bool = False) -> dict:
         run_streams,
     )
     from lor_sim.game import EMPTY_INDEX, reward_vector, transition_matrix
-    from lor_sim.lor.initial_q import DEMO_KIND, METHODS, initial_q_batch
+    from lor_sim.lor.initial_q import initial_q_batch
+from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
     from lor_sim.mdp.qlearning import QLearningConfig, q_learning_reference
 
     seeds = 200 if quick else 1000
@@ -85,8 +86,8 @@ def bench_table1(quick: bool = False) -> dict:
         streams = run_streams(0, range(run, run + 1), 200, 100)
         for expert in ("optimal", "suboptimal"):
             demos = demonstrations(expert, streams, config.gamma, 0.3)
-            for method in METHODS:
-                if DEMO_KIND[method] is None:
+            for method in KNOWN_TASK_METHODS:
+                if REGISTRY[method].demo_kind is None:
                     Q0 = np.zeros((16, 6))
                 else:
                     Q0 = initial_q_batch(method, demos.x, demos.a, demos.r, demos.y, demos.mask, P, r, config)[0]

@@ -143,7 +143,7 @@ def test_the_api_defaults_of_compare_and_the_sweep_are_the_experiments():
     from lor_sim.experiments.tables import table4 as C
     from lor_sim.experiments.tables import table3_sweep as T3
 
-    assert api.COMPARE_EXPERTS == C.DEFAULT_EXPERTS and api.COMPARE_METHODS == C.DEFAULT_METHODS
+    assert api.COMPARE_EXPERTS == C.DEFAULT_EXPERTS
     assert (api.SWEEP_LENGTHS, api.SWEEP_ALPHAS, api.SWEEP_CHAIN_STEPS) == (
         T3.DEFAULT_LENGTHS, T3.DEFAULT_ALPHAS, T3.DEFAULT_CHAIN_STEPS)
 

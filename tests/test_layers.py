@@ -16,7 +16,7 @@ def test_math_and_game_layers_work_with_mujoco_unavailable():
         sys.modules["mujoco"] = None        # any import of mujoco now fails
         sys.modules["dm_control"] = None
         import lor_sim, lor_sim.mdp, lor_sim.game, lor_sim.game.env, lor_sim.lor.initial_q
-        import lor_sim.lor.unknown_task, lor_sim.lor.taxonomy, lor_sim.experiments.tables.table1, lor_sim.cli
+        import lor_sim.lor.unknown_task, lor_sim.lor.registry, lor_sim.experiments.tables.table1, lor_sim.cli
         from lor_sim import value_iteration
         from lor_sim.game import transition_matrix, reward_vector
         V, Q = value_iteration(transition_matrix(), reward_vector(), 0.9)

@@ -15,6 +15,7 @@ from lor_sim.game.labels import (
     state_of,
 )
 from lor_sim.game.rules import (
+    GAMMA,
     GOAL_REWARD,
     NON_EMPTY_STATES,
     STEP_REWARD,
@@ -27,6 +28,7 @@ __all__ = [
     "ACTIONS",
     "EMPTY_INDEX",
     "EMPTY_TABLE",
+    "GAMMA",
     "GOAL_REWARD",
     "N_ACTIONS",
     "N_STATES",

@@ -27,6 +27,9 @@ from lor_sim.game.labels import (
     state_of,
 )
 
+GAMMA = 0.9
+"""The discount every experiment uses (the paper leaves it open; the optimal policy is the same for any
+gamma in (0, 1))."""
 GOAL_REWARD = 10.0
 STEP_REWARD = -1.0
 

@@ -35,15 +35,8 @@ from lor_sim.lor.demonstration import KIND_FIELDS, Demonstration, DemonstrationE
 from lor_sim.mdp.estimation import model_from_counts
 from lor_sim.mdp.qlearning import QLearningConfig, q_learning_replay
 from lor_sim.mdp.solvers import bellman_q, chain_value, value_iteration_result
+from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 
-METHODS = ("pure-rl", "4.1.1", "4.1.2", "4.1.3", "4.1.4")
-DEMO_KIND = {
-    "pure-rl": None,
-    "4.1.1": "states",
-    "4.1.2": "state-actions",
-    "4.1.3": "transitions",
-    "4.1.4": "transition-rewards",
-}
 Q0_TOLERANCE = 1e-8
 
 
@@ -143,18 +136,18 @@ def initial_q_batch(
         return q0_transitions(x, a, y, mask, r, gamma, n_actions, unseen)
     if method == "4.1.4":
         return q0_transition_rewards(x, a, rewards, y, mask, n_states, n_actions, config)
-    raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    raise ValueError(f"unknown method {method!r}; expected one of {', '.join(KNOWN_TASK_METHODS)}")
 
 
 def initial_q(method: str, demo: Demonstration | None, P: np.ndarray, r: np.ndarray, config: QLearningConfig) -> np.ndarray:
     """``Q0[x, a]`` of ``method`` from one demonstration (``None`` for pure RL)."""
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    if method not in KNOWN_TASK_METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(KNOWN_TASK_METHODS)}")
     if method == "pure-rl":
         return q0_pure_rl(1, P.shape[1], P.shape[0])[0]
     if demo is None:
         raise DemonstrationError(f"method {method} needs a demonstration")
-    need = DEMO_KIND[method]
+    need = REGISTRY[method].demo_kind
     if not set(KIND_FIELDS[need]) <= set(demo.fields):
         raise DemonstrationError(
             f"method {method} needs a {need} demonstration (fields {', '.join(KIND_FIELDS[need])}); "

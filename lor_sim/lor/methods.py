@@ -1,4 +1,4 @@
-"""One learner on one demonstration (the ``learn`` command), for every method."""
+"""One learner on one demonstration, for every method of :mod:`lor_sim.lor.registry`: :func:`learn`."""
 
 from __future__ import annotations
 
@@ -8,32 +8,21 @@ from typing import Any
 import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES
-from lor_sim.game.rules import NON_EMPTY_STATES, reward_vector, transition_matrix
-from lor_sim.lor.demonstration import Demonstration
+from lor_sim.game.rules import GAMMA, NON_EMPTY_STATES, reward_vector, transition_matrix
+from lor_sim.lor.demonstration import Demonstration, DemonstrationError
 from lor_sim.lor.experts import true_optimal_actions
-from lor_sim.lor.initial_q import METHODS as KNOWN_TASK_METHODS
 from lor_sim.lor.initial_q import initial_q
+from lor_sim.lor.registry import method as registered
 from lor_sim.lor.unknown_task import learn_goal_state
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning
 from lor_sim.mdp.birl import REWARD_KINDS as BIRL_REWARDS
 from lor_sim.mdp.solvers import greedy_policy
 
-UNKNOWN_TASK_METHODS = ("4.2.1", "4.2.2")
-ALL_METHODS = KNOWN_TASK_METHODS + UNKNOWN_TASK_METHODS
+SOLVERS = ("value-iteration", "q-learning")
+"""How Method 4.2.1 solves its goal reward."""
+MODELS = ("known", "estimated")
+"""Method 4.2.2's transition model: the game's, or one estimated from the demonstration."""
 # BIRL_REWARDS: Method 4.2.2's reward, ``r(x)`` (the paper's) or ``r(x, a)`` (§6's action level).
-METHOD_VARIANTS = {"4.2.2:state": ("4.2.2", "state"), "4.2.2:state-action": ("4.2.2", "state-action")}
-"""Method names with an option: ``4.2.2:state-action`` is Method 4.2.2 with ``--reward state-action``."""
-METHOD_SPECS = ALL_METHODS + ("4.2.2:state-action",)
-
-
-def parse_method(spec: str) -> tuple[str, str]:
-    """``(method, reward)`` of a method name such as ``4.1.3``, ``4.2.2`` or
-    ``4.2.2:state-action`` (``reward`` matters to 4.2.2 only; ``"state"`` otherwise)."""
-    if spec in METHOD_VARIANTS:
-        return METHOD_VARIANTS[spec]
-    if spec in ALL_METHODS:
-        return spec, "state"
-    raise ValueError(f"unknown method {spec!r}; expected one of {', '.join(METHOD_SPECS)}")
 
 
 def policy_dict(policy: np.ndarray) -> dict[str, str]:
@@ -74,8 +63,54 @@ def expected_goal_fraction(policy: np.ndarray, steps: int = 200) -> float:
     return float(total / steps)
 
 
+def learn(
+    method: str, demo: Demonstration | None, seed: int, *, steps: int = 200, solver: str = "value-iteration",
+    model: str = "known", alpha: float | None = None, chain_steps: int | None = None, reward: str | None = None,
+) -> LearnReport:
+    """The policy ``method`` (any id of :data:`lor_sim.lor.registry.REGISTRY`) learns from
+    ``demo`` (``None`` for pure RL): ``steps`` Q-learning steps (pure RL, 4.1.x); ``solver``
+    (4.2.1); ``model``, ``alpha``, ``chain_steps`` and ``reward`` (4.2.2; ``reward`` defaults
+    to the id's, ``r(x, a)`` for ``4.2.2:state-action``)."""
+    entry = registered(method)
+    if entry.demo_kind is not None and demo is None:
+        raise ValueError(f"method {method} needs --demo FILE")
+    if entry.base == "4.2.1":
+        return learn_goal(demo, seed, solver=solver)
+    if entry.base == "4.2.2":
+        return learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps,
+                          reward=entry.reward if reward is None else reward)
+    return learn_known_task(method, demo, seed, steps=steps)
+
+
+def learn_policy(method: str, demo: Demonstration | None, seed: int) -> tuple[np.ndarray, dict]:
+    """The policy ``method`` learns from a demonstration of any kind, read as the kind the
+    method needs (:func:`learn` with the defaults), and what it reports.  A watched
+    transitions demonstration gets the known task's ``r(x)`` for 4.1.4, and 4.1.1 reads
+    its triplets' ``(x, y)`` (no gap between two seen steps is bridged)."""
+    kind = registered(method).demo_kind
+    if demo is not None and kind is not None:
+        if demo.kind == "transitions" and kind == "transition-rewards":
+            demo = with_known_rewards(demo)
+        elif not (demo.kind == "transitions" and kind == "states" and registered(method).task == "known"):
+            demo = demo.as_kind(kind)
+    report = learn(method, demo if kind else None, seed)
+    data = report.to_json()
+    data.pop("policy")
+    return report.policy, data
+
+
+def with_known_rewards(demo: Demonstration) -> Demonstration:
+    """The transitions with ``r = r(x)``, the known task's reward of each state seen (§4.1:
+    the task is known), for Method 4.1.4, which replays reward tuples (a watched
+    demonstration has no rewards)."""
+    if demo.kind != "transitions":
+        raise DemonstrationError(f"rewards can be added to a transitions demonstration, not a {demo.kind} one")
+    return Demonstration("transition-rewards", demo.x, demo.a, reward_vector()[demo.x], demo.y, demo.expert,
+                         demo.world, demo.seed, dict(demo.extra))
+
+
 def learn_known_task(
-    method: str, demo: Demonstration | None, seed: int, steps: int = 200, gamma: float = 0.9
+    method: str, demo: Demonstration | None, seed: int, steps: int = 200, gamma: float = GAMMA
 ) -> LearnReport:
     """Methods pure-rl and 4.1.1-4.1.4: ``Q0`` from the demonstration, then Q-learning."""
     P, r = transition_matrix(), reward_vector()
@@ -105,7 +140,7 @@ def learn_known_task(
     )
 
 
-def learn_goal(demo: Demonstration, seed: int, solver: str = "value-iteration", gamma: float = 0.9) -> LearnReport:
+def learn_goal(demo: Demonstration, seed: int, solver: str = "value-iteration", gamma: float = GAMMA) -> LearnReport:
     """Method 4.2.1 on one demonstration."""
     task = learn_goal_state(demo, transition_matrix(), gamma, solver, np.random.default_rng(seed))
     return LearnReport(
@@ -127,53 +162,52 @@ BIRL_DEFAULTS = {"alpha": 1.0, "n_steps": 20_000, "r_max": 10.0, "delta": 1.0}
 """PolicyWalk settings used by ``learn``, Table 3 and ``sweep-alpha`` unless overridden."""
 
 
+def infer_reward(x, a, y, rng: np.random.Generator, *, P: np.ndarray | None, alpha: float | None = None,
+                 n_steps: int | None = None, gamma: float = GAMMA, reward: str = "state"):
+    """Method 4.2.2's Bayesian IRL on the game's states and actions with :data:`BIRL_DEFAULTS`
+    (``alpha``, ``n_steps`` override them); ``P=None`` estimates the model from the
+    transitions (Table 3's "No Model").  Returns the :class:`~lor_sim.mdp.birl.BIRLResult`."""
+    from lor_sim.mdp.birl import birl_from_transitions
+
+    return birl_from_transitions(
+        np.asarray(x), np.asarray(a), np.asarray(y), gamma, BIRL_DEFAULTS["alpha"] if alpha is None else alpha, rng,
+        P=P, n_states=len(STATES), n_actions=len(ACTIONS),
+        n_steps=BIRL_DEFAULTS["n_steps"] if n_steps is None else n_steps,
+        r_max=BIRL_DEFAULTS["r_max"], delta=BIRL_DEFAULTS["delta"], reward=reward)
+
+
 def run_birl(
     demo: Demonstration,
     seed: int,
     alpha: float | None = None,
     model: str = "known",
     n_steps: int | None = None,
-    gamma: float = 0.9,
+    gamma: float = GAMMA,
     reward: str = "state",
 ):
     """Method 4.2.2 (Bayesian IRL) on a transitions demonstration; returns the BIRLResult.
 
     ``reward`` is ``"state"`` (``r(x)``) or ``"state-action"`` (``r(x, a)``)."""
     from lor_sim.lor.demonstration import DemonstrationError
-    from lor_sim.mdp.birl import birl_from_transitions
 
     if "y" not in demo.fields:
         if model == "estimated" or "a" not in demo.fields:
             raise DemonstrationError(
                 f"Method 4.2.2 needs a transitions demonstration (x, a, y); got a {demo.kind} one"
             )
-    if model not in ("known", "estimated"):
+    if model not in MODELS:
         raise ValueError(f"unknown model {model!r}; expected 'known' or 'estimated'")
     if reward not in BIRL_REWARDS:
         raise ValueError(f"unknown reward {reward!r}; expected one of {', '.join(BIRL_REWARDS)}")
-    alpha = BIRL_DEFAULTS["alpha"] if alpha is None else alpha
-    n_steps = BIRL_DEFAULTS["n_steps"] if n_steps is None else n_steps
     ys = demo.y if "y" in demo.fields else np.zeros(len(demo.x), dtype=int)
-    return birl_from_transitions(
-        demo.x,
-        demo.a,
-        ys,
-        gamma,
-        alpha,
-        np.random.default_rng(seed),
-        P=transition_matrix() if model == "known" else None,
-        n_states=len(STATES),
-        n_actions=len(ACTIONS),
-        n_steps=n_steps,
-        r_max=BIRL_DEFAULTS["r_max"],
-        delta=BIRL_DEFAULTS["delta"],
-        reward=reward,
-    )
+    return infer_reward(demo.x, demo.a, ys, np.random.default_rng(seed),
+                        P=transition_matrix() if model == "known" else None, alpha=alpha, n_steps=n_steps,
+                        gamma=gamma, reward=reward)
 
 
 def learn_birl(
     demo: Demonstration, seed: int, alpha: float | None = None, model: str = "known", n_steps: int | None = None,
-    gamma: float = 0.9, reward: str = "state",
+    gamma: float = GAMMA, reward: str = "state",
 ) -> LearnReport:
     """Method 4.2.2 on one demonstration: MAP reward, its optimal policy and the imitation metric.
 

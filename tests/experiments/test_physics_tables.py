@@ -19,7 +19,7 @@ from lor_sim.experiments.reports.physics import comparable, report_physics
 from lor_sim.game.labels import ACTIONS, STATES
 from lor_sim.game.rules import transition_matrix
 from lor_sim.io import atomic_write_json
-from lor_sim.lor.initial_q import METHODS
+from lor_sim.lor.registry import KNOWN_TASK_METHODS
 
 
 def fake_model(rollouts: int, seed: int, jitter=None, randomize: bool = False) -> dict:
@@ -156,7 +156,7 @@ def test_json_has_the_symbolic_shapes_plus_world(tiny_runs):
     symbolic1 = R.table1(seeds=3, steps=20)[0]
     assert set(symbolic1) <= set(t1) and t1["world"] == "physics"
     for rows in (t1["rows"], t1["physics_direct"]["rows"], t1["symbolic"]["rows"]):
-        assert set(rows) == set(symbolic1["rows"]) == set(METHODS)
+        assert set(rows) == set(symbolic1["rows"]) == set(KNOWN_TASK_METHODS)
         for method, cells in rows.items():
             assert set(cells) == set(symbolic1["rows"][method])
             assert all(set(c) == {"mean", "ci95"} for c in cells.values())
@@ -165,8 +165,8 @@ def test_json_has_the_symbolic_shapes_plus_world(tiny_runs):
     assert t1["physics_direct"]["seeds"] == 2 and t1["seeds"] == 20
     randomized = t1["randomized"]
     assert randomized["settings"]["randomize"] and randomized["settings"]["jitter_m"] == T.RANDOMIZED_JITTER
-    assert randomized["model"]["randomize"] and set(randomized["rows"]) == set(METHODS)
-    assert set(randomized["physics_direct"]["rows"]) == set(METHODS)
+    assert randomized["model"]["randomize"] and set(randomized["rows"]) == set(KNOWN_TASK_METHODS)
+    assert set(randomized["physics_direct"]["rows"]) == set(KNOWN_TASK_METHODS)
     assert not t1["settings"]["physics"]["randomize"] and t1["settings"]["physics"]["jitter_m"] == 0.006
     for name, symbolic in (("table2", R.table2()[0]), ("table3", R.table3(n_steps=500)[0])):
         table = data[name]

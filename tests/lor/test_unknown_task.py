@@ -4,7 +4,7 @@ import pytest
 from lor_sim.game import reward_vector, state_index, transition_matrix
 from lor_sim.lor.demonstration import DemonstrationError, demonstration_from_dict
 from lor_sim.lor.experts import optimal_policy, record_demonstration
-from lor_sim.lor.taxonomy import TAXONOMY, taxonomy_json
+from lor_sim.lor.registry import TAXONOMY, taxonomy_json
 from lor_sim.lor.unknown_task import demo_goal, goal_state_reward, learn_goal_state, policy_agreement
 
 P = transition_matrix()
@@ -61,7 +61,7 @@ def test_policy_agreement():
 
 
 def test_taxonomy_is_the_papers():
-    behaviours = {e.method: e.behaviour for e in TAXONOMY}
+    behaviours = {e.id: e.behaviour for e in TAXONOMY}
     assert behaviours == {
         "4.1.1": "emulation",
         "4.1.2": "stimulus enhancement",

@@ -21,39 +21,9 @@ import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
 from lor_sim.io import atomic_write_json, check_writable
-from lor_sim.lor.initial_q import DEMO_KIND
+from lor_sim.lor.methods import learn_policy
 
 DEMO_GAMES = 3
-METHOD_KIND = {**{m: k for m, k in DEMO_KIND.items() if k}, "4.2.1": "states", "4.2.2": "transitions"}
-"""The demonstration kind each method reads (pure RL reads none: it gets transitions)."""
-
-
-# ------------------------------------------------------------------ learning
-
-
-def learn_policy(method: str, demo, seed: int) -> tuple[np.ndarray, dict]:
-    """The policy a method learns from a demonstration (and what it reports); ``method``
-    is any of :data:`lor_sim.lor.methods.METHOD_SPECS` (``4.2.2:state-action``:
-    Method 4.2.2 with a reward ``r(x, a)``)."""
-    from lor_sim.lor import methods as L
-
-    method, reward = L.parse_method(method)
-    if method == "4.2.1":
-        report = L.learn_goal(demo.as_kind("states"), seed)
-    elif method == "4.2.2":
-        report = L.learn_birl(demo.as_kind("transitions"), seed, reward=reward)
-    else:
-        kind = METHOD_KIND.get(method)
-        if demo.kind == "transitions" and kind == "transition-rewards":  # watched: r(x) of the known task
-            from lor_sim.experiments.perception.watching import with_known_rewards
-
-            demo = with_known_rewards(demo)
-        elif demo.kind == "transitions" and kind == "states":  # 4.1.1 reads each triplet's (x, y): no gap is bridged
-            kind = "transitions"
-        report = L.learn_known_task(method, demo.as_kind(kind) if kind else None, seed)
-    data = report.to_json()
-    data.pop("policy")
-    return report.policy, data
 
 
 def expert_steps_to_clear(start: str, gamma: float = 0.9) -> int:

@@ -13,7 +13,7 @@ from lor_sim.game.labels import ACTIONS, STATES, action_index
 from lor_sim.game.rules import transition_matrix
 from lor_sim.io import atomic_write_text
 from lor_sim.lor.experts import record_demonstration, true_optimal_actions
-from lor_sim.lor.initial_q import METHODS
+from lor_sim.lor.registry import KNOWN_TASK_METHODS
 from lor_sim.lor.unknown_task import learn_goal_state
 
 GAMMA = 0.9
@@ -45,7 +45,7 @@ def table1_markdown(table: dict) -> str:
         "| | optimal | paper | suboptimal | paper |",
         "|---|---|---|---|---|",
     ]
-    for method in METHODS:
+    for method in KNOWN_TASK_METHODS:
         row = table["rows"][method]
         name = "Pure RL" if method == "pure-rl" else f"Method {method}"
         cells = []
@@ -171,16 +171,16 @@ def differences(data1: dict, data2: dict, data3: dict, rules: dict | None = None
     lines = ["### Where our numbers differ from the paper's, and why we think so", ""]
     rows, ceiling = data1["rows"], data1["ceiling"]
     pure_hi = rows["pure-rl"]["optimal"]["ci95"][1]
-    above = [m for m in METHODS[1:] if rows[m]["optimal"]["ci95"][0] > pure_hi]
-    over = [f"{m}/{e}" for m in METHODS for e in ("optimal", "suboptimal") if rows[m][e]["mean"] > ceiling]
+    above = [m for m in KNOWN_TASK_METHODS[1:] if rows[m]["optimal"]["ci95"][0] > pure_hi]
+    over = [f"{m}/{e}" for m in KNOWN_TASK_METHODS for e in ("optimal", "suboptimal") if rows[m][e]["mean"] > ceiling]
     lines.append(
         f"* **Table 1 shape.** With an optimal demonstration {len(above)} of 4 methods are clearly above pure RL "
-        f"(95% intervals apart){'' if len(above) == 4 else ' (not: ' + ', '.join(sorted(set(METHODS[1:]) - set(above))) + ')'}; "
+        f"(95% intervals apart){'' if len(above) == 4 else ' (not: ' + ', '.join(sorted(set(KNOWN_TASK_METHODS[1:]) - set(above))) + ')'}; "
         f"{'none' if not over else ', '.join(over)} above the ceiling of {100 * ceiling:.1f} % "
         "(the long-run goal share of the optimal policy, which the paper does not report)."
     )
     far = []
-    for m in METHODS:
+    for m in KNOWN_TASK_METHODS:
         for e in ("optimal", "suboptimal"):
             lo, hi = rows[m][e]["ci95"]
             paper = PAPER_TABLE1[m][e]
@@ -244,7 +244,7 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     from lor_sim.experiments.tables.table4 import compare
     from lor_sim.lor.methods import sweep_alpha
     from lor_sim.io import atomic_write_json
-    from lor_sim.lor.taxonomy import taxonomy_json, taxonomy_markdown
+    from lor_sim.lor.registry import taxonomy_json, taxonomy_markdown
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

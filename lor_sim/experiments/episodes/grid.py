@@ -9,7 +9,7 @@ different style differ, and so where the behaviour classes part.
 
 Each tile is captioned like ``lor-sim demo``'s video (phase, game and step, state,
 action, reward so far; :class:`lor_sim.experiments.episodes.film.FilmObserver`) and labelled
-underneath with the method and its behaviour class (:func:`lor_sim.lor.taxonomy.caption_of`);
+underneath with the method and its behaviour class (:func:`lor_sim.lor.registry.caption_of`);
 one row per demonstrator, its own tile first.  Within a game the tiles play in real
 time side by side; one that has cleared the table holds its last frame until every
 tile has finished the game.  The grid is laid out by the filmstrip code

@@ -98,15 +98,6 @@ def demonstration_from_watch(result, kind: str, extra: dict | None = None) -> tu
     return demo, account
 
 
-def with_known_rewards(demo: Demonstration) -> Demonstration:
-    """The watched transitions with ``r = r(x)``, the known task's reward of each state seen
-    (§4.1: the task is known), for Method 4.1.4, which replays reward tuples."""
-    if demo.kind != "transitions":
-        raise DemonstrationError(f"rewards can be added to a transitions demonstration, not a {demo.kind} one")
-    return Demonstration("transition-rewards", demo.x, demo.a, reward_vector()[demo.x], demo.y, demo.expert,
-                         demo.world, demo.seed, dict(demo.extra))
-
-
 @functools.lru_cache(maxsize=16)
 def scene_view(camera: str, width: int, height: int):
     """The calibration of the scene camera ``camera`` for ``width`` x ``height`` frames and the
@@ -186,4 +177,4 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
     return report
 
 
-__all__ = ["KINDS_WATCHED", "demonstration_from_watch", "scene_view", "watch_video", "with_known_rewards"]
+__all__ = ["KINDS_WATCHED", "demonstration_from_watch", "scene_view", "watch_video"]

@@ -33,7 +33,7 @@ from lor_sim.game.labels import EMPTY_INDEX, STATES, action_index
 from lor_sim.game.rules import NON_EMPTY_STATES, transition_matrix
 from lor_sim.io import atomic_path, atomic_write_json, atomic_write_text
 from lor_sim.lor.experts import true_optimal_actions
-from lor_sim.lor.initial_q import METHODS
+from lor_sim.lor.registry import KNOWN_TASK_METHODS
 
 PAPER_OF = {"table2": "PAPER_TABLE2", "table3": "PAPER_TABLE3"}
 
@@ -72,7 +72,7 @@ def _agree_cell(a: dict) -> str:
 def _table1_rows(data: dict, expert: str) -> list[str]:
     direct, rnd = data.get("physics_direct"), data.get("randomized")
     lines = []
-    for m in METHODS:
+    for m in KNOWN_TASK_METHODS:
         row = [_name(m), _pct(PAPER_TABLE1[m][expert]), _cell(data["symbolic"]["rows"][m][expert]),
                _cell(data["rows"][m][expert])]
         row += [_cell(direct["rows"][m][expert]), _agree_cell(data["agreement"][m][expert])] if direct else ["", ""]
@@ -111,7 +111,7 @@ def table1_markdown(data: dict) -> str:
         if run and run.get("physics_direct"):
             d = run["physics_direct"]
             lines += ["", f"Physics faults during the {name}direct runs: {sum(d['faults'].values())} in "
-                          f"{d['seeds'] * (2 * len(METHODS) - 1) * data['steps']} primitives."]
+                          f"{d['seeds'] * (2 * len(KNOWN_TASK_METHODS) - 1) * data['steps']} primitives."]
     for name, run in (("Demonstration pool", data), ("Randomised demonstration pool", rnd)):
         if run:
             lines += ["", f"{name}: " + "; ".join(
@@ -246,7 +246,7 @@ def table1_differences(data: dict, P: np.ndarray) -> list[str]:
         for expert in EXPERTS:
             pure = rows["pure-rl"][expert]
             above, flat, below = [], [], []
-            for m in METHODS[1:]:
+            for m in KNOWN_TASK_METHODS[1:]:
                 d, lo, hi = _diff(pure, rows[m][expert])
                 (above if lo > 0 else below if hi < 0 else flat).append(f"{m} ({100 * d:+.1f})")
             text = f"**Table 1, {world}, {expert} demonstration.** "
@@ -262,7 +262,7 @@ def table1_differences(data: dict, P: np.ndarray) -> list[str]:
             out.append(text.strip())
     gaps = model_differences(P)
     sym = data["symbolic"]["rows"]
-    diffs = [(m, e, *_diff(sym[m][e], data["rows"][m][e])) for m in METHODS for e in EXPERTS]
+    diffs = [(m, e, *_diff(sym[m][e], data["rows"][m][e])) for m in KNOWN_TASK_METHODS for e in EXPERTS]
     outside = [f"{m}/{e} ({100 * d:+.1f})" for m, e, d, lo, hi in diffs if lo > 0 or hi < 0]
     text = (f"**Physics model against symbolic.** The physics-estimated model differs from the game's by at most "
             f"{gaps['max_gap_non_empty']:.3f} in any probability of a non-empty state (mode matches "
@@ -280,12 +280,12 @@ def table1_differences(data: dict, P: np.ndarray) -> list[str]:
              "what the game's rules say, so the model-based learner meets the same world.")
     out.append(text)
     if data.get("agreement"):
-        disagree = [(m, e, a) for m in METHODS for e in EXPERTS if (a := data["agreement"][m][e])["agree"] is False]
+        disagree = [(m, e, a) for m in KNOWN_TASK_METHODS for e in EXPERTS if (a := data["agreement"][m][e])["agree"] is False]
         faults = sum(data["physics_direct"]["faults"].values())
         if disagree:
             cells = ", ".join(f"{m}/{e} ({100 * a['difference']:+.1f} points)" for m, e, a in disagree)
             text = (f"**Direct physics learning against the physics model.** The difference's 95% interval "
-                    f"excludes 0 in {len(disagree)} of {2 * len(METHODS)} cells: {cells}.  ")
+                    f"excludes 0 in {len(disagree)} of {2 * len(KNOWN_TASK_METHODS)} cells: {cells}.  ")
             shift = data["ceiling"] - data["symbolic_ceiling"]
             direct_rows = data["physics_direct"]["rows"]
             vs_sym = [(m, e, *_diff(sym[m][e], direct_rows[m][e])) for m, e, _ in disagree]
@@ -306,11 +306,11 @@ def table1_differences(data: dict, P: np.ndarray) -> list[str]:
                          "an explorer that tries every action meets more of both.")
             text = text.strip()
         else:
-            text = (f"**Direct physics learning against the physics model.** All {2 * len(METHODS)} cells agree "
+            text = (f"**Direct physics learning against the physics model.** All {2 * len(KNOWN_TASK_METHODS)} cells agree "
                     f"(the difference's 95% interval contains 0), with {faults} physics faults in the direct runs: "
                     "learning on the robot and learning on the model estimated from it give the same Table 1.")
         out.append(text)
-    paper_gap = [(m, e, data["rows"][m][e]["mean"] - PAPER_TABLE1[m][e]) for m in METHODS for e in EXPERTS]
+    paper_gap = [(m, e, data["rows"][m][e]["mean"] - PAPER_TABLE1[m][e]) for m in KNOWN_TASK_METHODS for e in EXPERTS]
     biggest = max(paper_gap, key=lambda g: abs(g[2]))
     out.append(f"**Against the paper.** The physics-model cells are within {100 * max(abs(g[2]) for g in paper_gap):.1f} "
                f"points of the paper's (largest gap: {biggest[0]}/{biggest[1]}, {100 * biggest[2]:+.1f}); the "
@@ -334,7 +334,7 @@ def randomized_differences(data: dict) -> list[str]:
     rnd = data.get("randomized")
     if not rnd:
         return []
-    diffs = [(m, e, *_diff(data["rows"][m][e], rnd["rows"][m][e])) for m in METHODS for e in EXPERTS]
+    diffs = [(m, e, *_diff(data["rows"][m][e], rnd["rows"][m][e])) for m in KNOWN_TASK_METHODS for e in EXPERTS]
     outside = [f"{m}/{e} ({100 * d:+.1f})" for m, e, d, lo, hi in diffs if lo > 0 or hi < 0]
     text = (f"**Table 1 on the randomised robot** ({world_text(rnd['settings'])}).  Its estimated model: "
             + model_agreement_text(rnd["model"]) + f"  The ceiling moves from {_pct(data['ceiling'])} to "
@@ -348,14 +348,14 @@ def randomized_differences(data: dict) -> list[str]:
                         ("randomised direct", (rnd.get("physics_direct") or {}).get("rows"))):
         if rows is None:
             continue
-        above = [m for m in METHODS[1:] for e in ("optimal",) if _diff(rows["pure-rl"][e], rows[m][e])[1] > 0]
+        above = [m for m in KNOWN_TASK_METHODS[1:] for e in ("optimal",) if _diff(rows["pure-rl"][e], rows[m][e])[1] > 0]
         out.append(f"**Table 1, {world}, optimal demonstration.** Above pure RL beyond the 95% interval: "
                    + (", ".join(above) if above else "none") + ".")
     if rnd.get("agreement"):
-        agree = sum(1 for m in METHODS for e in EXPERTS if rnd["agreement"][m][e]["agree"])
+        agree = sum(1 for m in KNOWN_TASK_METHODS for e in EXPERTS if rnd["agreement"][m][e]["agree"])
         faults = sum(rnd["physics_direct"]["faults"].values())
         out.append(f"**Randomised direct against randomised model.** The difference's 95% interval contains 0 in "
-                   f"{agree} of {2 * len(METHODS)} cells, with {faults} physics faults in the randomised direct runs.")
+                   f"{agree} of {2 * len(KNOWN_TASK_METHODS)} cells, with {faults} physics faults in the randomised direct runs.")
     return out
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from lor_sim.experiments.tables.table4 import FOLLOWS, IGNORES
 from lor_sim.game.labels import N_ACTIONS, N_STATES
-from lor_sim.lor.taxonomy import method_label
+from lor_sim.lor.registry import method_label
 
 
 def _pct(value: float) -> str:
@@ -68,12 +68,9 @@ def _list(states: list[str], rates: dict[str, float]) -> str:
 
 
 def _knows(method: str) -> tuple[str, ...]:
-    from lor_sim.lor.taxonomy import TAXONOMY, VARIANTS
+    from lor_sim.lor.registry import REGISTRY
 
-    if method == "pure-rl":
-        return ("reward",)
-    base = VARIANTS[method][0] if method in VARIANTS else method
-    return next(e.knows for e in TAXONOMY if e.method == base)
+    return REGISTRY[method].knows
 
 
 def _verdict(states: list[str], rates: dict[str, float]) -> str:

@@ -136,7 +136,7 @@ def camera_markdown(table1: dict | None = None, tables: dict | None = None, trut
     """Ground truth and camera side by side: Table 1 (``table1``) and whichever of Tables 2-3
     ``tables`` holds (``truth_tables``: the same tables from the ground truth)."""
     from lor_sim.game.labels import STATES
-    from lor_sim.lor.initial_q import METHODS
+    from lor_sim.lor.registry import KNOWN_TASK_METHODS
 
     lines = []
     if table1 is not None:
@@ -147,7 +147,7 @@ def camera_markdown(table1: dict | None = None, tables: dict | None = None, trut
                   "left out); ground truth: the same demonstrations as the abstraction reads them.", "",
                   "| | ground truth (optimal) | camera (optimal) | ground truth (suboptimal) | camera (suboptimal) |",
                   "|---|---|---|---|---|"]
-        for m in METHODS:
+        for m in KNOWN_TASK_METHODS:
             cells = []
             for e in EXPERTS:
                 for rows in (table1["ground_truth_rows"], table1["rows"]):

@@ -82,7 +82,8 @@ from lor_sim.experiments.core.runner import default_workers, run_units
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, EMPTY_TABLE, N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import reward_vector
 from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, EXPERTS, Rollouts, draw_starts, expert_policy, optimal_policy
-from lor_sim.lor.initial_q import DEMO_KIND, METHODS, initial_q_batch
+from lor_sim.lor.initial_q import initial_q_batch
+from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 from lor_sim.lor.demonstration import Demonstration, from_transitions
 from lor_sim.mdp.qlearning import QLearningConfig, q_learning_env
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, policy_matrix, stationary_distribution, value_iteration
@@ -388,7 +389,7 @@ def _pool_summary(pool: dict[str, list[dict]]) -> dict:
 
 def _cells() -> list[tuple[str, str]]:
     """Cells that need their own runs: pure RL once (it sees no demonstration)."""
-    return [(m, e) for m in METHODS for e in EXPERTS if not (m == "pure-rl" and e != EXPERTS[0])]
+    return [(m, e) for m in KNOWN_TASK_METHODS for e in EXPERTS if not (m == "pure-rl" and e != EXPERTS[0])]
 
 
 def _results(settings: PhysicsSettings, runs: int, fractions: dict, curves: dict, ceiling: float) -> KnownTaskResults:
@@ -408,7 +409,7 @@ def run_model_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, l
     r = reward_vector()
     fractions, curves = {}, {}
     for method, expert in _cells():
-        demos = pool_rollouts(pool[expert], settings.seeds) if DEMO_KIND[method] else None
+        demos = pool_rollouts(pool[expert], settings.seeds) if REGISTRY[method].demo_kind else None
         run = learn_batch(method, demos, streams, settings.config, P=P, r=r)
         fractions[(method, expert)] = run.goal_visits / settings.steps
         curves[(method, expert)] = run.total_reward
@@ -432,7 +433,7 @@ def _direct_unit(inputs: DirectInputs, key: str) -> dict:
     run = int(run)
     r = reward_vector()
     P = np.asarray(inputs.P)
-    if DEMO_KIND[method] is None:
+    if REGISTRY[method].demo_kind is None:
         Q0 = np.zeros((N_STATES, N_ACTIONS))
     else:
         d = inputs.pool[expert][run % len(inputs.pool[expert])]
@@ -517,7 +518,7 @@ def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None,
                                   "faults": faults}
         data["agreement"] = {
             m: {e: compare_cells(model_results.goal_fraction[(m, e)], direct_results.goal_fraction[(m, e)])
-                for e in EXPERTS} for m in METHODS}
+                for e in EXPERTS} for m in KNOWN_TASK_METHODS}
     data["timings"] = dict(timings.seconds)
     return data, model_results, direct_results, symbolic
 

@@ -26,7 +26,8 @@ from lor_sim.lor.experts import (
     optimal_policy,
     rollout_batch,
 )
-from lor_sim.lor.initial_q import DEMO_KIND, METHODS, initial_q_batch
+from lor_sim.lor.initial_q import initial_q_batch
+from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 from lor_sim.mdp.qlearning import QLearningConfig, QLearningRun, draw_uniforms, q_learning
 from lor_sim.mdp.solvers import policy_matrix, stationary_distribution
 
@@ -119,7 +120,7 @@ class KnownTaskResults:
 
     def table(self) -> dict:
         rows = {}
-        for method in METHODS:
+        for method in KNOWN_TASK_METHODS:
             rows[method] = {}
             for expert in EXPERTS:
                 mean, lo, hi = mean_ci95(self.goal_fraction[(method, expert)])
@@ -162,8 +163,8 @@ def run_known_task(
     pure = learn_batch("pure-rl", None, streams, config)  # sees no demonstration: one set serves both columns
     for expert in EXPERTS:
         demos = demonstrations(expert, streams, config.gamma, suboptimal_prob)
-        for method in METHODS:
-            result = pure if DEMO_KIND[method] is None else learn_batch(method, demos, streams, config)
+        for method in KNOWN_TASK_METHODS:
+            result = pure if REGISTRY[method].demo_kind is None else learn_batch(method, demos, streams, config)
             fractions[(method, expert)] = result.goal_visits / steps
             curves[(method, expert)] = result.total_reward
     return KnownTaskResults(

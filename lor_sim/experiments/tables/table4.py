@@ -47,9 +47,10 @@ from functools import partial
 
 import numpy as np
 
-from lor_sim.lor.methods import METHOD_SPECS, expected_goal_fraction, parse_method
+from lor_sim.lor.methods import expected_goal_fraction, learn_policy
+from lor_sim.lor.registry import METHOD_IDS, method as registered
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_STATES, STATES
-from lor_sim.game.rules import NON_EMPTY_STATES, outcome, transition_matrix
+from lor_sim.game.rules import GAMMA, NON_EMPTY_STATES, outcome, transition_matrix
 from lor_sim.lor.experts import (
     STYLED_EXPERTS,
     check_expert,
@@ -59,18 +60,17 @@ from lor_sim.lor.experts import (
     tied_states,
     true_optimal_actions,
 )
-from lor_sim.lor.taxonomy import behaviour_of, caption_of, method_label
+from lor_sim.lor.registry import behaviour_of, caption_of, method_label
 
 WORLDS = ("symbolic", "physics")
 DEFAULT_EXPERTS = STYLED_EXPERTS
-DEFAULT_METHODS = METHOD_SPECS
+DEFAULT_METHODS = METHOD_IDS
 DEFAULT_SEEDS = {"symbolic": 10, "physics": 2}
 DEFAULT_DEMO_STEPS = 300
 """As Tables 2-3: long enough that every state, the tie states included, is shown."""
 DEFAULT_HELD_OUT = {"symbolic": 30, "physics": 10}
 MAX_GAME_STEPS = 10
 HELD_OUT_STREAM = 4
-GAMMA = 0.9
 FOLLOWS, IGNORES = 0.9, 0.1
 """A choice among equals is *followed* when the learner copies it in at least this
 share of runs for every demonstrator, *not followed* at or below ``IGNORES``."""
@@ -94,9 +94,9 @@ def check_experts(experts) -> list[str]:
 def check_methods(methods) -> list[str]:
     methods = list(methods)
     if not methods:
-        raise ValueError(f"give at least one method (--methods M1 M2 ...; any of {', '.join(METHOD_SPECS)})")
+        raise ValueError(f"give at least one method (--methods M1 M2 ...; any of {', '.join(METHOD_IDS)})")
     for method in methods:
-        parse_method(method)
+        registered(method)
     if len(set(methods)) != len(methods):
         raise ValueError(f"method listed twice in {methods}")
     return methods
@@ -141,8 +141,6 @@ def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int,
              held_out: int, suboptimal_prob: float = 0.3) -> dict:
     """Unit ``"<expert index>/<run>"``: the demonstration, every method's policy and every
     policy's held-out games (see the module docstring)."""
-    from lor_sim.experiments.commands.demo import learn_policy
-
     index, run = (int(part) for part in key.split("/"))
     expert, run_seed = experts[index], seed + run
     pi = expert_policy(expert, GAMMA, suboptimal_prob)
