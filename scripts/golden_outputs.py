@@ -120,7 +120,12 @@ def normalise(value):
 
 def record(folder: Path, only: list[str] | None) -> int:
     folder.mkdir(parents=True, exist_ok=True)
-    names = [n for n in ORDER if not only or n in only or n in {NEEDS.get(o) for o in only}]
+    wanted = set(only or ORDER)
+    for name in list(wanted):  # what an output reads is recorded first
+        args = LEARNERS.get(name) or OTHERS.get(name, [])
+        wanted |= {args[args.index("--demo") + 1]} if "--demo" in args else set()
+        wanted |= {NEEDS[name]} if name in NEEDS else set()
+    names = [n for n in ORDER if n in wanted]
     env = {**os.environ, "PYTHONHASHSEED": "0"}
     failed = 0
     with tempfile.TemporaryDirectory() as tmp:
@@ -132,6 +137,7 @@ def record(folder: Path, only: list[str] | None) -> int:
                                  capture_output=True, text=True, env=env)
             if run.returncode != 0:
                 failed += 1
+                out.unlink(missing_ok=True)
                 print(f"{name}: FAILED ({run.returncode}): {run.stderr.strip()[-400:]}")
                 continue
             written = Path(tmp) / "demo-symbolic" / "demo_symbolic.json" if name == "demo-symbolic" else out

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lor_sim.game.rules import GAMMA
 from lor_sim.game.labels import EMPTY_INDEX, N_ACTIONS, N_STATES, action_index, state_index
 
 AXES = {
@@ -49,7 +50,6 @@ BASE_FPS = 6.25
 TABLE1_METHODS = ("4.1.1", "4.1.2", "4.1.3", "4.1.4")
 TABLE3_COLUMNS = {"optimal": ("optimal", "known"), "suboptimal": ("suboptimal", "known"),
                   "no-model": ("optimal", "estimated")}
-GAMMA = 0.9
 
 
 @dataclasses.dataclass(frozen=True)

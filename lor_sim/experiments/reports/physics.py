@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from lor_sim.experiments.reports.figures import FIGURE_OF_METHOD
-from lor_sim.experiments.tables.table1 import PAPER_TABLE1, KnownTaskResults, mean_ci95
+from lor_sim.experiments.core.paper import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3
+from lor_sim.experiments.tables.table1 import KnownTaskResults, mean_ci95
 from lor_sim.experiments.tables.physics import (
     EXPERTS,
     GAMMA,
@@ -35,7 +36,7 @@ from lor_sim.io import atomic_path, atomic_write_json, atomic_write_text
 from lor_sim.lor.experts import true_optimal_actions
 from lor_sim.lor.registry import KNOWN_TASK_METHODS
 
-PAPER_OF = {"table2": "PAPER_TABLE2", "table3": "PAPER_TABLE3"}
+PAPER_OF = {"table2": PAPER_TABLE2, "table3": PAPER_TABLE3}
 
 
 def _pct(v: float) -> str:
@@ -126,9 +127,7 @@ def table1_markdown(data: dict) -> str:
 def policy_markdown(name: str, data: dict, symbolic: dict) -> str:
     """States x (paper, symbolic, physics) per column, non-optimal actions in bold and
     counted; then each physics policy on the robot beside the expert."""
-    from lor_sim.experiments.commands import reproduce as R
-
-    paper = getattr(R, PAPER_OF[name])
+    paper = PAPER_OF[name]
     columns = list(paper)
     mask = true_optimal_actions(GAMMA)
 
@@ -375,9 +374,7 @@ def _explain_state(x: int, ours: str, sym: str, P: np.ndarray, data: dict, colum
 
 
 def policy_differences(name: str, data: dict, symbolic: dict, P: np.ndarray) -> list[str]:
-    from lor_sim.experiments.commands import reproduce as R
-
-    paper = getattr(R, PAPER_OF[name])
+    paper = PAPER_OF[name]
     out = []
     for column in paper:
         diff = [x for x, s in enumerate(STATES) if data[column][s] != symbolic[column][s]]

@@ -48,7 +48,7 @@ def _watch_unit(params: tuple, key: str) -> dict:
     """``camera/pool/<expert>/<i>`` or ``camera/table/<expert>``: replay, film, watch."""
     from lor_sim.experiments.perception.eval import _score
     from lor_sim.experiments.episodes.truth import film_episode
-    from lor_sim.experiments.tables.physics import TABLE_DEMO_SEED
+    from lor_sim.experiments.core.paper import TABLE_DEMO_SEED
     from lor_sim.experiments.perception.watching import demonstration_from_watch, scene_view
     from lor_sim.lor.experts import expert_policy
     from lor_sim.perception.frames import read_frames

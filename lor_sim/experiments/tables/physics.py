@@ -64,6 +64,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lor_sim.game.rules import GAMMA
 from lor_sim.experiments.tables.table1 import (
     KnownTaskResults,
     learn_batch,
@@ -72,12 +73,7 @@ from lor_sim.experiments.tables.table1 import (
 )
 from lor_sim.lor.methods import BIRL_DEFAULTS, non_optimal_states, policy_dict
 from lor_sim.experiments.tables.model_cache import DEFAULT_ROLLOUTS, PhysicsModel, load_or_estimate_model
-from lor_sim.experiments.commands.reproduce import (
-    PAPER_TABLE2,
-    PAPER_TABLE3,
-    TABLE_DEMO_SEED,
-    TABLE_DEMO_STEPS,
-)
+from lor_sim.experiments.core.paper import PAPER_TABLE2, PAPER_TABLE3, TABLE_DEMO_SEED, TABLE_DEMO_STEPS
 from lor_sim.experiments.core.runner import default_workers, run_units
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, EMPTY_TABLE, N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import reward_vector
@@ -88,7 +84,6 @@ from lor_sim.lor.demonstration import Demonstration, from_transitions
 from lor_sim.mdp.qlearning import QLearningConfig, q_learning_env
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, policy_matrix, stationary_distribution, value_iteration
 
-GAMMA = 0.9
 DEFAULT_DEMO_POOL = 20
 """Pool size when ``--physics-seeds 0`` leaves the direct runs out."""
 ROBOT_GAMES = 20

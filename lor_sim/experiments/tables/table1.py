@@ -26,19 +26,12 @@ from lor_sim.lor.experts import (
     optimal_policy,
     rollout_batch,
 )
+from lor_sim.experiments.core.paper import PAPER_TABLE1
 from lor_sim.lor.initial_q import initial_q_batch
 from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 from lor_sim.mdp.qlearning import QLearningConfig, QLearningRun, draw_uniforms, q_learning
 from lor_sim.mdp.solvers import policy_matrix, stationary_distribution
 
-PAPER_TABLE1 = {
-    "pure-rl": {"optimal": 0.346, "suboptimal": 0.324},
-    "4.1.1": {"optimal": 0.415, "suboptimal": 0.405},
-    "4.1.2": {"optimal": 0.415, "suboptimal": 0.375},
-    "4.1.3": {"optimal": 0.415, "suboptimal": 0.390},
-    "4.1.4": {"optimal": 0.420, "suboptimal": 0.410},
-}
-"""Table 1 of the paper: fraction of the 200 learning steps spent at the empty table."""
 
 
 @dataclass(frozen=True)

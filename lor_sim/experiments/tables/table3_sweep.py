@@ -33,13 +33,13 @@ from pathlib import Path
 
 import numpy as np
 
+from lor_sim.game.rules import GAMMA
 from lor_sim.lor.methods import BIRL_DEFAULTS, non_optimal_states
 from lor_sim.game.labels import N_ACTIONS, N_STATES
 from lor_sim.game.rules import transition_matrix
 from lor_sim.lor.demonstration import DemonstrationError
 from lor_sim.lor.experts import DEFAULT_SUBOPTIMAL_PROB, record_demonstration
 
-GAMMA = 0.9
 SWEEP_STREAM = 5
 COLUMNS = {"suboptimal": ("suboptimal", "known"), "no-model": ("optimal", "estimated")}
 PAPER = {"suboptimal": 12, "no-model": 9}
