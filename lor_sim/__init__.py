@@ -7,8 +7,8 @@ recycling game) <- ``lor_sim.lor`` (demonstrations and Methods 4.1.1-4.2.2);
 does not import MuJoCo.
 
 The Python API (:mod:`lor_sim.api`) has one function per ``lor-sim`` command, with
-keyword arguments named like its options, each returning the dict its ``--json``
-writes::
+keyword arguments named like its options and their defaults (:mod:`lor_sim.options`),
+each returning the dict its ``--json`` writes::
 
     import lor_sim
     lor_sim.demo(out="renders", games=3, seed=0)
@@ -17,49 +17,27 @@ writes::
     lor_sim.learn(method="4.2.2", demo=demo, seed=1)["policy"]
 """
 
-from lor_sim.api import (
-    Report,
-    compare,
-    demo,
-    estimate_model,
-    export_minari,
-    learn,
-    methods,
-    model,
-    perception_eval,
-    perception_sweep,
-    record_demo,
-    render_policy,
-    replay,
-    reproduce,
-    sweep_alpha,
-    watch,
-)
+from lor_sim.envs import register_envs as _register_envs
 from lor_sim.mdp import value_iteration
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "Report",
-    "compare",
-    "demo",
-    "estimate_model",
-    "export_minari",
-    "learn",
-    "methods",
-    "model",
-    "perception_eval",
-    "perception_sweep",
-    "record_demo",
-    "render_policy",
-    "replay",
-    "reproduce",
-    "sweep_alpha",
-    "value_iteration",
-    "watch",
-    "__version__",
-]
+API = ("Report", "compare", "demo", "estimate_model", "export_minari", "learn", "methods", "model",
+       "perception_eval", "perception_sweep", "record_demo", "render_policy", "replay", "reproduce",
+       "reproduce_table3_sweep", "sweep_alpha", "watch")
+"""The names of :mod:`lor_sim.api`, loaded when one of them is first used: importing the
+package (or any module of it) loads no command, option or experiment."""
 
-from lor_sim.envs import register_envs as _register_envs
+__all__ = [*API, "value_iteration", "__version__"]
+
+
+def __getattr__(name: str):
+    if name in API:
+        from lor_sim import api
+
+        globals()[name] = value = getattr(api, name)
+        return value
+    raise AttributeError(f"module 'lor_sim' has no attribute {name!r}")
+
 
 _register_envs()

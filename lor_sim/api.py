@@ -2,7 +2,8 @@
 
 Every function takes keyword arguments named like its command's options
 (``--suboptimal-prob`` -> ``suboptimal_prob``, ``--json`` -> ``json``) with the
-same defaults, and returns a :class:`Report`: the dict its ``--json`` writes
+same defaults (both from :mod:`lor_sim.options`; ``inspect.signature`` and
+``help()`` show them), and returns a :class:`Report`: the dict its ``--json`` writes
 (a plain ``dict`` subclass), with the summary the command prints in
 ``Report.text``.  Output paths (``json=``, ``out=``) are checked before any work
 is done and written atomically.  Bad input raises ``ValueError`` (or one of its
@@ -14,8 +15,8 @@ subclasses: ``DemonstrationError``, ``ModelFileError``, ...), ``KeyError`` or
     t1["rows"]["4.1.3"]["optimal"]["mean"]
     print(t1.text)
 
-Importing this module imports neither MuJoCo nor any experiment: each function
-imports what it needs when it is called.
+Importing this module imports no MuJoCo: each function imports the experiment it
+runs when it is called.
 """
 
 from __future__ import annotations
@@ -23,20 +24,11 @@ from __future__ import annotations
 import json as _json
 import os
 from pathlib import Path
-from typing import Any, Sequence
+
+from lor_sim.experiments.core.world import WorldSpec
+from lor_sim.options import REPRODUCIBLE, check_choice, takes
 
 PathLike = str | os.PathLike
-
-DEFAULT_ALPHAS = (0.1, 0.3, 1.0, 3.0, 10.0)
-WORLDS = ("symbolic", "physics")
-REPRODUCIBLE = ("table1", "table2", "table3", "figures", "all", "table3-sweep")
-SWEEP_LENGTHS = (10, 30, 100, 300)
-SWEEP_ALPHAS = (0.01, 0.1, 1.0, 10.0)
-SWEEP_CHAIN_STEPS = 5_000
-"""``reproduce table3-sweep``'s defaults (those of :mod:`lor_sim.experiments.tables.table3_sweep`)."""
-COMPARE_EXPERTS = ("optimal-left-first", "optimal-right-first")
-COMPARE_METHODS = ("pure-rl", "4.1.1", "4.1.2", "4.1.3", "4.1.4", "4.2.1", "4.2.2", "4.2.2:state-action")
-"""``compare``'s defaults (those of :mod:`lor_sim.experiments.tables.table4`)."""
 
 
 class Report(dict):
@@ -68,11 +60,6 @@ def _finish(data: dict, text: str, json: Path | None) -> Report:
     return Report(data, text)
 
 
-def _check_choice(name: str, value: Any, choices: Sequence) -> None:
-    if value not in choices:
-        raise ValueError(f"unknown {name} {value!r}; expected one of {', '.join(map(str, choices))}")
-
-
 def _demonstration(demo):
     """A ``Demonstration`` from a path, a parsed demonstration dict, or itself."""
     from lor_sim.lor.demonstration import Demonstration, demonstration_from_dict, load_demonstration
@@ -84,21 +71,6 @@ def _demonstration(demo):
     return load_demonstration(demo)
 
 
-def _physics_world(world: str, jitter: float | None, randomize: bool) -> float | None:
-    """Checks the robot-world options: ``jitter`` (metres) and ``randomize`` belong to the
-    physics world; the jitter must be a number in ``[0, MAX_JITTER]``."""
-    if world != "physics":
-        if jitter is not None or randomize:
-            raise ValueError("--jitter and --randomize set up the robot's world; they do not apply to the "
-                             "symbolic game")
-        return None
-    if jitter is None:
-        return None
-    from lor_sim.sim.scene import check_jitter
-
-    return check_jitter(jitter)
-
-
 def _policy_table(policy: dict[str, str]) -> str:
     return "\n".join(f"  {label:7s} {action}" for label, action in policy.items())
 
@@ -106,7 +78,8 @@ def _policy_table(policy: dict[str, str]) -> str:
 # ------------------------------------------------------------------ the game and its learners
 
 
-def model(*, gamma: float = 0.9, json: PathLike | None = None) -> Report:
+@takes("model")
+def model(*, gamma, json) -> Report:
     """The game's model: ``P[a][x][y]``, ``r[x]``, ``gamma``, state and action names."""
     from lor_sim.game import ACTIONS, STATES, reward_vector, transition_matrix
 
@@ -118,24 +91,9 @@ def model(*, gamma: float = 0.9, json: PathLike | None = None) -> Report:
     return _finish(data, "" if out else _json.dumps(data, indent=1), out)
 
 
-def record_demo(
-    *,
-    out: PathLike | None = None,
-    expert: str = "optimal",
-    kind: str = "transition-rewards",
-    seed: int = 0,
-    steps: int = 100,
-    suboptimal_prob: float = 0.3,
-    world: str = "symbolic",
-    trajectory: PathLike | None = None,
-    video: PathLike | None = None,
-    camera: str = "front",
-    width: int = 640,
-    height: int = 480,
-    progress: bool = True,
-    jitter: float | None = None,
-    randomize: bool = False,
-) -> Report:
+@takes("record-demo")
+def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, trajectory, video, camera, width, height,
+                jitter, randomize, progress) -> Report:
     """An expert's demonstration (§4.1's four kinds), symbolic or played on the robot.
 
     Returns the demonstration file's dict (``lor-demonstration`` format), written to
@@ -143,18 +101,16 @@ def record_demo(
     recording as ``.npz``; ``video`` (physics only) the scene camera ``camera``'s raw
     H.264 video (``width`` x ``height``, 25 frames/s, real time, no captions) of exactly
     the demonstration's steps, for ``watch``.  ``steps`` is capped per world
-    (``MAX_DEMO_STEPS``).  ``jitter`` (metres, default 0.006) and ``randomize`` (physics
-    only) set up the robot's world: where objects are placed, and per-game physical
-    parameters.
+    (``MAX_DEMO_STEPS``).  ``jitter`` (metres, default the scene's) and ``randomize``
+    (physics only) set up the robot's world: where objects are placed, and per-game
+    physical parameters.
     """
-    from lor_sim.lor.demonstration import KINDS, save_demonstration
+    from lor_sim.lor.demonstration import save_demonstration
     from lor_sim.lor.experts import check_demo_steps, check_expert
 
-    _check_choice("world", world, WORLDS)
     check_expert(expert)
-    _check_choice("demonstration kind", kind, KINDS)
     check_demo_steps(steps, world)
-    jitter = _physics_world(world, jitter, randomize)
+    jitter = WorldSpec(world, jitter, randomize).jitter
     out_path, trajectory_path, video_path = _writable(out), _writable(trajectory), _writable(video)
     lines = []
     if world == "symbolic":
@@ -169,7 +125,7 @@ def record_demo(
         if video_path.suffix.lower() != ".mp4":
             raise ValueError(f"--video must be an .mp4 file, got {str(video_path)!r}")
         from lor_sim.experiments.episodes.camera import record_camera_demonstration
-        from lor_sim.experiments.perception.eval import check_camera
+        from lor_sim.experiments.perception.watching import check_camera
 
         check_camera(camera)
         demo, info = record_camera_demonstration(expert, kind, seed, steps, suboptimal_prob, video_path,
@@ -178,7 +134,7 @@ def record_demo(
         lines.append(f"wrote {video_path}: {info['frames']} frames at {info['fps']:g} fps ({info['duration_s']:.1f} s, "
                      f"camera {camera!r}, {width}x{height})")
     else:
-        from lor_sim.experiments.commands.demo import record_physics_demonstration
+        from lor_sim.experiments.episodes.record import record_physics_demonstration
 
         demo, recording = record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob,
                                                        trajectory_path=trajectory_path, progress=progress,
@@ -193,19 +149,8 @@ def record_demo(
     return Report(demo.to_dict(), "\n".join(lines + [summary]))
 
 
-def learn(
-    *,
-    method: str,
-    demo=None,
-    seed: int = 0,
-    steps: int = 200,
-    solver: str = "value-iteration",
-    model: str = "known",
-    alpha: float | None = None,
-    chain_steps: int | None = None,
-    reward: str = "state",
-    json: PathLike | None = None,
-) -> Report:
+@takes("learn")
+def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, reward, json) -> Report:
     """One learner on one demonstration: ``pure-rl``, Methods ``4.1.1``-``4.2.2``.
 
     ``demo`` is a demonstration file's path, its parsed dict, or a
@@ -214,12 +159,9 @@ def learn(
     4.2.2's transition model, confidence, PolicyWalk steps and what its reward depends
     on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).
     """
-    from lor_sim.lor.methods import BIRL_REWARDS, learn as run_learn
-    from lor_sim.lor.registry import LEARNERS
+    from lor_sim.lor.methods import learn as run_learn
 
     out = _writable(json)
-    _check_choice("method", method, LEARNERS)
-    _check_choice("reward", reward, BIRL_REWARDS)
     demo = None if demo is None else _demonstration(demo)
     report = run_learn(method, demo, seed, steps=steps, solver=solver, model=model, alpha=alpha,
                        chain_steps=chain_steps, reward=reward)
@@ -235,7 +177,8 @@ def learn(
     return _finish(data, "\n".join(lines), out)
 
 
-def methods(*, json: PathLike | None = None) -> Report:
+@takes("methods")
+def methods(*, json) -> Report:
     """The taxonomy of imitation-like behaviours (§4.3, §6) as data."""
     from lor_sim.lor.registry import taxonomy_json, taxonomy_markdown
 
@@ -243,98 +186,56 @@ def methods(*, json: PathLike | None = None) -> Report:
     return _finish(taxonomy_json(), taxonomy_markdown(), out)
 
 
-def sweep_alpha(
-    *,
-    demo,
-    alphas: Sequence[float] = DEFAULT_ALPHAS,
-    seed: int = 0,
-    model: str = "known",
-    chain_steps: int | None = None,
-    chains: int = 3,
-    json: PathLike | None = None,
-) -> Report:
+@takes("sweep-alpha")
+def sweep_alpha(*, demo, alphas, seed, model, chain_steps, chains, json) -> Report:
     """Method 4.2.2 over confidence values ``alphas`` (§4.4), ``chains`` PolicyWalk chains each."""
-    from lor_sim.lor.methods import sweep_alpha as run_sweep
+    from lor_sim.experiments.reports.paper import alpha_sweep_markdown
+    from lor_sim.experiments.tables.alpha_sweep import sweep_alpha as run_sweep
 
     out = _writable(json)
-    data, markdown = run_sweep(_demonstration(demo), list(alphas), seed=seed, model=model, n_steps=chain_steps,
-                               chains=chains)
-    return _finish(data, markdown, out)
+    data = run_sweep(_demonstration(demo), list(alphas), seed=seed, model=model, n_steps=chain_steps, chains=chains)
+    return _finish(data, alpha_sweep_markdown(data), out)
 
 
 # ------------------------------------------------------------------ the paper's experiments
 
 
-def reproduce(
-    what: str,
-    *,
-    seeds: int | None = None,
-    seed: int = 0,
-    steps: int = 200,
-    json: PathLike | None = None,
-    out: PathLike | None = None,
-    world: str = "symbolic",
-    physics_seeds: int = 20,
-    workers: int | None = None,
-    model: PathLike | None = None,
-    model_rollouts: int = 20,
-    resume: bool = False,
-    progress: bool = True,
-    executor: str = "local",
-    ray_address: str | None = None,
-    perception: str = "ground-truth",
-    camera_pool: int = 4,
-    perception_fps: float = 4.0,
-    lengths: Sequence[int] = SWEEP_LENGTHS,
-    alphas: Sequence[float] = SWEEP_ALPHAS,
-    chain_steps: int = SWEEP_CHAIN_STEPS,
-    probes: bool = True,
-    jitter: float | None = None,
-    randomize: bool = False,
-    randomized_table1: bool = True,
-) -> Report:
-    """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report; or
-    ``table3-sweep``, Table 3 as a distribution over demonstration ``lengths`` x
-    ``alphas`` (``seeds`` per cell, default 100; ``chain_steps`` PolicyWalk steps; the
-    heatmap and checkpoint in ``out``, default ``renders/table3_sweep``; ``probes``:
-    what would reach the paper's numbers), spread over ``workers`` or Ray.
+@takes("reproduce table1")
+def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, workers, model, model_rollouts, resume,
+              perception, camera_pool, perception_fps, randomized_table1, executor, ray_address, jitter, randomize,
+              progress) -> Report:
+    """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report
+    (``what``); Table 3 over demonstration length x alpha is :func:`reproduce_table3_sweep`.
 
     ``world="physics"`` runs them with the robot as the world (demonstrations on the
     robot, the physics-estimated model cached at ``model``, direct learning on the
     robot with ``physics_seeds`` runs per cell, over ``workers`` processes, resumable),
-    with objects placed within ``jitter`` metres of the slot centres (default 0.006)
-    and, with ``randomize``, per-game physical parameters; ``all`` on the nominal robot
-    also runs Table 1 on the randomised one (``randomized_table1``, about half the run's
-    time).  ``out`` is the folder of
-    figures and reports (default ``renders/figures``, ``renders/report`` or
-    ``renders/physics``).  ``executor="ray"`` runs the physics units on Ray
-    (``ray_address``: ``None`` starts a local instance of ``workers`` CPUs, ``"auto"`` or
-    ``HOST:PORT`` joins a cluster), with the same results.
+    with objects placed within ``jitter`` metres of the slot centres (default the
+    scene's) and, with ``randomize``, per-game physical parameters; ``all`` on the
+    nominal robot also runs Table 1 on the randomised one (``randomized_table1``, about
+    half the run's time).  ``out`` is the folder of figures and reports (default
+    ``renders/figures``, ``renders/report`` or ``renders/physics``).  ``executor="ray"``
+    runs the physics units on Ray (``ray_address``: ``None`` starts a local instance of
+    ``workers`` CPUs, ``"auto"`` or ``HOST:PORT`` joins a cluster), with the same results.
     ``perception="camera"`` (physics) also films each demonstration and learns from what
     the camera saw, beside the ground truth: ``camera_pool`` demonstrations per expert for
-    Table 1, filmed at ``perception_fps`` (:mod:`lor_sim.experiments.tables.camera`).
+    Table 1, filmed at ``perception_fps`` (:mod:`lor_sim.experiments.perception.camera_tables`).
     """
-    _check_choice("experiment", what, REPRODUCIBLE)
-    _check_choice("world", world, WORLDS)
-    jitter = _physics_world("symbolic" if what == "table3-sweep" else world, jitter, randomize)
-    _check_choice("perception", perception, ("ground-truth", "camera"))
+    if what == "table3-sweep":
+        raise ValueError("table3-sweep has options of its own: lor_sim.reproduce_table3_sweep(...)")
+    check_choice("experiment", what, REPRODUCIBLE)
+    spec = WorldSpec(world, jitter, randomize)
     if perception == "camera" and world != "physics":
         raise ValueError("--perception camera watches the robot: use it with --world physics")
-    if what == "table3-sweep":
-        if perception != "ground-truth":
-            raise ValueError("--perception camera is for Tables 1-3 on the robot, not table3-sweep")
-        return _table3_sweep(seeds=seeds, seed=seed, json=json, out=out, world=world, workers=workers,
-                             resume=resume, progress=progress, executor=executor, ray_address=ray_address,
-                             lengths=lengths, alphas=alphas, chain_steps=chain_steps, probes=probes)
-    seeds = 1000 if seeds is None else seeds
     if world == "physics":
-        from lor_sim.experiments.tables.physics import PhysicsSettings, reproduce_physics
+        from lor_sim.experiments.commands.physics import reproduce_physics
+        from lor_sim.experiments.tables.physics import PhysicsSettings
 
         settings = PhysicsSettings(
             seeds=seeds, physics_seeds=physics_seeds, seed=seed, steps=steps, rollouts=model_rollouts,
             workers=workers, out_dir=Path(out) if out else Path("renders/physics"),
             model_path=Path(model) if model else None, resume=resume, progress=progress,
-            executor=executor, ray_address=ray_address, jitter=jitter, randomize=randomize,
+            executor=executor, ray_address=ray_address, world=spec,
             perception=perception, camera_pool=camera_pool, perception_fps=perception_fps,
             randomized_table1=randomized_table1)
         target = _writable(json)
@@ -367,55 +268,41 @@ def reproduce(
     return _finish(data, markdown, target)
 
 
-def _table3_sweep(*, seeds, seed, json, out, world, workers, resume, progress, executor, ray_address, lengths,
-                  alphas, chain_steps, probes) -> Report:
-    from lor_sim.experiments.tables import table3_sweep as T3
+@takes("reproduce table3-sweep")
+def reproduce_table3_sweep(*, seeds, seed, json, out, world, workers, resume, lengths, alphas, chain_steps, probes,
+                           executor, ray_address, progress) -> Report:
+    """Table 3 as a distribution over demonstration ``lengths`` x ``alphas`` (``seeds``
+    per cell, ``chain_steps`` PolicyWalk steps; ``probes``: what would reach the paper's
+    numbers), with its heatmap and checkpoint in ``out``, spread over ``workers`` or Ray
+    (:mod:`lor_sim.experiments.tables.table3_sweep`); symbolic world only."""
+    from lor_sim.experiments.commands.table3_sweep import run_table3_sweep
 
     if world != "symbolic":
         raise ValueError("table3-sweep runs in the symbolic world only")
     target = _writable(json)
-    folder = Path(out or "renders/table3_sweep")
-    heatmap, checkpoint = folder / "table3_sweep.png", folder / "table3_sweep.partial.json"
-    folder.mkdir(parents=True, exist_ok=True)
-    data = T3.table3_sweep(
-        lengths=lengths, alphas=alphas, seeds=T3.DEFAULT_SEEDS if seeds is None else seeds, seed=seed,
-        chain_steps=chain_steps, probes=probes, workers=workers,
-        checkpoint=str(checkpoint), resume=resume, heatmap=str(heatmap), progress=progress, executor=executor,
+    data = run_table3_sweep(
+        out=out, json=target, lengths=lengths, alphas=alphas, seeds=seeds, seed=seed, chain_steps=chain_steps,
+        probes=probes, workers=workers, resume=resume, progress=progress, executor=executor,
         ray_address=ray_address)
-    report = _finish(data, f"{data['markdown']}\nwrote {heatmap}", target)
-    checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
-    return report
+    text = f"{data['markdown']}\nwrote {data['heatmap']}"
+    return Report(data, text if target is None else f"{text}\nwrote {target}")
 
 
-def compare(
-    *,
-    experts: Sequence[str] = COMPARE_EXPERTS,
-    methods: Sequence[str] | None = None,
-    world: str = "symbolic",
-    seed: int = 0,
-    seeds: int | None = None,
-    demo_steps: int = 300,
-    held_out: int | None = None,
-    video: PathLike | None = None,
-    tile_width: int = 320,
-    tile_height: int = 240,
-    camera: str = "front",
-    workers: int | None = None,
-    json: PathLike | None = None,
-    progress: bool = True,
-) -> Report:
+@takes("compare")
+def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video, tile_width, tile_height, camera,
+            workers, json, progress) -> Report:
     """Table 4: every method learns from every demonstrator; what each behaviour class
     copies (the goal, the route, the choice among equals), with the finding written from
     the numbers (:mod:`lor_sim.experiments.tables.table4`).  ``experts`` default to the two
     styled ones, ``methods`` to all (``4.2.2:state-action`` included); ``video`` films the
     demonstrators and learners side by side on the robot in tiles of ``tile_width`` x
     ``tile_height``."""
-    from lor_sim.experiments.tables import table4 as C
+    from lor_sim.experiments.commands import compare as CC
 
     target, film = _writable(json), _writable(video)
-    data = C.compare(experts=experts, methods=C.DEFAULT_METHODS if methods is None else methods, world=world, seed=seed, seeds=seeds,
-                     demo_steps=demo_steps, held_out=held_out, video=None if film is None else str(film),
-                     tile_width=tile_width, tile_height=tile_height, camera=camera, workers=workers, progress=progress)
+    data = CC.compare(experts=experts, methods=methods, world=world, seed=seed, seeds=seeds, demo_steps=demo_steps,
+                      held_out=held_out, video=None if film is None else str(film), tile_width=tile_width,
+                      tile_height=tile_height, camera=camera, workers=workers, progress=progress)
     lines = [data["markdown"]]
     if film is not None:
         lines.append(f"wrote {film} ({data['video']['frames']} frames, {data['video']['timings']['wall_s']:.0f} s)")
@@ -426,34 +313,20 @@ def compare(
 # ------------------------------------------------------------------ the robot
 
 
-def demo(
-    *,
-    out: PathLike = "renders",
-    method: str = "4.2.1",
-    expert: str = "optimal",
-    games: int = 3,
-    seed: int = 0,
-    width: int = 640,
-    height: int = 480,
-    camera: str = "front",
-    symbolic: bool = False,
-    perception: str = "ground-truth",
-    compare: bool = False,
-    progress: bool = True,
-    jitter: float | None = None,
-    randomize: bool = False,
-) -> Report:
+@takes("demo")
+def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, perception, compare, jitter,
+         randomize, progress) -> Report:
     """The main job: the robot demonstrates ``games`` games, ``method`` learns from what it
     saw, the robot imitates; writes ``demo.mp4``, ``demo_filmstrip.png`` and ``demo.json``
     in ``out``.  ``symbolic=True`` runs the symbolic experiment only (no physics, no video);
     ``compare=True`` makes the comparison video instead
-    (:func:`lor_sim.experiments.tables.table4.compare_demo`: ``compare.mp4``, ``compare.json``).
+    (:func:`lor_sim.experiments.commands.compare.compare_demo`: ``compare.mp4``, ``compare.json``).
     ``perception="camera"``: the method learns from the demonstration as the camera saw it
     (its raw video ``demo_camera.mp4``, watched into ``demo_seen.json``).
-    ``jitter`` (metres, default 0.006) and ``randomize`` set up the robot's world."""
+    ``jitter`` (metres, default the scene's) and ``randomize`` set up the robot's world."""
     from lor_sim.experiments.commands import demo as D
 
-    jitter = _physics_world("symbolic" if symbolic else "physics", jitter, randomize)
+    jitter = WorldSpec("symbolic" if symbolic else "physics", jitter, randomize).jitter
     if compare:
         if jitter is not None or randomize:
             raise ValueError("--compare films the nominal robot; leave out --jitter and --randomize")
@@ -462,7 +335,7 @@ def demo(
         if perception != "ground-truth":
             raise ValueError("--compare learns from the robot's own reading of the demonstration; leave out "
                              "--perception")
-        from lor_sim.experiments.tables.table4 import compare_demo
+        from lor_sim.experiments.commands.compare import compare_demo
 
         data = compare_demo(out=out, seed=seed, camera=camera, progress=progress)
         return Report(data, f"{data['markdown']}\nwrote {data['video']['path']} ({data['video']['frames']} frames) "
@@ -473,35 +346,21 @@ def demo(
         data, text = D.run_symbolic_demo(out=out, seed=seed)
         return Report(data, text)
     from lor_sim.lor.experts import check_expert
-    from lor_sim.lor.registry import METHOD_IDS
 
-    _check_choice("method", method, METHOD_IDS)
     check_expert(expert)
-    _check_choice("perception", perception, ("ground-truth", "camera"))
     data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,
                       height=height, camera=camera, perception=perception, progress=progress, jitter=jitter,
                       randomize=randomize)
     return Report(data, D.demo_summary(data))
 
 
-def estimate_model(
-    *,
-    rollouts: int = 20,
-    seed: int = 0,
-    workers: int = 1,
-    json: PathLike | None = None,
-    checkpoint: PathLike | None = None,
-    resume: bool = False,
-    progress: bool = True,
-    jitter: float | None = None,
-    randomize: bool = False,
-    executor: str = "local",
-    ray_address: str | None = None,
-) -> Report:
+@takes("estimate-model")
+def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executor, ray_address, jitter, randomize,
+                   progress) -> Report:
     """``P[a, x, y]`` from ``rollouts`` physics rollouts of every state and action, with
     each non-empty pair's success (outcome = the game's) and its Wilson 95 % interval.
 
-    Objects are placed within ``jitter`` metres of the slot centres (default 0.006);
+    Objects are placed within ``jitter`` metres of the slot centres (default the scene's);
     ``randomize`` gives every rollout its own masses, frictions, sizes and actuator
     gains.  Partial results are checkpointed after every pair (default
     ``JSON.partial.json`` beside ``json``) and removed when the run completes;
@@ -512,7 +371,7 @@ def estimate_model(
     """
     from lor_sim.experiments.tables.model import estimate_model as run_estimate
 
-    jitter = _physics_world("physics", jitter, randomize)
+    world = WorldSpec("physics", jitter, randomize)
     out = _writable(json)
     checkpoint = checkpoint or (None if out is None else f"{out}.partial.json")
     if resume and checkpoint is None:
@@ -520,8 +379,7 @@ def estimate_model(
                          "--checkpoint PATH")
     checkpoint = _writable(checkpoint)
     data = run_estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress,
-                        checkpoint=checkpoint, resume=resume, jitter=jitter, randomize=randomize,
-                        executor=executor, ray_address=ray_address)
+                        checkpoint=checkpoint, resume=resume, world=world, executor=executor, ray_address=ray_address)
     report = _finish(data, estimate_summary(data), out)
     if checkpoint is not None:
         checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
@@ -551,21 +409,9 @@ def estimate_summary(data: dict) -> str:
     return "\n".join(lines)
 
 
-def export_minari(
-    *,
-    dataset_id: str,
-    out: PathLike,
-    expert: str = "optimal",
-    episodes: int = 10,
-    steps: int = 200,
-    seed: int = 0,
-    suboptimal_prob: float = 0.3,
-    jitter: float | None = None,
-    randomize: bool = False,
-    trajectories: bool = True,
-    json: PathLike | None = None,
-    progress: bool = True,
-) -> Report:
+@takes("export-minari")
+def export_minari(*, expert, episodes, steps, seed, suboptimal_prob, jitter, randomize, dataset_id, out,
+                  trajectories, json, progress) -> Report:
     """``episodes`` expert episodes of ``steps`` primitives on ``lor_sim/RecyclingPhysics-v0``
     as the Minari dataset ``dataset_id`` in the datasets folder ``out`` (the ``minari``
     extra); load it with ``MINARI_DATASETS_PATH=out`` and ``minari.load_dataset(dataset_id)``.
@@ -581,27 +427,15 @@ def export_minari(
     return _finish(data, text, target)
 
 
-def render_policy(
-    *,
-    out: PathLike,
-    policy: PathLike | None = None,
-    method: str | None = None,
-    demo=None,
-    games: int = 2,
-    seed: int = 0,
-    width: int = 640,
-    height: int = 480,
-    camera: str = "front",
-    progress: bool = True,
-    jitter: float | None = None,
-    randomize: bool = False,
-) -> Report:
+@takes("render")
+def render_policy(*, policy, method, demo, games, seed, width, height, camera, out, jitter, randomize,
+                  progress) -> Report:
     """``lor-sim render``: the robot follows a policy file (the JSON of ``learn``), or the
     policy ``method`` learns from ``demo``, for ``games`` games on a video at ``out``,
-    in the world ``jitter`` (metres, default 0.006) and ``randomize`` set up."""
+    in the world ``jitter`` (metres, default the scene's) and ``randomize`` set up."""
     from lor_sim.experiments.commands.demo import render_policy as run_render
 
-    jitter = _physics_world("physics", jitter, randomize)
+    jitter = WorldSpec("physics", jitter, randomize).jitter
     target = _writable(out)
     if (policy is None) == (method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
@@ -618,14 +452,8 @@ def render_policy(
     return Report(data, "\n".join(lines))
 
 
-def replay(
-    trajectory: PathLike,
-    *,
-    out: PathLike | None = None,
-    width: int = 640,
-    height: int = 480,
-    camera: str = "front",
-) -> Report:
+@takes("replay")
+def replay(trajectory, *, out, width, height, camera) -> Report:
     """Re-run a recording (``.npz``) from its controls; ``ValueError`` saying where it
     diverges if it does not reproduce its discrete states; with ``out``, film it."""
     from dataclasses import asdict
@@ -646,17 +474,8 @@ def replay(
 # ------------------------------------------------------------------ perception
 
 
-def watch(
-    video: PathLike,
-    *,
-    out: PathLike,
-    kind: str = "transitions",
-    json: PathLike | None = None,
-    camera: str = "front",
-    width: int = 640,
-    height: int = 480,
-    progress: bool = True,
-) -> Report:
+@takes("watch")
+def watch(video, *, kind, out, json, camera, width, height, progress) -> Report:
     """The demonstration a video of the demonstrator shows (the paper's Fig. 1): states and
     actions recognised from the pixels with the scene camera ``camera``'s calibration for
     ``width`` x ``height`` frames, written to ``out`` as a standard demonstration of
@@ -677,23 +496,9 @@ def watch(
     return _finish(report, "\n".join(lines), target)
 
 
-def perception_eval(
-    *,
-    episodes: int = 50,
-    steps: int = 10,
-    seed: int = 0,
-    camera: str = "front",
-    fps: float = 4.0,
-    probes: int = 3,
-    workers: int = 1,
-    out: PathLike = "renders/perception",
-    json: PathLike | None = None,
-    resume: bool = False,
-    executor: str = "local",
-    ray_address: str | None = None,
-    randomize: bool = True,
-    progress: bool = True,
-) -> Report:
+@takes("perception-eval")
+def perception_eval(*, episodes, steps, seed, camera, fps, probes, randomize, workers, out, json, resume, executor,
+                    ray_address, progress) -> Report:
     """State and action recognition against the physics' ground truth over ``episodes``
     filmed episodes of ``steps`` primitives under randomised viewing (lights, camera moved
     by up to 2 cm / 2 degrees, colours, H.264, placement jitter, the arm held in front of
@@ -701,7 +506,8 @@ def perception_eval(
     physics (object sizes within 5 %, masses, frictions, gains): accuracies, confusion
     matrices (JSON and ``out/perception_confusion.png``), worst cases as images in
     ``out/worst`` (:mod:`lor_sim.experiments.perception.eval`)."""
-    from lor_sim.experiments.perception.eval import perception_eval as run_eval, summary_markdown
+    from lor_sim.experiments.perception.eval import perception_eval as run_eval
+    from lor_sim.experiments.reports.perception import summary_markdown
 
     target = _writable(json)
     summary = run_eval(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
@@ -711,28 +517,15 @@ def perception_eval(
     return _finish(summary, text, target)
 
 
-def perception_sweep(
-    *,
-    axes: Sequence[str] = ("resolution", "noise", "blur", "occluder", "frame_stride"),
-    steps: int = 150,
-    fps: float = 6.25,
-    runs: int = 1000,
-    chain_steps: int = 20_000,
-    seed: int = 0,
-    camera: str = "front",
-    workers: int = 1,
-    out: PathLike = "renders/perception_sweep",
-    json: PathLike | None = None,
-    resume: bool = False,
-    executor: str = "local",
-    ray_address: str | None = None,
-    progress: bool = True,
-) -> Report:
+@takes("perception-sweep")
+def perception_sweep(*, axes, steps, fps, runs, chain_steps, seed, camera, workers, out, json, resume, executor,
+                     ray_address, progress) -> Report:
     """The camera degraded step by step along ``axes`` (§6, partial observability):
     recognition, and Methods 4.1.1-4.2.2 learnt from the degraded demonstrations (Table 1
     goal fraction over ``runs`` runs, Tables 2-3 non-optimal states), with a figure and a
     finding written from the numbers (:mod:`lor_sim.experiments.perception.sweep`)."""
-    from lor_sim.experiments.perception.sweep import perception_sweep as run_sweep, sweep_markdown
+    from lor_sim.experiments.perception.sweep import perception_sweep as run_sweep
+    from lor_sim.experiments.reports.perception import sweep_markdown
 
     target = _writable(json)
     summary = run_sweep(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=chain_steps, camera=camera,
@@ -742,4 +535,5 @@ def perception_sweep(
 
 
 __all__ = ["Report", "compare", "demo", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
-           "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "sweep_alpha", "watch"]
+           "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "reproduce_table3_sweep",
+           "sweep_alpha", "watch"]

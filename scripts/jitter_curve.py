@@ -38,20 +38,22 @@ def curve_point(jitter: float, randomize: bool, *, rollouts: int, seed: int, wor
                 progress: bool = True) -> dict:
     """One point of the curve: ``estimate_model`` at ``jitter``, read from ``cache`` when
     a run of the same rollouts, seed and world is there."""
+    from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint
+    from lor_sim.experiments.core.world import WorldSpec
     from lor_sim.experiments.tables.model import checkpoint_signature, estimate_model
     from lor_sim.io import atomic_write_json, read_json_file
 
-    name = f"point_{1000 * jitter:g}mm_{'randomized' if randomize else 'nominal'}.json"
-    path = cache / name
-    signature = checkpoint_signature(rollouts, seed, jitter, randomize)
+    path = cache / f"point_{1000 * jitter:g}mm_{'randomized' if randomize else 'nominal'}.json"
+    world = WorldSpec("physics", jitter, randomize)
+    signature = checkpoint_signature(rollouts, seed, world)
     if path.exists():
         cached = read_json_file(path)
         if isinstance(cached, dict) and cached.get("signature") == signature:
             return cached["point"]
     cache.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    data = estimate_model(rollouts=rollouts, seed=seed, workers=workers, progress=progress, jitter=jitter,
-                          randomize=randomize, checkpoint=cache / f"{name}.partial.json", resume=True)
+    data = estimate_model(rollouts=rollouts, seed=seed, workers=workers, progress=progress, world=world,
+                          checkpoint=checkpoint_path(path), resume=True)
     a = data["agreement"]
     point = {
         "jitter_m": jitter, "randomize": randomize, "rollouts_per_pair": rollouts,
@@ -63,7 +65,7 @@ def curve_point(jitter: float, randomize: bool, *, rollouts: int, seed: int, wor
         "wall_s": time.perf_counter() - t0,
     }
     atomic_write_json(path, {"signature": signature, "point": point})
-    (cache / f"{name}.partial.json").unlink(missing_ok=True)
+    remove_checkpoint(checkpoint_path(path))
     return point
 
 
@@ -73,7 +75,7 @@ def jitter_curve(*, jitters_mm=DEFAULT_JITTERS_MM, rollouts: int = DEFAULT_ROLLO
     import mujoco
 
     from lor_sim.sim.randomization import DEFAULT_RANGES
-    from lor_sim.sim.world import asset_hash
+    from lor_sim.sim.table_physics import asset_hash
 
     worlds = {}
     for world, randomize in (("nominal", False), ("randomized", True)):

@@ -91,7 +91,7 @@ def memory_slope(rss_mb: list[float], warmup: int) -> float:
 def object_problems(world) -> list[str]:
     """What is wrong with where the objects are (empty when all is well)."""
     from lor_sim.sim.faults import WORLD_BOUNDS
-    from lor_sim.sim.world import OBJECT_BODIES
+    from lor_sim.sim.table_physics import OBJECT_BODIES
 
     problems = []
     data = world.data
@@ -162,7 +162,7 @@ def soak(
     from lor_sim.game.labels import ACTIONS, STATES
     from lor_sim.game.rules import outcome
     from lor_sim.lor.experts import optimal_policy
-    from lor_sim.sim import PhysicsFault, RecyclingScene, scene_jitter
+    from lor_sim.sim import RecyclingScene, scene_jitter
     from lor_sim.sim.abstraction import AbstractionError
 
     import mujoco
@@ -204,12 +204,10 @@ def soak(
             a = int(rng.integers(len(ACTIONS))) if rng.random() < epsilon else int(expert[x])
             warned = len(film.warnings)
             t0 = time.perf_counter()
-            try:
-                label = scene.execute(a, film)
-            except PhysicsFault as fault:
+            label, met = scene.step_or_restart(a, film)
+            if met:
                 faults += 1
-                violation(step, f"physics fault: {fault}")
-                label = scene.restart()
+                violation(step, f"physics fault: {met[0]}")
             per_primitive.append(time.perf_counter() - t0)
             if len(film.warnings) > warned:
                 violation(step, f"MuJoCo warning during {ACTIONS[a]}: {film.warnings[warned]}")

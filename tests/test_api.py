@@ -14,32 +14,70 @@ import pytest
 import lor_sim
 from lor_sim import api
 from lor_sim.cli import build_parser, main
+from lor_sim.options import COMMANDS, takes
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def subcommands():
-    parser = build_parser()
-    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return action.choices
+def subcommands() -> dict[str, argparse.ArgumentParser]:
+    """Every command's parser by its name on the command line (``"reproduce table1"``)."""
+    def walk(parser, prefix):
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    if sub.get_default("handler"):
+                        yield f"{prefix}{name}", sub
+                    yield from walk(sub, f"{prefix}{name} ")
+
+    return dict(walk(build_parser(), ""))
 
 
-def test_every_command_is_an_api_function_whose_keywords_are_its_options():
-    for name, sub in subcommands().items():
+def test_every_command_is_an_api_function_whose_keywords_are_its_options_with_its_defaults():
+    commands = subcommands()
+    assert set(commands) == set(COMMANDS) and len(commands) == 20
+    for name, sub in commands.items():
         handler = sub.get_default("handler")
         function = getattr(api, handler)
         assert getattr(lor_sim, handler) is function, f"lor_sim.{handler} is not exported"
         params = inspect.signature(function).parameters
-        dests = {a.dest for a in sub._actions if not isinstance(a, argparse._HelpAction)}
-        missing = dests - set(params)
-        assert not missing, f"{name}: options {missing} are not keywords of api.{handler}"
-        for action in sub._actions:
-            if action.dest in params and action.option_strings and action.dest not in ("progress",):
-                default = params[action.dest].default
-                if default is not inspect.Parameter.empty and action.default is not None:
-                    want = list(default) if isinstance(default, tuple) else default
-                    assert action.default == want, f"{name} {action.option_strings}: CLI default {action.default!r}, " \
-                                                   f"API default {default!r}"
+        actions = [a for a in sub._actions if not isinstance(a, argparse._HelpAction)]
+        fixed = {key for key in ("what",) if sub.get_default(key) is not None}
+        assert {a.dest for a in actions} | fixed == set(params), f"{name}: options and api.{handler} differ"
+        for action in actions:
+            default = params[action.dest].default
+            where = f"{name} {'/'.join(action.option_strings) or action.dest}"
+            if action.required or not action.option_strings:
+                assert default in (inspect.Parameter.empty, None), f"{where}: the API defaults a required option"
+                continue
+            want = list(default) if isinstance(default, tuple) else default
+            assert action.default == want and type(action.default) is type(want), \
+                f"{where}: CLI default {action.default!r}, API default {default!r}"
+
+
+def test_the_package_exports_the_api_without_loading_it_on_import():
+    assert set(lor_sim.API) == set(api.__all__)
+    result = subprocess.run([sys.executable, "-c", "import sys, lor_sim; print(sorted(m for m in sys.modules "
+                             "if m.startswith('lor_sim')))"], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and "lor_sim.api" not in result.stdout and "lor_sim.lor" not in result.stdout
+
+
+def test_every_import_inside_the_api_resolves():
+    """The API imports each experiment when it runs: a renamed module or function fails here."""
+    import importlib.util
+
+    for node in ast.walk(ast.parse(Path(api.__file__).read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module.startswith("lor_sim"):
+            module = importlib.import_module(node.module)
+            for alias in node.names:
+                assert hasattr(module, alias.name) or importlib.util.find_spec(f"{node.module}.{alias.name}"), \
+                    f"api.py line {node.lineno}: {node.module} has no {alias.name}"
+
+
+def test_an_api_function_must_take_its_commands_options():
+    with pytest.raises(TypeError, match="--json|json"):
+        @takes("methods")
+        def methods(*, jsn):
+            pass
 
 
 def test_every_option_has_a_help_text_and_shows_its_default():
@@ -138,20 +176,36 @@ def test_the_example_runs():
     assert "4.2.2" in result.stdout and "Table 1" in result.stdout
 
 
-def test_the_api_defaults_of_compare_and_the_sweep_are_the_experiments():
-    from lor_sim import api
-    from lor_sim.experiments.tables import table4 as C
-    from lor_sim.experiments.tables import table3_sweep as T3
+def test_the_defaults_an_experiment_owns_are_its_own():
+    from lor_sim.experiments.tables import table3_sweep as T3, table4 as T4
+    from lor_sim.experiments.tables.physics import PhysicsSettings
 
-    assert api.COMPARE_EXPERTS == C.DEFAULT_EXPERTS
-    assert (api.SWEEP_LENGTHS, api.SWEEP_ALPHAS, api.SWEEP_CHAIN_STEPS) == (
-        T3.DEFAULT_LENGTHS, T3.DEFAULT_ALPHAS, T3.DEFAULT_CHAIN_STEPS)
+    def defaults(function):
+        return {k: p.default for k, p in inspect.signature(function).parameters.items()}
+
+    compare, sweep, paper = defaults(lor_sim.compare), defaults(lor_sim.reproduce_table3_sweep), \
+        defaults(lor_sim.reproduce)
+    assert (compare["experts"], compare["methods"], compare["demo_steps"]) == (
+        T4.DEFAULT_EXPERTS, T4.DEFAULT_METHODS, T4.DEFAULT_DEMO_STEPS)
+    assert (sweep["lengths"], sweep["alphas"], sweep["chain_steps"], sweep["seeds"]) == (
+        T3.DEFAULT_LENGTHS, T3.DEFAULT_ALPHAS, T3.DEFAULT_CHAIN_STEPS, T3.DEFAULT_SEEDS)
+    settings = PhysicsSettings()
+    assert (paper["seeds"], paper["physics_seeds"], paper["camera_pool"], paper["perception_fps"],
+            paper["model_rollouts"]) == (settings.seeds, settings.physics_seeds, settings.camera_pool,
+                                         settings.perception_fps, settings.rollouts)
+
+
+def test_table3_sweep_has_a_function_of_its_own():
+    with pytest.raises(ValueError, match="reproduce_table3_sweep"):
+        lor_sim.reproduce("table3-sweep")
+    with pytest.raises(TypeError):
+        lor_sim.reproduce("table1", lengths=[10])
 
 
 def test_the_physics_report_can_leave_out_the_randomised_table1(monkeypatch):
     """``--no-randomized-table1`` reaches the physics settings (the report then runs the nominal
     robot only); by default the randomised Table 1 is part of ``reproduce all --world physics``."""
-    import lor_sim.experiments.tables.physics as T
+    import lor_sim.experiments.commands.physics as T
     from lor_sim.cli import main
 
     seen = []

@@ -8,11 +8,6 @@ import pytest
 from lor_sim.cli import main
 
 
-def lor(*args, capsys=None):
-    code = main([str(a) for a in args])
-    return code
-
-
 def test_model_json(tmp_path):
     out = tmp_path / "model.json"
     assert main(["model", "--json", str(out)]) == 0
@@ -73,7 +68,7 @@ def test_reproduce_figures(tmp_path):
 @pytest.mark.parametrize(
     "args, needle",
     [
-        (["learn", "--method", "9.9", "--demo", "x.json"], "unknown method"),
+        (["learn", "--method", "9.9", "--demo", "x.json"], "invalid choice: '9.9'"),
         (["learn", "--method", "4.1.1", "--demo", "missing.json"], "no such file"),
         (["record-demo", "--seed", "-3", "--out", "d.json"], "non-negative"),
         (["reproduce", "table1", "--seeds", "0"], "positive"),
@@ -92,7 +87,8 @@ def test_reproduce_figures(tmp_path):
         (["demo", "--symbolic", "--randomize"], "do not apply to the symbolic game"),
         (["demo", "--jitter", "0.5"], "jitter must be"),
         (["demo", "--compare", "--randomize"], "leave out --jitter and --randomize"),
-        (["reproduce", "table3-sweep", "--jitter", "0.01"], "do not apply to the symbolic game"),
+        (["reproduce", "table3-sweep", "--jitter", "0.01"], "unrecognized arguments: --jitter"),
+        (["reproduce", "table1", "--lengths", "10"], "unrecognized arguments: --lengths"),
         (["render", "--policy", "p.json", "--jitter", "-0.1", "--out", "v.mp4"], "jitter must be"),
     ],
 )
@@ -108,13 +104,34 @@ def test_bad_input_is_one_error_line_and_exit_2(tmp_path, capsys, args, needle):
     assert not any(tmp_path.iterdir())  # nothing written
 
 
-def test_world_option_defaults_are_the_scenes():
-    """The parser repeats the scene's default and largest jitter (so that it imports no MuJoCo)."""
-    from lor_sim import cli
+def test_the_jitter_the_help_shows_is_the_scenes(capsys):
+    """The parser imports no MuJoCo: the scene's default and largest jitter live in
+    ``lor_sim.placement``, which the scene places with and the help shows."""
+    from lor_sim import placement
     from lor_sim.sim.scene import JITTER, MAX_JITTER, RecyclingScene
 
-    assert (cli.JITTER, cli.MAX_JITTER) == (JITTER, MAX_JITTER)
+    assert (JITTER, MAX_JITTER) == (placement.JITTER, placement.MAX_JITTER)
     assert RecyclingScene(seed=0).geometry.slot_radius == pytest.approx(MAX_JITTER)
+    with pytest.raises(SystemExit):
+        main(["estimate-model", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert f"at most {MAX_JITTER:g} (the slot radius) (default: {JITTER:g})" in help_text
+
+
+def test_the_parser_and_every_help_need_no_mujoco():
+    code = """
+import contextlib, io, sys
+sys.modules["mujoco"] = None
+sys.modules["dm_control"] = None
+from lor_sim.cli import main
+from lor_sim.options import COMMANDS
+for name in COMMANDS:
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):
+        main([*name.split(), "--help"])
+print("ok")
+"""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and result.stdout.strip() == "ok", result.stderr
 
 
 def test_malformed_demo_file_names_the_step(tmp_path, capsys):
@@ -133,3 +150,50 @@ def test_console_script_entry_point(tmp_path):
                             capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert result.returncode == 2
     assert result.stderr.startswith("error:") and "Traceback" not in result.stderr
+
+
+SMALL_SWEEP = ["--seeds", "1", "--lengths", "10", "--alphas", "1", "--chain-steps", "200", "--no-probes",
+               "--workers", "1"]
+WRITES = {
+    "model": ["model", "--json", "{out}/m.json"],
+    "record-demo": ["record-demo", "--out", "{out}/d.json"],
+    "learn": ["learn", "--method", "4.1.1", "--demo", "demo.json", "--steps", "20", "--json", "{out}/l.json"],
+    "methods": ["methods", "--json", "{out}/t.json"],
+    "sweep-alpha": ["sweep-alpha", "--demo", "demo.json", "--alphas", "1", "--chains", "1", "--chain-steps", "200",
+                    "--json", "{out}/s.json"],
+    "reproduce table1": ["reproduce", "table1", "--seeds", "5", "--json", "{out}/t1.json"],
+    "reproduce table2": ["reproduce", "table2", "--json", "{out}/t2.json"],
+    "reproduce figures": ["reproduce", "figures", "--seeds", "5", "--out", "{out}/figures"],
+    "reproduce table3-sweep": ["reproduce", "table3-sweep", *SMALL_SWEEP, "--out", "{out}/sweep",
+                               "--json", "{out}/sweep.json"],
+    "compare": ["compare", "--experts", "optimal-right-first", "--methods", "4.2.1", "--seeds", "1", "--held-out",
+                "2", "--workers", "1", "--json", "{out}/t4.json"],
+    "demo --symbolic": ["demo", "--symbolic", "--out", "{out}/demo"],
+    "export-minari": ["export-minari", "--episodes", "1", "--steps", "3", "--dataset-id", "lor_sim/x-v0",
+                      "--out", "{out}/datasets", "--json", "{out}/x.json", "--no-progress"],
+}
+"""A cheap command line of each command that writes a file or a folder, ``{out}`` where it
+writes (the robot's commands check and write their paths the same way, through ``lor_sim.io``)."""
+
+
+@pytest.mark.parametrize("where", ["relative", "absolute"])
+@pytest.mark.parametrize("command", list(WRITES))
+def test_outputs_go_where_they_are_asked_to_relative_or_absolute(tmp_path, monkeypatch, capsys, command, where):
+    if command == "export-minari":
+        pytest.importorskip("minari", reason='export-minari needs the "minari" extra: pip install -e ".[minari]"')
+        pytest.importorskip("h5py", reason='export-minari needs the "minari" extra: pip install -e ".[minari]"')
+    monkeypatch.chdir(tmp_path)
+    assert main(["record-demo", "--seed", "1", "--out", "demo.json"]) == 0
+    (tmp_path / "results").mkdir()
+    out = "results" if where == "relative" else str(tmp_path / "results")
+    argv = [a.format(out=out) for a in WRITES[command]]
+    assert main(argv) == 0, capsys.readouterr().err
+    for i, arg in enumerate(argv[:-1]):
+        if arg in ("--json", "--out"):
+            target = tmp_path / "results" / argv[i + 1].split("results/", 1)[1]
+            assert target.exists(), f"{arg} {argv[i + 1]}: nothing at {target}"
+            if target.suffix == ".json":
+                assert json.loads(target.read_text())
+    written = {p.relative_to(tmp_path).parts[0] for p in tmp_path.rglob("*") if p.is_file()}
+    assert written == {"demo.json", "results"}, "wrote outside the folder asked for"
+    assert not [p for p in tmp_path.rglob("*") if ".tmp" in p.name]

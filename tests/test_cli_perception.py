@@ -1,4 +1,7 @@
-"""The perception commands' bad input: one ``error:`` line, exit status 2, nothing written."""
+"""The perception commands' bad input: one ``error:`` line, exit status 2, nothing written; and a
+randomised video watched end to end, step by step against what was played."""
+
+import pytest
 
 from lor_sim.cli import main
 
@@ -39,3 +42,45 @@ def test_perception_eval_and_sweep_refuse_an_unknown_camera(tmp_path, capsys):
     _fails(capsys, ["perception-sweep", "--camera", "nowhere", "--out", tmp_path / "s"], "unknown camera 'nowhere'")
     _fails(capsys, ["perception-sweep", "--axes", "colour", "--out", tmp_path / "s"], "invalid choice")
     _fails(capsys, ["perception-eval", "--fps", "0", "--out", tmp_path / "e"], "positive")
+
+
+# ------------------------------------------------------------------ a randomised video, watched
+
+
+@pytest.fixture(scope="module")
+def randomised_video(tmp_path_factory):
+    """A short physics demonstration in a randomised world (lights, colours, the camera moved,
+    physical parameters) with objects put 15 mm off their slots, and its ``front`` video."""
+    from lor_sim import api
+
+    folder = tmp_path_factory.mktemp("randomised")
+    video, truth = folder / "front.mp4", folder / "truth.json"
+    api.record_demo(world="physics", expert="suboptimal", kind="transitions", seed=3, steps=5, out=truth,
+                    video=video, camera="front", randomize=True, jitter=0.015, progress=False)
+    return video, truth
+
+
+@pytest.mark.render
+def test_a_randomised_video_is_watched_as_it_was_played(randomised_video, tmp_path):
+    from lor_sim import api
+    from lor_sim.game.labels import ACTIONS, STATES
+    from lor_sim.lor.demonstration import load_demonstration
+
+    video, truth = randomised_video
+    report = api.watch(video, out=tmp_path / "seen.json", progress=False)
+    done, seen = load_demonstration(truth), load_demonstration(tmp_path / "seen.json")
+    assert len(done) >= 3, "too short a demonstration to show anything"
+    # step by step, every state and action as it was played: none unknown, none wrong
+    assert report["states_seen"] == [STATES[x] for x in done.x] + [STATES[done.y[-1]]]
+    assert report["actions_seen"] == [ACTIONS[a] for a in done.a]
+    assert [seen.x.tolist(), seen.a.tolist(), seen.y.tolist()] == [done.x.tolist(), done.a.tolist(), done.y.tolist()]
+    assert report["watch"]["registration"]["corrected"]
+
+
+@pytest.mark.render
+def test_watch_refuses_a_video_read_with_another_cameras_calibration(randomised_video, tmp_path, capsys):
+    video, _ = randomised_video
+    out, report = tmp_path / "seen.json", tmp_path / "report.json"
+    _fails(capsys, ["watch", video, "--camera", "top", "--out", out, "--json", report, "--no-progress"],
+           "table cannot be registered with the calibration of camera 'top'", "seems to be from camera 'front'",
+           written=[out, report])

@@ -15,9 +15,9 @@ def curve_script():
 
 
 def _fake_estimate(calls):
-    def estimate_model(*, rollouts, seed, workers, progress, jitter, randomize, checkpoint, resume):
-        calls.append((jitter, randomize))
-        failures = int(round(1000 * jitter)) // 10  # one failing rollout per 10 mm
+    def estimate_model(*, rollouts, seed, workers, progress, world, checkpoint, resume):
+        calls.append((world.jitter, world.randomize))
+        failures = int(round(1000 * world.jitter)) // 10  # one failing rollout per 10 mm
         pair = {"state": "(b, 0)", "action": "TL", "expected": "(b, 0)", "successes": rollouts - failures,
                 "rollouts": rollouts, "faults": failures, "counts": {"(b, 0)": rollouts - failures}}
         trials = 90 * rollouts

@@ -68,7 +68,7 @@ def test_physics_scene_knows_no_learners_and_no_game():
     for path in sim.glob("*.py"):
         bad = [n for n in _imports(path) if n.startswith(learners)]
         assert not bad, f"{path.name} imports {bad}"
-    for name in ("world.py", "primitives.py", "robot.py", "faults.py", "randomization.py"):
+    for name in ("table_physics.py", "primitives.py", "robot.py", "faults.py", "randomization.py"):
         bad = [n for n in _imports(sim / name) if n.startswith(("lor_sim.game",) + learners)]
         assert not bad, f"{name} imports {bad}"
 
@@ -161,7 +161,7 @@ def test_executors_know_no_experiment():
     """The executors run units; they import no game, learner, scene or experiment."""
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[1] / "lor_sim" / "experiments" / "executors.py"
+    path = Path(__file__).resolve().parents[1] / "lor_sim" / "experiments" / "core" / "executors.py"
     bad = [n for n in _imports(path) if n.startswith("lor_sim.") and n != "lor_sim"]
     assert not bad, f"executors.py imports {bad}"
 
@@ -174,7 +174,7 @@ def test_compare_and_the_table3_sweep_need_no_mujoco_in_the_symbolic_world():
         sys.modules["mujoco"] = None
         sys.modules["dm_control"] = None
         import lor_sim.lor.policy_file, lor_sim.experiments.tables.table3_sweep, lor_sim.experiments.reports.table3_sweep
-        from lor_sim.experiments.tables.table4 import compare
+        from lor_sim.experiments.commands.compare import compare
         data = compare(experts=["optimal-right-first"], methods=["4.2.1"], seeds=1, held_out=2, workers=1,
                        progress=False)
         assert data["rows"][1]["method"] == "4.2.1"

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS
-from lor_sim.game.rules import NON_EMPTY_STATES, reward_vector, transition_matrix
+from lor_sim.game.rules import GAMMA, NON_EMPTY_STATES, reward_vector, transition_matrix
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, value_iteration
 
@@ -38,7 +38,6 @@ EXPERT_NAMES = EXPERTS + STYLED_EXPERTS
 """Every named expert; ``policy:FILE`` names a policy file besides these."""
 TIE_TOLERANCE = 1e-6
 """Actions within this of ``max_a Q*(x, a)`` count as equally optimal."""
-DEFAULT_GAMMA = 0.9
 DEFAULT_SUBOPTIMAL_PROB = 0.3
 DEFAULT_DEMO_STEPS = 100
 ROLLOUT_UNIFORMS = 3
@@ -58,24 +57,24 @@ def check_demo_steps(steps: int, world: str = "symbolic") -> None:
                          f"record several shorter demonstrations instead")
 
 
-def optimal_policy(gamma: float = DEFAULT_GAMMA) -> np.ndarray:
+def optimal_policy(gamma: float = GAMMA) -> np.ndarray:
     """The true task's optimal deterministic policy (ties to the lowest index)."""
     _, Q = value_iteration(transition_matrix(), reward_vector(), gamma)
     return greedy_policy(Q)
 
 
-def true_optimal_actions(gamma: float = DEFAULT_GAMMA, atol: float = TIE_TOLERANCE) -> np.ndarray:
+def true_optimal_actions(gamma: float = GAMMA, atol: float = TIE_TOLERANCE) -> np.ndarray:
     """Boolean ``[x, a]``: the actions optimal for the true task (within ``atol`` of ``Q*``)."""
     _, Q = value_iteration(transition_matrix(), reward_vector(), gamma)
     return optimal_actions(Q, atol=atol)
 
 
-def tied_states(gamma: float = DEFAULT_GAMMA, atol: float = TIE_TOLERANCE) -> tuple[int, ...]:
+def tied_states(gamma: float = GAMMA, atol: float = TIE_TOLERANCE) -> tuple[int, ...]:
     """States where more than one action is optimal for the true task, from the solved ``Q*``."""
     return tuple(int(x) for x in np.flatnonzero(true_optimal_actions(gamma, atol).sum(axis=1) > 1))
 
 
-def side_first_policy(side: str, gamma: float = DEFAULT_GAMMA, atol: float = TIE_TOLERANCE) -> np.ndarray:
+def side_first_policy(side: str, gamma: float = GAMMA, atol: float = TIE_TOLERANCE) -> np.ndarray:
     """The optimal policy that, among equally optimal actions, acts on ``side`` (``"L"``
     or ``"R"``) first: the lowest-index optimal action on that slot, else the
     lowest-index optimal action."""
@@ -87,7 +86,7 @@ def side_first_policy(side: str, gamma: float = DEFAULT_GAMMA, atol: float = TIE
     return np.where(preferred.any(axis=1), np.argmax(preferred, axis=1), np.argmax(optimal, axis=1))
 
 
-def check_expert(expert: str, gamma: float = DEFAULT_GAMMA) -> str:
+def check_expert(expert: str, gamma: float = GAMMA) -> str:
     """``expert`` if it names an expert (:data:`EXPERT_NAMES`) or a readable policy file
     (``policy:FILE``); else one ``ValueError`` (a ``PolicyFileError`` for a bad file)."""
     expert_policy(expert, gamma)
@@ -102,7 +101,7 @@ def one_hot_policy(policy: np.ndarray) -> np.ndarray:
 
 
 def expert_policy(
-    expert: str, gamma: float = DEFAULT_GAMMA, suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB
+    expert: str, gamma: float = GAMMA, suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB
 ) -> np.ndarray:
     """``pi[x, a]``: the action probabilities of the named expert (or ``policy:FILE``)."""
     from lor_sim.lor.policy_file import load_policy_file, policy_file_of
@@ -194,7 +193,7 @@ def record_demonstration(
     kind: str,
     seed: int,
     steps: int = DEFAULT_DEMO_STEPS,
-    gamma: float = DEFAULT_GAMMA,
+    gamma: float = GAMMA,
     suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB,
     rng: np.random.Generator | None = None,
 ) -> Demonstration:

@@ -118,14 +118,15 @@ def taxonomy_json() -> dict:
     return {"methods": [entry.to_dict() for entry in TAXONOMY]}
 
 
-def taxonomy_markdown() -> str:
+def taxonomy_markdown(methods: tuple[Method, ...] = TAXONOMY) -> str:
+    """The taxonomy table: the paper's six methods, or any ``methods`` (``METHODS``: every id)."""
     lines = [
         "| method | demonstration | knows | demonstration enters as | behaviour | true imitation |",
         "|---|---|---|---|---|---|",
     ]
-    for e in TAXONOMY:
+    for e in methods:
         lines.append(
-            f"| {e.id} | {e.demo_kind} | {', '.join(e.knows) or 'nothing'} | {e.uses_demo_as} "
+            f"| {e.id} | {e.demo_kind or 'none'} | {', '.join(e.knows) or 'nothing'} | {e.uses_demo_as} "
             f"| {e.behaviour} | {'yes' if e.true_imitation else 'no'} |"
         )
     return "\n".join(lines)

@@ -7,7 +7,7 @@ description of the table as data; it imports numpy and OpenCV only, never the si
 * :mod:`~lor_sim.perception.geometry` -- ``CameraCalibration`` (``K``, distortion,
   ``rvec``/``tvec``, size) and ``TableDescription`` (surface height, slots, objects, the
   table's drawing as boxes);
-* :mod:`~lor_sim.perception.colour` -- white balance against the table, colours by name;
+* :mod:`~lor_sim.perception.pixels` -- white balance against the table, pixels named by colour;
 * :mod:`~lor_sim.perception.registration` -- the camera's pose corrected from the table;
 * :mod:`~lor_sim.perception.state` -- one frame at rest -> one of the 16 states;
 * :mod:`~lor_sim.perception.action` -- the frames of one primitive -> one of the 6 actions;

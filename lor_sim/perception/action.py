@@ -48,7 +48,7 @@ import numpy as np
 
 from lor_sim.perception.geometry import SLOT_NAMES, CameraCalibration, TableDescription
 from lor_sim.perception.segment import changed_share
-from lor_sim.perception.state import denoise, name_colours, table_view
+from lor_sim.perception.pixels import denoise, name_colours, table_view
 
 WORK_WIDTH = 320
 WORK_HEIGHT = 0.20

@@ -6,7 +6,7 @@ slot.  :func:`register_table` corrects the pose from one frame of the table at r
 model-based silhouette matching (chamfer matching of the table's drawing):
 
 1. the *observed outline*: pixels of the table's own colours (named as in
-   :mod:`lor_sim.perception.state`, where the robot's paint has names of its own, so an
+   :mod:`lor_sim.perception.pixels`, where the robot's paint has names of its own, so an
    orange arm link is not taken for wood), closed over the gaps objects and shadows leave, at
    most ``WORK_WIDTH`` pixels wide; the outer outlines of its blobs, less what lies on the
    border of the region examined, and their distance transform;
@@ -33,7 +33,7 @@ import cv2
 import numpy as np
 
 from lor_sim.perception.geometry import CameraCalibration, TableDescription
-from lor_sim.perception.state import named_pixels, table_view
+from lor_sim.perception.pixels import named_pixels, table_view
 
 WORK_WIDTH = 320
 """Width (pixels) at which the silhouette is extracted and matched."""

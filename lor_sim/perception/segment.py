@@ -22,6 +22,7 @@ table (a box dropped in the container) do not accumulate.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable
 
 import cv2
 import numpy as np
@@ -96,7 +97,7 @@ def change_level(a: np.ndarray, b: np.ndarray) -> int:
 
 
 @dataclasses.dataclass(frozen=True)
-class Motion:
+class MotionSpan:
     """Frames ``[start, end)`` during which the arm was away from home."""
 
     start: int
@@ -117,20 +118,38 @@ class MotionSegmenter:
         self.index = -1
 
     def step(self, score: float) -> str | None:
-        """``"start"`` or ``"end"`` at the frame where a motion starts or ends, else ``None``."""
+        """At the frame where a motion starts ``"start"``; where one ends ``"end"``, or
+        ``"blip"`` if it lasted less than ``MIN_MOTION_S`` (a blip counts as rest); else ``None``."""
         self.index += 1
         if not self.away and score > AWAY_LEVEL:
             self.away, self.start = True, self.index
             return "start"
         if self.away and score <= AWAY_LEVEL:
             self.away = False
-            return "end"
+            return "blip" if self.index - self.start < self.min_frames else "end"
         return None
 
-    def is_blip(self) -> bool:
-        """Whether the motion that just ended was too short to be a primitive."""
-        return self.index - self.start < self.min_frames
+    def span(self) -> MotionSpan:
+        """The motion that just ended (after ``"end"``): from its first frame away to the first back."""
+        return MotionSpan(self.start, self.index)
+
+    def unfinished(self) -> MotionSpan | None:
+        """At the end of the signal: the motion still under way, up to the last frame, if it
+        has lasted ``MIN_MOTION_S`` (a video that ends inside a motion); else ``None``."""
+        if self.away and self.index + 1 - self.start >= self.min_frames:
+            return MotionSpan(self.start, self.index + 1)
+        return None
 
 
-__all__ = ["change_level", "changed_pixels", "changed_share", "table_volume", "AWAY_LEVEL", "HOME_LEVEL", "Motion", "MotionSegmenter", "away_score", "outside_table_mask", "shrink",
-           "small_size"]
+def motion_spans(scores: Iterable[float], fps: float) -> list[MotionSpan]:
+    """The motions of a whole signal of away scores, as the watcher cuts a video into them."""
+    segmenter, spans = MotionSegmenter(fps), []
+    for score in scores:
+        if segmenter.step(score) == "end":
+            spans.append(segmenter.span())
+    last = segmenter.unfinished()
+    return spans + ([last] if last is not None else [])
+
+
+__all__ = ["AWAY_LEVEL", "HOME_LEVEL", "MotionSegmenter", "MotionSpan", "away_score", "change_level", "changed_pixels",
+           "changed_share", "motion_spans", "outside_table_mask", "shrink", "small_size", "table_volume"]

@@ -3,18 +3,11 @@
 :func:`recognise_state` finds the objects by colour, shape and size and places them on
 the table with the calibration, then fills the two slots:
 
-1. **The table.**  The frame is smoothed a little (:func:`denoise`: colours are read from
-   regions, not single noisy pixels).  The table top's corners are projected with the
-   calibration; within that polygon the pixels of the playing surface's colour are found.  If too few are (the
-   camera sees no table), the reading is unknown.  Their median colour white-balances the
-   frame (:mod:`lor_sim.perception.colour`); a pixel that takes an object's colour before or
-   after the balance is named after that object (a clipped or mixed light fools one of the two).
-2. **Colours.**  Every pixel around the table is named after the nearest colour, in hue and
-   saturation (:func:`_name_pixels`), among the objects' and the table's own colours and
-   the robot's paint (an orange arm link is not the table's brown wood); pixels far from all
-   of them stay unnamed, and so do greys (white, grey and black are not
-   told apart under changing light).
-3. **Blobs.**  Each object colour's pixels, opened to drop thin lines, form connected blobs.
+1. **The table and its colours** (:mod:`lor_sim.perception.pixels`): the frame is
+   white-balanced against the playing surface and every pixel around the table named after
+   the nearest reference colour.  If too few pixels of the table's projected polygon show
+   the surface's colour (the camera sees no table), the reading is unknown.
+2. **Blobs.**  Each object colour's pixels, opened to drop thin lines, form connected blobs.
    A blob's centroid is cast onto the plane of that kind's centre (the slot's surface plus
    the object's half height), which gives its table position; the area its kind would
    have there (the sphere's disc, the cube's hull, from the calibration) is its expected
@@ -22,7 +15,7 @@ the table with the calibration, then fills the two slots:
    slot, is a fragment that makes the slot unknown (an object half hidden or badly lit is
    never read as nothing); a blob much larger than expected, or one resting on the table
    in no slot, makes the reading unknown.
-4. **Slots.**  A slot holds the kind whose blobs lie within ``slot_radius`` of its centre;
+3. **Slots.**  A slot holds the kind whose blobs lie within ``slot_radius`` of its centre;
    two kinds in one slot make the reading unknown.  A slot with no object is empty only
    if it is seen: when something in front of the table (:func:`occluders`: the arm) covers
    more than a fifth of the disc an object would occupy, the reading is unknown.
@@ -36,28 +29,16 @@ recogniser never guesses silently.
 from __future__ import annotations
 
 import dataclasses
-import functools
 from typing import Any
 
 import cv2
 import numpy as np
 
 from lor_sim.game.labels import state_label
-from lor_sim.perception.colour import MIN_VALUE, apply_gains, hsv_of, white_balance_gains
 from lor_sim.perception.geometry import SLOT_NAMES, CameraCalibration, ObjectModel, TableDescription
+from lor_sim.perception.pixels import TableView, name_colours, occluders, table_view
 
 MIN_CONFIDENCE = 0.5
-DENOISE_SIGMA = 1.0
-"""Pixels (at 640 wide) of the Gaussian every frame is smoothed with before colours are named."""
-HUE_SCALE = 10.0
-"""Hue difference (OpenCV units of 2 degrees) that counts as distance 1 when naming colours."""
-MIN_SATURATION = 0.22
-PALER, CLIPPED, RICHER = 0.2, 0.45, 0.15
-"""How much paler (more, when near full brightness) or more saturated than its reference a
-pixel may be, in saturation (0..1), before it counts against the match."""
-NEUTRAL_CHROMA = 0.2
-"""Reference colours with less saturation (white, grey, black) are not told apart by colour:
-under changing light a white mark, a grey floor and a white arm look alike."""
 MIN_SURFACE_FRACTION = 0.25
 """Share of the table's projected polygon that must show the surface colour."""
 MIN_AREA_RATIO = 0.2
@@ -66,13 +47,8 @@ FRAGMENT_RATIO = 0.06
 """... but one above this share, in a slot, makes that slot unknown: a patch of an object's
 colour too small to be the object may be one half hidden or wrongly lit -- never nothing."""
 MAX_AREA_RATIO = 2.2
-GREY_SATURATION = 60
-"""Saturation (0..255) below which a pixel is grey (white arm links, floor, marks)."""
 OCCLUDED_FRACTION = 0.2
 """Share of an empty slot's disc that may be hidden before the slot counts as unseen."""
-ROI_MARGIN = 0.06
-"""Margin around the table's projection examined, as a share of the image size (a bumped
-camera sees the table a little elsewhere)."""
 NEAR_SLOT = 1.6
 """Objects within this many slot radii of a slot, but outside it, make the state unlabelled."""
 
@@ -138,64 +114,6 @@ class StateReading:
                 "surface_fraction": round(self.surface_fraction, 4)}
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
-class TableView:
-    """What a calibration and a table description give in pixels, computed once per pair."""
-
-    roi: tuple[int, int, int, int]  # x0, y0, x1, y1 of the region examined
-    table_mask: np.ndarray  # bool, ROI-sized: inside the table top's polygon
-    slot_pixels: dict[str, np.ndarray]  # slot -> (2,) pixel of its centre
-    slot_discs: dict[str, np.ndarray]  # slot -> bool ROI mask of the disc the largest object covers
-    reference_hsv: np.ndarray  # (K, 3) OpenCV HSV of the objects' colours, the table's, then the robot's
-    n_objects: int
-    neutral: np.ndarray  # indices of references too grey to tell apart (never named)
-    n_table: int
-
-    @property
-    def robot_from(self) -> int:
-        """Names from this index on are the robot's paint."""
-        return self.n_objects + self.n_table
-
-
-def _polygon_mask(shape, polygon: np.ndarray, offset) -> np.ndarray:
-    mask = np.zeros(shape, dtype=np.uint8)
-    if np.all(np.isfinite(polygon)):
-        pts = np.round(polygon - np.asarray(offset, float)).astype(np.int32)
-        cv2.fillPoly(mask, [pts], 1)
-    return mask.astype(bool)
-
-
-def _disc(centre: np.ndarray, radius: float, n: int = 24) -> np.ndarray:
-    angles = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    return centre + radius * np.column_stack([np.cos(angles), np.sin(angles), np.zeros(n)])
-
-
-@functools.lru_cache(maxsize=16)
-def table_view(calibration: CameraCalibration, table: TableDescription) -> TableView:
-    """The pixel-side facts of :func:`recognise_state` for this camera and table (cached)."""
-    tallest = max(o.half_height for o in table.objects) * 2
-    corners = table.table_corners()
-    above = table.table_corners(table.plane_z + tallest + 0.01)
-    pixels = calibration.project(np.vstack([corners, above, table.slab_corners()]))
-    margin = int(round(ROI_MARGIN * max(calibration.width, calibration.height)))
-    x0, y0 = np.floor(pixels.min(axis=0)).astype(int) - margin
-    x1, y1 = np.ceil(pixels.max(axis=0)).astype(int) + margin
-    x0, y0 = max(0, x0), max(0, y0)
-    x1, y1 = min(calibration.width, x1), min(calibration.height, y1)
-    if x1 - x0 < 2 or y1 - y0 < 2:
-        x0, y0, x1, y1 = 0, 0, calibration.width, calibration.height
-    shape = (y1 - y0, x1 - x0)
-    table_mask = _polygon_mask(shape, calibration.project(corners), (x0, y0))
-    radius = max(o.half_height for o in table.objects)
-    slot_pixels = {s: calibration.project(c)[0] for s, c in table.slots.items()}
-    discs = {s: _polygon_mask(shape, calibration.project(_disc(c, radius)), (x0, y0)) for s, c in table.slots.items()}
-    references = np.array([hsv_of(o.rgb) for o in table.objects] + [hsv_of(c) for c in table.table_rgbs]
-                          + [hsv_of(c) for c in table.robot_rgbs])
-    neutral = np.flatnonzero(references[:, 1] < NEUTRAL_CHROMA * 255)
-    return TableView((x0, y0, x1, y1), table_mask, slot_pixels, discs, references, len(table.objects), neutral,
-                     len(table.table_rgbs))
-
-
 def expected_area(calibration: CameraCalibration, model: ObjectModel, centre: np.ndarray) -> float:
     """Pixels an unoccluded object of ``model`` centred at ``centre`` covers."""
     if model.shape == "sphere":
@@ -237,47 +155,6 @@ def _blobs(named: np.ndarray, index: int, min_area: float, kernel: int) -> list[
     return out
 
 
-def _name_pixels(hsv: np.ndarray, view: TableView) -> np.ndarray:
-    """Index of the nearest reference colour per pixel (``-1``: none near, grey, or too dark).
-
-    Distance in hue (``HUE_SCALE`` OpenCV units count 1) and in saturation: a pixel may be
-    paler than its reference by ``PALER`` -- and by up to ``PALER + CLIPPED`` more as it
-    nears full brightness, where the camera clips the strongest channel and the colour
-    washes out -- or more saturated by ``RICHER``; beyond that each 0.2 counts 1.  A pixel is
-    named after the nearest reference within distance 1, if it has at least
-    ``MIN_SATURATION`` (the hue of a near-grey pixel means nothing).
-    """
-    h = hsv[..., 0].astype(np.float32)
-    sat = hsv[..., 1].astype(np.float32) / np.float32(255.0)
-    value = hsv[..., 2]
-    bright = np.clip((value.astype(np.float32) - 200.0) / 55.0, 0.0, 1.0)
-    paler = np.float32(PALER) + np.float32(CLIPPED) * bright
-    best = np.full(hsv.shape[:2], np.inf, dtype=np.float32)
-    named = np.full(hsv.shape[:2], -1, dtype=np.int16)
-    for k, (rh, rs, _) in enumerate(view.reference_hsv):
-        if k in view.neutral:
-            continue
-        dh = np.abs(h - np.float32(rh))
-        dh = np.minimum(dh, 180.0 - dh) / np.float32(HUE_SCALE)
-        ds = sat - np.float32(rs / 255.0)
-        excess = (np.maximum(0.0, -ds - paler) + np.maximum(0.0, ds - np.float32(RICHER))) / np.float32(0.2)
-        d = dh * dh + excess * excess
-        closer = d < best
-        best[closer] = d[closer]
-        named[closer] = k
-    named[(best > 1.0) | (value < MIN_VALUE) | (sat < np.float32(MIN_SATURATION))] = -1
-    return named
-
-
-def surface_like(hsv: np.ndarray, surface_rgb, hue_tolerance: float = 20.0) -> np.ndarray:
-    """Pixels that may be the playing surface before white balance: its hue within
-    ``hue_tolerance`` (OpenCV units), at least 40% of its saturation, not too dark."""
-    h, s, _ = hsv_of(surface_rgb)
-    dh = np.abs(hsv[..., 0].astype(np.int16) - int(round(h)))
-    dh = np.minimum(dh, 180 - dh)
-    return (dh <= hue_tolerance) & (hsv[..., 1] >= 0.4 * s) & (hsv[..., 2] >= MIN_VALUE)
-
-
 def _size_confidence(ratio: float) -> float:
     if 0.6 <= ratio <= 1.4:
         return 1.0
@@ -293,61 +170,6 @@ def _position_confidence(distance: float, radius: float) -> float:
 
 def _unknown(reason: str, **evidence) -> StateReading:
     return StateReading(None, 0.0, reason, **evidence)
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class NamedPixels:
-    """Pixels of the examined region named by colour after white balance (module docstring)."""
-
-    named: np.ndarray  # int16 (ROI): index into TableView.reference_hsv, -1 for none
-    hsv: np.ndarray  # uint8 (ROI), white-balanced
-    surface: np.ndarray  # bool (ROI): surface-coloured pixels inside the table polygon
-    surface_fraction: float
-    gains: tuple[float, float, float] | None
-
-
-def name_colours(frame: np.ndarray, calibration: CameraCalibration, table: TableDescription) -> NamedPixels:
-    """Steps 1-2 of the module docstring on the region around the table."""
-    calibration.check_frame(frame.shape)
-    view = table_view(calibration, table)
-    x0, y0, x1, y1 = view.roi
-    crop = denoise(frame[y0:y1, x0:x1], calibration.width)
-    hsv = cv2.cvtColor(crop, cv2.COLOR_RGB2HSV)
-    surface = view.table_mask & surface_like(hsv, table.surface_rgb)
-    polygon = int(view.table_mask.sum())
-    fraction = float(surface.sum() / polygon) if polygon else 0.0
-    gains = white_balance_gains(crop, surface, table.surface_rgb)
-    if gains is None:
-        return NamedPixels(_name_pixels(hsv, view), hsv, surface, fraction, None)
-    raw = _name_pixels(hsv, view)
-    hsv = cv2.cvtColor(apply_gains(crop, gains), cv2.COLOR_RGB2HSV)
-    named = _name_pixels(hsv, view)
-    # A bright saturated colour can clip before the gains are applied, and a light of mixed
-    # tints is not undone by one set of gains: an object colour seen either way counts.
-    recovered = (raw >= 0) & (raw < view.n_objects) & ((named < 0) | (named >= view.n_objects))
-    named[recovered] = raw[recovered]
-    return NamedPixels(named, hsv, surface, fraction, tuple(float(g) for g in gains))
-
-
-def denoise(image: np.ndarray, frame_width: int) -> np.ndarray:
-    """``image`` smoothed by a Gaussian of ``DENOISE_SIGMA`` pixels (at 640 wide, in
-    proportion otherwise): colours are named from a region's pixels, not from single noisy
-    ones.  Objects are tens of pixels across, so this takes nothing from them."""
-    sigma = DENOISE_SIGMA * frame_width / 640
-    return cv2.GaussianBlur(image, (0, 0), sigma) if sigma >= 0.4 else image
-
-
-def named_pixels(frame: np.ndarray, calibration: CameraCalibration, table: TableDescription,
-                 full_frame: bool = False) -> np.ndarray:
-    """The colour index of every pixel of the examined region (or of the whole frame, ``-1``
-    outside the region)."""
-    names = name_colours(frame, calibration, table).named
-    if not full_frame:
-        return names
-    x0, y0, x1, y1 = table_view(calibration, table).roi
-    out = np.full(frame.shape[:2], -1, dtype=np.int16)
-    out[y0:y1, x0:x1] = names
-    return out
 
 
 def recognise_state(frame: np.ndarray, calibration: CameraCalibration, table: TableDescription,
@@ -411,24 +233,6 @@ def _detect(named: np.ndarray, calibration: CameraCalibration, table: TableDescr
     return detections
 
 
-def occluders(hsv: np.ndarray, named: np.ndarray, view: TableView, surface_v: float) -> np.ndarray:
-    """Pixels of the table top that something in front of it covers (bool, ROI-sized).
-
-    Three kinds: dark greys (a hand; shadows on the felt stay saturated), saturated colours
-    that are none of the table's or the objects' (the arm's known paint, or any other), and greys belonging to a
-    grey region that reaches beyond the table top's outline -- an arm link lying across the
-    table; the slot marks and highlights, grey too, lie wholly inside it.
-    """
-    value, sat = hsv[..., 2], hsv[..., 1]
-    dark = (value < 0.5 * surface_v) & (sat < 100)
-    unnamed = ((named == -1) & (value >= MIN_VALUE) & (sat >= 100)) | (named >= view.robot_from)
-    grey = ((sat < GREY_SATURATION) & (value >= MIN_VALUE)).astype(np.uint8)
-    _, labels = cv2.connectedComponents(grey, connectivity=8)
-    outside = np.unique(labels[(grey > 0) & ~view.table_mask])
-    reaching = np.isin(labels, outside[outside > 0]) & view.table_mask
-    return dark | unnamed | reaching
-
-
 def _read_slot(slot: str, detections: list[Detection], hiding: np.ndarray, view: TableView,
                table: TableDescription) -> SlotReading:
     inside = [d for d in detections if d.slot == slot and d.area_ratio >= MIN_AREA_RATIO]
@@ -455,5 +259,4 @@ def _read_slot(slot: str, detections: list[Detection], hiding: np.ndarray, view:
     return SlotReading(slot, "0", 1.0 - 0.5 * hidden / OCCLUDED_FRACTION, hidden_fraction=hidden)
 
 
-__all__ = ["Detection", "MIN_CONFIDENCE", "denoise", "NamedPixels", "SlotReading", "StateReading", "TableView", "expected_area",
-           "name_colours", "named_pixels", "occluders", "recognise_state", "table_view"]
+__all__ = ["Detection", "MIN_CONFIDENCE", "SlotReading", "StateReading", "expected_area", "recognise_state"]

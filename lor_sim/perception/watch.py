@@ -74,7 +74,7 @@ class WatchResult:
 
     states: tuple[StateReading, ...]
     actions: tuple[A.ActionReading, ...]
-    motions: tuple[S.Motion, ...]
+    motions: tuple[S.MotionSpan, ...]
     rests: tuple[tuple[int, int], ...]
     state_frames: tuple[int | None, ...]
     registration: Registration
@@ -106,7 +106,7 @@ class Watcher:
         self.index = -1
         self.states: list[StateReading] = []
         self.actions: list[A.ActionReading] = []
-        self.motions: list[S.Motion] = []
+        self.motions: list[S.MotionSpan] = []
         self.rests: list[tuple[int, int]] = []
         self.state_frames: list[int | None] = []
         self.seconds = {"register": 0.0, "segment": 0.0, "states": 0.0, "actions": 0.0}
@@ -117,7 +117,6 @@ class Watcher:
         self._last_index = self._previous_index = 0
         self._observations: list = []
         self._background = None
-        self._motion_start = 0
 
     # -- setup -------------------------------------------------------------------
     def _first(self, frame: np.ndarray) -> None:
@@ -154,6 +153,8 @@ class Watcher:
             self._start_motion(frame)
         elif event == "end":
             self._end_motion()
+        elif event == "blip":  # too short: part of the rest
+            self._observations = []
         if self.segmenter.away:
             t0 = time.perf_counter()
             self._observations.append(A.observe_hand(A.prepare(frame, self.hand_view), self._background,
@@ -168,21 +169,17 @@ class Watcher:
         self._previous_small = small
 
     def _start_motion(self, frame: np.ndarray) -> None:
-        self._motion_start = self.index
         rest = self._last_rest if self._last_rest is not None else frame
         self._pending_rest = (self._rest_start, self.index, self._last_rest, self._previous_rest, self._last_index)
         self._background = A.background(rest, self.hand_view, self.table)
         self._observations = []
 
     def _end_motion(self) -> None:
-        if self.segmenter.is_blip():  # too short: part of the rest
-            self._observations = []
-            return
         self._close_rest(*self._pending_rest)
         t0 = time.perf_counter()
         self.actions.append(A.classify(self._observations, self.table, self.hand_view, self.fps, self.min_action))
         self.seconds["actions"] += time.perf_counter() - t0
-        self.motions.append(S.Motion(self._motion_start, self.index))
+        self.motions.append(self.segmenter.span())
         self._rest_start = self.index
         self._last_rest = self._previous_rest = None
         self._observations = []
@@ -214,10 +211,11 @@ class Watcher:
             raise NoRobotError("the video has no frames")
         if self.segmenter.away:
             start, end, last, previous, last_index = self._pending_rest
-            if self.index + 1 - self._motion_start >= self.segmenter.min_frames:
+            unfinished = self.segmenter.unfinished()
+            if unfinished is not None:
                 self._close_rest(start, end, last, previous, last_index)
                 self.actions.append(A.ActionReading(None, 0.0, "the video ends during this motion"))
-                self.motions.append(S.Motion(self._motion_start, self.index + 1))
+                self.motions.append(unfinished)
             else:
                 self._close_rest(start, self.index + 1, last, previous, last_index)
         else:

@@ -16,7 +16,7 @@ from lor_sim.sim.env import ENV_ID, RecyclingPhysicsEnv, register  # noqa: E402
 from lor_sim.sim.faults import PhysicsFault, UnreadableState  # noqa: E402
 from lor_sim.sim.scene import JITTER, MAX_JITTER, RecyclingScene, check_jitter, scene_jitter  # noqa: E402
 from lor_sim.sim.randomization import Variation, VariationRanges  # noqa: E402
-from lor_sim.sim.world import CONTROL_TIMESTEP, RecyclingWorld, asset_hash  # noqa: E402
+from lor_sim.sim.table_physics import CONTROL_TIMESTEP, TablePhysics, asset_hash  # noqa: E402
 
 register()
 
@@ -29,7 +29,7 @@ __all__ = [
     "PhysicsFault",
     "RecyclingPhysicsEnv",
     "RecyclingScene",
-    "RecyclingWorld",
+    "TablePhysics",
     "UnreadableState",
     "Variation",
     "VariationRanges",

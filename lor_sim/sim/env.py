@@ -15,7 +15,6 @@ from lor_sim.game.env import checked_action
 from lor_sim.game.labels import N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import reward_vector
 from lor_sim.envs import PHYSICS_ID, register_envs
-from lor_sim.sim.faults import PhysicsFault
 from lor_sim.sim.appearance import sample_conditions
 from lor_sim.sim.scene import DEFAULT_APPEARANCE, JITTER, RecyclingScene, check_jitter
 
@@ -97,17 +96,11 @@ class RecyclingPhysicsEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         a = checked_action(action)
         reward = float(self._rewards[state_index(self.scene.label)])
-        fault = None
-        try:
-            label = self.scene.execute(a)
-        except PhysicsFault as error:
-            fault = error
-            label = self.scene.restart()
-        observation = state_index(label)
+        label, faults = self.scene.step_or_restart(a)
         info = self._info(label)
-        if fault is not None:
-            info["fault"] = fault
-        return observation, reward, False, False, info
+        if faults:
+            info["fault"] = faults[0]
+        return state_index(label), reward, False, False, info
 
     def render(self):
         if self.render_mode != "rgb_array" or self.scene is None:

@@ -66,7 +66,7 @@ class Variation:
     """The sampled parameters of one game, as factors on the compiled model.
 
     ``mass``, ``friction`` and ``size`` have one factor per object body (in the
-    order of :data:`lor_sim.sim.world.OBJECT_BODIES`), ``actuator_gain`` one per
+    order of :data:`lor_sim.sim.table_physics.OBJECT_BODIES`), ``actuator_gain`` one per
     actuator (model order).
     """
 

@@ -27,25 +27,21 @@ changes what is rendered, never the motion.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_TABLE, STATES, slots_of
 from lor_sim.game.rules import NON_EMPTY_STATES
+from lor_sim.placement import JITTER, MAX_JITTER  # the default and the largest placement jitter (m)
 from lor_sim.sim.abstraction import AbstractionError, TableGeometry, abstract_state
 from lor_sim.sim.appearance import (AppearanceRanges, ViewingConditions, apply_conditions, restore_conditions,
                                     sample_conditions)
 from lor_sim.sim.faults import PhysicsFault, UnreadableState
 from lor_sim.sim.primitives import TOUCH_THRESHOLD
 from lor_sim.sim.randomization import DEFAULT_RANGES, Variation, VariationRanges, sample_variation
-from lor_sim.sim.world import Callback, RecyclingWorld, asset_hash
-
-JITTER = 0.006
-"""Half-width (m) of the uniform jitter of each placed object's x and y."""
-MAX_JITTER = 0.040
-"""The largest jitter: the slots' capture radius (the abstraction's ``slot_radius``).
-An object placed farther along x or y from its slot centre is not in its slot."""
+from lor_sim.sim.table_physics import Callback, TablePhysics, asset_hash
 
 
 def check_jitter(jitter, limit: float = MAX_JITTER) -> float:
@@ -121,7 +117,7 @@ class RecyclingScene:
     def __init__(self, seed=0, jitter: float = JITTER, randomize: bool = False,
                  ranges: VariationRanges = DEFAULT_RANGES,
                  appearance: AppearanceRanges | None = DEFAULT_APPEARANCE):
-        self.world = RecyclingWorld()
+        self.world = TablePhysics()
         self.physics = self.world.physics
         self.control_timestep = self.world.control_timestep
         self.substeps = self.world.substeps
@@ -188,8 +184,8 @@ class RecyclingScene:
                                                    self.geometry.rest_tolerance)
 
     @property
-    def model_hash(self) -> str:
-        """sha256 of the asset XML files."""
+    def asset_hash(self) -> str:
+        """sha256 of the asset XML files (:func:`lor_sim.sim.table_physics.asset_hash`)."""
         return asset_hash()
 
     # -- the game's interface ----------------------------------------------------
@@ -242,18 +238,48 @@ class RecyclingScene:
             raise
         return self.label
 
-    def restart(self, callback: Callback = None) -> str:
+    def restart(self, callback: Callback = None, faults: list | None = None) -> str:
         """Restarts the game cleanly: a fresh uniform non-empty state, arranged.
 
         A placement that faults (with a large jitter an object can roll out of its
         slot) is followed by another fresh state, up to ``RESTART_TRIES`` in all; the
-        last fault is raised if every one failed."""
+        last fault is raised if every one failed.  The faults of the placements drawn
+        again are appended to ``faults`` when it is given."""
         for _ in range(RESTART_TRIES - 1):
             try:
                 return self.arrange(self.random_state_label(), callback)
-            except PhysicsFault:
-                pass
+            except PhysicsFault as fault:
+                if faults is not None:
+                    faults.append(fault)
         return self.arrange(self.random_state_label(), callback)
+
+    def step_or_restart(self, action: str | int, callback: Callback = None,
+                        before_restart: Callable[[PhysicsFault], None] | None = None
+                        ) -> tuple[str, list[PhysicsFault]]:
+        """:meth:`execute`, and after a :class:`PhysicsFault` a clean :meth:`restart`.
+
+        Returns the state label -- after a fault, the restarted one -- and the faults met:
+        none, or the action's followed by those of the restart's placements drawn again
+        (at most ``RESTART_TRIES``; the restart raises if every one faulted).
+        ``callback`` sees the action's control steps only, never the restart's;
+        ``before_restart(fault)`` runs between the fault and the restart.  The one way a
+        run on the robot goes on after a fault."""
+        try:
+            return self.execute(action, callback), []
+        except PhysicsFault as fault:
+            faults = [fault]
+        if before_restart is not None:
+            before_restart(faults[0])
+        return self.restart(faults=faults), faults
+
+    def arrange_or_restart(self, label: str) -> tuple[str, list[PhysicsFault]]:
+        """:meth:`arrange`, and if its placement faults a clean :meth:`restart` instead:
+        the label and the faults met, as :meth:`step_or_restart`."""
+        try:
+            return self.arrange(label), []
+        except PhysicsFault as fault:
+            faults = [fault]
+        return self.restart(faults=faults), faults
 
     # -- helpers -----------------------------------------------------------------
     def _restart(self, callback: Callback):

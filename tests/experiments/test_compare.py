@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from lor_sim.cli import main
-from lor_sim.experiments.tables.table4 import compare, held_out_starts, indistinguishable_ties
+from lor_sim.experiments.commands.compare import compare
+from lor_sim.experiments.tables.table4 import held_out_starts, indistinguishable_ties
 from lor_sim.lor.methods import expected_goal_fraction
 from lor_sim.game import ACTIONS, STATES, slots_of
 from lor_sim.lor.experts import side_first_policy

@@ -5,7 +5,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from lor_sim.experiments.tables.table4 import compare
+from lor_sim.experiments.commands.compare import compare
 from lor_sim.experiments.episodes.grid import default_starts, grid_video
 from lor_sim.render.filmstrip import filmstrip_layout
 

@@ -114,6 +114,27 @@ def test_ray_units_equal_local_units_in_key_order(local_ray, capsys):
     assert "squares: 100%" in err and "12/12" in err
 
 
+def unit_process(key: str) -> int:
+    import os
+
+    return os.getpid()
+
+
+@needs_ray
+def test_ray_units_run_in_ray_worker_processes(local_ray):
+    """A silent fallback to local work would run the units here, or in a process pool of our
+    own: each unit reports its process, which must be a live Ray worker (Ray titles its
+    workers ``ray::<task>``, ``ray::IDLE`` between tasks), never this process."""
+    import os
+
+    pids = set(run_units([str(i) for i in range(6)], unit_process, workers=2, executor="ray",
+                         progress=False).values())
+    assert os.getpid() not in pids
+    for pid in pids:
+        title = Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace")
+        assert title.startswith("ray::"), title.strip()
+
+
 @needs_ray
 def test_ray_checkpoint_and_resume_give_the_uninterrupted_result(local_ray, tmp_path):
     keys = [str(i) for i in range(10)]

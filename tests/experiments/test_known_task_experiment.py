@@ -1,6 +1,7 @@
 import numpy as np
 
-from lor_sim.experiments.tables.table1 import goal_fraction_ceiling, mean_ci95, run_known_task
+from lor_sim.experiments.core.stats import mean_ci95
+from lor_sim.experiments.tables.table1 import goal_fraction_ceiling, run_known_task
 from lor_sim.experiments.commands.reproduce import table1
 
 

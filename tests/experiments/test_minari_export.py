@@ -79,6 +79,32 @@ def test_minari_loads_the_dataset_with_the_documented_fields(exported, monkeypat
 
 
 @needs_minari
+def test_the_exported_actions_are_the_experts_greedy_actions(exported, monkeypatch):
+    """The optimal expert acts greedily on Q*: in every observation the exported action is its
+    action (ties to the lowest index), so a dataset of shuffled or off-by-one actions fails."""
+    from lor_sim.lor.experts import optimal_policy
+
+    expert = optimal_policy()
+    dataset = load(exported[0], monkeypatch)
+    for episode in dataset.iterate_episodes():
+        np.testing.assert_array_equal(episode.actions, expert[episode.observations[:-1]])
+
+
+@needs_minari
+def test_a_relative_datasets_folder(tmp_path, monkeypatch):
+    """The README's ``--out datasets``: a folder relative to where the command runs (Minari's
+    root was once joined to itself: ``datasets/.tmp-minari-.../data/datasets/.tmp-minari-...``)."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["export-minari", "--episodes", "1", "--steps", "3", "--dataset-id", DATASET, "--out", "datasets",
+                 "--json", "summary.json", "--no-progress"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["path"] == f"datasets/{DATASET}"
+    assert load(tmp_path / "datasets", monkeypatch).total_steps == 3
+    assert (tmp_path / "datasets" / DATASET / summary["trajectories"][0]).is_file()
+    assert [p.name for p in (tmp_path / "datasets").iterdir()] == ["lor_sim"]  # no staging folder left
+
+
+@needs_minari
 def test_recover_environment_rebuilds_the_physics_env(exported, monkeypatch):
     root, _ = exported
     env = load(root, monkeypatch).recover_environment()

@@ -13,9 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lor_sim.experiments.tables import physics as T
-from lor_sim.experiments.tables.model_cache import load_or_estimate_model, model_signature, sampleable_model
-from lor_sim.experiments.reports.physics import comparable, report_physics
+from lor_sim.experiments.commands.physics import report_physics
+from lor_sim.experiments.core.world import WorldSpec
+from lor_sim.experiments.reports.physics import comparable
+from lor_sim.experiments.tables import physics as T, physics_policies
+from lor_sim.experiments.tables.model import load_or_estimate_model, model_signature, sampleable_model
 from lor_sim.game.labels import ACTIONS, STATES
 from lor_sim.game.rules import transition_matrix
 from lor_sim.io import atomic_write_json
@@ -25,14 +27,15 @@ from lor_sim.lor.registry import KNOWN_TASK_METHODS
 def fake_model(rollouts: int, seed: int, jitter=None, randomize: bool = False) -> dict:
     """estimate_model's fields, with the game's P standing in for the physics'."""
     P = transition_matrix()
-    return {**model_signature(rollouts, seed, jitter, randomize), "P": P.tolist(), "counts": (P * rollouts).round().astype(int).tolist(),
+    return {**model_signature(rollouts, seed, WorldSpec("physics", jitter, randomize)), "P": P.tolist(), "counts": (P * rollouts).round().astype(int).tolist(),
             "agreement": {"pairs": 90, "mode_matches": 90, "success_rate": 1.0},
             "per_action_success": {a: 1.0 for a in ACTIONS}, "faults": np.zeros((6, 16), int).tolist(),
             "mismatches": []}
 
 
 def counting_estimator(calls: list):
-    def estimate(rollouts, seed, workers, progress, jitter, randomize, executor="local", ray_address=None):
+    def estimate(rollouts, seed, workers, progress, world, executor="local", ray_address=None):
+        jitter, randomize = world.placement_jitter, world.randomize
         calls.append((rollouts, seed) if (jitter, randomize) == (0.006, False) else (rollouts, seed, jitter, randomize))
         return fake_model(rollouts, seed, jitter, randomize)
 
@@ -62,21 +65,25 @@ def test_a_randomised_or_jittered_model_never_reuses_another_worlds_cache(tmp_pa
     path, calls = tmp_path / "model.json", []
     estimate = counting_estimator(calls)
     load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False)
-    randomised = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False, randomize=True)
-    jittered = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False, jitter=0.02)
+    randomised = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False,
+                                        world=WorldSpec("physics", randomize=True))
+    jittered = load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False,
+                                      world=WorldSpec("physics", 0.02))
     assert randomised.rebuilt and jittered.rebuilt
     assert calls == [(1, 0), (1, 0, 0.006, True), (1, 0, 0.02, False)]
     assert randomised.signature["randomize"] and randomised.signature["variation_ranges"]["mass"] == 0.2
     assert jittered.signature["jitter_m"] == 0.02 and not jittered.signature["randomize"]
     assert not load_or_estimate_model(path, rollouts=1, seed=0, estimate=estimate, progress=False,
-                                      jitter=0.02).rebuilt  # the file now holds the jittered world
+                                      world=WorldSpec("physics", 0.02)).rebuilt  # the file now holds the jittered world
 
 
 def test_default_model_paths_name_the_world():
-    from lor_sim.experiments.tables.model_cache import default_model_path
+    from lor_sim.experiments.tables.model import default_model_path
 
     assert default_model_path(20, 0).name == "model_K20_seed0.json"
-    assert default_model_path(20, 0, jitter=0.015, randomize=True).name == "model_K20_seed0_jitter15mm_randomized.json"
+    assert default_model_path(20, 0, world=WorldSpec("physics", 0.006)).name == "model_K20_seed0.json"
+    assert default_model_path(20, 0, world=WorldSpec("physics", 0.015, True)).name == \
+        "model_K20_seed0_jitter15mm_randomized.json"
 
 
 def test_unobserved_pairs_become_self_loops():
@@ -117,7 +124,7 @@ def tiny_runs(tmp_path_factory):
     model_path = root / "model.json"
     atomic_write_json(model_path, fake_model(1, 0))
     randomized = T.randomized_settings(tiny_settings(root, model_path, 1))
-    atomic_write_json(randomized.model_path, fake_model(1, 0, randomized.jitter, True))
+    atomic_write_json(randomized.model_path, fake_model(1, 0, randomized.world.placement_jitter, True))
     runs = {}
     for workers in (1, 2):
         settings = tiny_settings(root / f"w{workers}", model_path, workers)
@@ -141,8 +148,8 @@ def test_resume_reads_every_unit_back_from_the_checkpoints(tiny_runs, monkeypatc
     def no_physics(*args, **kwargs):
         raise AssertionError("a unit ran again although its result was in the checkpoint")
 
-    for unit in ("_demo_unit", "_direct_unit", "_robot_game_unit"):
-        monkeypatch.setattr(T, unit, no_physics)
+    for module, unit in ((T, "_demo_unit"), (T, "_direct_unit"), (physics_policies, "_robot_game_unit")):
+        monkeypatch.setattr(module, unit, no_physics)
     resumed = tiny_settings(settings.out_dir, settings.model_path, 1, resume=True)
     _, again = report_physics(resumed)
     assert comparable(again) == comparable(first)
@@ -202,12 +209,11 @@ def test_cli_table1_physics_json(tmp_path):
                  "--workers", "1", "--model", str(model_path), "--out", str(tmp_path), "--json", str(out)]) == 0
     data = json.loads(out.read_text())
     assert data["world"] == "physics" and data["seeds"] == 10 and data["physics_direct"]["seeds"] == 1
-    assert (tmp_path / "partial_table1.json").exists()
+    assert (tmp_path / "table1.partial.json").exists()  # kept: another table of the same settings reuses it
 
 
 def test_malformed_model_cache_is_reported_not_overwritten(tmp_path):
     from lor_sim.experiments.tables.model import ModelFileError
-    from lor_sim.experiments.tables.model_cache import load_or_estimate_model
 
     path = tmp_path / "model.json"
     path.write_text('{"rollouts": 1, "P": [[0.5')
@@ -215,3 +221,26 @@ def test_malformed_model_cache_is_reported_not_overwritten(tmp_path):
     with pytest.raises(ModelFileError, match="model.json"):
         load_or_estimate_model(path, rollouts=1, seed=0, progress=False, estimate=lambda **kw: calls.append(kw))
     assert not calls and path.read_text() == '{"rollouts": 1, "P": [[0.5'
+
+
+def test_the_world_is_checked_once_and_gives_the_signature_and_the_scene():
+    from lor_sim.sim.scene import JITTER, world_signature
+
+    with pytest.raises(ValueError, match="do not apply to the symbolic game"):
+        WorldSpec("symbolic", jitter=0.01)
+    with pytest.raises(ValueError, match="do not apply to the symbolic game"):
+        WorldSpec("symbolic", randomize=True)
+    with pytest.raises(ValueError, match="jitter must be between 0 and"):
+        WorldSpec("physics", 0.5)
+    with pytest.raises(ValueError, match="world must be one of"):
+        WorldSpec("mars")
+    assert WorldSpec("symbolic").signature() == {}
+    nominal, rough = WorldSpec("physics"), WorldSpec("physics", 0.015, True)
+    assert nominal.jitter is None and nominal.placement_jitter == JITTER
+    assert nominal.signature() == world_signature() and rough.signature() == world_signature(0.015, True)
+    scene = rough.scene(0)
+    assert (scene.jitter, scene.randomize) == (0.015, True)
+    with pytest.raises(ValueError, match="symbolic game has no scene"):
+        WorldSpec("symbolic").scene(0)
+    with pytest.raises(ValueError, match="physics WorldSpec"):
+        T.PhysicsSettings(world=WorldSpec("symbolic"))

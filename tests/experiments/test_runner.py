@@ -52,3 +52,17 @@ def test_checkpoint_of_another_run_is_refused(tmp_path):
     checkpoint.write_text("{not json")
     with pytest.raises(CheckpointError, match="unreadable"):
         run_units(["1"], noisy_square, checkpoint=checkpoint, signature={"seed": 1}, resume=True, progress=False)
+
+
+def test_one_checkpoint_name_beside_the_result_removed_once_it_is_safe(tmp_path):
+    from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint
+
+    assert checkpoint_path("out/model.json").as_posix() == "out/model.json.partial.json"
+    assert checkpoint_path(tmp_path / "table1") == tmp_path / "table1.partial.json"
+    checkpoint = checkpoint_path(tmp_path / "result.json")
+    run_units(["1", "2"], noisy_square, checkpoint=checkpoint, signature={"seed": 1}, progress=False)
+    assert checkpoint.exists()
+    remove_checkpoint(checkpoint)
+    assert not checkpoint.exists()
+    remove_checkpoint(checkpoint)  # already gone
+    remove_checkpoint(None)  # a run without a checkpoint

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from lor_sim.cli import main
+from lor_sim.experiments.commands.table3_sweep import run_table3_sweep
 from lor_sim.experiments.tables.table3_sweep import COLUMNS, SWEEP_STREAM, sweep_unit, table3_sweep
 from lor_sim.experiments.reports.table3_sweep import reaches
 from lor_sim.lor.experts import record_demonstration
@@ -16,7 +17,7 @@ SMALL = dict(lengths=(10, 300), alphas=(0.1, 1.0), seeds=4, chain_steps=300, wor
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
     folder = tmp_path_factory.mktemp("sweep")
-    return table3_sweep(**SMALL, heatmap=str(folder / "heat.png")), folder
+    return run_table3_sweep(out=folder, **SMALL), folder
 
 
 def test_cells_are_means_and_intervals_over_the_seeds(sweep):
@@ -33,6 +34,18 @@ def test_cells_are_means_and_intervals_over_the_seeds(sweep):
     # Short demonstrations show few states; long ones all sixteen.
     assert data["cells"]["no-model"]["10"]["1"]["states_visited"] < 16 == data["cells"]["no-model"]["300"]["1"]["states_visited"]
     json.dumps(data, allow_nan=False)
+
+
+def test_no_model_errors_fall_as_the_demonstration_grows(sweep):
+    """Table 3's no-model column (fixed seeds): a 300-step demonstration shows every state, so the
+    estimated model holds what the optimal policy uses and fewer states are learnt wrong than from
+    10 steps, at every alpha; the interval of the long one lies below the short one's mean."""
+    data, _ = sweep
+    grid = data["cells"]["no-model"]
+    for alpha in ("0.1", "1"):
+        short, long = grid["10"][alpha], grid["300"][alpha]
+        assert long["mean"] < short["mean"], (alpha, short, long)
+        assert long["ci95"][1] < short["mean"], (alpha, short, long)
 
 
 def test_a_cell_is_the_units_it_summarises(sweep):
@@ -56,7 +69,7 @@ def test_finding_markdown_and_heatmap(sweep):
     assert "**no-model** (paper: 9)" in data["markdown"]
     assert any(s.startswith("**suboptimal** (paper 12)") for s in data["finding"])
     assert any(s.startswith("What would reach the no-model column's 9") for s in data["finding"])
-    png = (folder / "heat.png").read_bytes()
+    png = (folder / "table3_sweep.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
     assert set(data["probes"]) == {"alpha", "no-model", "suboptimal"}
 

@@ -3,7 +3,8 @@ import json
 import pytest
 
 from lor_sim.cli import main
-from lor_sim.lor.methods import expected_goal_fraction, learn_birl, sweep_alpha
+from lor_sim.experiments.tables.alpha_sweep import sweep_alpha
+from lor_sim.lor.methods import expected_goal_fraction, learn_birl
 from lor_sim.experiments.commands.reproduce import table2, table3
 from lor_sim.game import STATES
 from lor_sim.lor.experts import optimal_policy, record_demonstration
@@ -43,7 +44,7 @@ def test_birl_learn_reports_the_imitation_metric():
 
 def test_low_confidence_moves_away_from_the_demonstration():
     demo = record_demonstration("optimal", "transitions", seed=0, steps=60)
-    data, _ = sweep_alpha(demo, [0.01, 1.0], n_steps=10_000)
+    data = sweep_alpha(demo, [0.01, 1.0], n_steps=10_000)
     low, high = data["rows"]
     assert low["agreement"] < high["agreement"] == 1.0
 

@@ -21,13 +21,12 @@ from lor_sim.mdp import greedy_policy, optimal_actions, value_iteration
 from lor_sim.mdp.birl import (
     acceptance_probability,
     birl_from_transitions,
-    enumerate_posterior,
     log_likelihood,
     log_posterior,
     policy_walk,
-    policywalk_kernel,
     reward_levels,
 )
+from lor_sim.mdp.birl_exact import enumerate_posterior, policywalk_kernel
 
 GAMMA = 0.9
 

@@ -28,12 +28,11 @@ from lor_sim.mdp import (
 )
 from lor_sim.mdp.birl import (
     _state_action_q_operator,
-    enumerate_posterior,
     log_posterior,
     policy_walk,
-    policywalk_kernel,
     reward_shape,
 )
+from lor_sim.mdp.birl_exact import enumerate_posterior, policywalk_kernel
 from tests.mdp.test_birl import TINY_ACTIONS, TINY_P, TINY_STATES, asymptotic_covariance
 
 GAMMA, ALPHA, R_MAX, DELTA = 0.5, 1.0, 1.0, 1.0

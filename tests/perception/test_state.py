@@ -95,7 +95,7 @@ def test_the_arms_paint_is_named_the_robots_not_the_tables(view, state_frames):
     neither table outline for the registration nor table under a slot."""
     import mujoco
 
-    from lor_sim.perception.state import name_colours, table_view
+    from lor_sim.perception.pixels import name_colours, table_view
 
     scene, calibration, table = view
     model, data = scene.physics.model.ptr, scene.physics.data.ptr

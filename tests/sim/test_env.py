@@ -184,3 +184,23 @@ def test_a_randomised_env_has_its_own_look_from_its_first_seed():
     assert info_again["variation"] == info_b["variation"]  # the game follows the seed alone
     for environment in (a, b, c):
         environment.close()
+
+
+def test_step_or_restart_is_the_one_fault_path_of_the_scene(env):
+    """After a fault the scene restarts cleanly: the callback sees the action's control steps
+    only, ``before_restart`` runs between the fault and the restart, and the faults come back."""
+    from lor_sim.game.labels import STATES
+
+    env.reset(seed=4)
+    scene = env.scene
+    steps, order = [], []
+    scene.physics.data.qvel[:] = 1e9
+    label, faults = scene.step_or_restart(0, lambda physics: steps.append(physics.data.time),
+                                          before_restart=lambda fault: order.append((fault, len(steps))))
+    assert len(faults) >= 1 and isinstance(faults[0], PhysicsFault) and faults[0].primitive == "TL"
+    assert order == [(faults[0], len(steps))]  # the restart's control steps reached no callback
+    assert label == scene.label == scene.abstract_state() in STATES and label != "(0, 0)"
+    again, none = scene.step_or_restart(1)
+    assert none == [] and again == scene.label
+    label, faults = scene.arrange_or_restart("(b, c)")
+    assert (label, faults) == ("(b, c)", [])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.experiments.tables.model import estimate_model
 
 
@@ -27,7 +28,7 @@ def test_estimate_model_shape_agreement_and_workers():
 def test_every_pair_follows_the_game_from_hand_placed_starts(jitter, randomize, target):
     """All 90 non-empty pairs, 3 rollouts each, objects within +-jitter of the slot centres: the
     issue's targets (a regression check; the curve in docs/physics.md measures 1800 per point)."""
-    data = estimate_model(rollouts=3, seed=11, workers=2, progress=False, jitter=jitter, randomize=randomize)
+    data = estimate_model(rollouts=3, seed=11, workers=2, progress=False, world=WorldSpec("physics", jitter, randomize))
     failing = [(p["state"], p["action"], p["counts"]) for p in data["pairs"] if p["successes"] < p["rollouts"]]
     assert data["agreement"]["mode_matches"] == 90, failing
     assert data["agreement"]["success_rate"] >= target, failing
@@ -40,13 +41,13 @@ def test_pairs_carry_counts_and_wilson_intervals(monkeypatch):
     from lor_sim.game.labels import ACTIONS
     from lor_sim.game.rules import outcome
 
-    def fake_batch(seed, x, a, rollouts, jitter, randomize):
+    def fake_batch(seed, x, a, rollouts, world):
         if x == 0:  # the empty table restarts the game
             return [1 + k for k in range(rollouts)]
         return [x if (ACTIONS[a] == "GL" and k % 4 == 0) else outcome(x, a) for k in range(rollouts)]
 
     monkeypatch.setattr(E, "_rollout_batch", fake_batch)
-    data = E.estimate_model(rollouts=4, seed=0, progress=False, jitter=0.015, randomize=True)
+    data = E.estimate_model(rollouts=4, seed=0, progress=False, world=WorldSpec("physics", 0.015, True))
     assert data["jitter_m"] == 0.015 and data["randomize"] and data["variation_ranges"]["size"] == 0.05
     pairs = {(p["state"], p["action"]): p for p in data["pairs"]}
     assert len(pairs) == 90
@@ -63,10 +64,12 @@ def test_a_checkpoint_of_another_world_is_refused(tmp_path, monkeypatch):
     from lor_sim.experiments.core.runner import CheckpointError
     from lor_sim.game.rules import outcome
 
-    monkeypatch.setattr(E, "_rollout_batch", lambda seed, x, a, n, j, r: [outcome(x, a) if x else 1] * n)
+    monkeypatch.setattr(E, "_rollout_batch", lambda seed, x, a, n, world: [outcome(x, a) if x else 1] * n)
     checkpoint = tmp_path / "m.partial.json"
     E.estimate_model(rollouts=1, seed=0, progress=False, checkpoint=checkpoint)
     with pytest.raises(CheckpointError):
-        E.estimate_model(rollouts=1, seed=0, progress=False, checkpoint=checkpoint, resume=True, randomize=True)
+        E.estimate_model(rollouts=1, seed=0, progress=False, checkpoint=checkpoint, resume=True,
+                         world=WorldSpec("physics", randomize=True))
     with pytest.raises(CheckpointError):
-        E.estimate_model(rollouts=1, seed=0, progress=False, checkpoint=checkpoint, resume=True, jitter=0.02)
+        E.estimate_model(rollouts=1, seed=0, progress=False, checkpoint=checkpoint, resume=True,
+                         world=WorldSpec("physics", 0.02))

@@ -10,7 +10,7 @@ import pytest
 
 from lor_sim.sim import RecyclingScene, Variation, VariationRanges
 from lor_sim.sim.randomization import DEFAULT_RANGES, NominalModel, apply_variation, sample_variation
-from lor_sim.sim.world import OBJECT_BODIES, RecyclingWorld, scene_path
+from lor_sim.sim.table_physics import OBJECT_BODIES, TablePhysics, scene_path
 
 FIELDS = ("body_mass", "body_inertia", "geom_size", "geom_rbound", "geom_aabb", "geom_friction", "pair_friction",
           "actuator_gainprm", "actuator_biasprm", "body_invweight0", "dof_invweight0", "body_subtreemass")
@@ -45,7 +45,7 @@ def test_variation_and_ranges_refuse_nonsense():
 
 
 def test_applying_a_variation_scales_the_model_and_nominal_restores_it_bit_for_bit():
-    world = RecyclingWorld()
+    world = TablePhysics()
     model = world.model
     compiled = _snapshot(model)
     v = sample_variation(np.random.default_rng(7), len(OBJECT_BODIES), model.nu)
@@ -66,7 +66,7 @@ def test_applying_a_variation_scales_the_model_and_nominal_restores_it_bit_for_b
 
 
 def test_apply_keeps_the_integration_state():
-    world = RecyclingWorld()
+    world = TablePhysics()
     world.place("box_0", "left")
     mujoco.mj_step(world.model, world.data, 20)
     before = world.get_state()

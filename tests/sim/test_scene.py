@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lor_sim.sim import world  # chooses the GL backend before MuJoCo is imported
+from lor_sim.sim import table_physics  # chooses the GL backend before MuJoCo is imported
 from lor_sim.sim.robot import fingertip_position, solve_ik
 
 import mujoco  # noqa: E402  (after lor_sim.sim, see lor_sim.render.backend)
 
 
 def test_scene_compiles_and_steps_without_warnings():
-    model = mujoco.MjModel.from_xml_path(str(world.scene_path()))
+    model = mujoco.MjModel.from_xml_path(str(table_physics.scene_path()))
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_step(model, data, 500)
@@ -21,7 +21,7 @@ def test_scene_compiles_and_steps_without_warnings():
 
 
 def test_scene_names():
-    model = mujoco.MjModel.from_xml_path(str(world.scene_path()))
+    model = mujoco.MjModel.from_xml_path(str(table_physics.scene_path()))
     for kind in ("large_ball", "small_ball", "box"):
         for i in (0, 1):
             body = model.body(f"{kind}_{i}")
@@ -41,7 +41,7 @@ def test_parked_objects_collide_with_nothing(scene):
     data = scene.world.data
     names = {scene.world.model.geom(g).name for c in data.contact[:data.ncon]
              for g in (c.geom1, c.geom2)}
-    assert not names & set(world.OBJECT_BODIES), f"parked objects in contact: {names}"
+    assert not names & set(table_physics.OBJECT_BODIES), f"parked objects in contact: {names}"
 
 
 @pytest.mark.parametrize("target", [(0.40, 0.12, 0.418), (0.40, -0.12, 0.55),
@@ -65,7 +65,7 @@ def test_motions_are_planned_once(scene):
 
 def test_model_xml_and_hash(scene):
     assert "<mujoco" in scene.model_xml()
-    assert len(scene.model_hash) == 64
+    assert len(scene.asset_hash) == 64
 
 
 def test_the_playing_surface_is_the_one_its_design_generates():
@@ -80,7 +80,7 @@ def test_the_playing_surface_is_the_one_its_design_generates():
 
 
 def test_slot_sites_sit_on_the_pads_and_objects_keep_their_looks():
-    model = mujoco.MjModel.from_xml_path(str(world.scene_path()))
+    model = mujoco.MjModel.from_xml_path(str(table_physics.scene_path()))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     for slot in ("left", "right"):

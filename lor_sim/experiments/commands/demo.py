@@ -1,4 +1,4 @@
-"""``lor-sim demo`` (the main job), ``render``, ``replay`` and physics ``record-demo``.
+"""``lor-sim demo`` (the main job) and ``render``.
 
 The main job: the scripted expert demonstrates a few games on the physics robot, a
 method learns from what it observed (Method 4.2.1 by default, the method of the
@@ -21,6 +21,7 @@ import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
 from lor_sim.io import atomic_write_json, check_writable
+from lor_sim.experiments.episodes.record import ProgressObserver
 from lor_sim.lor.methods import learn_policy
 
 DEMO_GAMES = 3
@@ -49,22 +50,6 @@ def policy_table(expert: np.ndarray, learnt: np.ndarray, gamma: float = 0.9) -> 
 
 
 # ------------------------------------------------------------------ episodes on film
-
-
-class _Progress:
-    """Observer that advances a tqdm bar per primitive."""
-
-    def __init__(self, bar):
-        self.bar = bar
-
-    def begin(self, *args):
-        pass
-
-    def control_step(self, physics):
-        pass
-
-    def end(self, state):
-        self.bar.update()
 
 
 def _filmed(scene, renderer, writer, stride, phase, filmstrip_game=None, raw=None):
@@ -147,7 +132,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
             for _ in range(lead_in_frames(fps)):
                 raw.append(still)
         demo_episode = play(scene, expert_pi, rng, games=games,
-                            observers=(film_demo, _Progress(bar)))
+                            observers=(film_demo, ProgressObserver(bar)))
         demo = episode_demonstration(demo_episode, "transition-rewards", expert, seed)
         watched = None
         if raw is not None:
@@ -163,7 +148,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         bar.set_description("imitation")
         scene.restart()
         film_imit = _filmed(scene, renderer, writer, stride, "imitation", filmstrip_game=0)
-        imit_episode = play(scene, learnt, rng, games=games, observers=(film_imit, _Progress(bar)))
+        imit_episode = play(scene, learnt, rng, games=games, observers=(film_imit, ProgressObserver(bar)))
         bar.total = bar.n
         bar.refresh()
     if not film_imit.tiles:
@@ -264,43 +249,6 @@ def run_symbolic_demo(*, out="renders", seed: int = 0) -> tuple[dict, str]:
 # ------------------------------------------------------------------ other commands
 
 
-def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, trajectory_path=None,
-                                 progress: bool = True, jitter: float | None = None, randomize: bool = False):
-    """A demonstration by the expert on the robot (``steps`` primitives, cut at the last
-    clear) and, with ``trajectory_path``, its continuous recording saved there.  The
-    demonstration records the world it was played in (``jitter_m``, ``randomize``).
-
-    Returns ``(demonstration, recording or None)``."""
-    from tqdm import tqdm
-
-    from lor_sim.experiments.episodes.play import TrajectoryRecorder, episode_demonstration, play
-    from lor_sim.lor.experts import expert_policy
-    from lor_sim.recording import save_recording
-    from lor_sim.sim import RecyclingScene
-    from lor_sim.sim.scene import scene_jitter
-
-    jitter = scene_jitter(jitter)
-    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
-    rng = np.random.default_rng([seed, 1])
-    recorder = None if trajectory_path is None else TrajectoryRecorder(scene, seed, expert)
-    with tqdm(total=steps, desc="record-demo", unit="primitive", disable=not progress) as bar:
-        observers = (_Progress(bar),) if recorder is None else (recorder, _Progress(bar))
-        if recorder is None:
-            episode = play(scene, policy, rng, steps=steps, observers=observers)
-        else:
-            with recorder:
-                episode = play(scene, policy, rng, steps=steps, observers=observers)
-    extra = {"suboptimal_prob": suboptimal_prob} if expert == "suboptimal" else {}
-    extra.update({"jitter_m": jitter, "randomize": bool(randomize)})
-    if episode.faults:
-        extra["faults"] = episode.faults
-    demo = episode_demonstration(episode, kind, expert, seed, extra)
-    if recorder is not None:
-        save_recording(recorder.recording, trajectory_path)
-    return demo, None if recorder is None else recorder.recording
-
-
 def render_policy(*, out, policy=None, method: str | None = None, demo=None, games: int = 2, seed: int = 0,
                   width: int = 640, height: int = 480, camera: str = "front", progress: bool = True,
                   jitter: float | None = None, randomize: bool = False) -> dict:
@@ -336,7 +284,7 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
     ) as renderer, VideoWriter(out, fps) as writer:
         film = _filmed(scene, renderer, writer, stride, "imitation")
         episode = play(scene, actions, np.random.default_rng([seed, 1]), games=games,
-                       observers=(film, _Progress(bar)))
+                       observers=(film, ProgressObserver(bar)))
     return {"video": str(out), "games": episode.games, "frames": film.timings.frames, "fps": fps,
             "policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(actions)}, "camera": camera,
             "size": [width, height], "seed": seed, "jitter_m": jitter, "randomize": bool(randomize)}

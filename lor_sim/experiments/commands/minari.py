@@ -41,6 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lor_sim.experiments.core.world import WorldSpec
+
 MINARI_INSTALL_HINT = 'pip install -e ".[minari]"'
 DEFAULT_STEPS = 200
 """Primitives per episode: the env's registered time limit, the paper's horizon."""
@@ -162,13 +164,10 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
     for name, value in (("episodes", episodes), ("steps", steps)):
         if type(value) is not int or value < 1:
             raise MinariExportError(f"{name} must be a positive integer, got {value!r}")
-    if jitter is not None:
-        from lor_sim.sim.scene import check_jitter
-
-        try:
-            jitter = check_jitter(jitter)
-        except (TypeError, ValueError) as err:
-            raise MinariExportError(str(err)) from None
+    try:
+        jitter = WorldSpec("physics", jitter, randomize).jitter
+    except ValueError as err:
+        raise MinariExportError(str(err)) from None
     if suboptimal_prob is not None and not 0.0 <= float(suboptimal_prob) <= 1.0:
         raise MinariExportError(f"suboptimal_prob must be a probability in [0, 1], got {suboptimal_prob!r}")
     minari = import_minari()
@@ -180,7 +179,9 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
     created = not out.exists()
     try:
         out.mkdir(exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".tmp-minari-", dir=out))
+        # Absolute: Minari joins the datasets root (MINARI_DATASETS_PATH) to the paths it
+        # makes under it, so a relative root would be joined twice.
+        staging = Path(tempfile.mkdtemp(prefix=".tmp-minari-", dir=out.absolute()))
     except OSError as err:
         raise MinariExportError(f"output folder {out} is not writable ({err.strerror or err})") from None
     try:
@@ -203,12 +204,12 @@ def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob,
     import gymnasium as gym
     from tqdm import tqdm
 
-    import lor_sim  # noqa: F401  (registers the envs)
-    from lor_sim.envs import PHYSICS_ID
+    from lor_sim.envs import PHYSICS_ID, register_envs
     from lor_sim.lor.experts import expert_policy
     from lor_sim.recording import save_recording
 
     policy_cdf = np.cumsum(expert_policy(expert, suboptimal_prob=suboptimal_prob), axis=-1)
+    register_envs()
     env = gym.make(PHYSICS_ID, max_episode_steps=steps, **env_kwargs)
     # Each recording is saved as soon as its episode ends (it is large); Minari makes the
     # dataset's folder itself, so they wait beside it and move in once it exists.

@@ -48,8 +48,9 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     their data in ``report.json``); returns the report's path and the data."""
     from tqdm import tqdm
 
-    from lor_sim.experiments.tables.table4 import compare
-    from lor_sim.lor.methods import sweep_alpha
+    from lor_sim.experiments.commands.compare import compare
+    from lor_sim.experiments.reports.paper import alpha_sweep_markdown
+    from lor_sim.experiments.tables.alpha_sweep import sweep_alpha
     from lor_sim.io import atomic_write_json
     from lor_sim.lor.registry import taxonomy_json, taxonomy_markdown
 
@@ -66,7 +67,8 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     data3, md3 = table3(seed=seed)
     bar.update()
     sweep_demo = policies.table_demonstration("optimal", seed, "transitions")
-    data_sweep, md_sweep = sweep_alpha(sweep_demo, [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0], seed=seed)
+    data_sweep = sweep_alpha(sweep_demo, [0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0], seed=seed)
+    md_sweep = alpha_sweep_markdown(data_sweep)
     bar.update()
     data4 = compare(seed=seed, progress=False)
     bar.update()

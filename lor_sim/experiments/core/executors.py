@@ -127,9 +127,7 @@ def _probe(address: str) -> None:
 
 
 def _package_root() -> str:
-    import lor_sim
-
-    return str(Path(lor_sim.__file__).resolve().parents[1])
+    return str(Path(__file__).resolve().parents[3])  # lor_sim/experiments/core/executors.py
 
 
 def ray_connect(address: str | None, workers: int):

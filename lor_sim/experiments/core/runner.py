@@ -8,7 +8,8 @@ only on the key (its randomness is seeded from the key, never from the order of 
 processes -- or ``ray``) with a progress bar, and after each batch rewrites a checkpoint
 file atomically.  With ``resume=True`` a checkpoint left by an interrupted run is read
 back and only the missing units run, so the final result is the same as an
-uninterrupted run's, whatever the worker count or executor.
+uninterrupted run's, whatever the worker count or executor.  Checkpoints are named by
+:func:`checkpoint_path` and removed, once the result is written, by :func:`remove_checkpoint`.
 """
 
 from __future__ import annotations
@@ -30,6 +31,28 @@ class CheckpointError(ValueError):
 
 def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+def checkpoint_path(output: str | Path) -> Path:
+    """The checkpoint of the run whose result is ``output``: ``OUTPUT.partial.json`` beside it.
+
+    The one naming scheme of checkpoints.  A command that writes one file keeps its
+    partial results beside it (``estimate-model --json model.json``:
+    ``model.json.partial.json``, the CLI's documented default for ``--checkpoint``); a run
+    of several stages in one folder names each stage's result there
+    (``checkpoint_path(out_dir / "table1")``: ``out_dir/table1.partial.json``).
+    """
+    return Path(f"{output}.partial.json")
+
+
+def remove_checkpoint(path: str | Path | None) -> None:
+    """The run finished and its result is safe (written): its checkpoint goes.
+
+    Call it after the result is written, never before (an interrupted write must leave the
+    partial results to resume from).  ``None`` (a run without a checkpoint) and a missing
+    file are no-ops."""
+    if path is not None:
+        Path(path).unlink(missing_ok=True)
 
 
 def load_checkpoint(path: Path, signature: dict) -> dict[str, Any]:

@@ -84,22 +84,6 @@ class CameraObserver:
         pass
 
 
-class ProgressObserver:
-    """Advances a tqdm bar at the end of every primitive."""
-
-    def __init__(self, bar):
-        self.bar = bar
-
-    def begin(self, *args) -> None:
-        pass
-
-    def control_step(self, physics) -> None:
-        pass
-
-    def end(self, state) -> None:
-        self.bar.update()
-
-
 def lead_in_frames(fps: float) -> int:
     return max(2, int(round(LEAD_IN_S * fps)))
 
@@ -115,10 +99,11 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     """A physics demonstration and its raw camera video (module docstring); ``(demo, video_info)``.
 
     ``jitter`` (metres, default the scene's) and ``randomize`` choose the robot's world, as for
-    :func:`lor_sim.experiments.commands.demo.record_physics_demonstration`; the demonstration records them."""
+    :func:`lor_sim.experiments.episodes.record.record_physics_demonstration`; the demonstration records them."""
     from tqdm import tqdm
 
     from lor_sim.experiments.episodes.play import episode_demonstration, play
+    from lor_sim.experiments.episodes.record import ProgressObserver
     from lor_sim.lor.experts import expert_policy
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.experiments.episodes.film import video_stride
@@ -176,5 +161,5 @@ def _cut(episode, n: int):
     return PhysicsEpisode(steps=episode.steps[:n], faults=episode.faults)
 
 
-__all__ = ["CAMERA_FPS", "CAMERA_RENDER", "CameraObserver", "ProgressObserver", "lead_in_frames",
+__all__ = ["CAMERA_FPS", "CAMERA_RENDER", "CameraObserver", "lead_in_frames",
            "record_camera_demonstration"]

@@ -10,7 +10,8 @@ primitive start and end and every control step, which is how recordings
 A *game* starts in a non-empty state and ends when the table is empty; the action
 taken at the empty table (which restarts the game) opens the next game, as in the
 symbolic game.  A physics fault ends the game in progress: it is recorded, the
-scene restarts cleanly and play goes on.
+scene restarts cleanly (:meth:`~lor_sim.sim.scene.RecyclingScene.step_or_restart`) and play
+goes on.
 """
 
 from __future__ import annotations
@@ -104,8 +105,6 @@ def play(
     some state); it then counts as played but not cleared, the scene restarts and play
     goes on.
     """
-    from lor_sim.sim.faults import PhysicsFault
-
     if (games is None) == (steps is None):
         raise ValueError("give exactly one of games= or steps=")
     pi_cdf = np.cumsum(_as_probabilities(policy), axis=-1)
@@ -121,17 +120,10 @@ def play(
         for obs in observers:
             obs.begin(game, in_game, label, ACTIONS[a], total_reward)
         total_reward += r
-        try:
-            label = scene.execute(a, callback)
-            fault = None
-        except PhysicsFault as err:
-            fault = err
-        if fault is not None:
-            episode.steps.append(PhysicsStep(game, x, a, r, x, str(fault.warning)))
-            episode.faults.append({"game": game, **fault.as_dict()})
-            for obs in observers:
-                obs.end(None)
-            label = scene.restart()
+        label, faults = scene.step_or_restart(a, callback, before_restart=lambda _: [o.end(None) for o in observers])
+        if faults:
+            episode.steps.append(PhysicsStep(game, x, a, r, x, str(faults[0].warning)))
+            episode.faults.append({"game": game, **faults[0].as_dict()})
             game, in_game, played = game + 1, 0, played + 1
             continue
         y = state_index(label)
@@ -195,7 +187,7 @@ class TrajectoryRecorder:
         self.scene = scene
         self.world = scene.world
         self.recording = Recording(
-            model_sha256=scene.model_hash,
+            model_sha256=scene.asset_hash,
             mujoco_version=mujoco.__version__,
             control_dt=float(scene.control_timestep),
             physics_steps_per_control=int(scene.substeps),

@@ -37,10 +37,10 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
 
     trajectory = load_trajectory(path)
     scene = RecyclingScene(seed=0)
-    if trajectory.meta["model_sha256"] != scene.model_hash:
+    if trajectory.meta["model_sha256"] != scene.asset_hash:
         raise TrajectoryError(
             f"{path}: recorded with another scene (model sha256 {trajectory.meta['model_sha256'][:12]}..., "
-            f"this one {scene.model_hash[:12]}...)"
+            f"this one {scene.asset_hash[:12]}...)"
         )
     if abs(trajectory.meta["control_dt"] - scene.control_timestep) > 1e-12 or (
         trajectory.meta["physics_steps_per_control"] != scene.substeps

@@ -22,6 +22,12 @@ If the requested kind keeps no step because no action was recognised with confid
 report says so and the states are still offered: the states demonstration is written
 instead (``"kind_written": "states"``).  The report lists every left-out step with the
 reason, the states and actions seen, and timings against the video's own duration.
+
+A video read with the wrong calibration is refused (``ValueError``, nothing written): when
+the table cannot be registered in its first frame, or when more than half of the states
+and actions seen are unknown.  The refusal says which scene camera the video seems to be
+from, if another camera's calibration registers the table in the first frame and reads
+its state.
 """
 
 from __future__ import annotations
@@ -32,8 +38,7 @@ import time
 import numpy as np
 
 from lor_sim.game.labels import action_index, state_index
-from lor_sim.game.rules import reward_vector
-from lor_sim.lor.demonstration import Demonstration, DemonstrationError
+from lor_sim.lor.demonstration import Demonstration
 
 KINDS_WATCHED = ("states", "state-actions", "transitions")
 
@@ -98,6 +103,21 @@ def demonstration_from_watch(result, kind: str, extra: dict | None = None) -> tu
     return demo, account
 
 
+@functools.lru_cache(maxsize=1)
+def camera_names() -> tuple[str, ...]:
+    """The scene's cameras."""
+    from lor_sim.sim import RecyclingScene
+    from lor_sim.sim.calibration import camera_names as names
+
+    return tuple(names(RecyclingScene(seed=0).physics))
+
+
+def check_camera(camera: str) -> None:
+    """``ValueError`` naming the scene's cameras unless ``camera`` is one of them."""
+    if camera not in camera_names():
+        raise ValueError(f"unknown camera {camera!r}; the scene's cameras are: {', '.join(camera_names())}")
+
+
 @functools.lru_cache(maxsize=16)
 def scene_view(camera: str, width: int, height: int):
     """The calibration of the scene camera ``camera`` for ``width`` x ``height`` frames and the
@@ -130,7 +150,7 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
     calibration.check_frame((info.height, info.width), f"video {video}")
     t0 = time.perf_counter()
     watcher = Watcher(calibration, table, info.fps)
-    decode = 0.0
+    decode, first = 0.0, None
     frames = read_frames(video)
     with tqdm(total=info.frames or None, desc="watching", unit="frame", disable=not progress) as bar:
         while True:
@@ -140,9 +160,21 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
             if frame is None:
                 break
             watcher.feed(frame)
+            if first is None:
+                first = frame
+                if not watcher.registration.corrected:
+                    raise ValueError(f"{video}: the table cannot be registered with the calibration of camera "
+                                     f"{camera!r}: {watcher.registration.reason}; "
+                                     f"{_other_camera(first, camera, width, height)}")
             bar.update()
     result = watcher.finish()
     wall = time.perf_counter() - t0
+    unknown_states = sum(s.label is None for s in result.states)
+    unknown_actions = sum(a.label is None for a in result.actions)
+    if 2 * (unknown_states + unknown_actions) > len(result.states) + len(result.actions):
+        raise ValueError(f"{video}: most of what was seen is unknown with the calibration of camera {camera!r} "
+                         f"({unknown_states} of {len(result.states)} states, {unknown_actions} of "
+                         f"{len(result.actions)} actions); {_other_camera(first, camera, width, height)}")
     extra = {"perception": "camera", "camera": camera, "video": str(video)}
     demo, account = demonstration_from_watch(result, kind, extra)
     written = kind
@@ -150,18 +182,17 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
     if demo is None and kind != "states":
         demo, states_account = demonstration_from_watch(result, "states", extra)
         written = "states"
-        message = (f"actions could not be recognised with confidence ({sum(a.label is None for a in result.actions)} "
+        message = (f"actions could not be recognised with confidence ({unknown_actions} "
                    f"of {len(result.actions)} unknown); the states are offered instead")
         account["states"] = states_account
     if demo is None:
         raise ValueError(f"{video}: no two consecutive states were recognised; nothing to write "
-                         f"({sum(s.label is None for s in result.states)} of {len(result.states)} states unknown)")
+                         f"({unknown_states} of {len(result.states)} states unknown)")
     duration = result.frames / info.fps
     report = {
         "video": info.to_dict(), "camera": camera, "kind": kind, "kind_written": written, "message": message,
         "steps_found": len(result.actions), "steps_written": len(demo),
-        "unknown_states": sum(s.label is None for s in result.states),
-        "unknown_actions": sum(a.label is None for a in result.actions),
+        "unknown_states": unknown_states, "unknown_actions": unknown_actions,
         "states_seen": [s.label for s in result.states], "actions_seen": [a.label for a in result.actions],
         **account, "watch": result.to_dict(),
         "timings": {"wall_s": wall, "decode_s": decode, **{f"{k}_s": v for k, v in result.seconds.items()},
@@ -177,4 +208,24 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
     return report
 
 
-__all__ = ["KINDS_WATCHED", "demonstration_from_watch", "scene_view", "watch_video"]
+def _other_camera(frame, camera: str, width: int, height: int) -> str:
+    """Which scene camera the video seems to be from, judged on its first frame: the other
+    camera whose calibration registers the table and reads a state, the best fitting; a
+    sentence for a refusal."""
+    from lor_sim.perception.registration import register_table
+    from lor_sim.perception.state import recognise_state
+
+    fits = []
+    for other in camera_names():
+        if other != camera:
+            calibration, table = scene_view(other, width, height)
+            registration = register_table(frame, calibration, table)
+            if registration.corrected and recognise_state(frame, registration.calibration, table).known:
+                fits.append((registration.inlier_fraction, other))
+    if not fits:
+        return "no other scene camera's calibration fits it either; nothing written"
+    guess = max(fits)[1]
+    return f"the video seems to be from camera {guess!r} (--camera {guess}); nothing written"
+
+
+__all__ = ["KINDS_WATCHED", "camera_names", "check_camera", "demonstration_from_watch", "scene_view", "watch_video"]

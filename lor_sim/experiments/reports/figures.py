@@ -11,17 +11,18 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.tables.table1 import KnownTaskResults, mean_ci95
+from lor_sim.experiments.core.stats import mean_ci95
+from lor_sim.lor.registry import KNOWN_TASK_METHODS
 from lor_sim.io import atomic_path
 
-FIGURE_OF_METHOD = {"4.1.1": 3, "4.1.2": 4, "4.1.3": 5, "4.1.4": 6}
+FIGURE_OF_METHOD = dict(zip(KNOWN_TASK_METHODS[1:], range(3, 7)))
 
 
 def figure_path(out_dir: Path, method: str) -> Path:
     return Path(out_dir) / f"figure{FIGURE_OF_METHOD[method]}_method_{method.replace('.', '_')}.png"
 
 
-def plot_total_reward(results: KnownTaskResults, method: str, path: Path, expert: str = "optimal") -> Path:
+def plot_total_reward(results, method: str, path: Path, expert: str = "optimal") -> Path:
     """Plot ``method`` against pure RL (the paper's Fig. 3-6 for 4.1.1-4.1.4)."""
     import matplotlib
 
@@ -53,7 +54,7 @@ def plot_total_reward(results: KnownTaskResults, method: str, path: Path, expert
     return Path(path)
 
 
-def write_figures(results: KnownTaskResults, out_dir: Path) -> list[Path]:
+def write_figures(results, out_dir: Path) -> list[Path]:
     """Figures 3-6 into ``out_dir``; returns their paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -153,3 +153,24 @@ def differences(data1: dict, data2: dict, data3: dict, rules: dict | None = None
                 text += ". States the demonstration never visited are unconstrained by the likelihood"
             lines.append(text + ".")
     return "\n".join(lines) + "\n"
+
+
+def alpha_sweep_markdown(data: dict) -> str:
+    """The alpha sweep's table (:mod:`lor_sim.experiments.tables.alpha_sweep`) and its finding."""
+    rows, demo = data["rows"], data["demo"]
+    lines = [
+        f"alpha sweep (Method 4.2.2, {data['model']} model, {demo['expert']} demonstration of {demo['steps']} steps "
+        f"visiting {demo['states_visited']} states; means over {data['chains']} chains)",
+        "",
+        "| alpha | demo actions reproduced [range] | log-likelihood | non-optimal states | goal share | acceptance |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        lo, hi = row["agreement_range"]
+        lines.append(
+            f"| {row['alpha']:g} | {100 * row['agreement']:.0f}% [{100 * lo:.0f}, {100 * hi:.0f}] "
+            f"| {row['log_likelihood']:.2f} | {row['non_optimal_states']:.1f} "
+            f"| {100 * row['goal_fraction']:.1f}% | {row['acceptance_rate']:.2f} |"
+        )
+    lines += ["", f"Finding: {data['finding']}."]
+    return "\n".join(lines)

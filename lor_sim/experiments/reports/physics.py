@@ -1,11 +1,12 @@
-"""The physics reproduction as Markdown: paper, symbolic and physics side by side.
+"""The physics reproduction as Markdown and figures: paper, symbolic and physics side by side.
 
-:func:`report_physics` (``lor-sim reproduce all --world physics``) runs every part of
-:mod:`lor_sim.experiments.tables.physics` once -- the model, one batch of physics
-demonstrations for all tables, Table 1 two ways, Tables 2-3 with their robot games --
-plus the symbolic tables, and writes ``report.md``, ``report.json`` and the figures
-into the output folder.  The "differences" section is generated from the numbers:
-every sentence in it is a comparison the code made, never a fixed claim.
+Pure: every function takes the results the physics tables computed
+(:mod:`lor_sim.experiments.tables.physics`, :mod:`~lor_sim.experiments.tables.physics_policies`,
+:mod:`~lor_sim.experiments.perception.camera_tables`) and returns text or writes figures;
+:mod:`lor_sim.experiments.commands.physics` runs the experiments and writes
+``report.md`` (:func:`report_markdown`), ``report.json`` and the figures.  The
+"differences" section is generated from the numbers: every sentence in it is a comparison
+the code made, never a fixed claim.
 """
 
 from __future__ import annotations
@@ -15,37 +16,21 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.reports.figures import FIGURE_OF_METHOD
 from lor_sim.experiments.core.paper import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3
-from lor_sim.experiments.tables.table1 import KnownTaskResults, mean_ci95
-from lor_sim.experiments.tables.physics import (
-    EXPERTS,
-    GAMMA,
-    PhysicsSettings,
-    Timings,
-    physics_model,
-    physics_optimal_mask,
-    record_demonstrations,
-    table1_physics,
-    table1_randomized,
-    tables23_physics,
-)
+from lor_sim.experiments.core.stats import mean_ci95
+from lor_sim.experiments.reports.figures import FIGURE_OF_METHOD
+from lor_sim.experiments.reports.text import ci_text, pct
 from lor_sim.game.labels import EMPTY_INDEX, STATES, action_index
-from lor_sim.game.rules import NON_EMPTY_STATES, transition_matrix
-from lor_sim.io import atomic_path, atomic_write_json, atomic_write_text
-from lor_sim.lor.experts import true_optimal_actions
+from lor_sim.game.rules import GAMMA, NON_EMPTY_STATES, transition_matrix
+from lor_sim.io import atomic_path
+from lor_sim.lor.experts import EXPERTS, true_optimal_actions
 from lor_sim.lor.registry import KNOWN_TASK_METHODS
 
 PAPER_OF = {"table2": PAPER_TABLE2, "table3": PAPER_TABLE3}
 
 
-def _pct(v: float) -> str:
-    return f"{100 * v:.1f} %"
-
-
 def _cell(c: dict) -> str:
-    lo, hi = c["ci95"]
-    return f"{_pct(c['mean'])} [{100 * lo:.1f}, {100 * hi:.1f}]"
+    return ci_text(c, 100, unit=" %")
 
 
 def _name(method: str) -> str:
@@ -74,15 +59,15 @@ def _table1_rows(data: dict, expert: str) -> list[str]:
     direct, rnd = data.get("physics_direct"), data.get("randomized")
     lines = []
     for m in KNOWN_TASK_METHODS:
-        row = [_name(m), _pct(PAPER_TABLE1[m][expert]), _cell(data["symbolic"]["rows"][m][expert]),
+        row = [_name(m), pct(PAPER_TABLE1[m][expert]), _cell(data["symbolic"]["rows"][m][expert]),
                _cell(data["rows"][m][expert])]
         row += [_cell(direct["rows"][m][expert]), _agree_cell(data["agreement"][m][expert])] if direct else ["", ""]
         if rnd:
             rdirect = rnd.get("physics_direct")
             row += [_cell(rnd["rows"][m][expert]), _cell(rdirect["rows"][m][expert]) if rdirect else ""]
         lines.append("| " + " | ".join(row) + " |")
-    ceiling = f"| ceiling (optimal policy, long run) | | {_pct(data['symbolic_ceiling'])} | {_pct(data['ceiling'])} | | |"
-    lines.append(ceiling + (f" {_pct(rnd['ceiling'])} | |" if rnd else ""))
+    ceiling = f"| ceiling (optimal policy, long run) | | {pct(data['symbolic_ceiling'])} | {pct(data['ceiling'])} | | |"
+    lines.append(ceiling + (f" {pct(rnd['ceiling'])} | |" if rnd else ""))
     return lines
 
 
@@ -167,16 +152,55 @@ def robot_markdown(robot: dict, games: int) -> str:
     for name, s in robot.items():
         steps = "-" if s["mean_steps"] is None else f"{s['mean_steps']:.2f}"
         extra = "-" if s.get("extra_steps") is None else f"{s['extra_steps']:+.2f}"
-        lines.append(f"| {name} | {_pct(s['success_rate'])} | {steps} | {extra} | {s['faults']} |")
+        lines.append(f"| {name} | {pct(s['success_rate'])} | {steps} | {extra} | {s['faults']} |")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ the camera
+
+
+def camera_markdown(table1: dict | None = None, tables: dict | None = None, truth_tables: dict | None = None) -> str:
+    """Ground truth and camera side by side: Table 1 (``table1``) and whichever of Tables 2-3
+    ``tables`` holds (``truth_tables``: the same tables from the ground truth)."""
+    lines = []
+    if table1 is not None:
+        r = table1["recognition"]
+        lines += [f"Table 1 on the physics model from {table1['pool']} demonstrations per expert, filmed at "
+                  f"{table1['fps']:g} frames/s and watched ({r['states']['correct']}/{r['states']['n']} states and "
+                  f"{r['actions']['correct']}/{r['actions']['n']} actions recognised, {r['dropped_steps']} steps "
+                  "left out); ground truth: the same demonstrations as the abstraction reads them.", "",
+                  "| | ground truth (optimal) | camera (optimal) | ground truth (suboptimal) | camera (suboptimal) |",
+                  "|---|---|---|---|---|"]
+        for m in KNOWN_TASK_METHODS:
+            cells = []
+            for e in EXPERTS:
+                for rows in (table1["ground_truth_rows"], table1["rows"]):
+                    cells.append(_cell(rows[m][e]))
+            lines.append(f"| {_name(m)} | " + " | ".join(cells) + " |")
+    if tables is not None:
+        r = tables["recognition"]
+        lines += ["", f"Tables 2-3 from the two 300-step demonstrations filmed and watched "
+                      f"({r['states']['correct']}/{r['states']['n']} states, {r['actions']['correct']}/"
+                      f"{r['actions']['n']} actions recognised):", "",
+                  "| policy | non-optimal states, ground truth | non-optimal states, camera | cells that differ |",
+                  "|---|---|---|---|"]
+        for name, columns in (("table2", EXPERTS), ("table3", ("optimal", "suboptimal", "no-model"))):
+            if name not in tables:
+                continue
+            for c in columns:
+                truth, cam = truth_tables[name], tables[name]
+                differ = sum(truth[c][s] != cam[c][s] for s in STATES)
+                lines.append(f"| {name} {c} | {len(truth['non_optimal'][c])} | {len(cam['non_optimal'][c])} | "
+                             f"{differ} |")
     return "\n".join(lines)
 
 
 # ------------------------------------------------------------------ figures
 
 
-def write_physics_figures(out_dir: Path, symbolic: KnownTaskResults, model: KnownTaskResults,
-                          direct: KnownTaskResults | None) -> list[Path]:
-    """Figs. 3-6 in each world: per method, panels symbolic | physics model | physics direct,
+def write_physics_figures(out_dir: Path, symbolic, model, direct=None) -> list[Path]:
+    """Figs. 3-6 in each world: per method, panels symbolic | physics model | physics direct
+    (each a Table 1 result with ``steps``, ``seeds`` and ``total_reward[(method, expert)]``),
     each the mean total reward (95% band) of the method against pure RL, optimal demonstration."""
     import matplotlib
 
@@ -268,8 +292,8 @@ def table1_differences(data: dict, P: np.ndarray) -> list[str]:
             f"{data['model']['agreement']['mode_matches']}/{data['model']['agreement']['pairs']}, primitive "
             f"success rate {data['model']['agreement']['success_rate']:.3f}), and its restart distribution is "
             f"{gaps['restart_tv_from_uniform']:.3f} (total variation) from uniform, being sampled from "
-            f"{6 * data['model']['rollouts']} restarts.  The ceiling moves from {_pct(data['symbolic_ceiling'])} "
-            f"to {_pct(data['ceiling'])}.  ")
+            f"{6 * data['model']['rollouts']} restarts.  The ceiling moves from {pct(data['symbolic_ceiling'])} "
+            f"to {pct(data['ceiling'])}.  ")
     text += ("Cells whose difference from the symbolic cell leaves its 95% interval: " + ", ".join(outside) +
              " -- the learners see the same exploration draws in both (the same learner streams), so the gap "
              "comes from the model's sampled restarts and from demonstrations recorded on the robot"
@@ -336,8 +360,8 @@ def randomized_differences(data: dict) -> list[str]:
     diffs = [(m, e, *_diff(data["rows"][m][e], rnd["rows"][m][e])) for m in KNOWN_TASK_METHODS for e in EXPERTS]
     outside = [f"{m}/{e} ({100 * d:+.1f})" for m, e, d, lo, hi in diffs if lo > 0 or hi < 0]
     text = (f"**Table 1 on the randomised robot** ({world_text(rnd['settings'])}).  Its estimated model: "
-            + model_agreement_text(rnd["model"]) + f"  The ceiling moves from {_pct(data['ceiling'])} to "
-            f"{_pct(rnd['ceiling'])}.  ")
+            + model_agreement_text(rnd["model"]) + f"  The ceiling moves from {pct(data['ceiling'])} to "
+            f"{pct(rnd['ceiling'])}.  ")
     text += ("Randomised-model cells whose difference from the nominal model's leaves the 95% interval: "
              + ", ".join(outside) + "." if outside else
              "Every randomised-model cell lies within the 95% interval of the nominal model's: the learners meet "
@@ -358,13 +382,14 @@ def randomized_differences(data: dict) -> list[str]:
     return out
 
 
-def _explain_state(x: int, ours: str, sym: str, P: np.ndarray, data: dict, column: str) -> str:
-    true_mask, phys_mask = true_optimal_actions(GAMMA), physics_optimal_mask(P)
+def _explain_state(x: int, ours: str, sym: str, data: dict, column: str) -> str:
+    """Why the physics policy plays ``ours`` at state ``x`` where the symbolic one plays ``sym``."""
+    true_mask = true_optimal_actions(GAMMA)
     label = STATES[x]
     a, b = action_index(ours), action_index(sym)
     if true_mask[x, a] and true_mask[x, b]:
         return f"{label}: {ours} for {sym}, both optimal (a tie the physics model's values break differently)"
-    if not true_mask[x, a] and phys_mask[x, a]:
+    if not true_mask[x, a] and label not in data["non_optimal_physics_model"][column]:
         return f"{label}: {ours} for {sym}, optimal under the physics-estimated model though not in the game"
     if label in data.get("uncovered", {}).get(column, []):
         return f"{label}: {ours} for {sym}, a state the physics demonstration never shows"
@@ -373,7 +398,7 @@ def _explain_state(x: int, ours: str, sym: str, P: np.ndarray, data: dict, colum
     return f"{label}: {ours} (optimal) for {sym} (non-optimal)"
 
 
-def policy_differences(name: str, data: dict, symbolic: dict, P: np.ndarray) -> list[str]:
+def policy_differences(name: str, data: dict, symbolic: dict) -> list[str]:
     paper = PAPER_OF[name]
     out = []
     for column in paper:
@@ -384,12 +409,12 @@ def policy_differences(name: str, data: dict, symbolic: dict, P: np.ndarray) -> 
                 f"states (paper {n_paper}).  ")
         if diff:
             text += "It differs from the symbolic policy in " + "; ".join(
-                _explain_state(x, data[column][STATES[x]], symbolic[column][STATES[x]], P, data, column)
+                _explain_state(x, data[column][STATES[x]], symbolic[column][STATES[x]], data, column)
                 for x in diff) + ".  "
         else:
             text += "It is the symbolic policy, state for state.  "
         robot, expert = data["robot"][column], data["robot"]["expert"]
-        text += f"On the robot it cleared {_pct(robot['success_rate'])} of {robot['games']} games"
+        text += f"On the robot it cleared {pct(robot['success_rate'])} of {robot['games']} games"
         if robot["mean_steps"] is not None:
             text += f" in {robot['mean_steps']:.2f} steps on average (expert {expert['mean_steps']:.2f})"
         extra = robot.get("extra_steps")
@@ -424,45 +449,12 @@ def timings_markdown(seconds: dict) -> str:
     return "\n".join(lines)
 
 
-def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
-    """Everything in ``settings.out_dir``: ``report.md``, ``report.json`` and Figs. 3-6."""
-    import time
-
-    from lor_sim.experiments.commands import reproduce as R
-
-    start = time.perf_counter()
-    out_dir = Path(settings.out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    timings = Timings()
-    with timings.part("model"):
-        model = physics_model(settings)
-    with timings.part("demonstrations"):
-        demos = record_demonstrations(settings)
-    data1, model_results, direct_results, symbolic_results = table1_physics(settings, model, demos, timings)
-    tables = tables23_physics(settings, model, demos, timings=timings)
-    randomized = table1_randomized(settings, timings)
-    if randomized is not None:
-        data1["randomized"] = randomized
-    with timings.part("tables23_symbolic"):
-        symbolic2, md2_sym = R.table2(seed=settings.seed)
-        symbolic3, md3_sym = R.table3(seed=settings.seed, n_steps=settings.birl_steps)
-    with timings.part("figures"):
-        figures = write_physics_figures(out_dir, symbolic_results, model_results, direct_results)
-    camera = None
-    if settings.perception == "camera":
-        from lor_sim.experiments.tables import camera as C
-
-        with timings.part("camera"):
-            watched = C.camera_demonstrations(settings)
-            camera = {"table1": C.table1_camera(settings, model.P, demos, watched),
-                      **C.tables23_camera(settings, model, watched)}
-    timings.seconds["total"] = time.perf_counter() - start
-    differences = (table1_differences(data1, model.P) + randomized_differences(data1)
-                   + policy_differences("table2", tables["table2"], symbolic2, model.P)
-                   + policy_differences("table3", tables["table3"], symbolic3, model.P))
-    m = model.data
+def report_markdown(data: dict, model_rebuilt: bool) -> str:
+    """``report.md`` of ``reproduce all --world physics`` from its ``report.json`` data
+    (``model_rebuilt``: whether the run estimated the model or read it from the cache)."""
+    m, randomized, camera = data["model"], data["table1"].get("randomized"), data.get("camera")
     model_md = (f"Model: {m['rollouts']} physics rollouts per state and action from seed {m['seed']} "
-                f"({'estimated now' if model.rebuilt else 'read from the cache'} {model.path}, scene hash "
+                f"({'estimated now' if model_rebuilt else 'read from the cache'} {m['path']}, scene hash "
                 f"{m['model_hash'][:12]}..., {world_text(m)}): " + model_agreement_text(m))
     if randomized is not None:
         model_md += ("  Randomised robot's model (" + world_text(randomized["model"]) + ", "
@@ -473,26 +465,17 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
         "on the robot; where a method assumes the model is known it uses the model estimated from physics "
         "rollouts; Table 1 also learns directly on the robot, and every policy of Tables 2-3 is played there.",
         model_md,
-        "## Table 1: known task (Methods 4.1.1-4.1.4)\n\n" + table1_markdown(data1),
+        "## Table 1: known task (Methods 4.1.1-4.1.4)\n\n" + table1_markdown(data["table1"]),
         "## Figures 3-6: total reward during learning, optimal demonstration\n\n"
-        + "\n".join(f"![{p.stem}]({p.name})" for p in figures),
-        "## Table 2: Method 4.2.1\n\n" + policy_markdown("table2", tables["table2"], symbolic2),
-        "## Table 3: Method 4.2.2\n\n" + policy_markdown("table3", tables["table3"], symbolic3),
-        *(["## Learning from the camera (ground truth and camera side by side)\n\n" + C.camera_markdown(
-            camera["table1"], camera, tables)] if camera else []),
-        "## Differences, and why\n\n" + "\n".join(f"* {d}" for d in differences),
-        f"## Timings ({settings.n_workers} worker processes)\n\n" + timings_markdown(timings.seconds),
+        + "\n".join(f"![{Path(name).stem}]({name})" for name in data["figures"]),
+        "## Table 2: Method 4.2.1\n\n" + policy_markdown("table2", data["table2"], data["symbolic"]["table2"]),
+        "## Table 3: Method 4.2.2\n\n" + policy_markdown("table3", data["table3"], data["symbolic"]["table3"]),
+        *(["## Learning from the camera (ground truth and camera side by side)\n\n" + camera_markdown(
+            camera["table1"], camera, data)] if camera else []),
+        "## Differences, and why\n\n" + "\n".join(f"* {d}" for d in data["differences"]),
+        f"## Timings ({data['workers']} worker processes)\n\n" + timings_markdown(data["timings"]),
     ]
-    data = {"world": "physics", "settings": settings.describe(), "model": model.summary(), "table1": data1,
-            "table2": tables["table2"], "table3": tables["table3"],
-            "symbolic": {"table2": symbolic2, "table3": symbolic3}, "differences": differences,
-            "figures": [p.name for p in figures], "timings": dict(timings.seconds), "workers": settings.n_workers}
-    if camera is not None:
-        data["camera"] = camera
-    atomic_write_json(out_dir / "report.json", data)
-    path = out_dir / "report.md"
-    atomic_write_text(path, "\n\n".join(sections) + "\n")
-    return path, data
+    return "\n\n".join(sections) + "\n"
 
 
 def comparable(data: dict) -> str:

@@ -7,9 +7,12 @@ among equals) and what it does not.
 
 from __future__ import annotations
 
-from lor_sim.experiments.tables.table4 import FOLLOWS, IGNORES
 from lor_sim.game.labels import N_ACTIONS, N_STATES
 from lor_sim.lor.registry import method_label
+
+FOLLOWS, IGNORES = 0.9, 0.1
+"""A choice among equals is *followed* when the learner copies it in at least this
+share of runs for every demonstrator, *not followed* at or below ``IGNORES``."""
 
 
 def _pct(value: float) -> str:

@@ -14,9 +14,9 @@ Wilson 95 % interval (``pairs``), and so do the whole model and each primitive. 
 rollout that faults (divergence, or an end state with no honest label) counts in
 ``faults`` and towards no outcome -- and as a failure of its pair.
 
-Objects are placed with ``jitter`` (half-width in metres, uniform in x and y) and,
-with ``randomize``, each rollout is its own game with its own masses, frictions,
-sizes and actuator gains.  Rollout ``(x, a, k)`` draws everything from
+The world (:class:`~lor_sim.experiments.core.world.WorldSpec`) places objects with its
+``jitter`` (half-width in metres, uniform in x and y) and, with ``randomize``, each rollout
+is its own game with its own masses, frictions, sizes and actuator gains.  Rollout ``(x, a, k)`` draws everything from
 ``SeedSequence([seed, x, a, k])``, so the result is the same whatever the number of
 worker processes.
 
@@ -26,37 +26,59 @@ and ``resume=True`` reads them back and plays only the missing pairs, so an
 interrupted run resumed gives the same JSON as an uninterrupted one.  The
 checkpoint's signature holds the rollouts, the seed and the world (scene hash,
 jitter, randomisation), so a run of another world is never resumed from it.
+
+**The cache.**  Where a method assumes the model is known (4.1.1's ``Q0``, the model-based
+learner's world, 4.2.1, 4.2.2 with a model), ``reproduce --world physics`` uses this
+estimate, never the game's rules.  It costs ``96 x rollouts`` primitives (about 45 s for 20
+rollouts on two processes), so :func:`load_or_estimate_model` keeps ``estimate_model``'s
+whole output in a JSON file, used only when its *signature* -- rollouts, seed, ``model_hash``
+(sha256 of the scene's XML) and the world
+(:meth:`~lor_sim.experiments.core.world.WorldSpec.signature`) -- matches the request, else
+estimated again and rewritten atomically: editing the scene invalidates every cache, and a
+randomised model never reuses a nominal one's file (nor the other way round).  Pairs whose
+rollouts all faulted have no outcome: their row of ``P`` is made a self-loop ("the action
+changed nothing", the game's own rule), so every row is a distribution a learner can sample.
 """
 
 from __future__ import annotations
 
 import functools
+import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
+from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import NON_EMPTY_STATES, outcome
+from lor_sim.io import atomic_write_json
 from lor_sim.mdp.estimation import wilson_interval
+
+DEFAULT_ROLLOUTS = 20
+"""Physics rollouts per state and action behind the cached model."""
+DEFAULT_CACHE_DIR = Path("renders/physics")
+SIGNATURE_FIELDS = ("rollouts", "seed", "model_hash", "jitter_m", "randomize", "variation_ranges", "slot_radius_m")
+NOMINAL = WorldSpec("physics")
+"""The robot's default world: the scene's jitter, nominal physics."""
 
 _SCENES: dict = {}
 
 
-def _scene(jitter: float, randomize: bool):
+def _scene(world: WorldSpec):
     """One scene per worker process and world (building one costs ~0.2 s)."""
-    key = (float(jitter), bool(randomize))
+    key = (world.placement_jitter, world.randomize)
     if key not in _SCENES:
-        from lor_sim.sim import RecyclingScene
-
-        _SCENES[key] = RecyclingScene(seed=0, jitter=jitter, randomize=randomize)
+        _SCENES[key] = world.scene(0)
     return _SCENES[key]
 
 
-def _rollout_batch(seed: int, x: int, a: int, rollouts: int, jitter: float, randomize: bool) -> list[int]:
+def _rollout_batch(seed: int, x: int, a: int, rollouts: int, world: WorldSpec) -> list[int]:
     """Outcome indices (-1 for a fault) of ``rollouts`` plays of action a from state x."""
     from lor_sim.sim.faults import PhysicsFault
 
-    scene = _scene(jitter, randomize)
+    scene = _scene(world)
     results = []
     for k in range(rollouts):
         scene.seed(np.random.default_rng(np.random.SeedSequence([seed, x, a, k])))
@@ -75,9 +97,9 @@ def pair_key(x: int, a: int) -> str:
 
 def _rollout_unit(params: tuple, key: str) -> list[int]:
     """One runner unit: the outcomes of pair ``key`` (module level: sent to workers)."""
-    seed, rollouts, jitter, randomize = params
+    seed, rollouts, world = params
     x, a = (int(part) for part in key.split(","))
-    return _rollout_batch(seed, x, a, rollouts, jitter, randomize)
+    return _rollout_batch(seed, x, a, rollouts, world)
 
 
 def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
@@ -91,21 +113,9 @@ def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
                               f"-1..{N_STATES - 1}, holds {results!r}; delete it to start afresh")
 
 
-def _world(jitter: float | None, randomize: bool) -> tuple[float, dict]:
-    """The checked jitter and the world's signature (scene hash, jitter, randomisation)."""
-    from lor_sim.sim.scene import scene_jitter, world_signature
-
-    jitter = scene_jitter(jitter)
-    return jitter, world_signature(jitter, randomize)
-
-
-def _signature(rollouts: int, seed: int, world: dict) -> dict:
-    return {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed), **world}
-
-
-def checkpoint_signature(rollouts: int, seed: int, jitter: float | None = None, randomize: bool = False) -> dict:
-    """What a checkpoint must match to be resumed: rollouts, seed and the world."""
-    return _signature(rollouts, seed, _world(jitter, randomize)[1])
+def checkpoint_signature(rollouts: int, seed: int, world: WorldSpec = NOMINAL) -> dict:
+    """What an ``estimate-model`` checkpoint must match to be resumed: rollouts, seed and the world."""
+    return {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed), **world.signature()}
 
 
 def _rate(successes: int, trials: int) -> dict:
@@ -149,7 +159,7 @@ def _score(counts: np.ndarray, faults: np.ndarray, rollouts: int) -> dict:
 
 def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
                    progress: bool = True, checkpoint: str | Path | None = None,
-                   resume: bool = False, jitter: float | None = None, randomize: bool = False,
+                   resume: bool = False, world: WorldSpec = NOMINAL,
                    executor: str = "local", ray_address: str | None = None) -> dict:
     """Runs every state x action ``rollouts`` times and tallies the physics outcomes.
 
@@ -163,8 +173,9 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     "seed", "mujoco_version", "model_hash"}``.  ``success_rate`` is the fraction of
     the non-empty rollouts whose outcome is the symbolic one.
 
-    ``jitter`` (metres, default the scene's 6 mm, at most ``MAX_JITTER``) and
-    ``randomize`` choose the world.  ``checkpoint``: a JSON file rewritten atomically
+    ``world`` (a physics :class:`~lor_sim.experiments.core.world.WorldSpec`; default the
+    scene's 6 mm jitter, nominal physics) is the robot's.  ``checkpoint``: a JSON file
+    (named by :func:`~lor_sim.experiments.core.runner.checkpoint_path`) rewritten atomically
     after every pair with the outcomes so far; with ``resume=True`` a checkpoint of
     the same rollouts, seed and world is read back and only the missing pairs are
     played (one of another run raises
@@ -172,21 +183,20 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     """
     if type(rollouts) is not int or rollouts < 1:
         raise ValueError(f"rollouts must be a positive integer, got {rollouts!r}")
-    jitter, world = _world(jitter, randomize)  # chooses the GL backend, then MuJoCo
+    signature = checkpoint_signature(rollouts, seed, world)  # chooses the GL backend, then MuJoCo
 
     import mujoco
 
     from lor_sim.experiments.core import executors
     from lor_sim.experiments.core.runner import load_checkpoint, run_units
 
-    signature = _signature(rollouts, seed, world)
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
     if resume and checkpoint is not None:  # refuse a bad checkpoint before any work
         for key, results in load_checkpoint(Path(checkpoint), signature).items():
             _check_unit(key, results, rollouts, checkpoint)
     executors.start(executor, workers, ray_address)  # a missing extra or cluster: before any work
     outcomes = run_units(
-        keys, functools.partial(_rollout_unit, (seed, rollouts, jitter, bool(randomize))), workers=workers,
+        keys, functools.partial(_rollout_unit, (seed, rollouts, world)), workers=workers,
         checkpoint=None if checkpoint is None else Path(checkpoint), signature=signature, resume=resume,
         progress=progress, description="estimate-model", executor=executor, ray_address=ray_address)
     counts = np.zeros((N_ACTIONS, N_STATES, N_STATES), dtype=int)
@@ -211,7 +221,7 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
         "restart_counts": counts[:, EMPTY_INDEX].sum(axis=0).tolist(),
         "seed": seed,
         "mujoco_version": mujoco.__version__,
-        **world,
+        **world.signature(),
     }
 
 
@@ -272,3 +282,114 @@ def load_model_file(path) -> tuple[np.ndarray, dict]:
 
     data = read_json_file(path, ModelFileError)
     return check_model_data(data, str(path)), data
+
+
+# ------------------------------------------------------------------ the cache
+
+
+def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: Path = DEFAULT_CACHE_DIR,
+                       world: WorldSpec = NOMINAL) -> Path:
+    """``renders/physics/model_K{rollouts}_seed{seed}.json``; a jitter other than the
+    default adds ``_jitter{mm}mm``, randomisation ``_randomized``."""
+    from lor_sim.sim.scene import JITTER
+
+    name = f"model_K{rollouts}_seed{seed}"
+    if world.placement_jitter != JITTER:
+        name += f"_jitter{1000 * world.placement_jitter:g}mm"
+    if world.randomize:
+        name += "_randomized"
+    return Path(folder) / f"{name}.json"
+
+
+def model_signature(rollouts: int, seed: int, world: WorldSpec = NOMINAL) -> dict:
+    """What a cached model must match to be reused: rollouts, seed and the world
+    (the scene's hash, the jitter, the randomisation)."""
+    return {"rollouts": int(rollouts), "seed": int(seed), **world.signature()}
+
+
+@dataclass(frozen=True)
+class PhysicsModel:
+    """``P[a, x, y]`` estimated from the robot, with ``estimate_model``'s report.
+
+    ``rebuilt`` says whether this call estimated it (else it was read from ``path``);
+    ``seconds`` is the time the call took (estimate or read).
+    """
+
+    P: np.ndarray
+    data: dict
+    path: Path
+    rebuilt: bool
+    seconds: float
+
+    @property
+    def signature(self) -> dict:
+        return {k: self.data[k] for k in SIGNATURE_FIELDS}
+
+    def summary(self) -> dict:
+        """The JSON-ready description a table carries (no counts, no timing)."""
+        out = {**self.signature, "path": str(self.path)}
+        for key in ("agreement", "per_action_success", "mismatches"):
+            if key in self.data:
+                out[key] = self.data[key]
+        if "faults" in self.data:
+            out["faulted_rollouts"] = int(np.sum(self.data["faults"]))
+        return out
+
+
+def sampleable_model(P: np.ndarray) -> np.ndarray:
+    """``P`` with every all-zero row (no outcome observed) replaced by a self-loop."""
+    P = np.array(P, dtype=float)
+    empty = P.sum(axis=2) == 0
+    a, x = np.nonzero(empty)
+    P[a, x, x] = 1.0
+    return P
+
+
+def _read_cache(path: Path, signature: dict) -> dict | None:
+    """The cached model, ``None`` if there is none or it was made for another signature.
+
+    A file that exists but is not a valid model (truncated, hand-edited) raises
+    :class:`ModelFileError` naming the file and field rather than being silently overwritten.
+    """
+    if not path.exists():
+        return None
+    _, data = load_model_file(path)
+    if any(data.get(k) != v for k, v in signature.items()):
+        return None
+    return data
+
+
+def load_or_estimate_model(
+    path: Path | None = None,
+    rollouts: int = DEFAULT_ROLLOUTS,
+    seed: int = 0,
+    workers: int = 1,
+    progress: bool = True,
+    estimate: Callable[..., dict] | None = None,
+    world: WorldSpec = NOMINAL,
+    executor: str = "local",
+    ray_address: str | None = None,
+) -> PhysicsModel:
+    """The physics model of ``rollouts`` rollouts per pair from ``seed`` in ``world``, cached at ``path``.
+
+    ``path`` defaults to :func:`default_model_path`.  The cache is reused only when
+    its rollouts, seed and world match (module docstring); otherwise
+    ``estimate(rollouts=, seed=, workers=, progress=, world=, executor=, ray_address=)`` (default
+    :func:`estimate_model`) runs and the file is rewritten atomically.
+    """
+    estimate = estimate_model if estimate is None else estimate
+    path = default_model_path(rollouts, seed, world=world) if path is None else Path(path)
+    start = time.perf_counter()
+    signature = model_signature(rollouts, seed, world)
+    data = _read_cache(path, signature)
+    rebuilt = data is None
+    if rebuilt:
+        data = estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress, world=world,
+                        executor=executor, ray_address=ray_address)
+        for key, value in signature.items():
+            if data.get(key) != value:
+                raise ValueError(f"estimate_model returned {key} = {data.get(key)!r}, asked for {value!r}")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_json(path, data)
+    P = sampleable_model(np.asarray(data["P"], dtype=float))
+    return PhysicsModel(P, data, path, rebuilt, time.perf_counter() - start)

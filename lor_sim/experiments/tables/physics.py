@@ -1,7 +1,8 @@
-"""The paper's Tables 1-3 with the physics robot as the world (``reproduce --world physics``).
+"""The paper's Table 1 with the physics robot as the world (``reproduce --world physics``), and
+what every physics table shares: the settings, the stages, the model and the demonstrations.
 
 The symbolic experiments (:mod:`lor_sim.experiments.tables.table1`,
-:mod:`lor_sim.experiments.commands.reproduce`) run again with three things taken from the
+:mod:`lor_sim.experiments.tables.policies`) run again with three things taken from the
 robot instead of the game's rules:
 
 * **demonstrations** are played by the expert on the robot
@@ -9,10 +10,11 @@ robot instead of the game's rules:
 * **the model**, wherever a method assumes it is known (4.1.1's ``Q0``, the world of
   the model-based learner, 4.2.1 with value iteration, 4.2.2's "optimal" and
   "suboptimal" columns), is ``P[a, x, y]`` estimated from physics rollouts
-  (:mod:`lor_sim.experiments.tables.model_cache`, cached); the reward is the game's true
+  (:mod:`lor_sim.experiments.tables.model`, cached); the reward is the game's true
   ``r(x)`` (the known task of §4.1);
 * **learning and execution** happen on the robot itself: Table 1's direct learners
-  run Q-learning against the physics, and Tables 2-3's policies are played there.
+  run Q-learning against the physics, and Tables 2-3's policies are played there
+  (:mod:`lor_sim.experiments.tables.physics_policies`).
 
 Table 1 runs each learner two ways:
 
@@ -39,16 +41,16 @@ columns.
 
 Random streams (all from ``--seed``): pool demonstration ``i`` -- scene and expert
 from ``SeedSequence([seed, i, 1]).spawn(2)`` (the same for both experts); direct
-run ``i`` -- scene ``SeedSequence([seed, i, 2])``; robot game ``g`` -- scene
-``SeedSequence([seed, 3, g])``, the same start and jitter for every policy; Tables
-2-3's demonstrations -- those of ``lor-sim record-demo --world physics --seed
-seed+k --steps 300`` (``k`` = 0 optimal, 1 suboptimal).
+run ``i`` -- scene ``SeedSequence([seed, i, 2])``; Tables 2-3's demonstrations -- those
+of ``lor-sim record-demo --world physics --seed seed+k --steps 300`` (``k`` = 0
+optimal, 1 suboptimal).
 
 Every piece of physics work is one unit of :func:`lor_sim.experiments.core.runner.run_units`
-(keys ``pool/<expert>/<i>``, ``table/<expert>``, ``<method>/<expert>/<i>``,
-``<policy>/<game>``), seeded from its key only, so the results are the same for any
-``--workers`` and an interrupted run continues with ``--resume`` from the checkpoints
-``partial_*.json`` in the output folder.
+(keys ``pool/<expert>/<i>``, ``table/<expert>``, ``<method>/<expert>/<i>``), seeded from
+its key only, so the results are the same for any ``--workers`` and an interrupted run
+continues with ``--resume`` from each stage's checkpoint in the output folder
+(``<stage>.partial.json``, :func:`~lor_sim.experiments.core.runner.checkpoint_path`),
+kept after the run so that another table of the same settings reuses its units.
 """
 
 from __future__ import annotations
@@ -64,23 +66,22 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.game.rules import GAMMA
-from lor_sim.experiments.tables.table1 import (
-    KnownTaskResults,
-    learn_batch,
-    mean_ci95,
-    run_streams,
-)
-from lor_sim.lor.methods import BIRL_DEFAULTS, non_optimal_states, policy_dict
-from lor_sim.experiments.tables.model_cache import DEFAULT_ROLLOUTS, PhysicsModel, load_or_estimate_model
-from lor_sim.experiments.core.paper import PAPER_TABLE2, PAPER_TABLE3, TABLE_DEMO_SEED, TABLE_DEMO_STEPS
-from lor_sim.experiments.core.runner import default_workers, run_units
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, EMPTY_TABLE, N_ACTIONS, N_STATES, STATES, state_index
-from lor_sim.game.rules import reward_vector
-from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, EXPERTS, Rollouts, draw_starts, expert_policy, optimal_policy
-from lor_sim.lor.initial_q import initial_q_batch
-from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
+from lor_sim.experiments.core.paper import TABLE_DEMO_SEED, TABLE_DEMO_STEPS
+from lor_sim.experiments.core.runner import checkpoint_path, default_workers, run_units
+from lor_sim.experiments.core.stats import mean_ci95
+from lor_sim.experiments.core.world import WorldSpec
+from lor_sim.experiments.tables.model import DEFAULT_CACHE_DIR, DEFAULT_ROLLOUTS, PhysicsModel, default_model_path, \
+    load_or_estimate_model
+from lor_sim.experiments.tables.table1 import KnownTaskResults, goal_fraction_ceiling, learn_batch, run_known_task, \
+    run_streams
+from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS, N_STATES, STATES, state_index
+from lor_sim.game.rules import GAMMA, reward_vector
 from lor_sim.lor.demonstration import Demonstration, from_transitions
+from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERTS, Rollouts, draw_starts, \
+    expert_policy
+from lor_sim.lor.initial_q import initial_q_batch
+from lor_sim.lor.methods import BIRL_DEFAULTS
+from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 from lor_sim.mdp.qlearning import QLearningConfig, q_learning_env
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, policy_matrix, stationary_distribution, value_iteration
 
@@ -91,11 +92,10 @@ ROBOT_GAMES = 20
 MAX_GAME_STEPS = 10
 """Primitives a game may take on the robot before it counts as not cleared (the
 optimal expert needs at most 3)."""
-MAX_RESTARTS = 5
-DEMO_STREAM, DIRECT_SCENE_STREAM, ROBOT_STREAM = 1, 2, 3
+DEMO_STREAM, DIRECT_SCENE_STREAM = 1, 2
 PERCEPTIONS = ("ground-truth", "camera")
 """How the learner sees the demonstrations: as the physics abstraction reads them, or through
-the camera (:mod:`lor_sim.experiments.tables.camera`)."""
+the camera (:mod:`lor_sim.experiments.perception.camera_tables`)."""
 RANDOMIZED_JITTER = 0.015
 """Placement jitter (m) of the randomised robot of the report's second Table 1."""
 
@@ -112,8 +112,9 @@ class PhysicsSettings:
     file per world); ``executor``: ``"local"`` or ``"ray"``, with ``ray_address``
     (``None``: a local Ray instance of ``workers`` CPUs; ``"auto"`` or ``HOST:PORT``: a
     cluster) -- the same results either way (:mod:`lor_sim.experiments.core.executors`).
-    ``jitter`` (metres; default the scene's 6 mm) and ``randomize`` choose the robot's
-    world for every physics part: model, demonstrations, direct learning and robot games.
+    ``world`` (a physics :class:`~lor_sim.experiments.core.world.WorldSpec`: jitter, default
+    the scene's 6 mm, and randomisation) is the robot's for every physics part: model,
+    demonstrations, direct learning and robot games.
     """
 
     seeds: int = 1000
@@ -138,21 +139,19 @@ class PhysicsSettings:
     camera_pool: int = 4
     perception_fps: float = 4.0
     camera: str = "front"
-    jitter: float | None = None
-    randomize: bool = False
+    world: WorldSpec = WorldSpec("physics")
     randomized_table1: bool = True
 
     def __post_init__(self) -> None:
         from lor_sim.experiments.core.executors import check_executor
-        from lor_sim.sim.scene import scene_jitter
 
         check_executor(self.executor, self.ray_address)
+        if not isinstance(self.world, WorldSpec) or self.world.kind != "physics":
+            raise ValueError(f"world must be a physics WorldSpec, got {self.world!r}")
         if self.perception not in PERCEPTIONS:
             raise ValueError(f"perception must be one of {', '.join(PERCEPTIONS)}, got {self.perception!r}")
         if self.camera_pool < 1 or not self.perception_fps > 0:
             raise ValueError("camera_pool must be positive and perception_fps above 0")
-        object.__setattr__(self, "jitter", scene_jitter(self.jitter))
-        object.__setattr__(self, "randomize", bool(self.randomize))
         for name in ("seeds", "steps", "demo_steps", "table_demo_steps", "robot_games", "max_game_steps",
                      "rollouts", "birl_steps"):
             if getattr(self, name) < 1:
@@ -172,22 +171,11 @@ class PhysicsSettings:
     def config(self) -> QLearningConfig:
         return QLearningConfig(steps=self.steps, gamma=GAMMA)
 
-    @property
-    def world(self) -> tuple[float, bool]:
-        """``(jitter, randomize)``: what every physics unit builds its scenes with."""
-        return self.jitter, self.randomize
-
-    def world_signature(self) -> dict:
-        """The scene's hash, the jitter and the randomisation (part of every signature)."""
-        from lor_sim.sim.scene import world_signature
-
-        return world_signature(self.jitter, self.randomize)
-
     def describe(self) -> dict:
         """The settings that shape the results (not workers, paths or progress)."""
         keep = ("seeds", "physics_seeds", "seed", "steps", "demo_steps", "table_demo_steps", "robot_games",
                 "max_game_steps", "rollouts", "birl_steps")
-        world = {k: v for k, v in self.world_signature().items() if k != "model_hash"}
+        world = {k: v for k, v in self.world.signature().items() if k != "model_hash"}
         return {**{k: getattr(self, k) for k in keep}, "demo_pool": self.pool_size, **world}
 
 
@@ -211,12 +199,10 @@ def randomized_settings(settings: PhysicsSettings) -> PhysicsSettings:
     objects within ``RANDOMIZED_JITTER`` (or the run's own jitter, if larger) of the
     slot centres; its own checkpoints (``out_dir/randomized``) and model cache (beside
     the run's, named for its world by ``default_model_path``)."""
-    from lor_sim.experiments.tables.model_cache import DEFAULT_CACHE_DIR, default_model_path
-
-    jitter = max(settings.jitter, RANDOMIZED_JITTER)
+    world = WorldSpec("physics", max(settings.world.placement_jitter, RANDOMIZED_JITTER), True)
     folder = DEFAULT_CACHE_DIR if settings.model_path is None else Path(settings.model_path).parent
-    return dataclasses.replace(settings, jitter=jitter, randomize=True, out_dir=Path(settings.out_dir) / "randomized",
-                               model_path=default_model_path(settings.rollouts, settings.seed, folder, jitter, True),
+    return dataclasses.replace(settings, world=world, out_dir=Path(settings.out_dir) / "randomized",
+                               model_path=default_model_path(settings.rollouts, settings.seed, folder, world),
                                randomized_table1=False)
 
 
@@ -225,16 +211,12 @@ def _digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def _checkpoint(settings: PhysicsSettings, name: str) -> Path:
-    settings.out_dir.mkdir(parents=True, exist_ok=True)
-    return settings.out_dir / f"partial_{name}.json"
-
-
-def _run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, signature: dict,
-               description: str) -> dict:
+def run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, signature: dict,
+              description: str) -> dict:
     """:func:`~lor_sim.experiments.core.runner.run_units` with the settings' workers, executor,
-    progress and resume, checkpointed at ``out_dir/partial_<stage>.json``."""
-    return run_units(keys, work, workers=settings.n_workers, checkpoint=_checkpoint(settings, stage),
+    progress and resume, checkpointed at ``out_dir/<stage>.partial.json``."""
+    settings.out_dir.mkdir(parents=True, exist_ok=True)
+    return run_units(keys, work, workers=settings.n_workers, checkpoint=checkpoint_path(settings.out_dir / stage),
                      signature=signature, resume=settings.resume, progress=settings.progress,
                      description=description, executor=settings.executor, ray_address=settings.ray_address)
 
@@ -242,8 +224,8 @@ def _run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, sig
 def physics_model(settings: PhysicsSettings) -> PhysicsModel:
     """The cached physics-estimated model of ``settings.rollouts`` rollouts from ``settings.seed``."""
     return load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
-                                  settings.progress, jitter=settings.jitter, randomize=settings.randomize,
-                                  executor=settings.executor, ray_address=settings.ray_address)
+                                  settings.progress, world=settings.world, executor=settings.executor,
+                                  ray_address=settings.ray_address)
 
 
 def physics_optimal_mask(P: np.ndarray) -> np.ndarray:
@@ -258,68 +240,41 @@ def physics_ceiling(P: np.ndarray) -> float:
     return float(stationary_distribution(policy_matrix(P, greedy_policy(Q)))[EMPTY_INDEX])
 
 
-# ------------------------------------------------------------------ robot primitives
+# ------------------------------------------------------------------ the robot as a Q-learning environment
 
 
-def _new_scene(seed_sequence, world: tuple[float, bool]):
-    """A scene of the run's world ``(jitter, randomize)``, seeded from ``seed_sequence``."""
-    from lor_sim.sim import RecyclingScene
+class RobotQEnv:
+    """The robot as the environment of :func:`~lor_sim.mdp.qlearning.q_learning_env`.
 
-    jitter, randomize = world
-    return RecyclingScene(seed=seed_sequence, jitter=jitter, randomize=randomize)
-
-
-def _arrange(scene, label: str, faults: list) -> str:
-    """``scene.arrange(label)``, falling back on clean restarts if the physics faults."""
-    from lor_sim.sim.faults import PhysicsFault
-
-    try:
-        return scene.arrange(label)
-    except PhysicsFault as fault:
-        faults.append(fault.as_dict())
-    for _ in range(MAX_RESTARTS):
-        try:
-            return scene.restart()
-        except PhysicsFault as fault:
-            faults.append(fault.as_dict())
-    raise RuntimeError(f"the scene faulted {len(faults)} times in a row while restarting: {faults[-1]}")
-
-
-class RobotWorld:
-    """The robot as the world of :func:`~lor_sim.mdp.qlearning.q_learning_env`.
-
-    ``world(a) -> (y, r(x))``: the primitive ``a`` runs from the current state ``x``
+    ``env(a) -> (y, r(x))``: the primitive ``a`` runs from the current state ``x``
     and the state read off the physics after it is ``y``.  On a physics fault the
-    scene restarts cleanly; ``y`` is then the restarted state and the fault is
-    appended to ``faults``.
+    scene restarts cleanly (:meth:`~lor_sim.sim.scene.RecyclingScene.step_or_restart`);
+    ``y`` is then the restarted state and the faults are appended to ``faults``.
     """
 
     def __init__(self, scene, reward: np.ndarray):
         self.scene, self.reward, self.faults = scene, reward, []
 
     def start(self, label: str) -> int:
-        return state_index(_arrange(self.scene, label, self.faults))
+        label, faults = self.scene.arrange_or_restart(label)
+        self.faults += faults
+        return state_index(label)
 
     def __call__(self, action: int) -> tuple[int, float]:
-        from lor_sim.sim.faults import PhysicsFault
-
         x = state_index(self.scene.label)
-        try:
-            label = self.scene.execute(int(action))
-        except PhysicsFault as fault:
-            self.faults.append(fault.as_dict())
-            label = _arrange(self.scene, self.scene.random_state_label(), self.faults)
+        label, faults = self.scene.step_or_restart(int(action))
+        self.faults += faults
         return state_index(label), float(self.reward[x])
 
 
 # ------------------------------------------------------------------ demonstrations
 
 
-def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int, world: tuple[float, bool]) -> dict:
+def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int, world: WorldSpec) -> dict:
     """``steps`` primitives of the expert on a fresh scene, cut at the last clear."""
     from lor_sim.experiments.episodes.play import episode_demonstration, play
 
-    episode = play(_new_scene(scene_seed, world), expert_policy(expert, GAMMA), rng, steps=steps)
+    episode = play(world.scene(scene_seed), expert_policy(expert, GAMMA), rng, steps=steps)
     demo = episode_demonstration(episode, "transition-rewards", expert, None)
     physics_faults = sum(1 for f in episode.faults if "type" in f)
     return {"x": demo.x.tolist(), "a": demo.a.tolist(), "r": demo.r.tolist(), "y": demo.y.tolist(),
@@ -348,9 +303,9 @@ def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
     if tables:
         keys += [f"table/{e}" for e in EXPERTS]
     signature = {"stage": "demonstrations", "seed": settings.seed, "demo_steps": settings.demo_steps,
-                 "table_demo_steps": settings.table_demo_steps, **settings.world_signature()}
+                 "table_demo_steps": settings.table_demo_steps, **settings.world.signature()}
     work = partial(_demo_unit, (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.world))
-    return _run_stage(settings, keys, work, "demonstrations", signature, "physics demonstrations")
+    return run_stage(settings, keys, work, "demonstrations", signature, "physics demonstrations")
 
 
 def demo_pool(demos: dict[str, dict], settings: PhysicsSettings) -> dict[str, list[dict]]:
@@ -391,8 +346,6 @@ def _results(settings: PhysicsSettings, runs: int, fractions: dict, curves: dict
     for e in EXPERTS[1:]:
         fractions[("pure-rl", e)] = fractions[("pure-rl", EXPERTS[0])]
         curves[("pure-rl", e)] = curves[("pure-rl", EXPERTS[0])]
-    from lor_sim.lor.experts import DEFAULT_SUBOPTIMAL_PROB
-
     return KnownTaskResults(seeds=runs, steps=settings.steps, demo_steps=settings.demo_steps, config=settings.config,
                             suboptimal_prob=DEFAULT_SUBOPTIMAL_PROB, ceiling=ceiling, goal_fraction=fractions,
                             total_reward=curves)
@@ -419,7 +372,7 @@ class DirectInputs:
     config: QLearningConfig
     P: list
     pool: dict[str, list[dict]]
-    world: tuple[float, bool]
+    world: WorldSpec
 
 
 def _direct_unit(inputs: DirectInputs, key: str) -> dict:
@@ -436,11 +389,11 @@ def _direct_unit(inputs: DirectInputs, key: str) -> dict:
         Q0 = initial_q_batch(method, x, a, rw, y, np.ones(x.shape, bool), P, r, inputs.config)[0]
     learn_rng = np.random.default_rng(np.random.SeedSequence([inputs.seed, run]).spawn(2)[1])
     start = STATES[int(draw_starts([learn_rng])[0])]
-    world = RobotWorld(_new_scene(np.random.SeedSequence([inputs.seed, run, DIRECT_SCENE_STREAM]), inputs.world), r)
-    x0 = world.start(start)
-    result = q_learning_env(world, x0, Q0, learn_rng, inputs.config, goal_state=EMPTY_INDEX)
+    env = RobotQEnv(inputs.world.scene(np.random.SeedSequence([inputs.seed, run, DIRECT_SCENE_STREAM])), r)
+    x0 = env.start(start)
+    result = q_learning_env(env, x0, Q0, learn_rng, inputs.config, goal_state=EMPTY_INDEX)
     return {"goal_visits": int(result.goal_visits), "rewards": [int(v) for v in result.rewards],
-            "faults": len(world.faults), "policy": [ACTIONS[a] for a in greedy_policy(result.Q)]}
+            "faults": len(env.faults), "policy": [ACTIONS[a] for a in greedy_policy(result.Q)]}
 
 
 def run_direct_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, list[dict]]):
@@ -449,7 +402,7 @@ def run_direct_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, 
     keys = [f"{m}/{e}/{i}" for m, e in _cells() for i in range(n)]
     inputs = DirectInputs(settings.seed, settings.config, P.tolist(), pool, settings.world)
     signature = {"stage": "table1-direct", **settings.describe(), "inputs": _digest([P.tolist(), pool])}
-    done = _run_stage(settings, keys, partial(_direct_unit, inputs), "table1", signature, "table1 on the robot")
+    done = run_stage(settings, keys, partial(_direct_unit, inputs), "table1", signature, "table1 on the robot")
     fractions, curves, faults = {}, {}, {}
     for m, e in _cells():
         units = [done[f"{m}/{e}/{i}"] for i in range(n)]
@@ -480,14 +433,13 @@ def table_rows(results: KnownTaskResults) -> dict:
 
 def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None, demos: dict | None = None,
                    timings: Timings | None = None):
-    """Table 1 on the physics model and on the robot; returns ``(data, model_results, direct_results)``.
+    """Table 1 on the physics model and on the robot; returns ``(data, model_results,
+    direct_results, symbolic_results)`` (``direct_results`` ``None`` without direct runs).
 
     ``data`` has the symbolic table's fields (``seeds``, ``steps``, ``ceiling``,
     ``rows``, ``paper``, ``settings``) for the model-based runs, plus ``world``,
     ``physics_direct`` (same ``rows`` shape), ``agreement``, ``symbolic`` and ``model``.
     """
-    from lor_sim.experiments.tables.table1 import goal_fraction_ceiling, run_known_task
-
     timings = Timings() if timings is None else timings
     if model is None:
         with timings.part("model"):
@@ -525,7 +477,7 @@ def table1_randomized(settings: PhysicsSettings, timings: Timings | None = None)
     Returns its settings, ``rows`` (model), ``ceiling``, ``physics_direct``,
     ``agreement``, ``model`` and ``demo_pool``; its parts' wall seconds go into
     ``timings`` as ``randomized_<part>``."""
-    if not settings.randomized_table1 or settings.randomize:
+    if not settings.randomized_table1 or settings.world.randomize:
         return None
     randomized = randomized_settings(settings)
     parts = Timings()
@@ -535,218 +487,3 @@ def table1_randomized(settings: PhysicsSettings, timings: Timings | None = None)
             timings.seconds[f"randomized_{name}"] = seconds
     keep = ("seeds", "rows", "ceiling", "physics_direct", "agreement", "model", "demo_pool")
     return {"settings": randomized.describe(), **{k: data[k] for k in keep if k in data}}
-
-
-# ------------------------------------------------------------------ policies on the robot
-
-
-def _robot_game_unit(params: tuple, key: str) -> dict:
-    """``<policy>/<game>``: one game from robot start ``game``, at most ``max_steps`` primitives."""
-    from lor_sim.sim.faults import PhysicsFault
-
-    seed, max_steps, policies, world = params
-    name, game = key.rsplit("/", 1)
-    policy = [ACTIONS.index(a) for a in policies[name]]
-    scene = _new_scene(np.random.SeedSequence([seed, ROBOT_STREAM, int(game)]), world)
-    start = label = scene.label
-    steps, cleared, fault = 0, False, None
-    while steps < max_steps and not cleared:
-        try:
-            label = scene.execute(policy[state_index(label)])
-        except PhysicsFault as err:
-            fault = err.as_dict()
-            break
-        steps += 1
-        cleared = label == EMPTY_TABLE
-    return {"start": start, "steps": steps, "cleared": cleared, "fault": fault}
-
-
-def evaluate_on_robot(policies: dict[str, list[str]], settings: PhysicsSettings, name: str) -> dict:
-    """Each policy (``{name: [action per state]}``) plays ``robot_games`` games on the robot.
-
-    Game ``g`` starts from the same arranged state (and jitter) for every policy.  Per
-    policy: ``success_rate`` (cleared within ``max_game_steps`` primitives),
-    ``mean_steps`` over its cleared games, ``extra_steps`` -- mean of (its steps - the
-    expert's) over the games both cleared -- when an ``"expert"`` entry is given.
-    """
-    keys = [f"{p}/{g}" for p in policies for g in range(settings.robot_games)]
-    signature = {"stage": f"robot-{name}", "seed": settings.seed, "max_game_steps": settings.max_game_steps,
-                 "inputs": _digest(policies), **settings.world_signature()}
-    params = (settings.seed, settings.max_game_steps, policies, settings.world)
-    done = _run_stage(settings, keys, partial(_robot_game_unit, params), f"robot_{name}", signature,
-                      f"{name} on the robot")
-    out = {}
-    for p in policies:
-        games = [done[f"{p}/{g}"] for g in range(settings.robot_games)]
-        cleared = [g["steps"] for g in games if g["cleared"]]
-        out[p] = {"games": len(games), "success_rate": len(cleared) / len(games),
-                  "mean_steps": float(np.mean(cleared)) if cleared else None,
-                  "faults": sum(g["fault"] is not None for g in games),
-                  "per_game": [[g["start"], g["steps"], g["cleared"]] for g in games]}
-    if "expert" in out:
-        expert_games = out["expert"]["per_game"]
-        for p, stats in out.items():
-            both = [(s[1], e[1]) for s, e in zip(stats["per_game"], expert_games) if s[2] and e[2]]
-            stats["extra_steps"] = float(np.mean([s - e for s, e in both])) if both else None
-    return out
-
-
-# ------------------------------------------------------------------ Tables 2 and 3
-
-
-def _uncovered(record: dict) -> list[str]:
-    """States the demonstration never acts in (its policy there is a guess)."""
-    return [STATES[x] for x in range(N_STATES) if x not in set(record["x"])]
-
-
-def _policy_data(policy: np.ndarray, P: np.ndarray) -> dict:
-    mask = physics_optimal_mask(P)
-    return {"policy": policy_dict(policy), "non_optimal": non_optimal_states(policy, GAMMA),
-            "non_optimal_physics_model": [STATES[x] for x, a in enumerate(policy) if not mask[x, int(a)]]}
-
-
-def table2_physics(settings: PhysicsSettings, model: PhysicsModel, demos: dict) -> dict:
-    """Method 4.2.1 (goal state reward, value iteration on the physics model) from physics
-    demonstrations, each policy played on the robot.  The symbolic ``table2`` fields
-    (``optimal``, ``suboptimal``, ``non_optimal``, ``paper``, ``solver``) plus ``world``,
-    ``non_optimal_physics_model``, ``coverage``, ``demonstrations`` and ``robot``."""
-    from lor_sim.lor.unknown_task import learn_goal_state
-
-    data = {"world": "physics", "solver": "value-iteration", "non_optimal": {}, "non_optimal_physics_model": {},
-            "coverage": {}, "uncovered": {}, "demonstrations": {}}
-    for expert in EXPERTS:
-        record = demos[f"table/{expert}"]
-        task = learn_goal_state(as_demonstration(record, "states", expert), model.P, GAMMA)
-        info = _policy_data(task.policy, model.P)
-        data[expert] = info["policy"]
-        data["non_optimal"][expert] = info["non_optimal"]
-        data["non_optimal_physics_model"][expert] = info["non_optimal_physics_model"]
-        data["uncovered"][expert] = _uncovered(record)
-        data["coverage"][expert] = N_STATES - len(data["uncovered"][expert])
-        data["demonstrations"][expert] = {"steps": len(record["x"]), "faults": record["faults"],
-                                          "goal": STATES[task.goal]}
-    data["paper"] = {c: dict(zip(STATES, v)) for c, v in PAPER_TABLE2.items()}
-    return data
-
-
-TABLE3_COLUMNS = {"optimal": ("optimal", "physics"), "suboptimal": ("suboptimal", "physics"),
-                  "no-model": ("optimal", "estimated")}
-"""Table 3's columns: (expert, model); ``physics`` = the physics-estimated model,
-``estimated`` = the model estimated from the demonstration itself (the paper's "No Model")."""
-
-
-def table3_physics(settings: PhysicsSettings, model: PhysicsModel, demos: dict) -> dict:
-    """Method 4.2.2 (Bayesian IRL, PolicyWalk, MAP reward) from physics demonstrations,
-    with the physics-estimated model or ("no-model") the demonstration's own; the
-    symbolic ``table3`` fields plus ``world``, ``non_optimal``, ``non_optimal_physics_model``
-    and ``robot``."""
-    from lor_sim.lor.unknown_task import policy_agreement
-    from lor_sim.mdp.birl import birl_from_transitions
-
-    settings_data = {**BIRL_DEFAULTS, "n_steps": settings.birl_steps, "demo_steps": settings.table_demo_steps,
-                     "gamma": GAMMA}
-    data = {"world": "physics", "settings": settings_data, "details": {}, "coverage": {}, "uncovered": {},
-            "non_optimal": {}, "non_optimal_physics_model": {}, "demonstrations": {}}
-    for column, (expert, which) in TABLE3_COLUMNS.items():
-        record = demos[f"table/{expert}"]
-        x, a, y = (np.asarray(record[k]) for k in "xay")
-        result = birl_from_transitions(
-            x, a, y, GAMMA, BIRL_DEFAULTS["alpha"], np.random.default_rng(settings.seed),
-            P=model.P if which == "physics" else None, n_states=N_STATES, n_actions=N_ACTIONS,
-            n_steps=settings.birl_steps, r_max=BIRL_DEFAULTS["r_max"], delta=BIRL_DEFAULTS["delta"])
-        info = _policy_data(result.map_policy, model.P)
-        data[column] = info["policy"]
-        data["non_optimal"][column] = info["non_optimal"]
-        data["non_optimal_physics_model"][column] = info["non_optimal_physics_model"]
-        data["details"][column] = {
-            "log_likelihood": float(result.map_log_likelihood),
-            "acceptance_rate": float(result.acceptance_rate),
-            "demonstrated_actions_reproduced": list(policy_agreement(result.map_policy, x, a)),
-            "non_optimal_states": info["non_optimal"],
-            "reward": [float(v) for v in result.map_reward],
-            "model": which,
-        }
-        data["uncovered"][column] = _uncovered(record)
-        data["coverage"][column] = N_STATES - len(data["uncovered"][column])
-        data["demonstrations"][column] = {"steps": len(record["x"]), "faults": record["faults"]}
-    data["paper"] = {c: dict(zip(STATES, v)) for c, v in PAPER_TABLE3.items()}
-    return data
-
-
-def policies_of(table: dict, columns) -> dict[str, list[str]]:
-    return {c: [table[c][s] for s in STATES] for c in columns}
-
-
-def tables23_physics(settings: PhysicsSettings, model: PhysicsModel | None = None, demos: dict | None = None,
-                     which: tuple[str, ...] = ("table2", "table3"), timings: Timings | None = None) -> dict:
-    """Tables 2 and/or 3 on physics, every learnt policy and the optimal expert played on
-    the robot in one batch of units; returns ``{"table2": data, "table3": data}``."""
-    timings = Timings() if timings is None else timings
-    if model is None:
-        with timings.part("model"):
-            model = physics_model(settings)
-    if demos is None:
-        with timings.part("demonstrations"):
-            demos = record_demonstrations(settings, pool=False)
-    out, policies = {}, {"expert": [ACTIONS[a] for a in optimal_policy(GAMMA)]}
-    if "table2" in which:
-        with timings.part("table2_learn"):
-            out["table2"] = table2_physics(settings, model, demos)
-        policies.update({f"table2/{c}": p for c, p in policies_of(out["table2"], EXPERTS).items()})
-    if "table3" in which:
-        with timings.part("table3_learn"):
-            out["table3"] = table3_physics(settings, model, demos)
-        policies.update({f"table3/{c}": p for c, p in policies_of(out["table3"], TABLE3_COLUMNS).items()})
-    with timings.part("robot_games"):
-        robot = evaluate_on_robot(policies, settings, "+".join(which))
-    for name, data in out.items():
-        data["model"] = model.summary()
-        data["robot"] = {"expert": robot["expert"],
-                         **{p.split("/", 1)[1]: s for p, s in robot.items() if p.startswith(name + "/")}}
-        data["timings"] = dict(timings.seconds)
-    return out
-
-
-# ------------------------------------------------------------------ the command
-
-
-def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
-    """``lor-sim reproduce table1|table2|table3|figures|all --world physics``.
-
-    Returns the data (what ``--json`` writes) and the text to print: the table in
-    Markdown, or the files written."""
-    from lor_sim.experiments.core import executors
-    from lor_sim.experiments.reports import physics as report
-
-    executors.start(settings.executor, settings.n_workers, settings.ray_address)  # before any work or output
-    if what == "all":
-        path, data = report.report_physics(settings)
-        return data, f"wrote {path}"
-    camera = settings.perception == "camera"
-    if what in ("table1", "figures"):
-        demos = record_demonstrations(settings, tables=False)
-        data, model_results, direct_results, symbolic = table1_physics(settings, demos=demos)
-        if what == "table1":
-            text = report.table1_markdown(data)
-            if camera:
-                from lor_sim.experiments.tables import camera as C
-
-                watched = C.camera_demonstrations(settings, tables=False)
-                data["camera"] = C.table1_camera(settings, physics_model(settings).P, demos, watched)
-                text += "\n\n" + C.camera_markdown(table1=data["camera"])
-            return data, text
-        paths = report.write_physics_figures(settings.out_dir, symbolic, model_results, direct_results)
-        return {**data, "figures": [str(p) for p in paths]}, "\n".join(f"wrote {p}" for p in paths)
-    from lor_sim.experiments.commands.reproduce import table2, table3
-
-    data = tables23_physics(settings, which=(what,))[what]
-    symbolic = (table2(seed=settings.seed) if what == "table2" else table3(seed=settings.seed))[0]
-    text = report.policy_markdown(what, data, symbolic)
-    if camera:
-        from lor_sim.experiments.tables import camera as C
-
-        watched = C.camera_demonstrations(settings, pool=False)
-        both = C.tables23_camera(settings, physics_model(settings), watched)
-        data["camera"] = {what: both[what], "recognition": both["recognition"]}
-        text += "\n\n" + C.camera_markdown(tables=data["camera"], truth_tables={what: data})
-    return data, text

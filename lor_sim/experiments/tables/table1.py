@@ -27,6 +27,7 @@ from lor_sim.lor.experts import (
     rollout_batch,
 )
 from lor_sim.experiments.core.paper import PAPER_TABLE1
+from lor_sim.experiments.core.stats import mean_ci95
 from lor_sim.lor.initial_q import initial_q_batch
 from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 from lor_sim.mdp.qlearning import QLearningConfig, QLearningRun, draw_uniforms, q_learning
@@ -81,15 +82,6 @@ def learn_batch(
         x, a, rw, y, mask = demos.x, demos.a, demos.r, demos.y, demos.mask
         Q0 = initial_q_batch(method, x, a, rw, y, mask, P, r, config, unseen)
     return q_learning(P, r, Q0, streams.learn_starts, streams.learn_uniforms, config, goal_state=EMPTY_INDEX)
-
-
-def mean_ci95(values: np.ndarray, axis: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Mean and normal-approximation 95% interval ``mean +- 1.96 s / sqrt(n)``."""
-    values = np.asarray(values, dtype=float)
-    n = values.shape[axis]
-    mean = values.mean(axis=axis)
-    half = 1.96 * values.std(axis=axis, ddof=1) / np.sqrt(n) if n > 1 else np.zeros_like(mean)
-    return mean, mean - half, mean + half
 
 
 def goal_fraction_ceiling(gamma: float) -> float:

@@ -33,12 +33,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.game.rules import GAMMA
-from lor_sim.lor.methods import BIRL_DEFAULTS, non_optimal_states
-from lor_sim.game.labels import N_ACTIONS, N_STATES
-from lor_sim.game.rules import transition_matrix
+from lor_sim.game.rules import GAMMA, transition_matrix
+from lor_sim.lor.methods import BIRL_DEFAULTS, infer_reward, non_optimal_states
 from lor_sim.lor.demonstration import DemonstrationError
 from lor_sim.lor.experts import DEFAULT_SUBOPTIMAL_PROB, record_demonstration
+from lor_sim.experiments.core.stats import mean_ci95
 
 SWEEP_STREAM = 5
 COLUMNS = {"suboptimal": ("suboptimal", "known"), "no-model": ("optimal", "estimated")}
@@ -58,8 +57,6 @@ PROBE_LENGTH = 300
 
 def _non_optimal(column: str, length: int, run: int, alphas: tuple, seed: int, chain_steps: int,
                  suboptimal_prob: float) -> dict:
-    from lor_sim.mdp.birl import birl_from_transitions
-
     expert, model = COLUMNS[column]
     try:
         demo = record_demonstration(expert, "transitions", None, length, GAMMA, suboptimal_prob,
@@ -68,11 +65,9 @@ def _non_optimal(column: str, length: int, run: int, alphas: tuple, seed: int, c
         return {"demo_steps": 0, "states_visited": 0, "non_optimal": None}
     out = {}
     for alpha in alphas:
-        result = birl_from_transitions(
-            demo.x, demo.a, demo.y, GAMMA, float(alpha), np.random.default_rng([seed, SWEEP_STREAM, run, 1]),
-            P=transition_matrix() if model == "known" else None, n_states=N_STATES, n_actions=N_ACTIONS,
-            n_steps=chain_steps, r_max=BIRL_DEFAULTS["r_max"], delta=BIRL_DEFAULTS["delta"],
-        )
+        result = infer_reward(demo.x, demo.a, demo.y, np.random.default_rng([seed, SWEEP_STREAM, run, 1]),
+                              P=transition_matrix() if model == "known" else None, alpha=float(alpha),
+                              n_steps=chain_steps)
         out[f"{alpha:g}"] = len(non_optimal_states(result.map_policy, GAMMA))
     visited = {int(x) for x in demo.x} | {int(demo.y[-1])}
     return {"demo_steps": len(demo), "states_visited": len(visited), "non_optimal": out}
@@ -91,8 +86,6 @@ def sweep_unit(key: str, *, alphas: tuple, seed: int, chain_steps: int) -> dict:
 def _cell(units: list[dict], alpha: str, paper: int) -> dict:
     """Mean [95% CI] of the non-optimal states over the runs that had a demonstration, the
     largest single run, and the share of runs at or above the paper's number."""
-    from lor_sim.experiments.tables.table1 import mean_ci95
-
     values = [u["non_optimal"][alpha] for u in units if u["non_optimal"] is not None]
     if not values:
         raise ValueError("no run of this cell produced a demonstration that reaches the goal; use longer ones")
@@ -115,15 +108,14 @@ def table3_sweep(
     workers: int | None = None,
     checkpoint: str | None = None,
     resume: bool = False,
-    heatmap: str | None = None,
     progress: bool = True,
     executor: str = "local",
     ray_address: str | None = None,
 ) -> dict:
     """The sweep (module docstring); returns the JSON-ready result with ``cells``,
-    ``probes``, ``paper``, ``finding`` and ``markdown``; ``heatmap`` writes the PNG.
-    ``executor``/``ray_address`` choose where the units run (local processes or Ray),
-    with the same results."""
+    ``probes`` and ``paper`` (the finding, the Markdown and the heatmap come from
+    :mod:`lor_sim.experiments.reports.table3_sweep`).  ``executor``/``ray_address`` choose
+    where the units run (local processes or Ray), with the same results."""
     from lor_sim.experiments.core.runner import default_workers, run_units
 
     lengths, alphas = [int(n) for n in lengths], [float(a) for a in alphas]
@@ -134,10 +126,6 @@ def table3_sweep(
     for name, value in (("seeds", seeds), ("chain_steps", chain_steps)):
         if int(value) != value or value < 1:
             raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    if heatmap is not None:
-        from lor_sim.io import check_writable
-
-        check_writable(heatmap)
     t0 = time.perf_counter()
     keys = [f"{c}/{n}/{r}" for c in COLUMNS for n in lengths for r in range(seeds)]
     probe_keys = _probe_keys(seeds) if probes else []
@@ -155,12 +143,6 @@ def table3_sweep(
                          "suboptimal_prob": DEFAULT_SUBOPTIMAL_PROB},
             "paper": PAPER, "cells": cells,
             "probes": _probe_cells(units, seeds) if probes else {}}
-    from lor_sim.experiments.reports.table3_sweep import heatmap_png, sweep_finding, sweep_markdown
-
-    data["finding"] = sweep_finding(data)
-    data["markdown"] = sweep_markdown(data)
-    if heatmap is not None:
-        data["heatmap"] = str(heatmap_png(data, heatmap))
     data["wall_s"] = time.perf_counter() - t0
     return data
 

@@ -71,9 +71,6 @@ DEFAULT_DEMO_STEPS = 300
 DEFAULT_HELD_OUT = {"symbolic": 30, "physics": 10}
 MAX_GAME_STEPS = 10
 HELD_OUT_STREAM = 4
-FOLLOWS, IGNORES = 0.9, 0.1
-"""A choice among equals is *followed* when the learner copies it in at least this
-share of runs for every demonstrator, *not followed* at or below ``IGNORES``."""
 
 
 # ------------------------------------------------------------------ inputs
@@ -145,7 +142,7 @@ def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int,
     expert, run_seed = experts[index], seed + run
     pi = expert_policy(expert, GAMMA, suboptimal_prob)
     if world == "physics":
-        from lor_sim.experiments.commands.demo import record_physics_demonstration
+        from lor_sim.experiments.episodes.record import record_physics_demonstration
         from lor_sim.sim import RecyclingScene
 
         demo, _ = record_physics_demonstration(expert, "transition-rewards", run_seed, demo_steps, suboptimal_prob,
@@ -179,7 +176,7 @@ def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int,
 
 
 def _stat(values) -> dict:
-    from lor_sim.experiments.tables.table1 import mean_ci95
+    from lor_sim.experiments.core.stats import mean_ci95
 
     mean, lo, hi = mean_ci95(np.asarray(values, dtype=float))
     return {"mean": float(mean), "ci95": [float(lo), float(hi)]}
@@ -252,10 +249,6 @@ def compare(
     demo_steps: int = DEFAULT_DEMO_STEPS,
     held_out: int | None = None,
     suboptimal_prob: float = 0.3,
-    video: str | None = None,
-    tile_width: int = 320,
-    tile_height: int = 240,
-    camera: str = "front",
     workers: int | None = None,
     progress: bool = True,
 ) -> dict:
@@ -263,10 +256,9 @@ def compare(
 
     Returns the JSON-ready result: ``rows`` (one per demonstrator and method, the
     demonstrator's own row first), ``methods`` (per method: the choices among equals
-    it follows, how much its policy depends on the demonstrator), ``model`` (the tie
-    states, and those no state reward can tell apart), ``finding`` (sentences built
-    from these numbers), ``markdown`` (Table 4 and the finding) and, with ``video``,
-    the grid video's report (:func:`lor_sim.experiments.episodes.grid.grid_video`).
+    it follows, how much its policy depends on the demonstrator) and ``model`` (the tie
+    states, and those no state reward can tell apart); the finding and Table 4 are
+    written from it by :mod:`lor_sim.experiments.reports.table4`.
     """
     from lor_sim.experiments.core.runner import default_workers, run_units
 
@@ -278,13 +270,6 @@ def compare(
     for name, value in (("seeds", seeds), ("demo_steps", demo_steps), ("held_out", held_out)):
         if int(value) != value or value < 1:
             raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    if video is not None:
-        from lor_sim.io import check_writable
-
-        if not str(video).lower().endswith(".mp4"):
-            raise ValueError(f"video path must end in .mp4, got {str(video)!r}")
-        check_writable(video)
-    t0 = time.perf_counter()
     keys = [f"{i}/{r}" for i in range(len(experts)) for r in range(seeds)]
     work = partial(run_unit, experts=tuple(experts), methods=tuple(methods), world=world, seed=seed,
                    demo_steps=demo_steps, held_out=held_out, suboptimal_prob=suboptimal_prob)
@@ -294,16 +279,6 @@ def compare(
     data.update(world=world, seed=seed, seeds=seeds, demo_steps=demo_steps, held_out=held_out,
                 held_out_starts=[STATES[s] for s in held_out_starts(seed, held_out)],
                 max_game_steps=MAX_GAME_STEPS, suboptimal_prob=suboptimal_prob)
-    from lor_sim.experiments.reports.table4 import finding, table4_markdown
-
-    data["finding"] = finding(data)
-    data["markdown"] = table4_markdown(data)
-    if video is not None:
-        from lor_sim.experiments.episodes.grid import grid_video
-
-        data["video"] = grid_video(video, data, seed=seed, width=tile_width, height=tile_height,
-                                   camera=camera, progress=progress)
-    data["wall_s"] = time.perf_counter() - t0
     return data
 
 
@@ -337,38 +312,3 @@ def assemble(units: dict, experts: list[str], methods: list[str], seeds: int) ->
         "model": {"tie_states": [STATES[x] for x in tied_states(GAMMA)],
                   "indistinguishable_by_state_reward": indistinguishable_ties()},
     }
-
-
-# ------------------------------------------------------------------ lor-sim demo --compare
-
-DEMO_EXPERTS = ("optimal-right-first",)
-"""The demonstrator of ``demo --compare``: its style differs from the lowest-index ties
-that an emulator falls back on, so what each class copies shows on screen."""
-DEMO_METHODS = ("4.2.1", "4.2.2", "4.2.2:state-action")
-"""Emulation, true imitation with a state reward, and with a state-action reward."""
-
-
-def compare_demo(*, out: str = "renders", seed: int = 0, width: int = 320, height: int = 240,
-                 camera: str = "front", progress: bool = True) -> dict:
-    """``lor-sim demo --compare``: the default comparison on the robot, with its grid video.
-
-    The demonstrator (:data:`DEMO_EXPERTS`) demonstrates on the robot, the methods of
-    :data:`DEMO_METHODS` learn from it, Table 4 is measured on the robot (one run, 10
-    held-out games) and the grid video ``OUT/compare.mp4`` shows the demonstrator and
-    the learners on the tie states side by side; the result goes to ``OUT/compare.json``.
-    """
-    from pathlib import Path
-
-    from lor_sim.io import atomic_write_json, check_writable
-
-    folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
-    video, report = folder / "compare.mp4", folder / "compare.json"
-    for path in (video, report):
-        check_writable(path)
-    data = compare(experts=DEMO_EXPERTS, methods=DEMO_METHODS, world="physics", seed=seed, seeds=1,
-                   held_out=10, video=str(video), tile_width=width, tile_height=height, camera=camera,
-                   progress=progress)
-    data["report"] = str(report)
-    atomic_write_json(report, data)
-    return data

@@ -15,7 +15,8 @@ so Table 1's camera column watches a pool of ``camera_pool`` demonstrations per 
 same model-based runs on the same pool's ground truth; Tables 2-3 watch their two
 300-step demonstrations.  Every filmed demonstration is one unit of
 :func:`lor_sim.experiments.core.runner.run_units` (keys ``camera/pool/<expert>/<i>``,
-``camera/table/<expert>``), checkpointed in ``partial_camera.json``.
+``camera/table/<expert>``), checkpointed in ``camera.partial.json``.  The tables come out as
+Markdown by :func:`lor_sim.experiments.reports.physics.camera_markdown`.
 """
 
 from __future__ import annotations
@@ -26,27 +27,15 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.tables.physics import (
-    DEMO_STREAM,
-    EXPERTS,
-    GAMMA,
-    PhysicsSettings,
-    _new_scene,
-    _run_stage,
-    run_model_table1,
-    table2_physics,
-    table3_physics,
-    table_rows,
-)
-from lor_sim.game.rules import reward_vector
-
-CAMERA_POOL = 4
-PERCEPTION_FPS = 4.0
+from lor_sim.experiments.tables.physics import DEMO_STREAM, PhysicsSettings, run_model_table1, run_stage, table_rows
+from lor_sim.experiments.tables.physics_policies import table2_physics, table3_physics
+from lor_sim.game.rules import GAMMA, reward_vector
+from lor_sim.lor.experts import EXPERTS
 
 
 def _watch_unit(params: tuple, key: str) -> dict:
     """``camera/pool/<expert>/<i>`` or ``camera/table/<expert>``: replay, film, watch."""
-    from lor_sim.experiments.perception.eval import _score
+    from lor_sim.experiments.perception.scoring import score
     from lor_sim.experiments.episodes.truth import film_episode
     from lor_sim.experiments.core.paper import TABLE_DEMO_SEED
     from lor_sim.experiments.perception.watching import demonstration_from_watch, scene_view
@@ -59,18 +48,18 @@ def _watch_unit(params: tuple, key: str) -> dict:
     if parts[0] == "pool":
         expert, run = parts[1], int(parts[2])
         scene_ss, policy_ss = np.random.SeedSequence([seed, run, DEMO_STREAM]).spawn(2)
-        scene, rng, steps = _new_scene(scene_ss, world), np.random.default_rng(policy_ss), demo_steps
+        scene, rng, steps = world.scene(scene_ss), np.random.default_rng(policy_ss), demo_steps
     else:
         expert = parts[1]
         demo_seed = seed + TABLE_DEMO_SEED[expert]
-        scene = _new_scene(np.random.SeedSequence([demo_seed, 0]), world)
+        scene = world.scene(np.random.SeedSequence([demo_seed, 0]))
         rng, steps = np.random.default_rng([demo_seed, 1]), table_demo_steps
     calibration, table = scene_view(camera, 640, 480)
     with tempfile.TemporaryDirectory() as folder:
         video = Path(folder) / "demo.mp4"
         filmed = film_episode(scene, expert_policy(expert, GAMMA), rng, steps, video, camera, 640, 480, fps, 23)
         result = watch_frames(read_frames(video), calibration, table, filmed["fps"])
-    scored = _score(filmed, result)
+    scored = score(filmed, result)
     demo, account = demonstration_from_watch(result, "transitions")
     x, a, y = ([], [], []) if demo is None else (demo.x.tolist(), demo.a.tolist(), demo.y.tolist())
     hits = [i for i, v in enumerate(y) if v == 0]
@@ -98,8 +87,8 @@ def camera_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
     params = (settings.seed, settings.demo_steps, settings.table_demo_steps, settings.perception_fps, settings.camera,
               settings.world)
     signature = {"stage": "camera-demonstrations", "params": list(params[:-1]),  # the world: in its own signature
-                 **settings.world_signature()}
-    done = _run_stage(settings, keys, partial(_watch_unit, params), "camera", signature, "filming and watching")
+                 **settings.world.signature()}
+    done = run_stage(settings, keys, partial(_watch_unit, params), "camera", signature, "filming and watching")
     return {k.split("/", 1)[1]: v for k, v in done.items()}
 
 
@@ -132,45 +121,4 @@ def tables23_camera(settings: PhysicsSettings, model, watched: dict) -> dict:
             "recognition": recognition_summary(demos)}
 
 
-def camera_markdown(table1: dict | None = None, tables: dict | None = None, truth_tables: dict | None = None) -> str:
-    """Ground truth and camera side by side: Table 1 (``table1``) and whichever of Tables 2-3
-    ``tables`` holds (``truth_tables``: the same tables from the ground truth)."""
-    from lor_sim.game.labels import STATES
-    from lor_sim.lor.registry import KNOWN_TASK_METHODS
-
-    lines = []
-    if table1 is not None:
-        r = table1["recognition"]
-        lines += [f"Table 1 on the physics model from {table1['pool']} demonstrations per expert, filmed at "
-                  f"{table1['fps']:g} frames/s and watched ({r['states']['correct']}/{r['states']['n']} states and "
-                  f"{r['actions']['correct']}/{r['actions']['n']} actions recognised, {r['dropped_steps']} steps "
-                  "left out); ground truth: the same demonstrations as the abstraction reads them.", "",
-                  "| | ground truth (optimal) | camera (optimal) | ground truth (suboptimal) | camera (suboptimal) |",
-                  "|---|---|---|---|---|"]
-        for m in KNOWN_TASK_METHODS:
-            cells = []
-            for e in EXPERTS:
-                for rows in (table1["ground_truth_rows"], table1["rows"]):
-                    c = rows[m][e]
-                    cells.append(f"{100 * c['mean']:.1f} % [{100 * c['ci95'][0]:.1f}, {100 * c['ci95'][1]:.1f}]")
-            lines.append(f"| {'Pure RL' if m == 'pure-rl' else 'Method ' + m} | " + " | ".join(cells) + " |")
-    if tables is not None:
-        r = tables["recognition"]
-        lines += ["", f"Tables 2-3 from the two 300-step demonstrations filmed and watched "
-                      f"({r['states']['correct']}/{r['states']['n']} states, {r['actions']['correct']}/"
-                      f"{r['actions']['n']} actions recognised):", "",
-                  "| policy | non-optimal states, ground truth | non-optimal states, camera | cells that differ |",
-                  "|---|---|---|---|"]
-        for name, columns in (("table2", EXPERTS), ("table3", ("optimal", "suboptimal", "no-model"))):
-            if name not in tables:
-                continue
-            for c in columns:
-                truth, cam = truth_tables[name], tables[name]
-                differ = sum(truth[c][s] != cam[c][s] for s in STATES)
-                lines.append(f"| {name} {c} | {len(truth['non_optimal'][c])} | {len(cam['non_optimal'][c])} | "
-                             f"{differ} |")
-    return "\n".join(lines)
-
-
-__all__ = ["CAMERA_POOL", "PERCEPTION_FPS", "camera_demonstrations", "camera_markdown", "table1_camera",
-           "tables23_camera"]
+__all__ = ["camera_demonstrations", "recognition_summary", "table1_camera", "tables23_camera"]

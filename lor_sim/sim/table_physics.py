@@ -23,9 +23,8 @@ import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 
-from lor_sim.sim import primitives
 from lor_sim.sim.faults import PhysicsFault, find_divergence
-from lor_sim.sim.primitives import Motion, plan_primitive, plan_sweep
+from lor_sim.sim.primitives import PRIMITIVES, Motion, plan_primitive, plan_sweep
 from lor_sim.sim.randomization import NominalModel, Variation, apply_variation
 
 OBJECT_KINDS = ("large_ball", "box", "small_ball")
@@ -84,8 +83,8 @@ def asset_hash() -> str:
     return digest.hexdigest()
 
 
-class RecyclingWorld:
-    """The physics of the recycling scene, with the six primitives planned once.
+class TablePhysics:
+    """The physics of the recycling table, with the six primitives planned once.
 
     ``physics`` is a ``dm_control.mujoco.Physics``; read and set named bodies with
     ``physics.named.data.xpos['box_0']`` and friends.
@@ -122,7 +121,7 @@ class RecyclingWorld:
         self.motions: dict[str, Motion] = {
             name: plan_primitive(name, self.slot_positions["left" if name[1] == "L" else "right"],
                                  self.container, control_timestep)
-            for name in primitives.PRIMITIVES}
+            for name in PRIMITIVES}
         self.sweep = plan_sweep(control_timestep)
         self.home_ctrl = m.key_ctrl[self.home_key].copy()
         self.parked = {n: True for n in OBJECT_BODIES}

@@ -1,0 +1,466 @@
+"""Every ``lor-sim`` command's options, defined once: flag, default, help, type and choices.
+
+:mod:`lor_sim.cli` builds its parser from :data:`COMMANDS`, and each :mod:`lor_sim.api`
+function takes its command's options as keyword arguments with the same defaults
+(:func:`takes` sets them), so the command line and the Python API cannot drift apart.
+Options that several commands share are defined once below, in groups (world, run,
+video, output, progress); a command may reword an option's help for what it means there
+(:meth:`Option.but`).  A default that an experiment owns is that experiment's constant.
+
+Importing this module imports no MuJoCo: the robot's numbers come from
+:mod:`lor_sim.placement`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import inspect
+from typing import Any, Callable
+
+from lor_sim.experiments.commands.minari import DEFAULT_STEPS as EPISODE_STEPS
+from lor_sim.experiments.commands.table3_sweep import DEFAULT_OUT as SWEEP_OUT
+from lor_sim.experiments.core.executors import EXECUTORS
+from lor_sim.experiments.core.world import WORLDS
+from lor_sim.experiments.perception.eval import EVAL_FPS, EVAL_STEPS
+from lor_sim.experiments.perception.sweep import AXES, BASE_FPS
+from lor_sim.experiments.perception.watching import KINDS_WATCHED
+from lor_sim.experiments.tables import table3_sweep as T3, table4 as T4
+from lor_sim.experiments.tables.model import DEFAULT_ROLLOUTS
+from lor_sim.experiments.tables.physics import PERCEPTIONS, PhysicsSettings
+from lor_sim.game.rules import GAMMA
+from lor_sim.lor.demonstration import KINDS
+from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERT_NAMES, MAX_DEMO_STEPS
+from lor_sim.lor.methods import BIRL_DEFAULTS, BIRL_REWARDS, MODELS, SOLVERS
+from lor_sim.lor.policy_file import POLICY_PREFIX
+from lor_sim.lor.registry import LEARNERS, METHOD_IDS
+from lor_sim.mdp.qlearning import QLearningConfig
+from lor_sim.placement import JITTER as DEFAULT_JITTER, MAX_JITTER
+
+NO_DEFAULT = inspect.Parameter.empty
+"""The default of an option that every call must give (``learn --method``)."""
+
+# --------------------------------------------------------------- value types
+# Each turns the command line's text into a value or raises ValueError saying what it expected.
+
+
+def non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise ValueError(f"expected a non-negative integer, got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    value = non_negative_int(text)
+    if value == 0:
+        raise ValueError("expected a positive integer, got 0")
+    return value
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"expected a positive number, got {text!r}") from None
+    if not value > 0 or value != value or value == float("inf"):
+        raise ValueError(f"expected a positive finite number, got {text}")
+    return value
+
+
+def _unit_interval(text: str, what: str, upper_open: bool) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"expected {what}, got {text!r}") from None
+    if not (0.0 <= value < 1.0 if upper_open else 0.0 <= value <= 1.0):
+        raise ValueError(f"expected {what}, got {text}")
+    return value
+
+
+def discount(text: str) -> float:
+    return _unit_interval(text, "a discount factor in [0, 1)", upper_open=True)
+
+
+def probability(text: str) -> float:
+    return _unit_interval(text, "a probability in [0, 1]", upper_open=False)
+
+
+def metres(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"expected a length in metres, got {text!r}") from None
+
+
+def expert_spec(text: str) -> str:
+    """An expert name or ``policy:FILE`` (the file is read when the command runs)."""
+    if text in EXPERT_NAMES or (text.startswith(POLICY_PREFIX) and len(text) > len(POLICY_PREFIX)):
+        return text
+    raise ValueError(f"unknown expert {text!r}; expected one of {', '.join(EXPERT_NAMES)} or {POLICY_PREFIX}FILE")
+
+
+# --------------------------------------------------------------- options and commands
+
+
+@dataclasses.dataclass(frozen=True)
+class Option:
+    """One option: ``flag`` (``"--seed"``, or a positional's name), its help and default.
+
+    ``switch``: a flag without a value that stores the opposite of ``default``;
+    ``required``: the command line must give it (the API may still default it);
+    ``noun``: the API refuses a value outside ``choices`` as ``unknown <noun> ...``, as
+    the command line does."""
+
+    flag: str
+    help: str
+    default: Any = None
+    type: Callable[[str], Any] | None = None
+    choices: tuple | None = None
+    nargs: str | None = None
+    metavar: str | None = None
+    dest: str | None = None
+    switch: bool = False
+    required: bool = False
+    noun: str | None = None
+
+    @property
+    def name(self) -> str:
+        """The keyword argument (``--suboptimal-prob`` -> ``suboptimal_prob``)."""
+        return self.dest or self.flag.lstrip("-").replace("-", "_")
+
+    @property
+    def positional(self) -> bool:
+        return not self.flag.startswith("-")
+
+    def but(self, **changes) -> Option:
+        return dataclasses.replace(self, **changes)
+
+
+@dataclasses.dataclass(frozen=True)
+class Command:
+    """A command: its help, its options and the :mod:`lor_sim.api` function that runs it;
+    ``fixed`` are keyword arguments the command line does not take (``reproduce table1``
+    is ``reproduce("table1", ...)``)."""
+
+    help: str
+    options: tuple[Option, ...]
+    handler: str
+    fixed: dict = dataclasses.field(default_factory=dict)
+
+
+def physics(prefix: str) -> tuple[Option, Option]:
+    """``--jitter`` and ``--randomize``, their help opened by ``prefix``."""
+    return JITTER.but(help=prefix + JITTER.help), RANDOMIZE.but(help=prefix + RANDOMIZE.help)
+
+
+EXPERTS_HELP = f"{', '.join(EXPERT_NAMES)} or {POLICY_PREFIX}FILE (a policy file, the JSON of learn)"
+Q_STEPS = QLearningConfig.steps
+"""Q-learning steps per run: the paper's 200."""
+TABLE1_RUNS = PhysicsSettings.seeds
+"""Runs per Table 1 cell: the paper's 1000."""
+
+# world
+WORLD = Option("--world", "the game's rules, or the MuJoCo robot", "symbolic", choices=WORLDS, noun="world")
+JITTER = Option("--jitter", f"half-width in metres of the uniform x/y offset of every placed object from its slot "
+                            f"centre, at most {MAX_JITTER:g} (the slot radius) (default: {DEFAULT_JITTER:g})",
+                type=metres, metavar="M")
+RANDOMIZE = Option("--randomize", "every game draws its own object masses and frictions (+-20%%), sizes (+-5%%) and "
+                                  "actuator gains (+-10%%); the scene's lights, camera poses (+-2 cm, +-2 deg) and "
+                                  "object colours are drawn once", False, switch=True)
+SEED = Option("--seed", "random seed", 0, type=non_negative_int)
+# run
+WORKERS = Option("--workers", "worker processes", 1, type=positive_int)
+EXECUTOR = Option("--executor", "where the units run: local processes, or Ray (the [ray] extra); the same results",
+                  "local", choices=EXECUTORS)
+RAY_ADDRESS = Option("--ray-address", "(--executor ray) 'auto' or HOST:PORT joins a running cluster; without it a "
+                                      "local Ray instance of --workers CPUs is started", metavar="ADDR")
+RESUME = Option("--resume", "continue an interrupted run from its checkpoint", False, switch=True)
+# video
+WIDTH = Option("--width", "video frame width in pixels (at least 640)", 640, type=positive_int)
+HEIGHT = Option("--height", "video frame height in pixels (at least 480)", 480, type=positive_int)
+CAMERA = Option("--camera", "the scene camera to film from: front, top, side or behind", "front")
+VIDEO = (WIDTH, HEIGHT, CAMERA)
+# output and progress
+JSON = Option("--json", "write the result to this file", metavar="PATH")
+OUT = Option("--out", "the file to write", metavar="FILE")
+PROGRESS = Option("--no-progress", "do not draw progress bars (on stderr)", True, dest="progress", switch=True)
+
+EXPERT = Option("--expert", f"who demonstrates: {EXPERTS_HELP}", "optimal", type=expert_spec)
+SUBOPTIMAL_PROB = Option("--suboptimal-prob", "(suboptimal expert) probability of a uniformly random non-optimal "
+                                              "action", DEFAULT_SUBOPTIMAL_PROB, type=probability)
+DEMO = Option("--demo", "the demonstration file", metavar="FILE")
+PERCEPTION = Option("--perception", "learn from the demonstrations as the physics reads them, or as the camera sees "
+                                    "them", "ground-truth", choices=PERCEPTIONS, noun="perception")
+CHAIN_STEPS = Option("--chain-steps", f"PolicyWalk steps per chain (default {BIRL_DEFAULTS['n_steps']})",
+                     type=positive_int)
+BIRL_MODEL = Option("--model", "the game's transition model, or one estimated from the demonstration", "known",
+                    choices=MODELS)
+
+PAPER = (
+    Option("--seeds", "runs per Table 1 cell", TABLE1_RUNS, type=positive_int),
+    SEED.but(help="master random seed"),
+    Option("--steps", "learning steps per Table 1 run", Q_STEPS, type=positive_int),
+    JSON.but(help="write the table's data to this file"),
+    OUT.but(metavar="DIR", help="folder for figures and reports (default renders/figures, renders/report, or "
+                                "renders/physics with --world physics)"),
+    WORLD.but(help="the game's rules, or the MuJoCo robot as the world"),
+    Option("--physics-seeds", "(physics) Table 1 runs per cell learning directly on the robot; 0 skips them",
+           PhysicsSettings.physics_seeds, type=non_negative_int),
+    WORKERS.but(default=None, help="(physics) worker processes (default: the machine's cores)"),
+    Option("--model", "(physics) the cached physics-estimated model (default "
+                      "renders/physics/model_K<rollouts>_seed<seed>.json)", metavar="PATH"),
+    Option("--model-rollouts", "(physics) rollouts per state and action behind the estimated model",
+           DEFAULT_ROLLOUTS, type=positive_int),
+    RESUME.but(help="(physics) continue an interrupted run from its partial results"),
+    PERCEPTION.but(help="(physics) learn from the demonstrations as the physics reads them, or also as the camera "
+                        "sees them (filmed and watched), side by side"),
+    Option("--camera-pool", "(--perception camera) Table 1 demonstrations per expert filmed and watched",
+           PhysicsSettings.camera_pool, type=positive_int),
+    Option("--perception-fps", "(--perception camera) frames per second the demonstrations are filmed at",
+           PhysicsSettings.perception_fps, type=positive_float),
+    Option("--no-randomized-table1", "(physics, all) leave out Table 1 on the randomised robot beside the nominal "
+                                     "one (about half the run's time)", PhysicsSettings.randomized_table1,
+           dest="randomized_table1", switch=True),
+    EXECUTOR, RAY_ADDRESS, *physics("(physics) "), PROGRESS,
+)
+"""The options of ``reproduce table1``, ``table2``, ``table3``, ``figures`` and ``all``."""
+
+WHATS = {"table1": "Table 1: what each known-task method learns, with 95%% intervals and the paper's column",
+         "table2": "Table 2: the policies learnt without the task, non-optimal actions counted",
+         "table3": "Table 3: Method 4.2.2's policies from imperfect demonstrations",
+         "figures": "Figures 3-6 (PNG)",
+         "all": "Tables 1-3, Figures 3-6, the alpha sweep, the taxonomy and Table 4 in one Markdown report"}
+
+COMMANDS: dict[str, Command] = {
+    "model": Command("print or save the game's model (P, r, gamma) as JSON", (
+        JSON.but(help="write the model to this file instead of printing it"),
+        Option("--gamma", "discount factor recorded with the model", GAMMA, type=discount),
+    ), "model"),
+    "record-demo": Command("record an expert's demonstration to a JSON file", (
+        EXPERT,
+        Option("--kind", "what the learner observes (§4.1): states, state-action pairs, transitions, or transitions "
+                         "with rewards", "transition-rewards", choices=KINDS, noun="demonstration kind"),
+        SEED.but(help="random seed (start state, expert's choices, physics jitter)"),
+        Option("--steps", f"actions the expert takes before the cut at its last goal visit (at most "
+                          f"{MAX_DEMO_STEPS['symbolic']} symbolic, {MAX_DEMO_STEPS['physics']} on the robot)",
+               DEFAULT_DEMO_STEPS, type=positive_int),
+        SUBOPTIMAL_PROB, WORLD,
+        Option("--trajectory", "(physics) also save the continuous recording (.npz)", metavar="FILE"),
+        Option("--video", "(physics) also write the camera's raw video of exactly the demonstration's steps (H.264, "
+                          "real time, no captions)", metavar="FILE.mp4"),
+        CAMERA.but(help="(with --video) the scene camera to film from"),
+        WIDTH.but(help="(with --video) frame width in pixels"),
+        HEIGHT.but(help="(with --video) frame height in pixels"),
+        OUT.but(required=True, help="the demonstration file to write (JSON)"),
+        *physics("(physics) "), PROGRESS,
+    ), "record_demo"),
+    "watch": Command("watch a video of the demonstrator and write the demonstration it shows", (
+        Option("video", "an MP4 of the demonstrator (e.g. from record-demo --video)", NO_DEFAULT, metavar="VIDEO"),
+        Option("--kind", "the demonstration to write (steps whose state or action is unknown are left out)",
+               "transitions", choices=KINDS_WATCHED),
+        OUT.but(default=NO_DEFAULT, help="the demonstration file to write (JSON)"),
+        JSON.but(help="also write the report (steps, unknowns, timings)"),
+        CAMERA.but(help="the scene camera the video was filmed with"),
+        WIDTH.but(help="frame width the calibration is for"),
+        HEIGHT.but(help="frame height the calibration is for"),
+        PROGRESS,
+    ), "watch"),
+    "perception-eval": Command("measure state and action recognition against the physics' ground truth over varied "
+                               "viewing", (
+        Option("--episodes", "filmed episodes", 50, type=positive_int),
+        Option("--steps", "primitives per episode", EVAL_STEPS, type=positive_int),
+        SEED.but(help="seed of every episode's draws"),
+        CAMERA.but(help="the scene camera"),
+        Option("--fps", "frames per second the episodes are filmed at (record-demo films at 25)", EVAL_FPS,
+               type=positive_float),
+        Option("--probes", "frames per episode with the arm held partly in front of the objects", 3,
+               type=non_negative_int),
+        Option("--nominal-physics", "every game with the nominal masses, frictions, sizes and gains (default: "
+                                    "randomised, as --randomize draws them)", True, dest="randomize", switch=True),
+        WORKERS,
+        OUT.but(metavar="DIR", default="renders/perception",
+                help="folder for the confusion PNG, the worst cases and the checkpoint"),
+        JSON.but(help="write the full report here"),
+        RESUME, EXECUTOR, RAY_ADDRESS, PROGRESS,
+    ), "perception_eval"),
+    "perception-sweep": Command("degrade the camera step by step; measure recognition and what Methods 4.1.1-4.2.2 "
+                                "learn (§6)", (
+        Option("--axes", "what to degrade", tuple(AXES), choices=tuple(AXES), nargs="+"),
+        Option("--steps", "primitives each expert plays on film", 150, type=positive_int),
+        Option("--fps", "frames per second of the undegraded film", BASE_FPS, type=positive_float),
+        Option("--runs", "Q-learning runs per Table 1 cell", TABLE1_RUNS, type=positive_int),
+        CHAIN_STEPS.but(default=BIRL_DEFAULTS["n_steps"], help="PolicyWalk steps of Method 4.2.2"),
+        SEED.but(help="seed of the films and learners"),
+        CAMERA.but(help="the scene camera"),
+        WORKERS,
+        OUT.but(metavar="DIR", default="renders/perception_sweep",
+                help="folder for the films, the figure and the checkpoints"),
+        JSON.but(help="write the full report here"),
+        RESUME.but(help="continue an interrupted run from its checkpoints"), EXECUTOR, RAY_ADDRESS, PROGRESS,
+    ), "perception_sweep"),
+    "learn": Command("learn from a demonstration with one method", (
+        Option("--method", "the learner", NO_DEFAULT, choices=LEARNERS, noun="method"),
+        DEMO.but(help="the demonstration file (needed by every method but pure-rl)"),
+        SEED.but(help="random seed of the learner"),
+        Option("--steps", "(4.1.x, pure-rl) Q-learning steps", Q_STEPS, type=positive_int),
+        Option("--solver", "(4.2.1) how to solve the goal reward", SOLVERS[0], choices=SOLVERS),
+        BIRL_MODEL.but(help="(4.2.2) " + BIRL_MODEL.help),
+        Option("--alpha", f"(4.2.2) confidence in the demonstration (default {BIRL_DEFAULTS['alpha']:g})",
+               type=positive_float),
+        CHAIN_STEPS.but(help=f"(4.2.2) PolicyWalk steps (default {BIRL_DEFAULTS['n_steps']})"),
+        Option("--reward", "(4.2.2) what the inferred reward depends on: the state r(x) (the paper's) or the state "
+                           "and action r(x, a) (§6's action level)", BIRL_REWARDS[0], choices=BIRL_REWARDS,
+               noun="reward"),
+        JSON.but(help="write the result (policy, metrics) to this file"),
+    ), "learn"),
+    "methods": Command("print the taxonomy of imitation-like behaviours (§4.3, §6)", (
+        JSON.but(help="also write the taxonomy as JSON"),
+    ), "methods"),
+    **{f"reproduce {what}": Command(text, PAPER, "reproduce", {"what": what}) for what, text in WHATS.items()},
+    "reproduce table3-sweep": Command("Table 3 as a distribution over demonstration length x alpha", (
+        Option("--seeds", "runs per cell", T3.DEFAULT_SEEDS, type=positive_int),
+        SEED.but(help="master random seed"),
+        JSON.but(help="write the sweep's data to this file"),
+        OUT.but(metavar="DIR", default=str(SWEEP_OUT), help="folder for the heatmap and the checkpoint"),
+        WORLD.but(help="the sweep runs in the symbolic game only"),
+        WORKERS.but(default=None, help="worker processes (default: the machine's cores)"),
+        RESUME.but(help="continue an interrupted run from its partial results"),
+        Option("--lengths", "demonstration lengths", T3.DEFAULT_LENGTHS, type=positive_int, nargs="+"),
+        Option("--alphas", "confidence values alpha", T3.DEFAULT_ALPHAS, type=positive_float, nargs="+"),
+        CHAIN_STEPS.but(default=T3.DEFAULT_CHAIN_STEPS, help="PolicyWalk steps per chain (Table 3 uses "
+                                                             f"{BIRL_DEFAULTS['n_steps']})"),
+        Option("--no-probes", "leave out the probes of what would reach the paper's numbers", True, dest="probes",
+               switch=True),
+        EXECUTOR, RAY_ADDRESS, PROGRESS,
+    ), "reproduce_table3_sweep"),
+    "compare": Command("Table 4: what each method copies from demonstrators of different style (§4.3, §6)", (
+        Option("--experts", f"the demonstrators: {EXPERTS_HELP}", T4.DEFAULT_EXPERTS, type=expert_spec, nargs="+"),
+        Option("--methods", f"the learners, any of {', '.join(METHOD_IDS)} (4.2.2:state-action: 4.2.2 with r(x, a))",
+               T4.DEFAULT_METHODS, nargs="+"),
+        WORLD.but(help="where the demonstrations and the held-out games are played"),
+        SEED.but(help="seed of the first run"),
+        Option("--seeds", f"runs per row (default {T4.DEFAULT_SEEDS['symbolic']} symbolic, "
+                          f"{T4.DEFAULT_SEEDS['physics']} physics)", type=positive_int),
+        Option("--demo-steps", "expert steps per demonstration", T4.DEFAULT_DEMO_STEPS, type=positive_int),
+        Option("--held-out", f"held-out games per row (default {T4.DEFAULT_HELD_OUT['symbolic']} symbolic, "
+                             f"{T4.DEFAULT_HELD_OUT['physics']} physics)", type=positive_int),
+        Option("--video", "also film the demonstrators and learners side by side on the robot", metavar="FILE.mp4"),
+        Option("--tile-width", "(video) tile width in pixels", 320, type=positive_int),
+        Option("--tile-height", "(video) tile height in pixels", 240, type=positive_int),
+        CAMERA.but(help="(video) the scene camera: front, top, side or behind"),
+        WORKERS.but(default=None, help="worker processes (default: the cores)"),
+        JSON.but(help="write the rows, the finding and Table 4 to this file"),
+        PROGRESS,
+    ), "compare"),
+    "sweep-alpha": Command("Method 4.2.2 over confidence values alpha (§4.4)", (
+        DEMO.but(default=NO_DEFAULT, help="the demonstration file (transitions)"),
+        Option("--alphas", "the confidence values to try", (0.1, 0.3, 1.0, 3.0, 10.0), type=positive_float,
+               nargs="+"),
+        SEED.but(help="seed of the first PolicyWalk chain"),
+        BIRL_MODEL, CHAIN_STEPS,
+        Option("--chains", "PolicyWalk chains (seeds) per alpha", 3, type=positive_int),
+        JSON.but(help="write the sweep's data to this file"),
+    ), "sweep_alpha"),
+    "demo": Command("the main job: the robot demonstrates, learns and imitates, on video", (
+        OUT.but(metavar="DIR", default="renders", help="folder for demo.mp4, demo_filmstrip.png, demo.json"),
+        Option("--method", "the method that learns from the demonstration", "4.2.1", choices=METHOD_IDS,
+               noun="method"),
+        EXPERT.but(help=f"who demonstrates on the robot: {EXPERTS_HELP}"),
+        Option("--games", "games demonstrated, then games imitated", 3, type=positive_int),
+        SEED.but(help="random seed (starts, jitter, learner)"),
+        *VIDEO,
+        Option("--symbolic", "run the symbolic experiment only (no physics, no video)", False, switch=True),
+        PERCEPTION.but(help="learn from the demonstration as the physics reads it, or as the camera sees it (its "
+                            "raw video demo_camera.mp4 is watched)"),
+        Option("--compare", "the comparison video instead: a right-first demonstrator, emulation (4.2.1) and true "
+                            "imitation (4.2.2 with r(x) and r(x, a)) side by side on the robot (OUT/compare.mp4, "
+                            "OUT/compare.json; tiles 320x240)", False, switch=True),
+        *physics(""), PROGRESS,
+    ), "demo"),
+    "estimate-model": Command("estimate P from physics rollouts of every state and action", (
+        Option("--rollouts", "rollouts per state and action", DEFAULT_ROLLOUTS, type=positive_int),
+        SEED.but(help="seed of the rollouts' jitter"),
+        WORKERS,
+        JSON.but(help="write the model (P, counts, agreement) to this file"),
+        Option("--checkpoint", "partial results, rewritten after every state-action pair (default: "
+                               "PATH.partial.json beside --json; removed when the run completes)", metavar="PATH"),
+        RESUME.but(help="continue an interrupted run from its checkpoint (same rollouts, seed and world)"),
+        EXECUTOR, RAY_ADDRESS, *physics(""), PROGRESS,
+    ), "estimate_model"),
+    "export-minari": Command("write expert episodes on the robot (lor_sim/RecyclingPhysics-v0) as a Minari dataset", (
+        EXPERT.but(help=f"who acts: {EXPERTS_HELP}"),
+        Option("--episodes", "episodes to record", 10, type=positive_int),
+        Option("--steps", "primitives per episode (the env's time limit)", EPISODE_STEPS, type=positive_int),
+        SEED.but(help="seed of the episodes' resets and of the expert's choices"),
+        SUBOPTIMAL_PROB, *physics("stored in the dataset's env spec: "),
+        Option("--dataset-id", "a new Minari dataset id, (namespace/)name-vN, e.g. lor_sim/recycling-optimal-v0",
+               NO_DEFAULT, metavar="ID"),
+        OUT.but(metavar="DIR", default=NO_DEFAULT,
+                help="the datasets folder (MINARI_DATASETS_PATH when loading); created if missing"),
+        Option("--no-trajectories", "leave out the continuous .npz recording of each episode (about 50 kB per "
+                                    "primitive)", True, dest="trajectories", switch=True),
+        JSON.but(help="also write the summary as JSON"),
+        PROGRESS,
+    ), "export_minari"),
+    "render": Command("render the robot following a policy to an MP4", (
+        Option("--policy", "a policy file (the JSON of learn)", metavar="FILE.json"),
+        Option("--method", "learn the policy with this method instead (needs --demo)"),
+        DEMO.but(help="the demonstration --method learns from"),
+        Option("--games", "games the robot plays", 2, type=positive_int),
+        SEED.but(help="random seed (starts, jitter, learner)"),
+        *VIDEO,
+        OUT.but(metavar="FILE.mp4", default=NO_DEFAULT, help="the video to write"),
+        *physics(""), PROGRESS,
+    ), "render_policy"),
+    "replay": Command("re-render a recorded trajectory and check it reproduces its states", (
+        Option("trajectory", "a recording (.npz) from record-demo --trajectory", NO_DEFAULT, metavar="TRAJECTORY"),
+        OUT.but(metavar="FILE.mp4", help="also film the replay to this video"),
+        *VIDEO,
+    ), "replay"),
+}
+"""Every command by its name on the command line (``"reproduce table1"``: a subcommand)."""
+
+GROUPS = {"reproduce": "reproduce the paper's tables and figures"}
+"""Commands that are groups of subcommands, and their help."""
+
+REPRODUCIBLE = tuple(c.fixed["what"] for c in COMMANDS.values() if c.handler == "reproduce")
+
+
+def check_choice(noun: str, value: Any, choices) -> None:
+    if value not in choices:
+        raise ValueError(f"unknown {noun} {value!r}; expected one of {', '.join(map(str, choices))}")
+
+
+def takes(command: str):
+    """Make the decorated API function take ``command``'s options: its keyword-only
+    parameters must be the options' names (a ``TypeError`` at import if not); their
+    defaults are set from the options; values outside an option's ``choices`` (where it
+    has a ``noun``) are refused before the function runs."""
+    spec = COMMANDS[command]
+    options = [o for o in spec.options if not o.positional]
+    positional = [o.name for o in spec.options if o.positional] + list(spec.fixed)
+
+    def decorate(function):
+        params = inspect.signature(function).parameters.values()
+        keywords = sorted(p.name for p in params if p.kind is p.KEYWORD_ONLY)
+        if keywords != sorted(o.name for o in options) or [p.name for p in params if p.kind is not p.KEYWORD_ONLY] \
+                != positional:
+            raise TypeError(f"{function.__name__} takes {[p.name for p in params]}; {command} has "
+                            f"{positional + [o.name for o in options]}")
+        function.__kwdefaults__ = {o.name: o.default for o in options if o.default is not NO_DEFAULT}
+        checked = [o for o in options if o.noun]
+
+        @functools.wraps(function)
+        def call(*args, **kwargs):
+            for o in checked:
+                if o.name in kwargs or o.default is not NO_DEFAULT:
+                    check_choice(o.noun, kwargs.get(o.name, o.default), o.choices)
+            return function(*args, **kwargs)
+
+        return call
+
+    return decorate
