@@ -110,7 +110,7 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, traje
 
     check_expert(expert)
     check_demo_steps(steps, world)
-    jitter = WorldSpec(world, jitter, randomize).jitter
+    spec = WorldSpec(world, jitter, randomize)
     out_path, trajectory_path, video_path = _writable(out), _writable(trajectory), _writable(video)
     lines = []
     if world == "symbolic":
@@ -130,7 +130,7 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, traje
         check_camera(camera)
         demo, info = record_camera_demonstration(expert, kind, seed, steps, suboptimal_prob, video_path,
                                                  camera=camera, width=width, height=height, progress=progress,
-                                                 jitter=jitter, randomize=randomize)
+                                                 world=spec)
         lines.append(f"wrote {video_path}: {info['frames']} frames at {info['fps']:g} fps ({info['duration_s']:.1f} s, "
                      f"camera {camera!r}, {width}x{height})")
     else:
@@ -138,7 +138,7 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, traje
 
         demo, recording = record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob,
                                                        trajectory_path=trajectory_path, progress=progress,
-                                                       jitter=jitter, randomize=randomize)
+                                                       world=spec)
         if recording is not None:
             lines.append(f"wrote {trajectory_path}: {recording.n_steps} control steps, "
                          f"{len(recording.primitive_start)} primitives")
@@ -326,9 +326,9 @@ def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, p
     ``jitter`` (metres, default the scene's) and ``randomize`` set up the robot's world."""
     from lor_sim.experiments.commands import demo as D
 
-    jitter = WorldSpec("symbolic" if symbolic else "physics", jitter, randomize).jitter
+    spec = WorldSpec("symbolic" if symbolic else "physics", jitter, randomize)
     if compare:
-        if jitter is not None or randomize:
+        if spec.jitter is not None or spec.randomize:
             raise ValueError("--compare films the nominal robot; leave out --jitter and --randomize")
         if symbolic:
             raise ValueError("--compare films the robot; leave out --symbolic")
@@ -349,8 +349,7 @@ def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, p
 
     check_expert(expert)
     data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,
-                      height=height, camera=camera, perception=perception, progress=progress, jitter=jitter,
-                      randomize=randomize)
+                      height=height, camera=camera, perception=perception, progress=progress, world=spec)
     return Report(data, D.demo_summary(data))
 
 
@@ -369,11 +368,12 @@ def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executo
     instance of ``workers`` CPUs, ``"auto"`` or ``HOST:PORT`` joins a cluster), bit for
     bit the same JSON.
     """
+    from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint
     from lor_sim.experiments.tables.model import estimate_model as run_estimate
 
     world = WorldSpec("physics", jitter, randomize)
     out = _writable(json)
-    checkpoint = checkpoint or (None if out is None else f"{out}.partial.json")
+    checkpoint = checkpoint or (None if out is None else checkpoint_path(out))
     if resume and checkpoint is None:
         raise ValueError("--resume needs the checkpoint of the interrupted run: give --json PATH or "
                          "--checkpoint PATH")
@@ -381,8 +381,7 @@ def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executo
     data = run_estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress,
                         checkpoint=checkpoint, resume=resume, world=world, executor=executor, ray_address=ray_address)
     report = _finish(data, estimate_summary(data), out)
-    if checkpoint is not None:
-        checkpoint.unlink(missing_ok=True)  # the result is safe: the partial results go
+    remove_checkpoint(checkpoint)
     return report
 
 
@@ -435,7 +434,7 @@ def render_policy(*, policy, method, demo, games, seed, width, height, camera, o
     in the world ``jitter`` (metres, default the scene's) and ``randomize`` set up."""
     from lor_sim.experiments.commands.demo import render_policy as run_render
 
-    jitter = WorldSpec("physics", jitter, randomize).jitter
+    spec = WorldSpec("physics", jitter, randomize)
     target = _writable(out)
     if (policy is None) == (method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
@@ -443,8 +442,7 @@ def render_policy(*, policy, method, demo, games, seed, width, height, camera, o
         raise ValueError(f"--method {method} needs --demo FILE")
     data = run_render(out=target, policy=policy, method=method,
                       demo=None if demo is None else _demonstration(demo), games=games, seed=seed,
-                      width=width, height=height, camera=camera, progress=progress, jitter=jitter,
-                      randomize=randomize)
+                      width=width, height=height, camera=camera, progress=progress, world=spec)
     lines = [f"game {g['game'] + 1}: {g['start']} cleared in {g['steps']} steps" if g["cleared"]
              else f"game {g['game'] + 1}: {g['start']} not cleared ({g.get('fault', 'abandoned')})"
              for g in data["games"]]

@@ -68,7 +68,7 @@ def bench_table1(quick: bool = False) -> dict:
     )
     from lor_sim.game import EMPTY_INDEX, reward_vector, transition_matrix
     from lor_sim.lor.initial_q import initial_q_batch
-from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
+    from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
     from lor_sim.mdp.qlearning import QLearningConfig, q_learning_reference
 
     seeds = 200 if quick else 1000

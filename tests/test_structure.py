@@ -4,9 +4,9 @@ hold in mind; folders of a few modules.
 
 Layers, lowest first: ``mdp`` (and ``io``, ``placement``) <- ``game`` <- ``lor`` <- ``sim`` /
 ``perception`` / ``render`` (and ``recording``) <- ``experiments`` <- ``options`` <- ``api`` <-
-``cli`` (and the package's ``__init__``).  Inside ``experiments``: ``core`` <- ``episodes`` and ``reports`` <- ``tables`` and
-``perception`` <- ``commands``; a report takes a result and computes nothing, so it imports
-no experiment that computes.
+``cli`` (and the package's ``__init__``).  Inside ``experiments``: ``core`` <- ``episodes`` and
+``reports`` <- ``tables`` <- ``perception`` (learning from what the camera saw) <- ``commands``;
+a report takes a result and computes nothing, so it imports no experiment that computes.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ LAYERS = {
     "lor_sim.sim": 3, "lor_sim.perception": 3, "lor_sim.render": 3, "lor_sim.recording": 3,
     "lor_sim.envs": 3,
     "lor_sim.experiments.core": 4.0, "lor_sim.experiments.episodes": 4.1, "lor_sim.experiments.reports": 4.1,
-    "lor_sim.experiments.tables": 4.2, "lor_sim.experiments.perception": 4.2,
+    "lor_sim.experiments.tables": 4.2, "lor_sim.experiments.perception": 4.25,
     "lor_sim.experiments.commands": 4.3,
     "lor_sim.options": 4.9, "lor_sim.api": 5,
     "lor_sim.cli": 6, "lor_sim": 6,
@@ -33,8 +33,7 @@ LAYERS = {
 SIBLINGS_APART = {("lor_sim.perception", "lor_sim.sim"),
                   ("lor_sim.perception", "lor_sim.render"), ("lor_sim.render", "lor_sim.perception"),
                   ("lor_sim.experiments.reports", "lor_sim.experiments.episodes"),
-                  ("lor_sim.experiments.episodes", "lor_sim.experiments.reports"),
-                  ("lor_sim.experiments.tables", "lor_sim.experiments.perception")}
+                  ("lor_sim.experiments.episodes", "lor_sim.experiments.reports")}
 """Rooms of one rank that must not import these siblings: perception sees pixels and a
 calibration, never the scene or the renderer (the scene's calibration writes perception's
 calibration format, so ``sim`` may name it); a report never films."""

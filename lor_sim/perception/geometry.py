@@ -332,10 +332,6 @@ class TableDescription:
             raise CalibrationError(f"objects must be a non-empty list with distinct symbols, got {symbols}")
         object.__setattr__(self, "objects", objects)
 
-    @property
-    def slot_spacing(self) -> float:
-        return float(np.linalg.norm(self.slots["left"][:2] - self.slots["right"][:2]))
-
     def object(self, symbol: str) -> ObjectModel:
         for model in self.objects:
             if model.symbol == symbol:

@@ -39,7 +39,7 @@ def test_perception_eval_reads_a_randomised_evaluation_right(tmp_path):
     assert episode["camera_offset_m"] is not None and 18 <= episode["crf"] <= 30
     assert len(episode["probes"]) == 1 and len(episode["probes"][0]["hidden"]) == 2
     assert "Perception, 2 episodes" in summary_markdown(summary)
-    assert not (tmp_path / "eval" / "partial_perception_eval.json").exists()
+    assert not (tmp_path / "eval" / "perception_eval.partial.json").exists()
 
 
 @pytest.mark.slow
@@ -63,7 +63,7 @@ def test_perception_eval_is_the_same_for_any_worker_count_and_after_resume(tmp_p
     monkeypatch.setattr(E, "episode_unit", interrupted)
     with pytest.raises(RuntimeError, match="interrupted"):
         run("resumed", 1)
-    assert (tmp_path / "resumed" / "partial_perception_eval.json").exists()  # episode 0 is kept
+    assert (tmp_path / "resumed" / "perception_eval.partial.json").exists()  # episode 0 is kept
     monkeypatch.setattr(E, "episode_unit", lambda settings, out_dir, key: ran.append(key) or real(settings, out_dir, key))
     assert run("resumed", 1, resume=True) == whole
     assert ran == ["episode/1"]  # episode 0 came from the checkpoint

@@ -134,6 +134,7 @@ def asymptotic_covariance(K: np.ndarray, p: np.ndarray) -> np.ndarray:
     return (gamma + gamma.T) / 2
 
 
+@pytest.mark.slow  # a long chain / many arm poses: CI's slow run
 def test_chain_frequencies_converge_to_the_enumerated_posterior(long_tiny_chain):
     """Empirical state frequencies of a 200k-step chain vs the exact posterior.
 
@@ -178,6 +179,7 @@ def test_chain_frequencies_converge_to_the_enumerated_posterior(long_tiny_chain)
     assert statistic(wrong) > 3 * chi2_999
 
 
+@pytest.mark.slow  # the long chain: CI's slow run
 def test_kernel_satisfies_detailed_balance_and_the_chain_follows_it(long_tiny_chain):
     """``p_g K_gh = p_h K_hg`` exactly, and the chain's moves are draws from ``K``.
 

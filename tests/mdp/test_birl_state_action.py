@@ -119,6 +119,7 @@ def test_the_grid_is_every_reward_r_x_a():
     np.testing.assert_allclose(np.diff(unnormalised), np.diff(log_post[:5]), atol=1e-10)
 
 
+@pytest.mark.slow  # a long chain / many arm poses: CI's slow run
 def test_chain_frequencies_converge_to_the_enumerated_posterior(long_chain):
     """As for the state reward: TV within three times its CLT expectation, and the
     chi-square statistic of the frequencies (``points - 1`` degrees of freedom) below its
@@ -152,6 +153,7 @@ def test_chain_frequencies_converge_to_the_enumerated_posterior(long_chain):
         assert statistic(wrong) > 3 * chi2_999
 
 
+@pytest.mark.slow  # the long chain: CI's slow run
 def test_kernel_satisfies_detailed_balance_and_the_chain_follows_it(long_chain):
     setup, result = long_chain
     _, log_post = exact(setup)

@@ -129,6 +129,7 @@ def test_no_table_in_view_is_unknown_with_the_reason(view):
         assert reading.label is None and reading.reason.startswith("no table in view")
 
 
+@pytest.mark.slow  # a long chain / many arm poses: CI's slow run
 def test_an_object_hidden_by_the_arm_is_unknown_not_empty(view, camera):
     """The arm held through the grasp's poses in front of a box in the left slot: the reading
     is right or unknown, never wrong, and unknown where most of the box is hidden (MuJoCo's

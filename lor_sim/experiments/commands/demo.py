@@ -21,6 +21,7 @@ import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
 from lor_sim.io import atomic_write_json, check_writable
+from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.experiments.episodes.record import ProgressObserver
 from lor_sim.lor.methods import learn_policy
 
@@ -87,11 +88,11 @@ def _watched(raw_path: Path, camera: str, width: int, height: int, truth) -> tup
 
 def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", games: int = DEMO_GAMES,
              seed: int = 0, width: int = 640, height: int = 480, camera: str = "front",
-             perception: str = "ground-truth", progress: bool = True, jitter: float | None = None,
-             randomize: bool = False) -> dict:
+             perception: str = "ground-truth", progress: bool = True, world=None) -> dict:
     """The main job (see the module docstring); returns the JSON report it writes.
 
-    ``jitter`` (metres, default the scene's) and ``randomize`` choose the robot's world;
+    ``world`` (a physics :class:`~lor_sim.experiments.core.world.WorldSpec`, default the
+    nominal robot) is the robot's world;
     ``perception="camera"`` learns from the demonstration as the camera saw it."""
     from tqdm import tqdm
 
@@ -102,11 +103,8 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     from lor_sim.render.filmstrip import make_filmstrip, save_png
     from lor_sim.render.video import VideoWriter
     from lor_sim.experiments.episodes.film import video_stride
-    from lor_sim.sim import RecyclingScene
-    from lor_sim.sim.scene import scene_jitter
-
     require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
-    jitter = scene_jitter(jitter)
+    world = WorldSpec("physics") if world is None else world
     expert_pi = expert_policy(expert)  # an unknown expert or a bad policy file fails here, before any work
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -116,7 +114,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     for path in (video_path, strip_path, json_path) + ((raw_path, out / "demo_seen.json") if camera_view else ()):
         check_writable(path)
     t_start = time.perf_counter()
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
+    scene = world.scene(np.random.SeedSequence([seed, 0]))
     rng = np.random.default_rng([seed, 1])
     stride, fps = video_stride(scene.control_timestep)
     expected = 2 * games * 3
@@ -175,8 +173,8 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         "expert": expert,
         "seed": seed,
         "world": "physics",
-        "jitter_m": jitter,
-        "randomize": bool(randomize),
+        "jitter_m": world.placement_jitter,
+        "randomize": world.randomize,
         "expert_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(expert_greedy)},
         "learnt_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(learnt)},
         "learnt_policy_optimal": all(row["optimal"] for row in table),
@@ -251,9 +249,10 @@ def run_symbolic_demo(*, out="renders", seed: int = 0) -> tuple[dict, str]:
 
 def render_policy(*, out, policy=None, method: str | None = None, demo=None, games: int = 2, seed: int = 0,
                   width: int = 640, height: int = 480, camera: str = "front", progress: bool = True,
-                  jitter: float | None = None, randomize: bool = False) -> dict:
+                  world=None) -> dict:
     """``lor-sim render``: the robot follows a policy (from a file, or learnt by ``method``
-    from the ``Demonstration`` ``demo``) for ``games`` games, filmed to ``out``.
+    from the ``Demonstration`` ``demo``) for ``games`` games, filmed to ``out``, in ``world``
+    (a physics :class:`~lor_sim.experiments.core.world.WorldSpec`, default the nominal robot).
 
     Returns the games played, the frame count and the frame rate."""
     from tqdm import tqdm
@@ -262,8 +261,6 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
     from lor_sim.experiments.episodes.film import video_stride
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.render.video import VideoWriter
-    from lor_sim.sim import RecyclingScene
-    from lor_sim.sim.scene import scene_jitter
 
     out = check_writable(out)
     if (policy is None) == (method is None):
@@ -276,8 +273,8 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
         if demo is None:
             raise ValueError(f"--method {method} needs --demo FILE")
         actions, _ = learn_policy(method, demo, seed)
-    jitter = scene_jitter(jitter)
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
+    world = WorldSpec("physics") if world is None else world
+    scene = world.scene(np.random.SeedSequence([seed, 0]))
     stride, fps = video_stride(scene.control_timestep)
     with tqdm(desc="render", unit="primitive", disable=not progress) as bar, OffscreenRenderer(
         scene.physics, width, height, camera=camera, shadow_size=1024
@@ -287,4 +284,5 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
                        observers=(film, ProgressObserver(bar)))
     return {"video": str(out), "games": episode.games, "frames": film.timings.frames, "fps": fps,
             "policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(actions)}, "camera": camera,
-            "size": [width, height], "seed": seed, "jitter_m": jitter, "randomize": bool(randomize)}
+            "size": [width, height], "seed": seed, "jitter_m": world.placement_jitter,
+            "randomize": world.randomize}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint
 from lor_sim.experiments.reports.table3_sweep import heatmap_png, sweep_finding, sweep_markdown
 from lor_sim.experiments.tables.table3_sweep import table3_sweep
 from lor_sim.io import atomic_write_json
@@ -19,12 +20,12 @@ def run_table3_sweep(*, out=None, json: Path | None = None, resume: bool = False
     are removed once the result is safe."""
     folder = Path(out or DEFAULT_OUT)
     folder.mkdir(parents=True, exist_ok=True)
-    heatmap, checkpoint = folder / "table3_sweep.png", folder / "table3_sweep.partial.json"
+    heatmap, checkpoint = folder / "table3_sweep.png", checkpoint_path(folder / "table3_sweep")
     data = table3_sweep(checkpoint=str(checkpoint), resume=resume, **settings)
     data["finding"] = sweep_finding(data)
     data["markdown"] = sweep_markdown(data)
     data["heatmap"] = str(heatmap_png(data, heatmap))
     if json is not None:
         atomic_write_json(json, data)
-    checkpoint.unlink(missing_ok=True)
+    remove_checkpoint(checkpoint)
     return data

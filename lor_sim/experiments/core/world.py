@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-WORLDS = ("symbolic", "physics")
+from lor_sim.lor.demonstration import WORLDS
 
 
 @dataclass(frozen=True)

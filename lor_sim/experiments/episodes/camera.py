@@ -95,11 +95,12 @@ def _same_steps(a, b) -> bool:
 def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, suboptimal_prob: float, video,
                                 camera: str = "front", width: int = 640, height: int = 480,
                                 fps: float = CAMERA_FPS, crf: int = VIDEO_CRF, progress: bool = True,
-                                jitter: float | None = None, randomize: bool = False):
+                                world=None):
     """A physics demonstration and its raw camera video (module docstring); ``(demo, video_info)``.
 
-    ``jitter`` (metres, default the scene's) and ``randomize`` choose the robot's world, as for
-    :func:`lor_sim.experiments.episodes.record.record_physics_demonstration`; the demonstration records them."""
+    ``world`` (a physics :class:`~lor_sim.experiments.core.world.WorldSpec`, default the nominal
+    robot) as for :func:`lor_sim.experiments.episodes.record.record_physics_demonstration`; the
+    demonstration records it."""
     from tqdm import tqdm
 
     from lor_sim.experiments.episodes.play import episode_demonstration, play
@@ -108,19 +109,17 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.experiments.episodes.film import video_stride
     from lor_sim.render.video import VideoWriter
-    from lor_sim.sim import RecyclingScene
+    from lor_sim.experiments.core.world import WorldSpec
 
-    from lor_sim.sim.scene import scene_jitter
-
-    jitter = scene_jitter(jitter)
+    world = WorldSpec("physics") if world is None else world
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
 
     def new_scene():
-        return RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
+        return world.scene(np.random.SeedSequence([seed, 0]))
 
     first = play(new_scene(), policy, np.random.default_rng([seed, 1]), steps=steps)
     extra = {"suboptimal_prob": suboptimal_prob} if expert == "suboptimal" else {}
-    extra.update({"jitter_m": jitter, "randomize": bool(randomize)})
+    extra.update({"jitter_m": world.placement_jitter, "randomize": world.randomize})
     demo = episode_demonstration(first, kind, expert, seed, dict(extra))
     kept = _raw_steps(first, len(demo) if kind != "states" else len(demo) - 1)
     scene = new_scene()

@@ -197,7 +197,6 @@ class TrajectoryRecorder:
             viewing=None if scene.viewing.is_nominal else scene.viewing.to_dict(),
         )
         self.jumps: list[int] = []
-        self._label_before: str | None = None
         self._variation = None
 
     def __enter__(self):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from lor_sim.experiments.core.world import WorldSpec
+
 
 class ProgressObserver:
     """Advances a tqdm bar at the end of every primitive."""
@@ -22,10 +24,12 @@ class ProgressObserver:
 
 
 def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, trajectory_path=None,
-                                 progress: bool = True, jitter: float | None = None, randomize: bool = False):
+                                 progress: bool = True, world=None):
     """A demonstration by the expert on the robot (``steps`` primitives, cut at the last
     clear) and, with ``trajectory_path``, its continuous recording saved there.  The
-    demonstration records the world it was played in (``jitter_m``, ``randomize``).
+    demonstration records the world it was played in (``world``, a physics
+    :class:`~lor_sim.experiments.core.world.WorldSpec`, default the nominal robot:
+    ``jitter_m``, ``randomize``).
 
     Returns ``(demonstration, recording or None)``."""
     from tqdm import tqdm
@@ -33,12 +37,9 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     from lor_sim.experiments.episodes.play import TrajectoryRecorder, episode_demonstration, play
     from lor_sim.lor.experts import expert_policy
     from lor_sim.recording import save_recording
-    from lor_sim.sim import RecyclingScene
-    from lor_sim.sim.scene import scene_jitter
-
-    jitter = scene_jitter(jitter)
+    world = WorldSpec("physics") if world is None else world
     policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
-    scene = RecyclingScene(seed=np.random.SeedSequence([seed, 0]), jitter=jitter, randomize=randomize)
+    scene = world.scene(np.random.SeedSequence([seed, 0]))
     rng = np.random.default_rng([seed, 1])
     recorder = None if trajectory_path is None else TrajectoryRecorder(scene, seed, expert)
     with tqdm(total=steps, desc="record-demo", unit="primitive", disable=not progress) as bar:
@@ -49,7 +50,7 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
             with recorder:
                 episode = play(scene, policy, rng, steps=steps, observers=observers)
     extra = {"suboptimal_prob": suboptimal_prob} if expert == "suboptimal" else {}
-    extra.update({"jitter_m": jitter, "randomize": bool(randomize)})
+    extra.update({"jitter_m": world.placement_jitter, "randomize": world.randomize})
     if episode.faults:
         extra["faults"] = episode.faults
     demo = episode_demonstration(episode, kind, expert, seed, extra)

@@ -250,7 +250,7 @@ def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 
     """``lor-sim perception-eval``: the summary of :func:`summarise`, plus the files written
     (the confusion matrices' figure, :func:`lor_sim.experiments.reports.perception.plot_confusions`)."""
     from lor_sim.experiments.core import executors
-    from lor_sim.experiments.core.runner import run_units
+    from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint, run_units
     from lor_sim.experiments.perception.watching import check_camera
     from lor_sim.experiments.reports.perception import plot_confusions
     from lor_sim.io import atomic_write_json, check_writable
@@ -266,9 +266,10 @@ def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 
     png = check_writable(out_dir / "perception_confusion.png")
     t0 = time.perf_counter()
     signature = {"stage": "perception-eval", **settings.to_dict(), "model_hash": asset_hash()}
+    checkpoint = checkpoint_path(out_dir / "perception_eval")
     units = run_units([f"episode/{i}" for i in range(episodes)],
                       partial(episode_unit, settings.to_dict(), str(out_dir / "worst")), workers=workers,
-                      checkpoint=out_dir / "partial_perception_eval.json", signature=signature, resume=resume,
+                      checkpoint=checkpoint, signature=signature, resume=resume,
                       progress=progress, description="perception-eval", executor=executor, ray_address=ray_address)
     summary = summarise(settings, units, time.perf_counter() - t0)
     summary["confusion_png"] = str(plot_confusions(summary, png))
@@ -277,7 +278,7 @@ def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 
     if json_file is not None:
         atomic_write_json(json_file, summary)
         summary["json"] = str(json_file)
-    (out_dir / "partial_perception_eval.json").unlink(missing_ok=True)
+    remove_checkpoint(checkpoint)
     return summary
 
 

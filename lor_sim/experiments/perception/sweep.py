@@ -257,7 +257,7 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
     """``lor-sim perception-sweep``: the numbers of the module docstring, with the finding and the
     figure written from them (:mod:`lor_sim.experiments.reports.perception`); writes the figure and JSON."""
     from lor_sim.experiments.core import executors
-    from lor_sim.experiments.core.runner import run_units
+    from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint, run_units
     from lor_sim.experiments.perception.watching import check_camera
     from lor_sim.experiments.reports.perception import finding, plot_sweep
     from lor_sim.io import atomic_write_json, check_writable
@@ -273,14 +273,15 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
     png = check_writable(out_dir / "perception_sweep.png")
     t0 = time.perf_counter()
     base = {"stage": "perception-sweep", **settings.to_dict(), "model_hash": asset_hash()}
+    checkpoints = [checkpoint_path(out_dir / name) for name in ("sweep_films", "sweep_levels")]
     films = run_units([f"film/{e}" for e in ("optimal", "suboptimal")], partial(film_unit, (settings.to_dict(),
-                      str(out_dir))), workers=workers, checkpoint=out_dir / "partial_sweep_films.json",
+                      str(out_dir))), workers=workers, checkpoint=checkpoints[0],
                       signature={**base, "stage": "perception-sweep films"}, resume=resume, progress=progress,
                       description="filming", executor=executor, ray_address=ray_address)
     films = {k.split("/")[1]: v for k, v in films.items()}
     keys = [_level_key(a, v) for a in settings.axes for v in AXES[a]]
     levels = run_units(keys, partial(level_unit, (settings.to_dict(), films)), workers=workers,
-                       checkpoint=out_dir / "partial_sweep_levels.json", signature=base, resume=resume,
+                       checkpoint=checkpoints[1], signature=base, resume=resume,
                        progress=progress, description="perception-sweep", executor=executor, ray_address=ray_address)
     truth = {"learning": learn_from({e: _truth_record(f) for e, f in films.items()}, settings),
              "pure_rl": pure_rl(settings)}
@@ -292,8 +293,8 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
     if json_file is not None:
         atomic_write_json(json_file, summary)
         summary["json"] = str(json_file)
-    for name in ("partial_sweep_films.json", "partial_sweep_levels.json"):
-        (out_dir / name).unlink(missing_ok=True)
+    for checkpoint in checkpoints:
+        remove_checkpoint(checkpoint)
     return summary
 
 

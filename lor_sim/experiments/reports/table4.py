@@ -8,20 +8,12 @@ among equals) and what it does not.
 from __future__ import annotations
 
 from lor_sim.game.labels import N_ACTIONS, N_STATES
+from lor_sim.experiments.reports.text import and_list, ci_text, pct
 from lor_sim.lor.registry import method_label
 
 FOLLOWS, IGNORES = 0.9, 0.1
 """A choice among equals is *followed* when the learner copies it in at least this
 share of runs for every demonstrator, *not followed* at or below ``IGNORES``."""
-
-
-def _pct(value: float) -> str:
-    return f"{100 * value:.0f} %"
-
-
-def _ci(stat: dict, scale: float = 1.0, digits: int = 1, unit: str = "") -> str:
-    lo, hi = stat["ci95"]
-    return f"{scale * stat['mean']:.{digits}f}{unit} [{scale * lo:.{digits}f}, {scale * hi:.{digits}f}]"
 
 
 def table4_markdown(data: dict) -> str:
@@ -39,12 +31,12 @@ def table4_markdown(data: dict) -> str:
         "|" + "---|" * len(head),
     ]
     for row in data["rows"]:
-        cells = [row["expert"], row["label"], row["behaviour"], _ci(row["agreement"], 100, 0, " %")]
-        cells += [_pct(row["ties"][s]) for s in ties]
+        cells = [row["expert"], row["label"], row["behaviour"], ci_text(row["agreement"], 100, 0, " %")]
+        cells += [pct(row["ties"][s], 0) for s in ties]
         if errors:
-            cells.append("-" if row["errors_copied"] is None else _ci(row["errors_copied"], 100, 0, " %"))
-        cells += [_ci(row["optimal_states"]), _ci(row["goal_fraction"], 100, 1, " %"),
-                  f"{row['steps_to_clear']['mean']:.2f} ({_pct(row['cleared'])} cleared)"]
+            cells.append("-" if row["errors_copied"] is None else ci_text(row["errors_copied"], 100, 0, " %"))
+        cells += [ci_text(row["optimal_states"]), ci_text(row["goal_fraction"], 100, 1, " %"),
+                  f"{row['steps_to_clear']['mean']:.2f} ({pct(row['cleared'], 0)} cleared)"]
         lines.append("| " + " | ".join(cells) + " |")
     lines += [
         "",
@@ -61,13 +53,8 @@ def table4_markdown(data: dict) -> str:
     return "\n".join(lines)
 
 
-def _and(items) -> str:
-    items = list(items)
-    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
-
-
 def _list(states: list[str], rates: dict[str, float]) -> str:
-    return ", ".join(f"{s} {_pct(rates[s])}" for s in states) if states else "none"
+    return ", ".join(f"{s} {pct(rates[s], 0)}" for s in states) if states else "none"
 
 
 def _knows(method: str) -> tuple[str, ...]:
@@ -146,7 +133,7 @@ def _errors(data: dict) -> str | None:
     rows = [r for r in data["rows"] if r["method"] != "demonstrator" and r["errors_copied"] is not None]
     if not rows:
         return None
-    parts = [f"{r['label']} {_pct(r['errors_copied']['mean'])}" for r in rows]
+    parts = [f"{r['label']} {pct(r['errors_copied']['mean'], 0)}" for r in rows]
     return ("Where a demonstrator's action is not optimal, the share of those states in which the learner "
             "copies it: " + "; ".join(f"{e}: " + ", ".join(p for p, r in zip(parts, rows) if r["expert"] == e)
                                       for e in dict.fromkeys(r["expert"] for r in rows)) + ".")
@@ -159,9 +146,9 @@ def finding(data: dict) -> list[str]:
     for summary, (_, names) in zip(data["summaries"], said):
         groups.setdefault(names, []).append(method_label(summary["method"]))
     sentences = ["Copied from the demonstrations -- " + "; ".join(
-        f"{_and(names) if names else 'nothing'}: {', '.join(methods)}" for names, methods in groups.items())
+        f"{and_list(names) if names else 'nothing'}: {', '.join(methods)}" for names, methods in groups.items())
         + " (pure RL and the 4.1.x learners are told the reward, so they have the goal without copying it; a "
-        f"choice among equals counts as copied when, in at least {_pct(FOLLOWS)} of the runs, the learner makes "
+        f"choice among equals counts as copied when, in at least {pct(FOLLOWS, 0)} of the runs, the learner makes "
         f"each demonstrator's own choice from that demonstrator's demonstration; the percentages quoted below are "
         f"these shares of runs that follow every demonstrator at once, so a learner that ignores the "
         f"demonstration and always picks one side scores 0 % even where the table shows it agreeing with "
@@ -172,5 +159,5 @@ def finding(data: dict) -> list[str]:
             sentences.append(extra)
     visited = data["demonstrations"]
     sentences.append("Every demonstration showed all tie states in " + ", ".join(
-        f"{_pct(v['all_tie_states_visited'])} of the {e} runs" for e, v in visited.items()) + ".")
+        f"{pct(v['all_tie_states_visited'], 0)} of the {e} runs" for e, v in visited.items()) + ".")
     return sentences

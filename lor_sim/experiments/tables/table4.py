@@ -47,6 +47,7 @@ from functools import partial
 
 import numpy as np
 
+from lor_sim.experiments.core.world import WORLDS
 from lor_sim.lor.methods import expected_goal_fraction, learn_policy
 from lor_sim.lor.registry import METHOD_IDS, method as registered
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_STATES, STATES
@@ -62,7 +63,6 @@ from lor_sim.lor.experts import (
 )
 from lor_sim.lor.registry import behaviour_of, caption_of, method_label
 
-WORLDS = ("symbolic", "physics")
 DEFAULT_EXPERTS = STYLED_EXPERTS
 DEFAULT_METHODS = METHOD_IDS
 DEFAULT_SEEDS = {"symbolic": 10, "physics": 2}
