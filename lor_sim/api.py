@@ -247,7 +247,7 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
     if executor != "local" or ray_address is not None:
         raise ValueError("--executor/--ray-address spread the units of --world physics; the symbolic tables "
                          "are vectorised in one process")
-    from lor_sim.experiments.commands import reproduce as R
+    from lor_sim.experiments.commands import symbolic as R
 
     if what in ("figures", "all"):
         folder = Path(out or ("renders/figures" if what == "figures" else "renders/report"))

@@ -2,7 +2,7 @@ import numpy as np
 
 from lor_sim.experiments.core.stats import mean_ci95
 from lor_sim.experiments.tables.table1 import goal_fraction_ceiling, run_known_task
-from lor_sim.experiments.commands.reproduce import table1
+from lor_sim.experiments.commands.symbolic import table1
 
 
 def test_table1_has_the_papers_shape():

@@ -156,7 +156,7 @@ def test_resume_reads_every_unit_back_from_the_checkpoints(tiny_runs, monkeypatc
 
 
 def test_json_has_the_symbolic_shapes_plus_world(tiny_runs):
-    from lor_sim.experiments.commands import reproduce as R
+    from lor_sim.experiments.commands import symbolic as R
 
     _, _, data = tiny_runs[1]
     t1 = data["table1"]

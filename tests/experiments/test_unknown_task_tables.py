@@ -5,7 +5,7 @@ import pytest
 from lor_sim.cli import main
 from lor_sim.experiments.tables.alpha_sweep import sweep_alpha
 from lor_sim.lor.methods import expected_goal_fraction, learn_birl
-from lor_sim.experiments.commands.reproduce import table2, table3
+from lor_sim.experiments.commands.symbolic import table2, table3
 from lor_sim.game import STATES
 from lor_sim.lor.experts import optimal_policy, record_demonstration
 
@@ -70,7 +70,7 @@ def test_cli_table2_table3_sweep(tmp_path):
 def test_reproduce_all_reports_table_4(tmp_path):
     import json
 
-    from lor_sim.experiments.commands.reproduce import report_all
+    from lor_sim.experiments.commands.symbolic import report_all
 
     report, data = report_all(tmp_path, seeds=30, progress=False)
     text = report.read_text()

@@ -228,7 +228,7 @@ def run_symbolic_demo(*, out="renders", seed: int = 0) -> tuple[dict, str]:
     """The symbolic experiment only: Table 1 (1000 runs), Table 2 and Figures 3-6.
 
     Returns the summary written to ``out/demo_symbolic.json`` and the text to print."""
-    from lor_sim.experiments.commands import reproduce as R
+    from lor_sim.experiments.commands import symbolic as R
     from lor_sim.experiments.tables.table1 import run_known_task
 
     out = Path(out)

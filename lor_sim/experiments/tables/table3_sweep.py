@@ -3,7 +3,7 @@ over demonstration length x confidence alpha, with 95% intervals over many seeds
 
 The paper reports one run of Table 3: 12 non-optimal states learnt from a suboptimal
 demonstration (known model) and 9 from an optimal one without a model; one run of
-ours gives 0 and 0 (:func:`lor_sim.experiments.commands.reproduce.table3`).  This sweep asks
+ours gives 0 and 0 (:func:`lor_sim.experiments.tables.policies.table3`).  This sweep asks
 where in (length, alpha) the paper's numbers fall.
 
 Columns: ``suboptimal`` (the suboptimal expert, known model) and ``no-model`` (the

@@ -1,4 +1,5 @@
-"""``lor-sim reproduce``: the paper's Tables 1-3 and Figures 3-6, beside its numbers."""
+"""``lor-sim reproduce`` in the symbolic world: the paper's Tables 1-3, Figures 3-6 and the
+whole report, beside its numbers (``--world physics``: :mod:`lor_sim.experiments.commands.physics`)."""
 
 from __future__ import annotations
 
