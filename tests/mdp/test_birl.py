@@ -26,7 +26,7 @@ from lor_sim.mdp.birl import (
     policy_walk,
     reward_levels,
 )
-from lor_sim.mdp.birl_exact import enumerate_posterior, policywalk_kernel
+from tests.mdp.exact_posterior import enumerate_posterior, policywalk_kernel
 
 GAMMA = 0.9
 

@@ -32,7 +32,7 @@ from lor_sim.mdp.birl import (
     policy_walk,
     reward_shape,
 )
-from lor_sim.mdp.birl_exact import enumerate_posterior, policywalk_kernel
+from tests.mdp.exact_posterior import enumerate_posterior, policywalk_kernel
 from tests.mdp.test_birl import TINY_ACTIONS, TINY_P, TINY_STATES, asymptotic_covariance
 
 GAMMA, ALPHA, R_MAX, DELTA = 0.5, 1.0, 1.0, 1.0

@@ -1,6 +1,6 @@
-"""Exact references for Bayesian IRL on grids small enough to enumerate: the whole posterior
-and PolicyWalk's transition kernel, against which the sampler in :mod:`lor_sim.mdp.birl` is
-tested (Ramachandran & Amir's PolicyWalk, the paper's §4.2.2)."""
+"""The tests' exact references for Bayesian IRL on grids small enough to enumerate: the whole
+posterior and PolicyWalk's transition kernel, against which the sampler in
+:mod:`lor_sim.mdp.birl` is tested (Ramachandran & Amir's PolicyWalk, the paper's §4.2.2)."""
 
 from __future__ import annotations
 
