@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lor_sim.game.labels import N_STATES
-from lor_sim.game.rules import GOAL_REWARD, STEP_REWARD, NON_EMPTY_STATES
+from lor_sim.game.rules import GAMMA, GOAL_REWARD, NON_EMPTY_STATES, STEP_REWARD
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning
 from lor_sim.mdp.solvers import greedy_policy, value_iteration
@@ -55,7 +55,7 @@ def demo_goal(demo: Demonstration) -> int:
 def learn_goal_state(
     demo: Demonstration,
     P: np.ndarray,
-    gamma: float = 0.9,
+    gamma: float = GAMMA,
     solver: str = "value-iteration",
     rng: np.random.Generator | None = None,
     q_steps: int = 5000,

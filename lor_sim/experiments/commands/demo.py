@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
+from lor_sim.game.rules import GAMMA, outcome
 from lor_sim.io import atomic_write_json, check_writable
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.experiments.episodes.record import ProgressObserver
@@ -28,9 +29,8 @@ from lor_sim.lor.methods import learn_policy
 DEMO_GAMES = 3
 
 
-def expert_steps_to_clear(start: str, gamma: float = 0.9) -> int:
+def expert_steps_to_clear(start: str, gamma: float = GAMMA) -> int:
     """Primitives the optimal expert needs from ``start`` in the game's model."""
-    from lor_sim.game.rules import outcome
     from lor_sim.lor.experts import optimal_policy
 
     policy, x, n = optimal_policy(gamma), state_index(start), 0
@@ -39,7 +39,7 @@ def expert_steps_to_clear(start: str, gamma: float = 0.9) -> int:
     return n
 
 
-def policy_table(expert: np.ndarray, learnt: np.ndarray, gamma: float = 0.9) -> list[dict]:
+def policy_table(expert: np.ndarray, learnt: np.ndarray, gamma: float = GAMMA) -> list[dict]:
     from lor_sim.lor.experts import true_optimal_actions
 
     mask = true_optimal_actions(gamma)

@@ -35,7 +35,7 @@ from lor_sim.lor.experts import EXPERTS
 
 def _watch_unit(params: tuple, key: str) -> dict:
     """``camera/pool/<expert>/<i>`` or ``camera/table/<expert>``: replay, film, watch."""
-    from lor_sim.experiments.perception.scoring import score
+    from lor_sim.experiments.perception.scoring import counts, score
     from lor_sim.experiments.episodes.truth import film_episode
     from lor_sim.experiments.core.paper import TABLE_DEMO_SEED
     from lor_sim.experiments.perception.watching import demonstration_from_watch, scene_view
@@ -67,14 +67,7 @@ def _watch_unit(params: tuple, key: str) -> dict:
     x, a, y = x[:n], a[:n], y[:n]
     return {"x": x, "a": a, "r": [float(reward_vector()[v]) for v in x], "y": y, "faults": len(filmed["faulted"]),
             "dropped": len(account["dropped"]), "frames": filmed["frames"],
-            "states": _counts(scored["states"]), "actions": _counts(scored["actions"])}
-
-
-def _counts(records: list[dict]) -> dict:
-    n = len(records)
-    correct = sum(r["seen"] == r["truth"] for r in records)
-    unknown = sum(r["seen"] in ("unknown", "missed") for r in records)
-    return {"n": n, "correct": correct, "unknown": unknown, "wrong": n - correct - unknown}
+            "states": counts(scored["states"]), "actions": counts(scored["actions"])}
 
 
 def camera_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: bool = True) -> dict[str, dict]:
