@@ -30,6 +30,7 @@ def ffprobe(path):
     return result.stderr
 
 
+@pytest.mark.slow  # films a whole demo / a randomised replay: CI's slow run
 def test_demo_writes_video_filmstrip_and_report(tmp_path):
     report = run_demo(**demo_args(tmp_path))
     data = json.loads((tmp_path / "demo.json").read_text())
@@ -126,6 +127,7 @@ def test_a_randomised_jittered_recording_replays_bit_for_bit(tmp_path):
     assert loaded.viewing is not None and loaded.viewing["cameras"]  # the scene's look goes with it
 
 
+@pytest.mark.slow  # films a whole demo / a randomised replay: CI's slow run
 def test_replay_films_a_randomised_recording_in_its_own_viewing_conditions(tmp_path):
     """The recorded viewing conditions (lights, the camera moved) are the ones replay renders in:
     its first frame is the recording scene's, not the nominal scene's."""
