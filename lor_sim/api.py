@@ -504,7 +504,7 @@ def perception_eval(*, episodes, steps, seed, camera, fps, probes, randomize, wo
     physics (object sizes within 5 %, masses, frictions, gains): accuracies, confusion
     matrices (JSON and ``out/perception_confusion.png``), worst cases as images in
     ``out/worst`` (:mod:`lor_sim.experiments.perception.eval`)."""
-    from lor_sim.experiments.perception.eval import perception_eval as run_eval
+    from lor_sim.experiments.commands.perception import perception_eval as run_eval
     from lor_sim.experiments.reports.perception import summary_markdown
 
     target = _writable(json)
@@ -522,7 +522,7 @@ def perception_sweep(*, axes, steps, fps, runs, chain_steps, seed, camera, worke
     recognition, and Methods 4.1.1-4.2.2 learnt from the degraded demonstrations (Table 1
     goal fraction over ``runs`` runs, Tables 2-3 non-optimal states), with a figure and a
     finding written from the numbers (:mod:`lor_sim.experiments.perception.sweep`)."""
-    from lor_sim.experiments.perception.sweep import perception_sweep as run_sweep
+    from lor_sim.experiments.commands.perception import perception_sweep as run_sweep
     from lor_sim.experiments.reports.perception import sweep_markdown
 
     target = _writable(json)

@@ -13,7 +13,7 @@ def test_perception_eval_reads_a_randomised_evaluation_right(tmp_path):
     seeds the watcher reads all 8 states and 6 actions right (at 50 episodes it reads 550/550 and
     500/500, docs/perception.md).  Allowed: at most one honest ``unknown`` of each, never a wrong
     label, so a watcher that misreads a label fails."""
-    from lor_sim.experiments.perception.eval import perception_eval
+    from lor_sim.experiments.commands.perception import perception_eval
     from lor_sim.experiments.reports.perception import summary_markdown
 
     summary = perception_eval(episodes=2, steps=3, probes=1, seed=1, out=str(tmp_path / "eval"),
@@ -44,7 +44,7 @@ def test_perception_eval_reads_a_randomised_evaluation_right(tmp_path):
 
 @pytest.mark.slow
 def test_perception_eval_is_the_same_for_any_worker_count_and_after_resume(tmp_path, monkeypatch):
-    from lor_sim.experiments.perception import eval as E
+    from lor_sim.experiments.commands import perception as E  # the run, and the unit it calls
 
     def run(folder, workers, resume=False):
         s = E.perception_eval(episodes=2, steps=2, probes=1, seed=2, workers=workers, out=str(tmp_path / folder),
@@ -71,7 +71,8 @@ def test_perception_eval_is_the_same_for_any_worker_count_and_after_resume(tmp_p
 
 @pytest.mark.slow
 def test_perception_sweep_degrades_and_learns(tmp_path):
-    from lor_sim.experiments.perception.sweep import AXES, perception_sweep
+    from lor_sim.experiments.commands.perception import perception_sweep
+    from lor_sim.experiments.perception.sweep import AXES
     from lor_sim.experiments.reports.perception import sweep_markdown
 
     s = perception_sweep(steps=8, runs=20, birl_steps=200, axes=("noise", "frame_stride"),

@@ -36,12 +36,11 @@ from __future__ import annotations
 import dataclasses
 import tempfile
 import time
-from functools import partial
 from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.perception.scoring import MISSED, UNKNOWN, counts, label, plain, score
+from lor_sim.experiments.perception.scoring import MISSED, UNKNOWN, counts, label, score
 from lor_sim.game.labels import ACTIONS, STATES
 
 EVAL_FPS = 4.0
@@ -243,43 +242,4 @@ def summarise(settings: EvalSettings, units: dict[str, dict], wall_s: float) -> 
     }
 
 
-def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 0, camera: str = "front",
-                    fps: float = EVAL_FPS, probes: int = 3, workers: int = 1, out: str = "renders/perception",
-                    json_path: str | None = None, resume: bool = False, progress: bool = True,
-                    executor: str = "local", ray_address: str | None = None, randomize: bool = True) -> dict:
-    """``lor-sim perception-eval``: the summary of :func:`summarise`, plus the files written
-    (the confusion matrices' figure, :func:`lor_sim.experiments.reports.perception.plot_confusions`)."""
-    from lor_sim.experiments.core import executors
-    from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint, run_units
-    from lor_sim.experiments.perception.watching import check_camera
-    from lor_sim.experiments.reports.perception import plot_confusions
-    from lor_sim.io import atomic_write_json, check_writable
-    from lor_sim.sim import asset_hash
-
-    settings = EvalSettings(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
-                            randomize=randomize)
-    check_camera(camera)
-    executors.start(executor, workers, ray_address)
-    json_file = check_writable(json_path) if json_path else None
-    out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    png = check_writable(out_dir / "perception_confusion.png")
-    t0 = time.perf_counter()
-    signature = {"stage": "perception-eval", **settings.to_dict(), "model_hash": asset_hash()}
-    checkpoint = checkpoint_path(out_dir / "perception_eval")
-    units = run_units([f"episode/{i}" for i in range(episodes)],
-                      partial(episode_unit, settings.to_dict(), str(out_dir / "worst")), workers=workers,
-                      checkpoint=checkpoint, signature=signature, resume=resume,
-                      progress=progress, description="perception-eval", executor=executor, ray_address=ray_address)
-    summary = summarise(settings, units, time.perf_counter() - t0)
-    summary["confusion_png"] = str(plot_confusions(summary, png))
-    summary["episodes"] = list(units.values())
-    summary = plain(summary)
-    if json_file is not None:
-        atomic_write_json(json_file, summary)
-        summary["json"] = str(json_file)
-    remove_checkpoint(checkpoint)
-    return summary
-
-
-__all__ = ["EvalSettings", "confusion", "episode_unit", "perception_eval", "summarise"]
+__all__ = ["EvalSettings", "confusion", "episode_unit", "summarise"]

@@ -29,12 +29,11 @@ from __future__ import annotations
 import dataclasses
 import time
 import zlib
-from functools import partial
 from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.perception.scoring import counts, plain, score
+from lor_sim.experiments.perception.scoring import counts, score
 from lor_sim.game.labels import EMPTY_INDEX, action_index, state_index
 from lor_sim.game.rules import GAMMA
 
@@ -249,53 +248,4 @@ def level_unit(params: tuple[dict, dict], key: str) -> dict:
 # ------------------------------------------------------------------ the whole sweep
 
 
-def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, runs: int = 1000,
-                     birl_steps: int = 20_000, camera: str = "front", axes: tuple[str, ...] = tuple(AXES),
-                     workers: int = 1, out: str = "renders/perception_sweep", json_path: str | None = None,
-                     resume: bool = False, progress: bool = True, executor: str = "local",
-                     ray_address: str | None = None) -> dict:
-    """``lor-sim perception-sweep``: the numbers of the module docstring, with the finding and the
-    figure written from them (:mod:`lor_sim.experiments.reports.perception`); writes the figure and JSON."""
-    from lor_sim.experiments.core import executors
-    from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint, run_units
-    from lor_sim.experiments.perception.watching import check_camera
-    from lor_sim.experiments.reports.perception import finding, plot_sweep
-    from lor_sim.io import atomic_write_json, check_writable
-    from lor_sim.sim import asset_hash
-
-    settings = SweepSettings(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=birl_steps, camera=camera,
-                             axes=tuple(axes))
-    check_camera(camera)
-    executors.start(executor, workers, ray_address)
-    json_file = check_writable(json_path) if json_path else None
-    out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    png = check_writable(out_dir / "perception_sweep.png")
-    t0 = time.perf_counter()
-    base = {"stage": "perception-sweep", **settings.to_dict(), "model_hash": asset_hash()}
-    checkpoints = [checkpoint_path(out_dir / name) for name in ("sweep_films", "sweep_levels")]
-    films = run_units([f"film/{e}" for e in ("optimal", "suboptimal")], partial(film_unit, (settings.to_dict(),
-                      str(out_dir))), workers=workers, checkpoint=checkpoints[0],
-                      signature={**base, "stage": "perception-sweep films"}, resume=resume, progress=progress,
-                      description="filming", executor=executor, ray_address=ray_address)
-    films = {k.split("/")[1]: v for k, v in films.items()}
-    keys = [_level_key(a, v) for a in settings.axes for v in AXES[a]]
-    levels = run_units(keys, partial(level_unit, (settings.to_dict(), films)), workers=workers,
-                       checkpoint=checkpoints[1], signature=base, resume=resume,
-                       progress=progress, description="perception-sweep", executor=executor, ray_address=ray_address)
-    truth = {"learning": learn_from({e: _truth_record(f) for e, f in films.items()}, settings),
-             "pure_rl": pure_rl(settings)}
-    summary = {"settings": settings.to_dict(), "films": films, "truth": truth, "levels": levels}
-    summary["finding"] = finding(levels, truth["learning"], truth["pure_rl"])
-    summary["figure"] = str(plot_sweep(summary, png))
-    summary["wall_s"] = time.perf_counter() - t0
-    summary = plain(summary)
-    if json_file is not None:
-        atomic_write_json(json_file, summary)
-        summary["json"] = str(json_file)
-    for checkpoint in checkpoints:
-        remove_checkpoint(checkpoint)
-    return summary
-
-
-__all__ = ["AXES", "SweepSettings", "degradation_of", "learn_from", "perception_sweep"]
+__all__ = ["AXES", "SweepSettings", "degradation_of", "learn_from"]

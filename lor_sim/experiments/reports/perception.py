@@ -1,7 +1,7 @@
 """Perception's reports, written from the numbers of ``perception-eval`` and ``perception-sweep``.
 
-Pure: a result dict in (:func:`lor_sim.experiments.perception.eval.perception_eval`'s
-summary, :func:`lor_sim.experiments.perception.sweep.perception_sweep`'s levels), Markdown,
+Pure: a result dict in (:func:`lor_sim.experiments.commands.perception.perception_eval`'s
+summary, :func:`lor_sim.experiments.commands.perception.perception_sweep`'s levels), Markdown,
 sentences or a figure out; nothing here films, watches or learns.
 """
 
