@@ -298,7 +298,7 @@ def _variations(arrays: dict, fail, n_steps: int) -> tuple[tuple[int, dict], ...
     if missing:
         raise fail(f"missing field {missing[0]!r}")
     start = arrays["variation_start"]
-    V = len(start)
+    V = len(start) if start.ndim == 1 else 0
     if start.ndim != 1 or not np.issubdtype(start.dtype, np.integer) or (V and (
             start[0] != 0 or start.max() >= max(n_steps, 1) or np.any(np.diff(start) <= 0))):
         raise fail(f"field 'variation_start' must be increasing step indices from 0 inside 0..{n_steps - 1}")
