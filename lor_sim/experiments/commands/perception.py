@@ -15,26 +15,35 @@ from lor_sim.experiments.perception.sweep import (AXES, BASE_FPS, SweepSettings,
                                                   learn_from, level_unit, pure_rl)
 
 
+def _prepare(camera: str, executor: str, workers: int, ray_address, json_path, out, figure: str):
+    """Before any work: the camera and the executor checked, the outputs writable, the folder
+    made.  Returns ``(json file or None, out folder, figure path)``."""
+    from lor_sim.experiments.core import executors
+    from lor_sim.io import check_writable
+
+    check_camera(camera)
+    executors.start(executor, workers, ray_address)
+    json_file = check_writable(json_path) if json_path else None
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return json_file, out_dir, check_writable(out_dir / figure)
+
+
 def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 0, camera: str = "front",
                     fps: float = EVAL_FPS, probes: int = 3, workers: int = 1, out: str = "renders/perception",
                     json_path: str | None = None, resume: bool = False, progress: bool = True,
                     executor: str = "local", ray_address: str | None = None, randomize: bool = True) -> dict:
     """``lor-sim perception-eval``: the summary of :func:`summarise`, plus the files written
     (the confusion matrices' figure, :func:`lor_sim.experiments.reports.perception.plot_confusions`)."""
-    from lor_sim.experiments.core import executors
     from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint, run_units
     from lor_sim.experiments.reports.perception import plot_confusions
-    from lor_sim.io import atomic_write_json, check_writable
+    from lor_sim.io import atomic_write_json
     from lor_sim.sim import asset_hash
 
     settings = EvalSettings(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
                             randomize=randomize)
-    check_camera(camera)
-    executors.start(executor, workers, ray_address)
-    json_file = check_writable(json_path) if json_path else None
-    out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    png = check_writable(out_dir / "perception_confusion.png")
+    json_file, out_dir, png = _prepare(camera, executor, workers, ray_address, json_path, out,
+                                       "perception_confusion.png")
     t0 = time.perf_counter()
     signature = {"stage": "perception-eval", **settings.to_dict(), "model_hash": asset_hash()}
     checkpoint = checkpoint_path(out_dir / "perception_eval")
@@ -60,20 +69,15 @@ def perception_sweep(*, seed: int = 0, steps: int = 150, fps: float = BASE_FPS, 
                      ray_address: str | None = None) -> dict:
     """``lor-sim perception-sweep``: the numbers of the module docstring, with the finding and the
     figure written from them (:mod:`lor_sim.experiments.reports.perception`); writes the figure and JSON."""
-    from lor_sim.experiments.core import executors
     from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint, run_units
     from lor_sim.experiments.reports.perception import finding, plot_sweep
-    from lor_sim.io import atomic_write_json, check_writable
+    from lor_sim.io import atomic_write_json
     from lor_sim.sim import asset_hash
 
     settings = SweepSettings(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=birl_steps, camera=camera,
                              axes=tuple(axes))
-    check_camera(camera)
-    executors.start(executor, workers, ray_address)
-    json_file = check_writable(json_path) if json_path else None
-    out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    png = check_writable(out_dir / "perception_sweep.png")
+    json_file, out_dir, png = _prepare(camera, executor, workers, ray_address, json_path, out,
+                                       "perception_sweep.png")
     t0 = time.perf_counter()
     base = {"stage": "perception-sweep", **settings.to_dict(), "model_hash": asset_hash()}
     checkpoints = [checkpoint_path(out_dir / name) for name in ("sweep_films", "sweep_levels")]

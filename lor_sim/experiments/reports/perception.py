@@ -40,9 +40,16 @@ def plot_confusions(summary: dict, path: Path) -> Path:
         ax.set_title(f"{name}: {100 * acc:.2f}% of {summary[name]['n']} correct" if acc is not None else name)
         ax.set_xlabel("seen")
         ax.set_ylabel("truth")
+    return _save(fig, path, dpi=110)
+
+
+def _save(fig, path: Path, dpi: int) -> Path:
+    """Lay out ``fig``, write it to ``path`` atomically as PNG, close it."""
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
     with atomic_path(path) as temp:
-        fig.savefig(temp, format="png", dpi=110)
+        fig.savefig(temp, format="png", dpi=dpi)
     plt.close(fig)
     return path
 
@@ -227,11 +234,7 @@ def plot_sweep(summary: dict, path: Path) -> Path:
             for ax in (top, mid, low):
                 ax.legend(fontsize=7)
     fig.suptitle("Learning from a degraded camera (dotted: from the ground-truth demonstration)")
-    fig.tight_layout()
-    with atomic_path(path) as temp:
-        fig.savefig(temp, format="png", dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, path, dpi=100)
 
 
 def sweep_markdown(summary: dict) -> str:

@@ -308,6 +308,18 @@ def record_demonstrations(settings: PhysicsSettings, pool: bool = True, tables: 
     return run_stage(settings, keys, work, "demonstrations", signature, "physics demonstrations")
 
 
+def model_and_demos(settings: PhysicsSettings, model, demos, timings: Timings, **which):
+    """``model`` and ``demos`` as given, or the physics model and the demonstrations
+    (:func:`record_demonstrations` with ``which``) made now, each timed in ``timings``."""
+    if model is None:
+        with timings.part("model"):
+            model = physics_model(settings)
+    if demos is None:
+        with timings.part("demonstrations"):
+            demos = record_demonstrations(settings, **which)
+    return model, demos
+
+
 def demo_pool(demos: dict[str, dict], settings: PhysicsSettings) -> dict[str, list[dict]]:
     return {e: [demos[f"pool/{e}/{i}"] for i in range(settings.pool_size)] for e in EXPERTS}
 
@@ -441,12 +453,7 @@ def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None,
     ``physics_direct`` (same ``rows`` shape), ``agreement``, ``symbolic`` and ``model``.
     """
     timings = Timings() if timings is None else timings
-    if model is None:
-        with timings.part("model"):
-            model = physics_model(settings)
-    if demos is None:
-        with timings.part("demonstrations"):
-            demos = record_demonstrations(settings, tables=False)
+    model, demos = model_and_demos(settings, model, demos, timings, tables=False)
     pool = demo_pool(demos, settings)
     with timings.part("table1_model"):
         model_results = run_model_table1(settings, model.P, pool)

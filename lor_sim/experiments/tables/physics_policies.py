@@ -25,9 +25,8 @@ from lor_sim.experiments.tables.physics import (
     Timings,
     _digest,
     as_demonstration,
-    physics_model,
+    model_and_demos,
     physics_optimal_mask,
-    record_demonstrations,
     run_stage,
 )
 from lor_sim.game.labels import ACTIONS, EMPTY_TABLE, N_STATES, STATES, state_index
@@ -181,12 +180,7 @@ def tables23_physics(settings: PhysicsSettings, model: PhysicsModel | None = Non
     """Tables 2 and/or 3 on physics, every learnt policy and the optimal expert played on
     the robot in one batch of units; returns ``{"table2": data, "table3": data}``."""
     timings = Timings() if timings is None else timings
-    if model is None:
-        with timings.part("model"):
-            model = physics_model(settings)
-    if demos is None:
-        with timings.part("demonstrations"):
-            demos = record_demonstrations(settings, pool=False)
+    model, demos = model_and_demos(settings, model, demos, timings, pool=False)
     out, policies = {}, {"expert": [ACTIONS[a] for a in optimal_policy(GAMMA)]}
     if "table2" in which:
         with timings.part("table2_learn"):
