@@ -14,6 +14,7 @@ from lor_sim.game.labels import (
     state_label,
     state_of,
 )
+from lor_sim.game.spec import MAX_SLOTS, MIN_SLOTS, PAPER_GAME, Game, GameError, game_from_dict
 from lor_sim.game.rules import (
     GAMMA,
     GOAL_REWARD,
@@ -29,6 +30,12 @@ __all__ = [
     "EMPTY_INDEX",
     "EMPTY_TABLE",
     "GAMMA",
+    "Game",
+    "GameError",
+    "MAX_SLOTS",
+    "MIN_SLOTS",
+    "PAPER_GAME",
+    "game_from_dict",
     "GOAL_REWARD",
     "N_ACTIONS",
     "N_STATES",

@@ -12,31 +12,28 @@ The state index is ``4 * left + right`` with the slot contents in the order
 (b, b)`` exactly as the rows of the paper's Tables 2 and 3.  The actions are
 ``TL, TR, KL, KR, GL, GR`` (Touch/Kick/Grasp x Left/Right) in that order.
 
-This module is the single source of these names; everything else reads them from
-here.
+These are the names of :data:`~lor_sim.game.spec.PAPER_GAME`, the default game; a game of
+another size has its own (:class:`~lor_sim.game.spec.Game`).
 """
 
 from __future__ import annotations
 
 from typing import Final
 
-OBJECTS: Final[tuple[str, ...]] = ("0", "B", "c", "b")
+from lor_sim.game.spec import KIND_NAMES, PAPER_GAME
+
+OBJECTS: Final[tuple[str, ...]] = PAPER_GAME.objects
 """Slot contents in index order: empty, large ball, box, small ball."""
 
-OBJECT_NAMES: Final[dict[str, str]] = {
-    "0": "empty",
-    "B": "large ball",
-    "c": "box",
-    "b": "small ball",
-}
+OBJECT_NAMES: Final[dict[str, str]] = KIND_NAMES
 
-ACTIONS: Final[tuple[str, ...]] = ("TL", "TR", "KL", "KR", "GL", "GR")
+ACTIONS: Final[tuple[str, ...]] = PAPER_GAME.actions
 """Actions in index order: Touch/Kick/Grasp x Left/Right."""
 
 SLOTS: Final[tuple[str, ...]] = ("left", "right")
 
-N_STATES: Final[int] = len(OBJECTS) ** 2
-N_ACTIONS: Final[int] = len(ACTIONS)
+N_STATES: Final[int] = PAPER_GAME.n_states
+N_ACTIONS: Final[int] = PAPER_GAME.n_actions
 
 
 def state_label(left: str, right: str) -> str:
@@ -49,9 +46,7 @@ def state_label(left: str, right: str) -> str:
     return f"({left}, {right})"
 
 
-STATES: Final[tuple[str, ...]] = tuple(
-    state_label(left, right) for left in OBJECTS for right in OBJECTS
-)
+STATES: Final[tuple[str, ...]] = PAPER_GAME.states
 """The 16 state labels in index order."""
 
 EMPTY_TABLE: Final[str] = STATES[0]
@@ -59,36 +54,20 @@ EMPTY_TABLE: Final[str] = STATES[0]
 
 EMPTY_INDEX: Final[int] = 0
 
-_STATE_INDEX: Final[dict[str, int]] = {label: i for i, label in enumerate(STATES)}
-_ACTION_INDEX: Final[dict[str, int]] = {name: i for i, name in enumerate(ACTIONS)}
 
 
 def state_index(label: str) -> int:
-    """Index of a state label; raises ``KeyError`` naming the label if unknown.
+    """Index of a state label of the paper's game; raises ``KeyError`` naming the label if unknown.
 
     Accepts the canonical form ``"(c, b)"`` and tolerates missing or extra blanks
     (``"(c,b)"``).
     """
-    if not isinstance(label, str):
-        raise KeyError(f"state label must be a string like '(c, b)', got {label!r}")
-    key = label.strip()
-    if key not in _STATE_INDEX:
-        compact = key.replace(" ", "")
-        if len(compact) == 5 and compact[0] == "(" and compact[2] == "," and compact[4] == ")":
-            key = f"({compact[1]}, {compact[3]})"
-    try:
-        return _STATE_INDEX[key]
-    except KeyError:
-        raise KeyError(
-            f"unknown state label {label!r}; expected one of {', '.join(STATES)}"
-        ) from None
+    return PAPER_GAME.state_index(label)
 
 
 def action_index(name: str) -> int:
-    """Index of an action name; raises ``KeyError`` naming the action if unknown."""
-    if not isinstance(name, str) or name.strip().upper() not in _ACTION_INDEX:
-        raise KeyError(f"unknown action {name!r}; expected one of {', '.join(ACTIONS)}")
-    return _ACTION_INDEX[name.strip().upper()]
+    """Index of an action name of the paper's game; raises ``KeyError`` naming the action if unknown."""
+    return PAPER_GAME.action_index(name)
 
 
 def slots_of(state: int | str) -> tuple[str, str]:

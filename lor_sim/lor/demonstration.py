@@ -13,6 +13,11 @@ File format (version 1)::
      "expert": "optimal", "world": "symbolic", "seed": 0,
      "steps": [{"x": "(c, b)", "a": "GL", "y": "(0, b)"}, ...]}
 
+A demonstration of another game than the paper's records it,
+``"game": {"slots": 3, "kinds": ["B", "c", "b"]}`` (:mod:`lor_sim.game.spec`), and its labels
+are that game's (``"(B, c, 0)"``, ``"K3"``); a file without ``game`` is of the paper's game
+(so the paper's game's files are unchanged).
+
 A ``states`` demonstration has steps ``{"x": label}``; the other kinds carry
 exactly the fields ``x, a`` / ``x, a, y`` / ``x, a, r, y``.  Loading validates
 everything and raises :class:`DemonstrationError` naming the file, the step index
@@ -34,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, STATES, action_index, state_index
+from lor_sim.game.spec import PAPER_GAME, Game, GameError, game_from_dict
 
 FORMAT = "lor-demonstration"
 VERSION = 1
@@ -59,7 +64,7 @@ class Demonstration:
     ``x[i]`` state indices (for ``states``: the path ``x_0..x_N``), ``a[i]`` action
     indices (``-1`` if the kind has none), ``r[i]`` rewards (``nan`` if none),
     ``y[i]`` next-state indices (``-1`` if none).  ``expert``, ``world`` and
-    ``seed`` describe where it came from.
+    ``seed`` describe where it came from; ``game`` is the game it was played in.
     """
 
     kind: str
@@ -71,6 +76,7 @@ class Demonstration:
     world: str = "symbolic"
     seed: int | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    game: Game = PAPER_GAME
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -81,6 +87,8 @@ class Demonstration:
                 raise DemonstrationError(f"field {name!r} has {len(getattr(self, name))} entries, x has {n}")
         if n == 0:
             raise DemonstrationError("a demonstration needs at least one step")
+        if not isinstance(self.game, Game):
+            raise DemonstrationError(f"game must be a lor_sim.game.Game, got {self.game!r}")
 
     def __len__(self) -> int:
         return len(self.x)
@@ -104,9 +112,11 @@ class Demonstration:
         have = set(self.fields)
         if kind == "states":
             if self.kind == "state-actions":
-                return Demonstration("states", self.x, *_blank(len(self.x)), self.expert, self.world, self.seed)
+                return Demonstration("states", self.x, *_blank(len(self.x)), self.expert, self.world, self.seed,
+                                     game=self.game)
             path = np.append(self.x, self.y[-1])
-            return Demonstration("states", path, *_blank(len(path)), self.expert, self.world, self.seed)
+            return Demonstration("states", path, *_blank(len(path)), self.expert, self.world, self.seed,
+                                 game=self.game)
         if not set(KIND_FIELDS[kind]) <= have:
             raise DemonstrationError(f"a {self.kind} demonstration cannot provide a {kind} one")
         blank_a, blank_r, blank_y = _blank(len(self.x))
@@ -119,18 +129,20 @@ class Demonstration:
             self.expert,
             self.world,
             self.seed,
+            game=self.game,
         )
 
     def to_dict(self) -> dict[str, Any]:
+        states, actions = self.game.states, self.game.actions
         steps = []
         for i in range(len(self.x)):
-            step: dict[str, Any] = {"x": STATES[self.x[i]]}
+            step: dict[str, Any] = {"x": states[self.x[i]]}
             if "a" in self.fields:
-                step["a"] = ACTIONS[self.a[i]]
+                step["a"] = actions[self.a[i]]
             if "r" in self.fields:
                 step["r"] = float(self.r[i])
             if "y" in self.fields:
-                step["y"] = STATES[self.y[i]]
+                step["y"] = states[self.y[i]]
             steps.append(step)
         out = {
             "format": FORMAT,
@@ -140,6 +152,8 @@ class Demonstration:
             "world": self.world,
             "seed": self.seed,
         }
+        if not self.game.is_paper:
+            out["game"] = self.game.to_dict()
         out.update(self.extra)
         out["steps"] = steps
         return out
@@ -159,8 +173,9 @@ def from_transitions(
     world: str = "symbolic",
     seed: int | None = None,
     extra: dict[str, Any] | None = None,
+    game: Game = PAPER_GAME,
 ) -> Demonstration:
-    """A demonstration of ``kind`` from a recorded path of transitions ``(x, a, r, y)``."""
+    """A demonstration of ``kind`` from a recorded path of transitions ``(x, a, r, y)`` in ``game``."""
     full = Demonstration(
         "transition-rewards",
         np.asarray(x, int),
@@ -171,11 +186,12 @@ def from_transitions(
         world,
         seed,
         dict(extra or {}),
+        game,
     )
     reduced = full.as_kind(kind)
     if reduced is not full:
         reduced = Demonstration(
-            reduced.kind, reduced.x, reduced.a, reduced.r, reduced.y, expert, world, seed, dict(extra or {})
+            reduced.kind, reduced.x, reduced.a, reduced.r, reduced.y, expert, world, seed, dict(extra or {}), game
         )
     return reduced
 
@@ -210,6 +226,10 @@ def demonstration_from_dict(data: Any, source: str = "<demonstration>") -> Demon
     seed = data.get("seed")
     if seed is not None and (type(seed) is not int or seed < 0):
         raise fail(f"field 'seed' must be a non-negative integer or null, got {seed!r}")
+    try:
+        game = game_from_dict(data["game"], source) if "game" in data else PAPER_GAME
+    except GameError as err:
+        raise fail(str(err).removeprefix(f"{source}: ")) from None
     steps = data["steps"]
     if not isinstance(steps, list):
         raise fail(f"field 'steps' must be a list, got {type(steps).__name__}")
@@ -230,11 +250,11 @@ def demonstration_from_dict(data: Any, source: str = "<demonstration>") -> Demon
         unexpected = sorted(set(step) - set(wanted))
         if unexpected:
             raise fail(f"{where}: unexpected field {unexpected[0]!r} for a {kind} demonstration")
-        x[i] = _label(step["x"], state_index, fail, where, "x", "state label")
+        x[i] = _label(step["x"], game.state_index, fail, where, "x", "state label")
         if "y" in wanted:
-            y[i] = _label(step["y"], state_index, fail, where, "y", "state label")
+            y[i] = _label(step["y"], game.state_index, fail, where, "y", "state label")
         if "a" in wanted:
-            a[i] = _label(step["a"], action_index, fail, where, "a", "action")
+            a[i] = _label(step["a"], game.action_index, fail, where, "a", "action")
         if "r" in wanted:
             value = step["r"]
             if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -242,8 +262,9 @@ def demonstration_from_dict(data: Any, source: str = "<demonstration>") -> Demon
             if not math.isfinite(value):
                 raise fail(f"{where}: field 'r' is {value!r}, not a finite number")
             r[i] = float(value)
-    extra = {k: v for k, v in data.items() if k not in ("format", "version", "kind", "expert", "world", "seed", "steps")}
-    return Demonstration(kind, x, a, r, y, expert, world, seed, extra)
+    extra = {k: v for k, v in data.items()
+             if k not in ("format", "version", "kind", "expert", "world", "seed", "steps", "game")}
+    return Demonstration(kind, x, a, r, y, expert, world, seed, extra, game)
 
 
 def _label(value: Any, lookup, fail, where: str, name: str, what: str) -> int:

@@ -7,14 +7,16 @@ An expert is a stochastic policy matrix ``pi[x, a]``:
 * ``suboptimal`` -- the optimal action with probability ``1 - p``, otherwise a
   uniformly random *other* action (default ``p = 0.3``);
 * ``optimal-left-first`` / ``optimal-right-first`` -- optimal for the true task,
-  with a *style*: where optimal actions tie (:func:`tied_states`: the empty table,
-  ``(B, B)``, ``(c, c)``, ``(b, c)``) they act on the left, resp. right, slot
-  first.  ``optimal`` breaks ties to the lowest action index, which in this game is
-  always a left action, so it plays as ``optimal-left-first``;
+  with a *style*: where optimal actions tie (:func:`tied_states`; in the paper's game the
+  empty table, ``(B, B)``, ``(c, c)``, ``(b, c)``) they act on the leftmost, resp.
+  rightmost, slot among them (then the lowest action index).  ``optimal`` breaks ties to
+  the lowest action index, which in the paper's game is always a left action, so there it
+  plays as ``optimal-left-first``;
 * ``policy:FILE`` -- any policy file (:mod:`lor_sim.lor.policy_file`, the JSON of
   ``lor-sim learn``) as a deterministic demonstrator.
 
-A demonstration starts in a state drawn uniformly over the 15 non-empty states,
+Every expert plays a given game (:class:`~lor_sim.game.spec.Game`, the paper's by default).
+A demonstration starts in a state drawn uniformly over the game's non-empty states,
 follows the expert for ``steps`` actions in the game, and is cut after its last
 visit to the empty table, so it always ends at the goal (the paper's Method
 4.2.1 reads the goal off the last state).
@@ -23,11 +25,12 @@ visit to the empty table, so it always ends at the goal (the paper's Method
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS
-from lor_sim.game.rules import GAMMA, NON_EMPTY_STATES, reward_vector, transition_matrix
+from lor_sim.game.rules import GAMMA
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, value_iteration
 
@@ -57,60 +60,70 @@ def check_demo_steps(steps: int, world: str = "symbolic") -> None:
                          f"record several shorter demonstrations instead")
 
 
-def optimal_policy(gamma: float = GAMMA) -> np.ndarray:
+@lru_cache(maxsize=16)
+def optimal_q(game: Game = PAPER_GAME, gamma: float = GAMMA) -> np.ndarray:
+    """``Q*[x, a]`` of the true task of ``game`` (read-only, solved once per game and gamma)."""
+    _, Q = value_iteration(game.transition_matrix(), game.reward_vector(), gamma)
+    Q.flags.writeable = False
+    return Q
+
+
+def optimal_policy(gamma: float = GAMMA, game: Game = PAPER_GAME) -> np.ndarray:
     """The true task's optimal deterministic policy (ties to the lowest index)."""
-    _, Q = value_iteration(transition_matrix(), reward_vector(), gamma)
-    return greedy_policy(Q)
+    return greedy_policy(optimal_q(game, gamma))
 
 
-def true_optimal_actions(gamma: float = GAMMA, atol: float = TIE_TOLERANCE) -> np.ndarray:
+def true_optimal_actions(gamma: float = GAMMA, atol: float = TIE_TOLERANCE, game: Game = PAPER_GAME) -> np.ndarray:
     """Boolean ``[x, a]``: the actions optimal for the true task (within ``atol`` of ``Q*``)."""
-    _, Q = value_iteration(transition_matrix(), reward_vector(), gamma)
-    return optimal_actions(Q, atol=atol)
+    return optimal_actions(optimal_q(game, gamma), atol=atol)
 
 
-def tied_states(gamma: float = GAMMA, atol: float = TIE_TOLERANCE) -> tuple[int, ...]:
+def tied_states(gamma: float = GAMMA, atol: float = TIE_TOLERANCE, game: Game = PAPER_GAME) -> tuple[int, ...]:
     """States where more than one action is optimal for the true task, from the solved ``Q*``."""
-    return tuple(int(x) for x in np.flatnonzero(true_optimal_actions(gamma, atol).sum(axis=1) > 1))
+    return tuple(int(x) for x in np.flatnonzero(true_optimal_actions(gamma, atol, game).sum(axis=1) > 1))
 
 
-def side_first_policy(side: str, gamma: float = GAMMA, atol: float = TIE_TOLERANCE) -> np.ndarray:
-    """The optimal policy that, among equally optimal actions, acts on ``side`` (``"L"``
-    or ``"R"``) first: the lowest-index optimal action on that slot, else the
-    lowest-index optimal action."""
+def side_first_policy(side: str, gamma: float = GAMMA, atol: float = TIE_TOLERANCE,
+                      game: Game = PAPER_GAME) -> np.ndarray:
+    """The optimal policy that, among equally optimal actions, acts first on the leftmost
+    (``side="L"``) or the rightmost (``"R"``) slot among them, then takes the lowest action
+    index there (two slots: the lowest-index optimal action on that slot, else the
+    lowest-index optimal action)."""
     if side not in ("L", "R"):
         raise ValueError(f"side must be 'L' or 'R', got {side!r}")
-    optimal = true_optimal_actions(gamma, atol)
-    on_side = np.array([name[1] == side for name in ACTIONS])
-    preferred = optimal & on_side[None, :]
-    return np.where(preferred.any(axis=1), np.argmax(preferred, axis=1), np.argmax(optimal, axis=1))
+    optimal = true_optimal_actions(gamma, atol, game)
+    slot = np.arange(game.n_actions) % game.slots  # the slot each action acts on
+    rank = slot if side == "L" else game.slots - 1 - slot
+    ranked = np.where(optimal, rank[None, :], game.slots)
+    preferred = optimal & (ranked == ranked.min(axis=1, keepdims=True))
+    return np.argmax(preferred, axis=1)
 
 
-def check_expert(expert: str, gamma: float = GAMMA) -> str:
+def check_expert(expert: str, gamma: float = GAMMA, game: Game = PAPER_GAME) -> str:
     """``expert`` if it names an expert (:data:`EXPERT_NAMES`) or a readable policy file
-    (``policy:FILE``); else one ``ValueError`` (a ``PolicyFileError`` for a bad file)."""
-    expert_policy(expert, gamma)
+    (``policy:FILE``) of ``game``; else one ``ValueError`` (a ``PolicyFileError`` for a bad file)."""
+    expert_policy(expert, gamma, game=game)
     return expert
 
 
-def one_hot_policy(policy: np.ndarray) -> np.ndarray:
+def one_hot_policy(policy: np.ndarray, n_actions: int = PAPER_GAME.n_actions) -> np.ndarray:
     """``pi[x, a]`` of a deterministic policy given as one action index per state."""
-    pi = np.zeros((len(policy), N_ACTIONS))
+    pi = np.zeros((len(policy), n_actions))
     pi[np.arange(len(policy)), policy] = 1.0
     return pi
 
 
 def expert_policy(
-    expert: str, gamma: float = GAMMA, suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB
+    expert: str, gamma: float = GAMMA, suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB, game: Game = PAPER_GAME
 ) -> np.ndarray:
-    """``pi[x, a]``: the action probabilities of the named expert (or ``policy:FILE``)."""
+    """``pi[x, a]``: the action probabilities of the named expert (or ``policy:FILE``) in ``game``."""
     from lor_sim.lor.policy_file import load_policy_file, policy_file_of
 
     if not isinstance(expert, str):
         raise ValueError(f"an expert is a name or policy:FILE, got {expert!r}")
     path = policy_file_of(expert)
     if path is not None:
-        return one_hot_policy(load_policy_file(path))
+        return one_hot_policy(load_policy_file(path, game), game.n_actions)
     if expert not in EXPERT_NAMES:
         raise ValueError(
             f"unknown expert {expert!r}; expected one of {', '.join(EXPERT_NAMES)} or policy:FILE"
@@ -118,11 +131,11 @@ def expert_policy(
     if not 0.0 <= suboptimal_prob <= 1.0:
         raise ValueError(f"suboptimal probability must lie in [0, 1], got {suboptimal_prob!r}")
     if expert in STYLED_EXPERTS:
-        return one_hot_policy(side_first_policy("L" if expert == "optimal-left-first" else "R", gamma))
-    best = optimal_policy(gamma)
-    pi = one_hot_policy(best)
+        side = "L" if expert == "optimal-left-first" else "R"
+        return one_hot_policy(side_first_policy(side, gamma, game=game), game.n_actions)
+    pi = one_hot_policy(optimal_policy(gamma, game), game.n_actions)
     if expert == "suboptimal":
-        pi = (1.0 - suboptimal_prob) * pi + suboptimal_prob * (1.0 - pi) / (N_ACTIONS - 1)
+        pi = (1.0 - suboptimal_prob) * pi + suboptimal_prob * (1.0 - pi) / (game.n_actions - 1)
     return pi
 
 
@@ -140,7 +153,8 @@ class Rollouts:
     def mask(self) -> np.ndarray:
         return np.arange(self.x.shape[1])[None, :] < self.length[:, None]
 
-    def demonstration(self, run: int, kind: str, expert: str, seed: int | None, world: str = "symbolic") -> Demonstration:
+    def demonstration(self, run: int, kind: str, expert: str, seed: int | None, world: str = "symbolic",
+                      game: Game = PAPER_GAME) -> Demonstration:
         n = int(self.length[run])
         if n == 0:
             raise DemonstrationError(
@@ -148,7 +162,8 @@ class Rollouts:
                 "a demonstration must end there (give it more steps)"
             )
         return from_transitions(
-            kind, self.x[run, :n], self.a[run, :n], self.r[run, :n], self.y[run, :n], expert, world, seed
+            kind, self.x[run, :n], self.a[run, :n], self.r[run, :n], self.y[run, :n], expert, world, seed,
+            game=game,
         )
 
 
@@ -158,16 +173,17 @@ def rollout_batch(
     uniforms: np.ndarray,
     P: np.ndarray | None = None,
     r: np.ndarray | None = None,
-    goal_state: int = EMPTY_INDEX,
+    goal_state: int = PAPER_GAME.empty_index,
 ) -> Rollouts:
     """Follow ``pi[x, a]`` in the game for every run at once, then cut at the last goal visit.
 
     ``uniforms[run, t, 0]`` picks the action (inverse CDF of ``pi[x]``),
     ``uniforms[run, t, 1]`` the transition.  ``length[run]`` is the number of
     steps up to and including the last one that lands on ``goal_state`` (0 if none).
+    ``P`` and ``r`` default to the paper's game.
     """
-    P = transition_matrix() if P is None else P
-    r = reward_vector() if r is None else r
+    P = PAPER_GAME.transition_matrix() if P is None else P
+    r = PAPER_GAME.reward_vector() if r is None else r
     n_runs, steps = uniforms.shape[:2]
     pi_cdf = np.cumsum(pi, axis=-1)
     p_cdf = np.cumsum(P, axis=-1)
@@ -183,9 +199,10 @@ def rollout_batch(
     return Rollouts(xs, acts, r[xs], ys, length)
 
 
-def draw_starts(rngs: list[np.random.Generator]) -> np.ndarray:
-    """A start state per run, uniform over the 15 non-empty states."""
-    return np.array([NON_EMPTY_STATES[rng.integers(len(NON_EMPTY_STATES))] for rng in rngs])
+def draw_starts(rngs: list[np.random.Generator], game: Game = PAPER_GAME) -> np.ndarray:
+    """A start state per run, uniform over the game's non-empty states (15 in the paper's)."""
+    starts = game.non_empty_states
+    return np.array([starts[rng.integers(len(starts))] for rng in rngs])
 
 
 def record_demonstration(
@@ -196,15 +213,17 @@ def record_demonstration(
     gamma: float = GAMMA,
     suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB,
     rng: np.random.Generator | None = None,
+    game: Game = PAPER_GAME,
 ) -> Demonstration:
-    """One symbolic demonstration of ``kind`` by ``expert`` from ``seed`` (or from the
-    Generator ``rng`` when given; ``seed`` is then only recorded)."""
+    """One symbolic demonstration of ``kind`` by ``expert`` in ``game`` from ``seed`` (or from
+    the Generator ``rng`` when given; ``seed`` is then only recorded)."""
     check_demo_steps(steps, "symbolic")
     rng = np.random.default_rng(seed) if rng is None else rng
-    start = draw_starts([rng])
+    start = draw_starts([rng], game)
     uniforms = rng.random((1, steps, ROLLOUT_UNIFORMS))
-    batch = rollout_batch(expert_policy(expert, gamma, suboptimal_prob), start, uniforms)
-    demo = batch.demonstration(0, kind, expert, seed)
+    pi = expert_policy(expert, gamma, suboptimal_prob, game)
+    batch = rollout_batch(pi, start, uniforms, game.transition_matrix(), game.reward_vector(), game.empty_index)
+    demo = batch.demonstration(0, kind, expert, seed, game=game)
     if expert == "suboptimal":
         demo.extra["suboptimal_prob"] = suboptimal_prob
     return demo

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES
-from lor_sim.game.rules import GAMMA, NON_EMPTY_STATES, reward_vector, transition_matrix
+from lor_sim.game.rules import GAMMA
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError
 from lor_sim.lor.experts import true_optimal_actions
 from lor_sim.lor.initial_q import initial_q
@@ -25,64 +25,99 @@ MODELS = ("known", "estimated")
 # BIRL_REWARDS: Method 4.2.2's reward, ``r(x)`` (the paper's) or ``r(x, a)`` (§6's action level).
 
 
-def policy_dict(policy: np.ndarray) -> dict[str, str]:
-    return {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(policy)}
+def policy_dict(policy: np.ndarray, game: Game = PAPER_GAME) -> dict[str, str]:
+    return {game.states[x]: game.actions[int(a)] for x, a in enumerate(policy)}
 
 
-def non_optimal_states(policy: np.ndarray, gamma: float) -> list[str]:
-    mask = true_optimal_actions(gamma)
-    return [STATES[x] for x, a in enumerate(policy) if not mask[x, int(a)]]
+def non_optimal_states(policy: np.ndarray, gamma: float, game: Game = PAPER_GAME) -> list[str]:
+    mask = true_optimal_actions(gamma, game=game)
+    return [game.states[x] for x, a in enumerate(policy) if not mask[x, int(a)]]
 
 
 @dataclass(frozen=True)
 class LearnReport:
+    """A learnt policy and what the learner reports; ``to_json`` records the game when it is
+    not the paper's (so that the file is a policy file of that game)."""
+
     method: str
     policy: np.ndarray
     data: dict[str, Any] = field(default_factory=dict)
+    game: Game = PAPER_GAME
 
     def to_json(self) -> dict[str, Any]:
-        return {"method": self.method, "policy": policy_dict(self.policy), **self.data}
+        game = {} if self.game.is_paper else {"game": self.game.to_dict()}
+        return {"method": self.method, **game, "policy": policy_dict(self.policy, self.game), **self.data}
 
 
-def expected_goal_fraction(policy: np.ndarray, steps: int = 200) -> float:
+def expected_goal_fraction(policy: np.ndarray, steps: int = 200, game: Game = PAPER_GAME) -> float:
     """Expected share of ``steps`` steps at the empty table following ``policy``, exactly.
 
-    The start is uniform over the 15 non-empty states; the state distribution is
-    propagated through ``P_pi`` (no sampling).  A policy that loops in some state
-    scores the share of starts that never reach it.
+    The start is uniform over the game's non-empty states; the state distribution is
+    propagated along the policy's deterministic successors (no sampling).  A policy that
+    loops in some state scores the share of starts that never reach it.
     """
-    from lor_sim.mdp.solvers import policy_matrix
-
-    P_pi = policy_matrix(transition_matrix(), np.asarray(policy, dtype=int))
-    d = np.zeros(P_pi.shape[0])
-    d[list(NON_EMPTY_STATES)] = 1.0 / len(NON_EMPTY_STATES)
+    n, goal = game.n_states, game.empty_index
+    nxt = game.successors()[np.asarray(policy, dtype=int), np.arange(n)]
+    starts = list(game.non_empty_states)
+    d = np.zeros(n)
+    d[starts] = 1.0 / len(starts)
+    dense = n <= DENSE_CHAIN_STATES
+    if dense:  # P_pi as a matrix, row goal uniform over the starts (the paper's game: as it always was)
+        P_pi = np.zeros((n, n))
+        P_pi[np.arange(1, n), nxt[1:]] = 1.0
+        P_pi[goal, starts] = 1.0 / len(starts)
     total = 0.0
     for _ in range(steps):
-        total += d[EMPTY_INDEX]
-        d = d @ P_pi
+        total += d[goal]
+        if dense:
+            d = d @ P_pi
+        else:
+            restart = d[goal] / len(starts)
+            d = np.bincount(nxt[1:], weights=d[1:], minlength=n)
+            d[starts] += restart
     return float(total / steps)
+
+
+DENSE_CHAIN_STATES = 1024
+"""Up to this many states :func:`expected_goal_fraction` propagates through the matrix ``P_pi``;
+above, through the policy's successors (same sums, in another order)."""
 
 
 def learn(
     method: str, demo: Demonstration | None, seed: int, *, steps: int = 200, solver: str = "value-iteration",
     model: str = "known", alpha: float | None = None, chain_steps: int | None = None, reward: str | None = None,
+    game: Game | None = None,
 ) -> LearnReport:
     """The policy ``method`` (any id of :data:`lor_sim.lor.registry.REGISTRY`) learns from
     ``demo`` (``None`` for pure RL): ``steps`` Q-learning steps (pure RL, 4.1.x); ``solver``
     (4.2.1); ``model``, ``alpha``, ``chain_steps`` and ``reward`` (4.2.2; ``reward`` defaults
-    to the id's, ``r(x, a)`` for ``4.2.2:state-action``)."""
+    to the id's, ``r(x, a)`` for ``4.2.2:state-action``).  The game is the demonstration's;
+    ``game`` (default the paper's) is pure RL's, and must be the demonstration's if both are given."""
     entry = registered(method)
     if entry.demo_kind is not None and demo is None:
         raise ValueError(f"method {method} needs --demo FILE")
+    game = game_of(demo, game)
     if entry.base == "4.2.1":
         return learn_goal(demo, seed, solver=solver)
     if entry.base == "4.2.2":
         return learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps,
                           reward=entry.reward if reward is None else reward)
-    return learn_known_task(method, demo, seed, steps=steps)
+    return learn_known_task(method, demo, seed, steps=steps, game=game)
 
 
-def learn_policy(method: str, demo: Demonstration | None, seed: int) -> tuple[np.ndarray, dict]:
+def game_of(demo: Demonstration | None, game: Game | None = None) -> Game:
+    """The game a learner plays: the demonstration's, else ``game``, else the paper's; a
+    ``DemonstrationError`` if ``game`` is given and is not the demonstration's."""
+    if demo is None:
+        return PAPER_GAME if game is None else game
+    if game is not None and game != demo.game:
+        raise DemonstrationError(f"the demonstration is of the game of {demo.game.describe()}, "
+                                 f"not of the game of {game.describe()} asked for")
+    return demo.game
+
+
+def learn_policy(method: str, demo: Demonstration | None, seed: int, game: Game | None = None
+                 ) -> tuple[np.ndarray, dict]:
     """The policy ``method`` learns from a demonstration of any kind, read as the kind the
     method needs (:func:`learn` with the defaults), and what it reports.  A watched
     transitions demonstration gets the known task's ``r(x)`` for 4.1.4, and 4.1.1 reads
@@ -93,7 +128,7 @@ def learn_policy(method: str, demo: Demonstration | None, seed: int) -> tuple[np
             demo = with_known_rewards(demo)
         elif not (demo.kind == "transitions" and kind == "states" and registered(method).task == "known"):
             demo = demo.as_kind(kind)
-    report = learn(method, demo if kind else None, seed)
+    report = learn(method, demo if kind else None, seed, game=game_of(demo, game))
     data = report.to_json()
     data.pop("policy")
     return report.policy, data
@@ -105,20 +140,23 @@ def with_known_rewards(demo: Demonstration) -> Demonstration:
     demonstration has no rewards)."""
     if demo.kind != "transitions":
         raise DemonstrationError(f"rewards can be added to a transitions demonstration, not a {demo.kind} one")
-    return Demonstration("transition-rewards", demo.x, demo.a, reward_vector()[demo.x], demo.y, demo.expert,
-                         demo.world, demo.seed, dict(demo.extra))
+    return Demonstration("transition-rewards", demo.x, demo.a, demo.game.reward_vector()[demo.x], demo.y,
+                         demo.expert, demo.world, demo.seed, dict(demo.extra), demo.game)
 
 
 def learn_known_task(
-    method: str, demo: Demonstration | None, seed: int, steps: int = 200, gamma: float = GAMMA
+    method: str, demo: Demonstration | None, seed: int, steps: int = 200, gamma: float = GAMMA,
+    game: Game | None = None,
 ) -> LearnReport:
-    """Methods pure-rl and 4.1.1-4.1.4: ``Q0`` from the demonstration, then Q-learning."""
-    P, r = transition_matrix(), reward_vector()
+    """Methods pure-rl and 4.1.1-4.1.4: ``Q0`` from the demonstration, then Q-learning in its game."""
+    game = game_of(demo, game)
+    P, r = game.transition_matrix(), game.reward_vector()
     config = QLearningConfig(steps=steps, gamma=gamma)
     Q0 = initial_q(method, demo, P, r, config)
     rng = np.random.default_rng(seed)
-    start = np.array([NON_EMPTY_STATES[rng.integers(len(NON_EMPTY_STATES))]])
-    run = q_learning(P, r, Q0[None], start, draw_uniforms([rng], steps), config, goal_state=EMPTY_INDEX)
+    starts = game.non_empty_states
+    start = np.array([starts[rng.integers(len(starts))]])
+    run = q_learning(P, r, Q0[None], start, draw_uniforms([rng], steps), config, goal_state=game.empty_index)
     policy = greedy_policy(run.Q[0])
     return LearnReport(
         method,
@@ -128,8 +166,8 @@ def learn_known_task(
             "steps": steps,
             "goal_fraction": float(run.goal_visits[0] / steps),
             "total_reward": float(run.rewards[0].sum()),
-            "initial_policy": policy_dict(greedy_policy(Q0)),
-            "non_optimal_states": non_optimal_states(policy, gamma),
+            "initial_policy": policy_dict(greedy_policy(Q0), game),
+            "non_optimal_states": non_optimal_states(policy, gamma, game),
             "settings": {
                 "gamma": gamma,
                 "epsilon_start": config.epsilon_start,
@@ -137,22 +175,25 @@ def learn_known_task(
                 "lr_exponent": config.lr_exponent,
             },
         },
+        game,
     )
 
 
 def learn_goal(demo: Demonstration, seed: int, solver: str = "value-iteration", gamma: float = GAMMA) -> LearnReport:
     """Method 4.2.1 on one demonstration."""
-    task = learn_goal_state(demo, transition_matrix(), gamma, solver, np.random.default_rng(seed))
+    game = demo.game
+    task = learn_goal_state(demo, game.transition_matrix(), gamma, solver, np.random.default_rng(seed))
     return LearnReport(
         "4.2.1",
         task.policy,
         {
             "seed": seed,
             "solver": solver,
-            "goal": STATES[task.goal],
+            "goal": game.states[task.goal],
             "reward": [float(v) for v in task.reward],
-            "non_optimal_states": non_optimal_states(task.policy, gamma),
+            "non_optimal_states": non_optimal_states(task.policy, gamma, game),
         },
+        game,
     )
 
 
@@ -163,15 +204,16 @@ BIRL_DEFAULTS = {"alpha": 1.0, "n_steps": 20_000, "r_max": 10.0, "delta": 1.0}
 
 
 def infer_reward(x, a, y, rng: np.random.Generator, *, P: np.ndarray | None, alpha: float | None = None,
-                 n_steps: int | None = None, gamma: float = GAMMA, reward: str = "state"):
-    """Method 4.2.2's Bayesian IRL on the game's states and actions with :data:`BIRL_DEFAULTS`
+                 n_steps: int | None = None, gamma: float = GAMMA, reward: str = "state",
+                 game: Game = PAPER_GAME):
+    """Method 4.2.2's Bayesian IRL on the states and actions of ``game`` with :data:`BIRL_DEFAULTS`
     (``alpha``, ``n_steps`` override them); ``P=None`` estimates the model from the
     transitions (Table 3's "No Model").  Returns the :class:`~lor_sim.mdp.birl.BIRLResult`."""
     from lor_sim.mdp.birl import birl_from_transitions
 
     return birl_from_transitions(
         np.asarray(x), np.asarray(a), np.asarray(y), gamma, BIRL_DEFAULTS["alpha"] if alpha is None else alpha, rng,
-        P=P, n_states=len(STATES), n_actions=len(ACTIONS),
+        P=P, n_states=game.n_states, n_actions=game.n_actions,
         n_steps=BIRL_DEFAULTS["n_steps"] if n_steps is None else n_steps,
         r_max=BIRL_DEFAULTS["r_max"], delta=BIRL_DEFAULTS["delta"], reward=reward)
 
@@ -201,8 +243,8 @@ def run_birl(
         raise ValueError(f"unknown reward {reward!r}; expected one of {', '.join(BIRL_REWARDS)}")
     ys = demo.y if "y" in demo.fields else np.zeros(len(demo.x), dtype=int)
     return infer_reward(demo.x, demo.a, ys, np.random.default_rng(seed),
-                        P=transition_matrix() if model == "known" else None, alpha=alpha, n_steps=n_steps,
-                        gamma=gamma, reward=reward)
+                        P=demo.game.transition_matrix() if model == "known" else None, alpha=alpha,
+                        n_steps=n_steps, gamma=gamma, reward=reward, game=demo.game)
 
 
 def learn_birl(
@@ -232,6 +274,7 @@ def learn_birl(
             "chain_steps": int(len(result.log_posterior_trace)),
             "policy_iterations": int(result.n_policy_iterations),
             "demonstrated_actions_reproduced": [matched, total],
-            "non_optimal_states": non_optimal_states(result.map_policy, gamma),
+            "non_optimal_states": non_optimal_states(result.map_policy, gamma, demo.game),
         },
+        demo.game,
     )

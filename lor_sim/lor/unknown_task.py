@@ -15,14 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lor_sim.game.labels import N_STATES
-from lor_sim.game.rules import GAMMA, GOAL_REWARD, NON_EMPTY_STATES, STEP_REWARD
+from lor_sim.game.rules import GAMMA
+from lor_sim.game.spec import GOAL_REWARD, STEP_REWARD
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning
 from lor_sim.mdp.solvers import greedy_policy, value_iteration
 
 
-def goal_state_reward(goal: int, n_states: int = N_STATES) -> np.ndarray:
+def goal_state_reward(goal: int, n_states: int) -> np.ndarray:
     """Method 4.2.1's reward: ``+10`` at the goal state, ``-1`` elsewhere."""
     if not 0 <= goal < n_states:
         raise ValueError(f"goal state {goal} out of range 0..{n_states - 1}")
@@ -74,7 +74,8 @@ def learn_goal_state(
         if rng is None:
             raise ValueError("solver 'q-learning' needs a numpy Generator (rng)")
         config = QLearningConfig(steps=q_steps, gamma=gamma, epsilon_start=0.5, epsilon_end=0.05)
-        start = np.array([NON_EMPTY_STATES[rng.integers(len(NON_EMPTY_STATES))]])
+        starts = demo.game.non_empty_states
+        start = np.array([starts[rng.integers(len(starts))]])
         Q = q_learning(P, reward, np.zeros((1, P.shape[-1], P.shape[0])), start, draw_uniforms([rng], q_steps), config).Q[0]
     else:
         raise ValueError(f"unknown solver {solver!r}; expected 'value-iteration' or 'q-learning'")

@@ -11,10 +11,10 @@ P = transition_matrix()
 
 
 def test_goal_state_reward():
-    r = goal_state_reward(5)
+    r = goal_state_reward(5, 16)
     assert r[5] == 10 and np.count_nonzero(r == -1) == 15
     with pytest.raises(ValueError):
-        goal_state_reward(16)
+        goal_state_reward(16, 16)
 
 
 def test_method_4_2_1_rebuilds_the_true_reward_from_any_demo_ending_at_the_empty_table():
