@@ -72,28 +72,46 @@ def _demonstration(demo):
 
 
 def _policy_table(policy: dict[str, str]) -> str:
-    return "\n".join(f"  {label:7s} {action}" for label, action in policy.items())
+    width = max(7, *(len(label) for label in policy))
+    return "\n".join(f"  {label:{width}s} {action}" for label, action in policy.items())
 
 
 # ------------------------------------------------------------------ the game and its learners
 
 
-@takes("model")
-def model(*, gamma, json) -> Report:
-    """The game's model: ``P[a][x][y]``, ``r[x]``, ``gamma``, state and action names."""
-    from lor_sim.game import ACTIONS, STATES, reward_vector, transition_matrix
+def _game(slots, kinds, demo=None):
+    """The game of ``slots`` and ``kinds`` (``None``: the demonstration's, else the paper's);
+    a ``ValueError`` if a demonstration is of another game."""
+    from lor_sim.game.spec import KINDS, Game
 
+    if demo is not None:
+        if slots is None and kinds is None:
+            return demo.game
+        asked = Game(demo.game.slots if slots is None else slots, demo.game.kinds if kinds is None else tuple(kinds))
+        if asked != demo.game:
+            raise ValueError(f"the demonstration is of the game of {demo.game.describe()}, not of the game of "
+                             f"{asked.describe()} asked for with --slots/--kinds")
+        return asked
+    return Game(2 if slots is None else slots, KINDS if kinds is None else tuple(kinds))
+
+
+@takes("model")
+def model(*, gamma, json, slots, kinds) -> Report:
+    """The game's model: ``P[a][x][y]``, ``r[x]``, ``gamma``, state and action names; ``slots``
+    and ``kinds`` pose a game other than the paper's (then its specification is in ``game``)."""
     out = _writable(json)
     if not 0.0 <= gamma < 1.0:
         raise ValueError(f"gamma must lie in [0, 1), got {gamma!r}")
-    data = {"states": list(STATES), "actions": list(ACTIONS), "P": transition_matrix().tolist(),
-            "r": reward_vector().tolist(), "gamma": gamma}
+    game = _game(slots, kinds)
+    data = {} if game.is_paper else {"game": game.to_dict()}
+    data.update({"states": list(game.states), "actions": list(game.actions), "P": game.transition_matrix().tolist(),
+                 "r": game.reward_vector().tolist(), "gamma": gamma})
     return _finish(data, "" if out else _json.dumps(data, indent=1), out)
 
 
 @takes("record-demo")
-def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, trajectory, video, camera, width, height,
-                jitter, randomize, progress) -> Report:
+def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots, kinds, trajectory, video, camera,
+                width, height, jitter, randomize, progress) -> Report:
     """An expert's demonstration (§4.1's four kinds), symbolic or played on the robot.
 
     Returns the demonstration file's dict (``lor-demonstration`` format), written to
@@ -103,12 +121,17 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, traje
     the demonstration's steps, for ``watch``.  ``steps`` is capped per world
     (``MAX_DEMO_STEPS``).  ``jitter`` (metres, default the scene's) and ``randomize``
     (physics only) set up the robot's world: where objects are placed, and per-game
-    physical parameters.
+    physical parameters.  ``slots`` and ``kinds`` (symbolic only, for now) pose a game other
+    than the paper's; the file records it.
     """
     from lor_sim.lor.demonstration import save_demonstration
     from lor_sim.lor.experts import check_demo_steps, check_expert
 
-    check_expert(expert)
+    game = _game(slots, kinds)
+    if world != "symbolic" and not game.is_paper:
+        raise ValueError(f"the robot plays the paper's two-slot game with its three kinds; the game of "
+                         f"{game.describe()} is played with --world symbolic")
+    check_expert(expert, game=game)
     check_demo_steps(steps, world)
     spec = WorldSpec(world, jitter, randomize)
     out_path, trajectory_path, video_path = _writable(out), _writable(trajectory), _writable(video)
@@ -118,7 +141,7 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, traje
             raise ValueError("--trajectory and --video record the physics; use them with --world physics")
         from lor_sim.lor.experts import record_demonstration
 
-        demo = record_demonstration(expert, kind, seed, steps, suboptimal_prob=suboptimal_prob)
+        demo = record_demonstration(expert, kind, seed, steps, suboptimal_prob=suboptimal_prob, game=game)
     elif video_path is not None:
         if trajectory_path is not None:
             raise ValueError("give --video or --trajectory, not both (each replays the demonstration its own way)")
@@ -143,6 +166,8 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, traje
             lines.append(f"wrote {trajectory_path}: {recording.n_steps} control steps, "
                          f"{len(recording.primitive_start)} primitives")
     summary = f"{len(demo)} steps of a {demo.kind} demonstration by the {demo.expert} expert ({demo.world})"
+    if not game.is_paper:
+        summary += f" in the game of {game.describe()}"
     if out_path is not None:
         save_demonstration(demo, out_path)
         summary = f"wrote {out_path}: {summary}"
@@ -150,21 +175,24 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, traje
 
 
 @takes("learn")
-def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, reward, json) -> Report:
+def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, reward, json, slots, kinds) -> Report:
     """One learner on one demonstration: ``pure-rl``, Methods ``4.1.1``-``4.2.2``.
 
     ``demo`` is a demonstration file's path, its parsed dict, or a
     ``Demonstration``.  ``steps``: Q-learning steps (4.1.x); ``solver``: how 4.2.1
     solves its goal reward; ``model``, ``alpha``, ``chain_steps``, ``reward``: Method
     4.2.2's transition model, confidence, PolicyWalk steps and what its reward depends
-    on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).
+    on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).  The game
+    is the demonstration's; ``slots`` and ``kinds`` pose pure RL's (with a demonstration they
+    must be its game's).
     """
     from lor_sim.lor.methods import learn as run_learn
 
     out = _writable(json)
     demo = None if demo is None else _demonstration(demo)
+    game = _game(slots, kinds, demo)
     report = run_learn(method, demo, seed, steps=steps, solver=solver, model=model, alpha=alpha,
-                       chain_steps=chain_steps, reward=reward)
+                       chain_steps=chain_steps, reward=reward, game=game)
     data = report.to_json()
     lines = [f"method {data['method']}"]
     lines += [f"  {key}: {data[key]}" for key in

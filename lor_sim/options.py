@@ -29,6 +29,7 @@ from lor_sim.experiments.tables import table3_sweep as T3, table4 as T4
 from lor_sim.experiments.tables.model import DEFAULT_ROLLOUTS
 from lor_sim.experiments.tables.physics import PERCEPTIONS, PhysicsSettings
 from lor_sim.game.rules import GAMMA
+from lor_sim.game.spec import KIND_NAMES, KINDS as OBJECT_KINDS, MAX_SLOTS, MIN_SLOTS
 from lor_sim.lor.demonstration import KINDS
 from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERT_NAMES, MAX_DEMO_STEPS
 from lor_sim.lor.methods import BIRL_DEFAULTS, BIRL_REWARDS, MODELS, SOLVERS
@@ -94,6 +95,23 @@ def metres(text: str) -> float:
         return float(text)
     except ValueError:
         raise ValueError(f"expected a length in metres, got {text!r}") from None
+
+
+def slot_count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError(f"expected a number of slots from {MIN_SLOTS} to {MAX_SLOTS}, got {text!r}") from None
+    if not MIN_SLOTS <= value <= MAX_SLOTS:
+        raise ValueError(f"expected a number of slots from {MIN_SLOTS} to {MAX_SLOTS}, got {value}")
+    return value
+
+
+def object_kind(text: str) -> str:
+    if text not in OBJECT_KINDS:
+        raise ValueError(f"unknown object kind {text!r}; expected one of "
+                         f"{', '.join(f'{k} ({KIND_NAMES[k]})' for k in OBJECT_KINDS)}")
+    return text
 
 
 def expert_spec(text: str) -> str:
@@ -172,6 +190,10 @@ RANDOMIZE = Option("--randomize", "every game draws its own object masses and fr
                                   "actuator gains (+-10%%); the scene's lights, camera poses (+-2 cm, +-2 deg) and "
                                   "object colours are drawn once", False, switch=True)
 SEED = Option("--seed", "random seed", 0, type=non_negative_int)
+SLOTS = Option("--slots", f"slots in the game's row, {MIN_SLOTS} to {MAX_SLOTS} (2: the paper's game)", 2,
+               type=slot_count)
+KINDS_IN_PLAY = Option("--kinds", "the object kinds in play: B (large ball), c (box), b (small ball)", OBJECT_KINDS,
+                       type=object_kind, nargs="+")
 # run
 WORKERS = Option("--workers", "worker processes", 1, type=positive_int)
 EXECUTOR = Option("--executor", "where the units run: local processes, or Ray (the [ray] extra); the same results",
@@ -239,6 +261,7 @@ COMMANDS: dict[str, Command] = {
     "model": Command("print or save the game's model (P, r, gamma) as JSON", (
         JSON.but(help="write the model to this file instead of printing it"),
         Option("--gamma", "discount factor recorded with the model", GAMMA, type=discount),
+        SLOTS, KINDS_IN_PLAY,
     ), "model"),
     "record-demo": Command("record an expert's demonstration to a JSON file", (
         EXPERT,
@@ -248,7 +271,7 @@ COMMANDS: dict[str, Command] = {
         Option("--steps", f"actions the expert takes before the cut at its last goal visit (at most "
                           f"{MAX_DEMO_STEPS['symbolic']} symbolic, {MAX_DEMO_STEPS['physics']} on the robot)",
                DEFAULT_DEMO_STEPS, type=positive_int),
-        SUBOPTIMAL_PROB, WORLD,
+        SUBOPTIMAL_PROB, WORLD, SLOTS.but(help=SLOTS.help + "; symbolic only for now"), KINDS_IN_PLAY,
         Option("--trajectory", "(physics) also save the continuous recording (.npz)", metavar="FILE"),
         Option("--video", "(physics) also write the camera's raw video of exactly the demonstration's steps (H.264, "
                           "real time, no captions)", metavar="FILE.mp4"),
@@ -316,6 +339,9 @@ COMMANDS: dict[str, Command] = {
                            "and action r(x, a) (§6's action level)", BIRL_REWARDS[0], choices=BIRL_REWARDS,
                noun="reward"),
         JSON.but(help="write the result (policy, metrics) to this file"),
+        SLOTS.but(default=None, help="(pure-rl) the game's slots (default: the demonstration's game, else the "
+                                     "paper's); with --demo it must be the demonstration's"),
+        KINDS_IN_PLAY.but(default=None, help="(pure-rl) the object kinds in play (default: as --slots)"),
     ), "learn"),
     "methods": Command("print the taxonomy of imitation-like behaviours (§4.3, §6)", (
         JSON.but(help="also write the taxonomy as JSON"),

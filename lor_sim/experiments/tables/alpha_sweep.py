@@ -47,10 +47,10 @@ def sweep_alpha(
                     "demonstrated_actions_reproduced": matched,
                     "agreement": matched / total,
                     "log_likelihood": float(result.map_log_likelihood),
-                    "non_optimal_states": non_optimal_states(result.map_policy, gamma),
-                    "goal_fraction": expected_goal_fraction(result.map_policy, q_steps),
+                    "non_optimal_states": non_optimal_states(result.map_policy, gamma, demo.game),
+                    "goal_fraction": expected_goal_fraction(result.map_policy, q_steps, demo.game),
                     "acceptance_rate": float(result.acceptance_rate),
-                    "policy": policy_dict(result.map_policy),
+                    "policy": policy_dict(result.map_policy, demo.game),
                 }
             )
         agreement = [r["agreement"] for r in runs]
