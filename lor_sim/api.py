@@ -316,6 +316,23 @@ def reproduce_table3_sweep(*, seeds, seed, json, out, world, workers, resume, le
     return Report(data, text if target is None else f"{text}\nwrote {target}")
 
 
+@takes("reproduce scaling")
+def reproduce_scaling(*, slots, seeds, runs, seed, json, out, workers, resume, executor, ray_address,
+                      progress) -> Report:
+    """The methods over the game's size (:mod:`lor_sim.experiments.tables.scaling`): per number of
+    ``slots``, Table 1 (``seeds`` runs per cell), the steps to 90 %% of the optimal goal share,
+    Table 4's emulation and imitation rows and Method 4.2.2 against demonstration length
+    (``runs`` demonstrations each), with the figure and the checkpoint in ``out``, spread over
+    ``workers`` or Ray."""
+    from lor_sim.experiments.commands.scaling import run_scaling
+
+    target = _writable(json)
+    data = run_scaling(out=out, json=target, slots=slots, seeds=seeds, runs=runs, seed=seed, workers=workers,
+                       resume=resume, progress=progress, executor=executor, ray_address=ray_address)
+    text = f"{data['markdown']}\nwrote {data['figure']}"
+    return Report(data, text if target is None else f"{text}\nwrote {target}")
+
+
 @takes("compare")
 def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video, tile_width, tile_height, camera,
             workers, json, progress) -> Report:
@@ -561,5 +578,5 @@ def perception_sweep(*, axes, steps, fps, runs, chain_steps, seed, camera, worke
 
 
 __all__ = ["Report", "compare", "demo", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
-           "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "reproduce_table3_sweep",
+           "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "reproduce_scaling", "reproduce_table3_sweep",
            "sweep_alpha", "watch"]

@@ -38,6 +38,8 @@ VERBS: Final[tuple[str, ...]] = ("T", "K", "G")
 """Touch, Kick, Grasp: the three actions on every slot."""
 MIN_SLOTS, MAX_SLOTS = 1, 6
 """The sizes a game may have: at six slots and the three kinds the game has 4 096 states."""
+DENSE_STATES = 256
+"""Up to this many states (four slots) :meth:`Game.model` is the dense ``P``; above, sparse."""
 GOAL_REWARD = 10.0
 STEP_REWARD = -1.0
 
@@ -237,7 +239,7 @@ class Game:
         return self._successors
 
     @cached_property
-    def _model(self) -> tuple[np.ndarray, np.ndarray]:
+    def _model(self) -> np.ndarray:
         n = self.n_states
         P = np.zeros((self.n_actions, n, n))
         non_empty = list(self.non_empty_states)
@@ -245,19 +247,41 @@ class Game:
         nxt = self._successors
         a, x = np.meshgrid(np.arange(self.n_actions), np.asarray(non_empty), indexing="ij")
         P[a, x, nxt[a, x]] = 1.0
-        r = np.full(n, STEP_REWARD)
-        r[self.empty_index] = GOAL_REWARD
         P.flags.writeable = False
+        return P
+
+    @cached_property
+    def _reward(self) -> np.ndarray:
+        r = np.full(self.n_states, STEP_REWARD)
+        r[self.empty_index] = GOAL_REWARD
         r.flags.writeable = False
-        return P, r
+        return r
+
+    @cached_property
+    def _sparse(self):
+        from lor_sim.mdp.sparse import SparseModel
+
+        restart = np.zeros(self.n_states)
+        restart[list(self.non_empty_states)] = 1.0 / (self.n_states - 1)
+        return SparseModel.from_successors(self._successors, {self.empty_index: restart})
+
+    def model(self):
+        """The model the learners sample and plan with: the dense ``P[a, x, y]`` up to
+        :data:`DENSE_STATES` states, else :meth:`sparse_model` (the same moves, the same draws)."""
+        return self.transition_matrix() if self.n_states <= DENSE_STATES else self.sparse_model()
+
+    def sparse_model(self):
+        """The same model as a :class:`~lor_sim.mdp.sparse.SparseModel` (one entry per row but
+        the empty table's), for games too large for the dense ``P`` (six slots: 2.4 GB)."""
+        return self._sparse
 
     def transition_matrix(self) -> np.ndarray:
         """``P[a, x, y]``: the game's transition probabilities (read-only, built once per game)."""
-        return self._model[0]
+        return self._model
 
     def reward_vector(self) -> np.ndarray:
         """``r[x]``: +10 at the empty table, -1 elsewhere (read-only)."""
-        return self._model[1]
+        return self._reward
 
 
 PAPER_GAME: Final[Game] = Game()

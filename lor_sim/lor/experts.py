@@ -32,6 +32,7 @@ import numpy as np
 from lor_sim.game.rules import GAMMA
 from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
+from lor_sim.mdp.sparse import SparseModel
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, value_iteration
 
 EXPERTS = ("optimal", "suboptimal")
@@ -180,18 +181,25 @@ def rollout_batch(
     ``uniforms[run, t, 0]`` picks the action (inverse CDF of ``pi[x]``),
     ``uniforms[run, t, 1]`` the transition.  ``length[run]`` is the number of
     steps up to and including the last one that lands on ``goal_state`` (0 if none).
-    ``P`` and ``r`` default to the paper's game.
+    ``P`` and ``r`` default to the paper's game; ``P`` may be a
+    :class:`~lor_sim.mdp.sparse.SparseModel` (the same draws).
     """
     P = PAPER_GAME.transition_matrix() if P is None else P
     r = PAPER_GAME.reward_vector() if r is None else r
     n_runs, steps = uniforms.shape[:2]
     pi_cdf = np.cumsum(pi, axis=-1)
-    p_cdf = np.cumsum(P, axis=-1)
+    if isinstance(P, SparseModel):
+        sample = P.sample_next_states
+    else:
+        p_cdf = np.cumsum(P, axis=-1)
+
+        def sample(a, x, u):
+            return np.minimum((p_cdf[a, x] <= u[:, None]).sum(-1), P.shape[-1] - 1)
     x = np.asarray(start_states, dtype=int).copy()
     xs, acts, ys = (np.empty((n_runs, steps), dtype=int) for _ in range(3))
     for t in range(steps):
         a = np.minimum((pi_cdf[x] <= uniforms[:, t, 0:1]).sum(-1), pi.shape[1] - 1)
-        y = np.minimum((p_cdf[a, x] <= uniforms[:, t, 1:2]).sum(-1), P.shape[-1] - 1)
+        y = sample(a, x, uniforms[:, t, 1])
         xs[:, t], acts[:, t], ys[:, t] = x, a, y
         x = y
     hits = ys == goal_state
@@ -222,7 +230,7 @@ def record_demonstration(
     start = draw_starts([rng], game)
     uniforms = rng.random((1, steps, ROLLOUT_UNIFORMS))
     pi = expert_policy(expert, gamma, suboptimal_prob, game)
-    batch = rollout_batch(pi, start, uniforms, game.transition_matrix(), game.reward_vector(), game.empty_index)
+    batch = rollout_batch(pi, start, uniforms, game.model(), game.reward_vector(), game.empty_index)
     demo = batch.demonstration(0, kind, expert, seed, game=game)
     if expert == "suboptimal":
         demo.extra["suboptimal_prob"] = suboptimal_prob

@@ -38,6 +38,11 @@ from lor_sim.mdp.solvers import bellman_q, chain_value, value_iteration_result
 from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 
 Q0_TOLERANCE = 1e-8
+COMPACT_STATES = 64
+"""Above this many states (more than three slots) Methods 4.1.1 and 4.1.3 solve each run on
+the states its demonstration visits (every other state's value is its own reward, as the
+module docstring's rules say), exactly and in linear solves, instead of the batched dense
+model of every run at once (six gigabytes at four slots)."""
 
 
 def q0_pure_rl(n_runs: int, n_states: int, n_actions: int) -> np.ndarray:
@@ -54,7 +59,9 @@ def q0_state_sequence(
     (consecutive states of the path); unvisited rows are zero (module docstring).
     """
     n_runs = x.shape[0]
-    n_states = P.shape[-1]
+    n_states = r.shape[-1]
+    if n_states > COMPACT_STATES:
+        return _compact_runs(_state_sequence_values, x, None, y, mask, P, r, gamma)
     counts = np.zeros((n_runs, n_states, n_states))
     runs = np.broadcast_to(np.arange(n_runs)[:, None], x.shape)
     np.add.at(counts, (runs[mask], x[mask], y[mask]), 1.0)
@@ -86,6 +93,8 @@ def q0_transitions(
     """Method 4.1.3: value iteration on the estimated model ``P_hat`` and the known ``r``."""
     n_runs = x.shape[0]
     n_states = r.shape[-1]
+    if n_states > COMPACT_STATES and unseen == "terminal":
+        return _compact_runs(_transition_values, x, a, y, mask, n_actions, r, gamma)
     counts = np.zeros((n_runs, n_actions, n_states, n_states))
     runs = np.broadcast_to(np.arange(n_runs)[:, None], x.shape)
     np.add.at(counts, (runs[mask], a[mask], x[mask], y[mask]), 1.0)
@@ -107,6 +116,45 @@ def q0_transition_rewards(
     return q_learning_replay(np.zeros((n_states, n_actions)), x, a, rewards, y, mask, config)
 
 
+def _compact_runs(values, x, a, y, mask, model, r, gamma) -> np.ndarray:
+    """``Q0[run, x, a]`` run by run from ``values(seen, xs, as, ys, model, r, gamma)``, which
+    solves one run on its visited states ``seen`` (sorted; ``xs``, ``ys`` indices into it)."""
+    out = []
+    for run in range(x.shape[0]):
+        keep = mask[run]
+        seen, inverse = np.unique(np.concatenate([x[run, keep], y[run, keep]]), return_inverse=True)
+        k = int(keep.sum())
+        acts = None if a is None else a[run, keep]
+        out.append(values(seen, inverse[:k], acts, inverse[k:], model, r, gamma))
+    return np.stack(out)
+
+
+def _state_sequence_values(seen, xs, _, ys, P, r, gamma) -> np.ndarray:
+    """Method 4.1.1 on the visited states: ``V`` solved there, ``V = r`` elsewhere, then ``Q0``."""
+    from lor_sim.mdp.solvers import q_from_v
+
+    counts = np.zeros((len(seen), len(seen)))
+    np.add.at(counts, (xs, ys), 1.0)
+    totals = counts.sum(axis=-1, keepdims=True)
+    P_chain = np.divide(counts, totals, out=np.zeros_like(counts), where=totals > 0)
+    V = np.array(r, dtype=float)
+    V[seen] = chain_value(P_chain, r[seen], gamma)
+    return q_from_v(P, r, gamma, V)
+
+
+def _transition_values(seen, xs, acts, ys, n_actions, r, gamma) -> np.ndarray:
+    """Method 4.1.3 on the visited states (the ``"terminal"`` rule: an untried pair's value is
+    its reward, so every state never visited has ``Q = r``), solved exactly."""
+    from lor_sim.mdp.solvers import value_iteration
+
+    counts = np.zeros((n_actions, len(seen), len(seen)))
+    np.add.at(counts, (acts, xs, ys), 1.0)
+    _, Q_seen = value_iteration(model_from_counts(counts, "terminal"), r[seen], gamma, tol=Q0_TOLERANCE)
+    Q = np.repeat(np.asarray(r, dtype=float)[:, None], n_actions, axis=1)
+    Q[seen] = Q_seen
+    return Q
+
+
 def initial_q_batch(
     method: str,
     x: np.ndarray,
@@ -124,7 +172,7 @@ def initial_q_batch(
     For 4.1.1 the arrays are the path's moves ``x[run, i] -> y[run, i]``; ``unseen`` is
     4.1.3's rule for pairs the demonstration never shows.
     """
-    n_actions, n_states, _ = P.shape
+    n_states, n_actions = r.shape[-1], (P.n_actions if hasattr(P, "n_actions") else P.shape[0])
     gamma = config.gamma
     if method == "pure-rl":
         return q0_pure_rl(x.shape[0], n_states, n_actions)
@@ -144,7 +192,7 @@ def initial_q(method: str, demo: Demonstration | None, P: np.ndarray, r: np.ndar
     if method not in KNOWN_TASK_METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(KNOWN_TASK_METHODS)}")
     if method == "pure-rl":
-        return q0_pure_rl(1, P.shape[1], P.shape[0])[0]
+        return q0_pure_rl(1, r.shape[-1], P.n_actions if hasattr(P, "n_actions") else P.shape[0])[0]
     if demo is None:
         raise DemonstrationError(f"method {method} needs a demonstration")
     need = REGISTRY[method].demo_kind

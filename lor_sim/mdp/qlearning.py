@@ -31,6 +31,8 @@ from typing import Callable
 
 import numpy as np
 
+from lor_sim.mdp.sparse import SparseModel, require_dense
+
 N_UNIFORMS = 4
 """Uniform draws per step: exploration coin, random action, greedy tie, transition."""
 
@@ -146,7 +148,7 @@ def td_update(
 
 
 def q_learning(
-    P: np.ndarray,
+    P: np.ndarray | SparseModel,
     r: np.ndarray,
     Q0: np.ndarray,
     start_states: np.ndarray,
@@ -158,20 +160,30 @@ def q_learning(
 
     ``Q0[run, x, a]`` (or one ``Q0[x, a]`` for every run), ``start_states[run]``,
     ``uniforms[run, t, k]`` from :func:`draw_uniforms`.  Each step samples
-    ``x_{t+1} ~ P[a_t, x_t, :]`` exactly as the Gymnasium env does.
+    ``x_{t+1} ~ P[a_t, x_t, :]`` exactly as the Gymnasium env does.  ``P`` may be a
+    :class:`~lor_sim.mdp.sparse.SparseModel`, whose sampler draws the very same next
+    states from the same uniforms.
     """
-    P = np.asarray(P, dtype=float)
+    if isinstance(P, SparseModel):
+        n_actions, n_states = P.n_actions, P.n_states
+        sample = P.sample_next_states
+    else:
+        P = np.asarray(P, dtype=float)
+        n_actions, n_states, _ = P.shape
+        cdf = np.cumsum(P, axis=-1)
+
+        def sample(a: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+            return sample_next_states(cdf, a, x, u)
+
     r = np.asarray(r, dtype=float)
     start_states = np.asarray(start_states, dtype=int)
     n_runs = start_states.shape[0]
-    n_actions, n_states, _ = P.shape
     if uniforms.shape[:2] != (n_runs, config.steps) or uniforms.shape[2] < N_UNIFORMS:
         raise ValueError(
             f"uniforms must have shape ({n_runs}, {config.steps}, {N_UNIFORMS}), got {uniforms.shape}"
         )
     Q = np.array(np.broadcast_to(Q0, (n_runs, n_states, n_actions)), dtype=float)
     counts = np.zeros(Q.shape, dtype=np.int64)
-    cdf = np.cumsum(P, axis=-1)
     states = np.empty((n_runs, config.steps), dtype=int)
     actions = np.empty((n_runs, config.steps), dtype=int)
     rewards = np.empty((n_runs, config.steps))
@@ -179,7 +191,7 @@ def q_learning(
     for t in range(config.steps):
         u = uniforms[:, t]
         a = choose_actions(Q, x, u, float(config.epsilon(t)), config.tie_atol)
-        y = sample_next_states(cdf, a, x, u[:, 3])
+        y = sample(a, x, u[:, 3])
         reward = r[x]
         td_update(Q, counts, x, a, reward, y, config)
         states[:, t], actions[:, t], rewards[:, t] = x, a, reward
@@ -198,6 +210,7 @@ def q_learning_reference(
     goal_state: int | None = None,
 ) -> QLearningRun:
     """One run of eq. (2) as a plain Python loop: the baseline :func:`q_learning` must match."""
+    require_dense(P, "q_learning_reference")
     P = np.asarray(P, dtype=float)
     Q = np.array(Q0, dtype=float)
     n_actions, n_states, _ = P.shape

@@ -12,7 +12,13 @@ Array layout, used throughout the package:
 Every solver also accepts a leading batch axis (``P[..., a, x, y]``, ``r[..., x]``) so
 that many MDPs -- one per seed of an experiment -- are solved in one numpy call.
 
-This module is numpy only; it knows nothing of the recycling game or of MuJoCo.
+A model too large for a dense ``P`` (thousands of states) is a
+:class:`lor_sim.mdp.sparse.SparseModel`; :func:`value_iteration`, :func:`policy_matrix`,
+:func:`policy_evaluation` and :func:`q_from_v` take one in place of ``P``, the other
+functions here need the dense array and raise ``TypeError`` for it.
+
+This module is numpy only (scipy.sparse for a ``SparseModel``); it knows nothing of the
+recycling game or of MuJoCo.
 """
 
 from __future__ import annotations
@@ -20,6 +26,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from lor_sim.mdp.sparse import SparseModel, require_dense
 
 DEFAULT_TOLERANCE = 1e-10
 """Value iteration stops when ``max |Q_{k+1} - Q_k| < tol * (1 - gamma) / (2 gamma)``,
@@ -41,6 +49,7 @@ class FiniteMDP:
     gamma: float
 
     def __post_init__(self) -> None:
+        require_dense(self.P, "FiniteMDP")
         P = np.asarray(self.P, dtype=float)
         r = np.asarray(self.r, dtype=float)
         validate_model(P, r, self.gamma)
@@ -63,6 +72,7 @@ class FiniteMDP:
 
 def validate_model(P: np.ndarray, r: np.ndarray, gamma: float, atol: float = 1e-8) -> None:
     """Raise ``ValueError`` unless ``P[a, x, y]``, ``r[x]`` and ``gamma`` form an MDP."""
+    require_dense(P, "validate_model")
     if P.ndim != 3 or P.shape[1] != P.shape[2]:
         raise ValueError(f"P must have shape (n_actions, n_states, n_states), got {P.shape}")
     n_actions, n_states, _ = P.shape
@@ -96,6 +106,7 @@ def validate_model(P: np.ndarray, r: np.ndarray, gamma: float, atol: float = 1e-
 
 def bellman_q(P: np.ndarray, r: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
     """``Q[x, a] = r(x) + gamma * sum_y P_a(x, y) V(y)`` (the bracket of eq. (1b))."""
+    require_dense(P, "bellman_q")
     return r[..., :, None] + gamma * np.einsum("...axy,...y->...xa", P, V)
 
 
@@ -122,6 +133,7 @@ def value_iteration_result(
     ``tol * (1 - gamma) / (2 * gamma)`` (see :data:`DEFAULT_TOLERANCE`).  Works on a
     batch of MDPs along leading axes.
     """
+    require_dense(P, "value_iteration_result")
     P = np.asarray(P, dtype=float)
     r = np.asarray(r, dtype=float)
     Q = np.zeros(r.shape + (P.shape[-3],)) if Q0 is None else np.array(Q0, dtype=float)
@@ -140,6 +152,7 @@ def value_iteration_result(
 
 def state_action_bellman_q(P: np.ndarray, R: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
     """``Q[x, a] = R(x, a) + gamma * sum_y P_a(x, y) V(y)``: eq. (1b) with a reward ``R[x, a]``."""
+    require_dense(P, "state_action_bellman_q")
     return R + gamma * np.einsum("...axy,...y->...xa", P, V)
 
 
@@ -150,7 +163,7 @@ their cost)."""
 
 
 def value_iteration(
-    P: np.ndarray, r: np.ndarray, gamma: float, tol: float = DEFAULT_TOLERANCE
+    P: np.ndarray | SparseModel, r: np.ndarray, gamma: float, tol: float = DEFAULT_TOLERANCE
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(V*, Q*)`` of eq. (1a)-(1b) within ``tol`` (sup norm); ``Q*`` indexed ``Q[x, a]``.
 
@@ -161,34 +174,41 @@ def value_iteration(
     ``||V - V*|| <= tol`` (Bellman residual bound), the same guarantee as iterating
     :func:`value_iteration_result` to its threshold, in a handful of linear solves
     instead of hundreds of sweeps.  Batched inputs (leading axes) are iterated with
-    :func:`value_iteration_result`.
+    :func:`value_iteration_result`.  A :class:`~lor_sim.mdp.sparse.SparseModel` (one MDP,
+    ``r[x]``) gets the same solve with sparse products and sparse LU solves.
     """
+    r, gamma = np.asarray(r, dtype=float), float(gamma)
+    if isinstance(P, SparseModel):
+        if r.shape != (P.n_states,):
+            raise ValueError(f"r must have shape ({P.n_states},) to match the SparseModel, got {r.shape}")
+        return _solve_exact(P.expected, lambda policy: P.policy_value(policy, r, gamma), r, gamma, tol)
     P = np.asarray(P, dtype=float)
-    r = np.asarray(r, dtype=float)
     if P.ndim != 3 or r.ndim != 1:
         result = value_iteration_result(P, r, gamma, tol=tol)
         return result.V, result.Q
-    return _solve_exact(P, r, float(gamma), tol)
-
-
-def _solve_exact(P: np.ndarray, r: np.ndarray, gamma: float, tol: float,
-                 max_iter: int = 1000) -> tuple[np.ndarray, np.ndarray]:
-    """Warm-started policy iteration for :func:`value_iteration` (one MDP)."""
     n_actions, n_states, _ = P.shape
     rows = P.reshape(n_actions * n_states, n_states)  # row a * n + x is P[a, x, :]
-    x = np.arange(n_states)
+    identity, x = np.eye(n_states), np.arange(n_states)
+    return _solve_exact(lambda V: (rows @ V).reshape(n_actions, n_states),
+                        lambda policy: np.linalg.solve(identity - gamma * P[policy, x], r), r, gamma, tol)
+
+
+def _solve_exact(expected, evaluate, r: np.ndarray, gamma: float, tol: float,
+                 max_iter: int = 1000) -> tuple[np.ndarray, np.ndarray]:
+    """Warm-started policy iteration for :func:`value_iteration` (one MDP), given
+    ``expected(V)[a, x] = sum_y P[a, x, y] V[y]`` and ``evaluate(policy) = V^pi``."""
+    x = np.arange(r.shape[0])
 
     def q_of(V: np.ndarray) -> np.ndarray:
-        return r[:, None] + gamma * (rows @ V).reshape(n_actions, n_states).T
+        return r[:, None] + gamma * expected(V).T
 
     Q = q_of(r)
     for _ in range(WARM_SWEEPS - 1):
         Q = q_of(Q.max(axis=1))
     policy = Q.argmax(axis=1)
-    identity = np.eye(n_states)
     margin = tol * (1.0 - gamma)
     for _ in range(max_iter):
-        V = np.linalg.solve(identity - gamma * P[policy, x], r)
+        V = evaluate(policy)
         Q = q_of(V)
         best = Q.argmax(axis=1)
         improve = Q[x, best] > Q[x, policy] + margin
@@ -198,8 +218,11 @@ def _solve_exact(P: np.ndarray, r: np.ndarray, gamma: float, tol: float,
     raise RuntimeError(f"value iteration (exact policy solve) did not settle in {max_iter} improvements")
 
 
-def policy_matrix(P: np.ndarray, policy: np.ndarray) -> np.ndarray:
-    """``P_pi[x, y] = P[policy[x], x, y]`` for a deterministic policy (batched)."""
+def policy_matrix(P: np.ndarray | SparseModel, policy: np.ndarray) -> np.ndarray:
+    """``P_pi[x, y] = P[policy[x], x, y]`` for a deterministic policy (batched; a
+    scipy.sparse CSR array for a :class:`~lor_sim.mdp.sparse.SparseModel`)."""
+    if isinstance(P, SparseModel):
+        return P.policy_matrix(policy)
     policy = np.asarray(policy)
     n_states = P.shape[-1]
     x = np.arange(n_states)
@@ -207,8 +230,11 @@ def policy_matrix(P: np.ndarray, policy: np.ndarray) -> np.ndarray:
     return np.take_along_axis(Pt, policy[..., :, None, None], axis=-2)[..., x, 0, :]
 
 
-def policy_evaluation(P: np.ndarray, r: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
-    """Exact ``V^pi = (I - gamma P_pi)^{-1} r`` for a deterministic policy."""
+def policy_evaluation(P: np.ndarray | SparseModel, r: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
+    """Exact ``V^pi = (I - gamma P_pi)^{-1} r`` for a deterministic policy (a sparse LU
+    solve for a :class:`~lor_sim.mdp.sparse.SparseModel`, one policy)."""
+    if isinstance(P, SparseModel):
+        return P.policy_value(policy, r, gamma)
     P_pi = policy_matrix(np.asarray(P, dtype=float), policy)
     n = P_pi.shape[-1]
     return np.linalg.solve(np.eye(n) - gamma * P_pi, np.asarray(r, dtype=float)[..., None])[..., 0]
@@ -220,8 +246,10 @@ def chain_value(P_chain: np.ndarray, r: np.ndarray, gamma: float) -> np.ndarray:
     return np.linalg.solve(np.eye(n) - gamma * P_chain, np.asarray(r, dtype=float)[..., None])[..., 0]
 
 
-def q_from_v(P: np.ndarray, r: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
-    """``Q[x, a] = r(x) + gamma sum_y P_a(x, y) V(y)``."""
+def q_from_v(P: np.ndarray | SparseModel, r: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
+    """``Q[x, a] = r(x) + gamma sum_y P_a(x, y) V(y)`` (one ``V`` for a ``SparseModel``)."""
+    if isinstance(P, SparseModel):
+        return P.q_values(r, gamma, V)
     return bellman_q(np.asarray(P, dtype=float), np.asarray(r, dtype=float), gamma, V)
 
 
@@ -273,6 +301,7 @@ def policy_iteration(
     another beats the current one by more than ``atol``, so the result is stable
     and a warm start that is already greedy returns after one evaluation.
     """
+    require_dense(P, "policy_iteration")
     P = np.asarray(P, dtype=float)
     r = np.asarray(r, dtype=float)
     n_states = P.shape[-1]

@@ -13,8 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lor_sim.game.labels import EMPTY_INDEX
-from lor_sim.game.rules import reward_vector, transition_matrix
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.experts import (
     DEFAULT_DEMO_STEPS,
     DEFAULT_SUBOPTIMAL_PROB,
@@ -45,22 +44,26 @@ class RunStreams:
     learn_uniforms: np.ndarray
 
 
-def run_streams(seed: int, runs: range | np.ndarray, steps: int, demo_steps: int) -> RunStreams:
-    """Draw the streams of the given run indices (independent of the batch)."""
+def run_streams(seed: int, runs: range | np.ndarray, steps: int, demo_steps: int,
+                game: Game = PAPER_GAME) -> RunStreams:
+    """Draw the streams of the given run indices (independent of the batch) in ``game``."""
     demo_rngs, learn_rngs = [], []
     for run in runs:
         demo_ss, learn_ss = np.random.SeedSequence([seed, int(run)]).spawn(2)
         demo_rngs.append(np.random.default_rng(demo_ss))
         learn_rngs.append(np.random.default_rng(learn_ss))
-    demo_starts = draw_starts(demo_rngs)
+    demo_starts = draw_starts(demo_rngs, game)
     demo_uniforms = np.stack([g.random((demo_steps, ROLLOUT_UNIFORMS)) for g in demo_rngs])
-    learn_starts = draw_starts(learn_rngs)
+    learn_starts = draw_starts(learn_rngs, game)
     learn_uniforms = draw_uniforms(learn_rngs, steps)
     return RunStreams(demo_starts, demo_uniforms, learn_starts, learn_uniforms)
 
 
-def demonstrations(expert: str, streams: RunStreams, gamma: float, suboptimal_prob: float) -> Rollouts:
-    return rollout_batch(expert_policy(expert, gamma, suboptimal_prob), streams.demo_starts, streams.demo_uniforms)
+def demonstrations(expert: str, streams: RunStreams, gamma: float, suboptimal_prob: float,
+                   game: Game = PAPER_GAME) -> Rollouts:
+    pi = expert_policy(expert, gamma, suboptimal_prob, game)
+    return rollout_batch(pi, streams.demo_starts, streams.demo_uniforms, game.model(), game.reward_vector(),
+                         game.empty_index)
 
 
 def learn_batch(
@@ -71,23 +74,29 @@ def learn_batch(
     P: np.ndarray | None = None,
     r: np.ndarray | None = None,
     unseen: str = "terminal",
+    game: Game = PAPER_GAME,
 ) -> QLearningRun:
-    """Q-learning from each run's ``Q0`` (built by ``method`` from its demonstration)."""
-    P = transition_matrix() if P is None else P
-    r = reward_vector() if r is None else r
+    """Q-learning from each run's ``Q0`` (built by ``method`` from its demonstration); ``P``
+    and ``r`` default to ``game``'s (:meth:`~lor_sim.game.spec.Game.model`)."""
+    P = game.model() if P is None else P
+    r = game.reward_vector() if r is None else r
     n_runs = streams.learn_starts.shape[0]
     if method == "pure-rl" or demos is None:
-        Q0 = np.zeros((n_runs, P.shape[1], P.shape[0]))
+        Q0 = np.zeros((n_runs, game.n_states, game.n_actions))
     else:
         x, a, rw, y, mask = demos.x, demos.a, demos.r, demos.y, demos.mask
         Q0 = initial_q_batch(method, x, a, rw, y, mask, P, r, config, unseen)
-    return q_learning(P, r, Q0, streams.learn_starts, streams.learn_uniforms, config, goal_state=EMPTY_INDEX)
+    return q_learning(P, r, Q0, streams.learn_starts, streams.learn_uniforms, config, goal_state=game.empty_index)
 
 
-def goal_fraction_ceiling(gamma: float) -> float:
-    """Long-run fraction of steps at the empty table under the optimal policy."""
-    P_pi = policy_matrix(transition_matrix(), optimal_policy(gamma))
-    return float(stationary_distribution(P_pi)[EMPTY_INDEX])
+def goal_fraction_ceiling(gamma: float, game: Game = PAPER_GAME) -> float:
+    """Long-run fraction of steps at the empty table under the optimal policy of ``game``."""
+    if game.n_states > 1024:
+        from lor_sim.lor.methods import expected_goal_fraction
+
+        return expected_goal_fraction(optimal_policy(gamma, game), 20_000, game)
+    P_pi = policy_matrix(game.transition_matrix(), optimal_policy(gamma, game))
+    return float(stationary_distribution(P_pi)[game.empty_index])
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,154 @@
+"""``reproduce scaling`` in Markdown, its figure (matplotlib) and its finding, from the run's numbers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lor_sim.experiments.reports.text import ci_text
+
+METHOD_NAMES = {"pure-rl": "pure RL", "4.1.1": "4.1.1 states", "4.1.2": "4.1.2 state-actions",
+                "4.1.3": "4.1.3 transitions", "4.1.4": "4.1.4 transition-rewards"}
+
+
+def _slots(n: int) -> str:
+    return f"{n} slot{'' if n == 1 else 's'}"
+
+
+def _stat(stat: dict, scale: float = 1.0, digits: int = 1, unit: str = "") -> str:
+    return "-" if stat["mean"] is None else ci_text(stat, scale, digits, unit)
+
+
+def _steps(value) -> str:
+    return "not reached" if value is None else str(value)
+
+
+def _speedup(value) -> str:
+    return "-" if value is None else f"{value:.1f}x"
+
+
+def scaling_markdown(data: dict) -> str:
+    sizes = data["sizes"]
+    lines = [
+        f"The game over its size: {len(sizes)} sizes, {data['seeds']} runs per Table 1 cell, "
+        f"{data['runs']} demonstrations per imitation row and length.  Per size the learning horizon is 12.5 "
+        "steps and the demonstration 6.25 steps per state (the paper's 200 and 100 for 16 states); PolicyWalk "
+        "runs max(20 000, 20 n) steps.",
+        "",
+        "| slots | states | actions | horizon | demonstration | optimal goal share |",
+        "|---|---|---|---|---|---|",
+    ]
+    lines += [f"| {s['slots']} | {s['states']} | {s['actions']} | {s['horizon']} | {s['demo_length']} | "
+              f"{100 * s['ceiling']:.1f} % |" for s in sizes]
+    for expert in ("optimal", "suboptimal"):
+        lines += ["", f"**Table 1 by size, {expert} expert**: share of learning steps at the empty table, mean "
+                      "[95% CI]; steps to 90 % of the optimal share (speed-up over pure RL)", "",
+                  "| method | " + " | ".join(f"{_slots(s['slots'])} ({s['states']})" for s in sizes) + " |",
+                  "|---|" + "---|" * len(sizes)]
+        for method, name in METHOD_NAMES.items():
+            cells = [f"{_stat(s['table1'][method][expert], 100, 1, ' %')}; {_steps(s['steps_to_90'][method][expert])}"
+                     + ("" if method == "pure-rl" else f" ({_speedup(s['speedup'][method][expert])})")
+                     for s in sizes]
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += ["", "**Table 4's emulation and imitation rows by size** (the right-first expert demonstrates): "
+                  "non-optimal states; goal share against the optimal policy's; demonstrated actions reproduced; "
+                  "the demonstrator's choice kept at tied states", "",
+              "| method | " + " | ".join(_slots(s["slots"]) for s in sizes) + " |", "|---|" + "---|" * len(sizes)]
+    for method, name in (("4.2.1", "4.2.1 emulation"), ("4.2.2", "4.2.2 imitation")):
+        cells = []
+        for s in sizes:
+            row = s["table4"][method]
+            cells.append(f"{_stat(row['non_optimal'], 1, 1)}; {_stat(row['goal_share_of_optimal'], 100, 0, ' %')}; "
+                         f"{_stat(row['reproduced'], 100, 0, ' %')}; {_stat(row['style_kept'], 100, 0, ' %')}")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    factors = list(sizes[0]["birl_by_length"])
+    lines += ["", "**Method 4.2.2 against demonstration length** (the optimal expert, known model): non-optimal "
+                  "states of the MAP policy, mean [95% CI] (steps after the cut; states shown)", "",
+              "| slots | " + " | ".join(f"{f} x length" for f in factors) + " |", "|---|" + "---|" * len(factors)]
+    for s in sizes:
+        cells = [f"{_stat(c['non_optimal'], 1, 1)} ({c['steps']:.0f}; {_stat(c['states_visited'], 1, 0)})"
+                 for c in s["birl_by_length"].values()]
+        lines.append(f"| {s['slots']} ({s['states']} states) | " + " | ".join(cells) + " |")
+    lines += ["", f"Finding: {scaling_finding(data)}"]
+    return "\n".join(lines)
+
+
+def scaling_finding(data: dict) -> str:
+    """What the numbers say: which method's speed-up grows with the game, and how 4.2.2 fares."""
+    sizes = data["sizes"]
+    small, large = sizes[0], sizes[-1]
+    if small is large:
+        return f"one size only ({_slots(small['slots'])}); give several --slots to see a trend"
+    parts = []
+    grows = []
+    for method in ("4.1.1", "4.1.2", "4.1.3", "4.1.4"):
+        a, b = small["speedup"][method]["optimal"], large["speedup"][method]["optimal"]
+        if a is not None and b is not None:
+            grows.append((b / a, method, a, b))
+    if grows:
+        grows.sort(reverse=True)
+        ratio, method, a, b = grows[0]
+        weakest = grows[-1]
+        parts.append(f"with the optimal expert, {METHOD_NAMES[method]}'s speed-up over pure RL goes from {a:.1f}x at "
+                     f"{small['states']} states to {b:.1f}x at {large['states']} ({ratio:.1f} times); the least growth "
+                     f"is {METHOD_NAMES[weakest[1]]}'s ({weakest[2]:.1f}x to {weakest[3]:.1f}x)")
+    unreached = [s["slots"] for s in sizes if s["steps_to_90"]["pure-rl"]["optimal"] is None]
+    if unreached:
+        parts.append(f"pure RL does not reach 90 % of the optimal share within the horizon with "
+                     f"{', '.join(map(_slots, unreached))}")
+    gap = [(s["table1"]["4.1.1"]["optimal"]["mean"] - s["table1"]["pure-rl"]["optimal"]["mean"]) for s in sizes]
+    parts.append(f"the goal share a demonstration adds (4.1.1 against pure RL) is {100 * gap[0]:.1f} points at "
+                 f"{_slots(small['slots'])} and {100 * gap[-1]:.1f} at {_slots(large['slots'])}")
+    f = list(large["birl_by_length"])[1] if len(large["birl_by_length"]) > 1 else list(large["birl_by_length"])[0]
+    b_small, b_large = small["birl_by_length"][f]["non_optimal"], large["birl_by_length"][f]["non_optimal"]
+    if b_small["mean"] is not None and b_large["mean"] is not None:
+        parts.append(f"Method 4.2.2 leaves {b_small['mean']:.1f} of {small['states']} states non-optimal at the scaled "
+                     f"length in the smallest game and {b_large['mean']:.1f} of {large['states']} in the largest")
+    return "; ".join(parts) + "."
+
+
+def scaling_png(data: dict, path: str | Path) -> Path:
+    """Two panels: each method's speed-up over pure RL against the number of states (steps to 90 %
+    of the optimal share, optimal expert solid, suboptimal dashed), and Method 4.2.2's non-optimal
+    share of the states against the number of states per demonstration length.  Written atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from lor_sim.io import atomic_path
+
+    sizes = data["sizes"]
+    states = [s["states"] for s in sizes]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.3), constrained_layout=True)
+    for i, method in enumerate(("4.1.1", "4.1.2", "4.1.3", "4.1.4")):
+        for expert, style in (("optimal", "-"), ("suboptimal", "--")):
+            xs = [n for n, s in zip(states, sizes) if s["speedup"][method][expert] is not None]
+            ys = [s["speedup"][method][expert] for s in sizes if s["speedup"][method][expert] is not None]
+            left.plot(xs, ys, style, marker="o", color=f"C{i}",
+                      label=f"{METHOD_NAMES[method]}" if expert == "optimal" else None)
+    left.axhline(1.0, color="grey", linewidth=0.8)
+    left.set_xscale("log", base=2)
+    left.set_xlabel("states")
+    left.set_ylabel("speed-up over pure RL (steps to 90 % of optimal)")
+    left.set_title("Methods 4.1.1-4.1.4 (solid: optimal expert; dashed: suboptimal)")
+    left.legend(fontsize=8)
+    for j, factor in enumerate(sizes[0]["birl_by_length"]):
+        xs, ys, err = [], [], []
+        for n, s in zip(states, sizes):
+            stat = s["birl_by_length"][factor]["non_optimal"]
+            if stat["mean"] is not None:
+                xs.append(n)
+                ys.append(stat["mean"] / n)
+                err.append([(stat["mean"] - stat["ci95"][0]) / n, (stat["ci95"][1] - stat["mean"]) / n])
+        right.errorbar(xs, ys, yerr=list(zip(*err)) if err else None, marker="o", capsize=3, color=f"C{j + 4}",
+                       label=f"{factor} x scaled length")
+    right.set_xscale("log", base=2)
+    right.set_xlabel("states")
+    right.set_ylabel("share of states non-optimal")
+    right.set_title("Method 4.2.2 (optimal expert, known model)")
+    right.legend(fontsize=8)
+    fig.suptitle(f"The recycling game over its size ({data['seeds']} runs per Table 1 cell)")
+    with atomic_path(path) as temp:
+        fig.savefig(temp, format="png", dpi=110)
+    plt.close(fig)
+    return Path(path)
