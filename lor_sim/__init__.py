@@ -15,9 +15,15 @@ each returning the dict its ``--json`` writes::
     t1 = lor_sim.reproduce("table1", seeds=1000, world="symbolic")
     demo = lor_sim.record_demo(expert="optimal", kind="transitions", seed=3)
     lor_sim.learn(method="4.2.2", demo=demo, seed=1)["policy"]
+    big = lor_sim.record_demo(expert="optimal", kind="transitions", seed=3, slots=4)  # 256 states
+    lor_sim.reproduce_scaling(slots=[1, 2, 3], seeds=200)
+
+The game is data (:class:`lor_sim.Game`): ``Game()`` is the paper's, ``Game(slots=4)`` the same
+rules with four slots.
 """
 
 from lor_sim.envs import register_envs as _register_envs
+from lor_sim.game.spec import Game
 from lor_sim.mdp import value_iteration
 
 __version__ = "0.1.0"
@@ -28,7 +34,7 @@ API = ("Report", "compare", "demo", "estimate_model", "export_minari", "learn", 
 """The names of :mod:`lor_sim.api`, loaded when one of them is first used: importing the
 package (or any module of it) loads no command, option or experiment."""
 
-__all__ = [*API, "value_iteration", "__version__"]
+__all__ = [*API, "Game", "value_iteration", "__version__"]
 
 
 def __getattr__(name: str):

@@ -130,12 +130,12 @@ def test_no_import_circles():
 
 
 def test_the_circle_finder_finds_a_circle():
-    GRAPH["lor_sim.game.rules"].add("lor_sim.game.env")
+    GRAPH["lor_sim.game.spec"].add("lor_sim.game.env")
     try:
-        assert any({"lor_sim.game.rules", "lor_sim.game.env"} <= set(c) for c in circles())
+        assert any({"lor_sim.game.spec", "lor_sim.game.env"} <= set(c) for c in circles())
     finally:
-        GRAPH["lor_sim.game.rules"].discard("lor_sim.game.env")
-        GRAPH.update({n: imports(n) for n in ("lor_sim.game.rules",)})
+        GRAPH["lor_sim.game.spec"].discard("lor_sim.game.env")
+        GRAPH.update({n: imports(n) for n in ("lor_sim.game.spec",)})
 
 
 def test_files_and_folders_a_reader_can_hold_in_mind():

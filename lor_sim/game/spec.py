@@ -38,8 +38,9 @@ VERBS: Final[tuple[str, ...]] = ("T", "K", "G")
 """Touch, Kick, Grasp: the three actions on every slot."""
 MIN_SLOTS, MAX_SLOTS = 1, 6
 """The sizes a game may have: at six slots and the three kinds the game has 4 096 states."""
-DENSE_STATES = 256
-"""Up to this many states (four slots) :meth:`Game.model` is the dense ``P``; above, sparse."""
+DENSE_STATES = 64
+"""Up to this many states (three slots) :meth:`Game.model` is the dense ``P``; above, sparse (the same
+draws: one entry per row but the empty table's, so sampling it is faster from four slots on)."""
 GOAL_REWARD = 10.0
 STEP_REWARD = -1.0
 

@@ -72,8 +72,10 @@ def test_reproduce_all_reports_table_4(tmp_path):
 
     from lor_sim.experiments.commands.symbolic import report_all
 
-    report, data = report_all(tmp_path, seeds=30, progress=False)
+    report, data = report_all(tmp_path, seeds=30, progress=False, scaling_slots=(1, 2))
     text = report.read_text()
     assert "## Table 4 (beyond the paper)" in text and "Action level against program level" in text
+    assert "## The game over its size" in text and data["scaling"]["finding"] in text
+    assert (tmp_path / "scaling.png").exists() and data["scaling"]["slots"] == [1, 2]
     assert json.loads((tmp_path / "report.json").read_text())["table4"] == data["table4"]
     assert data["table4"]["experts"] == ["optimal-left-first", "optimal-right-first"]

@@ -42,14 +42,22 @@ def write_report(out_dir: Path, sections: list[str]) -> Path:
 
 
 
+REPORT_SCALING = {"slots": (1, 2, 3, 4), "runs": 2}
+"""The game sizes (and demonstrations per imitation row) of ``reproduce all``'s scaling section;
+its Table 1 cells have ``min(seeds, 200)`` runs.  ``reproduce scaling`` has the full defaults."""
+
+
 def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200,
-               progress: bool = True) -> tuple[Path, dict]:
-    """Tables 1-3, Figures 3-6, the taxonomy, an alpha sweep and Table 4 (the behaviour classes
-    told apart, :func:`lor_sim.experiments.tables.table4.compare`) in ``out_dir/report.md`` (and
-    their data in ``report.json``); returns the report's path and the data."""
+               progress: bool = True, scaling_slots=REPORT_SCALING["slots"]) -> tuple[Path, dict]:
+    """Tables 1-3, Figures 3-6, the taxonomy, an alpha sweep, Table 4 (the behaviour classes
+    told apart, :func:`lor_sim.experiments.tables.table4.compare`) and the methods over the
+    game's size (:mod:`lor_sim.experiments.tables.scaling`, ``scaling_slots``) in
+    ``out_dir/report.md`` (and their data in ``report.json``); returns the report's path and the data."""
     from tqdm import tqdm
 
     from lor_sim.experiments.commands.compare import compare
+    from lor_sim.experiments.commands.scaling import run_scaling
+    from lor_sim.experiments.tables.scaling import DEFAULT_SEEDS as SCALING_SEEDS
     from lor_sim.experiments.reports.paper import alpha_sweep_markdown
     from lor_sim.experiments.tables.alpha_sweep import sweep_alpha
     from lor_sim.io import atomic_write_json
@@ -57,7 +65,7 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    bar = tqdm(total=6, desc="reproduce all", unit="part", disable=not progress)
+    bar = tqdm(total=7, desc="reproduce all", unit="part", disable=not progress)
     results = run_known_task(seeds=seeds, seed=seed, steps=steps)
     data1, md1 = table1(results=results)
     bar.update()
@@ -73,6 +81,9 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     bar.update()
     data4 = compare(seed=seed, progress=False)
     bar.update()
+    data_scaling = run_scaling(out=out_dir, slots=scaling_slots, seeds=min(seeds, SCALING_SEEDS),
+                               runs=REPORT_SCALING["runs"], seed=seed, progress=False)
+    bar.update()
     bar.close()
     figure_md = "\n".join(f"![{p.stem}]({p.name})" for p in paths)
     sections = [
@@ -84,9 +95,12 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
         "## Imitation metric (§4.4): the confidence parameter alpha\n\n" + md_sweep,
         "## Taxonomy (§4.3, §6)\n\n" + taxonomy_markdown(),
         "## Table 4 (beyond the paper): emulation and imitation told apart\n\n" + data4["markdown"],
+        "## The game over its size (beyond the paper, its §6)\n\n" + data_scaling["markdown"]
+        + f"\n\n![scaling]({Path(data_scaling['figure']).name})",
         differences(data1, data2, data3, unseen_rule_effect(seeds=seeds, seed=seed, steps=steps)),
     ]
     data = {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep,
-            "methods": taxonomy_json(), "table4": data4, "figures": [str(p) for p in paths]}
+            "methods": taxonomy_json(), "table4": data4, "scaling": data_scaling,
+            "figures": [str(p) for p in paths] + [data_scaling["figure"]]}
     atomic_write_json(out_dir / "report.json", data)
     return write_report(out_dir, sections), data
