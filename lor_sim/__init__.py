@@ -23,7 +23,6 @@ rules with four slots.
 """
 
 from lor_sim.envs import register_envs as _register_envs
-from lor_sim.game.spec import Game
 from lor_sim.mdp import value_iteration
 
 __version__ = "0.1.0"
@@ -38,6 +37,10 @@ __all__ = [*API, "Game", "value_iteration", "__version__"]
 
 
 def __getattr__(name: str):
+    if name == "Game":
+        from lor_sim.game.spec import Game
+
+        return Game
     if name in API:
         from lor_sim import api
 

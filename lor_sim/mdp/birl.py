@@ -16,7 +16,9 @@ where ``Q*(.; r)`` is the optimal Q-function for ``r`` and ``alpha > 0`` is the
 PolicyWalk (R&A, Fig. 3) is a Metropolis chain on the grid that carries the policy
 ``pi`` optimal for its current reward, so that ``Q*`` of a proposal is usually
 ``Q^pi``, a linear function of the reward, and policy iteration is re-run (warm-started
-from ``pi``) only when ``pi`` is no longer greedy.  See :func:`policy_walk`.
+from ``pi``) only when ``pi`` is no longer greedy.  See :func:`policy_walk`; over a state
+reward the walk is incremental (:mod:`lor_sim.mdp.policy_walk_ops`: one column of
+``(I - gamma P_pi)^{-1}`` per step, low-rank updates when the policy changes).
 
 The reward is a state reward ``r[x]`` (the paper's, ``reward="state"``) or, with
 ``reward="state-action"``, a reward ``R[x, a]`` on the same grid per pair: §6's
@@ -48,10 +50,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from lor_sim.mdp.estimation import UNSEEN_RULES, estimate_transition_model
+from lor_sim.mdp.policy_walk_ops import GREEDY_TOLERANCE, walk_state_reward
 from lor_sim.mdp.solvers import (
-    bellman_q,
     greedy_policy,
-    policy_evaluation,
     policy_iteration,
     policy_matrix,
     validate_model,
@@ -59,11 +60,6 @@ from lor_sim.mdp.solvers import (
 
 REWARD_KINDS = ("state", "state-action")
 """What the reward depends on: ``r[x]`` (the paper's) or ``R[x, a]`` (§6's action level)."""
-
-GREEDY_TOLERANCE = 1e-9
-"""``pi`` counts as greedy for ``Q`` while no action beats ``pi(x)`` by more than this,
-``max_a Q(x, a) <= Q(x, pi(x)) + tol`` in every state.  Exact ties therefore never
-trigger a re-solve; the same tolerance is policy iteration's improvement threshold."""
 
 LogPrior = Callable[[np.ndarray], float]
 """``log_prior(r) -> float``: the log prior density of a reward (``r[x]`` or ``R[x, a]``)
@@ -249,11 +245,21 @@ def policy_walk(
        ``Q*(.; r')``, else ``Q* = Q^pi``;
     3. accept with probability ``min(1, P(r' | D) / P(r | D))``, in log space.
 
-    ``Q^pi`` is linear in the reward, ``Q^pi(.; r) = r @ L_pi`` with
-    ``L_pi[i, (x, a)] = Q^pi(x, a; e_i)``; ``L_pi`` is built once per policy and cached,
-    and ``Q`` is recomputed from ``r'`` at every step (no incremental drift).  With
-    ``warm_start=False`` every step instead solves ``r'`` from scratch by policy
-    iteration from the all-zeros policy; the chain is the same up to round-off.
+    ``Q^pi`` is linear in the reward.  Over a state reward ``r[x]`` (with the default warm
+    start) the walk is incremental, :func:`~lor_sim.mdp.policy_walk_ops.walk_state_reward`:
+    ``M = (I - gamma P_pi)^{-1}`` is carried, a step adds ``+-delta`` times one column of it
+    to ``V^pi`` and reads ``Q^pi`` through the sparse rows of ``P``, policy iteration is
+    replayed step for step with its evaluations by the Woodbury identity, and an accepted
+    change of policy updates ``M`` by a low-rank term; ``M``, ``V`` and ``Q`` are refreshed
+    against drift, and ``map_Q`` / ``mean_Q`` come from the same machinery (policy iteration
+    warm-started from the carried policy).  Over a state-action reward ``R[x, a]`` the walk
+    stays as it was (not incremental): ``Q^pi(.; R) = R @ L_pi`` with
+    ``L_pi[(z, b), (x, a)] = Q^pi(x, a; e_(z, b))``, ``L_pi`` built once per policy and
+    cached, ``Q`` recomputed from ``R'`` at every step.  With ``warm_start=False`` (either
+    reward, a reference option) every step instead solves ``r'`` from scratch by policy
+    iteration from the all-zeros policy.  All three give the same chain (the decisions
+    compare with margins far above round-off); ``n_policy_iterations`` may differ by a
+    few where a policy iteration meets actions whose values tie but for round-off.
 
     The random draws (state, sign and ``u`` for every step) are made up front from
     ``rng`` in blocks of :data:`RANDOM_BLOCK` steps: the same seed gives the same
@@ -273,19 +279,29 @@ def policy_walk(
             f"rng must be a numpy Generator (np.random.default_rng(seed)), got {rng!r}"
         )
 
-    def log_post(Q: np.ndarray, r: np.ndarray) -> float:
-        prior = 0.0 if log_prior is None else float(log_prior(r.reshape(shape)))
-        return log_likelihood_from_counts(Q, counts, float(alpha)) + prior
-
     draws = _random_draws(rng, k0.size, n_steps)
-    chain, trace, n_accepted, n_solves = _walk(P, gamma, levels, k0, draws, log_post, warm_start, shape)
-    chain = chain.reshape((n_steps,) + shape)
+    walk = None
+    if reward == "state" and warm_start:
+        chain, trace, n_accepted, n_solves, map_Q, walk = walk_state_reward(
+            P, gamma, levels, k0, draws, counts, float(alpha), log_prior
+        )
+    else:
+
+        def log_post(Q: np.ndarray, r: np.ndarray) -> float:
+            prior = 0.0 if log_prior is None else float(log_prior(r.reshape(shape)))
+            return log_likelihood_from_counts(Q, counts, float(alpha)) + prior
+
+        chain, trace, n_accepted, n_solves = _walk(P, gamma, levels, k0, draws, log_post, warm_start, shape)
+        chain = chain.reshape((n_steps,) + shape)
 
     best = int(np.argmax(trace))
     map_reward = chain[best].copy()
     mean_reward = chain[burn_in:].mean(axis=0)
-    map_Q = policy_iteration(P, map_reward, gamma, atol=GREEDY_TOLERANCE).Q
-    mean_Q = policy_iteration(P, mean_reward, gamma, atol=GREEDY_TOLERANCE).Q
+    if walk is not None:  # Q* of the MAP reward came with the chain
+        mean_Q = walk.optimal_q(mean_reward)
+    else:
+        map_Q = policy_iteration(P, map_reward, gamma, atol=GREEDY_TOLERANCE).Q
+        mean_Q = policy_iteration(P, mean_reward, gamma, atol=GREEDY_TOLERANCE).Q
     return BIRLResult(
         map_reward=map_reward,
         mean_reward=mean_reward,
@@ -317,23 +333,24 @@ def _walk(
     warm_start: bool,
     shape: tuple[int, ...],
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """The PolicyWalk loop of :func:`policy_walk` from flat grid indices ``k0[i]``;
-    ``shape`` is the reward's (:func:`reward_shape`).
+    """The PolicyWalk loop of :func:`policy_walk` from flat grid indices ``k0[i]`` for a
+    state-action reward, or (``warm_start=False``) re-solving every step for either reward;
+    ``shape`` is the reward's (:func:`reward_shape`).  The warm-started walk over a state
+    reward is :func:`~lor_sim.mdp.policy_walk_ops.walk_state_reward`.
 
     Returns ``(chain[t, i], log_posterior_trace[t], n_accepted, n_policy_iterations)``.
     """
     n_actions, n_states, _ = P.shape
     coords, signs, log_u = draws
     operators: dict[bytes, np.ndarray] = {}
-    build = _q_operator if len(shape) == 1 else _state_action_q_operator
 
     def q_of(policy: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """``Q^pi(x, a; r)`` through the cached linear operator of ``pi``."""
+        """``Q^pi(x, a; R)`` through the cached linear operator of ``pi`` (``R[x, a]`` flat)."""
         key = policy.tobytes()
         if key not in operators:
             if len(operators) >= 4096:
                 operators.clear()
-            operators[key] = build(P, gamma, policy)
+            operators[key] = _state_action_q_operator(P, gamma, policy)
         return (r @ operators[key]).reshape(n_states, n_actions)
 
     def solved(r: np.ndarray, policy0: np.ndarray | None = None):
@@ -438,18 +455,6 @@ def _random_draws(
     return move // 2, 2 * (move % 2) - 1, np.concatenate(log_u)[:n_steps]
 
 
-def _q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
-    """``L[y, (x, a)] = Q^pi(x, a; e_y)``, flattened so that ``Q^pi(.; r) = r @ L``.
-
-    Row ``y`` of ``policy_evaluation(P, I, gamma, pi)`` is ``V^pi`` for the unit
-    reward ``e_y``, i.e. column ``y`` of ``(I - gamma P_pi)^{-1}``.
-    """
-    n_states = P.shape[1]
-    unit = np.eye(n_states)
-    V_unit = policy_evaluation(P, unit, gamma, policy)
-    return bellman_q(P, unit, gamma, V_unit).reshape(n_states, -1)
-
-
 def _state_action_q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
     """``L[(z, b), (x, a)] = Q^pi(x, a; e_(z, b))`` for a reward ``R[x, a]``, flattened.
 
@@ -472,11 +477,17 @@ def _validated_model(P: np.ndarray, gamma: float) -> np.ndarray:
 
     An all-zero row ``P[a, x, :]`` is allowed: it is a *terminal* pair (the run ends
     after it, as an estimated model may mark pairs never observed), and every
-    solver used here handles it since ``I - gamma P_pi`` stays invertible.
+    solver used here handles it since ``I - gamma P_pi`` stays invertible.  A model that
+    passes is seen in two passes (row sums, minimum); only one that may fail goes through
+    :func:`validate_model`, for its message.
     """
     P = np.asarray(P, dtype=float)
     if P.ndim != 3 or P.shape[1] != P.shape[2]:
         raise ValueError(f"P must have shape (n_actions, n_states, n_states), got {P.shape}")
+    if P.size and isinstance(gamma, (int, float, np.floating)) and 0.0 <= float(gamma) < 1.0:
+        sums = P.sum(axis=2)  # not finite if any entry is not
+        if np.isfinite(sums).all() and P.min() >= 0.0 and np.all((np.abs(sums - 1.0) <= 1e-8) | (sums == 0.0)):
+            return P
     terminal = np.all(P == 0.0, axis=2)
     validate_model(P + terminal[:, :, None] * np.eye(P.shape[1]), np.zeros(P.shape[1]), gamma)
     return P

@@ -16,8 +16,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lor_sim.game import ACTIONS, STATES, outcome, reward_vector, transition_matrix
-from lor_sim.mdp import greedy_policy, optimal_actions, value_iteration
+from lor_sim.game import ACTIONS, STATES, Game, outcome, reward_vector, transition_matrix
+from lor_sim.mdp import greedy_policy, optimal_actions, policy_walk_ops, value_iteration
 from lor_sim.mdp.birl import (
     acceptance_probability,
     birl_from_transitions,
@@ -26,7 +26,9 @@ from lor_sim.mdp.birl import (
     policy_walk,
     reward_levels,
 )
+from lor_sim.mdp.estimation import estimate_transition_model
 from tests.mdp.exact_posterior import enumerate_posterior, policywalk_kernel
+from tests.mdp.reference_walk import optimal_demonstration, reference_policy_walk
 
 GAMMA = 0.9
 
@@ -392,3 +394,100 @@ def test_birl_imports_no_game_simulation_or_mujoco():
         "assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# --------------------------------------------------------------------- the incremental walk vs today's
+
+
+def compare_with_reference(P, states, actions, seed, alpha, **options):
+    """The incremental walk (:mod:`lor_sim.mdp.policy_walk_ops`) against today's PolicyWalk,
+    kept as :func:`tests.mdp.reference_walk.reference_policy_walk`: the same chain, decisions
+    and MAP, the same log posteriors up to round-off."""
+    new, old = (
+        walk(P, states, actions, GAMMA, alpha, np.random.default_rng(seed), **options)
+        for walk in (policy_walk, reference_policy_walk)
+    )
+    np.testing.assert_array_equal(new.chain, old.chain)
+    assert new.acceptance_rate == old.acceptance_rate
+    np.testing.assert_allclose(new.log_posterior_trace, old.log_posterior_trace, rtol=1e-12, atol=1e-9)
+    assert new.map_log_posterior == pytest.approx(old.map_log_posterior, rel=1e-12, abs=1e-9)
+    np.testing.assert_array_equal(new.map_reward, old.map_reward)
+    np.testing.assert_array_equal(new.mean_reward, old.mean_reward)
+    np.testing.assert_array_equal(new.map_policy, old.map_policy)
+    np.testing.assert_array_equal(new.mean_policy, old.mean_policy)
+    np.testing.assert_allclose(new.map_Q, old.map_Q, atol=1e-9)
+    np.testing.assert_allclose(new.mean_Q, old.mean_Q, atol=1e-9)
+    assert new.map_log_likelihood == pytest.approx(old.map_log_likelihood, rel=1e-12, abs=1e-9)
+    assert new.mean_log_likelihood == pytest.approx(old.mean_log_likelihood, rel=1e-12, abs=1e-9)
+    return new, old
+
+
+def game_demonstration(game, n_pairs, seed, noise=0.0):
+    """``n_pairs`` pairs of the optimal policy's run (start uniform over non-empty states), a
+    fraction ``noise`` of the actions replaced by uniformly random ones."""
+    P, r = game.transition_matrix(), game.reward_vector()
+    rng = np.random.default_rng(seed)
+    states, actions = optimal_demonstration(P, r, GAMMA, n_pairs, np.array(game.non_empty_states), rng)
+    noisy = rng.random(n_pairs) < noise
+    actions = np.where(noisy, rng.integers(game.n_actions, size=n_pairs), actions)
+    return np.asarray(P, dtype=float), states, actions
+
+
+@pytest.fixture(params=["dense operator", "low rank"])
+def walk_mode(request, monkeypatch):
+    """Both ways the walk keeps ``M``: the operator ``L`` of small models, and the low-rank
+    terms ``U W`` of large ones (forced here, with a small cap, so that they fold often)."""
+    if request.param == "low rank":
+        monkeypatch.setattr(policy_walk_ops, "DENSE_OPERATOR_LIMIT", 0)
+        monkeypatch.setattr(policy_walk_ops, "LOW_RANK_CAP", 4)
+    return request.param
+
+
+@pytest.mark.parametrize("alpha", [0.3, 1.0, 10.0])
+@pytest.mark.parametrize("noise", [0.0, 0.3])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_incremental_walk_is_todays_chain_on_the_paper_game(seed, noise, alpha, walk_mode):
+    P, states, actions = game_demonstration(Game(), 300, seed, noise)
+    r0 = np.random.default_rng(seed + 100).integers(-3, 4, size=16).astype(float) if seed else None
+    compare_with_reference(P, states, actions, seed, alpha, n_steps=1_500, r0=r0)
+
+
+@pytest.mark.parametrize("seed, noise, alpha", [(0, 0.0, 1.0), (1, 0.2, 0.3), (2, 0.0, 10.0)])
+def test_the_incremental_walk_is_todays_chain_on_three_slots(seed, noise, alpha, walk_mode):
+    P, states, actions = game_demonstration(Game(slots=3), 2_000, seed, noise)
+    r0 = np.random.default_rng(seed).integers(-2, 3, size=64).astype(float) if seed == 1 else None
+    compare_with_reference(P, states, actions, seed, alpha, n_steps=300, r0=r0)
+
+
+def test_the_incremental_walk_is_todays_chain_with_a_prior_and_a_coarse_grid():
+    P, states, actions = game_demonstration(Game(), 100, 4, 0.1)
+    compare_with_reference(P, states, actions, 4, 2.0, n_steps=1_000, r_max=2.0, delta=0.5,
+                           log_prior=lambda r: -0.1 * float(r @ r), r0=np.full(16, 0.5))
+
+
+@pytest.mark.parametrize("unseen", ["terminal", "self-loop", "uniform"])
+def test_the_incremental_walk_is_todays_chain_on_estimated_models(unseen, walk_mode):
+    """Table 3's "No Model" column: a model estimated from few triplets, with terminal (all-zero)
+    rows, self-loops or uniform rows (one dense row per unseen pair) where nothing was seen."""
+    game = Game()
+    P_true, states, actions = game_demonstration(game, 40, 7, 0.2)
+    rng = np.random.default_rng(8)
+    ys = np.array([rng.choice(16, p=P_true[a, x]) for x, a in zip(states, actions)])
+    P = estimate_transition_model(states, actions, ys, 16, 6, unseen=unseen)
+    compare_with_reference(P, states, actions, 9, 1.0, n_steps=1_000)
+
+
+def test_the_incremental_walk_is_todays_chain_on_random_stochastic_models(walk_mode):
+    """Rows with several entries (no pair of equal rows, no levels without cycles)."""
+    rng = np.random.default_rng(11)
+    P = rng.random((3, 12, 12)) * (rng.random((3, 12, 12)) < 0.3)
+    P[:, :, 0] += 0.05
+    P /= P.sum(axis=2, keepdims=True)
+    states, actions = rng.integers(12, size=60), rng.integers(3, size=60)
+    compare_with_reference(P, states, actions, 12, 3.0, n_steps=1_500, r_max=3.0)
+
+
+def test_without_warm_start_and_over_r_x_a_the_walk_is_todays():
+    P, states, actions = game_demonstration(Game(), 100, 5, 0.1)
+    compare_with_reference(P, states, actions, 5, 1.0, n_steps=300, warm_start=False)
+    compare_with_reference(P, states, actions, 5, 1.0, n_steps=300, reward="state-action")
