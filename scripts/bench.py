@@ -7,8 +7,13 @@ Sections (each also runnable alone from its own script):
 
 * ``table1``   -- ``reproduce table1`` with 1000 seeds x 10 cells, vectorised, against a
   plain per-seed loop (``q_learning_reference``) timed on a subset and scaled;
-* ``birl``     -- PolicyWalk steps/s against re-solving the MDP at every step, and over a
-  state-action reward ``r(x, a)`` against the state reward;
+* ``birl``     -- PolicyWalk steps/s against re-solving the MDP at every step, over a
+  state-action reward ``r(x, a)`` against the state reward, and at 2-5 slots against the
+  walk before it was incremental;
+* ``sparse``   -- value iteration on the sparse model against the dense one at 4 and 5 slots, alone at
+  6 (4 096 states); Q-learning on it;
+* ``game``     -- Table 1 at four slots (1000 runs per cell) against the paper's in the same run, and
+  ``learn --method 4.2.2`` on a four-slot demonstration against a two-slot one (fresh processes);
 * ``physics``  -- the env's primitive loop against raw ``mujoco.mj_step`` on the same model,
   ms per primitive;
 * ``render``   -- frames/s of the real scene (its ``front`` camera, the demo's 1024 shadow
@@ -232,6 +237,27 @@ def markdown_table(results: dict) -> str:
         rows.append((f"PolicyWalk over r(x, a), {birl['policywalk_steps']} steps",
                      f"{birl['state_action_steps_per_s']:.0f} steps/s", f"{birl['steps_per_s']:.0f} steps/s over r(x)",
                      f"{birl['state_action_ratio']:.2f}"))
+    for row in birl.get("scaling", []):
+        old = "skipped (hours)" if row["old_steps_per_s"] is None else \
+            f"{row['old_steps_per_s']:.1f} steps/s before (first {row['old_steps']} steps)"
+        rows.append((f"PolicyWalk, {row['slots']} slots ({row['states']} states), {row['steps']} steps",
+                     f"{row['steps_per_s']:.0f} steps/s", old, "-" if row["ratio"] is None else f"x{row['ratio']:.0f}"))
+    sp = sec.get("sparse", {})
+    for name, vi in sp.get("value_iteration", {}).items():
+        rows.append((f"value iteration, {vi['states']} states", f"{vi['sparse_s'] * 1e3:.1f} ms sparse",
+                     "-" if "dense_s" not in vi else f"{vi['dense_s'] * 1e3:.1f} ms dense",
+                     "-" if "speedup" not in vi else f"x{vi['speedup']:.1f}"))
+    gm = sec.get("game", {})
+    if "table1_4_slots_s" in gm:
+        rows.append((f"Table 1, 4 slots (256 states, 3200 steps), {gm['table1_runs_per_cell']} runs x 10 cells",
+                     f"{gm['table1_4_slots_s']:.1f} s one core", f"{gm['table1_2_slots_s']:.1f} s, 2 slots",
+                     f"{gm['table1_4_over_2']:.0f}x"))
+        rows.append(("`learn --method 4.2.2`, 4-slot demonstration (1600 steps)",
+                     f"{gm['learn_4.2.2_4_slots_s']:.1f} s", f"{gm['learn_4.2.2_2_slots_s']:.1f} s, 2 slots (100)",
+                     f"{gm['learn_4.2.2_4_over_2']:.1f}x"))
+    if "reproduce_scaling_default_s" in gm:
+        rows.append(("`reproduce scaling` (defaults: 1-5 slots)", f"{gm['reproduce_scaling_default_s']:.0f} s",
+                     "target 900 s", "-"))
     ph = sec.get("physics", {})
     for randomised, world in ((False, ph), (True, ph.get("randomized", {}))):
         if "loop_ratio" in world:
@@ -301,7 +327,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--markdown", metavar="PATH", help="also write the Markdown table here")
     parser.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
     parser.add_argument("--only", nargs="+",
-                        default=["table1", "birl", "physics", "render", "demo", "compare", "solvers", "scale", "perception"],
+                        default=["table1", "birl", "sparse", "game", "physics", "render", "demo", "compare", "solvers",
+                                 "scale", "perception"],
                         help="sections to run (default: all)")
     args = parser.parse_args(argv)
     from lor_sim.io import atomic_write_json, atomic_write_text, check_writable

@@ -244,8 +244,19 @@ class SparseModel:
         return cdf
 
     @cached_property
-    def _max_row_length(self) -> int:
-        return int(np.diff(self.rows.indptr).max())
+    def _representative(self) -> np.ndarray:
+        """``rep[row]``: the first row with the same entries as ``row`` (itself if none), so that
+        the sampler searches each distinct distribution once (the game's restart is one row per
+        action, all alike)."""
+        rows = self.rows
+        rep = np.arange(rows.shape[0])
+        first: dict[bytes, int] = {}
+        for row in np.flatnonzero(np.diff(rows.indptr) > 1):
+            start, stop = rows.indptr[row], rows.indptr[row + 1]
+            key = rows.indices[start:stop].tobytes() + rows.data[start:stop].tobytes()
+            rep[row] = first.setdefault(key, int(row))
+        rep.flags.writeable = False
+        return rep
 
     def sample_next_states(self, a: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Inverse-CDF sampling ``y ~ P[a, x, :]`` for a batch, given uniforms ``u``.
@@ -254,30 +265,25 @@ class SparseModel:
         (``y = min(#{y : cdf[a, x, y] <= u}, n - 1)``): with the row's sorted columns
         ``c_k`` and cumulative sums ``s_k`` (:attr:`_cdf`), ``y = c_m`` for the first ``m``
         with ``s_k > u``, or ``n - 1`` if there is none.  One-entry rows are settled
-        directly; the others by a vectorised bisection.
+        directly; the others with one ``searchsorted`` per distinct row drawn.
         """
         rows = self.rows
         cdf = self._cdf
         row = np.asarray(a, dtype=np.int64) * self.n_states + np.asarray(x, dtype=np.int64)
         u = np.asarray(u, dtype=float)
-        lo = rows.indptr[row].astype(np.int64)
-        hi = rows.indptr[row + 1].astype(np.int64)
-        m = np.where(cdf[lo] > u, lo, lo + 1)  # right for one-entry rows
+        lo = rows.indptr[row]
+        hi = rows.indptr[row + 1]
+        y = np.where(cdf[lo] > u, rows.indices[lo], self.n_states - 1).astype(np.int64)  # one-entry rows
         multi = np.flatnonzero(hi - lo > 1)
         if multi.size:
-            # first k in [lo, hi) with cdf[k] > u (hi if none); cdf is non-decreasing in a row
-            left, right, um = lo[multi], hi[multi], u[multi]
-            for _ in range(int(self._max_row_length).bit_length()):
-                active = left < right
-                if not active.any():
-                    break
-                mid = np.minimum((left + right) // 2, cdf.size - 1)
-                above = cdf[mid] > um
-                right = np.where(active & above, mid, right)
-                left = np.where(active & ~above, mid + 1, left)
-            m[multi] = left
-        found = m < hi
-        return np.where(found, rows.indices[np.minimum(m, rows.nnz - 1)], self.n_states - 1).astype(np.int64)
+            reps = self._representative[row[multi]]
+            for r in np.unique(reps):  # few distinct distributions (the game's: the restart)
+                which = multi[reps == r]
+                start, stop = rows.indptr[r], rows.indptr[r + 1]
+                m = np.searchsorted(cdf[start:stop], u[which], side="right")  # the first s_k > u
+                y[which] = np.where(m < stop - start, rows.indices[start + np.minimum(m, stop - start - 1)],
+                                    self.n_states - 1)
+        return y
 
 
 def require_dense(P: Any, where: str) -> None:

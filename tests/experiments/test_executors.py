@@ -186,6 +186,16 @@ def test_a_physics_table_stage_on_ray_is_bit_for_bit_the_local_one(local_ray, tm
 
 
 @needs_ray
+def test_the_scaling_experiment_on_ray_is_bit_for_bit_the_local_one(local_ray):
+    from lor_sim.experiments.tables.scaling import scaling
+
+    settings = dict(slots=(1, 2), seeds=10, runs=1, progress=False)
+    local = scaling(workers=1, **settings)
+    remote = scaling(workers=2, executor="ray", **settings)
+    assert json.dumps(remote["sizes"], sort_keys=True) == json.dumps(local["sizes"], sort_keys=True)
+
+
+@needs_ray
 def test_joining_a_running_cluster_by_address(tmp_path):
     """``ray_address=HOST:PORT`` joins a cluster someone else started (here Ray's own
     test cluster, on this machine), and the results are the local ones."""

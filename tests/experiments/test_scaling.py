@@ -96,3 +96,17 @@ def test_the_cli_writes_the_json(tmp_path, capsys):
     data = json.loads(target.read_text())
     assert data["slots"] == [1] and data["sizes"][0]["states"] == 4
     assert "one size only (1 slot)" in data["finding"] and "wrote" in capsys.readouterr().out
+
+
+def test_where_pure_rl_never_gets_there_the_speed_up_is_a_lower_bound():
+    from lor_sim.experiments.reports.scaling import scaling_markdown
+
+    units = {k: S.scaling_unit(k, seeds=10, seed=0) for k in S.unit_keys([1], 1)}
+    for expert in ("optimal", "suboptimal"):
+        units[f"1/table1/{expert}"]["rows"]["pure-rl"]["steps_to_90"] = None
+    size = S._size_result(1, units, 1)
+    steps = size["steps_to_90"]["4.1.1"]["optimal"]
+    assert size["speedup"]["4.1.1"]["optimal"] is None
+    assert size["speedup_at_least"]["4.1.1"]["optimal"] == S.horizon(Game(1)) / steps
+    md = scaling_markdown({"sizes": [size], "seeds": 10, "runs": 1})
+    assert f"{steps} (>= {S.horizon(Game(1)) / steps:.1f}x)" in md

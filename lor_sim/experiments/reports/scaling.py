@@ -22,8 +22,15 @@ def _steps(value) -> str:
     return "not reached" if value is None else str(value)
 
 
-def _speedup(value) -> str:
-    return "-" if value is None else f"{value:.1f}x"
+def _speedup(size: dict, method: str, expert: str) -> str:
+    value, bound = size["speedup"][method][expert], size["speedup_at_least"][method][expert]
+    return f"{value:.1f}x" if value is not None else (f">= {bound:.1f}x" if bound is not None else "-")
+
+
+def speedup_of(size: dict, method: str, expert: str) -> tuple[float | None, bool]:
+    """The speed-up over pure RL and whether it is only a lower bound (pure RL not there in time)."""
+    value, bound = size["speedup"][method][expert], size["speedup_at_least"][method][expert]
+    return (value, False) if value is not None else (bound, bound is not None)
 
 
 def scaling_markdown(data: dict) -> str:
@@ -46,7 +53,7 @@ def scaling_markdown(data: dict) -> str:
                   "|---|" + "---|" * len(sizes)]
         for method, name in METHOD_NAMES.items():
             cells = [f"{_stat(s['table1'][method][expert], 100, 1, ' %')}; {_steps(s['steps_to_90'][method][expert])}"
-                     + ("" if method == "pure-rl" else f" ({_speedup(s['speedup'][method][expert])})")
+                     + ("" if method == "pure-rl" else f" ({_speedup(s, method, expert)})")
                      for s in sizes]
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += ["", "**Table 4's emulation and imitation rows by size** (the right-first expert demonstrates): "
@@ -81,16 +88,18 @@ def scaling_finding(data: dict) -> str:
     parts = []
     grows = []
     for method in ("4.1.1", "4.1.2", "4.1.3", "4.1.4"):
-        a, b = small["speedup"][method]["optimal"], large["speedup"][method]["optimal"]
-        if a is not None and b is not None:
-            grows.append((b / a, method, a, b))
+        (a, a_bound), (b, b_bound) = speedup_of(small, method, "optimal"), speedup_of(large, method, "optimal")
+        if a is not None and b is not None and not a_bound:
+            grows.append((b / a, method, a, b, b_bound))
     if grows:
         grows.sort(reverse=True)
-        ratio, method, a, b = grows[0]
+        ratio, method, a, b, bound = grows[0]
         weakest = grows[-1]
+        more = "at least " if bound else ""
         parts.append(f"with the optimal expert, {METHOD_NAMES[method]}'s speed-up over pure RL goes from {a:.1f}x at "
-                     f"{small['states']} states to {b:.1f}x at {large['states']} ({ratio:.1f} times); the least growth "
-                     f"is {METHOD_NAMES[weakest[1]]}'s ({weakest[2]:.1f}x to {weakest[3]:.1f}x)")
+                     f"{small['states']} states to {more}{b:.1f}x at {large['states']} ({more}{ratio:.1f} times); the "
+                     f"least growth is {METHOD_NAMES[weakest[1]]}'s ({weakest[2]:.1f}x to "
+                     f"{'at least ' if weakest[4] else ''}{weakest[3]:.1f}x)")
     unreached = [s["slots"] for s in sizes if s["steps_to_90"]["pure-rl"]["optimal"] is None]
     if unreached:
         parts.append(f"pure RL does not reach 90 % of the optimal share within the horizon with "
@@ -122,15 +131,18 @@ def scaling_png(data: dict, path: str | Path) -> Path:
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.3), constrained_layout=True)
     for i, method in enumerate(("4.1.1", "4.1.2", "4.1.3", "4.1.4")):
         for expert, style in (("optimal", "-"), ("suboptimal", "--")):
-            xs = [n for n, s in zip(states, sizes) if s["speedup"][method][expert] is not None]
-            ys = [s["speedup"][method][expert] for s in sizes if s["speedup"][method][expert] is not None]
-            left.plot(xs, ys, style, marker="o", color=f"C{i}",
+            points = [(n, *speedup_of(s, method, expert)) for n, s in zip(states, sizes)]
+            points = [p for p in points if p[1] is not None]
+            left.plot([p[0] for p in points], [p[1] for p in points], style, color=f"C{i}",
                       label=f"{METHOD_NAMES[method]}" if expert == "optimal" else None)
+            for n, value, bound in points:  # a lower bound is an open triangle pointing up
+                left.plot(n, value, "^" if bound else "o", color=f"C{i}", markerfacecolor="none" if bound else f"C{i}")
     left.axhline(1.0, color="grey", linewidth=0.8)
     left.set_xscale("log", base=2)
     left.set_xlabel("states")
     left.set_ylabel("speed-up over pure RL (steps to 90 % of optimal)")
-    left.set_title("Methods 4.1.1-4.1.4 (solid: optimal expert; dashed: suboptimal)")
+    left.set_title("Methods 4.1.1-4.1.4 (solid: optimal expert; dashed: suboptimal;\n"
+                   "open triangles: at least, pure RL not there within the horizon)", fontsize=9)
     left.legend(fontsize=8)
     for j, factor in enumerate(sizes[0]["birl_by_length"]):
         xs, ys, err = [], [], []

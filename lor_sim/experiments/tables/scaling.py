@@ -11,7 +11,8 @@ per size N, measured:
   ``reproduce table1`` with the same seeds, bit for bit);
 * **steps to 90 %** -- the first step at which the share of runs at the empty table, averaged
   over a window of a tenth of the horizon, reaches 90 % of the optimal policy's long-run share,
-  per method (``None``: not within the horizon), and each method's speed-up over pure RL;
+  per method (``None``: not within the horizon), and each method's speed-up over pure RL (where
+  pure RL does not get there within the horizon, a lower bound: the horizon over the method's steps);
 * **Table 4's emulation and imitation rows** -- Method 4.2.1 (the goal reward, emulation) and
   4.2.2 (Bayesian IRL, imitation) from a demonstration by the right-first expert: the states
   where the learnt policy is not optimal, its exact goal share against the optimal policy's,
@@ -63,7 +64,7 @@ DEFAULT_SLOTS = (1, 2, 3, 4, 5)
 DEFAULT_SEEDS = 200
 """Table 1 runs per cell and size (``reproduce table1`` has 1 000; 200 keep the default run
 within minutes and the intervals within about +-2 points)."""
-DEFAULT_IMITATION_RUNS = 4
+DEFAULT_IMITATION_RUNS = 8
 """Demonstrations per size behind the emulation and imitation rows and each length of the
 4.2.2 series."""
 LENGTH_FACTORS = (0.25, 1.0, 4.0)
@@ -186,12 +187,14 @@ def unit_keys(slots, runs: int) -> list[str]:
     return keys
 
 
-def _mean_ci(values) -> dict:
+def _mean_ci(values, low: float = 0.0, high: float = np.inf) -> dict:
+    """Mean and 95 % interval of the values given (``None``: left out), the interval clipped to
+    the quantity's range ``[low, high]`` (a share cannot pass 1, a count 0)."""
     values = [v for v in values if v is not None]
     if not values:
         return {"mean": None, "ci95": [None, None], "runs": 0}
     mean, lo, hi = mean_ci95(np.asarray(values, dtype=float))
-    return {"mean": float(mean), "ci95": [float(lo), float(hi)], "runs": len(values)}
+    return {"mean": float(mean), "ci95": [float(max(lo, low)), float(min(hi, high))], "runs": len(values)}
 
 
 def _size_result(n: int, units: dict, runs: int) -> dict:
@@ -202,25 +205,29 @@ def _size_result(n: int, units: dict, runs: int) -> dict:
         block = units[f"{n}/table1/{expert}"]
         ceiling = block["ceiling"]
         for method, row in block["rows"].items():
-            table1.setdefault(method, {})[expert] = _mean_ci(row["goal_fraction"])
+            table1.setdefault(method, {})[expert] = _mean_ci(row["goal_fraction"], 0.0, 1.0)
             steps_to.setdefault(method, {})[expert] = row["steps_to_90"]
     speedup = {m: {e: (None if steps_to[m][e] is None or steps_to["pure-rl"][e] is None
                        else steps_to["pure-rl"][e] / steps_to[m][e]) for e in EXPERTS} for m in KNOWN_TASK_METHODS}
+    # pure RL not there within the horizon: the speed-up is at least horizon / the method's steps
+    at_least = {m: {e: (horizon(game) / steps_to[m][e] if steps_to["pure-rl"][e] is None and steps_to[m][e]
+                        else None) for e in EXPERTS} for m in KNOWN_TASK_METHODS}
     rows = {}
     for method in ("4.2.1", "4.2.2"):
         got = [units[f"{n}/imitation/{method}/{r}"] for r in range(runs)]
         got = [g for g in got if g["demonstration"]]
-        rows[method] = {k: _mean_ci([g[k] for g in got]) for k in
-                        ("non_optimal", "goal_share_of_optimal", "reproduced", "style_kept")}
+        rows[method] = {k: _mean_ci([g[k] for g in got], 0.0, game.n_states if k == "non_optimal" else 1.0)
+                        for k in ("non_optimal", "goal_share_of_optimal", "reproduced", "style_kept")}
     lengths = {}
     for f in LENGTH_FACTORS:
         got = [units[f"{n}/length/{f:g}/{r}"] for r in range(runs)]
         lengths[f"{f:g}"] = {"steps": float(np.mean([g["steps"] for g in got])),
-                             "states_visited": _mean_ci([g.get("states_visited") for g in got]),
-                             "non_optimal": _mean_ci([g["non_optimal"] for g in got])}
+                             "states_visited": _mean_ci([g.get("states_visited") for g in got], 0, game.n_states),
+                             "non_optimal": _mean_ci([g["non_optimal"] for g in got], 0, game.n_states)}
     return {"slots": n, "states": game.n_states, "actions": game.n_actions, "horizon": horizon(game),
             "demo_length": demo_length(game), "chain_steps": chain_length(game), "ceiling": ceiling,
-            "table1": table1, "steps_to_90": steps_to, "speedup": speedup, "table4": rows,
+            "table1": table1, "steps_to_90": steps_to, "speedup": speedup, "speedup_at_least": at_least,
+            "table4": rows,
             "birl_by_length": lengths}
 
 
