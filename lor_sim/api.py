@@ -95,6 +95,10 @@ def _game(slots, kinds, demo=None):
     return Game(2 if slots is None else slots, KINDS if kinds is None else tuple(kinds))
 
 
+MODEL_JSON_STATES = 1024
+"""``model`` writes the dense ``P`` as JSON up to this many states (five slots: about 150 MB)."""
+
+
 @takes("model")
 def model(*, gamma, json, slots, kinds) -> Report:
     """The game's model: ``P[a][x][y]``, ``r[x]``, ``gamma``, state and action names; ``slots``
@@ -103,6 +107,9 @@ def model(*, gamma, json, slots, kinds) -> Report:
     if not 0.0 <= gamma < 1.0:
         raise ValueError(f"gamma must lie in [0, 1), got {gamma!r}")
     game = _game(slots, kinds)
+    if game.n_states > MODEL_JSON_STATES:
+        raise ValueError(f"the model of the game of {game.describe()} has {game.n_actions * game.n_states ** 2:,} "
+                         f"entries; model writes games of up to {MODEL_JSON_STATES} states as JSON (five slots)")
     data = {} if game.is_paper else {"game": game.to_dict()}
     data.update({"states": list(game.states), "actions": list(game.actions), "P": game.transition_matrix().tolist(),
                  "r": game.reward_vector().tolist(), "gamma": gamma})
@@ -197,7 +204,9 @@ def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, rewar
     lines = [f"method {data['method']}"]
     lines += [f"  {key}: {data[key]}" for key in
               ("goal_fraction", "total_reward", "goal", "log_likelihood", "acceptance_rate") if key in data]
-    if "reward" in data:
+    if "reward" in data and len(data["reward"]) > 64:
+        lines.append(f"  reward: {len(data['reward'])} values (in the --json file)")
+    elif "reward" in data:
         rows = data["reward"] if isinstance(data["reward"][0], list) else [data["reward"]]
         lines.append("  reward: " + " | ".join(" ".join(f"{v:g}" for v in row) for row in rows))
     lines += ["policy:", _policy_table(data["policy"]),

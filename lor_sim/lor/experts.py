@@ -64,7 +64,7 @@ def check_demo_steps(steps: int, world: str = "symbolic") -> None:
 @lru_cache(maxsize=16)
 def optimal_q(game: Game = PAPER_GAME, gamma: float = GAMMA) -> np.ndarray:
     """``Q*[x, a]`` of the true task of ``game`` (read-only, solved once per game and gamma)."""
-    _, Q = value_iteration(game.transition_matrix(), game.reward_vector(), gamma)
+    _, Q = value_iteration(game.model(), game.reward_vector(), gamma)
     Q.flags.writeable = False
     return Q
 

@@ -150,7 +150,7 @@ def learn_known_task(
 ) -> LearnReport:
     """Methods pure-rl and 4.1.1-4.1.4: ``Q0`` from the demonstration, then Q-learning in its game."""
     game = game_of(demo, game)
-    P, r = game.transition_matrix(), game.reward_vector()
+    P, r = game.model(), game.reward_vector()
     config = QLearningConfig(steps=steps, gamma=gamma)
     Q0 = initial_q(method, demo, P, r, config)
     rng = np.random.default_rng(seed)
@@ -182,7 +182,7 @@ def learn_known_task(
 def learn_goal(demo: Demonstration, seed: int, solver: str = "value-iteration", gamma: float = GAMMA) -> LearnReport:
     """Method 4.2.1 on one demonstration."""
     game = demo.game
-    task = learn_goal_state(demo, game.transition_matrix(), gamma, solver, np.random.default_rng(seed))
+    task = learn_goal_state(demo, game.model(), gamma, solver, np.random.default_rng(seed))
     return LearnReport(
         "4.2.1",
         task.policy,
@@ -199,6 +199,9 @@ def learn_goal(demo: Demonstration, seed: int, solver: str = "value-iteration", 
 
 # ------------------------------------------------------------------ Method 4.2.2
 
+BIRL_MAX_STATES = 1024
+"""The largest game Method 4.2.2 takes: its PolicyWalk reads the dense ``P`` (126 MB at five slots,
+2.4 GB at six)."""
 BIRL_DEFAULTS = {"alpha": 1.0, "n_steps": 20_000, "r_max": 10.0, "delta": 1.0}
 """PolicyWalk settings used by ``learn``, Table 3 and ``sweep-alpha`` unless overridden."""
 
@@ -241,6 +244,9 @@ def run_birl(
         raise ValueError(f"unknown model {model!r}; expected 'known' or 'estimated'")
     if reward not in BIRL_REWARDS:
         raise ValueError(f"unknown reward {reward!r}; expected one of {', '.join(BIRL_REWARDS)}")
+    if demo.game.n_states > BIRL_MAX_STATES:
+        raise ValueError(f"Method 4.2.2 plans on the dense model: up to {BIRL_MAX_STATES} states (five slots); "
+                         f"the game of {demo.game.describe()} is too large")
     ys = demo.y if "y" in demo.fields else np.zeros(len(demo.x), dtype=int)
     return infer_reward(demo.x, demo.a, ys, np.random.default_rng(seed),
                         P=demo.game.transition_matrix() if model == "known" else None, alpha=alpha,

@@ -57,7 +57,11 @@ def test_the_report_figure_and_finding_come_from_the_numbers(small):
     one = data["sizes"][0]
     speedup = one["speedup"]["4.1.1"]["optimal"]
     assert speedup == one["steps_to_90"]["pure-rl"]["optimal"] / one["steps_to_90"]["4.1.1"]["optimal"]
-    assert f"{speedup:.1f}x at 4 states" in data["finding"]
+    assert f"; {one['steps_to_90']['4.1.1']['optimal']} ({speedup:.1f}x)" in md  # the table's 1-slot cell
+    ranked = sorted(("4.1.1", "4.1.2", "4.1.3", "4.1.4"), key=lambda m: data["sizes"][1]["speedup"][m]["optimal"]
+                    / one["speedup"][m]["optimal"])
+    top = data["sizes"][1]["speedup"][ranked[-1]]["optimal"]
+    assert f"goes from {one['speedup'][ranked[-1]]['optimal']:.1f}x at 4 states to {top:.1f}x at 16" in data["finding"]
     for size in data["sizes"]:
         for row in size["table4"].values():
             assert 0 <= row["non_optimal"]["mean"] <= size["states"]

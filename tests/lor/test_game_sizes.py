@@ -135,3 +135,20 @@ def test_a_policy_file_of_another_game_is_refused(tmp_path):
     assert expert_policy(f"policy:{path}", game=Game(3)).shape == (64, 9)
     with pytest.raises(PolicyFileError, match="is of the game of 3 slots"):
         load_policy_file(path)
+
+
+def test_the_six_slot_game_plays_without_its_dense_model():
+    """4 096 states: the dense P would be 2.4 GB; the experts, the known-task learners and 4.2.1
+    read the sparse model, Method 4.2.2 and ``model`` refuse the size with a clear error."""
+    from lor_sim import api
+
+    game = Game(6)
+    demo = record_demonstration("optimal", "transitions", 0, steps=300, game=game)
+    assert "_model" not in game.__dict__  # the dense P was never built
+    assert learn("4.1.3", demo, 0, steps=300).policy.shape == (4096,)
+    assert learn("4.2.1", demo, 0).to_json()["goal"] == "(0, 0, 0, 0, 0, 0)"
+    assert "_model" not in game.__dict__
+    with pytest.raises(ValueError, match="Method 4.2.2 plans on the dense model: up to 1024 states"):
+        learn("4.2.2", demo, 0)
+    with pytest.raises(ValueError, match="up to 1024 states as JSON"):
+        api.model(slots=6)

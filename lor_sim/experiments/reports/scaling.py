@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lor_sim.experiments.reports.text import ci_text
+from lor_sim.experiments.reports.text import and_list, ci_text
 
-METHOD_NAMES = {"pure-rl": "pure RL", "4.1.1": "4.1.1 states", "4.1.2": "4.1.2 state-actions",
-                "4.1.3": "4.1.3 transitions", "4.1.4": "4.1.4 transition-rewards"}
+METHOD_NAMES = {"pure-rl": "pure RL", "4.1.1": "4.1.1 (states)", "4.1.2": "4.1.2 (state-actions)",
+                "4.1.3": "4.1.3 (transitions)", "4.1.4": "4.1.4 (transition-rewards)"}
 
 
 def _slots(n: int) -> str:
@@ -96,22 +96,31 @@ def scaling_finding(data: dict) -> str:
         ratio, method, a, b, bound = grows[0]
         weakest = grows[-1]
         more = "at least " if bound else ""
-        parts.append(f"with the optimal expert, {METHOD_NAMES[method]}'s speed-up over pure RL goes from {a:.1f}x at "
-                     f"{small['states']} states to {more}{b:.1f}x at {large['states']} ({more}{ratio:.1f} times); the "
-                     f"least growth is {METHOD_NAMES[weakest[1]]}'s ({weakest[2]:.1f}x to "
-                     f"{'at least ' if weakest[4] else ''}{weakest[3]:.1f}x)")
+        parts.append(f"with the optimal expert, the speed-up of {METHOD_NAMES[method]} over pure RL goes from {a:.1f}x "
+                     f"at {small['states']} states to {more}{b:.1f}x at {large['states']}; the least is that of "
+                     f"{METHOD_NAMES[weakest[1]]} ({weakest[2]:.1f}x at {small['states']} states, "
+                     f"{'at least ' if weakest[4] else ''}{weakest[3]:.1f}x at {large['states']})")
     unreached = [s["slots"] for s in sizes if s["steps_to_90"]["pure-rl"]["optimal"] is None]
     if unreached:
         parts.append(f"pure RL does not reach 90 % of the optimal share within the horizon with "
-                     f"{', '.join(map(_slots, unreached))}")
+                     f"{and_list([_slots(n) for n in unreached])}")
     gap = [(s["table1"]["4.1.1"]["optimal"]["mean"] - s["table1"]["pure-rl"]["optimal"]["mean"]) for s in sizes]
     parts.append(f"the goal share a demonstration adds (4.1.1 against pure RL) is {100 * gap[0]:.1f} points at "
                  f"{_slots(small['slots'])} and {100 * gap[-1]:.1f} at {_slots(large['slots'])}")
-    f = list(large["birl_by_length"])[1] if len(large["birl_by_length"]) > 1 else list(large["birl_by_length"])[0]
-    b_small, b_large = small["birl_by_length"][f]["non_optimal"], large["birl_by_length"][f]["non_optimal"]
+    lengths = large["birl_by_length"]
+    scaled = "1" if "1" in lengths else next(iter(lengths))
+    b_small, b_large = small["birl_by_length"][scaled]["non_optimal"], lengths[scaled]["non_optimal"]
     if b_small["mean"] is not None and b_large["mean"] is not None:
+        longest = max(lengths, key=float)
         parts.append(f"Method 4.2.2 leaves {b_small['mean']:.1f} of {small['states']} states non-optimal at the scaled "
-                     f"length in the smallest game and {b_large['mean']:.1f} of {large['states']} in the largest")
+                     f"length in the smallest game and {b_large['mean']:.1f} of {large['states']} in the largest "
+                     f"({lengths[longest]['non_optimal']['mean']:.1f} with {longest} times the length)")
+    share = large["table4"]["4.2.2"]["goal_share_of_optimal"]["mean"]
+    if share is not None and share < 0.5:
+        parts.append(f"a few non-optimal states are enough to trap the imitator: from the right-first expert's "
+                     f"demonstration, its goal share in the largest game is {100 * share:.0f} % of the optimal "
+                     f"policy's, where emulation (4.2.1) keeps "
+                     f"{100 * large['table4']['4.2.1']['goal_share_of_optimal']['mean']:.0f} %")
     return "; ".join(parts) + "."
 
 
