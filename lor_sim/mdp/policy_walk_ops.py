@@ -286,6 +286,7 @@ class StateRewardWalk:
             owner = owner[self.visited_pairs]
         self.pair_counts = pair_counts
         self.visited_owner = np.cumsum(np.diff(owner, prepend=-1) != 0) - 1  # visited state of each pair
+        self.owner_starts = np.flatnonzero(np.diff(self.visited_owner, prepend=-1))  # pairs sorted by owner
         self.per_state = counts.sum(axis=1)[visited]
         self.log_multiplicity = log_multiplicity if log_multiplicity.any() else None
         self.alpha = float(alpha)
@@ -458,7 +459,7 @@ class StateRewardWalk:
         if self.log_multiplicity is not None:
             scaled += self.log_multiplicity
         np.exp(scaled, out=scaled)
-        norm = np.bincount(self.visited_owner, weights=scaled, minlength=self.per_state.size)
+        norm = np.add.reduceat(scaled, self.owner_starts)  # each state's pairs are contiguous
         np.log(norm, out=norm)
         return float(linear - self.per_state @ norm)
 

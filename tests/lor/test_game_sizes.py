@@ -152,3 +152,13 @@ def test_the_six_slot_game_plays_without_its_dense_model():
         learn("4.2.2", demo, 0)
     with pytest.raises(ValueError, match="up to 1024 states as JSON"):
         api.model(slots=6)
+
+
+def test_the_six_slot_optimal_goal_share_is_the_renewal_formula():
+    """One goal step per cycle and ``d(x)`` steps back from a uniform start: ``1 / (1 + E d)``, with
+    ``d`` the fewest actions that clear the table (1 with a large ball, else one per object)."""
+    from lor_sim.experiments.tables.table1 import goal_fraction_ceiling
+
+    game = Game(6)
+    d = [1 if "B" in game.contents(x) else sum(c != "0" for c in game.contents(x)) for x in game.non_empty_states]
+    assert goal_fraction_ceiling(GAMMA, game) == pytest.approx(1 / (1 + np.mean(d)), abs=1e-12)

@@ -82,7 +82,7 @@ def learn_batch(
     r = game.reward_vector() if r is None else r
     n_runs = streams.learn_starts.shape[0]
     if method == "pure-rl" or demos is None:
-        Q0 = np.zeros((n_runs, game.n_states, game.n_actions))
+        Q0 = np.zeros((n_runs, r.shape[-1], P.n_actions if hasattr(P, "n_actions") else P.shape[0]))
     else:
         x, a, rw, y, mask = demos.x, demos.a, demos.r, demos.y, demos.mask
         Q0 = initial_q_batch(method, x, a, rw, y, mask, P, r, config, unseen)
@@ -91,10 +91,17 @@ def learn_batch(
 
 def goal_fraction_ceiling(gamma: float, game: Game = PAPER_GAME) -> float:
     """Long-run fraction of steps at the empty table under the optimal policy of ``game``."""
-    if game.n_states > 1024:
-        from lor_sim.lor.methods import expected_goal_fraction
-
-        return expected_goal_fraction(optimal_policy(gamma, game), 20_000, game)
+    if game.n_states > 1024:  # renewal: one goal step per cycle, 1 + d(x) steps from a uniform start x
+        policy = optimal_policy(gamma, game)
+        nxt = game.successors()[policy, np.arange(game.n_states)]
+        x, steps = np.arange(1, game.n_states), np.zeros(game.n_states - 1)
+        for _ in range(game.n_states):
+            moving = x != game.empty_index
+            if not moving.any():
+                return float(1.0 / (1.0 + steps.mean()))
+            steps += moving
+            x = np.where(moving, nxt[np.maximum(x, 0)], x)
+        return 0.0  # some start never reaches the goal
     P_pi = policy_matrix(game.transition_matrix(), optimal_policy(gamma, game))
     return float(stationary_distribution(P_pi)[game.empty_index])
 
