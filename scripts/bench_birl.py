@@ -1,7 +1,8 @@
 """Benchmark: PolicyWalk (Method 4.2.2) on the recycling game, at the paper's size and larger.
 
-Times 10,000 PolicyWalk steps on the 16-state game with the default (warm-started,
-incremental) path of :func:`lor_sim.mdp.birl.policy_walk`, and in the same run the same
+Times 10,000 PolicyWalk steps on the 16-state game with the default (warm-started) path of
+:func:`lor_sim.mdp.birl.policy_walk` (the paper's game keeps the cached-operator walk by default,
+:data:`lor_sim.mdp.birl.INCREMENTAL_FROM_STATES`), and in the same run the same
 chain (same seed) re-solving the MDP from scratch by policy iteration at every step
 (``warm_start=False``), scaled to the same number of steps when run shorter.  The target
 is under 2 s on one core.  Also in the same run: the same chain length over a state-action
@@ -12,7 +13,8 @@ Then the game at 2, 3, 4 and 5 slots (16, 64, 256 and 1,024 states; 6 to 15 acti
 demonstration of 2,000 pairs from the optimal policy (one run from a start drawn uniformly
 over the non-empty states, following the game's ``P``), alpha = 1, a chain of 2,000 steps
 from the zero reward, timed as whole calls of ``policy_walk`` (set-up included, best of a
-few), against today's walk before it was made incremental
+few; the incremental walk at every size, forced at 2 slots), against today's walk before it was
+made incremental
 (:func:`tests.mdp.reference_walk.reference_policy_walk`, a dense ``L_pi`` per policy) on the
 same seed in the same run: over the same 2,000 steps at 2 and 3 slots, over the first
 :data:`OLD_STEPS_AT_4` steps only at 4 slots (it runs at a few steps a second there, and the
@@ -57,13 +59,13 @@ TARGETS = {4: 10_000.0, 5: 2_000.0}
 """Steps/s the incremental walk must reach (one core) at 4 and 5 slots."""
 
 
-def _timed_walk(P, states, actions, n_steps, warm_start, repeats, reward="state", walk=policy_walk):
+def _timed_walk(P, states, actions, n_steps, warm_start, repeats, reward="state", walk=policy_walk, **incremental):
     best, result = np.inf, None
     for _ in range(repeats):
         start = time.perf_counter()
         result = walk(
             P, states, actions, GAMMA, ALPHA, np.random.default_rng(SEED),
-            n_steps=n_steps, warm_start=warm_start, reward=reward,
+            n_steps=n_steps, warm_start=warm_start, reward=reward, **incremental,
         )
         best = min(best, time.perf_counter() - start)
     return best, result
@@ -77,7 +79,7 @@ def scaling_row(slots: int, quick: bool) -> dict:
         P, r, GAMMA, DEMO_PAIRS, np.array(game.non_empty_states), np.random.default_rng(SEED)
     )
     repeats = 1 if quick else (5 if slots < 5 else 3)  # best of: this one core is shared
-    seconds, new = _timed_walk(P, states, actions, SCALING_STEPS, True, repeats)
+    seconds, new = _timed_walk(P, states, actions, SCALING_STEPS, True, repeats, incremental=True)
     old_steps = {2: SCALING_STEPS, 3: SCALING_STEPS if not quick else 500,
                  4: OLD_STEPS_AT_4 if not quick else 10}.get(slots, 0)
     row = {

@@ -52,7 +52,9 @@ import numpy as np
 from lor_sim.mdp.estimation import UNSEEN_RULES, estimate_transition_model
 from lor_sim.mdp.policy_walk_ops import GREEDY_TOLERANCE, walk_state_reward
 from lor_sim.mdp.solvers import (
+    bellman_q,
     greedy_policy,
+    policy_evaluation,
     policy_iteration,
     policy_matrix,
     validate_model,
@@ -60,6 +62,14 @@ from lor_sim.mdp.solvers import (
 
 REWARD_KINDS = ("state", "state-action")
 """What the reward depends on: ``r[x]`` (the paper's) or ``R[x, a]`` (§6's action level)."""
+
+INCREMENTAL_FROM_STATES = 17
+"""Models of this many states or more get the incremental walk by default; smaller ones (the
+paper's 16-state game) keep the cached-operator walk.  Both walk the same chain (tested), but
+where many rewards tie in posterior -- a saturated likelihood, as in Table 3's no-model column,
+where thousands of chain points have log posterior 0 -- the MAP reward is the first of the
+ties, and which one comes first is decided by the last bits of round-off; keeping the paper's
+game on its original arithmetic keeps every one of its outputs bit for bit."""
 
 LogPrior = Callable[[np.ndarray], float]
 """``log_prior(r) -> float``: the log prior density of a reward (``r[x]`` or ``R[x, a]``)
@@ -225,6 +235,7 @@ def policy_walk(
     log_prior: LogPrior | None = None,
     warm_start: bool = True,
     reward: str = "state",
+    incremental: bool | None = None,
 ) -> BIRLResult:
     """Sample the BIRL posterior over rewards by PolicyWalk (R&A, Fig. 3; Method 4.2.2).
 
@@ -246,7 +257,8 @@ def policy_walk(
     3. accept with probability ``min(1, P(r' | D) / P(r | D))``, in log space.
 
     ``Q^pi`` is linear in the reward.  Over a state reward ``r[x]`` (with the default warm
-    start) the walk is incremental, :func:`~lor_sim.mdp.policy_walk_ops.walk_state_reward`:
+    start, ``incremental`` true, by default from :data:`INCREMENTAL_FROM_STATES` states) the walk
+    is incremental, :func:`~lor_sim.mdp.policy_walk_ops.walk_state_reward`:
     ``M = (I - gamma P_pi)^{-1}`` is carried, a step adds ``+-delta`` times one column of it
     to ``V^pi`` and reads ``Q^pi`` through the sparse rows of ``P``, policy iteration is
     replayed step for step with its evaluations by the Woodbury identity, and an accepted
@@ -281,7 +293,9 @@ def policy_walk(
 
     draws = _random_draws(rng, k0.size, n_steps)
     walk = None
-    if reward == "state" and warm_start:
+    if incremental is None:
+        incremental = n_states >= INCREMENTAL_FROM_STATES
+    if reward == "state" and warm_start and incremental:
         chain, trace, n_accepted, n_solves, map_Q, walk = walk_state_reward(
             P, gamma, levels, k0, draws, counts, float(alpha), log_prior
         )
@@ -333,8 +347,9 @@ def _walk(
     warm_start: bool,
     shape: tuple[int, ...],
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """The PolicyWalk loop of :func:`policy_walk` from flat grid indices ``k0[i]`` for a
-    state-action reward, or (``warm_start=False``) re-solving every step for either reward;
+    """The PolicyWalk loop of :func:`policy_walk` from flat grid indices ``k0[i]``: the cached
+    operator ``L_pi`` per policy (a state reward on a small model, or a state-action reward), or
+    (``warm_start=False``) re-solving every step for either reward;
     ``shape`` is the reward's (:func:`reward_shape`).  The warm-started walk over a state
     reward is :func:`~lor_sim.mdp.policy_walk_ops.walk_state_reward`.
 
@@ -350,7 +365,7 @@ def _walk(
         if key not in operators:
             if len(operators) >= 4096:
                 operators.clear()
-            operators[key] = _state_action_q_operator(P, gamma, policy)
+            operators[key] = (_q_operator if len(shape) == 1 else _state_action_q_operator)(P, gamma, policy)
         return (r @ operators[key]).reshape(n_states, n_actions)
 
     def solved(r: np.ndarray, policy0: np.ndarray | None = None):
@@ -453,6 +468,18 @@ def _random_draws(
         log_u.append(np.log(rng.random(RANDOM_BLOCK)))
     move = np.concatenate(moves)[:n_steps]
     return move // 2, 2 * (move % 2) - 1, np.concatenate(log_u)[:n_steps]
+
+
+def _q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
+    """``L[y, (x, a)] = Q^pi(x, a; e_y)``, flattened so that ``Q^pi(.; r) = r @ L``.
+
+    Row ``y`` of ``policy_evaluation(P, I, gamma, pi)`` is ``V^pi`` for the unit
+    reward ``e_y``, i.e. column ``y`` of ``(I - gamma P_pi)^{-1}``.
+    """
+    n_states = P.shape[1]
+    unit = np.eye(n_states)
+    V_unit = policy_evaluation(P, unit, gamma, policy)
+    return bellman_q(P, unit, gamma, V_unit).reshape(n_states, -1)
 
 
 def _state_action_q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:

@@ -403,10 +403,8 @@ def compare_with_reference(P, states, actions, seed, alpha, **options):
     """The incremental walk (:mod:`lor_sim.mdp.policy_walk_ops`) against today's PolicyWalk,
     kept as :func:`tests.mdp.reference_walk.reference_policy_walk`: the same chain, decisions
     and MAP, the same log posteriors up to round-off."""
-    new, old = (
-        walk(P, states, actions, GAMMA, alpha, np.random.default_rng(seed), **options)
-        for walk in (policy_walk, reference_policy_walk)
-    )
+    new = policy_walk(P, states, actions, GAMMA, alpha, np.random.default_rng(seed), incremental=True, **options)
+    old = reference_policy_walk(P, states, actions, GAMMA, alpha, np.random.default_rng(seed), **options)
     np.testing.assert_array_equal(new.chain, old.chain)
     assert new.acceptance_rate == old.acceptance_rate
     np.testing.assert_allclose(new.log_posterior_trace, old.log_posterior_trace, rtol=1e-12, atol=1e-9)
@@ -491,3 +489,29 @@ def test_without_warm_start_and_over_r_x_a_the_walk_is_todays():
     P, states, actions = game_demonstration(Game(), 100, 5, 0.1)
     compare_with_reference(P, states, actions, 5, 1.0, n_steps=300, warm_start=False)
     compare_with_reference(P, states, actions, 5, 1.0, n_steps=300, reward="state-action")
+
+
+def test_where_the_posterior_saturates_the_map_among_ties_is_decided_by_round_off():
+    """Table 3's no-model column: the likelihood saturates, thousands of chain points tie at the
+    highest posterior and the MAP is the first of them; the incremental walk walks the same chain,
+    but its round-off puts the first maximum elsewhere among the ties.  So the paper's game keeps
+    the cached-operator walk by default (:data:`lor_sim.mdp.birl.INCREMENTAL_FROM_STATES`), and
+    its outputs stay bit for bit."""
+    from lor_sim.experiments.tables.policies import table_demonstration
+    from lor_sim.mdp.birl import INCREMENTAL_FROM_STATES
+
+    demo = table_demonstration("optimal", 0, "transitions")
+    P = estimate_transition_model(demo.x, demo.a, demo.y, 16, 6)
+    args = (P, demo.x, demo.a, GAMMA, 1.0)
+    new = policy_walk(*args, np.random.default_rng(0), n_steps=5_000, incremental=True)
+    old = reference_policy_walk(*args, np.random.default_rng(0), n_steps=5_000)
+    default = policy_walk(*args, np.random.default_rng(0), n_steps=5_000)
+    np.testing.assert_array_equal(new.chain, old.chain)
+    trace = old.log_posterior_trace
+    assert (trace >= trace.max() - 1e-9).sum() > 100  # the ties
+    assert not np.array_equal(new.map_reward, old.map_reward)  # another of them
+    assert abs(new.map_log_posterior - old.map_log_posterior) < 1e-9
+    np.testing.assert_array_equal(new.map_policy, old.map_policy)
+    assert INCREMENTAL_FROM_STATES > 16
+    np.testing.assert_array_equal(default.map_reward, old.map_reward)  # the paper's game: as before
+    np.testing.assert_array_equal(default.log_posterior_trace, old.log_posterior_trace)
