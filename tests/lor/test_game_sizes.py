@@ -162,3 +162,22 @@ def test_the_six_slot_optimal_goal_share_is_the_renewal_formula():
     game = Game(6)
     d = [1 if "B" in game.contents(x) else sum(c != "0" for c in game.contents(x)) for x in game.non_empty_states]
     assert goal_fraction_ceiling(GAMMA, game) == pytest.approx(1 / (1 + np.mean(d)), abs=1e-12)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["learn", "--method", "4.1.3", "--slots", "2"], "the demonstration is of the game of 3 slots"),
+    (["learn", "--method", "4.1.3", "--kinds", "B", "c"], "not of the game of 3 slots, kinds B c"),
+    (["record-demo", "--slots", "0"], "expected a number of slots from 1 to 6, got 0"),
+    (["record-demo", "--kinds", "B", "q"], "unknown object kind 'q'"),
+    (["record-demo", "--slots", "3", "--world", "physics"], "the robot plays the paper's two-slot game"),
+])
+def test_the_cli_refuses_another_game_with_one_error_line_and_writes_nothing(tmp_path, capsys, argv, message):
+    from lor_sim.cli import main
+
+    demo = tmp_path / "demo3.json"
+    save_demonstration(record_demonstration("optimal", "transitions", 0, game=Game(3)), demo)
+    target = tmp_path / "out.json"
+    extra = ["--demo", str(demo), "--json", str(target)] if argv[0] == "learn" else ["--out", str(target)]
+    assert main(argv + extra) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error:") and message in err[0] and not target.exists()
