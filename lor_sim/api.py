@@ -80,19 +80,13 @@ def _policy_table(policy: dict[str, str]) -> str:
 
 
 def _game(slots, kinds, demo=None):
-    """The game of ``slots`` and ``kinds`` (``None``: the demonstration's, else the paper's);
-    a ``ValueError`` if a demonstration is of another game."""
-    from lor_sim.game.spec import KINDS, Game
+    """The game of ``slots`` and ``kinds``, each ``None`` taken from the demonstration's game (else
+    the paper's); the learner refuses a demonstration of another game
+    (:func:`lor_sim.lor.methods.game_of`)."""
+    from lor_sim.game.spec import PAPER_GAME, Game
 
-    if demo is not None:
-        if slots is None and kinds is None:
-            return demo.game
-        asked = Game(demo.game.slots if slots is None else slots, demo.game.kinds if kinds is None else tuple(kinds))
-        if asked != demo.game:
-            raise ValueError(f"the demonstration is of the game of {demo.game.describe()}, not of the game of "
-                             f"{asked.describe()} asked for with --slots/--kinds")
-        return asked
-    return Game(2 if slots is None else slots, KINDS if kinds is None else tuple(kinds))
+    base = PAPER_GAME if demo is None else demo.game
+    return Game(base.slots if slots is None else slots, base.kinds if kinds is None else tuple(kinds))
 
 
 MODEL_JSON_STATES = 1024

@@ -31,28 +31,13 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from lor_sim.game.spec import GOAL_REWARD, STEP_REWARD, Game  # noqa: E402
+from lor_sim.game.spec import Game  # noqa: E402
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning  # noqa: E402
 from lor_sim.mdp.solvers import value_iteration  # noqa: E402
-from lor_sim.mdp.sparse import SparseModel  # noqa: E402
 
 GAMMA = 0.9
 STEPS = 200
 VI_TARGET_S = 1.0
-
-
-def sparse_game(game: Game) -> SparseModel:
-    """The game's ``SparseModel``: deterministic successors, a uniform restart at the empty table."""
-    restart = np.zeros(game.n_states)
-    restart[list(game.non_empty_states)] = 1.0 / len(game.non_empty_states)
-    return SparseModel.from_successors(game.successors(), {game.empty_index: restart})
-
-
-def game_reward(game: Game) -> np.ndarray:
-    """``r[x]`` without ``Game.reward_vector`` (which builds the dense model)."""
-    r = np.full(game.n_states, STEP_REWARD)
-    r[game.empty_index] = GOAL_REWARD
-    return r
 
 
 def _timed(fn, repeats: int):
@@ -72,8 +57,8 @@ def _best(fn, repeats: int):
 
 def bench_value_iteration(slots: int, dense: bool, repeats: int) -> dict:
     game = Game(slots=slots)
-    r = game_reward(game)
-    build_s, model = _best(lambda: sparse_game(game), repeats)
+    r = game.reward_vector()
+    build_s, model = _best(lambda: Game(slots=slots).sparse_model(), repeats)  # a fresh game: built anew
     value_iteration(model, r, GAMMA)  # warm-up: scipy.sparse.linalg's import
     sparse_s, (V, Q) = _best(lambda: value_iteration(model, r, GAMMA), repeats)
     out = {"states": game.n_states, "actions": game.n_actions, "nnz": model.nnz,
@@ -95,7 +80,7 @@ def _batch(game: Game, runs: int, seed: int = 0):
 
 def bench_q_learning(slots: int, runs: int, dense: bool, repeats: int) -> dict:
     game = Game(slots=slots)
-    model, r = sparse_game(game), game_reward(game)
+    model, r = game.sparse_model(), game.reward_vector()
     starts, U = _batch(game, runs)
     config = QLearningConfig(steps=STEPS)
     Q0 = np.zeros((game.n_states, game.n_actions))

@@ -32,7 +32,7 @@ import numpy as np
 from lor_sim.game.rules import GAMMA
 from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
-from lor_sim.mdp.sparse import SparseModel
+from lor_sim.mdp.qlearning import next_state_sampler
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, value_iteration
 
 EXPERTS = ("optimal", "suboptimal")
@@ -188,13 +188,7 @@ def rollout_batch(
     r = PAPER_GAME.reward_vector() if r is None else r
     n_runs, steps = uniforms.shape[:2]
     pi_cdf = np.cumsum(pi, axis=-1)
-    if isinstance(P, SparseModel):
-        sample = P.sample_next_states
-    else:
-        p_cdf = np.cumsum(P, axis=-1)
-
-        def sample(a, x, u):
-            return np.minimum((p_cdf[a, x] <= u[:, None]).sum(-1), P.shape[-1] - 1)
+    sample = next_state_sampler(P)
     x = np.asarray(start_states, dtype=int).copy()
     xs, acts, ys = (np.empty((n_runs, steps), dtype=int) for _ in range(3))
     for t in range(steps):

@@ -189,7 +189,7 @@ def initial_q_batch(
     For 4.1.1 the arrays are the path's moves ``x[run, i] -> y[run, i]``; ``unseen`` is
     4.1.3's rule for pairs the demonstration never shows.
     """
-    n_states, n_actions = r.shape[-1], (P.n_actions if hasattr(P, "n_actions") else P.shape[0])
+    n_states, n_actions = r.shape[-1], P.shape[0]  # P[a, x, y], dense or a SparseModel
     gamma = config.gamma
     if method == "pure-rl":
         return q0_pure_rl(x.shape[0], n_states, n_actions)
@@ -209,7 +209,7 @@ def initial_q(method: str, demo: Demonstration | None, P: np.ndarray, r: np.ndar
     if method not in KNOWN_TASK_METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(KNOWN_TASK_METHODS)}")
     if method == "pure-rl":
-        return q0_pure_rl(1, r.shape[-1], P.n_actions if hasattr(P, "n_actions") else P.shape[0])[0]
+        return q0_pure_rl(1, r.shape[-1], P.shape[0])[0]
     if demo is None:
         raise DemonstrationError(f"method {method} needs a demonstration")
     need = REGISTRY[method].demo_kind

@@ -128,7 +128,7 @@ def learn_policy(method: str, demo: Demonstration | None, seed: int, game: Game 
             demo = with_known_rewards(demo)
         elif not (demo.kind == "transitions" and kind == "states" and registered(method).task == "known"):
             demo = demo.as_kind(kind)
-    report = learn(method, demo if kind else None, seed, game=game_of(demo, game))
+    report = learn(method, demo if kind else None, seed, game=game_of(demo, game))  # pure RL: the demo's game
     data = report.to_json()
     data.pop("policy")
     return report.policy, data

@@ -127,6 +127,16 @@ def sample_next_states(cdf: np.ndarray, a: np.ndarray, x: np.ndarray, u: np.ndar
     return np.minimum(y, cdf.shape[-1] - 1)
 
 
+def next_state_sampler(P: np.ndarray | SparseModel) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """``sample(a, x, u)``: inverse-CDF draws ``y ~ P[a, x, :]`` for a batch, from a dense ``P``
+    (:func:`sample_next_states` on its cumulative sums) or a
+    :class:`~lor_sim.mdp.sparse.SparseModel` (its sampler: the very same draws)."""
+    if isinstance(P, SparseModel):
+        return P.sample_next_states
+    cdf = np.cumsum(np.asarray(P, dtype=float), axis=-1)
+    return lambda a, x, u: sample_next_states(cdf, a, x, u)
+
+
 def td_update(
     Q: np.ndarray,
     counts: np.ndarray,
@@ -164,17 +174,9 @@ def q_learning(
     :class:`~lor_sim.mdp.sparse.SparseModel`, whose sampler draws the very same next
     states from the same uniforms.
     """
-    if isinstance(P, SparseModel):
-        n_actions, n_states = P.n_actions, P.n_states
-        sample = P.sample_next_states
-    else:
-        P = np.asarray(P, dtype=float)
-        n_actions, n_states, _ = P.shape
-        cdf = np.cumsum(P, axis=-1)
-
-        def sample(a: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-            return sample_next_states(cdf, a, x, u)
-
+    P = P if isinstance(P, SparseModel) else np.asarray(P, dtype=float)
+    n_actions, n_states, _ = P.shape
+    sample = next_state_sampler(P)
     r = np.asarray(r, dtype=float)
     start_states = np.asarray(start_states, dtype=int)
     n_runs = start_states.shape[0]

@@ -17,20 +17,6 @@ from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning, q_
 from lor_sim.mdp.sparse import SparseModel
 
 
-def game_model(game: Game) -> SparseModel:
-    """The game's model from its successors and the uniform restart row of the empty table."""
-    restart = np.zeros(game.n_states)
-    restart[list(game.non_empty_states)] = 1.0 / len(game.non_empty_states)
-    return SparseModel.from_successors(game.successors(), {game.empty_index: restart})
-
-
-def game_reward(game: Game) -> np.ndarray:
-    """``r[x]`` without ``game.reward_vector()``, which builds the dense ``P`` (2.4 GB at six slots)."""
-    r = np.full(game.n_states, STEP_REWARD)
-    r[game.empty_index] = GOAL_REWARD
-    return r
-
-
 def random_model(rng, n_states, n_actions, sparsity=0.3):
     P = rng.random((n_actions, n_states, n_states)) * (rng.random((n_actions, n_states, n_states)) < sparsity)
     P[:, np.arange(n_states), rng.integers(0, n_states, n_states)] += 0.1
@@ -63,13 +49,16 @@ def test_constructor_takes_any_sparse_and_canonicalises():
         model.rows.data[0] = 0.0  # read-only
 
 
-def test_game_model_from_successors_equals_the_dense_game():
+def test_the_games_sparse_model_equals_its_dense_model():
     for slots in (1, 2, 3, 4):
         game = Game(slots=slots)
-        model = game_model(game)
+        model = game.sparse_model()
         assert (model.rows != SparseModel.from_dense(game.transition_matrix()).rows).nnz == 0
         assert np.array_equal(model.dense(), game.transition_matrix())
-        assert np.array_equal(game_reward(game), game.reward_vector())
+        fresh = Game(slots=slots)
+        r = fresh.reward_vector()
+        assert "_model" not in fresh.__dict__  # the reward does not build the dense P (2.4 GB at six slots)
+        assert r[0] == GOAL_REWARD and (r[1:] == STEP_REWARD).all()
 
 
 @pytest.mark.parametrize(
@@ -108,7 +97,7 @@ def test_from_dense_and_from_successors_validation():
 
 def test_dense_only_functions_refuse_a_sparse_model():
     game = Game(slots=2)
-    model, r = game_model(game), game.reward_vector()
+    model, r = game.sparse_model(), game.reward_vector()
     for call in (
         lambda: value_iteration_result(model, r, 0.9),
         lambda: policy_iteration(model, r, 0.9),
@@ -154,7 +143,7 @@ def test_value_iteration_equals_dense_on_the_game(slots):
     game = Game(slots=slots)
     r = game.reward_vector()
     V, Q = value_iteration(game.transition_matrix(), r, 0.9)
-    Vs, Qs = value_iteration(game_model(game), r, 0.9)
+    Vs, Qs = value_iteration(game.sparse_model(), r, 0.9)
     assert np.max(np.abs(Vs - V)) <= 1e-9 and np.max(np.abs(Qs - Q)) <= 1e-9
     np.testing.assert_array_equal(greedy_policy(Qs, atol=1e-6), greedy_policy(Q, atol=1e-6))
 
@@ -168,7 +157,7 @@ def test_value_iteration_keeps_exact_ties():
 
 def test_six_slot_game_value_iteration_against_independent_computations():
     game = Game(slots=6)
-    model, r, gamma = game_model(game), game_reward(game), 0.9
+    model, r, gamma = game.sparse_model(), game.reward_vector(), 0.9
     assert model.n_states == 4096 and model.n_actions == 18
     V, Q = value_iteration(model, r, gamma)
 
@@ -240,7 +229,7 @@ def _assert_same_run(dense, sparse):
 @pytest.mark.parametrize("slots", [2, 3, 4])
 def test_q_learning_on_the_game_is_the_same_run_dense_or_sparse(slots):
     game = Game(slots=slots)
-    dense, sparse = _runs(game.transition_matrix(), game_model(game), game.reward_vector(), 30, slots,
+    dense, sparse = _runs(game.transition_matrix(), game.sparse_model(), game.reward_vector(), 30, slots,
                           epsilon_start=0.5)
     assert (dense.states == 0).any()  # the random restart row is exercised
     _assert_same_run(dense, sparse)
@@ -258,7 +247,7 @@ def test_q_learning_on_a_random_dense_mdp_is_the_same_run():
 
 def test_q_learning_runs_on_the_six_slot_game():
     game = Game(slots=6)
-    model, r = game_model(game), game_reward(game)
+    model, r = game.sparse_model(), game.reward_vector()
     rngs = [np.random.default_rng([6, i]) for i in range(8)]
     starts = np.array([1 + g.integers(4095) for g in rngs])
     run = q_learning(model, r, np.zeros((4096, 18)), starts, draw_uniforms(rngs, 300), QLearningConfig(steps=300),

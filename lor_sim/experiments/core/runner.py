@@ -78,6 +78,13 @@ def save_checkpoint(path: Path, signature: dict, results: dict[str, Any]) -> Non
     atomic_write_json(path, {"format": CHECKPOINT_FORMAT, "signature": signature, "results": results})
 
 
+def check_positive_integers(**settings) -> None:
+    """``ValueError`` naming the first setting that is not a positive integer (booleans refused)."""
+    for name, value in settings.items():
+        if isinstance(value, bool) or int(value) != value or value < 1:
+            raise ValueError(f"{name} must be a positive integer, got {value!r}")
+
+
 def run_units(
     keys: Sequence[str],
     work: Callable[[str], Any],

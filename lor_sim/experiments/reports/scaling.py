@@ -23,8 +23,8 @@ def _steps(value) -> str:
 
 
 def _speedup(size: dict, method: str, expert: str) -> str:
-    value, bound = size["speedup"][method][expert], size["speedup_at_least"][method][expert]
-    return f"{value:.1f}x" if value is not None else (f">= {bound:.1f}x" if bound is not None else "-")
+    value, bound = speedup_of(size, method, expert)
+    return "-" if value is None else f"{'>= ' if bound else ''}{value:.1f}x"
 
 
 def speedup_of(size: dict, method: str, expert: str) -> tuple[float | None, bool]:

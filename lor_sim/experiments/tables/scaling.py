@@ -44,7 +44,7 @@ import numpy as np
 from lor_sim.experiments.core.stats import mean_ci95
 from lor_sim.experiments.tables.table1 import demonstrations, goal_fraction_ceiling, learn_batch, run_streams
 from lor_sim.game.rules import GAMMA
-from lor_sim.game.spec import Game
+from lor_sim.game.spec import MAX_SLOTS as GAME_MAX_SLOTS, Game
 from lor_sim.lor.demonstration import DemonstrationError
 from lor_sim.lor.experts import (
     DEFAULT_SUBOPTIMAL_PROB,
@@ -55,7 +55,7 @@ from lor_sim.lor.experts import (
     tied_states,
     true_optimal_actions,
 )
-from lor_sim.lor.methods import expected_goal_fraction, infer_reward
+from lor_sim.lor.methods import BIRL_MAX_STATES, expected_goal_fraction, infer_reward
 from lor_sim.lor.registry import KNOWN_TASK_METHODS
 from lor_sim.lor.unknown_task import learn_goal_state, policy_agreement
 from lor_sim.mdp.qlearning import QLearningConfig
@@ -73,7 +73,9 @@ SCALING_STREAM = 7
 BASE_STATES, BASE_STEPS, BASE_DEMO_STEPS, BASE_CHAIN = 16, 200, 100, 20_000
 WINDOW_SHARE = 0.1
 TARGET_SHARE = 0.9
-MAX_SLOTS, MAX_STATES = 5, 1024
+MAX_SLOTS = max(n for n in range(1, GAME_MAX_SLOTS + 1) if Game(n).n_states <= BIRL_MAX_STATES)
+"""The largest game ``reproduce scaling`` runs (five slots): Method 4.2.2 takes up to
+:data:`~lor_sim.lor.methods.BIRL_MAX_STATES` states."""
 
 
 def horizon(game: Game) -> int:
@@ -247,19 +249,17 @@ def scaling(
     """The experiment of the module docstring over the game sizes ``slots``; returns the
     JSON-ready result (``sizes``: one entry per size, smallest first).  ``seeds``: Table 1
     runs per cell; ``runs``: demonstrations behind each imitation row and length."""
-    from lor_sim.experiments.core.runner import default_workers, run_units
+    from lor_sim.experiments.core.runner import check_positive_integers, default_workers, run_units
 
     slots = sorted({int(n) for n in slots})
     if not slots:
         raise ValueError("give at least one game size (--slots)")
     for n in slots:
-        if Game(n).n_states > MAX_STATES:  # Game(n) refuses a size out of range before any work
-            raise ValueError(f"reproduce scaling runs games of up to {MAX_SLOTS} slots ({MAX_STATES} states): "
+        if Game(n).n_states > BIRL_MAX_STATES:  # Game(n) refuses a size out of range before any work
+            raise ValueError(f"reproduce scaling runs games of up to {MAX_SLOTS} slots ({BIRL_MAX_STATES} states): "
                              f"Method 4.2.2 plans on the dense model, {n} slots would need "
                              f"{Game(n).n_actions * Game(n).n_states ** 2 * 8 / 1e9:.1f} GB")
-    for name, value in (("seeds", seeds), ("runs", runs)):
-        if isinstance(value, bool) or int(value) != value or value < 1:
-            raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    check_positive_integers(seeds=seeds, runs=runs)
     t0 = time.perf_counter()
     signature = {"slots": slots, "seeds": seeds, "runs": runs, "seed": seed}
     units = run_units(unit_keys(slots, runs), partial(scaling_unit, seeds=seeds, seed=seed),

@@ -82,7 +82,7 @@ def learn_batch(
     r = game.reward_vector() if r is None else r
     n_runs = streams.learn_starts.shape[0]
     if method == "pure-rl" or demos is None:
-        Q0 = np.zeros((n_runs, r.shape[-1], P.n_actions if hasattr(P, "n_actions") else P.shape[0]))
+        Q0 = np.zeros((n_runs, r.shape[-1], P.shape[0]))
     else:
         x, a, rw, y, mask = demos.x, demos.a, demos.r, demos.y, demos.mask
         Q0 = initial_q_batch(method, x, a, rw, y, mask, P, r, config, unseen)

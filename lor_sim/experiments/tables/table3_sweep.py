@@ -116,16 +116,14 @@ def table3_sweep(
     ``probes`` and ``paper`` (the finding, the Markdown and the heatmap come from
     :mod:`lor_sim.experiments.reports.table3_sweep`).  ``executor``/``ray_address`` choose
     where the units run (local processes or Ray), with the same results."""
-    from lor_sim.experiments.core.runner import default_workers, run_units
+    from lor_sim.experiments.core.runner import check_positive_integers, default_workers, run_units
 
     lengths, alphas = [int(n) for n in lengths], [float(a) for a in alphas]
     if not lengths or not alphas:
         raise ValueError("give at least one demonstration length and one alpha")
     if min(lengths) < 1 or not all(np.isfinite(a) and a > 0 for a in alphas):
         raise ValueError(f"lengths must be positive integers and alphas positive numbers, got {lengths}, {alphas}")
-    for name, value in (("seeds", seeds), ("chain_steps", chain_steps)):
-        if int(value) != value or value < 1:
-            raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    check_positive_integers(seeds=seeds, chain_steps=chain_steps)
     t0 = time.perf_counter()
     keys = [f"{c}/{n}/{r}" for c in COLUMNS for n in lengths for r in range(seeds)]
     probe_keys = _probe_keys(seeds) if probes else []

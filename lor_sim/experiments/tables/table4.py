@@ -260,16 +260,14 @@ def compare(
     states, and those no state reward can tell apart); the finding and Table 4 are
     written from it by :mod:`lor_sim.experiments.reports.table4`.
     """
-    from lor_sim.experiments.core.runner import default_workers, run_units
+    from lor_sim.experiments.core.runner import check_positive_integers, default_workers, run_units
 
     if world not in WORLDS:
         raise ValueError(f"unknown world {world!r}; expected one of {', '.join(WORLDS)}")
     experts, methods = check_experts(experts), check_methods(methods)
     seeds = DEFAULT_SEEDS[world] if seeds is None else seeds
     held_out = DEFAULT_HELD_OUT[world] if held_out is None else held_out
-    for name, value in (("seeds", seeds), ("demo_steps", demo_steps), ("held_out", held_out)):
-        if int(value) != value or value < 1:
-            raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    check_positive_integers(seeds=seeds, demo_steps=demo_steps, held_out=held_out)
     keys = [f"{i}/{r}" for i in range(len(experts)) for r in range(seeds)]
     work = partial(run_unit, experts=tuple(experts), methods=tuple(methods), world=world, seed=seed,
                    demo_steps=demo_steps, held_out=held_out, suboptimal_prob=suboptimal_prob)
