@@ -36,7 +36,7 @@ Ray).
 from __future__ import annotations
 
 import time
-from functools import partial
+from functools import lru_cache, partial
 from pathlib import Path
 
 import numpy as np
@@ -104,9 +104,15 @@ def steps_to_share(at_goal: np.ndarray, ceiling: float, window: int) -> int | No
     return None if hit.size == 0 else int(hit[0] + window)
 
 
+game_of_size = lru_cache(maxsize=None)(Game)
+"""One :class:`~lor_sim.game.spec.Game` per size in a process, so that its models (built once per
+game) serve every unit the process runs."""
+
+
 def table1_unit(slots: int, expert: str, *, seeds: int, seed: int) -> dict:
-    """Table 1's five rows for one expert in the game of ``slots`` slots."""
-    game = Game(slots)
+    """Table 1's rows for one expert in the game of ``slots`` slots: every method with a demonstration,
+    and pure RL in the first expert's block only (it sees no demonstration: one run serves both)."""
+    game = game_of_size(slots)
     steps = horizon(game)
     config = QLearningConfig(steps=steps, gamma=GAMMA)
     streams = run_streams(seed, range(seeds), steps, demo_length(game), game)
@@ -115,6 +121,8 @@ def table1_unit(slots: int, expert: str, *, seeds: int, seed: int) -> dict:
     window = max(1, int(round(WINDOW_SHARE * steps)))
     out = {}
     for method in KNOWN_TASK_METHODS:
+        if method == "pure-rl" and expert != EXPERTS[0]:
+            continue
         run = learn_batch(method, None if method == "pure-rl" else demos, streams, config, game=game)
         at_goal = run.states == game.empty_index
         out[method] = {"goal_fraction": (run.goal_visits / steps).tolist(),
@@ -124,7 +132,7 @@ def table1_unit(slots: int, expert: str, *, seeds: int, seed: int) -> dict:
 
 def imitation_unit(slots: int, method: str, run: int, *, seed: int) -> dict:
     """One emulation (4.2.1) or imitation (4.2.2) row's run: the right-first expert demonstrates."""
-    game = Game(slots)
+    game = game_of_size(slots)
     rng = np.random.default_rng([seed, SCALING_STREAM, slots, run])
     try:
         demo = record_demonstration(STYLE_EXPERT, "transitions", None, demo_length(game), GAMMA, rng=rng, game=game)
@@ -138,9 +146,15 @@ def imitation_unit(slots: int, method: str, run: int, *, seed: int) -> dict:
     return {"demonstration": True, **_policy_scores(game, policy, demo)}
 
 
+@lru_cache(maxsize=None)
+def _optimal_goal_share(game: Game) -> float:
+    """The optimal policy's exact goal share over the steps the rows are scored on."""
+    return expected_goal_fraction(np.argmax(optimal_q(game, GAMMA), axis=1), BASE_STEPS * 10, game)
+
+
 def _policy_scores(game: Game, policy: np.ndarray, demo) -> dict:
     optimal = true_optimal_actions(GAMMA, game=game)
-    best = expected_goal_fraction(np.argmax(optimal_q(game, GAMMA), axis=1), BASE_STEPS * 10, game)
+    best = _optimal_goal_share(game)
     demonstrator = np.argmax(expert_policy(STYLE_EXPERT, GAMMA, game=game), axis=1)
     ties = [x for x in tied_states(GAMMA, game=game) if x in set(demo.x.tolist())]
     matched, total = policy_agreement(policy, demo.x, demo.a)
@@ -153,7 +167,7 @@ def _policy_scores(game: Game, policy: np.ndarray, demo) -> dict:
 def length_unit(slots: int, factor: float, run: int, *, seed: int) -> dict:
     """Method 4.2.2's non-optimal states from an optimal demonstration ``factor`` times the
     scaled length (a shorter one is a prefix of a longer one: the same stream)."""
-    game = Game(slots)
+    game = game_of_size(slots)
     steps = max(2, int(round(factor * demo_length(game))))
     rng = np.random.default_rng([seed, SCALING_STREAM + 1, slots, run])
     try:
@@ -200,7 +214,7 @@ def _mean_ci(values, low: float = 0.0, high: float = np.inf) -> dict:
 
 
 def _size_result(n: int, units: dict, runs: int) -> dict:
-    game = Game(n)
+    game = game_of_size(n)
     table1, steps_to = {}, {}
     ceiling = None
     for expert in EXPERTS:
@@ -209,6 +223,8 @@ def _size_result(n: int, units: dict, runs: int) -> dict:
         for method, row in block["rows"].items():
             table1.setdefault(method, {})[expert] = _mean_ci(row["goal_fraction"], 0.0, 1.0)
             steps_to.setdefault(method, {})[expert] = row["steps_to_90"]
+    for expert in EXPERTS[1:]:  # pure RL ran once, in the first expert's block
+        table1["pure-rl"][expert], steps_to["pure-rl"][expert] = table1["pure-rl"][EXPERTS[0]], steps_to["pure-rl"][EXPERTS[0]]
     speedup = {m: {e: (None if steps_to[m][e] is None or steps_to["pure-rl"][e] is None
                        else steps_to["pure-rl"][e] / steps_to[m][e]) for e in EXPERTS} for m in KNOWN_TASK_METHODS}
     # pure RL not there within the horizon: the speed-up is at least horizon / the method's steps
