@@ -64,10 +64,7 @@ class Game:
         slots = self.slots
         if isinstance(slots, bool) or not isinstance(slots, (int, np.integer)) or not MIN_SLOTS <= slots <= MAX_SLOTS:
             raise GameError(f"slots must be an integer from {MIN_SLOTS} to {MAX_SLOTS}, got {slots!r}")
-        kinds = self.kinds
-        if isinstance(kinds, str):
-            kinds = tuple(kinds.replace(",", " ").split()) if ("," in kinds or " " in kinds) else tuple(kinds)
-        kinds = tuple(kinds)
+        kinds = tuple(k for k in self.kinds if k not in ", ") if isinstance(self.kinds, str) else tuple(self.kinds)
         unknown = [k for k in kinds if k not in KINDS]
         if unknown:
             raise GameError(f"unknown object kind {unknown[0]!r}; expected some of {', '.join(KINDS)} "
@@ -197,24 +194,20 @@ class Game:
     # ------------------------------------------------------------------ rules
 
     def outcome(self, state: int, action: int) -> int | None:
-        """The deterministic next state of ``action`` in a non-empty ``state``; ``None`` for
-        the empty table, whose successor is random (uniform over :attr:`non_empty_states`)."""
-        if state == self.empty_index:
-            return None
-        contents = self.contents(state)
-        verb, slot = self.verb_and_slot(action)
-        here = contents[slot]
-        if verb == "T" and here == "B":
-            return self.empty_index
-        cleared = (verb == "G" and here == "c") or (verb == "K" and here == "b")
-        if not cleared or (verb == "K" and any(c != "0" for c in contents[:slot])):
-            return state
-        return state - self.objects.index(here) * len(self.objects) ** (self.slots - 1 - slot)
+        """The deterministic next state of ``action`` in a non-empty ``state`` (the rules of the
+        module docstring, :meth:`successors`); ``None`` for the empty table, whose successor is
+        random (uniform over :attr:`non_empty_states`)."""
+        if not 0 <= state < self.n_states or not 0 <= action < self.n_actions:
+            raise KeyError(f"state {state} or action {action} out of range (0..{self.n_states - 1}, "
+                           f"0..{self.n_actions - 1})")
+        nxt = int(self._successors[action, state])
+        return None if nxt < 0 else nxt
 
     @cached_property
     def _successors(self) -> np.ndarray:
-        """``next[a, x]``: the deterministic successor of every non-empty state (``-1`` at the
-        empty table), built with array arithmetic so that the largest game takes milliseconds."""
+        """``next[a, x]``: the rules of the module docstring applied to every pair at once, the
+        deterministic successor of every non-empty state (``-1`` at the empty table), in array
+        arithmetic so that the largest game takes milliseconds."""
         base, n = len(self.objects), self.n_states
         x = np.arange(n)
         digits = np.stack([(x // base ** (self.slots - 1 - i)) % base for i in range(self.slots)])  # [slot, x]

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from lor_sim.lor.demonstration import KIND_FIELDS, Demonstration, DemonstrationError
-from lor_sim.mdp.estimation import model_from_counts
+from lor_sim.mdp.estimation import estimate_sparse_terminal_model, model_from_counts
 from lor_sim.mdp.qlearning import QLearningConfig, q_learning_replay
 from lor_sim.mdp.solvers import bellman_q, chain_value, value_iteration_result
 from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
@@ -129,32 +129,12 @@ def _compact_runs(values, x, a, y, mask, model, r, gamma) -> np.ndarray:
     return np.stack(out)
 
 
-def _with_terminal(n_actions: int, n_seen: int, acts, xs, ys):
-    """The estimated model on the visited states plus one absorbing state ``T = n_seen`` of reward
-    0, as a :class:`~lor_sim.mdp.sparse.SparseModel`: ``P_hat[a, x, y] = N(x, a, y) / N(x, a)``
-    (the same divisions as :func:`~lor_sim.mdp.estimation.model_from_counts`), and a pair never
-    observed goes to ``T``, so its value is its reward, as the ``"terminal"`` rule's zero row gives."""
-    from scipy import sparse
-
-    from lor_sim.mdp.sparse import SparseModel
-
-    n = n_seen + 1
-    counts = sparse.csr_array((np.ones(len(xs)), (acts * n + xs, ys)), shape=(n_actions * n, n))
-    totals = counts.sum(axis=1)
-    counts = sparse.csr_array(sparse.diags_array(np.divide(1.0, totals, out=np.zeros_like(totals),
-                                                           where=totals > 0)) @ counts)
-    unseen = np.flatnonzero(totals == 0)
-    rows = counts + sparse.csr_array((np.ones(unseen.size), (unseen, np.full(unseen.size, n_seen))),
-                                     shape=counts.shape)
-    return SparseModel(rows, n_actions)
-
-
 def _state_sequence_values(seen, xs, _, ys, P, r, gamma) -> np.ndarray:
     """Method 4.1.1 on the visited states: ``V`` solved there by a sparse solve (a state the path
     never leaves keeps ``V = r``), ``V = r`` elsewhere, then ``Q0``."""
     from lor_sim.mdp.solvers import q_from_v
 
-    chain = _with_terminal(1, len(seen), np.zeros(len(xs), dtype=np.int64), xs, ys)
+    chain = estimate_sparse_terminal_model(xs, np.zeros(len(xs), dtype=np.int64), ys, len(seen), 1)
     V = np.array(r, dtype=float)
     V[seen] = chain.policy_value(np.zeros(len(seen) + 1, dtype=np.int64), np.append(r[seen], 0.0), gamma)[:-1]
     return q_from_v(P, r, gamma, V)
@@ -165,7 +145,7 @@ def _transition_values(seen, xs, acts, ys, n_actions, r, gamma) -> np.ndarray:
     its reward, so every state never visited has ``Q = r``), solved exactly on the sparse model."""
     from lor_sim.mdp.solvers import value_iteration
 
-    model = _with_terminal(n_actions, len(seen), acts, xs, ys)
+    model = estimate_sparse_terminal_model(xs, acts, ys, len(seen), n_actions)
     _, Q_seen = value_iteration(model, np.append(r[seen], 0.0), gamma, tol=Q0_TOLERANCE)
     Q = np.repeat(np.asarray(r, dtype=float)[:, None], n_actions, axis=1)
     Q[seen] = Q_seen[:-1]

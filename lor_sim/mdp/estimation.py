@@ -62,6 +62,28 @@ def estimate_transition_model(
     return model_from_counts(transition_counts(xs, actions, ys, n_states, n_actions), unseen)
 
 
+def estimate_sparse_terminal_model(xs: np.ndarray, actions: np.ndarray, ys: np.ndarray, n_states: int,
+                                   n_actions: int):
+    """The ``"terminal"`` rule's ``P_hat`` as a :class:`~lor_sim.mdp.sparse.SparseModel` over
+    ``n_states + 1`` states: the observed rows ``N(x, a, y) / N(x, a)`` (the same divisions as
+    :func:`model_from_counts`), and every pair never observed going to an absorbing state
+    ``T = n_states`` (give it reward 0), so an untried pair's value is its immediate reward, as
+    the dense rule's all-zero row gives, with every row a distribution.  For models whose dense
+    ``P_hat`` would be too large (the visited states of a long demonstration at five slots)."""
+    from scipy import sparse
+
+    from lor_sim.mdp.sparse import SparseModel
+
+    n = n_states + 1
+    xs, actions, ys = (np.asarray(v, dtype=np.int64) for v in (xs, actions, ys))
+    counts = sparse.csr_array((np.ones(len(xs)), (actions * n + xs, ys)), shape=(n_actions * n, n))
+    totals = counts.sum(axis=1)
+    scale = np.divide(1.0, totals, out=np.zeros_like(totals), where=totals > 0)
+    unseen = np.flatnonzero(totals == 0)
+    to_terminal = sparse.csr_array((np.ones(unseen.size), (unseen, np.full(unseen.size, n_states))), shape=counts.shape)
+    return SparseModel(sparse.csr_array(sparse.diags_array(scale) @ counts) + to_terminal, n_actions)
+
+
 def wilson_interval(successes, trials, z: float = 1.96) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion (95 % for ``z = 1.96``).
 

@@ -18,6 +18,19 @@ def step(game: Game, state: str, action: str) -> str:
     return game.states[nxt]
 
 
+def rules_by_hand(game: Game, state: int, action: int) -> int:
+    """The rules of :mod:`lor_sim.game.spec` for one non-empty state, written out slot by slot:
+    the oracle of the game's vectorised successor table."""
+    contents = list(game.contents(state))
+    verb, slot = "TKG"[action // game.slots], action % game.slots
+    here = contents[slot]
+    if verb == "T" and here == "B":
+        return 0
+    if (verb == "G" and here == "c") or (verb == "K" and here == "b" and all(c == "0" for c in contents[:slot])):
+        contents[slot] = "0"
+    return game.state_of(*contents)
+
+
 def test_the_default_game_is_the_papers_bit_for_bit():
     assert Game() == PAPER_GAME and PAPER_GAME.is_paper and Game(2, ("b", "c", "B")).is_paper
     assert PAPER_GAME.states == labels.STATES and PAPER_GAME.actions == ("TL", "TR", "KL", "KR", "GL", "GR")
@@ -90,7 +103,7 @@ def test_model_properties(slots):
     nxt = game.successors()
     for x in game.non_empty_states:
         for a in range(game.n_actions):
-            assert P[a, x, nxt[a, x]] == 1.0 and nxt[a, x] == game.outcome(x, a)
+            assert P[a, x, nxt[a, x]] == 1.0 and nxt[a, x] == game.outcome(x, a) == rules_by_hand(game, x, a)
     # labels round trip; an action never adds an object
     for x, label in enumerate(game.states):
         assert game.state_index(label) == x and game.state_of(*game.contents(x)) == x

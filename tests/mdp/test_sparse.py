@@ -258,3 +258,21 @@ def test_q_learning_runs_on_the_six_slot_game():
     restarted = (run.states[:, :-1] == 0) & (run.states[:, 1:] != 0)
     assert (follows | restarted).all()  # every move is the game's
     assert (run.goal_visits > 0).all()
+
+
+def test_the_sparse_terminal_model_is_the_terminal_rules_model_with_an_absorbing_state():
+    from lor_sim.mdp.estimation import estimate_sparse_terminal_model, estimate_transition_model
+
+    rng = np.random.default_rng(5)
+    n, A = 9, 3
+    xs, acts, ys = rng.integers(n, size=40), rng.integers(A, size=40), rng.integers(n, size=40)
+    dense = estimate_transition_model(xs, acts, ys, n, A, unseen="terminal")
+    sparse_model = estimate_sparse_terminal_model(xs, acts, ys, n, A).dense()  # [a, x, y] over n + 1
+    np.testing.assert_array_equal(sparse_model[:, :n, :n], dense)  # the same divisions
+    unseen = dense.sum(axis=2) == 0
+    np.testing.assert_array_equal(sparse_model[:, :n, n], unseen.astype(float))  # untried -> T
+    assert (sparse_model[:, n, n] == 1).all()
+    r = rng.normal(size=n)
+    V, Q = value_iteration(dense, r, 0.9)
+    V_t, Q_t = value_iteration(estimate_sparse_terminal_model(xs, acts, ys, n, A), np.append(r, 0.0), 0.9)
+    np.testing.assert_allclose(Q_t[:n], Q, atol=1e-9)
