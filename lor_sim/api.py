@@ -110,6 +110,21 @@ def model(*, gamma, json, slots, kinds) -> Report:
     return _finish(data, "" if out else _json.dumps(data, indent=1), out)
 
 
+@takes("scene")
+def scene(*, slots, out, json) -> Report:
+    """The robot's table of ``slots`` slots built in memory (:func:`lor_sim.sim.build.scene_spec`),
+    written to ``out`` as one MuJoCo XML file; the report says what it holds."""
+    from lor_sim.io import atomic_write_text
+    from lor_sim.sim.build import scene_summary
+
+    target, summary_out = _writable(out), _writable(json)
+    xml, data = scene_summary(slots)
+    atomic_write_text(target, xml)
+    data["out"] = str(target)
+    return _finish(data, f"wrote {target} ({data['slots']} slots, {data['nbody']} bodies, {data['ngeom']} geoms)",
+                   summary_out)
+
+
 @takes("record-demo")
 def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots, kinds, trajectory, video, camera,
                 width, height, jitter, randomize, progress) -> Report:
@@ -122,19 +137,19 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
     the demonstration's steps, for ``watch``.  ``steps`` is capped per world
     (``MAX_DEMO_STEPS``).  ``jitter`` (metres, default the scene's) and ``randomize``
     (physics only) set up the robot's world: where objects are placed, and per-game
-    physical parameters.  ``slots`` and ``kinds`` (symbolic only, for now) pose a game other
-    than the paper's; the file records it.
-    """
+    physical parameters.  ``slots`` and ``kinds`` pose a game other than the paper's (the
+    robot's table of ``slots``, all three kinds); the file records it."""
+    from lor_sim.game.spec import KINDS
     from lor_sim.lor.demonstration import save_demonstration
     from lor_sim.lor.experts import check_demo_steps, check_expert
 
     game = _game(slots, kinds)
-    if world != "symbolic" and not game.is_paper:
-        raise ValueError(f"the robot plays the paper's two-slot game with its three kinds; the game of "
-                         f"{game.describe()} is played with --world symbolic")
+    if world != "symbolic" and game.kinds != KINDS:
+        raise ValueError(f"the robot's table holds all three kinds; the game of {game.describe()} is played with "
+                         f"--world symbolic")
     check_expert(expert, game=game)
     check_demo_steps(steps, world)
-    spec = WorldSpec(world, jitter, randomize)
+    spec = WorldSpec(world, jitter, randomize, **({"slots": game.slots} if world != "symbolic" else {}))
     out_path, trajectory_path, video_path = _writable(out), _writable(trajectory), _writable(video)
     lines = []
     if world == "symbolic":
@@ -362,7 +377,7 @@ def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video
 
 
 @takes("demo")
-def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, perception, compare, jitter,
+def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, perception, compare, slots, jitter,
          randomize, progress) -> Report:
     """The main job: the robot demonstrates ``games`` games, ``method`` learns from what it
     saw, the robot imitates; writes ``demo.mp4``, ``demo_filmstrip.png`` and ``demo.json``
@@ -371,10 +386,13 @@ def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, p
     (:func:`lor_sim.experiments.commands.compare.compare_demo`: ``compare.mp4``, ``compare.json``).
     ``perception="camera"``: the method learns from the demonstration as the camera saw it
     (its raw video ``demo_camera.mp4``, watched into ``demo_seen.json``).
-    ``jitter`` (metres, default the scene's) and ``randomize`` set up the robot's world."""
+    ``jitter`` (metres, default the scene's), ``randomize`` and ``slots`` (the table's size) set
+    up the robot's world."""
     from lor_sim.experiments.commands import demo as D
 
-    spec = WorldSpec("symbolic" if symbolic else "physics", jitter, randomize)
+    if slots != 2 and (symbolic or compare):
+        raise ValueError("--slots builds the robot's table of that size; --symbolic and --compare play the paper's")
+    spec = WorldSpec("symbolic" if symbolic else "physics", jitter, randomize, slots)
     if compare:
         if spec.jitter is not None or spec.randomize:
             raise ValueError("--compare films the nominal robot; leave out --jitter and --randomize")
@@ -395,15 +413,15 @@ def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, p
         return Report(data, text)
     from lor_sim.lor.experts import check_expert
 
-    check_expert(expert)
+    check_expert(expert, game=spec.table_game)
     data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,
                       height=height, camera=camera, perception=perception, progress=progress, world=spec)
     return Report(data, D.demo_summary(data))
 
 
 @takes("estimate-model")
-def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executor, ray_address, jitter, randomize,
-                   progress) -> Report:
+def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executor, ray_address, slots, sample,
+                   jitter, randomize, progress) -> Report:
     """``P[a, x, y]`` from ``rollouts`` physics rollouts of every state and action, with
     each non-empty pair's success (outcome = the game's) and its Wilson 95 % interval.
 
@@ -414,12 +432,14 @@ def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executo
     ``resume=True`` plays only the pairs the checkpoint lacks and gives the same result.
     ``executor="ray"`` plays the pairs on Ray (``ray_address``: ``None`` starts a local
     instance of ``workers`` CPUs, ``"auto"`` or ``HOST:PORT`` joins a cluster), bit for
-    bit the same JSON.
+    bit the same JSON.  ``slots``: the robot's table of that size; ``sample``: a stratified
+    sample of that many states per stratum instead of every pair (for the larger tables).
     """
     from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint
+    from lor_sim.experiments.reports.physics import estimate_summary
     from lor_sim.experiments.tables.model import estimate_model as run_estimate
 
-    world = WorldSpec("physics", jitter, randomize)
+    world = WorldSpec("physics", jitter, randomize, slots)
     out = _writable(json)
     checkpoint = checkpoint or (None if out is None else checkpoint_path(out))
     if resume and checkpoint is None:
@@ -427,37 +447,15 @@ def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executo
                          "--checkpoint PATH")
     checkpoint = _writable(checkpoint)
     data = run_estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress,
-                        checkpoint=checkpoint, resume=resume, world=world, executor=executor, ray_address=ray_address)
+                        checkpoint=checkpoint, resume=resume, world=world, executor=executor, ray_address=ray_address,
+                        sample=sample)
     report = _finish(data, estimate_summary(data), out)
     remove_checkpoint(checkpoint)
     return report
 
 
-def estimate_summary(data: dict) -> str:
-    """What ``estimate-model`` prints: agreement with Wilson intervals, the pairs that failed."""
-    agreement = data["agreement"]
-    lo, hi = agreement["wilson95"]
-    world = (f"jitter {1000 * data['jitter_m']:g} mm, " +
-             ("randomised physics" if data["randomize"] else "nominal physics"))
-    lines = [f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game ({world}); "
-             f"{agreement['successes']}/{agreement['trials']} rollouts succeed, "
-             f"{agreement['success_rate']:.4f} [95% {lo:.4f}, {hi:.4f}]"]
-    for action, stats in data["per_action"].items():
-        lo, hi = stats["wilson95"]
-        lines.append(f"  {action}: {stats['success_rate']:.3f} [{lo:.3f}, {hi:.3f}]")
-    failing = [p for p in data["pairs"] if p["successes"] < p["rollouts"]]
-    if failing:
-        lines.append(f"pairs with failed rollouts ({len(failing)}):")
-        for p in failing:
-            lo, hi = p["wilson95"]
-            seen = ", ".join(f"{label} x{n}" for label, n in p["counts"].items())
-            lines.append(f"  {p['state']} {p['action']}: {p['successes']}/{p['rollouts']} [{lo:.2f}, {hi:.2f}] "
-                         f"(expected {p['expected']}; seen {seen or 'nothing'}; {p['faults']} faults)")
-    return "\n".join(lines)
-
-
 @takes("export-minari")
-def export_minari(*, expert, episodes, steps, seed, suboptimal_prob, jitter, randomize, dataset_id, out,
+def export_minari(*, expert, episodes, steps, seed, suboptimal_prob, jitter, randomize, slots, dataset_id, out,
                   trajectories, json, progress) -> Report:
     """``episodes`` expert episodes of ``steps`` primitives on ``lor_sim/RecyclingPhysics-v0``
     as the Minari dataset ``dataset_id`` in the datasets folder ``out`` (the ``minari``
@@ -468,7 +466,7 @@ def export_minari(*, expert, episodes, steps, seed, suboptimal_prob, jitter, ran
     target = _writable(json)
     data = run_export(expert=expert, episodes=episodes, seed=seed, dataset_id=dataset_id, out=out, steps=steps,
                       suboptimal_prob=suboptimal_prob, jitter=jitter, randomize=randomize, trajectories=trajectories,
-                      progress=progress)
+                      progress=progress, slots=slots)
     text = (f"wrote {data['path']}: {data['episodes']} episodes, {data['total_steps']} steps "
             f"(MINARI_DATASETS_PATH={out}, minari.load_dataset({data['dataset_id']!r}))")
     return _finish(data, text, target)
@@ -521,7 +519,7 @@ def replay(trajectory, *, out, width, height, camera) -> Report:
 
 
 @takes("watch")
-def watch(video, *, kind, out, json, camera, width, height, progress) -> Report:
+def watch(video, *, kind, out, json, camera, width, height, slots, progress) -> Report:
     """The demonstration a video of the demonstrator shows (the paper's Fig. 1): states and
     actions recognised from the pixels with the scene camera ``camera``'s calibration for
     ``width`` x ``height`` frames, written to ``out`` as a standard demonstration of
@@ -531,7 +529,7 @@ def watch(video, *, kind, out, json, camera, width, height, progress) -> Report:
 
     target = _writable(json)
     report = watch_video(str(video), kind=kind, out=str(out), json_path=None, camera=camera, width=width,
-                         height=height, progress=progress)
+                         height=height, progress=progress, slots=slots)
     t = report["timings"]
     lines = [f"note: {report['message']}"] if report["message"] else []
     lines += [f"watched {report['video']['frames']} frames ({t['video_duration_s']:.1f} s of video) in "
@@ -543,8 +541,8 @@ def watch(video, *, kind, out, json, camera, width, height, progress) -> Report:
 
 
 @takes("perception-eval")
-def perception_eval(*, episodes, steps, seed, camera, fps, probes, randomize, workers, out, json, resume, executor,
-                    ray_address, progress) -> Report:
+def perception_eval(*, episodes, steps, seed, camera, fps, probes, randomize, slots, workers, out, json, resume,
+                    executor, ray_address, progress) -> Report:
     """State and action recognition against the physics' ground truth over ``episodes``
     filmed episodes of ``steps`` primitives under randomised viewing (lights, camera moved
     by up to 2 cm / 2 degrees, colours, H.264, placement jitter, the arm held in front of
@@ -558,7 +556,7 @@ def perception_eval(*, episodes, steps, seed, camera, fps, probes, randomize, wo
     target = _writable(json)
     summary = run_eval(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
                        workers=workers, out=str(out), json_path=None, resume=resume, progress=progress,
-                       executor=executor, ray_address=ray_address, randomize=randomize)
+                       executor=executor, ray_address=ray_address, randomize=randomize, slots=slots)
     text = summary_markdown(summary) + f"\nwrote {summary['confusion_png']}"
     return _finish(summary, text, target)
 
@@ -582,4 +580,4 @@ def perception_sweep(*, axes, steps, fps, runs, chain_steps, seed, camera, worke
 
 __all__ = ["Report", "compare", "demo", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
            "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "reproduce_scaling", "reproduce_table3_sweep",
-           "sweep_alpha", "watch"]
+           "scene", "sweep_alpha", "watch"]

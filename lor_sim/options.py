@@ -37,7 +37,7 @@ from lor_sim.lor.methods import BIRL_DEFAULTS, BIRL_REWARDS, MODELS, SOLVERS
 from lor_sim.lor.policy_file import POLICY_PREFIX
 from lor_sim.lor.registry import LEARNERS, METHOD_IDS
 from lor_sim.mdp.qlearning import QLearningConfig
-from lor_sim.placement import JITTER as DEFAULT_JITTER, MAX_JITTER
+from lor_sim.placement import JITTER as DEFAULT_JITTER, MAX_JITTER, TABLE_SLOTS
 
 NO_DEFAULT = inspect.Parameter.empty
 """The default of an option that every call must give (``learn --method``)."""
@@ -264,6 +264,11 @@ COMMANDS: dict[str, Command] = {
         Option("--gamma", "discount factor recorded with the model", GAMMA, type=discount),
         SLOTS, KINDS_IN_PLAY,
     ), "model"),
+    "scene": Command("write the robot's table of N slots, built from the game's size, as one MuJoCo XML file", (
+        SLOTS.but(help=f"slots on the table, {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} (2: the paper's table)"),
+        OUT.but(metavar="FILE.xml", default=NO_DEFAULT, help="the scene file to write (opens in MuJoCo's viewer)"),
+        JSON.but(help="also write what the scene holds (bodies, geoms, joints, cameras, slot centres) as JSON"),
+    ), "scene"),
     "record-demo": Command("record an expert's demonstration to a JSON file", (
         EXPERT,
         Option("--kind", "what the learner observes (§4.1): states, state-action pairs, transitions, or transitions "
@@ -272,7 +277,7 @@ COMMANDS: dict[str, Command] = {
         Option("--steps", f"actions the expert takes before the cut at its last goal visit (at most "
                           f"{MAX_DEMO_STEPS['symbolic']} symbolic, {MAX_DEMO_STEPS['physics']} on the robot)",
                DEFAULT_DEMO_STEPS, type=positive_int),
-        SUBOPTIMAL_PROB, WORLD, SLOTS.but(help=SLOTS.help + "; symbolic only for now"), KINDS_IN_PLAY,
+        SUBOPTIMAL_PROB, WORLD, SLOTS.but(help=SLOTS.help + "; on the robot 2 to 6, all three kinds"), KINDS_IN_PLAY,
         Option("--trajectory", "(physics) also save the continuous recording (.npz)", metavar="FILE"),
         Option("--video", "(physics) also write the camera's raw video of exactly the demonstration's steps (H.264, "
                           "real time, no captions)", metavar="FILE.mp4"),
@@ -291,6 +296,8 @@ COMMANDS: dict[str, Command] = {
         CAMERA.but(help="the scene camera the video was filmed with"),
         WIDTH.but(help="frame width the calibration is for"),
         HEIGHT.but(help="frame height the calibration is for"),
+        SLOTS.but(help=f"slots on the robot's table the video shows, {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} (2: the "
+                       "paper's table)"),
         PROGRESS,
     ), "watch"),
     "perception-eval": Command("measure state and action recognition against the physics' ground truth over varied "
@@ -305,6 +312,8 @@ COMMANDS: dict[str, Command] = {
                type=non_negative_int),
         Option("--nominal-physics", "every game with the nominal masses, frictions, sizes and gains (default: "
                                     "randomised, as --randomize draws them)", True, dest="randomize", switch=True),
+        SLOTS.but(help=f"slots on the robot's table filmed, {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} (2: the paper's "
+                       "table)"),
         WORKERS,
         OUT.but(metavar="DIR", default="renders/perception",
                 help="folder for the confusion PNG, the worst cases and the checkpoint"),
@@ -420,6 +429,8 @@ COMMANDS: dict[str, Command] = {
         Option("--compare", "the comparison video instead: a right-first demonstrator, emulation (4.2.1) and true "
                             "imitation (4.2.2 with r(x) and r(x, a)) side by side on the robot (OUT/compare.mp4, "
                             "OUT/compare.json; tiles 320x240)", False, switch=True),
+        SLOTS.but(help=f"slots on the robot's table, {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} (2: the paper's table); it "
+                       "plays the game of that size"),
         *physics(""), PROGRESS,
     ), "demo"),
     "estimate-model": Command("estimate P from physics rollouts of every state and action", (
@@ -430,7 +441,12 @@ COMMANDS: dict[str, Command] = {
         Option("--checkpoint", "partial results, rewritten after every state-action pair (default: "
                                "PATH.partial.json beside --json; removed when the run completes)", metavar="PATH"),
         RESUME.but(help="continue an interrupted run from its checkpoint (same rollouts, seed and world)"),
-        EXECUTOR, RAY_ADDRESS, *physics(""), PROGRESS,
+        EXECUTOR, RAY_ADDRESS,
+        SLOTS.but(help=f"slots on the robot's table, {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} (2: the paper's table)"),
+        Option("--sample", "play a stratified sample of this many states per stratum (per action: the acted slot's "
+                           "content, and for a kick whether it is blocked) instead of every pair", None,
+               type=positive_int, metavar="K"),
+        *physics(""), PROGRESS,
     ), "estimate_model"),
     "export-minari": Command("write expert episodes on the robot (lor_sim/RecyclingPhysics-v0) as a Minari dataset", (
         EXPERT.but(help=f"who acts: {EXPERTS_HELP}"),
@@ -438,6 +454,8 @@ COMMANDS: dict[str, Command] = {
         Option("--steps", "primitives per episode (the env's time limit)", EPISODE_STEPS, type=positive_int),
         SEED.but(help="seed of the episodes' resets and of the expert's choices"),
         SUBOPTIMAL_PROB, *physics("stored in the dataset's env spec: "),
+        SLOTS.but(help=f"stored in the dataset's env spec: slots on the robot's table, {TABLE_SLOTS[0]} to "
+                       f"{TABLE_SLOTS[1]} (2: the paper's table)"),
         Option("--dataset-id", "a new Minari dataset id, (namespace/)name-vN, e.g. lor_sim/recycling-optimal-v0",
                NO_DEFAULT, metavar="ID"),
         OUT.but(metavar="DIR", default=NO_DEFAULT,

@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.game.labels import N_ACTIONS, N_STATES
+from lor_sim.game.spec import Game
 from lor_sim.io import atomic_path
 
 FORMAT = "lor-trajectory"
@@ -83,6 +83,8 @@ class Recording:
     """``(control step, Variation.to_dict())`` from which each variation is in force."""
     viewing: dict | None = None
     """The scene's ``ViewingConditions.to_dict()``; ``None`` for the nominal look."""
+    slots: int = 2
+    """The table's size (the scene is rebuilt with it); stored only when it is not the paper's 2."""
     _pending_reward: float = 0.0
 
     @property
@@ -134,6 +136,7 @@ class Recording:
             "jumps": np.array(self.jumps, dtype=np.int64),
             **self._variation_arrays(),
             **({} if self.viewing is None else {"viewing": np.array(json.dumps(self.viewing))}),
+            **({} if self.slots == 2 else {"slots": np.array(int(self.slots))}),
         }
 
     def _variation_arrays(self) -> dict[str, np.ndarray]:
@@ -240,6 +243,7 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
             data = {k: archive[k] for k in ("observations", "actions", "rewards", "jumps") + _INT_ARRAYS}
             variation_arrays = {n: archive[n] for n in _VARIATION_ARRAYS if n in names}
             viewing = archive["viewing"] if "viewing" in names else None
+            meta["slots"] = _meta_value(archive["slots"], int, "slots", fail) if "slots" in names else 2
         except (ValueError, zipfile.BadZipFile, EOFError, OSError) as err:
             raise fail(f"corrupt field ({err})") from None
     if meta["format"] != FORMAT:
@@ -270,8 +274,11 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
     if K and (np.any(start < 0) or np.any(end > len(acts)) or np.any(end < start) or np.any(start[1:] < end[:-1])):
         bad = int(np.argmax((start < 0) | (end > len(acts)) | (end < start)))
         raise fail(f"primitive {bad}: steps [{start[bad]}, {end[bad]}) are not ordered inside 0..{len(acts)}")
-    for name, limit in (("primitive_state", N_STATES), ("primitive_next_state", N_STATES),
-                        ("primitive_action", N_ACTIONS)):
+    if not 2 <= meta["slots"] <= 6:
+        raise fail(f"field 'slots' is {meta['slots']}; the robot's table has 2 to 6 slots")
+    game = Game(slots=meta["slots"])
+    for name, limit in (("primitive_state", game.n_states), ("primitive_next_state", game.n_states),
+                        ("primitive_action", game.n_actions)):
         arr = data[name]
         if K and (arr.min() < 0 or arr.max() >= limit):
             bad = int(np.argmax((arr < 0) | (arr >= limit)))

@@ -267,6 +267,17 @@ def markdown_table(results: dict) -> str:
             rows.append((f"{prefix}ms per primitive (median)", f"{world['median_ms_per_primitive']:.1f} ms",
                          f"{world['median_sim_s_per_primitive']:.2f} s simulated",
                          f"{world['real_time_factor']:.0f}x real time"))
+    for slots, world in ph.get("tables", {}).items():
+        rows.append((f"{slots} slots (rail), randomised, +-20 mm: env vs raw `mj_step`",
+                     f"{world['env_steps_per_s']:.0f} steps/s", f"{world['raw_steps_per_s']:.0f} steps/s",
+                     f"{world['loop_ratio']:.2f}"))
+        rows.append((f"{slots} slots: ms per primitive (median of {world['primitives']})",
+                     f"{world['median_ms_per_primitive']:.1f} ms", f"{world['median_sim_s_per_primitive']:.2f} s simulated",
+                     f"{world['real_time_factor']:.0f}x real time"))
+    if "build_s" in ph:
+        rows.append(("build and compile the scene (`MjSpec`), 2 / 5 / 6 slots",
+                     f"{1000 * ph['build_s']['5']:.0f} ms (5 slots)",
+                     f"{1000 * ph['build_s']['2']:.0f} ms (2), {1000 * ph['build_s']['6']:.0f} ms (6)", "target 1 s"))
     rd = sec.get("render", {})
     if "render_fps_shadows" in rd:
         rows.append((f"render {rd['width']}x{rd['height']}, shadows", f"{rd['render_fps_shadows']:.1f} fps",

@@ -13,7 +13,10 @@
 * ``median_ms_per_primitive`` and ``real_time_factor`` (simulated over wall
   seconds, target >= 20) of those primitives, one core;
 * ``randomized``: the same figures on the randomised robot with objects placed
-  within +-20 mm (``RecyclingScene(jitter=0.02, randomize=True)``).
+  within +-20 mm (``RecyclingScene(jitter=0.02, randomize=True)``);
+* ``tables``: the same figures on the robot's tables of 3 and 4 slots (a seeded sample of
+  their state x action pairs, ``TABLE_PAIRS``), randomised at +-20 mm, and ``build_s``: the
+  median seconds to build and compile the scene of 2 to 6 slots in memory.
 
 Run standalone: ``python scripts/bench_physics.py [--quick] [--json PATH]``.
 """
@@ -27,28 +30,49 @@ import time
 import numpy as np
 
 
+TABLE_PAIRS = 96
+"""State x action pairs timed on a table of 3 or 4 slots (a seeded sample; 18 with ``--quick``)."""
+
+
 def run(quick: bool = False) -> dict:
-    """The nominal figures, with the randomised robot's under ``randomized``."""
+    """The nominal figures, with the randomised robot's under ``randomized`` and the wider
+    tables' under ``tables``."""
     out = measure(quick)
     out["randomized"] = measure(quick, jitter=0.02, randomize=True)
+    out["tables"] = {str(n): measure(quick, jitter=0.02, randomize=True, slots=n) for n in (3, 4)}
+    out["build_s"] = build_times()
     return out
 
 
-def measure(quick: bool = False, jitter: float | None = None, randomize: bool = False) -> dict:
-    from lor_sim.game.labels import ACTIONS, STATES
-    from lor_sim.game.rules import NON_EMPTY_STATES
+def build_times(repeats: int = 3) -> dict:
+    """Median seconds to build the scene of N slots with ``MjSpec`` and compile it, N = 2 .. 6."""
+    from lor_sim.sim.build import scene_spec  # chooses the GL backend before MuJoCo
+
+    out = {}
+    for slots in range(2, 7):
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            scene_spec(slots).compile()
+            times.append(time.perf_counter() - t0)
+        out[str(slots)] = float(np.median(times))
+    return out
+
+
+def measure(quick: bool = False, jitter: float | None = None, randomize: bool = False, slots: int = 2) -> dict:
     from lor_sim.sim import RecyclingScene, scene_jitter  # chooses the GL backend before MuJoCo
 
     import mujoco
 
     jitter = scene_jitter(jitter)
-    scene = RecyclingScene(seed=0, jitter=jitter, randomize=randomize)
-    world = scene.world
+    scene = RecyclingScene(seed=0, jitter=jitter, randomize=randomize, slots=slots)
+    world, game = scene.world, scene.game
     model, data = world.model, world.data
     rng = np.random.default_rng(0)
-    pairs = [(STATES[x], ACTIONS[a]) for x in NON_EMPTY_STATES for a in range(len(ACTIONS))]
-    if quick:
-        pairs = [pairs[i] for i in rng.choice(len(pairs), 18, replace=False)]
+    pairs = [(game.states[x], game.actions[a]) for x in game.non_empty_states for a in range(game.n_actions)]
+    if quick or slots != 2:
+        take = 18 if quick else min(TABLE_PAIRS, len(pairs))
+        pairs = [pairs[i] for i in rng.choice(len(pairs), take, replace=False)]
     env_steps, env_wall, env_sim, per_primitive = 0, 0.0, 0.0, []
     raw_steps, raw_wall, replay_steps, replay_wall = 0, 0.0, 0, 0.0
     for label, action in pairs:  # interleaved, so load changes hit both alike
@@ -101,6 +125,7 @@ def measure(quick: bool = False, jitter: float | None = None, randomize: bool = 
         "timestep": model.opt.timestep,
         "jitter_m": jitter,
         "randomize": randomize,
+        "slots": slots,
         "mujoco_version": mujoco.__version__,
     }
 

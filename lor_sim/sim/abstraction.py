@@ -1,7 +1,8 @@
 """The symbolic abstraction: physics state -> one of the 16 game states (paper §5).
 
 The recycling game's state is the pair ``(left, right)`` of slot contents
-(``lor_sim.game.labels``).  This module reads that pair off the physics alone --
+(``lor_sim.game.labels``); on the robot's table of N slots it is the N-tuple of
+``lor_sim.game.Game(slots=N)``, read from the slot sites ``slot_1`` .. ``slot_N``.  This module reads that pair off the physics alone --
 the world positions of the object bodies, never a remembered symbolic state --
 and returns the label, e.g. ``"(c, b)"``.
 
@@ -17,12 +18,14 @@ its own, by these rules in this order:
    counts as over it), which includes objects parked far away: not on the table.
 4. **Fallen** -- ``z < table_top_z``, centre below the table surface (on the floor,
    under the table, parked below the floor): not on the table.
-5. **Resting** -- ``|z - (table_top_z + half_height)| <= rest_tolerance``
+5. **Resting** -- ``|z - (surface + half_height)| <= rest_tolerance``
    (default ``REST_TOLERANCE`` = 10 mm, which absorbs contact penetration and
-   settling).  It is in a slot if its horizontal distance to that slot's centre
-   is ``<= slot_radius`` (default ``SLOT_RADIUS_FRACTION`` = 1/6 of the distance
-   between the slot centres, 40 mm; it must stay below half of it, so no point is in
-   both slots).  Resting on the table in no slot -- between the slots or anywhere
+   settling), where ``surface`` is the table top, or the floor of the slot the object
+   is over where that lies higher (on a table of N slots the floors rise leftwards,
+   about 3.7 mm per slot).  It is in a slot if its horizontal distance to that slot's
+   centre is ``<= slot_radius`` (default ``SLOT_RADIUS_FRACTION`` = 1/6 of the distance
+   between neighbouring slot centres, 40 mm; it must stay below half of it, so no point
+   is in two slots).  Resting on the table in no slot -- between the slots or anywhere
    else on the table -- has no honest label (error).
 6. **Above resting height** by more than the tolerance: if another object's centre
    is lower, and closer than the two half-heights added together sideways and
@@ -45,13 +48,15 @@ or sunk when that differs by more than the tolerance.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import types
 from collections.abc import Mapping, Sequence
 
 import mujoco
 import numpy as np
 
-from lor_sim.game.labels import OBJECTS, state_label
+from lor_sim.game.labels import OBJECTS
+from lor_sim.game.spec import Game
 
 REST_TOLERANCE = 0.010
 """Metres an object's centre may sit above or below its resting height."""
@@ -94,16 +99,18 @@ def _fmt(p) -> str:
     return "(" + ", ".join(f"{v:.3f}" for v in p) + ")"
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
+@dataclasses.dataclass(frozen=True, eq=False, kw_only=True)
 class TableGeometry:
     """Where the table, its slots and the container are, and the objects' sizes.
 
-    All positions are world-frame metres.  ``slot_radius=None`` resolves to
-    ``SLOT_RADIUS_FRACTION`` times the distance between the two slot centres.
+    All positions are world-frame metres.  The slots are ``slot_left`` and ``slot_right``
+    (the paper's table) or ``slot_centres``, site name -> centre, left to right (a table of
+    N slots; for two, ``slot_left``/``slot_right`` are then its two).  ``slot_radius=None``
+    resolves to ``SLOT_RADIUS_FRACTION`` times the distance between neighbouring slot centres.
     """
 
-    slot_left: np.ndarray  # (3,) slot centre on the table surface
-    slot_right: np.ndarray  # (3,)
+    slot_left: np.ndarray | None = None  # (3,) slot centre on the table surface
+    slot_right: np.ndarray | None = None  # (3,)
     table_top_z: float  # z of the table's top surface
     table_xy_min: np.ndarray  # (2,) footprint corner (x, y) of the table top
     table_xy_max: np.ndarray  # (2,)
@@ -113,9 +120,22 @@ class TableGeometry:
     object_half_heights: Mapping[str, float]  # body name -> centre height above the surface
     slot_radius: float | None = None
     rest_tolerance: float = REST_TOLERANCE
+    slot_centres: Mapping[str, np.ndarray] | None = None  # site name -> (3,), left to right
 
     def __post_init__(self):
-        for name in ("slot_left", "slot_right", "container_centre", "container_half_extents"):
+        if self.slot_centres is None:
+            centres = {SLOT_SITES[0]: self.slot_left, SLOT_SITES[1]: self.slot_right}
+        else:
+            centres = dict(self.slot_centres)
+            if len(centres) < 2:
+                raise ValueError(f"a table has two slots or more, got {list(centres)}")
+            if len(centres) == 2 and self.slot_left is None:
+                object.__setattr__(self, "slot_left", list(centres.values())[0])
+                object.__setattr__(self, "slot_right", list(centres.values())[1])
+        centres = {name: _vector(name, centre) for name, centre in centres.items()}
+        object.__setattr__(self, "slot_centres", types.MappingProxyType(centres))
+        for name in ("container_centre", "container_half_extents") + (
+                ("slot_left", "slot_right") if self.slot_left is not None else ()):
             object.__setattr__(self, name, _vector(name, getattr(self, name)))
         for name in ("table_xy_min", "table_xy_max"):
             object.__setattr__(self, name, _vector(name, getattr(self, name), length=2))
@@ -129,7 +149,8 @@ class TableGeometry:
                 f"container half-extents must be positive, got {self.container_half_extents}"
             )
         self._freeze_objects()
-        spacing = float(np.linalg.norm((self.slot_left - self.slot_right)[:2]))
+        points = list(centres.values())
+        spacing = min(float(np.linalg.norm((a - b)[:2])) for a, b in zip(points, points[1:]))
         radius = (SLOT_RADIUS_FRACTION * spacing if self.slot_radius is None
                   else float(self.slot_radius))
         if not 0 < radius < spacing / 2:
@@ -158,7 +179,8 @@ class TableGeometry:
                      rest_tolerance: float = REST_TOLERANCE) -> "TableGeometry":
         """Reads the geometry by name from a ``dm_control.mujoco.Physics``.
 
-        Uses geom ``table_top`` (a box), sites ``slot_left``, ``slot_right`` and
+        Uses geom ``table_top`` (a box), the sites named ``slot_...`` (in the model's
+        order, left to right: ``slot_left``, ``slot_right`` on the paper's table) and
         ``container`` (a box site), and every body named with a prefix in
         ``OBJECT_PREFIXES``, sized by its first geom (sphere radius or box
         ``size[2]``).  World poses are those of the last forward or step.
@@ -173,9 +195,10 @@ class TableGeometry:
         top_half = _world_half_extents(TABLE_TOP_GEOM, named.data.geom_xmat[TABLE_TOP_GEOM],
                                        named.model.geom_size[TABLE_TOP_GEOM])
         kinds, heights = _object_bodies(model)
+        sites = [model.id2name(i, "site") for i in range(model.nsite)]
         return cls(
-            slot_left=named.data.site_xpos[SLOT_SITES[0]].copy(),
-            slot_right=named.data.site_xpos[SLOT_SITES[1]].copy(),
+            slot_centres={name: named.data.site_xpos[name].copy() for name in sites
+                          if name and name.startswith("slot_")},
             table_top_z=float(top_centre[2] + top_half[2]),
             table_xy_min=top_centre[:2] - top_half[:2],
             table_xy_max=top_centre[:2] + top_half[:2],
@@ -254,7 +277,7 @@ def abstract_state_from_positions(
             raise ValueError(f"position of {name!r} must have 3 coordinates, "
                              f"got {positions[name]!r}")
     problems: list[str] = []
-    occupants: dict[str, list[str]] = {slot: [] for slot in SLOT_SITES}
+    occupants: dict[str, list[str]] = {slot: [] for slot in geometry.slot_centres}
     for name in sorted(centres):
         slot, problem = _place(name, centres, geometry)
         if problem is not None:
@@ -267,8 +290,13 @@ def abstract_state_from_positions(
             problems.append(f"{len(names)} objects in {slot}: {where}")
     if problems:
         raise AbstractionError(problems)
-    left, right = (geometry.object_kinds[n[0]] if n else "0" for n in occupants.values())
-    return state_label(left, right)
+    game = _game(len(occupants))
+    return game.states[game.state_of(*(geometry.object_kinds[n[0]] if n else "0" for n in occupants.values()))]
+
+
+@functools.lru_cache(maxsize=None)
+def _game(slots: int) -> Game:
+    return Game(slots=slots)
 
 
 def _place(
@@ -282,8 +310,11 @@ def _place(
         return None, None
     if np.any(p[:2] < g.table_xy_min) or np.any(p[:2] > g.table_xy_max) or p[2] < g.table_top_z:
         return None, None
+    distances = {slot: float(np.linalg.norm(p[:2] - centre[:2])) for slot, centre in g.slot_centres.items()}
+    inside = [slot for slot, d in distances.items() if d <= g.slot_radius]
+    surface = g.slot_centres[inside[0]][2] if inside else g.table_top_z  # a slot's floor may lie above the top
     half_height = g.object_half_heights[name]
-    rise = p[2] - (g.table_top_z + half_height)
+    rise = p[2] - (max(surface, g.table_top_z) + half_height)
     if rise > g.rest_tolerance:
         below = _object_below(name, centres, g)
         if below is not None:
@@ -291,8 +322,6 @@ def _place(
         return None, f"is lifted or held {rise * 1000:.0f} mm above its resting height"
     if rise < -g.rest_tolerance:
         return None, f"is sunk {-rise * 1000:.0f} mm into the table top"
-    distances = {slot: float(np.linalg.norm(p[:2] - getattr(g, slot)[:2])) for slot in SLOT_SITES}
-    inside = [slot for slot, d in distances.items() if d <= g.slot_radius]
     if not inside:
         away = ", ".join(f"{d * 1000:.0f} mm from {slot}" for slot, d in distances.items())
         return None, (f"rests on the table in no slot ({away}; "

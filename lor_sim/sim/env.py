@@ -12,8 +12,8 @@ import numpy as np
 from gymnasium import spaces
 
 from lor_sim.game.env import checked_action
-from lor_sim.game.labels import N_ACTIONS, N_STATES, STATES, state_index
-from lor_sim.game.rules import reward_vector
+from lor_sim.game.labels import STATES
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.envs import PHYSICS_ID, register_envs
 from lor_sim.sim.appearance import sample_conditions
 from lor_sim.sim.scene import DEFAULT_APPEARANCE, JITTER, RecyclingScene, check_jitter
@@ -23,12 +23,14 @@ class RecyclingPhysicsEnv(gym.Env):
     """The robot playing the recycling game, in MuJoCo.
 
     ## Action space
-    ``Discrete(6)``: ``TL, TR, KL, KR, GL, GR`` (``lor_sim.game.labels.ACTIONS``).
+    ``Discrete(6)``: ``TL, TR, KL, KR, GL, GR`` (``lor_sim.game.labels.ACTIONS``);
+    ``Discrete(3N)`` on a table of N slots (``Game(slots=N).actions``).
 
     ## Observation space
     ``Discrete(16)``: the index of the state ``(left, right)``
     (``lor_sim.game.labels.STATES``), read off the object positions after the
-    primitive by :func:`lor_sim.sim.abstraction.abstract_state`.
+    primitive by :func:`lor_sim.sim.abstraction.abstract_state`; ``Discrete(4**N)``
+    on a table of N slots.
 
     ## Rewards
     ``r(x_t)`` of the state acted in, read off the physics before the primitive:
@@ -58,49 +60,56 @@ class RecyclingPhysicsEnv(gym.Env):
     (:mod:`lor_sim.sim.randomization`); ``info["variation"]`` then holds them.  With
     ``randomize`` the scene's look (lights, camera pose, colours) is drawn once per env, from
     the first ``reset``'s seed, and kept (``info["viewing"]``).
-    ``render_mode="rgb_array"``, ``camera``, ``width``, ``height``: frames.
+    ``render_mode="rgb_array"``, ``camera``, ``width``, ``height``: frames.  ``slots`` (2 to 6,
+    default the paper's 2): the robot's table of that size (:mod:`lor_sim.sim.layout`), playing
+    ``Game(slots=slots)``.
 
     ## Version history
-    * v0: initial version; ``jitter`` and ``randomize`` keywords.
+    * v0: initial version; ``jitter`` and ``randomize`` keywords; later the ``slots`` keyword.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, render_mode: str | None = None, jitter: float = JITTER, randomize: bool = False,
-                 camera: str = "front", width: int = 640, height: int = 480):
+                 camera: str = "front", width: int = 640, height: int = 480, slots: int = 2):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        from lor_sim.sim.layout import TableLayout
+
+        self.slots = TableLayout(slots).slots  # refuses a table it cannot build, before any physics
+        self.game = PAPER_GAME if self.slots == 2 else Game(slots=self.slots)
         self.render_mode = render_mode
-        self.observation_space = spaces.Discrete(N_STATES)
-        self.action_space = spaces.Discrete(N_ACTIONS)
+        self.observation_space = spaces.Discrete(self.game.n_states)
+        self.action_space = spaces.Discrete(self.game.n_actions)
         self.jitter = check_jitter(jitter)
         self.randomize = bool(randomize)
         self.camera, self.width, self.height = camera, int(width), int(height)
         self.scene: RecyclingScene | None = None
-        self._rewards = reward_vector()
+        self._rewards = self.game.reward_vector()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if self.scene is None:  # built once; its own first arrange does not touch np_random
-            self.scene = RecyclingScene(seed=0, jitter=self.jitter, randomize=self.randomize, appearance=None)
+            self.scene = RecyclingScene(seed=0, jitter=self.jitter, randomize=self.randomize, appearance=None,
+                                        slots=self.slots)
             if self.randomize:  # the look (lights, camera, colours): once per env, from the first reset's
                 # seed, by a child of np_random's seed sequence, so that np_random's own stream is untouched
                 look = np.random.default_rng(self.np_random.bit_generator.seed_seq.spawn(1)[0])
                 self.scene.set_viewing(sample_conditions(self.scene.world.model, look, DEFAULT_APPEARANCE))
         self.scene.seed(self.np_random)  # so reset(seed=s) is the same, first call or later
         label = self.scene.restart()
-        return state_index(label), self._info(label)
+        return self.game.state_index(label), self._info(label)
 
     def step(self, action):
         if self.scene is None:
             raise RuntimeError("call reset() before step()")
-        a = checked_action(action)
-        reward = float(self._rewards[state_index(self.scene.label)])
+        a = checked_action(action, self.game.actions)
+        reward = float(self._rewards[self.game.state_index(self.scene.label)])
         label, faults = self.scene.step_or_restart(a)
         info = self._info(label)
         if faults:
             info["fault"] = faults[0]
-        return state_index(label), reward, False, False, info
+        return self.game.state_index(label), reward, False, False, info
 
     def render(self):
         if self.render_mode != "rgb_array" or self.scene is None:

@@ -32,8 +32,7 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, EMPTY_TABLE, STATES, slots_of
-from lor_sim.game.rules import NON_EMPTY_STATES
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.placement import JITTER, MAX_JITTER  # the default and the largest placement jitter (m)
 from lor_sim.sim.abstraction import AbstractionError, TableGeometry, abstract_state
 from lor_sim.sim.appearance import (AppearanceRanges, ViewingConditions, apply_conditions, restore_conditions,
@@ -41,7 +40,8 @@ from lor_sim.sim.appearance import (AppearanceRanges, ViewingConditions, apply_c
 from lor_sim.sim.faults import PhysicsFault, UnreadableState
 from lor_sim.sim.primitives import TOUCH_THRESHOLD
 from lor_sim.sim.randomization import DEFAULT_RANGES, Variation, VariationRanges, sample_variation
-from lor_sim.sim.table_physics import Callback, TablePhysics, asset_hash
+from lor_sim.sim.build import scene_hash
+from lor_sim.sim.table_physics import Callback, TablePhysics
 
 
 def check_jitter(jitter, limit: float = MAX_JITTER) -> float:
@@ -76,18 +76,21 @@ DEFAULT_APPEARANCE = AppearanceRanges()
 
 def world_signature(jitter: float = JITTER, randomize: bool = False,
                     ranges: VariationRanges = DEFAULT_RANGES,
-                    appearance: AppearanceRanges | None = DEFAULT_APPEARANCE) -> dict:
+                    appearance: AppearanceRanges | None = DEFAULT_APPEARANCE, slots: int = 2) -> dict:
     """What a physics result depends on besides its own settings: the scene's asset
     hash, the placement jitter, the randomisation (its ranges, when on, the physical and
-    the visual: the viewing conditions are drawn from the same Generator first) and the
-    slots' capture radius the states are read with.  Part of every cache and checkpoint
+    the visual: the viewing conditions are drawn from the same Generator first), the
+    slots' capture radius the states are read with, and the table's size when it is not two.  Part of every cache and checkpoint
     signature, so a randomised or jittered run never reuses a nominal one's results."""
     visual = None
     if randomize and appearance is not None:
         visual = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(appearance).items()}
-    return {"model_hash": asset_hash(), "jitter_m": float(jitter), "randomize": bool(randomize),
-            "variation_ranges": ranges.describe() if randomize else None, "appearance_ranges": visual,
-            "slot_radius_m": MAX_JITTER}
+    signature = {"model_hash": scene_hash(slots), "jitter_m": float(jitter), "randomize": bool(randomize),
+                 "variation_ranges": ranges.describe() if randomize else None, "appearance_ranges": visual,
+                 "slot_radius_m": MAX_JITTER}
+    if slots != 2:  # the table is built from its size (the paper's table keeps its signature)
+        signature["slots"] = int(slots)
+    return signature
 
 
 def _generator(seed) -> np.random.Generator:
@@ -102,6 +105,8 @@ class RecyclingScene:
     Args:
       seed: an int, ``SeedSequence`` or ``numpy.random.Generator`` for the jitter
         of placed objects and the uniform restart.
+      slots: the table's size (:mod:`lor_sim.sim.layout`); it plays the game
+        ``Game(slots=slots)`` (``game``), the paper's for two.
       jitter: half-width in metres of each placed object's uniform x/y offset, at
         most the slot radius (:func:`check_jitter`).
       randomize: draw a physical :class:`~lor_sim.sim.randomization.Variation`
@@ -116,8 +121,9 @@ class RecyclingScene:
 
     def __init__(self, seed=0, jitter: float = JITTER, randomize: bool = False,
                  ranges: VariationRanges = DEFAULT_RANGES,
-                 appearance: AppearanceRanges | None = DEFAULT_APPEARANCE):
-        self.world = TablePhysics()
+                 appearance: AppearanceRanges | None = DEFAULT_APPEARANCE, slots: int = 2):
+        self.game = PAPER_GAME if slots == 2 else Game(slots=slots)
+        self.world = TablePhysics(slots=slots)
         self.physics = self.world.physics
         self.control_timestep = self.world.control_timestep
         self.substeps = self.world.substeps
@@ -140,8 +146,9 @@ class RecyclingScene:
         self.rng = _generator(seed)
 
     def random_state_label(self) -> str:
-        """A state drawn uniformly from the 15 non-empty states."""
-        return STATES[NON_EMPTY_STATES[int(self.rng.integers(len(NON_EMPTY_STATES)))]]
+        """A state drawn uniformly from the game's non-empty states (15 on the paper's table)."""
+        states = self.game.non_empty_states
+        return self.game.states[states[int(self.rng.integers(len(states)))]]
 
     def get_state(self) -> np.ndarray:
         """MuJoCo's full integration state (``mjSTATE_INTEGRATION``)."""
@@ -185,18 +192,20 @@ class RecyclingScene:
 
     @property
     def asset_hash(self) -> str:
-        """sha256 of the asset XML files (:func:`lor_sim.sim.table_physics.asset_hash`)."""
-        return asset_hash()
+        """sha256 of the scene: of the asset XML files for the paper's table, of the built
+        scene's XML for another size (:func:`lor_sim.sim.build.scene_hash`)."""
+        return scene_hash(self.game.slots)
 
     # -- the game's interface ----------------------------------------------------
     def arrange(self, label: str, callback: Callback = None) -> str:
         """Resets the robot, places the objects of ``label`` with jitter, settles."""
-        left, right = slots_of(label)
+        contents = self.game.contents(label)
+        label = self.game.states[self.game.state_index(label)]
         world = self.world
         world.reset()
         world._running = "arrange"
         self._new_game()
-        self._place(left, right)
+        self._place(*contents)
         try:
             world.settle(callback, min_time=RESTART_SETTLE)
         except PhysicsFault as fault:
@@ -216,9 +225,10 @@ class RecyclingScene:
         table is cleared and new objects are placed.  Raises :class:`PhysicsFault`
         on a divergence and :class:`UnreadableState` when the result has no label.
         """
-        name = ACTIONS[action] if isinstance(action, (int, np.integer)) else str(action)
-        if name not in ACTIONS:
-            raise KeyError(f"unknown action {action!r}; expected one of {ACTIONS}")
+        actions = self.game.actions
+        name = actions[action] if isinstance(action, (int, np.integer)) else str(action)
+        if name not in actions:
+            raise KeyError(f"unknown action {action!r}; expected one of {actions}")
         world, before = self.world, self.label
         try:
             peak = world.run_motion(world.motions[name], callback)
@@ -227,7 +237,7 @@ class RecyclingScene:
             world.settle(callback)
             world.collect_fallen()
             world.check(name, before)
-            if before == EMPTY_TABLE:
+            if before == self.game.empty_table:
                 self._restart(callback)
                 world.check("restart", before)
             self.label = self._read(name, before)
@@ -289,7 +299,7 @@ class RecyclingScene:
                 world.park(name)
         label = self.random_state_label()
         self._new_game()
-        self._place(*slots_of(label))
+        self._place(*self.game.contents(label))
         world.settle(callback, min_time=RESTART_SETTLE)
 
     def _new_game(self):
@@ -299,8 +309,9 @@ class RecyclingScene:
             self.set_variation(sample_variation(self.rng, len(world.nominal.bodies), world.model.nu,
                                                 self.ranges))
 
-    def _place(self, left: str, right: str):
-        for slot, kind, copy in (("left", left, 0), ("right", right, 1)):
+    def _place(self, *contents: str):
+        """Each slot's object, the slot's own copy of its kind (slot i: ``<kind>_i``), with jitter."""
+        for copy, (slot, kind) in enumerate(zip(self.world.slots, contents)):
             if kind == "0":
                 continue
             offset = self.rng.uniform(-self.jitter, self.jitter, size=2)

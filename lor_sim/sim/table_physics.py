@@ -15,20 +15,21 @@ out of the world; boxes in the container stay there until the game restarts.
 
 from __future__ import annotations
 
-import hashlib
-import pathlib
 from collections.abc import Callable
 
 import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 
+from lor_sim.sim.build import asset_dir, asset_hash, scene_path, scene_spec
 from lor_sim.sim.faults import PhysicsFault, find_divergence
-from lor_sim.sim.primitives import PRIMITIVES, Motion, plan_primitive, plan_sweep
+from lor_sim.sim.layout import TableLayout
+from lor_sim.sim.primitives import Motion, RailStations, kick_settings, plan_primitive, plan_sweep
 from lor_sim.sim.randomization import NominalModel, Variation, apply_variation
 
 OBJECT_KINDS = ("large_ball", "box", "small_ball")
 OBJECT_BODIES = tuple(f"{kind}_{i}" for kind in OBJECT_KINDS for i in (0, 1))
+"""The two-slot table's objects (a table of N slots has N of each kind: ``TablePhysics.object_bodies``)."""
 SLOTS = ("left", "right")
 
 CONTROL_TIMESTEP = 0.02
@@ -54,44 +55,24 @@ _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
 Callback = Callable[[dm_mujoco.Physics], None] | None
 
 
-def asset_dir() -> pathlib.Path:
-    """The folder holding ``scene.xml`` and ``robot.xml``."""
-    try:
-        import importlib.resources
-
-        folder = pathlib.Path(str(importlib.resources.files("lor_sim.assets")))
-        if (folder / "scene.xml").exists():
-            return folder
-    except (ModuleNotFoundError, TypeError):
-        pass
-    folder = pathlib.Path(__file__).resolve().parents[2] / "assets"
-    if not (folder / "scene.xml").exists():
-        raise FileNotFoundError(f"scene.xml not found in {folder}; reinstall lor_sim")
-    return folder
-
-
-def scene_path() -> pathlib.Path:
-    return asset_dir() / "scene.xml"
-
-
-def asset_hash() -> str:
-    """sha256 over the asset XML files (name and bytes, sorted by name)."""
-    digest = hashlib.sha256()
-    for path in sorted(asset_dir().glob("*.xml")):
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
-
-
 class TablePhysics:
-    """The physics of the recycling table, with the six primitives planned once.
+    """The physics of the recycling table, with its 3N primitives planned once.
 
     ``physics`` is a ``dm_control.mujoco.Physics``; read and set named bodies with
-    ``physics.named.data.xpos['box_0']`` and friends.
+    ``physics.named.data.xpos['box_0']`` and friends.  ``slots=2`` loads
+    ``assets/scene.xml``; any other size is built in memory (:mod:`lor_sim.sim.build`).
+    ``slots`` (the slot names, left to right) and ``motions`` (by the primitive's name:
+    a verb and a slot's short name, ``TL`` .. ``GR`` or ``T1`` .. ``GN``) follow the table.
     """
 
-    def __init__(self, control_timestep: float = CONTROL_TIMESTEP):
-        self.physics = dm_mujoco.Physics.from_xml_path(str(scene_path()))
+    def __init__(self, control_timestep: float = CONTROL_TIMESTEP, slots: int = 2):
+        self.layout = TableLayout(slots)
+        if slots == 2:
+            self.physics = dm_mujoco.Physics.from_xml_path(str(scene_path()))
+        else:
+            self._spec = scene_spec(slots)
+            self._spec.compile()
+            self.physics = dm_mujoco.Physics.from_xml_string(self._spec.to_xml())
         self.model: mujoco.MjModel = self.physics.model.ptr
         self.data: mujoco.MjData = self.physics.data.ptr
         timestep = self.model.opt.timestep
@@ -101,16 +82,18 @@ class TablePhysics:
                              f"of the physics timestep ({timestep}).")
         self.control_timestep = control_timestep
         self.home_key = self.model.key("home").id
-        m, named = self.model, self.physics.named
-        self.body_ids = np.array([m.body(n).id for n in OBJECT_BODIES])
+        m, named, layout = self.model, self.physics.named, self.layout
+        self.object_bodies = tuple(name for name, _, _ in layout.object_bodies())
+        self.slots = layout.slot_names
+        self.body_ids = np.array([m.body(n).id for n in self.object_bodies])
         self.qpos_adr = np.array([m.jnt_qposadr[m.body_jntadr[b]] for b in self.body_ids])
         self.dof_adr = np.array([m.jnt_dofadr[m.body_jntadr[b]] for b in self.body_ids])
-        self.park_positions = {n: m.body(n).pos.copy() for n in OBJECT_BODIES}
-        self.nominal = NominalModel.read(m, OBJECT_BODIES)
-        self.variation = Variation.nominal(len(OBJECT_BODIES), m.nu)
+        self.park_positions = {n: m.body(n).pos.copy() for n in self.object_bodies}
+        self.nominal = NominalModel.read(m, self.object_bodies)
+        self.variation = Variation.nominal(len(self.object_bodies), m.nu)
         self._read_objects()
         mujoco.mj_forward(m, self.data)
-        self.slot_positions = {s: named.data.site_xpos[f"slot_{s}"].copy() for s in SLOTS}
+        self.slot_positions = {s: named.data.site_xpos[f"slot_{s}"].copy() for s in self.slots}
         self.container = named.data.site_xpos["container"].copy()
         self.container_half = named.model.site_size["container"].copy()
         self.table_top_z = float(named.data.geom_xpos["table_top"][2]
@@ -118,13 +101,17 @@ class TablePhysics:
         self.touch_adr = np.array([m.sensor_adr[m.sensor(f"fingertip_{side}").id]
                                    for side in ("left", "right")])
         self.sweeper_mocap = m.body_mocapid[m.body("sweeper").id]
-        self.motions: dict[str, Motion] = {
-            name: plan_primitive(name, self.slot_positions["left" if name[1] == "L" else "right"],
-                                 self.container, control_timestep)
-            for name in PRIMITIVES}
-        self.sweep = plan_sweep(control_timestep)
+        self.motions: dict[str, Motion] = {}
+        for verb in "TKG":  # the game's action order: verb-major
+            for i, slot in enumerate(self.slots):
+                name = verb + (slot[0].upper() if slots == 2 else slot)
+                rail = None if not layout.rail else RailStations(layout.station(i), layout.container_station,
+                                                                 layout.home_station)
+                self.motions[name] = plan_primitive(name, self.slot_positions[slot], self.container,
+                                                    control_timestep, kick_settings(i, slots), rail)
+        self.sweep = plan_sweep(control_timestep, layout.sweeper_y)
         self.home_ctrl = m.key_ctrl[self.home_key].copy()
-        self.parked = {n: True for n in OBJECT_BODIES}
+        self.parked = {n: True for n in self.object_bodies}
         self.pre_step: Callable[[dm_mujoco.Physics, bool], None] | None = None
         """Optional hook called before every control step with ``(physics, jumped)``;
         ``jumped`` is True when the state was set directly (objects placed or parked,
@@ -135,7 +122,7 @@ class TablePhysics:
         self._running: str | None = None
         self._object_dofs = self.dof_adr[:, None] + np.arange(6)
         self._speed_weights = np.array([1.0, 1.0, 1.0, 0.02, 0.02, 0.02])
-        self._parked_mask = np.ones(len(OBJECT_BODIES), dtype=bool)
+        self._parked_mask = np.ones(len(self.object_bodies), dtype=bool)
         self.reset()
 
     # -- variation ---------------------------------------------------------------
@@ -146,7 +133,7 @@ class TablePhysics:
         apply_variation(self.model, self.data, self.nominal, variation)
         self.variation = variation
         self._read_objects()
-        for name in OBJECT_BODIES:
+        for name in self.object_bodies:
             if self.parked[name]:
                 self.data.xfrc_applied[self.model.body(name).id, 2] = self.weights[name]
         self._jumped = True
@@ -155,16 +142,16 @@ class TablePhysics:
         """Sizes (resting half-heights) and weights of the objects, from the model."""
         m = self.model
         self.half_heights = {n: float(m.geom_size[g][0 if n.startswith(("large", "small")) else 2])
-                             for n, g in zip(OBJECT_BODIES, self.nominal.geoms)}
+                             for n, g in zip(self.object_bodies, self.nominal.geoms)}
         self.weights = {n: float(m.body_mass[b] * -m.opt.gravity[2])
-                        for n, b in zip(OBJECT_BODIES, self.nominal.bodies)}
+                        for n, b in zip(self.object_bodies, self.nominal.bodies)}
 
     # -- state -------------------------------------------------------------------
     def reset(self):
         """Robot at its ``home`` keyframe, every object parked, time zero."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.home_key)
         self._jumped = True
-        for name in OBJECT_BODIES:
+        for name in self.object_bodies:
             self.park(name)
         mujoco.mj_forward(self.model, self.data)
 
@@ -181,27 +168,27 @@ class TablePhysics:
                            mujoco.mjtState.mjSTATE_INTEGRATION)
         self._jumped = True
         mujoco.mj_forward(self.model, self.data)
-        for index, (name, body) in enumerate(zip(OBJECT_BODIES, self.body_ids)):
+        for index, (name, body) in enumerate(zip(self.object_bodies, self.body_ids)):
             self.parked[name] = bool(self.data.xfrc_applied[body, 2] > 0)
             self._parked_mask[index] = self.parked[name]
 
     # -- objects -----------------------------------------------------------------
     def park(self, name: str):
         body = self.model.body(name).id
-        adr = self.qpos_adr[OBJECT_BODIES.index(name)]
-        dof = self.dof_adr[OBJECT_BODIES.index(name)]
+        index = self.object_bodies.index(name)
+        adr, dof = self.qpos_adr[index], self.dof_adr[index]
         self.data.qpos[adr:adr + 3] = self.park_positions[name]
         self.data.qpos[adr + 3:adr + 7] = (1, 0, 0, 0)
         self.data.qvel[dof:dof + 6] = 0
         self.data.xfrc_applied[body] = (0, 0, self.weights[name], 0, 0, 0)
         self._jumped = True
         self.parked[name] = True
-        self._parked_mask[OBJECT_BODIES.index(name)] = True
+        self._parked_mask[index] = True
 
     def place(self, name: str, slot: str, offset_xy=(0.0, 0.0)):
         """Puts an object just above its resting height over a slot (plus offset)."""
         body = self.model.body(name).id
-        index = OBJECT_BODIES.index(name)
+        index = self.object_bodies.index(name)
         adr, dof = self.qpos_adr[index], self.dof_adr[index]
         position = self.slot_positions[slot].copy()
         position[:2] += offset_xy
@@ -215,11 +202,11 @@ class TablePhysics:
         self._parked_mask[index] = False
 
     def object_positions(self) -> dict[str, np.ndarray]:
-        return {n: self.data.xpos[b].copy() for n, b in zip(OBJECT_BODIES, self.body_ids)}
+        return {n: self.data.xpos[b].copy() for n, b in zip(self.object_bodies, self.body_ids)}
 
     def collect_fallen(self):
         """Parks every object that has fallen off the table outside the container."""
-        for name, body in zip(OBJECT_BODIES, self.body_ids):
+        for name, body in zip(self.object_bodies, self.body_ids):
             if self.parked[name]:
                 continue
             p = self.data.xpos[body]
@@ -314,6 +301,8 @@ class TablePhysics:
 
     def model_xml(self) -> str:
         """The scene as one XML string, includes resolved (for recordings)."""
+        if self.layout.slots != 2:
+            return self._spec.to_xml()
         spec = mujoco.MjSpec.from_file(str(scene_path()))
         spec.compile()
         return spec.to_xml()

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
-from lor_sim.game.rules import GAMMA, outcome
+from lor_sim.game.rules import GAMMA
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.io import atomic_write_json, check_writable
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.experiments.episodes.record import ProgressObserver
@@ -29,24 +29,25 @@ from lor_sim.lor.methods import learn_policy
 DEMO_GAMES = 3
 
 
-def expert_steps_to_clear(start: str, gamma: float = GAMMA) -> int:
+def expert_steps_to_clear(start: str, gamma: float = GAMMA, game: Game = PAPER_GAME) -> int:
     """Primitives the optimal expert needs from ``start`` in the game's model."""
     from lor_sim.lor.experts import optimal_policy
 
-    policy, x, n = optimal_policy(gamma), state_index(start), 0
-    while x != EMPTY_INDEX and n < 16:
-        x, n = outcome(x, int(policy[x])), n + 1
+    policy, x, n = optimal_policy(gamma, game), game.state_index(start), 0
+    while x != game.empty_index and n < 16:
+        x, n = game.outcome(x, int(policy[x])), n + 1
     return n
 
 
-def policy_table(expert: np.ndarray, learnt: np.ndarray, gamma: float = GAMMA) -> list[dict]:
+def policy_table(expert: np.ndarray, learnt: np.ndarray, gamma: float = GAMMA, game: Game = PAPER_GAME) -> list[dict]:
     from lor_sim.lor.experts import true_optimal_actions
 
-    mask = true_optimal_actions(gamma)
+    mask = true_optimal_actions(gamma, game=game)
+    states, actions = game.states, game.actions
     return [
-        {"state": STATES[x], "expert": ACTIONS[int(expert[x])], "learnt": ACTIONS[int(learnt[x])],
+        {"state": states[x], "expert": actions[int(expert[x])], "learnt": actions[int(learnt[x])],
          "optimal": bool(mask[x, int(learnt[x])])}
-        for x in range(len(STATES))
+        for x in range(game.n_states)
     ]
 
 
@@ -71,12 +72,12 @@ def _watched(raw_path: Path, camera: str, width: int, height: int, truth) -> tup
     from lor_sim.lor.demonstration import from_transitions, load_demonstration
 
     seen = load_demonstration(seen_path)
-    hits = np.flatnonzero(seen.y == EMPTY_INDEX)
+    hits = np.flatnonzero(seen.y == seen.game.empty_index)
     if len(hits) == 0:
         raise ValueError(f"{raw_path}: the camera never saw the table cleared; nothing to learn from")
     n = int(hits[-1]) + 1
     demo = from_transitions("transitions", seen.x[:n], seen.a[:n], np.full(n, np.nan), seen.y[:n], "unknown",
-                            "physics", None, dict(seen.extra))
+                            "physics", None, dict(seen.extra), game=seen.game)
     truth_steps = list(zip(truth.x.tolist(), truth.a.tolist(), truth.y.tolist()))
     seen_steps = list(zip(demo.x.tolist(), demo.a.tolist(), demo.y.tolist()))
     info = {"video": str(raw_path), "demonstration": str(seen_path), "steps": len(demo),
@@ -105,7 +106,8 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     from lor_sim.experiments.episodes.film import video_stride
     require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
     world = WorldSpec("physics") if world is None else world
-    expert_pi = expert_policy(expert)  # an unknown expert or a bad policy file fails here, before any work
+    game = world.table_game
+    expert_pi = expert_policy(expert, game=game)  # an unknown expert or a bad policy file fails here, before any work
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
@@ -157,7 +159,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     played = []
     for phase, episode in (("demonstration", demo_episode), ("imitation", imit_episode)):
         for g in episode.games:
-            played.append({"phase": phase, **g, "expert_steps": expert_steps_to_clear(g["start"])})
+            played.append({"phase": phase, **g, "expert_steps": expert_steps_to_clear(g["start"], game=game)})
     timings = {
         "wall_s": wall,
         "render_s": film_demo.timings.render + film_imit.timings.render,
@@ -167,7 +169,8 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     }
     timings["physics_and_rest_s"] = wall - timings["render_s"] - timings["encode_s"] - t_learn
     expert_greedy = np.argmax(expert_pi, axis=1)
-    table = policy_table(expert_greedy, learnt)
+    table = policy_table(expert_greedy, learnt, game=game)
+    name = lambda policy: {game.states[x]: game.actions[int(a)] for x, a in enumerate(policy)}  # noqa: E731
     report = {
         "method": method,
         "expert": expert,
@@ -175,8 +178,9 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         "world": "physics",
         "jitter_m": world.placement_jitter,
         "randomize": world.randomize,
-        "expert_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(expert_greedy)},
-        "learnt_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(learnt)},
+        **({} if game.is_paper else {"game": game.to_dict()}),
+        "expert_policy": name(expert_greedy),
+        "learnt_policy": name(learnt),
         "learnt_policy_optimal": all(row["optimal"] for row in table),
         "policy_table": table,
         "learning": learn_info,
@@ -191,7 +195,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         "camera": camera,
         "size": [width, height],
         "timings": timings,
-        "optimal_policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(optimal_policy())},
+        "optimal_policy": name(optimal_policy(game=game)),
         "report": str(json_path),
     }
     atomic_write_json(json_path, report)
@@ -283,6 +287,7 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
         episode = play(scene, actions, np.random.default_rng([seed, 1]), games=games,
                        observers=(film, ProgressObserver(bar)))
     return {"video": str(out), "games": episode.games, "frames": film.timings.frames, "fps": fps,
-            "policy": {STATES[x]: ACTIONS[int(a)] for x, a in enumerate(actions)}, "camera": camera,
+            "policy": {scene.game.states[x]: scene.game.actions[int(a)] for x, a in enumerate(actions)},
+            "camera": camera,
             "size": [width, height], "seed": seed, "jitter_m": world.placement_jitter,
             "randomize": world.randomize}

@@ -112,21 +112,21 @@ def play_episode(env, policy_cdf: np.ndarray, seed: int, episode: int, trajector
     from minari.data_collector import EpisodeBuffer
 
     from lor_sim.experiments.episodes.play import TrajectoryRecorder
-    from lor_sim.game.labels import ACTIONS, EMPTY_INDEX
 
     rng = np.random.default_rng(np.random.SeedSequence([seed, episode, 1]))
     reset_seed = episode_seed(seed, episode)
     x, info = env.reset(seed=reset_seed)
     scene = env.unwrapped.scene
+    actions, empty = scene.game.actions, scene.game.empty_index
     steps = {"observations": [int(x)], "actions": [], "rewards": [], "terminations": [], "truncations": []}
     infos = [_info(info, -1, trajectory or "")]
     recorder = TrajectoryRecorder(scene, reset_seed, phase="minari") if trajectory else None
     game, total, faults, done = 0, 0.0, 0, False
     with recorder if recorder is not None else contextlib.nullcontext():
         while not done:
-            a = int(min((policy_cdf[x] <= rng.random()).sum(), len(ACTIONS) - 1))
+            a = int(min((policy_cdf[x] <= rng.random()).sum(), len(actions) - 1))
             if recorder is not None:
-                recorder.begin(game, len(steps["actions"]), scene.label, ACTIONS[a], total)
+                recorder.begin(game, len(steps["actions"]), scene.label, actions[a], total)
             y, reward, terminated, truncated, info = env.step(a)
             fault = "fault" in info
             if recorder is not None:
@@ -136,7 +136,7 @@ def play_episode(env, policy_cdf: np.ndarray, seed: int, episode: int, trajector
                 steps[key].append(value)
             infos.append(_info(info, len(steps["actions"]) - 1, trajectory or ""))
             total, faults = total + reward, faults + fault
-            game += int(x == EMPTY_INDEX or fault)
+            game += int(x == empty or fault)
             x, done = y, terminated or truncated
     buffer = EpisodeBuffer(id=episode, seed=reset_seed, **steps,
                            infos={key: [i[key] for i in infos] for key in infos[0]})
@@ -146,7 +146,7 @@ def play_episode(env, policy_cdf: np.ndarray, seed: int, episode: int, trajector
 def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0, dataset_id: str,
                   out: str | Path, steps: int = DEFAULT_STEPS, suboptimal_prob: float | None = None,
                   jitter: float | None = None, randomize: bool = False, trajectories: bool = True,
-                  progress: bool = True) -> dict:
+                  progress: bool = True, slots: int = 2) -> dict:
     """Write ``episodes`` expert episodes of ``steps`` primitives on the robot as the Minari
     dataset ``dataset_id`` under ``out`` (module docstring); returns the JSON-ready summary
     ``{"dataset_id", "path", "env_id", "episodes", "steps", "total_steps", "expert", "seed",
@@ -154,20 +154,18 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
     "minari_version"}``.  ``jitter`` (metres, default the env's) and ``randomize`` (every
     game its own masses, frictions, sizes and gains; the trajectories hold them) are passed
     to the env and so stored in the dataset's env spec: ``recover_environment()`` rebuilds
-    the same world."""
+    the same world; so is ``slots``, the robot's table's size, when it is not two."""
     from lor_sim.lor.experts import DEFAULT_SUBOPTIMAL_PROB, check_expert
 
     try:
-        check_expert(expert)  # a name, or policy:FILE read now
+        world = WorldSpec("physics", jitter, randomize, slots)
+        check_expert(expert, game=world.table_game)  # a name, or policy:FILE read now
     except ValueError as err:
         raise MinariExportError(str(err)) from None
     for name, value in (("episodes", episodes), ("steps", steps)):
         if type(value) is not int or value < 1:
             raise MinariExportError(f"{name} must be a positive integer, got {value!r}")
-    try:
-        jitter = WorldSpec("physics", jitter, randomize).jitter
-    except ValueError as err:
-        raise MinariExportError(str(err)) from None
+    jitter = world.jitter
     if suboptimal_prob is not None and not 0.0 <= float(suboptimal_prob) <= 1.0:
         raise MinariExportError(f"suboptimal_prob must be a probability in [0, 1], got {suboptimal_prob!r}")
     minari = import_minari()
@@ -189,8 +187,10 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
             env_kwargs = {} if jitter is None else {"jitter": float(jitter)}
             if randomize:
                 env_kwargs["randomize"] = True
+            if slots != 2:
+                env_kwargs["slots"] = int(slots)
             summary = _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob, env_kwargs,
-                               trajectories, progress, staging / dataset_id)
+                               trajectories, progress, staging / dataset_id, world.table_game)
         _move_into_place(staging, out, dataset_id)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
@@ -200,7 +200,7 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
 
 
 def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob, env_kwargs, trajectories,
-             progress, folder: Path) -> dict:
+             progress, folder: Path, game) -> dict:
     import gymnasium as gym
     from tqdm import tqdm
 
@@ -208,7 +208,7 @@ def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob,
     from lor_sim.lor.experts import expert_policy
     from lor_sim.recording import save_recording
 
-    policy_cdf = np.cumsum(expert_policy(expert, suboptimal_prob=suboptimal_prob), axis=-1)
+    policy_cdf = np.cumsum(expert_policy(expert, suboptimal_prob=suboptimal_prob, game=game), axis=-1)
     register_envs()
     env = gym.make(PHYSICS_ID, max_episode_steps=steps, **env_kwargs)
     # Each recording is saved as soon as its episode ends (it is large); Minari makes the

@@ -32,20 +32,22 @@ def _prepare(camera: str, executor: str, workers: int, ray_address, json_path, o
 def perception_eval(*, episodes: int = 50, steps: int = EVAL_STEPS, seed: int = 0, camera: str = "front",
                     fps: float = EVAL_FPS, probes: int = 3, workers: int = 1, out: str = "renders/perception",
                     json_path: str | None = None, resume: bool = False, progress: bool = True,
-                    executor: str = "local", ray_address: str | None = None, randomize: bool = True) -> dict:
+                    executor: str = "local", ray_address: str | None = None, randomize: bool = True,
+                    slots: int = 2) -> dict:
     """``lor-sim perception-eval``: the summary of :func:`summarise`, plus the files written
-    (the confusion matrices' figure, :func:`lor_sim.experiments.reports.perception.plot_confusions`)."""
+    (the confusion matrices' figure, :func:`lor_sim.experiments.reports.perception.plot_confusions`);
+    ``slots``: the robot's table filmed."""
     from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint, run_units
     from lor_sim.experiments.reports.perception import plot_confusions
     from lor_sim.io import atomic_write_json
-    from lor_sim.sim import asset_hash
+    from lor_sim.sim.build import scene_hash
 
     settings = EvalSettings(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
-                            randomize=randomize)
+                            randomize=randomize, slots=slots)
     json_file, out_dir, png = _prepare(camera, executor, workers, ray_address, json_path, out,
                                        "perception_confusion.png")
     t0 = time.perf_counter()
-    signature = {"stage": "perception-eval", **settings.to_dict(), "model_hash": asset_hash()}
+    signature = {"stage": "perception-eval", **settings.to_dict(), "model_hash": scene_hash(slots)}
     checkpoint = checkpoint_path(out_dir / "perception_eval")
     units = run_units([f"episode/{i}" for i in range(episodes)],
                       partial(episode_unit, settings.to_dict(), str(out_dir / "worst")), workers=workers,

@@ -29,6 +29,8 @@ class WorldSpec:
     kind: str
     jitter: float | None = None
     randomize: bool = False
+    slots: int = 2
+    """The robot's table's size (:mod:`lor_sim.sim.layout`); the symbolic game's size is its ``Game``."""
 
     def __post_init__(self) -> None:
         if self.kind not in WORLDS:
@@ -41,6 +43,12 @@ class WorldSpec:
 
             object.__setattr__(self, "jitter", check_jitter(self.jitter))
         object.__setattr__(self, "randomize", bool(self.randomize))
+        if self.slots != 2:
+            from lor_sim.placement import TABLE_SLOTS
+
+            if self.kind == "physics" and not (isinstance(self.slots, int) and TABLE_SLOTS[0] <= self.slots
+                                                 <= TABLE_SLOTS[1]):
+                raise ValueError(f"the robot's table has {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} slots, got {self.slots!r}")
 
     @property
     def placement_jitter(self) -> float:
@@ -55,13 +63,13 @@ class WorldSpec:
         """What a physics result depends on besides its own settings
         (:func:`lor_sim.sim.scene.world_signature`: the scene's asset hash under the key
         ``model_hash``, ``jitter_m``, ``randomize``, the randomisation's ranges and the slot
-        radius); part of every cache and checkpoint signature.  ``{}`` for the symbolic game,
-        whose results depend on no scene."""
+        radius, and the table's size when it is not two); part of every cache and checkpoint
+        signature.  ``{}`` for the symbolic game, whose results depend on no scene."""
         if self.kind != "physics":
             return {}
         from lor_sim.sim.scene import world_signature
 
-        return world_signature(self.placement_jitter, self.randomize)
+        return world_signature(self.placement_jitter, self.randomize, slots=self.slots)
 
     def scene(self, seed=0):
         """A :class:`~lor_sim.sim.scene.RecyclingScene` of this world, seeded with ``seed`` (an
@@ -69,7 +77,14 @@ class WorldSpec:
         self._need_physics("scene")
         from lor_sim.sim.scene import RecyclingScene
 
-        return RecyclingScene(seed=seed, jitter=self.placement_jitter, randomize=self.randomize)
+        return RecyclingScene(seed=seed, jitter=self.placement_jitter, randomize=self.randomize, slots=self.slots)
+
+    @property
+    def table_game(self):
+        """The game the robot's table of ``slots`` plays: ``Game(slots=slots)``, the paper's for two."""
+        from lor_sim.game.spec import PAPER_GAME, Game
+
+        return PAPER_GAME if self.slots == 2 else Game(slots=self.slots)
 
     def _need_physics(self, what: str) -> None:
         if self.kind != "physics":

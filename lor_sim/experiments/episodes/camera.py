@@ -112,7 +112,7 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     from lor_sim.experiments.core.world import WorldSpec
 
     world = WorldSpec("physics") if world is None else world
-    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob)
+    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob, game=world.table_game)
 
     def new_scene():
         return world.scene(np.random.SeedSequence([seed, 0]))
@@ -157,7 +157,7 @@ def _raw_steps(episode, good: int) -> int:
 def _cut(episode, n: int):
     from lor_sim.experiments.episodes.play import PhysicsEpisode
 
-    return PhysicsEpisode(steps=episode.steps[:n], faults=episode.faults)
+    return PhysicsEpisode(steps=episode.steps[:n], faults=episode.faults, game=episode.game)
 
 
 __all__ = ["CAMERA_FPS", "CAMERA_RENDER", "CameraObserver", "lead_in_frames",

@@ -21,8 +21,7 @@ from typing import Protocol
 
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, STATES, state_index
-from lor_sim.game.rules import reward_vector
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
 from lor_sim.recording import Recording
 
@@ -51,17 +50,19 @@ class PhysicsEpisode:
 
     steps: list[PhysicsStep] = field(default_factory=list)
     faults: list[dict] = field(default_factory=list)
+    game: Game = PAPER_GAME
+    """The game the robot played (the scene's, ``RecyclingScene.game``)."""
 
     @property
     def games(self) -> list[dict]:
         """Per completed game: its start state, steps to clear the table, and whether it did."""
         out: dict[int, dict] = {}
         for s in self.steps:
-            if s.x == EMPTY_INDEX:
+            if s.x == self.game.empty_index:
                 continue  # the restart action belongs to no game's count
-            g = out.setdefault(s.game, {"game": s.game, "start": STATES[s.x], "steps": 0, "cleared": False})
+            g = out.setdefault(s.game, {"game": s.game, "start": self.game.states[s.x], "steps": 0, "cleared": False})
             g["steps"] += 1
-            if s.y == EMPTY_INDEX and s.fault is None:
+            if s.y == self.game.empty_index and s.fault is None:
                 g["cleared"] = True
             if s.fault is not None:
                 g["fault"] = s.fault
@@ -78,10 +79,10 @@ class PhysicsEpisode:
         )
 
 
-def _as_probabilities(policy: np.ndarray) -> np.ndarray:
+def _as_probabilities(policy: np.ndarray, n_actions: int) -> np.ndarray:
     policy = np.asarray(policy)
     if policy.ndim == 1:
-        pi = np.zeros((len(policy), len(ACTIONS)))
+        pi = np.zeros((len(policy), n_actions))
         pi[np.arange(len(policy)), policy.astype(int)] = 1.0
         return pi
     return policy
@@ -107,18 +108,23 @@ def play(
     """
     if (games is None) == (steps is None):
         raise ValueError("give exactly one of games= or steps=")
-    pi_cdf = np.cumsum(_as_probabilities(policy), axis=-1)
-    rewards = reward_vector()
-    episode = PhysicsEpisode()
+    spec = scene.game
+    actions, empty = spec.actions, spec.empty_index
+    pi_cdf = np.cumsum(_as_probabilities(policy, len(actions)), axis=-1)
+    if pi_cdf.shape != (spec.n_states, len(actions)):
+        raise ValueError(f"the policy has shape {pi_cdf.shape}; the robot plays the game of {spec.describe()} "
+                         f"({spec.n_states} states x {len(actions)} actions)")
+    rewards = spec.reward_vector()
+    episode = PhysicsEpisode(game=spec)
     game, in_game, total_reward, played = 0, 0, 0.0, 0
     label = scene.label if scene.label is not None else scene.restart()
     callback = _fan_out(observers)
     while (games is None or played < games) and (steps is None or len(episode.steps) < steps):
-        x = state_index(label)
-        a = int(min((pi_cdf[x] <= rng.random()).sum(), len(ACTIONS) - 1))
+        x = spec.state_index(label)
+        a = int(min((pi_cdf[x] <= rng.random()).sum(), len(actions) - 1))
         r = float(rewards[x])
         for obs in observers:
-            obs.begin(game, in_game, label, ACTIONS[a], total_reward)
+            obs.begin(game, in_game, label, actions[a], total_reward)
         total_reward += r
         label, faults = scene.step_or_restart(a, callback, before_restart=lambda _: [o.end(None) for o in observers])
         if faults:
@@ -126,17 +132,17 @@ def play(
             episode.faults.append({"game": game, **faults[0].as_dict()})
             game, in_game, played = game + 1, 0, played + 1
             continue
-        y = state_index(label)
+        y = spec.state_index(label)
         episode.steps.append(PhysicsStep(game, x, a, r, y))
         for obs in observers:
             obs.end(label)
-        in_game += x != EMPTY_INDEX
-        if y == EMPTY_INDEX and x != EMPTY_INDEX:
+        in_game += x != empty
+        if y == empty and x != empty:
             played += 1
-        if x == EMPTY_INDEX:  # the restart action closes the cleared game
+        if x == empty:  # the restart action closes the cleared game
             game, in_game = game + 1, 0
-        elif y != EMPTY_INDEX and in_game >= max_steps_per_game:
-            episode.faults.append({"game": game, "primitive": ACTIONS[a], "state": label,
+        elif y != empty and in_game >= max_steps_per_game:
+            episode.faults.append({"game": game, "primitive": actions[a], "state": label,
                                    "warning": f"not cleared in {max_steps_per_game} steps; restarted"})
             label = scene.restart()
             game, in_game, played = game + 1, 0, played + 1
@@ -160,13 +166,13 @@ def episode_demonstration(
     """The episode as a demonstration of ``kind`` (``world: physics``), cut after its last
     visit to the empty table like the symbolic ones."""
     x, a, r, y = episode.transitions()
-    hits = np.flatnonzero(y == EMPTY_INDEX)
+    hits = np.flatnonzero(y == episode.game.empty_index)
     if len(hits) == 0:
         raise DemonstrationError(
             "the expert never cleared the table on the robot in the steps allowed; give it more steps"
         )
     n = int(hits[-1]) + 1
-    return from_transitions(kind, x[:n], a[:n], r[:n], y[:n], expert, "physics", seed, extra)
+    return from_transitions(kind, x[:n], a[:n], r[:n], y[:n], expert, "physics", seed, extra, game=episode.game)
 
 
 class TrajectoryRecorder:
@@ -195,9 +201,11 @@ class TrajectoryRecorder:
             expert=expert,
             phase=phase,
             viewing=None if scene.viewing.is_nominal else scene.viewing.to_dict(),
+            slots=scene.game.slots,
         )
         self.jumps: list[int] = []
         self._variation = None
+        self._rewards = scene.game.reward_vector()
 
     def __enter__(self):
         self.world.pre_step = self._pre_step
@@ -221,11 +229,13 @@ class TrajectoryRecorder:
             self.recording.variations.append((step, self._variation.to_dict()))
 
     def begin(self, game, step, state, action, reward_so_far):
-        self.recording.begin_primitive(state_index(state), ACTIONS.index(action), game,
-                                       float(reward_vector()[state_index(state)]))
+        spec = self.scene.game
+        x = spec.state_index(state)
+        self.recording.begin_primitive(x, spec.action_index(action), game, float(self._rewards[x]))
 
     def control_step(self, physics) -> None:
         pass
 
     def end(self, state):
-        self.recording.end_primitive(state_index(state) if state is not None else self.recording.primitive_state[-1])
+        self.recording.end_primitive(self.scene.game.state_index(state) if state is not None
+                                     else self.recording.primitive_state[-1])

@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.game.labels import ACTIONS, STATES
 from lor_sim.recording import TrajectoryError, load_trajectory
 
 
@@ -36,7 +35,8 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
     from lor_sim.sim.abstraction import AbstractionError
 
     trajectory = load_trajectory(path)
-    scene = RecyclingScene(seed=0)
+    scene = RecyclingScene(seed=0, slots=trajectory.meta["slots"])
+    labels, actions = scene.game.states, scene.game.actions
     if trajectory.meta["model_sha256"] != scene.asset_hash:
         raise TrajectoryError(
             f"{path}: recorded with another scene (model sha256 {trajectory.meta['model_sha256'][:12]}..., "
@@ -102,10 +102,10 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
                 except AbstractionError as err:
                     label = f"unreadable ({err})"
                 states.append(label)
-                want = STATES[int(trajectory.primitive_next_state[k])]
+                want = labels[int(trajectory.primitive_next_state[k])]
                 if label != want and diverged is None:
-                    diverged = (f"primitive {k} ({ACTIONS[int(trajectory.primitive_action[k])]} from "
-                                f"{STATES[int(trajectory.primitive_state[k])]}), step {t}: replay reads {label}, "
+                    diverged = (f"primitive {k} ({actions[int(trajectory.primitive_action[k])]} from "
+                                f"{labels[int(trajectory.primitive_state[k])]}), step {t}: replay reads {label}, "
                                 f"the recording {want}")
                     break
         completed = True
@@ -125,7 +125,7 @@ class _ReplayFilm:
         from lor_sim.render.camera import OffscreenRenderer
         from lor_sim.render.video import VideoWriter
 
-        self.trajectory = trajectory
+        self.trajectory, self.game = trajectory, scene.game
         stride, fps = video_stride(scene.control_timestep)
         self.renderer = OffscreenRenderer(scene.physics, width, height, camera=camera, shadow_size=1024)
         self.writer = VideoWriter(video, fps)
@@ -138,8 +138,8 @@ class _ReplayFilm:
         k = self.starts.get(t)
         if k is not None:
             tr = self.trajectory
-            self.observer.begin(int(tr.primitive_game[k]), 0, STATES[int(tr.primitive_state[k])],
-                                ACTIONS[int(tr.primitive_action[k])], float(tr.rewards[: t].sum()))
+            self.observer.begin(int(tr.primitive_game[k]), 0, self.game.states[int(tr.primitive_state[k])],
+                                self.game.actions[int(tr.primitive_action[k])], float(tr.rewards[: t].sum()))
 
     def control_step(self, physics) -> None:
         self.observer.control_step(physics)

@@ -15,8 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.game.labels import STATES
-
 
 class TruthObserver:
     """Records each primitive's true ``(x, a, y)`` and the frames the camera took during it."""
@@ -61,15 +59,19 @@ def film_episode(scene, policy, rng, steps: int, video: Path, camera: str, width
 
 
 def _arm_poses(scene) -> list[np.ndarray]:
-    """Actuator commands of the primitives' middle rows (the arm over the table)."""
-    rows = []
-    for motion in scene.world.motions.values():
-        n = motion.steps
-        rows.extend(motion.ctrl[int(0.2 * n):int(0.55 * n):3])
+    """Actuator commands of the primitives' middle rows (the arm over the table); on a rail
+    the last column is the carriage's set point there (its command is a velocity)."""
+    world, rows = scene.world, []
+    for motion in world.motions.values():
+        n, ctrl = motion.steps, motion.ctrl
+        if world.layout.rail:
+            ctrl = ctrl.copy()
+            ctrl[:, 6] = world.layout.home_station + np.cumsum(ctrl[:, 6]) * world.control_timestep
+        rows.extend(ctrl[int(0.2 * n):int(0.55 * n):3])
     return rows
 
 
-def _hidden_shares(scene, camera: str, width: int, height: int, slots_truth: tuple[str, str], segmentation) -> list:
+def _hidden_shares(scene, camera: str, width: int, height: int, slots_truth: tuple[str, ...], segmentation) -> list:
     """Per slot: the share of the disc an object in it would cover (the largest object's
     radius around the slot centre) that the arm covers in the image."""
     import cv2
@@ -83,7 +85,7 @@ def _hidden_shares(scene, camera: str, width: int, height: int, slots_truth: tup
     calibration = camera_calibration(scene.physics, camera, width, height)
     table = table_description(scene.physics)
     shares = []
-    for slot, content in zip(("left", "right"), slots_truth):
+    for slot, content in zip(table.slots, slots_truth):  # left to right
         centre = table.slots[slot]
         angles = np.linspace(0, 2 * np.pi, 24, endpoint=False)
         radius = max(o.half_height for o in table.objects)
@@ -117,7 +119,6 @@ def probe_frames(scene, rng, count: int, camera: str, width: int, height: int, c
     import mujoco
 
     from lor_sim.experiments.episodes.camera import CAMERA_RENDER
-    from lor_sim.game.labels import slots_of
     from lor_sim.render.camera import OffscreenRenderer
     from lor_sim.sim.appearance import applied
 
@@ -126,6 +127,8 @@ def probe_frames(scene, rng, count: int, camera: str, width: int, height: int, c
     poses = _arm_poses(scene)
     arm_qpos = [model.jnt_qposadr[model.joint(n).id] for n in ("joint1", "joint2", "joint3", "joint4", "joint5")]
     fingers = [model.jnt_qposadr[model.joint(n).id] for n in ("finger_left", "finger_right")]
+    rail = model.jnt_qposadr[model.joint("rail").id] if scene.world.layout.rail else None
+    states = scene.game.states
     out = []
     segmenter = mujoco.Renderer(model, height, width)
     segmenter.enable_segmentation_rendering()
@@ -138,15 +141,17 @@ def probe_frames(scene, rng, count: int, camera: str, width: int, height: int, c
         with applied(model, conditions, data), OffscreenRenderer(physics, width, height, camera=camera,
                                                                  **CAMERA_RENDER) as renderer:
             for _ in range(count):
-                label = scene.arrange(STATES[int(rng.integers(1, len(STATES)))] if rng.random() < 0.9 else STATES[0])
+                label = scene.arrange(states[int(rng.integers(1, len(states)))] if rng.random() < 0.9 else states[0])
                 saved = scene.get_state()
                 pose = poses[int(rng.integers(len(poses)))]
                 data.qpos[arm_qpos] = pose[:5]
+                if rail is not None:
+                    data.qpos[rail] = pose[6]
                 grip = float(np.clip(pose[5], 0.022, 0.055))
                 data.qpos[fingers] = (grip, -grip)
                 mujoco.mj_forward(model, data)
                 frame = renderer.render(physics)
-                hidden = _hidden_shares(scene, camera, width, height, slots_of(label), segmentation)
+                hidden = _hidden_shares(scene, camera, width, height, scene.game.contents(label), segmentation)
                 ok, jpeg = cv2.imencode(".jpg", frame[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, 85])
                 frame = cv2.imdecode(jpeg, cv2.IMREAD_COLOR)[:, :, ::-1].copy()
                 scene.set_state(saved)

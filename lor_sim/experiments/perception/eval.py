@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from lor_sim.experiments.perception.scoring import MISSED, UNKNOWN, counts, label, score
-from lor_sim.game.labels import ACTIONS, STATES
+from lor_sim.game.spec import PAPER_GAME, Game
 
 EVAL_FPS = 4.0
 """Frame rate the evaluation films at (``record-demo`` films at 25)."""
@@ -69,6 +69,8 @@ class EvalSettings:
     probes: int = 3
     worst_cases: int = 12
     randomize: bool = True
+    slots: int = 2
+    """The robot's table's size (its game's states and actions are what is read)."""
 
     def __post_init__(self):
         for name in ("episodes", "steps", "width", "height"):
@@ -80,7 +82,16 @@ class EvalSettings:
             raise ValueError(f"probes must be 0 or more, got {self.probes}")
 
     def to_dict(self) -> dict:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
+        """The settings as JSON (``slots`` only when it is not the paper's 2, so a two-slot
+        evaluation's files and checkpoints are as they were)."""
+        out = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
+        if self.slots == 2:
+            del out["slots"]
+        return out
+
+    @property
+    def game(self) -> Game:
+        return PAPER_GAME if self.slots == 2 else Game(slots=self.slots)
 
 
 # ------------------------------------------------------------------ one episode
@@ -103,12 +114,13 @@ def episode_unit(settings_dict: dict, out_dir: str | None, key: str) -> dict:
     look = np.random.default_rng(look_ss)
     jitter = float(look.uniform(*settings.jitter))
     scene = RecyclingScene(seed=np.random.default_rng(scene_ss), jitter=jitter, randomize=settings.randomize,
-                           appearance=None)  # the viewing conditions are this evaluation's own, below
+                           appearance=None, slots=settings.slots)  # the viewing conditions are this evaluation's own
     model = scene.physics.model.ptr
-    calibration, table = scene_view(settings.camera, settings.width, settings.height)  # the nominal camera, table
+    calibration, table = scene_view(settings.camera, settings.width, settings.height,  # the nominal camera, table
+                                    settings.slots)
     conditions = sample_conditions(model, look)
     crf = int(look.integers(settings.crf[0], settings.crf[1] + 1))
-    policy = expert_policy("suboptimal", suboptimal_prob=settings.suboptimal_prob)
+    policy = expert_policy("suboptimal", suboptimal_prob=settings.suboptimal_prob, game=scene.game)
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder:
         video = Path(folder) / "episode.mp4"
@@ -226,8 +238,8 @@ def summarise(settings: EvalSettings, units: dict[str, dict], wall_s: float) -> 
     worst = worst[: settings.worst_cases]  # readings of the episodes first, then the probes
     return {
         "settings": settings.to_dict(),
-        "states": {**_accuracy(states), "confusion": confusion(states, STATES)},
-        "actions": {**_accuracy(actions), "confusion": confusion(actions, ACTIONS)},
+        "states": {**_accuracy(states), "confusion": confusion(states, settings.game.states)},
+        "actions": {**_accuracy(actions), "confusion": confusion(actions, settings.game.actions)},
         "probes": _probe_summary(probes),
         "segmentation": {"primitives": sum(u["primitives"] for u in units.values()),
                          "motions_seen": sum(u["motions_seen"] for u in units.values()),

@@ -37,7 +37,7 @@ import time
 
 import numpy as np
 
-from lor_sim.game.labels import action_index, state_index
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.demonstration import Demonstration
 
 KINDS_WATCHED = ("states", "state-actions", "transitions")
@@ -55,9 +55,11 @@ def _runs(known: list[bool]) -> list[tuple[int, int]]:
     return runs
 
 
-def demonstration_from_watch(result, kind: str, extra: dict | None = None) -> tuple[Demonstration | None, dict]:
-    """The demonstration of ``kind`` built from a :class:`~lor_sim.perception.watch.WatchResult`
+def demonstration_from_watch(result, kind: str, extra: dict | None = None, game: Game = PAPER_GAME
+                             ) -> tuple[Demonstration | None, dict]:
+    """The demonstration of ``kind`` in ``game`` built from a :class:`~lor_sim.perception.watch.WatchResult`
     (module docstring) and the account of what was kept; ``None`` if nothing of that kind is left."""
+    state_index, action_index = game.state_index, game.action_index
     if kind not in KINDS_WATCHED:
         raise ValueError(f"a watched demonstration is of kind {', '.join(KINDS_WATCHED)}; got {kind!r}")
     states = [s.label for s in result.states]
@@ -78,7 +80,7 @@ def demonstration_from_watch(result, kind: str, extra: dict | None = None) -> tu
                    "dropped": [{"state": i, "reason": result.states[i].reason or "outside the longest run"}
                                for i in range(len(states)) if not start <= i < end]}
         demo = Demonstration("states", x, blank, np.full(len(x), np.nan), blank.copy(), "unknown", "physics", None,
-                             {**(extra or {}), "confidences": confidences})
+                             {**(extra or {}), "confidences": confidences}, game)
         return demo, account
     fields = ("x", "a") if kind == "state-actions" else ("x", "a", "y")
     for k, action in enumerate(actions):
@@ -99,7 +101,7 @@ def demonstration_from_watch(result, kind: str, extra: dict | None = None) -> tu
     confidences = [{"x": round(state_conf[k], 4), "a": round(action_conf[k], 4),
                     **({"y": round(state_conf[k + 1], 4)} if "y" in fields else {})} for k in kept]
     demo = Demonstration(kind, x, a, np.full(len(kept), np.nan), y, "unknown", "physics", None,
-                         {**(extra or {}), "confidences": confidences})
+                         {**(extra or {}), "confidences": confidences}, game)
     return demo, account
 
 
@@ -119,20 +121,24 @@ def check_camera(camera: str) -> None:
 
 
 @functools.lru_cache(maxsize=16)
-def scene_view(camera: str, width: int, height: int):
+def scene_view(camera: str, width: int, height: int, slots: int = 2):
     """The calibration of the scene camera ``camera`` for ``width`` x ``height`` frames and the
     table description (nothing else of the simulator reaches the watcher), from the nominal
-    scene; computed once per process (both are frozen, with read-only arrays)."""
+    scene of the table of ``slots``; computed once per process (both are frozen, with
+    read-only arrays)."""
     from lor_sim.sim import RecyclingScene
     from lor_sim.sim.calibration import camera_calibration, table_description
 
-    physics = RecyclingScene(seed=0).physics
+    physics = RecyclingScene(seed=0, slots=slots).physics
     return camera_calibration(physics, camera, width, height), table_description(physics)
 
 
 def watch_video(video: str, *, kind: str = "transitions", out: str | None = None, json_path: str | None = None,
-                camera: str = "front", width: int = 640, height: int = 480, progress: bool = True) -> dict:
-    """``lor-sim watch VIDEO``: the report (module docstring); writes ``out`` and ``json_path``."""
+                camera: str = "front", width: int = 640, height: int = 480, progress: bool = True,
+                slots: int = 2) -> dict:
+    """``lor-sim watch VIDEO``: the report (module docstring); writes ``out`` and ``json_path``.
+    ``slots``: the robot's table the video shows (its game is the demonstration's)."""
+    game = PAPER_GAME if slots == 2 else Game(slots=slots)
     from tqdm import tqdm
 
     from lor_sim.io import atomic_write_json, check_writable
@@ -146,7 +152,7 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
         if path is not None:
             check_writable(path)
     info = open_video(video)
-    calibration, table = scene_view(camera, width, height)
+    calibration, table = scene_view(camera, width, height, slots)
     calibration.check_frame((info.height, info.width), f"video {video}")
     t0 = time.perf_counter()
     watcher = Watcher(calibration, table, info.fps)
@@ -165,7 +171,7 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
                 if not watcher.registration.corrected:
                     raise ValueError(f"{video}: the table cannot be registered with the calibration of camera "
                                      f"{camera!r}: {watcher.registration.reason}; "
-                                     f"{_other_camera(first, camera, width, height)}")
+                                     f"{_other_camera(first, camera, width, height, slots)}")
             bar.update()
     result = watcher.finish()
     wall = time.perf_counter() - t0
@@ -174,13 +180,13 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
     if 2 * (unknown_states + unknown_actions) > len(result.states) + len(result.actions):
         raise ValueError(f"{video}: most of what was seen is unknown with the calibration of camera {camera!r} "
                          f"({unknown_states} of {len(result.states)} states, {unknown_actions} of "
-                         f"{len(result.actions)} actions); {_other_camera(first, camera, width, height)}")
+                         f"{len(result.actions)} actions); {_other_camera(first, camera, width, height, slots)}")
     extra = {"perception": "camera", "camera": camera, "video": str(video)}
-    demo, account = demonstration_from_watch(result, kind, extra)
+    demo, account = demonstration_from_watch(result, kind, extra, game)
     written = kind
     message = ""
     if demo is None and kind != "states":
-        demo, states_account = demonstration_from_watch(result, "states", extra)
+        demo, states_account = demonstration_from_watch(result, "states", extra, game)
         written = "states"
         message = (f"actions could not be recognised with confidence ({unknown_actions} "
                    f"of {len(result.actions)} unknown); the states are offered instead")
@@ -208,7 +214,7 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
     return report
 
 
-def _other_camera(frame, camera: str, width: int, height: int) -> str:
+def _other_camera(frame, camera: str, width: int, height: int, slots: int = 2) -> str:
     """Which scene camera the video seems to be from, judged on its first frame: the other
     camera whose calibration registers the table and reads a state, the best fitting; a
     sentence for a refusal."""
@@ -218,7 +224,7 @@ def _other_camera(frame, camera: str, width: int, height: int) -> str:
     fits = []
     for other in camera_names():
         if other != camera:
-            calibration, table = scene_view(other, width, height)
+            calibration, table = scene_view(other, width, height, slots)
             registration = register_table(frame, calibration, table)
             if registration.corrected and recognise_state(frame, registration.calibration, table).known:
                 fits.append((registration.inlier_fraction, other))

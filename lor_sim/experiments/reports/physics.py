@@ -483,3 +483,30 @@ def comparable(data: dict) -> str:
     stripped = _strip_timings(data)
     stripped.pop("workers", None)
     return json.dumps(stripped, sort_keys=True)
+
+
+def estimate_summary(data: dict) -> str:
+    """What ``estimate-model`` prints: agreement with Wilson intervals, the pairs that failed."""
+    agreement = data["agreement"]
+    lo, hi = agreement["wilson95"]
+    world = (f"jitter {1000 * data['jitter_m']:g} mm, " +
+             ("randomised physics" if data["randomize"] else "nominal physics"))
+    if "game" in data:
+        world = f"the table of {data['game']['slots']} slots, {world}"
+    if "sample" in data:
+        world += f"; a stratified sample of {data['sample']['pairs']} of the {data['sample']['of']} pairs"
+    lines = [f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game ({world}); "
+             f"{agreement['successes']}/{agreement['trials']} rollouts succeed, "
+             f"{agreement['success_rate']:.4f} [95% {lo:.4f}, {hi:.4f}]"]
+    for action, stats in data["per_action"].items():
+        lo, hi = stats["wilson95"]
+        lines.append(f"  {action}: {stats['success_rate']:.3f} [{lo:.3f}, {hi:.3f}]")
+    failing = [p for p in data["pairs"] if p["successes"] < p["rollouts"]]
+    if failing:
+        lines.append(f"pairs with failed rollouts ({len(failing)}):")
+        for p in failing:
+            lo, hi = p["wilson95"]
+            seen = ", ".join(f"{label} x{n}" for label, n in p["counts"].items())
+            lines.append(f"  {p['state']} {p['action']}: {p['successes']}/{p['rollouts']} [{lo:.2f}, {hi:.2f}] "
+                         f"(expected {p['expected']}; seen {seen or 'nothing'}; {p['faults']} faults)")
+    return "\n".join(lines)

@@ -51,8 +51,8 @@ from typing import Callable
 import numpy as np
 
 from lor_sim.experiments.core.world import WorldSpec
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS, N_STATES, STATES, state_index
-from lor_sim.game.rules import NON_EMPTY_STATES, outcome
+from lor_sim.game.labels import ACTIONS, N_ACTIONS, N_STATES, STATES
+from lor_sim.game.spec import Game
 from lor_sim.io import atomic_write_json
 from lor_sim.mdp.estimation import wilson_interval
 
@@ -63,12 +63,18 @@ SIGNATURE_FIELDS = ("rollouts", "seed", "model_hash", "jitter_m", "randomize", "
 NOMINAL = WorldSpec("physics")
 """The robot's default world: the scene's jitter, nominal physics."""
 
+DENSE_MODEL_STATES = 64
+"""Up to this many states (three slots) the report holds the dense ``counts`` and ``P``; a larger
+game's outcomes are the per-pair ``counts`` of ``pairs`` (its dense arrays would be megabytes)."""
+SAMPLE_PER_STRATUM = 4
+"""States per stratum of a stratified sample (:func:`stratified_pairs`)."""
+
 _SCENES: dict = {}
 
 
 def _scene(world: WorldSpec):
     """One scene per worker process and world (building one costs ~0.2 s)."""
-    key = (world.placement_jitter, world.randomize)
+    key = (world.placement_jitter, world.randomize, world.slots)
     if key not in _SCENES:
         _SCENES[key] = world.scene(0)
     return _SCENES[key]
@@ -79,15 +85,40 @@ def _rollout_batch(seed: int, x: int, a: int, rollouts: int, world: WorldSpec) -
     from lor_sim.sim.faults import PhysicsFault
 
     scene = _scene(world)
+    game = scene.game
     results = []
     for k in range(rollouts):
         scene.seed(np.random.default_rng(np.random.SeedSequence([seed, x, a, k])))
         try:
-            scene.arrange(STATES[x])
-            results.append(state_index(scene.execute(ACTIONS[a])))
+            scene.arrange(game.states[x])
+            results.append(game.state_index(scene.execute(game.actions[a])))
         except PhysicsFault:
             results.append(-1)
     return results
+
+
+def stratified_pairs(game: Game, per_stratum: int, seed: int) -> list[tuple[int, int]]:
+    """A stratified sample of ``(state, action)`` pairs: for every action, the states are split
+    by what the game's outcome depends on -- the content of the acted slot and, for a kick of a
+    small ball, whether an object lies on the slot's left (blocked) -- and ``per_stratum``
+    states are drawn from each (all of a smaller stratum), without replacement, from
+    ``SeedSequence([seed, a])``; the empty table is played once per action (the restart)."""
+    pairs = []
+    contents = np.array([game.contents(x) for x in range(game.n_states)])
+    for a, name in enumerate(game.actions):
+        verb, slot = game.verb_and_slot(a)
+        rng = np.random.default_rng(np.random.SeedSequence([seed, a]))
+        strata: dict[tuple, list[int]] = {}
+        for x in game.non_empty_states:
+            blocked = verb == "K" and contents[x, slot] == "b" and bool(np.any(contents[x, :slot] != "0"))
+            strata.setdefault((contents[x, slot], blocked), []).append(x)
+        chosen = [game.empty_index]
+        for key in sorted(strata):
+            states = strata[key]
+            take = min(per_stratum, len(states))
+            chosen.extend(int(x) for x in rng.choice(states, size=take, replace=False))
+        pairs.extend((x, a) for x in sorted(chosen))
+    return pairs
 
 
 def pair_key(x: int, a: int) -> str:
@@ -102,20 +133,21 @@ def _rollout_unit(params: tuple, key: str) -> list[int]:
     return _rollout_batch(seed, x, a, rollouts, world)
 
 
-def _check_unit(key: str, results, rollouts: int, checkpoint) -> None:
+def _check_unit(key: str, results, rollouts: int, checkpoint, keys: set[str], n_states: int = N_STATES) -> None:
     """Refuse a checkpointed unit that no run of ``rollouts`` rollouts could have written."""
     from lor_sim.experiments.core.runner import CheckpointError
 
-    pairs = {pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)}
-    if key not in pairs or not isinstance(results, list) or len(results) != rollouts or any(
-            type(y) is not int or not -1 <= y < N_STATES for y in results):
+    if key not in keys or not isinstance(results, list) or len(results) != rollouts or any(
+            type(y) is not int or not -1 <= y < n_states for y in results):
         raise CheckpointError(f"{checkpoint}: unit {key!r} should hold {rollouts} outcomes in "
-                              f"-1..{N_STATES - 1}, holds {results!r}; delete it to start afresh")
+                              f"-1..{n_states - 1}, holds {results!r}; delete it to start afresh")
 
 
-def checkpoint_signature(rollouts: int, seed: int, world: WorldSpec = NOMINAL) -> dict:
-    """What an ``estimate-model`` checkpoint must match to be resumed: rollouts, seed and the world."""
-    return {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed), **world.signature()}
+def checkpoint_signature(rollouts: int, seed: int, world: WorldSpec = NOMINAL, sample: int | None = None) -> dict:
+    """What an ``estimate-model`` checkpoint must match to be resumed: rollouts, seed, the world
+    (and the stratified sample's size, when there is one)."""
+    extra = {} if sample is None else {"sample_per_stratum": int(sample)}
+    return {"command": "estimate-model", "rollouts": int(rollouts), "seed": int(seed), **world.signature(), **extra}
 
 
 def _rate(successes: int, trials: int) -> dict:
@@ -124,32 +156,36 @@ def _rate(successes: int, trials: int) -> dict:
             "success_rate": float(successes / trials) if trials else None, "wilson95": [lo, hi]}
 
 
-def _score(counts: np.ndarray, faults: np.ndarray, rollouts: int) -> dict:
-    """Agreement with the game: per non-empty pair, per primitive and overall."""
+def _score(outcomes: dict[tuple[int, int], list[int]], rollouts: int, game: Game) -> dict:
+    """Agreement with the game: per non-empty pair played, per primitive and overall."""
     pairs, mismatches, per_action, per_action_rate = [], [], {}, {}
-    matches = total_good = 0
-    for a, name in enumerate(ACTIONS):
-        good = 0
-        for x in NON_EMPTY_STATES:
-            expected = outcome(x, a)
-            k = int(counts[a, x, expected])
-            good += k
-            observed = {STATES[y]: int(c) for y, c in enumerate(counts[a, x]) if c}
-            pairs.append({"state": STATES[x], "action": name, "expected": STATES[expected],
-                          "rollouts": rollouts, "faults": int(faults[a, x]), "counts": observed,
+    matches = total_good = played = 0
+    states = game.states
+    for a, name in enumerate(game.actions):
+        good = trials = 0
+        for x in game.non_empty_states:
+            if (x, a) not in outcomes:
+                continue
+            row = np.bincount([y for y in outcomes[x, a] if y >= 0], minlength=game.n_states)
+            fault = sum(1 for y in outcomes[x, a] if y < 0)
+            expected = game.outcome(x, a)
+            k = int(row[expected])
+            good, trials, played = good + k, trials + rollouts, played + 1
+            observed = {states[y]: int(c) for y, c in enumerate(row) if c}
+            pairs.append({"state": states[x], "action": name, "expected": states[expected],
+                          "rollouts": rollouts, "faults": fault, "counts": observed,
                           **_rate(k, rollouts)})
-            if counts[a, x].sum() and int(np.argmax(counts[a, x])) == expected:
+            if row.sum() and int(np.argmax(row)) == expected:
                 matches += 1
             else:
-                mismatches.append({"state": STATES[x], "action": name, "expected": STATES[expected],
-                                   "counts": observed, "faults": int(faults[a, x])})
-        trials = rollouts * len(NON_EMPTY_STATES)
+                mismatches.append({"state": states[x], "action": name, "expected": states[expected],
+                                   "counts": observed, "faults": fault})
         per_action[name] = float(good / trials)
         per_action_rate[name] = _rate(good, trials)
         total_good += good
-    trials = rollouts * len(NON_EMPTY_STATES) * N_ACTIONS
+    trials = rollouts * played
     overall = _rate(total_good, trials)
-    return {"agreement": {"pairs": len(NON_EMPTY_STATES) * N_ACTIONS, "mode_matches": matches,
+    return {"agreement": {"pairs": played, "mode_matches": matches,
                           "success_rate": overall["success_rate"], "successes": overall["successes"],
                           "trials": trials, "wilson95": overall["wilson95"],
                           "pairs_below_one": sum(1 for p in pairs if p["successes"] < rollouts)},
@@ -160,7 +196,7 @@ def _score(counts: np.ndarray, faults: np.ndarray, rollouts: int) -> dict:
 def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
                    progress: bool = True, checkpoint: str | Path | None = None,
                    resume: bool = False, world: WorldSpec = NOMINAL,
-                   executor: str = "local", ray_address: str | None = None) -> dict:
+                   executor: str = "local", ray_address: str | None = None, sample: int | None = None) -> dict:
     """Runs every state x action ``rollouts`` times and tallies the physics outcomes.
 
     Returns the JSON-ready dict ``{"rollouts", "counts": [a][x][y], "P": [a][x][y],
@@ -180,49 +216,67 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
     the same rollouts, seed and world is read back and only the missing pairs are
     played (one of another run raises
     :class:`~lor_sim.experiments.core.runner.CheckpointError`).
+
+    A table of ``world.slots`` other than two plays ``Game(slots=N)``; ``sample`` (states per
+    stratum, :func:`stratified_pairs`) plays a stratified sample of its pairs instead of all
+    of them, and the report says so (``sample``).  Above ``DENSE_MODEL_STATES`` states, or for a
+    sample, the report has no dense ``counts``/``P``: each pair's outcomes are in ``pairs``.
     """
     if type(rollouts) is not int or rollouts < 1:
         raise ValueError(f"rollouts must be a positive integer, got {rollouts!r}")
-    signature = checkpoint_signature(rollouts, seed, world)  # chooses the GL backend, then MuJoCo
+    if sample is not None and (type(sample) is not int or sample < 1):
+        raise ValueError(f"sample must be a positive number of states per stratum, got {sample!r}")
+    signature = checkpoint_signature(rollouts, seed, world, sample)  # chooses the GL backend, then MuJoCo
 
     import mujoco
 
     from lor_sim.experiments.core import executors
     from lor_sim.experiments.core.runner import load_checkpoint, run_units
 
-    keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
+    game = world.table_game
+    played = ([(x, a) for x in range(game.n_states) for a in range(game.n_actions)] if sample is None
+              else stratified_pairs(game, sample, seed))
+    keys = [pair_key(x, a) for x, a in played]
+    key_set = set(keys)
     if resume and checkpoint is not None:  # refuse a bad checkpoint before any work
         for key, results in load_checkpoint(Path(checkpoint), signature).items():
-            _check_unit(key, results, rollouts, checkpoint)
+            _check_unit(key, results, rollouts, checkpoint, key_set, game.n_states)
     executors.start(executor, workers, ray_address)  # a missing extra or cluster: before any work
     outcomes = run_units(
         keys, functools.partial(_rollout_unit, (seed, rollouts, world)), workers=workers,
         checkpoint=None if checkpoint is None else Path(checkpoint), signature=signature, resume=resume,
         progress=progress, description="estimate-model", executor=executor, ray_address=ray_address)
-    counts = np.zeros((N_ACTIONS, N_STATES, N_STATES), dtype=int)
-    faults = np.zeros((N_ACTIONS, N_STATES), dtype=int)
+    by_pair = {}
     for key, results in outcomes.items():
-        _check_unit(key, results, rollouts, checkpoint)
+        _check_unit(key, results, rollouts, checkpoint, key_set, game.n_states)
         x, a = (int(part) for part in key.split(","))
-        for y in results:
-            if y < 0:
-                faults[a, x] += 1
-            else:
-                counts[a, x, y] += 1
-
-    totals = counts.sum(axis=2, keepdims=True)
-    P = np.divide(counts, totals, out=np.zeros(counts.shape), where=totals > 0)
-    return {
-        "rollouts": rollouts,
-        "counts": counts.tolist(),
-        "P": P.tolist(),
-        **_score(counts, faults, rollouts),
-        "faults": faults.tolist(),
-        "restart_counts": counts[:, EMPTY_INDEX].sum(axis=0).tolist(),
-        "seed": seed,
-        "mujoco_version": mujoco.__version__,
-        **world.signature(),
-    }
+        by_pair[x, a] = results
+    report = {"rollouts": rollouts}
+    if sample is None and game.n_states <= DENSE_MODEL_STATES:
+        counts = np.zeros((game.n_actions, game.n_states, game.n_states), dtype=int)
+        faults = np.zeros((game.n_actions, game.n_states), dtype=int)
+        for (x, a), results in by_pair.items():
+            for y in results:
+                if y < 0:
+                    faults[a, x] += 1
+                else:
+                    counts[a, x, y] += 1
+        totals = counts.sum(axis=2, keepdims=True)
+        P = np.divide(counts, totals, out=np.zeros(counts.shape), where=totals > 0)
+        report.update({"counts": counts.tolist(), "P": P.tolist()})
+    report.update(_score(by_pair, rollouts, game))
+    if "counts" in report:
+        report.update({"faults": faults.tolist(), "restart_counts": counts[:, game.empty_index].sum(axis=0).tolist()})
+    else:
+        report["faults"] = int(sum(y < 0 for results in by_pair.values() for y in results))
+    if not game.is_paper:
+        report["game"] = game.to_dict()
+    if sample is not None:
+        report["sample"] = {"per_stratum": sample, "pairs": len(played), "of": game.n_states * game.n_actions,
+                            "strata": "per action: the acted slot's content, and for a kick of a small ball "
+                                      "whether an object lies on its left; the empty table once per action"}
+    report.update({"seed": seed, "mujoco_version": mujoco.__version__, **world.signature()})
+    return report
 
 
 class ModelFileError(ValueError):
@@ -294,6 +348,8 @@ def default_model_path(rollouts: int = DEFAULT_ROLLOUTS, seed: int = 0, folder: 
     from lor_sim.sim.scene import JITTER
 
     name = f"model_K{rollouts}_seed{seed}"
+    if world.slots != 2:
+        name += f"_slots{world.slots}"
     if world.placement_jitter != JITTER:
         name += f"_jitter{1000 * world.placement_jitter:g}mm"
     if world.randomize:

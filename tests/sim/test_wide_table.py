@@ -1,0 +1,107 @@
+"""The robot at a table of three or more slots: its primitives do what the game says, by physics."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from lor_sim.cli import main
+from lor_sim.experiments.core.world import WorldSpec
+from lor_sim.game.spec import Game
+from lor_sim.sim.scene import RecyclingScene
+
+
+@pytest.fixture(scope="module")
+def scene3():
+    return RecyclingScene(seed=0, slots=3)
+
+
+@pytest.mark.parametrize("label, action", [
+    ("(c, 0, 0)", "G1"),  # the farthest box from the container: the carriage carries it
+    ("(0, B, b)", "T2"),  # a large ball touched: the sweeper clears the wide table
+    ("(0, 0, b)", "K3"),  # the rightmost slot's ball climbs both ramps and leaves
+    ("(c, 0, b)", "K3"),  # blocked by the box two slots away: it rolls back over the empty basin
+    ("(0, b, 0)", "K2"),  # a basin's ball leaves over the leftmost slot
+    ("(B, b, 0)", "K2"),  # blocked by the large ball on its left
+    ("(0, c, 0)", "K2"),  # a box is not launched by a kick
+    ("(0, b, 0)", "G2"),  # the closed gripper is wider than a small ball
+    ("(0, 0, c)", "T3"),  # a touch stops above a box
+])
+def test_primitives_on_three_slots_end_in_the_games_outcome(scene3, label, action):
+    game = scene3.game
+    scene3.seed(3)
+    assert scene3.arrange(label) == label
+    expected = game.states[game.outcome(game.state_index(label), game.action_index(action))]
+    assert scene3.execute(action) == expected
+
+
+def test_wide_table_runs_are_deterministic():
+    finals = []
+    for _ in range(2):
+        scene = RecyclingScene(seed=11, slots=3, jitter=0.02, randomize=True)
+        labels = [scene.execute(a) for a in ("K3", "G1", "T2", "K2")]
+        finals.append((labels, scene.get_state()))
+    assert finals[0][0] == finals[1][0]
+    assert np.array_equal(finals[0][1], finals[1][1]), "same seed, same physics, bit for bit"
+
+
+def test_a_wide_tables_state_is_read_from_every_slot(scene3):
+    scene3.seed(1)
+    assert scene3.arrange("(b, c, B)") == "(b, c, B)"
+    assert scene3.abstract_state() == "(b, c, B)"
+    with pytest.raises(KeyError, match="unknown action"):
+        scene3.execute("KL")
+
+
+def test_the_world_signature_names_the_size_only_when_it_is_not_the_papers():
+    assert "slots" not in WorldSpec("physics").signature()
+    assert WorldSpec("physics", slots=3).signature()["slots"] == 3
+    with pytest.raises(ValueError, match="2 to 6 slots"):
+        WorldSpec("physics", slots=7)
+
+
+def test_the_physics_env_at_three_slots():
+    import lor_sim.sim.env  # noqa: F401  (registers the envs)
+
+    env = gym.make("lor_sim/RecyclingPhysics-v0", slots=3)
+    x, info = env.reset(seed=2)
+    assert env.observation_space.n == 64 and env.action_space.n == 9
+    assert Game(slots=3).states[x] == info["label"]
+    y, reward, *_ = env.step(Game(slots=3).action_index("K3"))
+    assert 0 <= y < 64 and reward in (-1.0, 10.0)
+    with pytest.raises(ValueError, match="2 to 6 slots"):
+        gym.make("lor_sim/RecyclingPhysics-v0", slots=1)
+
+
+def test_record_demo_on_three_slots_replays_bit_for_bit(tmp_path, capsys):
+    demo, recording = tmp_path / "d3.json", tmp_path / "d3.npz"
+    assert main(["record-demo", "--world", "physics", "--slots", "3", "--steps", "8", "--seed", "4",
+                 "--kind", "transitions", "--out", str(demo), "--trajectory", str(recording), "--no-progress"]) == 0
+    data = json.loads(demo.read_text())
+    assert data["game"]["slots"] == 3 and data["world"] == "physics"
+    assert all(step["a"][0] in "TKG" and step["a"][1:] in "123" for step in data["steps"])
+    assert main(["replay", str(recording)]) == 0
+    assert "every discrete state reproduced (largest state difference 0)" in capsys.readouterr().out
+    assert main(["learn", "--method", "4.2.1", "--demo", str(demo)]) == 0
+
+
+def test_record_demo_refuses_a_robot_game_without_every_kind(tmp_path, capsys):
+    out = tmp_path / "d.json"
+    assert main(["record-demo", "--world", "physics", "--slots", "3", "--kinds", "B", "c", "--out", str(out)]) == 2
+    assert "holds all three kinds" in capsys.readouterr().err and not out.exists()
+
+
+def test_estimate_model_on_three_slots_samples_every_stratum(tmp_path):
+    out = tmp_path / "m3.json"
+    assert main(["estimate-model", "--slots", "3", "--sample", "1", "--rollouts", "1", "--json", str(out),
+                 "--no-progress"]) == 0
+    data = json.loads(out.read_text())
+    assert data["game"]["slots"] == 3 and data["slots"] == 3 and "P" not in data
+    assert data["sample"]["of"] == 64 * 9 and data["sample"]["pairs"] == len(data["pairs"]) + 9
+    kicked = {(p["state"], p["action"]) for p in data["pairs"] if p["action"] == "K3"}
+    contents = {Game(slots=3).contents(s)[2] for s, _ in kicked}
+    assert contents == {"0", "B", "c", "b"}, "every content of the kicked slot is sampled"
+    assert data["agreement"]["trials"] == len(data["pairs"])
