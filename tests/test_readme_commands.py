@@ -32,7 +32,7 @@ SMALL = {
 """Options appended to a README command when it runs here (the last value given wins)."""
 ON_ROBOT = {**SMALL, "record-demo": ["--steps", "4"]}
 ROBOT = {"demo", "render", "replay", "watch", "estimate-model", "export-minari", "perception-eval",
-         "perception-sweep"}
+         "perception-sweep", "scene"}
 """The commands that always run on the robot."""
 TOO_LONG = {"demo", "perception-eval", "perception-sweep", "compare", "reproduce"}
 """Commands on the robot too long to run even small (they have tests of their own): parsed only."""
@@ -145,7 +145,8 @@ def test_the_readmes_commands_on_the_robot_run(tmp_path, monkeypatch, capsys):
              if robot and command_of(argv).split()[0] not in TOO_LONG]
     ran = run_lines(lines, capsys, ON_ROBOT)
     assert {line.split()[0] for line in ran} == {"record-demo", "watch", "learn", "estimate-model", "render",
-                                                 "replay", "export-minari"}
+                                                 "replay", "export-minari", "scene"}
     for written in ("truth.json", "demo.mp4", "seen.json", "seen_report.json", "model.json", "d.json", "d.npz",
-                    "robot.mp4", "replay.mp4", "datasets/lor_sim/recycling-optimal-v0"):
+                    "robot.mp4", "replay.mp4", "datasets/lor_sim/recycling-optimal-v0", "scene4.xml", "d3.json",
+                    "d3.npz", "m3.json", "datasets/lor_sim/recycling-3slots-v0"):
         assert (tmp_path / written).exists(), written
