@@ -84,3 +84,23 @@ def test_watch_refuses_a_video_read_with_another_cameras_calibration(randomised_
     _fails(capsys, ["watch", video, "--camera", "top", "--out", out, "--json", report, "--no-progress"],
            "table cannot be registered with the calibration of camera 'top'", "seems to be from camera 'front'",
            written=[out, report])
+
+
+@pytest.mark.render
+@pytest.mark.slow
+def test_a_three_slot_video_is_watched_as_it_was_played(tmp_path):
+    """The camera's video of a demonstration on the table of 3 slots (the rail's primitives,
+    the far-side camera), watched with that table's calibration: the demonstration it writes is
+    the game of 3 slots, step for step the one played."""
+    from lor_sim import api
+    from lor_sim.lor.demonstration import load_demonstration
+
+    video, truth = tmp_path / "three.mp4", tmp_path / "truth.json"
+    api.record_demo(world="physics", slots=3, expert="optimal", kind="transitions", seed=5, steps=6, out=truth,
+                    video=video, camera="front", progress=False)
+    report = api.watch(video, slots=3, out=tmp_path / "seen.json", progress=False)
+    done, seen = load_demonstration(truth), load_demonstration(tmp_path / "seen.json")
+    assert done.game.slots == seen.game.slots == 3 and len(done) >= 3
+    game = done.game
+    assert report["actions_seen"] == [game.actions[a] for a in done.a]
+    assert [seen.x.tolist(), seen.a.tolist(), seen.y.tolist()] == [done.x.tolist(), done.a.tolist(), done.y.tolist()]

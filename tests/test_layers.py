@@ -74,13 +74,13 @@ def test_physics_scene_knows_no_learners_and_no_game():
 
 
 def test_perception_reads_pixels_and_data_only():
-    """lor_sim.perception imports numpy, OpenCV and the game's names only: no MuJoCo, no
-    dm_control, no scene, no renderer, no learner (static check of every import line), and it
-    works with MuJoCo unavailable."""
+    """lor_sim.perception imports numpy, OpenCV and the game's names only (its labels and its
+    specification, the names of a game of N slots): no MuJoCo, no dm_control, no scene, no
+    renderer, no learner (static check of every import line), and it works with MuJoCo unavailable."""
     from pathlib import Path
 
     folder = Path(__file__).resolve().parents[1] / "lor_sim" / "perception"
-    allowed_lor_sim = ("lor_sim.perception", "lor_sim.game.labels")
+    allowed_lor_sim = ("lor_sim.perception", "lor_sim.game.labels", "lor_sim.game.spec")
     for path in folder.glob("*.py"):
         for name in _imports(path):
             if name.startswith("lor_sim"):
@@ -93,7 +93,7 @@ def test_perception_reads_pixels_and_data_only():
         import sys
         sys.modules["mujoco"] = None
         sys.modules["dm_control"] = None
-        import lor_sim, lor_sim.game.labels
+        import lor_sim, lor_sim.game.labels, lor_sim.game.spec
         before = set(sys.modules)
         import lor_sim.perception.geometry, lor_sim.perception.state, lor_sim.perception.action
         import lor_sim.perception.watch, lor_sim.perception.frames, lor_sim.perception.degrade

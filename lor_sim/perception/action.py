@@ -1,5 +1,7 @@
 """Action recognition: the frames of one primitive -> ``TL, TR, KL, KR, GL, GR`` (paper §5).
 
+On a table of N slots the actions are ``Game(slots=N)``'s, ``T1 .. TN, K1 .. KN, G1 .. GN``.
+
 Only pixels are read, never the controller: the hand is found in each frame of the motion
 and placed on the table with the calibration.
 
@@ -8,12 +10,12 @@ and placed on the table with the calibration.
   object on it -- things of known colour, in front of which a dark hand stands out.  Greys
   are left out (the floor, the arm at home and shadows on them look like the hand), and so
   is all outside the table top's image.  The largest such blob is the hand.
-* **Where it goes**: the blob's pixels are cast onto the vertical plane through the two
-  slot centres, which gives a height above the playing surface and a position along the
-  slot axis for each.  The fingertips are the blob's lowest part: their height
-  (``tip_height``, a low percentile), where along the slots their middle is
-  (``tip_position``) and how far apart they are (``width``: an open gripper is wider than
-  a closed one).
+* **Where it goes**: the blob's pixels are cast onto the vertical plane through the slot
+  centres, which gives a height above the playing surface and a position along the slot
+  axis (from the rightmost slot towards the leftmost) for each.  The fingertips are the
+  blob's lowest part: their height (``tip_height``, a low percentile), where along the
+  slots their middle is (``tip_position``) and how far apart they are (``width``: an open
+  gripper is wider than a closed one).
 * **The container**: the share of the image over the container that differs from the rest
   frame (the arm carrying a grasp there).
 
@@ -30,10 +32,28 @@ task's terms:
 * the slot is the one nearest the fingertips at their lowest -- for a kick, nearest the
   point ``KICK_APPROACH`` left of where the hand came down.
 
+On a table of three slots or more the demonstrator works from a rail
+(:attr:`~lor_sim.perception.geometry.TableDescription.rail`): kicks wait
+there for the ball to leave the table, so a motion's length no longer tells a grasp, and
+:func:`classify` reads the hand's path and the container instead (:func:`_rail_reading`):
+
+* a touch stops above the surface, as on two slots, and is never carried;
+* a kick comes down to the surface beside its slot, ``RAIL_KICK_OFFSET`` or more from
+  every slot centre where the fingertips first get low (about 80 mm right of it), then
+  sweeps leftwards and waits, and the arm goes home; a grasp comes down over the slot's
+  centre and carries what it holds to the container: the image over the container changes
+  by ``CARRY_LEVEL`` or more, and the motion goes on for ``CARRY_S`` or more after the hand
+  leaves the surface.  The cues add into scores, each clipped so that none alone can
+  overrule the others; the slot of a kick is the one ``KICK_APPROACH`` left of where it came
+  down, a grasp's the one it stayed at;
+* heights are measured above the surface under the hand (a wide table's floors rise slot
+  by slot leftwards).
+
 The confidence is the smaller of the verb's and the slot's margins (each scaled into 0..1);
 below ``min_confidence``, or when the hand was never seen, the action is unknown, with the
 reason.  The gripper's opening and the container's change are measured and reported as
-evidence, not voted on: in the front camera the motion's length and the hand's path decide.
+evidence, not voted on (on two slots): in the front camera the motion's length and the hand's
+path decide.
 """
 
 from __future__ import annotations
@@ -46,7 +66,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from lor_sim.perception.geometry import SLOT_NAMES, CameraCalibration, TableDescription
+from lor_sim.perception.geometry import CameraCalibration, TableDescription
 from lor_sim.perception.segment import changed_share
 from lor_sim.perception.pixels import denoise, name_colours, table_view
 
@@ -72,6 +92,15 @@ LOW_BAND = 0.02
 FINGER_BAND = 0.025
 """Metres above the fingertips within which the blob counts as fingers (for their span)."""
 OPEN_WIDTH_MARGIN = 0.015
+RAIL_KICK_OFFSET = 0.065
+"""Distance (m, along the slots) from the nearest slot centre where the hand first comes
+down to the surface, between a grasp (over the centre) and a kick (beside it) on a rail."""
+CARRY_LEVEL = 0.18
+"""Share of the image over the container that changes when a grasp carries its box there."""
+CARRY_S = 1.2
+"""Seconds from the hand's leaving the surface to the motion's end, between a kick (the arm
+goes home) and a grasp (it carries the box to the container first) on a rail (measured on
+three and four slots: kicks and touches at most 1.0 s, grasps 1.4 s or more)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -122,13 +151,17 @@ class HandView:
     size: tuple[int, int]
     volume: np.ndarray  # bool: the table's volume up to WORK_HEIGHT
     container: np.ndarray  # bool: the column above the container
-    origin: np.ndarray  # right slot centre
-    axis: np.ndarray  # unit vector from the right slot towards the left one (horizontal)
+    origin: np.ndarray  # the rightmost slot's centre
+    axis: np.ndarray  # unit vector from the rightmost slot towards the leftmost one (horizontal)
     normal: np.ndarray  # of the vertical slot plane
-    slot_positions: dict[str, float]  # slot -> position along the axis (m)
+    slot_positions: dict[str, float]  # slot -> position along the axis (m), left to right
     min_area: int
     plane_position: np.ndarray  # (H, W): where each pixel's ray meets the slot plane, along the axis
-    plane_height: np.ndarray  # (H, W): ... and how high above the right slot's surface
+    plane_height: np.ndarray  # (H, W): ... and how high above the surface there (:func:`_floor_rise`)
+    action_names: dict[tuple[str, str], str] = dataclasses.field(default_factory=dict)
+    """``(verb, slot) -> action``: the game's names (``TL`` .. ``GR``; ``T1`` .. ``GN``)."""
+    rail: bool = False
+    """Whether the demonstrator works this table from a rail (:attr:`TableDescription.rail`)."""
 
 
 def _hull_mask(calibration: CameraCalibration, points: np.ndarray, size) -> np.ndarray:
@@ -162,17 +195,36 @@ def hand_view(calibration: CameraCalibration, table: TableDescription) -> HandVi
     column = np.array([[centre[0] + i * half[0], centre[1] + j * half[1], centre[2] + k]
                        for i in (-1, 1) for j in (-1, 1) for k in (half[2], half[2] + 0.35)])
     container = _hull_mask(small, column, size)
-    origin = table.slots["right"].copy()
-    axis = table.slots["left"] - origin
+    centres = list(table.slots.values())
+    origin = centres[-1].copy()
+    axis = centres[0] - origin
     axis[2] = 0.0
     axis /= np.linalg.norm(axis)
     normal = np.cross(axis, [0.0, 0.0, 1.0])
-    positions = {s: float((table.slots[s] - origin) @ axis) for s in SLOT_NAMES}
+    positions = {s: float((c - origin) @ axis) for s, c in table.slots.items()}
     min_area = max(6, int(round(MIN_HAND_FRACTION * size[0] * size[1])))
     grid = np.stack(np.meshgrid(np.arange(size[0]), np.arange(size[1])), axis=-1).reshape(-1, 2).astype(float)
     position, height = _on_slot_plane(small, origin, axis, normal, grid)
     position, height = position.reshape(size[1], size[0]), height.reshape(size[1], size[0])
-    return HandView(small, size, volume, container, origin, axis, normal, positions, min_area, position, height)
+    rise = _floor_rise(table, positions, position)
+    if rise is not None:
+        height = height - rise
+    slots = table.slot_names  # the game's actions are verb-major: T at every slot, then K, then G
+    names = {(action[0], slots[j % len(slots)]): action for j, action in enumerate(table.game.actions)}
+    return HandView(small, size, volume, container, origin, axis, normal, positions, min_area, position, height,
+                    names, table.rail)
+
+
+def _floor_rise(table: TableDescription, positions: dict[str, float], along: np.ndarray) -> np.ndarray | None:
+    """How far the playing surface under each point ``along`` the slot axis lies above the
+    rightmost slot's: through the slot centres' heights, straight between neighbours and level
+    beyond the ends -- a wide table's floors rise leftwards slot by slot.  ``None`` (heights
+    stay above the right slot, as the recogniser was tuned) on the paper's two-slot table."""
+    if not table.rail:
+        return None
+    rises = np.array([c[2] for c in table.slots.values()]) - list(table.slots.values())[-1][2]
+    xs = np.array(list(positions.values()))[::-1]  # increasing: right to left
+    return np.interp(along, xs, rises[::-1])
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -238,6 +290,18 @@ def observe_hand(prepared: tuple[np.ndarray, np.ndarray], back: Background, view
                            (float(centroids[best][0]), float(centroids[best][1])), over_container)
 
 
+def _nearest_slot(position: float, view: HandView) -> str:
+    """The slot whose centre lies nearest ``position`` along the slot axis (the leftmost of two as near)."""
+    return min(view.slot_positions, key=lambda s: abs(position - view.slot_positions[s]))
+
+
+def _spacing(slot: str, view: HandView) -> float:
+    """Distance along the axis from ``slot`` to its nearest neighbour: half of it is where the
+    next slot's reach begins."""
+    here = view.slot_positions[slot]
+    return min(abs(here - p) for s, p in view.slot_positions.items() if s != slot)
+
+
 def _margin(value: float, threshold: float, scale: float) -> float:
     """How clearly ``value`` lies on its side of ``threshold``, 0 (on it) .. 1 (``scale`` away)."""
     return float(np.clip(abs(value - threshold) / scale, 0.0, 1.0))
@@ -249,7 +313,7 @@ def motion_features(observations: Sequence[HandObservation | None], view: HandVi
     largest = max(o.area for o in seen)
     valid = [o for o in seen if o.area >= 0.35 * largest]
     lowest = min(valid, key=lambda o: o.tip_height)
-    side = min(SLOT_NAMES, key=lambda s: abs(lowest.tip_position - view.slot_positions[s]))
+    side = _nearest_slot(lowest.tip_position, view)
     low = [o for o in valid if o.tip_height <= lowest.tip_height + LOW_BAND]
     return {"tip_height": lowest.tip_height, "tip_position": lowest.tip_position, "side": side,
             "offset": min(o.tip_position for o in low) - view.slot_positions[side],
@@ -258,14 +322,24 @@ def motion_features(observations: Sequence[HandObservation | None], view: HandVi
             "lowest_frame": lowest.frame}
 
 
+def container_share(prepared: tuple[np.ndarray, np.ndarray], back: Background, view: HandView) -> float:
+    """Share of the image over the container that differs from the rest frame, in one prepared
+    frame (whether the hand is seen over the table or not)."""
+    return changed_share(prepared[0], back.frame, view.container)
+
+
 def classify(observations: Sequence[HandObservation | None], table: TableDescription, view: HandView,
-             fps: float, min_confidence: float = MIN_CONFIDENCE) -> ActionReading:
-    """The primitive read from a motion's hand observations (module docstring)."""
+             fps: float, min_confidence: float = MIN_CONFIDENCE,
+             container: Sequence[float] | None = None) -> ActionReading:
+    """The primitive read from a motion's hand observations (module docstring); ``container``
+    is every frame's :func:`container_share` (on a rail, where the carry is voted on)."""
     if not any(o is not None for o in observations):
         return ActionReading(None, 0.0, "the hand was never seen over the table")
     f = motion_features(observations, view, fps)
     seen = tuple(o for o in observations if o is not None)
-    if f["duration_s"] >= LONG_MOTION_S:
+    if view.rail:
+        verb, verb_margin, position = _rail_reading(f, observations, view, fps, container)
+    elif f["duration_s"] >= LONG_MOTION_S:
         verb, verb_margin = "G", _margin(f["duration_s"], LONG_MOTION_S, 0.4)
         position = f["tip_position"]
     else:
@@ -275,15 +349,60 @@ def classify(observations: Sequence[HandObservation | None], table: TableDescrip
         f["touch_score"] = touch
         lowest_slot = view.slot_positions[f["side"]]
         position = f["tip_position"] if verb == "T" else lowest_slot + f["offset"] + KICK_APPROACH
-    side = min(SLOT_NAMES, key=lambda s: abs(position - view.slot_positions[s]))
-    spacing = abs(view.slot_positions["left"] - view.slot_positions["right"])
+    side = _nearest_slot(position, view)
+    spacing = _spacing(side, view)
     side_margin = _margin(abs(position - view.slot_positions[side]), spacing / 2, spacing / 4)
-    label = verb + side[0].upper()
+    label = view.action_names[verb, side]
     confidence = float(min(verb_margin, side_margin))
     f.update(side=side, side_margin=side_margin, verb_margin=verb_margin)
     if confidence < min_confidence:
         return ActionReading(None, confidence, f"low confidence {confidence:.2f} for {label}", f, seen)
     return ActionReading(label, confidence, "", f, seen)
+
+
+def _contact(observations: Sequence[HandObservation | None]) -> list[tuple[int, HandObservation]]:
+    """The hand's first stay at the surface, ``(index in the motion, observation)``: from the
+    first frame whose fingertips are below ``LOW_LEVEL`` to the next frame that sees them
+    above it (frames of too small a blob, and frames that miss the hand, left out) -- before
+    the arm leaves for the container."""
+    largest = max(o.area for o in observations if o is not None)
+    contact = []
+    for i, o in enumerate(observations):
+        if o is None or o.area < 0.35 * largest:
+            continue
+        if o.tip_height <= LOW_LEVEL:
+            contact.append((i, o))
+        elif contact:
+            break
+    return contact
+
+
+def _rail_reading(f: dict, observations: Sequence[HandObservation | None], view: HandView, fps: float,
+                  container: Sequence[float] | None) -> tuple[str, float, float]:
+    """Touch, kick or grasp on a rail (module docstring), the verb's margin and the position
+    along the slots that names the slot; adds the cues to the features ``f``."""
+    contact = _contact(observations)
+    carried = max(container) if container else f["over_container"]
+    if contact:
+        last_low = contact[-1][0]
+    else:
+        last_low = max(i for i, o in enumerate(observations) if o is not None and o.frame == f["lowest_frame"])
+    after = (len(observations) - 1 - last_low) / fps
+    carry = (float(np.clip((carried - CARRY_LEVEL) / 0.04, -1.5, 1.5))
+             + float(np.clip((after - CARRY_S) / 0.12, -2, 2)))
+    touch = float(np.clip((f["tip_height"] - LOW_LEVEL) / 0.01, -3, 3)) - max(carry, 0.0)
+    f.update(over_container=carried, after_contact_s=after, carry_score=carry, touch_score=touch,
+             contact_frames=len(contact))
+    if touch > 0 or not contact:  # never down at the surface but carried: no margin for a touch
+        return "T", float(np.clip(touch / 2, 0, 1)), f["tip_position"]
+    down = contact[0][1].tip_position
+    beside = abs(down - view.slot_positions[_nearest_slot(down, view)])
+    kick = float(np.clip((beside - RAIL_KICK_OFFSET) / 0.015, -2, 2)) - carry
+    f.update(down_position=down, beside=beside, kick_score=kick)
+    margin = float(min(np.clip(-touch / 2, 0, 1), np.clip(abs(kick) / 2, 0, 1)))
+    if kick > 0:
+        return "K", margin, down + KICK_APPROACH
+    return "G", margin, float(np.median([o.tip_position for _, o in contact]))
 
 
 def recognise_action(frames: Sequence[np.ndarray], before: np.ndarray, calibration: CameraCalibration,
@@ -292,12 +411,15 @@ def recognise_action(frames: Sequence[np.ndarray], before: np.ndarray, calibrati
     calibration.check_frame(before.shape, "the rest frame")
     view = hand_view(calibration, table)
     back = background(before, view, table)
-    observations = []
+    observations, container = [], []
     for i, frame in enumerate(frames):
         calibration.check_frame(frame.shape, f"frame {i}")
-        observations.append(observe_hand(prepare(frame, view), back, view, i))
-    return classify(observations, table, view, fps, min_confidence)
+        prepared = prepare(frame, view)
+        observations.append(observe_hand(prepared, back, view, i))
+        if view.rail:
+            container.append(container_share(prepared, back, view))
+    return classify(observations, table, view, fps, min_confidence, container or None)
 
 
-__all__ = ["ActionReading", "Background", "HandObservation", "HandView", "background", "classify", "hand_view",
-           "observe_hand", "prepare", "recognise_action"]
+__all__ = ["ActionReading", "Background", "HandObservation", "HandView", "background", "classify", "container_share",
+           "hand_view", "observe_hand", "prepare", "recognise_action"]

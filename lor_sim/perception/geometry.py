@@ -9,10 +9,11 @@ looks down its +z axis, +x right and +y down in the image; pixel ``(u, v)`` is c
 size (``width`` x ``height``).
 
 :class:`TableDescription` is what the watcher is told about the table, as a person would
-be told it: the height of the playing surface, where the two slots are and how far from
-its centre an object still counts as in a slot, the table's footprint, where the
-container stands, what the objects look like (shape, size, nominal colour) and the
-nominal colour of the demonstrator's hand.  ``surface_rgb`` is the playing surface's colour
+be told it: the height of the playing surface, where the slots are (two on the paper's
+table, ``left`` and ``right``; N in a row, ``1`` .. ``N`` from the left, on a wider one)
+and how far from its centre an object still counts as in a slot, the table's footprint,
+where the container stands, what the objects look like (shape, size, nominal colour) and
+the nominal colour of the demonstrator's hand.  ``surface_rgb`` is the playing surface's colour
 and ``table_rgbs`` every colour the empty table shows (surface, rails, marks, wood);
 ``robot_rgbs`` the colours of the robot's paint (never the table's); ``parts`` the table's
 drawing, its solid parts as boxes (:class:`TablePart`), which the registration matches to the
@@ -26,6 +27,7 @@ by :mod:`lor_sim.sim.calibration`; nothing here knows the simulator.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -33,7 +35,13 @@ from typing import Any
 import cv2
 import numpy as np
 
+from lor_sim.game.spec import PAPER_GAME, Game
+
 SLOT_NAMES = ("left", "right")
+"""The two-slot table's slot names, left to right (a wider table's are ``1`` .. ``N``)."""
+RAIL_SLOTS = 3
+"""From this many slots on, the demonstrator's arm rides a rail along the table (lor_sim's robot
+reaches two slots from a fixed base): its motions, and where it is seen, differ."""
 SHAPES = ("sphere", "box")
 
 
@@ -273,13 +281,48 @@ class TablePart:
         return {"centre": self.centre.tolist(), "rotation": self.rotation.tolist(), "half_size": self.half_size.tolist()}
 
 
+@functools.lru_cache(maxsize=None)
+def slot_game(slots: int):
+    """The recycling game of a table of ``slots`` slots, ``lor_sim.game.Game(slots=N)`` (the
+    paper's for two): its state labels and action names are the recognisers'; ``GameError``
+    for a size the game does not have."""
+    return PAPER_GAME if slots == 2 else Game(slots=slots)
+
+
+def _slot_row(slots) -> dict[str, np.ndarray]:
+    """``slots`` (name -> centre) checked and frozen, left to right: at least two, named by
+    distinct non-empty strings, their centres in order along the row (each farther from the
+    first than the one before).  ``left`` and ``right`` (the paper's table) come in that order
+    whatever order they are given in."""
+    if not isinstance(slots, Mapping):
+        raise CalibrationError(f"slots must map slot names to centres, got {slots!r}")
+    names = list(slots)
+    if set(names) == set(SLOT_NAMES):
+        names = list(SLOT_NAMES)
+    if len(names) < 2:
+        raise CalibrationError(f"a table has two slots or more, got {names}")
+    if not all(isinstance(n, str) and n for n in names):
+        raise CalibrationError(f"slots must be named by non-empty strings, got {names}")
+    row = {n: _array(f"slot {n}", slots[n], (3,)) for n in names}
+    first = row[names[0]][:2]
+    along = [float(np.linalg.norm(c[:2] - first)) for c in row.values()]
+    if any(b <= a for a, b in zip(along, along[1:])):
+        raise CalibrationError(f"slots must be given left to right along their row, each farther from slot "
+                               f"{names[0]!r} than the one before; their distances from it are "
+                               f"{dict(zip(names, [round(d, 4) for d in along]))}")
+    return row
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class TableDescription:
     """The table as data, in world metres (module docstring).
 
-    ``slots`` maps ``"left"`` and ``"right"`` to the slot centre on the playing surface;
-    an object belongs to a slot when its centre lies within ``slot_radius`` of it
-    horizontally.  ``plane_z`` is the height of the table top.
+    ``slots`` maps each slot's name to its centre on the playing surface, left to right
+    along the row: ``"left"`` and ``"right"`` on the paper's table (given in any order),
+    ``"1"`` .. ``"N"`` on a wider one (each slot's floor may sit at its own height).  An
+    object belongs to a slot when its centre lies within ``slot_radius`` of it
+    horizontally, so the radius stays below half the smallest neighbour spacing.
+    ``plane_z`` is the height of the table top.
     """
 
     slots: Mapping[str, np.ndarray]
@@ -300,11 +343,8 @@ class TableDescription:
     """Colours of the demonstrator's body (its paint), which are never the table's."""
 
     def __post_init__(self) -> None:
-        slots = dict(self.slots)
-        if tuple(sorted(slots)) != tuple(sorted(SLOT_NAMES)):
-            raise CalibrationError(f"slots must be exactly {SLOT_NAMES}, got {sorted(slots)}")
-        object.__setattr__(self, "slots", {s: _array(f"slot {s}", slots[s], (3,)) for s in SLOT_NAMES})
-        spacing = float(np.linalg.norm(self.slots["left"][:2] - self.slots["right"][:2]))
+        object.__setattr__(self, "slots", _slot_row(self.slots))
+        spacing = min(self.neighbour_spacings)
         if not 0 < float(self.slot_radius) < spacing / 2:
             raise CalibrationError(f"slot_radius ({self.slot_radius}) must be positive and below half the "
                                    f"slot spacing ({spacing / 2:.3f})")
@@ -331,6 +371,34 @@ class TableDescription:
         if not objects or len(set(symbols)) != len(symbols):
             raise CalibrationError(f"objects must be a non-empty list with distinct symbols, got {symbols}")
         object.__setattr__(self, "objects", objects)
+
+    @property
+    def slot_names(self) -> tuple[str, ...]:
+        """The slots' names, left to right."""
+        return tuple(self.slots)
+
+    @property
+    def neighbour_spacings(self) -> tuple[float, ...]:
+        """Horizontal distances between neighbouring slot centres, left to right (N - 1 of them)."""
+        centres = list(self.slots.values())
+        return tuple(float(np.linalg.norm(a[:2] - b[:2])) for a, b in zip(centres, centres[1:]))
+
+    @property
+    def rail(self) -> bool:
+        """Whether the demonstrator works this table from a rail (``RAIL_SLOTS`` slots or more)."""
+        return len(self.slots) >= RAIL_SLOTS
+
+    @property
+    def game(self):
+        """The game played on this table: ``Game(slots=N)`` (:func:`slot_game`)."""
+        return slot_game(len(self.slots))
+
+    def slot_phrase(self, slot: str, article: bool = False) -> str:
+        """How a reason names a slot: ``"left slot"`` (``"the left slot"``) on the paper's
+        table, ``"slot 2"`` on a wider one."""
+        if len(self.slots) != 2:
+            return f"slot {slot}"
+        return f"the {slot} slot" if article else f"{slot} slot"
 
     def object(self, symbol: str) -> ObjectModel:
         for model in self.objects:

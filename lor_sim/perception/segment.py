@@ -17,6 +17,11 @@ when the score exceeds ``AWAY_LEVEL`` and ends when it falls back below it; moti
 than ``MIN_MOTION_S`` are blips (compression, a falling object) and count as rest.  While
 the arm is clearly at home the reference follows the scene, so lasting changes outside the
 table (a box dropped in the container) do not accumulate.
+
+On a table worked from a rail (:attr:`~lor_sim.perception.geometry.TableDescription.rail`)
+the camera stands back to see the whole row and the arm is small in the image, so the
+outside pixels counted are only those over the table, up to ``ARM_HEIGHT`` above it, where
+every primitive's arm passes (:func:`outside_table_mask`).
 """
 
 from __future__ import annotations
@@ -40,6 +45,8 @@ HOME_LEVEL = 0.006
 """Below this share the arm is clearly at home and the reference is refreshed."""
 MIN_MOTION_S = 0.3
 VOLUME_MARGIN = 0.05
+ARM_HEIGHT = 0.6
+"""Metres above the table top up to which a rail arm is looked for (module docstring)."""
 
 
 def small_size(calibration: CameraCalibration) -> tuple[int, int]:
@@ -55,11 +62,16 @@ def table_volume(table: TableDescription) -> np.ndarray:
 
 
 def outside_table_mask(calibration: CameraCalibration, table: TableDescription) -> np.ndarray:
-    """Pixels (at :func:`small_size`) outside the projected hull of :func:`table_volume`."""
+    """Pixels (at :func:`small_size`) outside the projected hull of :func:`table_volume` (on a
+    rail table, only those inside the hull of the space ``ARM_HEIGHT`` above the table top)."""
     size = small_size(calibration)
     small = calibration.scaled(*size)
     hull = cv2.convexHull(small.project(table_volume(table)).astype(np.float32)).astype(np.int32)
     mask = np.ones((size[1], size[0]), np.uint8)
+    if table.rail:
+        mask[:] = 0
+        above = np.vstack([table.table_corners(), table.table_corners(table.plane_z + ARM_HEIGHT)])
+        cv2.fillPoly(mask, [cv2.convexHull(small.project(above).astype(np.float32)).astype(np.int32)], 1)
     cv2.fillPoly(mask, [hull], 0)
     return mask.astype(bool)
 

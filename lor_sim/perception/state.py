@@ -1,17 +1,19 @@
-"""State recognition: one RGB frame of the table at rest -> one of the 16 labels (paper §5).
+"""State recognition: one RGB frame of the table at rest -> one of the game's labels (paper §5).
 
+The paper's table has two slots and 16 states, ``(0, 0)`` .. ``(b, b)``; a table of N slots
+those of ``Game(slots=N)``, ``(B, c, 0)`` and so on, slots from the left.
 :func:`recognise_state` finds the objects by colour, shape and size and places them on
-the table with the calibration, then fills the two slots:
+the table with the calibration, then fills every slot:
 
 1. **The table and its colours** (:mod:`lor_sim.perception.pixels`): the frame is
    white-balanced against the playing surface and every pixel around the table named after
    the nearest reference colour.  If too few pixels of the table's projected polygon show
    the surface's colour (the camera sees no table), the reading is unknown.
 2. **Blobs.**  Each object colour's pixels, opened to drop thin lines, form connected blobs.
-   A blob's centroid is cast onto the plane of that kind's centre (the slot's surface plus
-   the object's half height), which gives its table position; the area its kind would
-   have there (the sphere's disc, the cube's hull, from the calibration) is its expected
-   size.  Blobs below 6 % of an object are noise; one between that and 20 %, in a
+   A blob's centroid is cast onto the plane of that kind's centre (the nearest slot's own
+   surface plus the object's half height: a wide table's slot floors differ in height),
+   which gives its table position; the area its kind would have there (the sphere's disc,
+   the cube's hull, from the calibration) is its expected size.  Blobs below 6 % of an object are noise; one between that and 20 %, in a
    slot, is a fragment that makes the slot unknown (an object half hidden or badly lit is
    never read as nothing); a blob much larger than expected, or one resting on the table
    in no slot, makes the reading unknown.
@@ -35,7 +37,7 @@ import cv2
 import numpy as np
 
 from lor_sim.game.labels import state_label
-from lor_sim.perception.geometry import SLOT_NAMES, CameraCalibration, ObjectModel, TableDescription
+from lor_sim.perception.geometry import CameraCalibration, ObjectModel, TableDescription
 from lor_sim.perception.pixels import TableView, name_colours, occluders, table_view
 
 MIN_CONFIDENCE = 0.5
@@ -132,7 +134,7 @@ def _place(calibration: CameraCalibration, table: TableDescription, model: Objec
     """World centre of an object of ``model`` seen at ``pixel``, its nearest slot and distance."""
     centre = calibration.on_plane(pixel, 2, table.plane_z + model.half_height)[0]
     for _ in range(2):  # the slots' surfaces may sit at slightly different heights
-        slot = min(SLOT_NAMES, key=lambda s: np.linalg.norm(centre[:2] - table.slots[s][:2]))
+        slot = min(table.slots, key=lambda s: np.linalg.norm(centre[:2] - table.slots[s][:2]))
         centre = calibration.on_plane(pixel, 2, table.slots[slot][2] + model.half_height)[0]
     distance = float(np.linalg.norm(centre[:2] - table.slots[slot][:2]))
     return centre, slot, distance
@@ -168,6 +170,15 @@ def _position_confidence(distance: float, radius: float) -> float:
     return 1.0 if distance <= inner else float(1.0 - 0.5 * (distance - inner) / (radius - inner))
 
 
+def state_of(table: TableDescription, contents) -> str:
+    """The label of the state whose slots, left to right, hold ``contents`` (``"0"``, ``"B"``,
+    ...): the paper's ``(c, b)`` on its table, ``Game(slots=N)``'s ``(c, b, 0)`` on a wider one."""
+    if len(contents) == 2:
+        return state_label(*contents)
+    game = table.game
+    return game.states[game.state_of(*contents)]
+
+
 def _unknown(reason: str, **evidence) -> StateReading:
     return StateReading(None, 0.0, reason, **evidence)
 
@@ -192,17 +203,17 @@ def recognise_state(frame: np.ndarray, calibration: CameraCalibration, table: Ta
             problems.append(f"a {table.object(d.symbol).name} rests on the table in no slot "
                             f"({1000 * d.slot_distance:.0f} mm from the nearest slot centre)")
         elif d.area_ratio > MAX_AREA_RATIO and d.slot is not None:
-            problems.append(f"a {table.object(d.symbol).name}-coloured blob in the {d.slot} slot is "
+            problems.append(f"a {table.object(d.symbol).name}-coloured blob in {table.slot_phrase(d.slot, True)} is "
                             f"{d.area_ratio:.1f} times the size of a {table.object(d.symbol).name}")
     surface_v = float(np.median(hsv[..., 2][surface])) if surface.any() else 255.0
     hiding = occluders(hsv, named, view, surface_v)
-    slots = tuple(_read_slot(s, detections, hiding, view, table) for s in SLOT_NAMES)
+    slots = tuple(_read_slot(s, detections, hiding, view, table) for s in table.slots)
     evidence["slots"] = slots
-    problems += [f"{s.slot} slot: {s.reason}" for s in slots if s.content is None]
+    problems += [f"{table.slot_phrase(s.slot)}: {s.reason}" for s in slots if s.content is None]
     if problems:
         return _unknown("; ".join(problems), **evidence)
     confidence = float(np.prod([s.confidence for s in slots]))
-    label = state_label(*(s.content for s in slots))
+    label = state_of(table, [s.content for s in slots])
     if confidence < min_confidence:
         return _unknown(f"low confidence {confidence:.2f} for {label} (below {min_confidence})", **evidence)
     return StateReading(label, confidence, "", **evidence)
@@ -213,7 +224,7 @@ def _detect(named: np.ndarray, calibration: CameraCalibration, table: TableDescr
     x0, y0 = view.roi[:2]
     detections = []
     for k, model in enumerate(table.objects):
-        nominal = [expected_area(calibration, model, table.slots[s] + [0, 0, model.half_height]) for s in SLOT_NAMES]
+        nominal = [expected_area(calibration, model, c + [0, 0, model.half_height]) for c in table.slots.values()]
         diameter = 2 * np.sqrt(min(nominal) / np.pi)
         kernel = int(max(1, round(0.15 * diameter)))
         for area, centroid in _blobs(named, k, FRAGMENT_RATIO * min(nominal) * 0.5, kernel):
@@ -259,4 +270,5 @@ def _read_slot(slot: str, detections: list[Detection], hiding: np.ndarray, view:
     return SlotReading(slot, "0", 1.0 - 0.5 * hidden / OCCLUDED_FRACTION, hidden_fraction=hidden)
 
 
-__all__ = ["Detection", "MIN_CONFIDENCE", "SlotReading", "StateReading", "expected_area", "recognise_state"]
+__all__ = ["Detection", "MIN_CONFIDENCE", "SlotReading", "StateReading", "expected_area", "recognise_state",
+           "state_of"]

@@ -13,8 +13,8 @@
    ``STILL_WINDOW_S`` apart: sparser frames cannot tell settling from a new game), the one
    before is read too, and the state is unknown unless both readings agree;
 4. each frame of a motion is searched for the hand against the rest frame before the
-   motion (:func:`observe_hand`); when the motion ends the observations are read
-   (:func:`classify`).
+   motion (:func:`observe_hand`), and on a rail table its container share is taken
+   (:func:`container_share`); when the motion ends they are read (:func:`classify`).
 
 :meth:`Watcher.finish` returns a :class:`WatchResult`: the states ``S_0 .. S_n`` seen at
 the rests and the actions ``A_1 .. A_n`` of the motions between them, each a reading with
@@ -116,6 +116,7 @@ class Watcher:
         self._previous_small: np.ndarray | None = None
         self._last_index = self._previous_index = 0
         self._observations: list = []
+        self._container: list[float] = []
         self._background = None
 
     # -- setup -------------------------------------------------------------------
@@ -154,11 +155,13 @@ class Watcher:
         elif event == "end":
             self._end_motion()
         elif event == "blip":  # too short: part of the rest
-            self._observations = []
+            self._observations, self._container = [], []
         if self.segmenter.away:
             t0 = time.perf_counter()
-            self._observations.append(A.observe_hand(A.prepare(frame, self.hand_view), self._background,
-                                                     self.hand_view, self.index))
+            prepared = A.prepare(frame, self.hand_view)
+            self._observations.append(A.observe_hand(prepared, self._background, self.hand_view, self.index))
+            if self.hand_view.rail:
+                self._container.append(A.container_share(prepared, self._background, self.hand_view))
             self.seconds["actions"] += time.perf_counter() - t0
         else:  # at rest: the frame to read the state from, and perhaps the new reference
             self._previous_rest, self._last_rest = self._last_rest, frame
@@ -172,17 +175,18 @@ class Watcher:
         rest = self._last_rest if self._last_rest is not None else frame
         self._pending_rest = (self._rest_start, self.index, self._last_rest, self._previous_rest, self._last_index)
         self._background = A.background(rest, self.hand_view, self.table)
-        self._observations = []
+        self._observations, self._container = [], []
 
     def _end_motion(self) -> None:
         self._close_rest(*self._pending_rest)
         t0 = time.perf_counter()
-        self.actions.append(A.classify(self._observations, self.table, self.hand_view, self.fps, self.min_action))
+        self.actions.append(A.classify(self._observations, self.table, self.hand_view, self.fps, self.min_action,
+                                       self._container or None))
         self.seconds["actions"] += time.perf_counter() - t0
         self.motions.append(self.segmenter.span())
         self._rest_start = self.index
         self._last_rest = self._previous_rest = None
-        self._observations = []
+        self._observations, self._container = [], []
 
     def _close_rest(self, start: int, end: int, last, previous, last_index) -> None:
         t0 = time.perf_counter()

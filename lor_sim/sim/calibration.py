@@ -8,11 +8,12 @@ ideal pinhole), extrinsics from the camera's world pose.  MuJoCo cameras look do
 MuJoCo's ``x, -y, -z``.
 
 :func:`table_description` reads the table by name: the playing surface height and the
-slot centres and capture radius of :class:`~lor_sim.sim.abstraction.TableGeometry`, the
-container, and each kind of object's shape, size and material colour (the first body of
-each kind), the felt's colour, the fingers' colour, the colours of the robot's paint, and
-the table's visible boxes as its drawing (top, legs, rails, felt panels, where the scene puts
-them).  These are the facts a person would be told about the table and the robot; the
+slot centres (every ``slot_...`` site, left to right, named without the prefix: ``left``
+and ``right`` on the paper's table, ``1`` .. ``N`` on a wider one) and capture radius of
+:class:`~lor_sim.sim.abstraction.TableGeometry`, the container, and each kind of
+object's shape, size and material colour (the first body of each kind), the felt's colour,
+the fingers' colour, the colours of the robot's paint, and the table's visible boxes as its
+drawing (top, legs, rails, felt panels, where the scene puts them).  These are the facts a person would be told about the table and the robot; the
 watcher gets nothing else from the simulator.
 """
 
@@ -30,6 +31,8 @@ TABLE_BODY = "table"
 """The body whose visible geoms are the table (their colours are the empty table's)."""
 HAND_MATERIAL = "finger"
 """The gripper fingers' material (the demonstrator's hand colour)."""
+SLOT_PREFIX = "slot_"
+"""Slot sites are named ``slot_<name>``."""
 ROBOT_ROOT = "pedestal"
 """The demonstrator's root body: the colours of its visible geoms are the robot's paint."""
 
@@ -125,12 +128,19 @@ def _table_parts(model, data) -> tuple[TablePart, ...]:
                  if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX)
 
 
+def _slot_centres(geometry: TableGeometry) -> dict[str, np.ndarray]:
+    """The slot centres by name without the site prefix (``slot_left`` -> ``left``), left to
+    right: by decreasing y, the robot's left being +y."""
+    centres = {name.removeprefix(SLOT_PREFIX): centre for name, centre in geometry.slot_centres.items()}
+    return dict(sorted(centres.items(), key=lambda item: -float(item[1][1])))
+
+
 def table_description(physics) -> TableDescription:
     """The table of the scene as data (module docstring)."""
     model, data = _model_data(physics)
     geometry = TableGeometry.from_physics(physics)
     return TableDescription(
-        slots={"left": geometry.slot_left, "right": geometry.slot_right},
+        slots=_slot_centres(geometry),
         slot_radius=geometry.slot_radius,
         plane_z=geometry.table_top_z,
         table_thickness=float(2 * physics.named.model.geom_size[TABLE_TOP_GEOM][2]),

@@ -345,7 +345,8 @@ class TableLayout:
         slots' line; y and height kept), to the far side of the table looking back at the
         robot: there the arm at home, which stands in the middle of the table on its rail,
         lies beyond the table in the image instead of in front of the slots (from the robot's
-        side it hides the second slot of four wholly), and the hand at every slot is seen
+        side it hides the leftmost slot of four wholly, and on the rail the arm's column
+        stands between the camera and the rightmost slot), and the hand at every slot is seen
         against the felt, from a side where the slot plane's heights stay well conditioned."""
         if self.slots == 2:
             return dict(TWO_SLOT_CAMERAS)
