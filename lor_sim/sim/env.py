@@ -39,8 +39,8 @@ class RecyclingPhysicsEnv(gym.Env):
     the same signal in both worlds.
 
     ## Episode
-    ``reset`` arranges a state drawn uniformly from the 15 non-empty states.  The
-    game never terminates; registered with ``max_episode_steps=200`` (the paper's
+    ``reset`` arranges a state drawn uniformly from the 15 non-empty states (the game's, on a
+    wider table).  The game never terminates; registered with ``max_episode_steps=200`` (the paper's
     horizon), as the symbolic env.  From the empty table any action is played and
     the game restarts.
 

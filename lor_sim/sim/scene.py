@@ -9,8 +9,8 @@ consulted: what an action does is what the physics does.
 
 When an action leaves the table empty, the next action (whatever it is) is played
 by the robot and then the game restarts: new objects are placed in the slots,
-uniformly over the 15 non-empty states, with seeded jitter -- the restart of the
-paper's game and of its transition model ``P[a, (0, 0), :]``.
+uniformly over the game's non-empty states (15 on the paper's table), with seeded
+jitter -- the restart of the paper's game and of its transition model ``P[a, (0, 0), :]``.
 
 With ``randomize=True`` every game (every ``arrange`` and every restart) also draws
 a :class:`~lor_sim.sim.randomization.Variation` -- each object's mass, friction and

@@ -169,7 +169,8 @@ def test_the_six_slot_optimal_goal_share_is_the_renewal_formula():
     (["learn", "--method", "4.1.3", "--kinds", "B", "c"], "not of the game of 3 slots, kinds B c"),
     (["record-demo", "--slots", "0"], "expected a number of slots from 1 to 6, got 0"),
     (["record-demo", "--kinds", "B", "q"], "unknown object kind 'q'"),
-    (["record-demo", "--slots", "3", "--world", "physics"], "the robot plays the paper's two-slot game"),
+    (["record-demo", "--slots", "3", "--world", "physics", "--kinds", "B", "c"], "the robot's table holds all three kinds"),
+    (["record-demo", "--slots", "1", "--world", "physics"], "the robot's table has 2 to 6 slots"),
 ])
 def test_the_cli_refuses_another_game_with_one_error_line_and_writes_nothing(tmp_path, capsys, argv, message):
     from lor_sim.cli import main

@@ -68,7 +68,7 @@ def _watched(raw_path: Path, camera: str, width: int, height: int, truth) -> tup
 
     seen_path = raw_path.with_name("demo_seen.json")
     report = watch_video(str(raw_path), kind="transitions", out=str(seen_path), camera=camera, width=width,
-                         height=height, progress=False)
+                         height=height, progress=False, slots=truth.game.slots)
     from lor_sim.lor.demonstration import from_transitions, load_demonstration
 
     seen = load_demonstration(seen_path)
