@@ -111,9 +111,10 @@ def rounded(value: float) -> float:
 class Part:
     """One geom or site of the table body, in the table's frame (the world's).
 
-    ``style`` says which element it is: ``facet`` (a tilted box of ``cls``), ``pad``,
-    ``lane`` (a rail box along a ramp), ``rail`` (the right rail), ``mark`` (a slot's
-    painted disc, decoration) or ``site`` (a slot centre)."""
+    ``style`` says which element it is: ``top`` (the wooden table top the abstraction reads),
+    ``leg``, ``facet`` (a tilted box of ``cls``), ``pad``, ``lane`` (a rail box along a ramp),
+    ``rail`` (the right rail), ``mark`` (a slot's painted disc, decoration) or ``site`` (a
+    slot centre)."""
 
     style: str
     name: str | None

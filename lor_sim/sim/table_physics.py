@@ -30,7 +30,6 @@ from lor_sim.sim.randomization import NominalModel, Variation, apply_variation
 OBJECT_KINDS = ("large_ball", "box", "small_ball")
 OBJECT_BODIES = tuple(f"{kind}_{i}" for kind in OBJECT_KINDS for i in (0, 1))
 """The two-slot table's objects (a table of N slots has N of each kind: ``TablePhysics.object_bodies``)."""
-SLOTS = ("left", "right")
 
 CONTROL_TIMESTEP = 0.02
 """Seconds per control step (one row of a motion's command table)."""

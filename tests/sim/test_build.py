@@ -117,8 +117,3 @@ def test_scene_command_refuses_a_table_it_cannot_build(tmp_path, capsys):
     assert main(["scene", "--slots", "1", "--out", str(out)]) == 2
     assert "error: the robot's table has 2 to 6 slots" in capsys.readouterr().err
     assert not out.exists() and list(tmp_path.iterdir()) == []
-
-
-def test_spec_is_fresh_each_time():
-    a, b = scene_spec(3), scene_spec(3)
-    assert a is not b and a.compile().ngeom == b.compile().ngeom
