@@ -26,7 +26,7 @@ import os
 from pathlib import Path
 
 from lor_sim.experiments.core.world import WorldSpec
-from lor_sim.options import REPRODUCIBLE, check_choice, takes
+from lor_sim.options import REPORT_OUT, REPRODUCIBLE, check_choice, takes
 
 PathLike = str | os.PathLike
 
@@ -295,16 +295,16 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
                          "are vectorised in one process")
     from lor_sim.experiments.commands import symbolic as R
 
+    target = _writable(json)
     if what in ("figures", "all"):
-        folder = Path(out or ("renders/figures" if what == "figures" else "renders/report"))
+        folder = Path(out or ("renders/figures" if what == "figures" else REPORT_OUT))
         folder.mkdir(parents=True, exist_ok=True)
         if what == "figures":
             paths = R.figures(folder, seeds=seeds, seed=seed, steps=steps)
             data = {"figures": [str(p) for p in paths]}
-            return Report(data, "\n".join(f"wrote {p}" for p in paths))
+            return _finish(data, "\n".join(f"wrote {p}" for p in paths), target)
         path, data = R.report_all(folder, seeds=seeds, seed=seed, steps=steps, progress=progress)
-        return Report({**data, "report": str(path)}, f"wrote {path}")
-    target = _writable(json)
+        return _finish({**data, "report": str(path)}, f"wrote {path}\nwrote {data['index_html']}", target)
     if what == "table1":
         data, markdown = R.table1(seeds=seeds, seed=seed, steps=steps)
     elif what == "table2":
@@ -496,6 +496,16 @@ def render_policy(*, policy, method, demo, games, seed, width, height, camera, o
     return Report(data, "\n".join(lines))
 
 
+@takes("studio")
+def serve_studio(*, port, host, seed, jitter, randomize, out, results, speed) -> Report:
+    """Serve the studio (:mod:`lor_sim.studio`) until interrupted; what was done in it."""
+    from lor_sim.studio.app import run_studio
+
+    data = run_studio(host=host, port=port, seed=seed, jitter=jitter, randomize=randomize, out=out,
+                      results=results, speed=speed)
+    return Report(data, f"studio stopped: {data['games']} games, {data['saved']} demonstrations saved")
+
+
 @takes("replay")
 def replay(trajectory, *, out, width, height, camera) -> Report:
     """Re-run a recording (``.npz``) from its controls; ``ValueError`` saying where it
@@ -580,4 +590,4 @@ def perception_sweep(*, axes, steps, fps, runs, chain_steps, seed, camera, worke
 
 __all__ = ["Report", "compare", "demo", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
            "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "reproduce_scaling", "reproduce_table3_sweep",
-           "scene", "sweep_alpha", "watch"]
+           "scene", "serve_studio", "sweep_alpha", "watch"]

@@ -39,6 +39,9 @@ from lor_sim.lor.registry import LEARNERS, METHOD_IDS
 from lor_sim.mdp.qlearning import QLearningConfig
 from lor_sim.placement import JITTER as DEFAULT_JITTER, MAX_JITTER, TABLE_SLOTS
 
+REPORT_OUT = "renders/report"
+"""Where ``reproduce all`` (symbolic) writes its report and page; the studio links to it."""
+
 NO_DEFAULT = inspect.Parameter.empty
 """The default of an option that every call must give (``learn --method``)."""
 
@@ -256,7 +259,8 @@ WHATS = {"table1": "Table 1: what each known-task method learns, with 95%% inter
          "table2": "Table 2: the policies learnt without the task, non-optimal actions counted",
          "table3": "Table 3: Method 4.2.2's policies from imperfect demonstrations",
          "figures": "Figures 3-6 (PNG)",
-         "all": "Tables 1-3, Figures 3-6, the alpha sweep, the taxonomy and Table 4 in one Markdown report"}
+         "all": "Tables 1-3, Figures 3-6, the alpha sweep, the taxonomy and Table 4 in one Markdown report "
+                "(report.md) and one web page (index.html)"}
 
 COMMANDS: dict[str, Command] = {
     "model": Command("print or save the game's model (P, r, gamma) as JSON", (
@@ -475,6 +479,17 @@ COMMANDS: dict[str, Command] = {
         OUT.but(metavar="FILE.mp4", default=NO_DEFAULT, help="the video to write"),
         *physics(""), PROGRESS,
     ), "render_policy"),
+    "studio": Command("demonstrate to the robot, learn and imitate live in the browser", (
+        Option("--port", "the page's port; the robot's 3D view uses the next one", 8765, type=positive_int),
+        Option("--host", "the address to listen on (127.0.0.1: this machine only; 0.0.0.0 exposes the studio to "
+                         "every machine that can reach it, with no login)", "127.0.0.1"),
+        SEED.but(help="random seed (starts, jitter, learners)"),
+        *physics(""),
+        OUT.but(metavar="DIR", default="studio", help="the folder saved demonstrations go to"),
+        Option("--results", "the folder of lor-sim reproduce all --out, whose index.html the page links to",
+               REPORT_OUT, metavar="DIR"),
+        Option("--speed", "physics speed against the wall clock (1: real time)", 1.0, type=positive_float),
+    ), "serve_studio"),
     "replay": Command("re-render a recorded trajectory and check it reproduces its states", (
         Option("trajectory", "a recording (.npz) from record-demo --trajectory", NO_DEFAULT, metavar="TRAJECTORY"),
         OUT.but(metavar="FILE.mp4", help="also film the replay to this video"),

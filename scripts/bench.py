@@ -31,6 +31,10 @@ Sections (each also runnable alone from its own script):
 * ``perception`` -- ``watch`` on a 25 frames/s demonstration video against decoding the same
   video alone, its real-time factor, and one ``perception-eval`` episode's seconds per
   primitive projected to 500.
+* ``studio``   -- ``lor-sim studio`` in headless Chromium: page ready against a plain command's
+  start, key-to-primitive latency, the camera frames per second the page shows while the
+  robot moves, the physics' real-time factor and its headroom against the same primitives
+  unpaced (the ``browser`` extra and the system's Chromium).
 
 Timings are wall-clock on whatever machine runs this (core count, mujoco version and the
 GL renderer are recorded).  The JSON holds every section's figures; a Markdown table of
@@ -313,6 +317,19 @@ def markdown_table(results: dict) -> str:
         rows.append((f"`perception-eval`, per primitive at {pe['eval_fps']:g} frames/s",
                      f"{pe['eval_s_per_primitive']:.2f} s", f"rendering {pe['eval_render_share']:.0%}",
                      f"{pe['eval_projected_500_s']:.0f} s per 500"))
+    st = sec.get("studio", {})
+    if "page_ready_s" in st:
+        rows.append(("`lor-sim studio`: page ready (first camera frame shown)", f"{st['page_ready_s']:.1f} s",
+                     f"`lor-sim methods` {st['baseline_command_s']:.1f} s", f"{st['ready_vs_command']:.1f}"))
+        rows.append(("studio: key to primitive start (median, max; idle robot)",
+                     f"{st['key_to_start_ms_median']:.0f} ms, {st['key_to_start_ms_max']:.0f} ms",
+                     "one control step 20 ms", f"{st['key_to_start_ms_median'] / 20:.2f}"))
+        rows.append((f"studio: camera frames/s shown while the robot moves (median, min of {st['primitives']})",
+                     f"{st['view_fps_median']:.0f}, {st['view_fps_min']:.0f}",
+                     f"stream {st['stream_fps_nominal']:.0f} frames/s", f"{st['view_vs_nominal']:.2f}"))
+        rows.append((f"studio: physics real-time factor over {st['primitives']} primitives "
+                     f"({st['late_steps']} of {st['control_steps']} steps late)", f"{st['real_time_factor']:.3f}",
+                     f"unpaced {st['sim_s'] / st['unpaced_s']:.0f}x real time", f"headroom x{st['headroom']:.0f}"))
     cp = sec.get("compare", {})
     if "compare_command_wall_s" in cp:
         rows.append((f"`lor-sim compare` (Table 4, {cp['compare_seeds']} runs per row)",
@@ -339,7 +356,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
     parser.add_argument("--only", nargs="+",
                         default=["table1", "birl", "sparse", "game", "physics", "render", "demo", "compare", "solvers",
-                                 "scale", "perception"],
+                                 "scale", "perception", "studio"],
                         help="sections to run (default: all)")
     args = parser.parse_args(argv)
     from lor_sim.io import atomic_write_json, atomic_write_text, check_writable

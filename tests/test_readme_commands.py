@@ -32,10 +32,11 @@ SMALL = {
 """Options appended to a README command when it runs here (the last value given wins)."""
 ON_ROBOT = {**SMALL, "record-demo": ["--steps", "4"]}
 ROBOT = {"demo", "render", "replay", "watch", "estimate-model", "export-minari", "perception-eval",
-         "perception-sweep", "scene"}
+         "perception-sweep", "scene", "studio"}
 """The commands that always run on the robot."""
-TOO_LONG = {"demo", "perception-eval", "perception-sweep", "compare", "reproduce"}
-"""Commands on the robot too long to run even small (they have tests of their own): parsed only."""
+TOO_LONG = {"demo", "perception-eval", "perception-sweep", "compare", "reproduce", "studio"}
+"""Commands on the robot too long to run even small, or that serve until stopped (they have tests of
+their own): parsed only."""
 OUTPUTS = ("--out", "--json", "--video", "--trajectory")
 
 

@@ -5,7 +5,8 @@ hold in mind; folders of a few modules.
 Layers, lowest first: ``mdp`` (and ``io``, ``placement``) <- ``game`` <- ``lor`` <- ``sim`` /
 ``perception`` / ``render`` (and ``recording``) <- ``experiments`` <- ``options`` <- ``api`` <-
 ``cli`` (and the package's ``__init__``).  Inside ``experiments``: ``core`` <- ``episodes`` and
-``reports`` <- ``tables`` <- ``perception`` (learning from what the camera saw) <- ``commands``;
+``reports`` <- ``tables`` <- ``perception`` (learning from what the camera saw) <- ``commands``
+(and ``studio``, which composes the robot, the learners and the watcher live, above them);
 a report takes a result and computes nothing, so it imports no experiment that computes.
 """
 
@@ -24,7 +25,7 @@ LAYERS = {
     "lor_sim.envs": 3,
     "lor_sim.experiments.core": 4.0, "lor_sim.experiments.episodes": 4.1, "lor_sim.experiments.reports": 4.1,
     "lor_sim.experiments.tables": 4.2, "lor_sim.experiments.perception": 4.25,
-    "lor_sim.experiments.commands": 4.3,
+    "lor_sim.experiments.commands": 4.3, "lor_sim.studio": 4.4,
     "lor_sim.options": 4.9, "lor_sim.api": 5,
     "lor_sim.cli": 6, "lor_sim": 6,
 }

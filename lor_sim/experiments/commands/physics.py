@@ -10,7 +10,8 @@ the results into Markdown and figures; this module runs them in order and writes
 ``all`` runs every part once -- the model, one batch of physics demonstrations for all
 tables, Table 1 two ways, Tables 2-3 with their robot games, Table 1 on the randomised
 robot, the camera's tables with ``--perception camera`` -- plus the symbolic tables, and
-writes ``report.md``, ``report.json`` and Figs. 3-6 into the output folder.
+writes ``report.md``, the same as a page ``index.html``, ``report.json`` and Figs. 3-6 into
+the output folder.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from lor_sim.experiments.commands.symbolic import write_index_html
 from lor_sim.experiments.core import executors
 from lor_sim.experiments.perception import camera_tables as C
 from lor_sim.experiments.reports import physics as report
@@ -37,12 +39,13 @@ from lor_sim.io import atomic_write_json, atomic_write_text
 def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
     """``lor-sim reproduce table1|table2|table3|figures|all --world physics``.
 
-    Returns the data (what ``--json`` writes) and the text to print: the table in
-    Markdown, or the files written."""
+    Returns the data (what ``--json`` writes; for ``all`` with ``index_html``, the page's
+    path) and the text to print: the table in Markdown, or the files written."""
     executors.start(settings.executor, settings.n_workers, settings.ray_address)  # before any work or output
     if what == "all":
         path, data = report_physics(settings)
-        return data, f"wrote {path}"
+        index = path.parent / "index.html"
+        return {**data, "index_html": str(index)}, f"wrote {path}\nwrote {index}"
     camera = settings.perception == "camera"
     if what in ("table1", "figures"):
         demos = record_demonstrations(settings, tables=False)
@@ -68,8 +71,8 @@ def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
 
 
 def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
-    """Everything in ``settings.out_dir``: ``report.md``, ``report.json`` and Figs. 3-6;
-    returns the report's path and its data."""
+    """Everything in ``settings.out_dir``: ``report.md``, its page ``index.html``, ``report.json``
+    and Figs. 3-6; returns the report's path and its data."""
     start = time.perf_counter()
     out_dir = Path(settings.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -105,8 +108,9 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
     if camera is not None:
         data["camera"] = camera
     atomic_write_json(out_dir / "report.json", data)
-    path = out_dir / "report.md"
-    atomic_write_text(path, report.report_markdown(data, model.rebuilt))
+    path, markdown = out_dir / "report.md", report.report_markdown(data, model.rebuilt)
+    atomic_write_text(path, markdown)
+    write_index_html(out_dir, markdown)
     return path, data
 
 

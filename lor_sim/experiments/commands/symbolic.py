@@ -5,11 +5,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lor_sim.experiments.reports.figures import write_figures
+from lor_sim.experiments.reports.figures import FIGURE_OF_METHOD, write_figures
+from lor_sim.experiments.reports.html import IMAGE_SUFFIXES, VIDEO_SUFFIXES, report_page
 from lor_sim.experiments.reports.paper import differences, table1_markdown, table2_markdown, table3_markdown
 from lor_sim.experiments.tables import policies
 from lor_sim.experiments.tables.table1 import KnownTaskResults, run_known_task, unseen_rule_effect
-from lor_sim.io import atomic_write_text
+from lor_sim.io import TEMP_MARKER, atomic_write_text
 
 
 def table1(seeds: int = 1000, seed: int = 0, steps: int = 200, results: KnownTaskResults | None = None):
@@ -35,10 +36,21 @@ def figures(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200, r
 
 
 def write_report(out_dir: Path, sections: list[str]) -> Path:
+    """``report.md`` of ``sections`` and its page ``index.html`` (:func:`write_index_html`)."""
     path = Path(out_dir) / "report.md"
-    atomic_write_text(path, "\n\n".join(sections) + "\n")
+    markdown = "\n\n".join(sections) + "\n"
+    atomic_write_text(path, markdown)
+    write_index_html(out_dir, markdown)
     return path
 
+
+def write_index_html(out_dir: Path, markdown: str) -> Path:
+    """``out_dir/index.html``: the report's ``markdown`` as a page, with the videos and any
+    figures in ``out_dir`` it does not show (:func:`lor_sim.experiments.reports.html.report_page`)."""
+    out_dir = Path(out_dir)
+    media = [p.name for p in out_dir.iterdir() if p.is_file() and not p.name.startswith(".")
+             and TEMP_MARKER not in p.name and p.suffix.lower() in IMAGE_SUFFIXES + VIDEO_SUFFIXES]
+    return atomic_write_text(out_dir / "index.html", report_page(markdown, media))
 
 
 
@@ -52,7 +64,8 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     """Tables 1-3, Figures 3-6, the taxonomy, an alpha sweep, Table 4 (the behaviour classes
     told apart, :func:`lor_sim.experiments.tables.table4.compare`) and the methods over the
     game's size (:mod:`lor_sim.experiments.tables.scaling`, ``scaling_slots``) in
-    ``out_dir/report.md`` (and their data in ``report.json``); returns the report's path and the data."""
+    ``out_dir/report.md``, the same as a page in ``out_dir/index.html`` (and their data in
+    ``report.json``); returns the report's path and the data, with ``index_html``: the page's path."""
     from tqdm import tqdm
 
     from lor_sim.experiments.commands.compare import compare
@@ -85,22 +98,26 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
                                runs=REPORT_SCALING["runs"], seed=seed, progress=False)
     bar.update()
     bar.close()
-    figure_md = "\n".join(f"![{p.stem}]({p.name})" for p in paths)
+    figure_md = "\n".join(f"![Fig. {n}: Method {m} against pure RL, total reward during learning (mean and 95% CI "
+                          f"over {results.seeds} runs)]({p.name})"
+                          for (m, n), p in zip(FIGURE_OF_METHOD.items(), paths))
     sections = [
         "# lor_sim: the paper's experiments, reproduced (symbolic world)",
-        md1,
+        "## Table 1: known task (Methods 4.1.1-4.1.4)\n\n" + md1,
         "## Figures 3-6: total reward during learning, optimal demonstration\n\n" + figure_md,
-        md2,
-        md3,
+        "## Table 2: Method 4.2.1\n\n" + md2,
+        "## Table 3: Method 4.2.2\n\n" + md3,
         "## Imitation metric (§4.4): the confidence parameter alpha\n\n" + md_sweep,
         "## Taxonomy (§4.3, §6)\n\n" + taxonomy_markdown(),
         "## Table 4 (beyond the paper): emulation and imitation told apart\n\n" + data4["markdown"],
         "## The game over its size (beyond the paper, its §6)\n\n" + data_scaling["markdown"]
-        + f"\n\n![scaling]({Path(data_scaling['figure']).name})",
+        + "\n\n![The game over its size: each method's speed-up over pure RL, and Method 4.2.2's share of "
+          f"non-optimal states per demonstration length]({Path(data_scaling['figure']).name})",
         differences(data1, data2, data3, unseen_rule_effect(seeds=seeds, seed=seed, steps=steps)),
     ]
     data = {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep,
             "methods": taxonomy_json(), "table4": data4, "scaling": data_scaling,
             "figures": [str(p) for p in paths] + [data_scaling["figure"]]}
     atomic_write_json(out_dir / "report.json", data)
-    return write_report(out_dir, sections), data
+    path = write_report(out_dir, sections)
+    return path, {**data, "index_html": str(out_dir / "index.html")}

@@ -29,8 +29,11 @@ class ReplayResult:
     states: list[str]
 
 
-def replay(path, video: Path | None = None, width: int = 640, height: int = 480, camera: str = "front") -> ReplayResult:
-    """Replay ``path``; with ``video``, also render it (captions from the recording)."""
+def replay(path, video: Path | None = None, width: int = 640, height: int = 480, camera: str = "front",
+           raw_fps: float | None = None) -> ReplayResult:
+    """Replay ``path``; with ``video``, also render it: captioned from the recording, or with
+    ``raw_fps`` as the bare camera sees it at about that frame rate (what a watcher reads:
+    :mod:`lor_sim.experiments.episodes.camera`, its lead-in at rest first)."""
     from lor_sim.sim import PhysicsFault, RecyclingScene, Variation
     from lor_sim.sim.abstraction import AbstractionError
 
@@ -70,7 +73,7 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
         except ValueError as err:
             raise TrajectoryError(str(err)) from None
     end_of = {int(e): k for k, e in enumerate(trajectory.primitive_end)}
-    film = _film(scene, trajectory, video, width, height, camera)
+    film = _film(scene, trajectory, video, width, height, camera, raw_fps)
     max_error, diverged, states = 0.0, None, []
     def vary(step: int) -> None:
         try:
@@ -81,6 +84,8 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
     if 0 in variations:
         vary(0)
     world.set_state(trajectory.observations[0])
+    if film is not None:
+        film.lead_in(scene.physics)
     completed = False
     try:
         for t in range(len(trajectory.actions)):
@@ -134,6 +139,9 @@ class _ReplayFilm:
                                      {name: m.steps for name, m in scene.world.motions.items()})
         self.starts = {int(s): k for k, s in enumerate(trajectory.primitive_start)}
 
+    def lead_in(self, physics) -> None:
+        pass
+
     def at(self, t: int) -> None:
         k = self.starts.get(t)
         if k is not None:
@@ -154,5 +162,32 @@ class _ReplayFilm:
             self.renderer.close()
 
 
-def _film(scene, trajectory, video, width, height, camera):
-    return None if video is None else _ReplayFilm(scene, trajectory, video, width, height, camera)
+class _CameraFilm(_ReplayFilm):
+    """The replay as the bare camera records it (no captions), at about ``fps``."""
+
+    def __init__(self, scene, trajectory, video, width, height, camera, fps):
+        from lor_sim.experiments.episodes.camera import CAMERA_RENDER, VIDEO_CRF, CameraObserver
+        from lor_sim.experiments.episodes.film import video_stride
+        from lor_sim.render.camera import OffscreenRenderer
+        from lor_sim.render.video import VideoWriter
+
+        stride, self.fps = video_stride(scene.control_timestep, fps)
+        self.renderer = OffscreenRenderer(scene.physics, width, height, camera=camera, **CAMERA_RENDER)
+        self.writer = VideoWriter(video, self.fps, crf=VIDEO_CRF)
+        self.observer = CameraObserver(self.renderer, self.writer.append, stride)
+
+    def lead_in(self, physics) -> None:
+        from lor_sim.experiments.episodes.camera import lead_in_frames
+
+        self.observer.lead_in(physics, lead_in_frames(self.fps))
+
+    def at(self, t: int) -> None:
+        pass
+
+
+def _film(scene, trajectory, video, width, height, camera, raw_fps=None):
+    if video is None:
+        return None
+    if raw_fps is not None:
+        return _CameraFilm(scene, trajectory, video, width, height, camera, raw_fps)
+    return _ReplayFilm(scene, trajectory, video, width, height, camera)

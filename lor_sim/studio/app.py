@@ -1,0 +1,62 @@
+"""``lor-sim studio``: the scene, the live view, the session and the server, started together."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import sys
+import time
+from pathlib import Path
+
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+
+
+def exposure_note(host: str) -> str:
+    """What listening on ``host`` means, in one sentence."""
+    if host in LOCAL_HOSTS:
+        return "listening on this machine only (--host 0.0.0.0 would let other machines connect)"
+    return (f"listening on {host}: anyone who can reach these ports can drive the robot, save files into the "
+            "output folder and read them; there is no login and no encryption")
+
+
+def run_studio(*, host: str = "127.0.0.1", port: int = 8765, seed: int = 0, jitter: float | None = None,
+               randomize: bool = False, out="studio", results="results", speed: float = 1.0,
+               started: float | None = None, say=print) -> dict:
+    """Serves the studio until interrupted (Ctrl+C) or the server is shut down; a summary."""
+    from lor_sim.studio.server import StudioServer
+    from lor_sim.studio.session import StudioSession
+    from lor_sim.studio.view import CameraStream, LiveView, check_port
+
+    started = time.perf_counter() if started is None else started
+    check_port(host, port)
+    check_port(host, port + 1)
+    logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stderr)
+    session = StudioSession(seed=seed, jitter=jitter, randomize=randomize, out=out, speed=speed)
+    view = LiveView(session.scene.world.model, port + 1, host)
+    session.view = view
+    server = StudioServer(session, host, port, view_port=port + 1, results=Path(results))
+    session.stream = CameraStream(session.scene.world.model, server.frame)
+    shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+    url = f"http://{shown}:{port}/"
+
+    def ready():
+        say(f"lor-sim studio: open {url}  (an interactive 3D view, MuJoCo Studio's: http://{shown}:{port + 1}/)")
+        say(f"ready in {time.perf_counter() - started:.1f} s; {exposure_note(host)}; Ctrl+C stops")
+
+    interrupted = False
+    try:
+        asyncio.run(server.serve(ready))
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        server.stopped.set()
+        session.stop()
+        if server.worker.is_alive():
+            server.worker.join(timeout=60)
+        view.close()
+    return {"url": url, "interrupted": interrupted, "games": session.games, "saved": session.saved,
+            "learnt": sorted(session.learnt), "imitations": session.imitations, "pace": session.pacer.stats.to_dict(),
+            "stream": session.stream.stats.to_dict()}
+
+
+__all__ = ["exposure_note", "run_studio"]

@@ -1,0 +1,171 @@
+"""The studio's messages: what a page (or a script) sends, checked before anything runs.
+
+Every message is one JSON object with a ``type``.  :func:`parse` turns the text of one
+WebSocket message into a :class:`Request` or raises :class:`ProtocolError` saying what
+was wrong and where; the server answers that with a ``refused`` message and a log line,
+and goes on.  The server's own messages are listed in ``README.md`` ("The studio").
+
+Requests (``?``: optional):
+
+=================  ===========================================================================
+``new_game``       ``state?`` a state label of the game (random non-empty when absent):
+                   the robot arranges it and a new demonstration begins.
+``act``            ``action`` one of the six primitives (``TL`` ... ``GR``): queued behind
+                   the one running; refused when the queue is full or the robot imitates.
+``save``           ``kind`` one of the four demonstration kinds, ``name?`` ``[A-Za-z0-9_-]``
+                   (1-64), ``video?`` bool: the demonstration JSON, its recording ``.npz``
+                   and, with ``video``, its camera video.
+``learn``          ``method`` a registered method id, ``source?`` ``"person"`` (default) or a
+                   scripted expert's name, ``alpha?`` > 0 (4.2.2), ``reward?`` ``"state"`` or
+                   ``"state-action"`` (4.2.2).
+``imitate``        ``methods?`` learnt method ids (default: every one learnt), ``start?`` a
+                   state label, ``mode?`` ``"play"`` (default) or ``"step"``.
+``step``           one primitive of the paused imitation.
+``play``           the paused imitation goes on.
+``pause``          the imitation stops after its running primitive.
+``watch``          the demonstration as the camera-based watcher reads it.
+``take_control``   this tab controls the robot if no other tab does.
+``status``         the current status, to this tab.
+=================  ===========================================================================
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import dataclass, field
+
+MAX_MESSAGE_BYTES = 16_384
+NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+MAX_ALPHA = 1e3
+
+FIELDS: dict[str, dict[str, tuple[type, ...]]] = {
+    "new_game": {"state": (str, type(None))},
+    "act": {"action": (str,)},
+    "save": {"kind": (str,), "name": (str, type(None)), "video": (bool,)},
+    "learn": {"method": (str,), "source": (str,), "alpha": (int, float, type(None)), "reward": (str, type(None))},
+    "imitate": {"methods": (list, type(None)), "start": (str, type(None)), "mode": (str,)},
+    "step": {}, "play": {}, "pause": {}, "watch": {}, "take_control": {}, "status": {},
+}
+"""Each request type's fields and the JSON types they take."""
+REQUIRED = {"act": ("action",), "save": ("kind",), "learn": ("method",)}
+CONTROL = frozenset({"new_game", "act", "save", "learn", "imitate", "step", "play", "pause", "watch"})
+"""Requests only the tab in control may send (the others watch)."""
+
+
+class ProtocolError(ValueError):
+    """A message the studio cannot take; the text says why."""
+
+
+@dataclass(frozen=True)
+class Request:
+    type: str
+    fields: dict = field(default_factory=dict)
+
+    def get(self, name, default=None):
+        value = self.fields.get(name)
+        return default if value is None else value
+
+
+def parse(text: str | bytes, *, actions: tuple[str, ...], states: tuple[str, ...], kinds: tuple[str, ...],
+          methods: tuple[str, ...], sources: tuple[str, ...]) -> Request:
+    """The request in ``text`` with every field checked against the game and the registry."""
+    if isinstance(text, bytes):
+        raise ProtocolError("binary messages are not taken; send JSON text")
+    if len(text.encode()) > MAX_MESSAGE_BYTES:
+        raise ProtocolError(f"message of {len(text.encode())} bytes; at most {MAX_MESSAGE_BYTES}")
+    try:
+        message = json.loads(text, parse_constant=_no_constant)
+    except (json.JSONDecodeError, ValueError) as err:
+        raise ProtocolError(f"not JSON: {err}") from None
+    if not isinstance(message, dict):
+        raise ProtocolError(f"a message is a JSON object, got {type(message).__name__}")
+    kind = message.get("type")
+    if kind not in FIELDS:
+        raise ProtocolError(f"unknown message type {kind!r}; expected one of {', '.join(FIELDS)}")
+    allowed = FIELDS[kind]
+    extra = sorted(set(message) - set(allowed) - {"type"})
+    if extra:
+        raise ProtocolError(f"{kind}: unknown field(s) {', '.join(map(repr, extra))}")
+    for name in REQUIRED.get(kind, ()):
+        if message.get(name) is None:
+            raise ProtocolError(f"{kind}: field {name!r} is required")
+    for name, value in message.items():
+        if name == "type":
+            continue
+        if isinstance(value, bool) and bool not in allowed[name]:
+            raise ProtocolError(f"{kind}: field {name!r} must be {_names(allowed[name])}, got a boolean")
+        if not isinstance(value, allowed[name]):
+            raise ProtocolError(f"{kind}: field {name!r} must be {_names(allowed[name])}, got {type(value).__name__}")
+    fields = {k: v for k, v in message.items() if k != "type"}
+    _check_values(kind, fields, actions, states, kinds, methods, sources)
+    return Request(kind, fields)
+
+
+def _check_values(kind, fields, actions, states, kinds, methods, sources) -> None:
+    def one_of(name, value, choices):
+        if value not in choices:
+            raise ProtocolError(f"{kind}: {name} {value!r} is not one of {', '.join(choices)}")
+
+    if fields.get("state") is not None:
+        one_of("state", fields["state"], states)
+    if fields.get("start") is not None:
+        one_of("start", fields["start"], states)
+    if kind == "act":
+        one_of("action", fields["action"], actions)
+    if kind == "save":
+        one_of("kind", fields["kind"], kinds)
+        if fields.get("name") is not None and not NAME.match(fields["name"]):
+            raise ProtocolError(f"save: name {fields['name']!r} must be 1-64 letters, digits, '-' or '_'")
+    if kind == "learn":
+        one_of("method", fields["method"], methods)
+        if "source" in fields:
+            one_of("source", fields["source"], sources)
+        alpha = fields.get("alpha")
+        if alpha is not None and not (math.isfinite(alpha) and 0 < alpha <= MAX_ALPHA):
+            raise ProtocolError(f"learn: alpha must be a number in (0, {MAX_ALPHA:g}], got {alpha!r}")
+        if fields.get("reward") is not None:
+            one_of("reward", fields["reward"], ("state", "state-action"))
+    if kind == "imitate":
+        for m in fields.get("methods") or ():
+            if not isinstance(m, str):
+                raise ProtocolError(f"imitate: methods must be method ids, got {m!r}")
+            one_of("method", m, methods)
+        if "mode" in fields:
+            one_of("mode", fields["mode"], ("play", "step"))
+
+
+def _names(types: tuple[type, ...]) -> str:
+    words = {str: "a string", bool: "true or false", int: "a number", float: "a number", list: "a list",
+             type(None): "null"}
+    return " or ".join(dict.fromkeys(words[t] for t in types))
+
+
+def _no_constant(token: str):
+    raise ValueError(f"{token} is not a JSON number")
+
+
+def encode(message_type: str, /, **fields) -> str:
+    """One server message as JSON text (no NaN: a non-finite number is sent as null)."""
+    return json.dumps(_plain({"type": message_type, **fields}), allow_nan=False)
+
+
+def _plain(value):
+    """``value`` with numpy numbers and arrays as Python ones and a non-finite float as ``None``."""
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+__all__ = ["CONTROL", "FIELDS", "MAX_MESSAGE_BYTES", "ProtocolError", "Request", "encode", "parse"]

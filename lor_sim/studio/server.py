@@ -1,0 +1,345 @@
+"""``lor-sim studio``: the page, its WebSocket and the worker that runs the robot.
+
+One HTTP/WebSocket port (``websockets``' asyncio server) serves the page
+(``/``, ``/static/...``), the saved demonstrations (``/files/NAME``), the results page of
+``lor-sim reproduce all`` (``/results/...``) and the studio's messages (``/ws``,
+:mod:`lor_sim.studio.protocol`).  The robot itself is seen in MuJoCo Studio's web viewer on
+the next port (:class:`~lor_sim.studio.view.LiveView`), which the page shows in a frame.
+
+Requests that move the robot or compute run on one worker thread, in the order they came:
+a key pressed while a primitive runs is queued behind it (up to :data:`MAX_QUEUED`, then
+refused), never interleaved.  The first tab to connect controls the robot; every other tab
+watches (it sees every event and the view) and is told so when it sends a control request;
+when the controlling tab leaves, the tab that connected next takes over.  A tab that
+disconnects in the middle of a primitive does not stop it: the primitive finishes and is
+recorded whole.  A malformed message is refused with a log line; the server goes on.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import itertools
+import logging
+import mimetypes
+import queue
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from urllib.parse import unquote, urlsplit
+
+from lor_sim.studio import protocol
+from lor_sim.studio.session import StudioError
+
+STATIC = Path(__file__).resolve().parent / "static"
+MAX_QUEUED = 8
+"""Requests waiting behind the running one; more are refused."""
+LOG = logging.getLogger("lor_sim.studio")
+
+
+FRAME_BACKLOG = 256 * 1024
+"""Bytes waiting to a tab above which a camera frame is not sent to it."""
+
+
+@dataclass
+class Tab:
+    id: int
+    connection: object
+    role: str
+    skipped: int = 0
+
+
+async def _send_quietly(connection, message) -> None:
+    try:
+        await connection.send(message)
+    except Exception:  # noqa: BLE001 - a tab that closed meanwhile misses a frame
+        pass
+
+
+class StudioServer:
+    """Serves ``session`` (a :class:`~lor_sim.studio.session.StudioSession`) on ``host:port``."""
+
+    def __init__(self, session, host: str = "127.0.0.1", port: int = 8765, view_port: int | None = None,
+                 results: Path | None = None):
+        self.session, self.host, self.port = session, host, int(port)
+        self.view_port = view_port
+        self.results = None if results is None else Path(results)
+        self.tabs: dict[object, Tab] = {}
+        self._ids = itertools.count(1)
+        self.jobs: queue.Queue = queue.Queue()
+        self.pending = 0
+        self._pending_lock = threading.Lock()
+        self.running: str | None = None
+        self.imitating = False
+        self.loop: asyncio.AbstractEventLoop | None = None
+        self.stopped = threading.Event()
+        session.emit = self.emit
+        self.worker = threading.Thread(target=self._work, name="studio-worker", daemon=True)
+
+    # -- events out -----------------------------------------------------------------------
+    def emit(self, message_type: str, /, **fields) -> None:
+        """Sends an event to every tab (from any thread)."""
+        text = protocol.encode(message_type, **fields)
+        if self.loop is not None and not self.loop.is_closed():
+            self.loop.call_soon_threadsafe(self._broadcast, text)
+
+    def _broadcast(self, text: str) -> None:
+        from websockets.asyncio.server import broadcast
+
+        broadcast([tab.connection for tab in self.tabs.values()], text)
+
+    def frame(self, jpeg: bytes) -> None:
+        """Sends a camera frame to every tab (from any thread); a tab still sending the last
+        ones skips it (the newest frame wins)."""
+        if self.loop is not None and not self.loop.is_closed():
+            self.loop.call_soon_threadsafe(self._send_frame, jpeg)
+
+    def _send_frame(self, jpeg: bytes) -> None:
+        for tab in list(self.tabs.values()):
+            transport = getattr(tab.connection, "transport", None)
+            if transport is not None and transport.get_write_buffer_size() > FRAME_BACKLOG:
+                tab.skipped += 1
+                continue
+            asyncio.ensure_future(_send_quietly(tab.connection, jpeg))
+
+    def _status(self) -> dict:
+        controller = next((t.id for t in self.tabs.values() if t.role == "controller"), None)
+        return {**self.session.status(), "running": self.running, "queued": self.pending,
+                "imitating": self.imitating, "controller": controller, "tabs": len(self.tabs)}
+
+    def _send_status(self) -> None:
+        self.emit("status", **self._status())
+
+    # -- the worker -----------------------------------------------------------------------
+    def _work(self) -> None:
+        try:
+            self.session.refresh()
+            self._loop_jobs()
+        finally:
+            self.session.close()
+
+    def _loop_jobs(self) -> None:
+        while not self.stopped.is_set():
+            try:
+                job = self.jobs.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            request, received, tab = job
+            with self._pending_lock:
+                self.pending -= 1
+            self.running = request.type
+            self._send_status()
+            try:
+                self._run(request, received)
+            except (StudioError, KeyError, ValueError) as err:
+                LOG.info("studio: %s from tab %d not done: %s", request.type, tab, err)
+                self.emit("error", request=request.type, message=str(err).strip("'\""), tab=tab)
+            except Exception as err:  # noqa: BLE001 - the studio stays up; the tab is told
+                LOG.exception("studio: %s from tab %d failed", request.type, tab)
+                self.emit("error", request=request.type, message=f"{type(err).__name__}: {err}", tab=tab)
+            finally:
+                self.running = None
+                self.imitating = False if request.type == "imitate" else self.imitating
+                self._send_status()
+
+    def _run(self, request: protocol.Request, received: float) -> None:
+        s, get = self.session, request.get
+        if request.type == "new_game":
+            s.new_game(get("state"))
+        elif request.type == "act":
+            s.act(request.fields["action"], received)
+        elif request.type == "save":
+            s.save(request.fields["kind"], get("name"), bool(get("video", False)))
+        elif request.type == "learn":
+            s.learn(request.fields["method"], get("source", "person"), get("alpha"), get("reward"))
+        elif request.type == "imitate":
+            s.imitate(get("methods"), get("start"), get("mode", "play"))
+        elif request.type == "watch":
+            s.watch()
+
+    # -- requests in ----------------------------------------------------------------------
+    async def _handle(self, connection) -> None:
+        tab = Tab(next(self._ids), connection, "watcher")
+        if not any(t.role == "controller" for t in self.tabs.values()):
+            tab.role = "controller"
+        self.tabs[connection] = tab
+        LOG.info("studio: tab %d connected (%s)", tab.id, tab.role)
+        await connection.send(protocol.encode("welcome", tab=tab.id, role=tab.role, **self._welcome(),
+                                              status=self._status()))
+        last = getattr(self.session.stream, "last", None)
+        if last is not None:
+            await connection.send(last)
+        self._send_status()
+        try:
+            async for text in connection:
+                self._receive(tab, text)
+        except Exception as err:  # noqa: BLE001 - a broken connection is a closed tab
+            LOG.info("studio: tab %d connection ended: %s", tab.id, err)
+        finally:
+            del self.tabs[connection]
+            LOG.info("studio: tab %d left", tab.id)
+            if tab.role == "controller":
+                self._hand_over()
+            self._send_status()
+
+    def _hand_over(self) -> None:
+        for other in sorted(self.tabs.values(), key=lambda t: t.id):
+            other.role = "controller"
+            LOG.info("studio: tab %d controls the robot now", other.id)
+            asyncio.ensure_future(other.connection.send(protocol.encode("role", role="controller", tab=other.id)))
+            return
+
+    def _welcome(self) -> dict:
+        from lor_sim.lor.demonstration import KINDS
+        from lor_sim.lor.registry import METHODS
+
+        game = self.session.game
+        return {"actions": list(game.actions), "states": list(game.states),
+                "non_empty": [game.states[i] for i in game.non_empty_states], "kinds": list(KINDS),
+                "methods": [{"id": m.id, "label": m.label, "behaviour": m.behaviour, "demo_kind": m.demo_kind,
+                             "base": m.base} for m in METHODS],
+                "sources": list(self._sources()), "view_port": self.view_port,
+                "results": self._results_index() is not None, "out": str(self.session.out)}
+
+    @staticmethod
+    def _sources() -> tuple[str, ...]:
+        from lor_sim.lor.experts import EXPERT_NAMES
+
+        return ("person",) + EXPERT_NAMES
+
+    def _receive(self, tab: Tab, text) -> None:
+        received = time.perf_counter()
+        game = self.session.game
+        from lor_sim.lor.demonstration import KINDS
+        from lor_sim.lor.registry import METHOD_IDS
+
+        try:
+            request = protocol.parse(text, actions=game.actions, states=game.states, kinds=KINDS,
+                                     methods=METHOD_IDS, sources=self._sources())
+        except protocol.ProtocolError as err:
+            LOG.warning("studio: refused a message from tab %d: %s", tab.id, err)
+            self._reply(tab, "refused", request=None, reason=str(err))
+            return
+        kind = request.type
+        if kind == "status":
+            self._reply(tab, "status", **self._status())
+            return
+        if kind == "take_control":
+            if any(t.role == "controller" for t in self.tabs.values() if t is not tab):
+                self._reply(tab, "refused", request=kind, reason="another tab controls the robot; this one watches")
+            else:
+                tab.role = "controller"
+                self._reply(tab, "role", role="controller", tab=tab.id)
+            return
+        if kind in protocol.CONTROL and tab.role != "controller":
+            controller = next((t.id for t in self.tabs.values() if t.role == "controller"), None)
+            self._reply(tab, "refused", request=kind, reason=f"tab {controller} controls the robot; this tab "
+                                                             "watches (it takes over when that tab leaves)")
+            return
+        if kind in ("pause", "play", "step"):
+            if not self.imitating:
+                self._reply(tab, "refused", request=kind, reason="the robot is not imitating")
+                return
+            getattr(self.session, kind)()
+            self._send_status()
+            return
+        if self.imitating or (self.running == "imitate"):
+            self._reply(tab, "refused", request=kind, reason="the robot is imitating: pause it or wait for the end")
+            return
+        if self.pending >= MAX_QUEUED:
+            self._reply(tab, "refused", request=kind, reason=f"{self.pending} requests are waiting already; "
+                                                             "wait for the robot")
+            return
+        if kind == "imitate":
+            self.imitating = True
+        with self._pending_lock:
+            self.pending += 1
+            position = self.pending
+        self.jobs.put((request, received, tab.id))
+        self._reply(tab, "queued", request=kind, position=position, action=request.fields.get("action"))
+
+    def _reply(self, tab: Tab, message_type: str, /, **fields) -> None:
+        asyncio.ensure_future(tab.connection.send(protocol.encode(message_type, **fields)))
+
+    # -- HTTP -----------------------------------------------------------------------------
+    def _results_index(self) -> Path | None:
+        if self.results is not None and (self.results / "index.html").is_file():
+            return self.results / "index.html"
+        return None
+
+    def _process_request(self, connection, request):
+        path = unquote(urlsplit(request.path).path)
+        if path == "/ws":
+            return None
+        if path == "/":
+            return _file_response(STATIC / "index.html")
+        if path.startswith("/static/"):
+            return _file_response(_inside(STATIC, path[len("/static/"):]))
+        if path.startswith("/files/"):
+            return _file_response(_inside(self.session.out, path[len("/files/"):]))
+        if path.startswith("/results"):
+            if self.results is None:
+                return _text_response(404, "no results folder: run lor-sim reproduce all --out DIR and give "
+                                           "lor-sim studio --results DIR")
+            rest = path[len("/results"):].lstrip("/") or "index.html"
+            return _file_response(_inside(self.results, rest))
+        return _text_response(404, f"not found: {path}")
+
+    async def serve(self, ready=None) -> None:
+        """Serves until :meth:`shutdown`; ``ready()`` is called once the port listens."""
+        from websockets.asyncio.server import serve
+
+        self.loop = asyncio.get_running_loop()
+        self._stop = self.loop.create_future()
+        self.worker.start()
+        async with serve(self._handle, self.host, self.port, process_request=self._process_request,
+                         max_size=protocol.MAX_MESSAGE_BYTES, ping_interval=20, ping_timeout=20):
+            if ready is not None:
+                ready()
+            await self._stop
+        self.stopped.set()
+        self.session.stop()
+        self.worker.join(timeout=60)
+
+    def shutdown(self) -> None:
+        """Stops serving (from any thread)."""
+        if self.loop is not None and not self.loop.is_closed():
+            self.loop.call_soon_threadsafe(lambda: self._stop.done() or self._stop.set_result(None))
+
+
+def _inside(root: Path, rest: str) -> Path | None:
+    """``root / rest`` if it is a file inside ``root`` (no way out with ``..`` or links)."""
+    root = Path(root).resolve()
+    try:
+        target = (root / rest).resolve()
+    except (OSError, ValueError):
+        return None
+    if root not in target.parents or not target.is_file():
+        return None
+    return target
+
+
+def _file_response(path: Path | None):
+    if path is None:
+        return _text_response(404, "not found")
+    body = path.read_bytes()
+    kind = mimetypes.guess_type(path.name)[0] or "application/octet-stream"
+    if kind.startswith("text/") or kind in ("application/javascript", "application/json"):
+        kind += "; charset=utf-8"
+    return _response(200, "OK", kind, body)
+
+
+def _text_response(status: int, text: str):
+    return _response(status, "Not Found" if status == 404 else "Error", "text/plain; charset=utf-8", text.encode())
+
+
+def _response(status: int, reason: str, kind: str, body: bytes):
+    from websockets.datastructures import Headers
+    from websockets.http11 import Response
+
+    headers = Headers([("Content-Type", kind), ("Content-Length", str(len(body))), ("Cache-Control", "no-store"),
+                       ("X-Content-Type-Options", "nosniff")])
+    return Response(status, reason, headers, body)
+
+
+__all__ = ["MAX_QUEUED", "STATIC", "StudioServer"]

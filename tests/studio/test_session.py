@@ -1,0 +1,149 @@
+"""The studio without the web: a person's demonstration on the robot, saved, learnt from, imitated, watched."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lor_sim.game.spec import PAPER_GAME
+from lor_sim.io import leftover_temp_files
+from lor_sim.lor.demonstration import KINDS, load_demonstration
+from lor_sim.lor.registry import METHOD_IDS, method
+from lor_sim.studio.session import StudioError, StudioSession
+
+PERSON = ("GL", "KR", "TL")
+"""From (c, b): grasp the box, kick the small ball, then act on the empty table (a new game)."""
+
+
+@pytest.fixture(scope="module")
+def demonstrated(tmp_path_factory):
+    events = []
+    session = StudioSession(seed=0, out=tmp_path_factory.mktemp("studio"), speed=0,
+                            emit=lambda message_type, /, **fields: events.append((message_type, fields)))
+    session.new_game("(c, b)")
+    for action in PERSON:
+        session.act(action)
+    return session, events
+
+
+def test_the_persons_primitives_run_physically_and_the_states_follow_the_game(demonstrated):
+    session, events = demonstrated
+    game = session.game
+    steps = session.steps
+    assert [s["a"] for s in steps] == list(PERSON)
+    assert [s["x"] for s in steps] == ["(c, b)", "(0, b)", "(0, 0)"]
+    assert all(s["fault"] is None for s in steps)
+    for s in steps:
+        x, a = game.state_index(s["x"]), game.action_index(s["a"])
+        want = game.outcome(x, a)
+        if want is not None:  # from the empty table a new game starts at random
+            assert s["y"] == game.states[want]
+        else:
+            assert game.state_index(s["y"]) in game.non_empty_states
+        assert s["r"] == game.reward_vector()[x]
+    kinds = [k for k, _ in events]
+    assert kinds.count("primitive_started") == kinds.count("primitive_done") == len(PERSON)
+    assert kinds.index("primitive_started") < kinds.index("primitive_done")
+
+
+def test_saving_writes_the_demonstration_the_robot_did_in_each_kind(demonstrated):
+    from lor_sim.experiments.episodes.replay import replay
+
+    session, _ = demonstrated
+    for kind in KINDS:
+        saved = session.save(kind, name=f"person-{kind}")
+        demo = load_demonstration(saved["files"]["demonstration"])
+        assert (demo.kind, demo.expert, demo.world, demo.seed) == (kind, "person", "physics", 0)
+        if kind == "states":
+            assert [PAPER_GAME.states[i] for i in demo.x] == [s["x"] for s in session.steps] + [session.steps[-1]["y"]]
+        else:
+            assert [PAPER_GAME.states[i] for i in demo.x] == [s["x"] for s in session.steps]
+            assert [PAPER_GAME.actions[i] for i in demo.a] == list(PERSON)
+    assert not leftover_temp_files(session.out)
+    result = replay(saved["files"]["recording"])  # the recording is the robot's, primitive by primitive
+    assert result.diverged_at is None and result.primitives == len(PERSON)
+    assert result.states == [s["y"] for s in session.steps]
+
+
+def test_every_method_learns_from_the_persons_demonstration(demonstrated):
+    session, _ = demonstrated
+    for mid in METHOD_IDS:
+        result = session.learn(mid)
+        assert result["behaviour"] == method(mid).behaviour
+        assert [row["state"] for row in result["policy"]] == list(PAPER_GAME.states)
+        assert all(row["action"] in PAPER_GAME.actions for row in result["policy"])
+    person_did = {row["state"]: row["person"] for row in session.learnt["4.2.1"]["result"]["policy"]}
+    assert person_did["(c, b)"] == ["GL"] and person_did["(B, B)"] == []
+    tuned = session.learn("4.2.2", alpha=5.0, reward="state-action")
+    assert (tuned["alpha"], tuned["reward"]) == (5.0, "state-action")
+
+
+def test_emulator_and_imitator_play_from_the_same_physical_start(demonstrated):
+    session, _ = demonstrated
+    starts = []
+    emit = session.emit
+    session.emit = lambda message_type, /, **f: (starts.append(session.scene.get_state())
+                                                  if message_type == "imitation_started"
+                                                  else None, emit(message_type, **f))
+    try:
+        result = session.imitate(["4.2.1", "4.2.2"], start="(c, b)")
+    finally:
+        session.emit = emit
+    assert [run["method"] for run in result["runs"]] == ["4.2.1", "4.2.2"]
+    assert len(starts) == 2 and np.array_equal(starts[0], starts[1])
+    emulator = result["runs"][0]
+    assert emulator["cleared"] and [s["a"] for s in emulator["steps"]] == ["GL", "KR"]
+    assert emulator["same_as_person"] == emulator["person_states_visited"] == 2
+    with pytest.raises(StudioError, match="ended when the robot imitated"):
+        session.act("GL")
+
+
+def test_nothing_to_learn_or_save_before_a_demonstration(tmp_path):
+    session = StudioSession(seed=1, out=tmp_path, speed=0)
+    with pytest.raises(StudioError, match="start a new game"):
+        session.act("GL")
+    session.new_game()
+    with pytest.raises(StudioError, match="no primitive yet"):
+        session.save("transitions")
+    with pytest.raises(StudioError, match="no primitive yet"):
+        session.learn("4.2.2")
+    with pytest.raises(StudioError, match="learn a method first"):
+        session.imitate()
+    with pytest.raises(KeyError):
+        session.new_game("(x, x)")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_same_seed_same_studio_physics_included(tmp_path):
+    def run():
+        session = StudioSession(seed=4, out=tmp_path, speed=0, randomize=True)
+        session.new_game()
+        for action in ("GR", "KL", "TL"):
+            session.act(action)
+        return session.steps, session._recording()
+
+    (a, rec_a), (b, rec_b) = run(), run()
+    assert [(s["x"], s["a"], s["y"]) for s in a] == [(s["x"], s["a"], s["y"]) for s in b]
+    assert np.array_equal(np.asarray(rec_a.observations), np.asarray(rec_b.observations))
+
+
+def test_the_physics_keeps_to_the_wall_clock(tmp_path):
+    session = StudioSession(seed=0, out=tmp_path, speed=1.0)
+    session.new_game("(0, b)")
+    step = session.act("KR")
+    pace = session.pacer.stats
+    assert step["y"] == "(0, 0)"
+    assert pace.wall_s >= 0.98 * pace.sim_s  # never ahead of real time
+    assert pace.sim_s > 1.0
+
+
+@pytest.mark.render
+def test_the_watcher_reads_the_persons_demonstration_from_the_camera(demonstrated):
+    session, _ = demonstrated
+    session.new_game("(B, c)")
+    session.act("GR")
+    session.act("TL")
+    result = session.watch()
+    rows = result["rows"]
+    assert [r["done_x"] for r in rows] == ["(B, c)", "(B, 0)", "(0, 0)"]
+    assert result["states_right"] == 3 and result["actions_right"] == 2, rows
