@@ -497,11 +497,11 @@ def render_policy(*, policy, method, demo, games, seed, width, height, camera, o
 
 
 @takes("studio")
-def serve_studio(*, port, host, seed, jitter, randomize, out, results, speed) -> Report:
+def serve_studio(*, port, host, seed, jitter, randomize, slots, out, results, speed) -> Report:
     """Serve the studio (:mod:`lor_sim.studio`) until interrupted; what was done in it."""
     from lor_sim.studio.app import run_studio
 
-    data = run_studio(host=host, port=port, seed=seed, jitter=jitter, randomize=randomize, out=out,
+    data = run_studio(host=host, port=port, seed=seed, jitter=jitter, randomize=randomize, slots=slots, out=out,
                       results=results, speed=speed)
     return Report(data, f"studio stopped: {data['games']} games, {data['saved']} demonstrations saved")
 

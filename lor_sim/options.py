@@ -485,6 +485,7 @@ COMMANDS: dict[str, Command] = {
                          "every machine that can reach it, with no login)", "127.0.0.1"),
         SEED.but(help="random seed (starts, jitter, learners)"),
         *physics(""),
+        SLOTS.but(help=f"slots on the robot's table, {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} (2: the paper's table)"),
         OUT.but(metavar="DIR", default="studio", help="the folder saved demonstrations go to"),
         Option("--results", "the folder of lor-sim reproduce all --out, whose index.html the page links to",
                REPORT_OUT, metavar="DIR"),

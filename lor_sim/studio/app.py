@@ -15,12 +15,12 @@ def exposure_note(host: str) -> str:
     """What listening on ``host`` means, in one sentence."""
     if host in LOCAL_HOSTS:
         return "listening on this machine only (--host 0.0.0.0 would let other machines connect)"
-    return (f"listening on {host}: anyone who can reach these ports can drive the robot, save files into the "
-            "output folder and read them; there is no login and no encryption")
+    return (f"listening on {host} (the 3D view on every interface): anyone who can reach these ports can drive "
+            "the robot, save files into the output folder and read them; there is no login and no encryption")
 
 
 def run_studio(*, host: str = "127.0.0.1", port: int = 8765, seed: int = 0, jitter: float | None = None,
-               randomize: bool = False, out="studio", results="results", speed: float = 1.0,
+               randomize: bool = False, slots: int = 2, out="studio", results="results", speed: float = 1.0,
                started: float | None = None, say=print) -> dict:
     """Serves the studio until interrupted (Ctrl+C) or the server is shut down; a summary."""
     from lor_sim.studio.server import StudioServer
@@ -31,7 +31,7 @@ def run_studio(*, host: str = "127.0.0.1", port: int = 8765, seed: int = 0, jitt
     check_port(host, port)
     check_port(host, port + 1)
     logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stderr)
-    session = StudioSession(seed=seed, jitter=jitter, randomize=randomize, out=out, speed=speed)
+    session = StudioSession(seed=seed, jitter=jitter, randomize=randomize, slots=slots, out=out, speed=speed)
     view = LiveView(session.scene.world.model, port + 1, host)
     session.view = view
     server = StudioServer(session, host, port, view_port=port + 1, results=Path(results))

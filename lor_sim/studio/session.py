@@ -7,7 +7,8 @@ time, on the caller's thread (the server's worker).  It reports what happens thr
 ``emit(type, **fields)`` -- the server's messages -- and returns each result as a dict.
 
 * **Demonstrate**: :meth:`new_game` arranges a start (chosen, or a random non-empty one from
-  the session's Generator) and begins a demonstration, recorded from its first control step
+  the session's Generator; the first primitive of a session may also start from the table as
+  the session arranged it) and begins a demonstration, recorded from its first control step
   (:class:`~lor_sim.experiments.episodes.play.TrajectoryRecorder`).  :meth:`act` runs one
   primitive physically -- the game's state is read off the physics after it -- and appends
   ``x, a, r(x), y`` to the demonstration; a primitive always runs to its end, so the
@@ -60,7 +61,8 @@ class StudioSession:
 
     Args:
       seed: seeds the scene (placement jitter, restarts, randomised games) and the learners.
-      jitter, randomize: the robot's world (:class:`WorldSpec`).
+      jitter, randomize, slots: the robot's world (:class:`WorldSpec`): its table of ``slots``
+        plays ``Game(slots=slots)``, the paper's game for two.
       out: folder the saved demonstrations go to.
       speed: physics speed against the wall clock (1: real time; 0: as fast as it goes).
       view: a :class:`~lor_sim.studio.view.LiveView` (or anything with ``push(model, data,
@@ -70,10 +72,11 @@ class StudioSession:
       emit: ``emit(type, **fields)``, called for every event.
     """
 
-    def __init__(self, seed: int = 0, jitter: float | None = None, randomize: bool = False, out="studio",
+    def __init__(self, seed: int = 0, jitter: float | None = None, randomize: bool = False, slots: int = 2,
+                 out="studio",
                  speed: float = 1.0, view=None, stream=None, emit: Callable | None = None):
         self.seed = int(seed)
-        self.world = WorldSpec("physics", jitter=jitter, randomize=randomize)
+        self.world = WorldSpec("physics", jitter=jitter, randomize=randomize, slots=slots)
         self.scene = self.world.scene(np.random.SeedSequence([self.seed, 0]))
         self.game = self.scene.game
         self.rewards = self.game.reward_vector()
@@ -125,23 +128,28 @@ class StudioSession:
     # -- Demonstrate --------------------------------------------------------------------
     def new_game(self, state: str | None = None) -> dict:
         """Arranges ``state`` (a random non-empty state if ``None``) and begins a demonstration."""
-        from lor_sim.experiments.episodes.play import TrajectoryRecorder
-
         self._close_recorder()
         label = self.scene.random_state_label() if state is None else state
         self.game.state_index(label)  # KeyError for a label of another game
         label, faults = self.scene.arrange_or_restart(label)
         self._show(force=True)
+        return self._begin(label, state, faults)
+
+    def _begin(self, label: str, asked: str | None, faults=()) -> dict:
+        from lor_sim.experiments.episodes.play import TrajectoryRecorder
+
         self.games += 1
         self.steps, self.start, self.demo_open, self._closed = [], label, True, None
         self.recorder = TrajectoryRecorder(self.scene, self.seed, "person").__enter__()
-        event = {"state": label, "game": self.games, "asked": state,
-                 "faults": [f.as_dict() for f in faults]}
+        event = {"state": label, "game": self.games, "asked": asked, "faults": [f.as_dict() for f in faults]}
         self.emit("new_game", **event)
         return event
 
     def act(self, action: str, received: float | None = None) -> dict:
-        """One primitive of the person's demonstration, run to its end; its step."""
+        """One primitive of the person's demonstration, run to its end; its step.  The first
+        primitive of a session begins a demonstration from the table as the studio arranged it."""
+        if not self.demo_open and self.games == 0:
+            self._begin(self.scene.label, None)
         if not self.demo_open:
             raise StudioError("no demonstration is open: start a new game first" if self._closed is None else
                               "the demonstration ended when the robot imitated: start a new game to demonstrate")
@@ -221,23 +229,35 @@ class StudioSession:
     # -- Save ---------------------------------------------------------------------------
     def save(self, kind: str, name: str | None = None, video: bool = False) -> dict:
         """Writes ``NAME.json`` (the demonstration as ``kind``), ``NAME.npz`` and, with ``video``,
-        ``NAME.mp4`` into ``out``; a file is written whole or not at all."""
+        ``NAME.mp4`` into ``out``; a file is written whole or not at all, and none is overwritten
+        (without ``name``: ``person-SEED-NNN``, the next number free)."""
         from lor_sim.lor.demonstration import save_demonstration
         from lor_sim.recording import save_recording
 
         demo = self.demonstration(kind)
         recording = self._recording()
-        self.saved += 1
-        name = name or f"person-{self.seed}-{self.saved:03d}"
+
+        def files(name: str) -> dict[str, Path]:
+            paths = {"demonstration": self.out / f"{name}.json", "recording": self.out / f"{name}.npz"}
+            return {**paths, "video": self.out / f"{name}.mp4"} if video else paths
+
+        if name is None:
+            number = 1
+            while any(p.exists() for p in files(f"person-{self.seed}-{number:03d}").values()):
+                number += 1
+            name = f"person-{self.seed}-{number:03d}"
+        paths = files(name)
+        taken = [str(p) for p in paths.values() if p.exists()]
+        if taken:
+            raise StudioError(f"{', '.join(taken)} exists already: choose another name (nothing is overwritten)")
         self.out.mkdir(parents=True, exist_ok=True)
-        paths = {"demonstration": self.out / f"{name}.json", "recording": self.out / f"{name}.npz"}
         if video:
-            paths["video"] = self.out / f"{name}.mp4"
             self._film(recording, paths["video"], fps=None)
             demo.extra["video"] = {"path": str(paths["video"]), "camera": "front"}
         save_recording(recording, paths["recording"])
         demo.extra["recording"] = str(paths["recording"])
         save_demonstration(demo, paths["demonstration"])
+        self.saved += 1
         event = {"kind": kind, "steps": len(demo), "files": {k: str(v) for k, v in paths.items()}}
         self.emit("saved", **event)
         return event
@@ -390,7 +410,8 @@ class StudioSession:
             self.emit("progress", job="watch", message="filming the demonstration with the scene camera")
             self._film(recording, video, fps=WATCH_FPS)
             self.emit("progress", job="watch", message="the watcher reads the video")
-            report = watch_video(str(video), kind="transitions", out=None, json_path=None, progress=False)
+            report = watch_video(str(video), kind="transitions", out=None, json_path=None, progress=False,
+                                 slots=self.game.slots)
         done_states = [self.steps[0]["x"]] + [s["y"] for s in self.steps]
         done_actions = [s["a"] for s in self.steps]
         seen_states, seen_actions = report["states_seen"], report["actions_seen"]

@@ -201,7 +201,7 @@ class LiveView:
         self.data = mujoco.MjData(self.model)
         self._sig = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._state = np.empty(mujoco.mj_stateSize(model, self._sig))
-        config = viewer_protocol.ViewerConfig(gfx="web", http_port=self.port, private=host in ("127.0.0.1", "localhost"),
+        config = viewer_protocol.ViewerConfig(gfx="web", http_port=self.port, private=host in ("127.0.0.1", "localhost", "::1"),
                                               title="lor_sim studio")
         said = io.StringIO()
         with contextlib.redirect_stdout(said):  # its banner and its model notice: the studio prints its own

@@ -8,6 +8,7 @@ import pytest
 from lor_sim.game.spec import PAPER_GAME
 from lor_sim.io import leftover_temp_files
 from lor_sim.lor.demonstration import KINDS, load_demonstration
+from lor_sim.lor.experts import optimal_policy
 from lor_sim.lor.registry import METHOD_IDS, method
 from lor_sim.studio.session import StudioError, StudioSession
 
@@ -60,6 +61,10 @@ def test_saving_writes_the_demonstration_the_robot_did_in_each_kind(demonstrated
             assert [PAPER_GAME.states[i] for i in demo.x] == [s["x"] for s in session.steps]
             assert [PAPER_GAME.actions[i] for i in demo.a] == list(PERSON)
     assert not leftover_temp_files(session.out)
+    with pytest.raises(StudioError, match="exists already: choose another name"):
+        session.save("states", name="person-states")
+    automatic = [session.save("transitions")["files"]["demonstration"] for _ in range(2)]
+    assert [p.rsplit("/", 1)[-1] for p in automatic] == ["person-0-001.json", "person-0-002.json"]
     result = replay(saved["files"]["recording"])  # the recording is the robot's, primitive by primitive
     assert result.diverged_at is None and result.primitives == len(PERSON)
     assert result.states == [s["y"] for s in session.steps]
@@ -100,8 +105,6 @@ def test_emulator_and_imitator_play_from_the_same_physical_start(demonstrated):
 
 def test_nothing_to_learn_or_save_before_a_demonstration(tmp_path):
     session = StudioSession(seed=1, out=tmp_path, speed=0)
-    with pytest.raises(StudioError, match="start a new game"):
-        session.act("GL")
     session.new_game()
     with pytest.raises(StudioError, match="no primitive yet"):
         session.save("transitions")
@@ -112,6 +115,15 @@ def test_nothing_to_learn_or_save_before_a_demonstration(tmp_path):
     with pytest.raises(KeyError):
         session.new_game("(x, x)")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_first_key_demonstrates_from_the_table_as_the_studio_set_it(tmp_path):
+    session = StudioSession(seed=5, out=tmp_path, speed=0)
+    start = session.scene.label
+    action = session.game.actions[int(optimal_policy()[session.game.state_index(start)])]
+    step = session.act(action)
+    assert (session.start, step["x"], session.games) == (start, start, 1)
+    assert len(session.demonstration()) == 1
 
 
 def test_same_seed_same_studio_physics_included(tmp_path):
@@ -147,3 +159,21 @@ def test_the_watcher_reads_the_persons_demonstration_from_the_camera(demonstrate
     rows = result["rows"]
     assert [r["done_x"] for r in rows] == ["(B, c)", "(B, 0)", "(0, 0)"]
     assert result["states_right"] == 3 and result["actions_right"] == 2, rows
+
+
+def test_the_studio_at_three_slots_demonstrates_saves_learns_and_imitates(tmp_path):
+    from lor_sim.game.spec import Game
+
+    session = StudioSession(seed=2, out=tmp_path, speed=0, slots=3)
+    game = session.game
+    assert game == Game(slots=3) and game.actions[:3] == ("T1", "T2", "T3")
+    session.new_game("(c, b, 0)")
+    for action in ("G1", "K2"):
+        session.act(action)
+    assert [(s["x"], s["y"]) for s in session.steps] == [("(c, b, 0)", "(0, b, 0)"), ("(0, b, 0)", "(0, 0, 0)")]
+    demo = load_demonstration(session.save("transitions", name="three")["files"]["demonstration"])
+    assert demo.game == game and len(demo) == 2
+    learnt = session.learn("4.2.1")
+    assert len(learnt["policy"]) == game.n_states == 64
+    run = session.imitate(["4.2.1"], start="(c, b, 0)")["runs"][0]
+    assert run["cleared"] and [s["a"] for s in run["steps"]] == ["G1", "K2"]

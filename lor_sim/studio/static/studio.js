@@ -79,10 +79,11 @@ function onWelcome(w) {
   options($("method"), w.methods.map((m) => m.id), w.methods.map((m) => `${m.label}: ${m.behaviour}`));
   $("method").value = "4.2.2";
   options($("source"), w.sources, w.sources.map((s) => s === "person" ? "your demonstration" : `the ${s} expert`));
+  $("last-key").textContent = String(Math.min(9, w.actions.length));
   const box = $("actions");
   box.replaceChildren(...w.actions.map((a, i) => {
     const b = document.createElement("button");
-    b.dataset.action = a; b.textContent = `${i + 1}  ${actionName(a)} (${a})`;
+    b.dataset.action = a; b.textContent = `${i < 9 ? `${i + 1}  ` : ""}${actionName(a)} (${a})`;
     b.addEventListener("click", () => act(a));
     return b;
   }));
@@ -257,7 +258,7 @@ function wire() {
   document.addEventListener("keydown", (e) => {
     if (e.target.closest("input, select, textarea") || !studio.welcome) return;
     const i = Number(e.key) - 1;
-    if (Number.isInteger(i) && i >= 0 && i < studio.welcome.actions.length) {
+    if (Number.isInteger(i) && i >= 0 && i < Math.min(9, studio.welcome.actions.length)) {
       e.preventDefault(); act(studio.welcome.actions[i]);
     }
   });
