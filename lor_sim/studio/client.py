@@ -11,7 +11,7 @@
 
 Each call sends one message of :mod:`lor_sim.studio.protocol` and waits for the event that
 ends it; a ``refused`` or ``error`` answer raises :class:`StudioRequestError`.  Every
-message received is kept in ``messages``.
+event received is kept in ``messages``, the latest camera frame in ``last_frame``.
 """
 
 from __future__ import annotations
@@ -36,6 +36,8 @@ class StudioClient:
         self._connecting = connect(url, open_timeout=timeout, max_size=2 ** 22)
         self.connection = self._connecting.__enter__()
         self.messages: list[dict] = []
+        self.last_frame: bytes | None = None
+        self.frames = 0
         self.welcome = self.wait_for("welcome", timeout)
         self.tab, self.role = self.welcome["tab"], self.welcome["role"]
 
@@ -52,7 +54,15 @@ class StudioClient:
         self.connection.send(json.dumps({"type": message_type, **fields}))
 
     def receive(self, timeout: float = 30.0) -> dict:
-        message = json.loads(self.connection.recv(timeout=timeout))
+        """The next event; the camera frames (binary messages) in between are kept as ``last_frame``
+        (JPEG bytes) and counted in ``frames``."""
+        end = time.monotonic() + timeout
+        while True:
+            data = self.connection.recv(timeout=max(0.0, end - time.monotonic()))
+            if isinstance(data, str):
+                break
+            self.last_frame, self.frames = data, self.frames + 1
+        message = json.loads(data)
         self.messages.append(message)
         if message["type"] == "role":
             self.role = message["role"]

@@ -305,6 +305,7 @@ class StudioSession:
                   "is_optimal": bool(optimal[x, int(policy[x])]), "person": sorted(set(did.get(game.states[x], [])))}
                  for x in range(game.n_states)]
         result = {"method": method, "name": entry.name, "behaviour": entry.behaviour, "source": source,
+                  "uses_demo_as": entry.uses_demo_as, "knows": list(entry.knows), "why": entry.why,
                   "demonstration_steps": 0 if demo is None else len(demo), "alpha": alpha, "reward": reward or
                   (entry.reward if entry.base == "4.2.2" else None), "policy": table,
                   "optimal_states": sum(row["is_optimal"] for row in table), "states": game.n_states,

@@ -22,6 +22,7 @@ pytestmark = pytest.mark.skipif(browser_missing() is not None, reason=f"browser 
 from lor_sim.game.spec import PAPER_GAME  # noqa: E402
 from lor_sim.lor.experts import optimal_policy  # noqa: E402
 from lor_sim.lor.registry import METHOD_IDS  # noqa: E402
+from lor_sim.studio.client import StudioClient, StudioRequestError  # noqa: E402
 
 OPTIMAL = optimal_policy()
 KEYS = {a: str(i + 1) for i, a in enumerate(PAPER_GAME.actions)}
@@ -141,13 +142,20 @@ def test_a_person_demonstrates_saves_learns_and_imitates_from_the_page(tmp_path,
         browser.get(studio.url)
         wait(browser, lambda d: js(d, "window.studio.welcome !== null"), 30, "the welcome")
         assert "you control the robot" in browser.find_element(By.ID, "role").text
-        wait(browser, lambda d: robot_pixels(d) > 300, 60, "the robot in the 3D view")
+        wait(browser, lambda d: robot_pixels(d) > 300, 60, "the robot in the page's view")
+        script = StudioClient(f"ws://127.0.0.1:{studio.port}/ws")  # a script watching, with the page's messages
+        assert script.role == "watcher"
 
         start_game(browser, "(c, b)")
         done = person_plays(browser, 5, "(c, b)")
         assert [d[1] for d in done[:2]] == ["GL", "KR"]
         shown = table_rows(browser, "demo-table")
         assert [(r[1], r[2], r[4]) for r in shown] == done
+        seen = [script.wait_for("primitive_done", 30) for _ in done]
+        assert [(m["x"], m["a"], m["y"]) for m in seen] == done and script.frames > 0
+        with pytest.raises(StudioRequestError, match="controls the robot; this tab watches"):
+            script.act("GL")
+        script.close()
 
         Select(browser.find_element(By.ID, "save-kind")).select_by_value("transitions")
         browser.find_element(By.ID, "save-name").send_keys("from-the-page")

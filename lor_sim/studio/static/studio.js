@@ -122,9 +122,11 @@ function onStatus(s) {
 }
 
 function onLearnt(m) {
+  const took = m.uses_demo_as === "nothing" ? "took nothing from it" : `took its ${m.uses_demo_as} from it`;
   $("learnt-summary").textContent =
     `${m.method} (${m.behaviour}) learnt from ${m.source === "person" ? "your demonstration" : `the ${m.source} expert`} ` +
-    `(${m.demonstration_steps} steps): optimal in ${m.optimal_states} of ${m.states} states, ${m.seconds} s`;
+    `(${m.demonstration_steps} steps) and ${took}: ${m.why}. Optimal in ${m.optimal_states} of ${m.states} states ` +
+    `(${m.seconds} s).`;
   const body = $("policy-table").tBodies[0];
   body.replaceChildren();
   for (const p of m.policy) {
