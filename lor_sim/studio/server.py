@@ -108,7 +108,10 @@ class StudioServer:
                 "imitating": self.imitating, "controller": controller, "tabs": len(self.tabs)}
 
     def _send_status(self) -> None:
-        self.emit("status", **self._status())
+        """Sends the status to every tab; it is read on the server's own thread, where the tabs
+        change, whichever thread asks."""
+        if self.loop is not None and not self.loop.is_closed():
+            self.loop.call_soon_threadsafe(lambda: self._broadcast(protocol.encode("status", **self._status())))
 
     # -- the worker -----------------------------------------------------------------------
     def _work(self) -> None:

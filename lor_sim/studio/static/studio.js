@@ -2,7 +2,7 @@
 // everything shown comes from the server's messages.
 "use strict";
 const $ = (id) => document.getElementById(id);
-const studio = { ws: null, welcome: null, status: null, role: null, sent: {}, log: [], presses: [], latencies: [] };
+const studio = { ws: null, welcome: null, status: null, role: null, log: [], presses: [], latencies: [] };
 window.studio = studio;
 
 const VERBS = { T: "Touch", K: "Kick", G: "Grasp" };
@@ -22,7 +22,6 @@ function log(text, cls) {
 
 function send(message) {
   if (!studio.ws || studio.ws.readyState !== WebSocket.OPEN) { log("not connected", "error"); return; }
-  studio.sent[message.type] = performance.now();
   studio.ws.send(JSON.stringify(message));
 }
 studio.send = send;
