@@ -9,7 +9,7 @@ which any browser does at this rate, with or without a GPU.
 :class:`LiveView` also shows the scene in MuJoCo Studio's web viewer (``mujoco.studio``), an
 interactive 3D view (orbit, zoom, pick) that the browser renders itself: a WebAssembly client
 draws the model with WebGL, and the simulation state is streamed to it over one
-HTTP/WebSocket port.  With a GPU in the browser it is smooth; in headless Chromium on two CPU
+HTTP/WebSocket port.  It is meant for a browser with a GPU: in headless Chromium on two CPU
 cores (WebGL drawn by SwiftShader) it drew about one frame per second, which is why the
 page's own view is the camera stream.  The viewer is given its own copy of the model and of
 the data: after every control step the physics' integration state is copied into the view's
