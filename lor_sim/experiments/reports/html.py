@@ -1,25 +1,21 @@
 """A report's Markdown as one self-contained HTML page (``index.html`` beside ``report.md``).
 
 Pure: :func:`report_page` takes the Markdown a report wrote and the names of the figures and
-videos in its folder, and returns the page's text; the command writes it.  The converter
-reads the subset of Markdown the reports write -- ATX headings, paragraphs, pipe tables
-(GFM: ``\\|`` is a pipe inside a cell, code spans included), bullet and numbered lists,
-fenced code, code spans, ``**bold**``, images and links -- and escapes every piece of text
-with :func:`html.escape`, so a ``<`` or ``&`` in a label can never become markup.
-
-On the page a paragraph directly above a table becomes the table's ``<caption>``, a
-paragraph of images only becomes one ``<figure>`` per image with its alt text as the
-caption, and the level-2 and level-3 headings are listed in a table of contents.  Figures
-and videos in the folder that the report does not show are added at the end, each with a
-caption (:data:`MEDIA_CAPTIONS` for the files the commands write, else the file name).
+videos in its folder, and returns the page's text; the command writes it.  The Markdown is
+converted by Python-Markdown (its ``tables``, ``fenced_code``, ``sane_lists`` and ``toc``
+extensions), which escapes text (a ``<`` or ``&`` in a label stays text).  On the page the
+level-2 and level-3 headings are listed in a table of contents under the title, wide tables
+scroll, and an image alone in its paragraph becomes a ``<figure>`` with its alt text as the
+caption.  Figures and videos in the folder that the report does not show are added at the
+end, each with a caption (:data:`MEDIA_CAPTIONS` for the files the commands write, else the
+file name).
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Iterable
-from dataclasses import dataclass, field
-from html import escape, unescape
+from html import escape
 
 MEDIA_CAPTIONS = {
     "demo.mp4": "lor-sim demo: the expert's games on the robot, then the games the robot plays with the "
@@ -43,10 +39,9 @@ h1 { font-size: 1.7rem; border-bottom: 1px solid #d0d7de; padding-bottom: .3rem;
 h2 { font-size: 1.35rem; margin-top: 2.5rem; border-bottom: 1px solid #eaeef2; padding-bottom: .2rem; }
 h3 { font-size: 1.1rem; margin-top: 1.8rem; }
 nav { background: #f6f8fa; border: 1px solid #d0d7de; border-radius: 6px; padding: .6rem 1.2rem; }
-nav ol { margin: .2rem 0; padding-left: 1.4rem; }
+nav ul { margin: .2rem 0; padding-left: 1.4rem; }
 .table-wrap { overflow-x: auto; margin: 1rem 0; }
 table { border-collapse: collapse; font-size: .9rem; font-variant-numeric: tabular-nums; }
-caption { caption-side: top; text-align: left; padding: 0 0 .4rem; color: #424a53; }
 th, td { border: 1px solid #d0d7de; padding: .25rem .55rem; vertical-align: top; }
 th { background: #f6f8fa; }
 tbody tr:nth-child(even) { background: #fbfcfd; }
@@ -59,284 +54,46 @@ figure img, figure video { max-width: 100%; border: 1px solid #d0d7de; }
 figcaption { font-size: .88rem; color: #424a53; max-width: 40rem; }
 """.strip()
 
-
-# ------------------------------------------------------------------ inline text
-
-_INLINE = re.compile(
-    r"(?P<ticks>`+)(?P<code>.+?)(?P=ticks)(?!`)"
-    r"|\\(?P<escaped>[!-/:-@\[-`{-~])"
-    r"|!\[(?P<alt>[^\]]*)\]\((?P<src>[^()\s]+)\)"
-    r"|\[(?P<label>[^\]]+)\]\((?P<href>[^()\s]+)\)"
-    r"|\*\*(?P<strong>.+?)\*\*",
-    re.S,
-)
-_IMAGE_LINE = re.compile(r"!\[(?P<alt>[^\]]*)\]\((?P<src>[^()\s]+)\)")
-_SCHEME = re.compile(r"^([A-Za-z][A-Za-z0-9+.-]*):")
+_IMAGES_PARAGRAPH = re.compile(r"<p>((?:\s*<img [^>]*>\s*)+)</p>")
+_IMG = re.compile(r'<img alt="(?P<alt>[^"]*)" src="(?P<src>[^"]*)" ?/?>')
+_MARKDOWN_IMAGE = re.compile(r"!\[[^\]]*\]\((?P<src>[^()\s]+)\)")
 
 
-def _text(text: str) -> str:
-    return escape(text, quote=False)
+def _converter():
+    import markdown
+
+    return markdown.Markdown(extensions=["tables", "fenced_code", "sane_lists", "toc"],
+                             extension_configs={"toc": {"toc_depth": "2-3"}})
 
 
-def _url(url: str) -> str:
-    """``url`` as an attribute value; a scheme other than http(s) or mailto becomes ``#``."""
-    scheme = _SCHEME.match(url)
-    return escape("#" if scheme and scheme.group(1).lower() not in ("http", "https", "mailto") else url)
+def _figures(match: re.Match) -> str:
+    return "\n".join(f'<figure><img src="{m["src"]}" alt="{m["alt"]}"><figcaption>{m["alt"]}</figcaption></figure>'
+                     for m in _IMG.finditer(match[1]))
 
 
-def inline_html(text: str) -> str:
-    """One line (or paragraph) of Markdown text as escaped HTML: code spans, backslash
-    escapes, images, links and ``**bold**``; everything else is text."""
-    out, pos = [], 0
-    for m in _INLINE.finditer(text):
-        out.append(_text(text[pos:m.start()]))
-        pos = m.end()
-        if m["ticks"]:
-            code = m["code"]
-            if len(code) > 2 and code[0] == code[-1] == " " and code.strip():
-                code = code[1:-1]
-            out.append(f"<code>{_text(code)}</code>")
-        elif m["escaped"] is not None:
-            out.append(_text(m["escaped"]))
-        elif m["src"] is not None:
-            out.append(f'<img src="{_url(m["src"])}" alt="{escape(m["alt"])}">')
-        elif m["href"] is not None:
-            out.append(f'<a href="{_url(m["href"])}">{inline_html(m["label"])}</a>')
-        else:
-            out.append(f"<strong>{inline_html(m['strong'])}</strong>")
-    out.append(_text(text[pos:]))
-    return "".join(out)
+def markdown_html(markdown: str) -> tuple[str, str]:
+    """``markdown`` as HTML, and its table of contents (level-2 and level-3 headings)."""
+    converter = _converter()
+    body = converter.convert(markdown)
+    body = _IMAGES_PARAGRAPH.sub(_figures, body)
+    body = body.replace("<table>", '<div class="table-wrap"><table>').replace("</table>", "</table></div>")
+    return body, converter.toc_tokens
 
 
-def plain_text(text: str) -> str:
-    """The text a reader sees of a line of Markdown (markup dropped, entities resolved)."""
-    return unescape(re.sub(r"<[^>]+>", "", inline_html(text)))
+def _toc_html(tokens: list[dict]) -> str:
+    def items(level_tokens):
+        out = []
+        for token in level_tokens:
+            sub = f"\n<ul>\n{items(token['children'])}\n</ul>" if token["children"] else ""
+            out.append(f'<li><a href="#{token["id"]}">{token["name"]}</a>{sub}</li>')
+        return "\n".join(out)
 
-
-# ------------------------------------------------------------------ blocks
-
-_HEADING = re.compile(r"^(#{1,6})\s+(.*?)(?:\s+#+)?\s*$")
-_RULE_CELL = re.compile(r"^:?-+:?$")
-_BULLET = re.compile(r"^\s{0,3}[*+-]\s+(.*)$")
-_NUMBERED = re.compile(r"^\s{0,3}\d{1,9}[.)]\s+(.*)$")
-_FENCE = re.compile(r"^\s{0,3}(```+|~~~+)")
-
-
-@dataclass
-class Block:
-    """One block of the Markdown: ``kind`` is heading, paragraph, table, list or code."""
-
-    kind: str
-    lines: list[str] = field(default_factory=list)
-    level: int = 0
-
-
-def split_row(line: str) -> list[str]:
-    """The cells of a pipe-table row, stripped; ``\\|`` is a pipe inside a cell."""
-    line = line.strip()
-    if line.startswith("|"):
-        line = line[1:]
-    if line.endswith("|") and not line.endswith("\\|"):
-        line = line[:-1]
-    cells, cell, i = [], [], 0
-    while i < len(line):
-        if line[i] == "\\" and line[i + 1:i + 2] == "|":
-            cell.append("|")
-            i += 2
-            continue
-        if line[i] == "|":
-            cells.append("".join(cell).strip())
-            cell = []
-        else:
-            cell.append(line[i])
-        i += 1
-    cells.append("".join(cell).strip())
-    return cells
-
-
-def _is_rule(line: str) -> bool:
-    return "-" in line and all(_RULE_CELL.match(c) for c in split_row(line))
-
-
-def _is_table_start(lines: list[str], i: int) -> bool:
-    return lines[i].lstrip().startswith("|") and i + 1 < len(lines) and _is_rule(lines[i + 1])
-
-
-def _starts_block(lines: list[str], i: int) -> bool:
-    line = lines[i]
-    return bool(_HEADING.match(line) or _FENCE.match(line) or _BULLET.match(line) or _NUMBERED.match(line)
-                or _is_table_start(lines, i))
-
-
-def parse_blocks(markdown: str) -> list[Block]:
-    """The Markdown's blocks in order (see the module docstring for the subset read)."""
-    lines, blocks, i = markdown.splitlines(), [], 0
-    while i < len(lines):
-        line = lines[i]
-        if not line.strip():
-            i += 1
-        elif fence := _FENCE.match(line):
-            end = next((j for j in range(i + 1, len(lines)) if lines[j].strip().startswith(fence.group(1))),
-                       len(lines))
-            blocks.append(Block("code", lines[i + 1:end]))
-            i = end + 1
-        elif heading := _HEADING.match(line):
-            blocks.append(Block("heading", [heading.group(2)], len(heading.group(1))))
-            i += 1
-        elif _is_table_start(lines, i):
-            end = i + 2
-            while end < len(lines) and lines[end].lstrip().startswith("|"):
-                end += 1
-            blocks.append(Block("table", lines[i:end]))
-            i = end
-        elif _BULLET.match(line) or _NUMBERED.match(line):
-            i = _parse_list(lines, i, blocks)
-        else:
-            end = i + 1
-            while end < len(lines) and lines[end].strip() and not _starts_block(lines, end):
-                end += 1
-            blocks.append(Block("paragraph", [s.strip() for s in lines[i:end]]))
-            i = end
-    return blocks
-
-
-def _parse_list(lines: list[str], i: int, blocks: list[Block]) -> int:
-    """One list from line ``i`` into ``blocks`` (level 1: numbered); returns the next line.
-    An item runs on over its continuation lines; a blank line ends the list unless an item
-    of the same kind follows."""
-    marker = _NUMBERED if _NUMBERED.match(lines[i]) and not _BULLET.match(lines[i]) else _BULLET
-    block = Block("list", [], int(marker is _NUMBERED))
-    while i < len(lines):
-        item = marker.match(lines[i])
-        if item:
-            block.lines.append(item.group(1).strip())
-        elif lines[i].strip() and not _starts_block(lines, i):
-            block.lines[-1] += "\n" + lines[i].strip()
-        elif not lines[i].strip() and i + 1 < len(lines) and marker.match(lines[i + 1]):
-            pass
-        else:
-            break
-        i += 1
-    blocks.append(block)
-    return i
-
-
-# ------------------------------------------------------------------ blocks as HTML
-
-
-def table_html(lines: list[str], caption: str | None = None) -> str:
-    """A pipe table (header, rule, rows) as an HTML table; rows are cut or padded to the header."""
-    header = split_row(lines[0])
-    align = []
-    for cell in split_row(lines[1])[:len(header)]:
-        side = ("center" if cell.startswith(":") and cell.endswith(":") else "right" if cell.endswith(":")
-                else "left" if cell.startswith(":") else None)
-        align.append(f' style="text-align: {side}"' if side else "")
-    align += [""] * (len(header) - len(align))
-
-    def row(cells: list[str], tag: str) -> str:
-        cells = (cells + [""] * len(header))[:len(header)]
-        return "<tr>" + "".join(f"<{tag}{a}>{inline_html(c)}</{tag}>" for c, a in zip(cells, align)) + "</tr>"
-
-    out = ['<div class="table-wrap">', "<table>"]
-    if caption is not None:
-        out.append(f"<caption>{inline_html(caption)}</caption>")
-    out += ["<thead>", row(header, "th"), "</thead>", "<tbody>"]
-    out += [row(split_row(line), "td") for line in lines[2:]]
-    out += ["</tbody>", "</table>", "</div>"]
-    return "\n".join(out)
-
-
-def figure_html(src: str, caption: str, tag: str = "img") -> str:
-    """One figure (``tag="video"``: a video with controls) with its caption."""
-    if tag == "video":
-        media = (f'<video controls preload="metadata" src="{_url(src)}">'
-                 f'<a href="{_url(src)}">{_text(src)}</a></video>')
-    else:
-        media = f'<img src="{_url(src)}" alt="{escape(plain_text(caption))}">'
-    return f"<figure>{media}<figcaption>{inline_html(caption)}</figcaption></figure>"
-
-
-def _images_only(lines: list[str]) -> bool:
-    return all(_IMAGE_LINE.fullmatch(line) for line in lines)
-
-
-class _Ids:
-    """Unique ``id`` values from heading text."""
-
-    def __init__(self):
-        self.seen: dict[str, int] = {}
-
-    def __call__(self, text: str) -> str:
-        slug = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "section"
-        n = self.seen.get(slug, 0)
-        self.seen[slug] = n + 1
-        return slug if n == 0 else f"{slug}-{n + 1}"
-
-
-def blocks_html(blocks: list[Block], ids: _Ids, toc: list[tuple[int, str, str]]) -> list[str]:
-    """Each block as HTML; the headings go into ``toc`` as ``(level, id, text)``."""
-    out = []
-    for k, block in enumerate(blocks):
-        after = blocks[k + 1] if k + 1 < len(blocks) else None
-        before = blocks[k - 1] if k else None
-        if block.kind == "heading":
-            text = plain_text(block.lines[0])
-            anchor = ids(text)
-            toc.append((block.level, anchor, text))
-            out.append(f'<h{block.level} id="{anchor}">{inline_html(block.lines[0])}</h{block.level}>')
-        elif block.kind == "table":
-            caption = before.lines if before is not None and before.kind == "paragraph" \
-                and not _images_only(before.lines) else None
-            out.append(table_html(block.lines, None if caption is None else "\n".join(caption)))
-        elif block.kind == "paragraph" and _images_only(block.lines):
-            images = [_IMAGE_LINE.fullmatch(line) for line in block.lines]
-            out.append("\n".join(figure_html(m["src"], m["alt"]) for m in images))
-        elif block.kind == "paragraph":
-            if after is not None and after.kind == "table":
-                continue  # the table's caption
-            out.append(f"<p>{inline_html(chr(10).join(block.lines))}</p>")
-        elif block.kind == "list":
-            tag = "ol" if block.level else "ul"
-            out.append(f"<{tag}>\n" + "\n".join(f"<li>{inline_html(item)}</li>" for item in block.lines)
-                       + f"\n</{tag}>")
-        else:
-            out.append("<pre><code>" + _text("\n".join(block.lines)) + "</code></pre>")
-    return out
-
-
-def markdown_html(markdown: str) -> str:
-    """The Markdown subset as an HTML fragment (no page around it)."""
-    return "\n".join(blocks_html(parse_blocks(markdown), _Ids(), []))
-
-
-# ------------------------------------------------------------------ the page
+    return f'<nav aria-label="Contents">\n<strong>Contents</strong>\n<ul>\n{items(tokens)}\n</ul>\n</nav>'
 
 
 def shown_images(markdown: str) -> list[str]:
     """The ``src`` of every image the Markdown shows, in order."""
-    return [m["src"] for block in parse_blocks(markdown) if block.kind != "code"
-            for line in block.lines for m in _INLINE.finditer(line) if m["src"] is not None]
-
-
-def _toc_html(toc: list[tuple[int, str, str]]) -> str:
-    items, open_sub = [], False
-    for level, anchor, text in toc:
-        link = f'<a href="#{anchor}">{_text(text)}</a>'
-        if level == 3 and items:
-            if not open_sub:
-                items[-1] = items[-1].removesuffix("</li>") + "\n<ol>"
-                open_sub = True
-            items.append(f"<li>{link}</li>")
-            continue
-        if open_sub:
-            items.append("</ol></li>")
-            open_sub = False
-        items.append(f"<li>{link}</li>")
-    if open_sub:
-        items.append("</ol></li>")
-    return ('<nav aria-label="Contents">\n<strong>Contents</strong>\n<ol>\n' + "\n".join(items)
-            + "\n</ol>\n</nav>")
+    return [m["src"] for m in _MARKDOWN_IMAGE.finditer(markdown)]
 
 
 def unshown_media(markdown: str, media: Iterable[str]) -> tuple[list[str], list[str]]:
@@ -347,37 +104,46 @@ def unshown_media(markdown: str, media: Iterable[str]) -> tuple[list[str], list[
     return videos, images
 
 
+def _media_markdown(markdown: str, media: Iterable[str]) -> tuple[str, list[str]]:
+    """The sections of the videos and the other figures (Markdown for the figures, HTML for the videos)."""
+    videos, images = unshown_media(markdown, media)
+    extra, video_html = [], []
+    if videos:
+        extra.append("## Videos\n\nVIDEOS_HERE")
+        video_html = [f'<figure><video controls preload="metadata" src="{escape(name, quote=True)}"></video>'
+                      f"<figcaption>{escape(MEDIA_CAPTIONS.get(name, name))} (<code>{escape(name)}</code>)"
+                      f"</figcaption></figure>" for name in videos]
+    if images:
+        extra.append("## Other figures in this folder\n\n" + "\n".join(
+            f"![{MEDIA_CAPTIONS.get(name, name)}]({name})" for name in images))
+    return "\n\n".join(extra), video_html
+
+
 def report_page(markdown: str, media: Iterable[str] = (), title: str | None = None) -> str:
     """The whole page: ``markdown`` (a report's text) with a table of contents under its
     first heading, then the ``media`` (file names beside the page) it does not show: the
     videos, with controls, and the other figures.  ``title``: the page's title (default the
     first heading's text)."""
-    ids, toc = _Ids(), []
-    body = blocks_html(parse_blocks(markdown), ids, toc)
-    videos, images = unshown_media(markdown, media)
-    for heading, names, tag in (("Videos", videos, "video"), ("Other figures in this folder", images, "img")):
-        if names:
-            anchor = ids(heading)
-            toc.append((2, anchor, heading))
-            body.append(f'<h2 id="{anchor}">{_text(heading)}</h2>')
-            body.append("\n".join(figure_html(n, f"{MEDIA_CAPTIONS.get(n, n)} (`{n}`)" if n in MEDIA_CAPTIONS
-                                              else f"`{n}`", tag) for n in names))
-    first = next((text for level, _, text in toc if level == 1), None)
-    title = title or first or "lor_sim report"
-    at = next((k + 1 for k, part in enumerate(body) if part.startswith("<h1")), 0)
-    body.insert(at, _toc_html([t for t in toc if t[0] in (2, 3)]))
+    extra, videos = _media_markdown(markdown, media)
+    body, toc = markdown_html(markdown + ("\n\n" + extra if extra else ""))
+    body = body.replace("<p>VIDEOS_HERE</p>", "\n".join(videos))
+    first = re.search(r"^# (.+)$", markdown, re.M)
+    title = title or (first[1].strip() if first else "lor_sim report")
+    nav = _toc_html(toc)
+    end_h1 = body.find("</h1>")
+    body = body[:end_h1 + 5] + "\n" + nav + body[end_h1 + 5:] if end_h1 >= 0 else nav + "\n" + body
     return "\n".join([
         "<!DOCTYPE html>",
         '<html lang="en">',
         "<head>",
         '<meta charset="utf-8">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
-        f"<title>{_text(title)}</title>",
+        f"<title>{escape(title)}</title>",
         f"<style>\n{STYLE}\n</style>",
         "</head>",
         "<body>",
         "<main>",
-        *body,
+        body,
         "</main>",
         "</body>",
         "</html>",
@@ -385,6 +151,5 @@ def report_page(markdown: str, media: Iterable[str] = (), title: str | None = No
     ])
 
 
-__all__ = ["MEDIA_CAPTIONS", "inline_html", "markdown_html", "parse_blocks", "plain_text", "report_page",
-           "shown_images", "split_row", "table_html",
+__all__ = ["IMAGE_SUFFIXES", "MEDIA_CAPTIONS", "VIDEO_SUFFIXES", "markdown_html", "report_page", "shown_images",
            "unshown_media"]
