@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+from lor_sim.studio.view import LOCAL_HOSTS
 
 
 def exposure_note(host: str) -> str:

@@ -148,17 +148,17 @@ def _no_constant(token: str):
 
 def encode(message_type: str, /, **fields) -> str:
     """One server message as JSON text (no NaN: a non-finite number is sent as null)."""
-    return json.dumps(_plain({"type": message_type, **fields}), allow_nan=False)
+    return json.dumps(plain({"type": message_type, **fields}), allow_nan=False)
 
 
-def _plain(value):
+def plain(value):
     """``value`` with numpy numbers and arrays as Python ones and a non-finite float as ``None``."""
     import numpy as np
 
     if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
+        return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)):
@@ -168,4 +168,4 @@ def _plain(value):
     return value
 
 
-__all__ = ["CONTROL", "FIELDS", "MAX_MESSAGE_BYTES", "ProtocolError", "Request", "encode", "parse"]
+__all__ = ["CONTROL", "FIELDS", "MAX_MESSAGE_BYTES", "ProtocolError", "Request", "encode", "parse", "plain"]

@@ -46,7 +46,6 @@ class Tab:
     id: int
     connection: object
     role: str
-    skipped: int = 0
 
 
 async def _send_quietly(connection, message) -> None:
@@ -67,13 +66,18 @@ class StudioServer:
         self.tabs: dict[object, Tab] = {}
         self._ids = itertools.count(1)
         self.jobs: queue.Queue = queue.Queue()
-        self.pending = 0
-        self._pending_lock = threading.Lock()
         self.running: str | None = None
         self.imitating = False
         self.loop: asyncio.AbstractEventLoop | None = None
         self.stopped = threading.Event()
         session.emit = self.emit
+        from lor_sim.lor.demonstration import KINDS
+        from lor_sim.lor.registry import METHOD_IDS
+
+        game = session.game
+        # what a request's fields are checked against: the session's game and the registry
+        self._context = dict(actions=game.actions, states=game.states, kinds=KINDS, methods=METHOD_IDS,
+                             sources=self._sources())
         self.worker = threading.Thread(target=self._work, name="studio-worker", daemon=True)
 
     # -- events out -----------------------------------------------------------------------
@@ -98,13 +102,12 @@ class StudioServer:
         for tab in list(self.tabs.values()):
             transport = getattr(tab.connection, "transport", None)
             if transport is not None and transport.get_write_buffer_size() > FRAME_BACKLOG:
-                tab.skipped += 1
                 continue
             asyncio.ensure_future(_send_quietly(tab.connection, jpeg))
 
     def _status(self) -> dict:
         controller = next((t.id for t in self.tabs.values() if t.role == "controller"), None)
-        return {**self.session.status(), "running": self.running, "queued": self.pending,
+        return {**self.session.status(), "running": self.running, "queued": self.jobs.qsize(),
                 "imitating": self.imitating, "controller": controller, "tabs": len(self.tabs)}
 
     def _send_status(self) -> None:
@@ -128,8 +131,6 @@ class StudioServer:
             except queue.Empty:
                 continue
             request, received, tab = job
-            with self._pending_lock:
-                self.pending -= 1
             self.running = request.type
             self._send_status()
             try:
@@ -212,13 +213,8 @@ class StudioServer:
 
     def _receive(self, tab: Tab, text) -> None:
         received = time.perf_counter()
-        game = self.session.game
-        from lor_sim.lor.demonstration import KINDS
-        from lor_sim.lor.registry import METHOD_IDS
-
         try:
-            request = protocol.parse(text, actions=game.actions, states=game.states, kinds=KINDS,
-                                     methods=METHOD_IDS, sources=self._sources())
+            request = protocol.parse(text, **self._context)
         except protocol.ProtocolError as err:
             LOG.warning("studio: refused a message from tab %d: %s", tab.id, err)
             self._reply(tab, "refused", request=None, reason=str(err))
@@ -249,15 +245,13 @@ class StudioServer:
         if self.imitating or (self.running == "imitate"):
             self._reply(tab, "refused", request=kind, reason="the robot is imitating: pause it or wait for the end")
             return
-        if self.pending >= MAX_QUEUED:
-            self._reply(tab, "refused", request=kind, reason=f"{self.pending} requests are waiting already; "
+        if self.jobs.qsize() >= MAX_QUEUED:
+            self._reply(tab, "refused", request=kind, reason=f"{self.jobs.qsize()} requests are waiting already; "
                                                              "wait for the robot")
             return
         if kind == "imitate":
             self.imitating = True
-        with self._pending_lock:
-            self.pending += 1
-            position = self.pending
+        position = self.jobs.qsize() + 1
         self.jobs.put((request, received, tab.id))
         self._reply(tab, "queued", request=kind, position=position, action=request.fields.get("action"))
 

@@ -41,6 +41,7 @@ from typing import Callable
 import numpy as np
 
 from lor_sim.experiments.core.world import WorldSpec
+from lor_sim.studio.protocol import plain
 from lor_sim.studio.view import Pacer
 
 IMITATION_STEPS = 10
@@ -309,7 +310,7 @@ class StudioSession:
                   "demonstration_steps": 0 if demo is None else len(demo), "alpha": alpha, "reward": reward or
                   (entry.reward if entry.base == "4.2.2" else None), "policy": table,
                   "optimal_states": sum(row["is_optimal"] for row in table), "states": game.n_states,
-                  "seconds": round(seconds, 3), "info": _jsonable(info)}
+                  "seconds": round(seconds, 3), "info": plain(info)}
         self.learnt[method] = {"policy": np.asarray(policy, int), "result": result}
         self.emit("learnt", **result)
         return result
@@ -444,20 +445,6 @@ class StudioSession:
 
 def _at(items: list, i: int):
     return items[i] if i < len(items) else None
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if np.isfinite(value) else None
-    return value
 
 
 __all__ = ["EXPERT_STEPS", "IMITATION_STEPS", "StudioError", "StudioSession", "WATCH_FPS"]

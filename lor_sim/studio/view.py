@@ -43,6 +43,8 @@ STREAM_SIZE = (640, 480)
 JPEG_QUALITY = 80
 VIEW_HZ = 50.0
 """At most this many states per second go to the viewer (one per 20 ms control step)."""
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+"""Addresses that only this machine reaches."""
 LATE_S = 0.05
 """A control step that ends this much after its wall-clock time counts as late."""
 
@@ -201,7 +203,7 @@ class LiveView:
         self.data = mujoco.MjData(self.model)
         self._sig = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._state = np.empty(mujoco.mj_stateSize(model, self._sig))
-        config = viewer_protocol.ViewerConfig(gfx="web", http_port=self.port, private=host in ("127.0.0.1", "localhost", "::1"),
+        config = viewer_protocol.ViewerConfig(gfx="web", http_port=self.port, private=host in LOCAL_HOSTS,
                                               title="lor_sim studio")
         said = io.StringIO()
         with contextlib.redirect_stdout(said):  # its banner and its model notice: the studio prints its own
@@ -246,5 +248,5 @@ class LiveView:
             self.handle.close()
 
 
-__all__ = ["CameraStream", "LATE_S", "LiveView", "PaceStats", "Pacer", "PortInUse", "STREAM_FPS", "STREAM_SIZE",
+__all__ = ["CameraStream", "LATE_S", "LOCAL_HOSTS", "LiveView", "PaceStats", "Pacer", "PortInUse", "STREAM_FPS", "STREAM_SIZE",
            "VIEW_HZ", "check_port"]
