@@ -8,7 +8,8 @@ solved at every control step, so the hand really moves on a line, and nothing is
 solved while the physics runs.
 
 The motions never look at the objects: a primitive is the same motion whatever
-lies in the slot, and what it achieves is decided by the physics alone.
+lies in the slot, and what it achieves is decided by the physics alone (a wide table's
+kick holds its last pose until the table is still, below).
 
 * **Grasp**: open the fingers above the slot, lower them around the object,
   close (the fingers stop 44 mm apart), lift, carry over the container, open.
@@ -37,7 +38,11 @@ its strike is as fast as the ramps on the slot's left ask, and the hand then sta
 the slot, on the surface, as a backstop -- a ball blocked anywhere on its left rolls
 back down the ramps faster than the rightmost slot's catch could take it from afar, and
 stops against the finger in its own slot; a ball that was not blocked has long left.
-The backstop waits as long as the farthest return takes, whatever lies on the table.
+The backstop (:data:`WAIT_PHASES`) lasts until nothing on the table moves -- the stillness
+the scene waits for between primitives -- and at most as long as the farthest return takes:
+the commands are the same whatever lies on the table, and only when the hand leaves depends
+on the table's motion (a box that a kick cannot launch is still at once; a blocked ball is
+still once it is back against the finger).
 """
 
 from __future__ import annotations
@@ -74,8 +79,11 @@ KICK_SPEED_FIRST, KICK_SPEED_PER_SLOT = 0.62, 0.1
 """m/s of the carriage's strike on a table of three or more slots at the second slot from the left,
 and more per slot farther right (each adds a ramp of about 3.7 mm to climb)."""
 BACKSTOP_BASE, BACKSTOP_PER_SLOT = 2.8, 2.0
-"""Seconds the hand waits at the slot after a kick on a table of three or more slots: the
-first for the nearest blocker's return, then more per slot farther on the left."""
+"""The longest the hand waits at the slot after a kick on a table of three or more slots (s):
+the first for the nearest blocker's return, then more per slot farther on the left."""
+WAIT_PHASES = ("backstop",)
+"""Phases of a motion that are waits: the hand holds its pose until the objects on the table are
+at rest (the stillness the scene waits for between primitives), at most the phase's length."""
 RAIL_FOLLOW_THROUGH = {"basin": KICK_FOLLOW_THROUGH["R"], "V": -0.002}
 """Slot centre to the leading finger face where a carriage strike stops (+ is left), at a
 basin and at the rightmost slot (the V): the carriage pushes a large ball harder than the

@@ -24,7 +24,7 @@ from dm_control import mujoco as dm_mujoco
 from lor_sim.sim.build import asset_dir, asset_hash, scene_path, scene_spec
 from lor_sim.sim.faults import PhysicsFault, find_divergence
 from lor_sim.sim.layout import TableLayout
-from lor_sim.sim.primitives import Motion, RailStations, kick_settings, plan_primitive, plan_sweep
+from lor_sim.sim.primitives import WAIT_PHASES, Motion, RailStations, kick_settings, plan_primitive, plan_sweep
 from lor_sim.sim.randomization import NominalModel, Variation, apply_variation
 
 OBJECT_KINDS = ("large_ball", "box", "small_ball")
@@ -240,7 +240,16 @@ class TablePhysics:
         self._running = motion.name
         ctrl = self.data.ctrl
         if motion.name[0] != "T":  # only a touch reads the fingertip sensors
-            for row in motion.ctrl:
+            start = 0
+            for phase, first, end in motion.phases:
+                if phase in WAIT_PHASES:
+                    for row in motion.ctrl[start:first]:
+                        ctrl[:] = row
+                        self.step(callback)
+                    ctrl[:] = motion.ctrl[first]
+                    self._hold_until_still(end - first, callback)
+                    start = end
+            for row in motion.ctrl[start:]:
                 ctrl[:] = row
                 self.step(callback)
             return 0.0
@@ -275,6 +284,11 @@ class TablePhysics:
         self.data.ctrl[:] = self.home_ctrl
         min_steps = int(round(min_time / self.control_timestep))
         max_steps = int(round(max_time / self.control_timestep))
+        return self._hold_until_still(max_steps, callback, min_steps) * self.control_timestep
+
+    def _hold_until_still(self, max_steps: int, callback: Callback = None, min_steps: int = 0) -> int:
+        """Control steps of the commands in ``data.ctrl`` held until the objects on or above the
+        table are at rest (:meth:`settle`), at most ``max_steps``; returns the steps taken."""
         hold_checks = int(round(SETTLE_HOLD / (SETTLE_CHECK_STEPS * self.control_timestep)))
         floor = self.table_top_z - 0.05
         still = 0
@@ -284,8 +298,8 @@ class TablePhysics:
                 continue
             still = still + 1 if self._objects_still(floor) else 0
             if still >= hold_checks and n >= min_steps:
-                return n * self.control_timestep
-        return max_steps * self.control_timestep
+                return n
+        return max_steps
 
     def _objects_still(self, floor: float) -> bool:
         in_play = ~self._parked_mask & (self.data.xpos[self.body_ids, 2] >= floor)

@@ -38,6 +38,24 @@ def test_primitives_on_three_slots_end_in_the_games_outcome(scene3, label, actio
     assert scene3.execute(action) == expected
 
 
+def test_a_kicks_backstop_lasts_until_the_table_is_still(scene3):
+    """The hand leaves the slot once nothing on the table moves: at once after a box that a kick
+    cannot launch, after the ball's return when it is blocked, never past the planned wait."""
+    motion = scene3.world.motions["K3"]
+    (first, end), = [(a, b) for phase, a, b in motion.phases if phase == "backstop"]
+    steps = {}
+    for label in ("(0, 0, c)", "(c, 0, b)"):
+        scene3.seed(3)
+        scene3.arrange(label)
+        count = []
+        scene3.world.run_motion(motion, callback=lambda physics: count.append(1))
+        steps[label] = len(count)
+        assert scene3.abstract_state() == label, "a blocked ball and a box both stay where they were"
+    wait = end - first
+    assert steps["(0, 0, c)"] < motion.steps - wait / 2, "a box does not move: the hand leaves early"
+    assert steps["(0, 0, c)"] < steps["(c, 0, b)"] <= motion.steps, "it waits for the ball's return"
+
+
 def test_wide_table_runs_are_deterministic():
     finals = []
     for _ in range(2):
