@@ -37,7 +37,11 @@ On a table of three slots or more the demonstrator works from a rail
 there for the ball to leave the table, so a motion's length no longer tells a grasp, and
 :func:`classify` reads the hand's path and the container instead (:func:`_rail_reading`):
 
-* a touch stops above the surface, as on two slots, and is never carried;
+* a touch stops above the surface, as on two slots, and is never carried: a motion whose
+  fingertips never come down to the surface is a touch, and the more clearly it was not carried
+  the surer (by up to ``UNCARRIED_WEIGHT`` on the score: the hand at the far slot is seen lower
+  than near the camera, and a touch's short stay at its lowest falls between frames, so its
+  height alone leaves some touches close to ``LOW_LEVEL``);
 * a kick comes down to the surface beside its slot, ``RAIL_KICK_OFFSET`` or more from
   every slot centre where the fingertips first get low (about 80 mm right of it), then
   sweeps leftwards and waits, and the arm goes home; a grasp comes down over the slot's
@@ -97,6 +101,9 @@ RAIL_KICK_OFFSET = 0.065
 down to the surface, between a grasp (over the centre) and a kick (beside it) on a rail."""
 CARRY_LEVEL = 0.18
 """Share of the image over the container that changes when a grasp carries its box there."""
+UNCARRIED_WEIGHT = 1.0
+"""On a rail, the most that a motion never down at the surface and clearly not carried adds to
+its touch score (a kick or grasp would have come down and stayed there for frames)."""
 CARRY_S = 1.2
 """Seconds from the hand's leaving the surface to the motion's end, between a kick (the arm
 goes home) and a grasp (it carries the box to the container first) on a rail (measured on
@@ -360,6 +367,30 @@ def classify(observations: Sequence[HandObservation | None], table: TableDescrip
     return ActionReading(label, confidence, "", f, seen)
 
 
+def classify_unfinished(observations: Sequence[HandObservation | None], table: TableDescription, view: HandView,
+                        fps: float, min_confidence: float = MIN_CONFIDENCE,
+                        container: Sequence[float] | None = None) -> ActionReading:
+    """The primitive of a motion the video ends during, where its later frames cannot change it.
+
+    Only on a rail, and only a grasp whose stay at the surface is over and whose carry is already
+    seen (``carry_score`` > 0): later frames can only add to the carry (a larger container share,
+    a longer time after the contact), which lowers the touch and kick scores further, and the
+    slot is read from the contact, which is complete -- so the grasp reads the same whatever the
+    video would have shown next.  Anything else stays unknown: a kick or touch cut short may be a
+    grasp whose carry was not filmed."""
+    unknown = ActionReading(None, 0.0, "the video ends during this motion")
+    if not view.rail or not any(o is not None for o in observations):
+        return unknown
+    reading = classify(observations, table, view, fps, min_confidence, container)
+    contact = _contact(observations)
+    seen_after = [i for i, o in enumerate(observations) if o is not None]
+    over = bool(contact) and seen_after[-1] > contact[-1][0]
+    if reading.known and reading.label == view.action_names["G", reading.features["side"]] and over \
+            and reading.features["carry_score"] > 0:
+        return dataclasses.replace(reading, reason="the video ends during this motion, after the grasp's carry")
+    return dataclasses.replace(unknown, features=reading.features, observations=reading.observations)
+
+
 def _contact(observations: Sequence[HandObservation | None]) -> list[tuple[int, HandObservation]]:
     """The hand's first stay at the surface, ``(index in the motion, observation)``: from the
     first frame whose fingertips are below ``LOW_LEVEL`` to the next frame that sees them
@@ -394,7 +425,9 @@ def _rail_reading(f: dict, observations: Sequence[HandObservation | None], view:
     f.update(over_container=carried, after_contact_s=after, carry_score=carry, touch_score=touch,
              contact_frames=len(contact))
     if touch > 0 or not contact:  # never down at the surface but carried: no margin for a touch
-        return "T", float(np.clip(touch / 2, 0, 1)), f["tip_position"]
+        uncarried = float(np.clip(-carry, 0.0, UNCARRIED_WEIGHT)) if not contact else 0.0
+        f.update(uncarried=uncarried)
+        return "T", float(np.clip((touch + uncarried) / 2, 0, 1)), f["tip_position"]
     down = contact[0][1].tip_position
     beside = abs(down - view.slot_positions[_nearest_slot(down, view)])
     kick = float(np.clip((beside - RAIL_KICK_OFFSET) / 0.015, -2, 2)) - carry
@@ -421,5 +454,5 @@ def recognise_action(frames: Sequence[np.ndarray], before: np.ndarray, calibrati
     return classify(observations, table, view, fps, min_confidence, container or None)
 
 
-__all__ = ["ActionReading", "Background", "HandObservation", "HandView", "background", "classify", "container_share",
-           "hand_view", "observe_hand", "prepare", "recognise_action"]
+__all__ = ["ActionReading", "Background", "HandObservation", "HandView", "background", "classify",
+           "classify_unfinished", "container_share", "hand_view", "observe_hand", "prepare", "recognise_action"]

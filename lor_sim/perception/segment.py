@@ -21,7 +21,14 @@ table (a box dropped in the container) do not accumulate.
 On a table worked from a rail (:attr:`~lor_sim.perception.geometry.TableDescription.rail`)
 the camera stands back to see the whole row and the arm is small in the image, so the
 outside pixels counted are only those over the table, up to ``ARM_HEIGHT`` above it, where
-every primitive's arm passes (:func:`outside_table_mask`).
+every primitive's arm passes (:func:`outside_table_mask`).  There the controller also starts
+the next primitive as soon as the table is still, which may be while the carriage is still
+creeping the last millimetres home after a long return (a grasp at the far slot): the frames
+between two such primitives show the arm a pixel or so from where the rest reference has it,
+and differ from it only along the arm's edges.  On a rail the away score therefore counts a
+pixel as changed only where it lies beyond every reference pixel within ``RAIL_SHIFT`` pixels
+of it (at the segmentation size; :func:`changed_pixels`), so that those frames count as rest
+and the two primitives as two motions.
 """
 
 from __future__ import annotations
@@ -47,6 +54,9 @@ MIN_MOTION_S = 0.3
 VOLUME_MARGIN = 0.05
 ARM_HEIGHT = 0.6
 """Metres above the table top up to which a rail arm is looked for (module docstring)."""
+RAIL_SHIFT = 1
+"""Pixels (at the segmentation size) an arm almost home may lie from the rest reference's on
+a rail and still count as at home (module docstring)."""
 
 
 def small_size(calibration: CameraCalibration) -> tuple[int, int]:
@@ -80,23 +90,37 @@ def shrink(frame: np.ndarray, calibration: CameraCalibration) -> np.ndarray:
     return cv2.resize(frame, small_size(calibration), interpolation=cv2.INTER_AREA)
 
 
-def changed_pixels(a: np.ndarray, b: np.ndarray, level: int = CHANGE_LEVEL) -> np.ndarray:
-    """uint8 mask, 1 where some channel of ``a`` and ``b`` differs by more than ``level``."""
-    same = cv2.inRange(cv2.absdiff(a, b), (0, 0, 0), (level, level, level))
-    return (same == 0).view(np.uint8)
+def changed_pixels(a: np.ndarray, b: np.ndarray, level: int = CHANGE_LEVEL, shift: int = 0) -> np.ndarray:
+    """uint8 mask, 1 where some channel of ``a`` and ``b`` differs by more than ``level``; with
+    ``shift`` > 0, where some channel of ``a`` lies more than ``level`` below the smallest or
+    above the largest value of ``b`` within ``shift`` pixels (a square neighbourhood), so that
+    ``b`` moved by up to ``shift`` pixels is no change."""
+    if shift <= 0:
+        same = cv2.inRange(cv2.absdiff(a, b), (0, 0, 0), (level, level, level))
+        return (same == 0).view(np.uint8)
+    kernel = np.ones((2 * shift + 1, 2 * shift + 1), np.uint8)
+    low = cv2.subtract(cv2.erode(b, kernel), (level, level, level, 0))
+    high = cv2.add(cv2.dilate(b, kernel), (level, level, level, 0))
+    below = cv2.compare(a, low, cv2.CMP_LT).max(axis=-1)
+    above = cv2.compare(a, high, cv2.CMP_GT).max(axis=-1)
+    return ((below | above) > 0).view(np.uint8)
 
 
-def changed_share(a: np.ndarray, b: np.ndarray, region: np.ndarray, level: int = CHANGE_LEVEL) -> float:
-    """Share of the pixels of ``region`` (bool or uint8 mask) where ``a`` and ``b`` differ."""
+def changed_share(a: np.ndarray, b: np.ndarray, region: np.ndarray, level: int = CHANGE_LEVEL,
+                  shift: int = 0) -> float:
+    """Share of the pixels of ``region`` (bool or uint8 mask) where ``a`` and ``b`` differ
+    (:func:`changed_pixels`)."""
     total = int(np.count_nonzero(region))
     if not total:
         return 0.0
-    return float(cv2.countNonZero(changed_pixels(a, b, level) & region.view(np.uint8)) / total)
+    return float(cv2.countNonZero(changed_pixels(a, b, level, shift) & region.view(np.uint8)) / total)
 
 
-def away_score(small: np.ndarray, reference: np.ndarray, outside: np.ndarray, level: int = CHANGE_LEVEL) -> float:
-    """Share of the outside-table pixels of ``small`` that differ from ``reference`` by more than ``level``."""
-    return changed_share(small, reference, outside, level)
+def away_score(small: np.ndarray, reference: np.ndarray, outside: np.ndarray, level: int = CHANGE_LEVEL,
+               shift: int = 0) -> float:
+    """Share of the outside-table pixels of ``small`` that differ from ``reference`` by more than
+    ``level`` (beyond ``reference`` moved by up to ``shift`` pixels: ``RAIL_SHIFT`` on a rail)."""
+    return changed_share(small, reference, outside, level, shift)
 
 
 def change_level(a: np.ndarray, b: np.ndarray) -> int:
@@ -163,5 +187,6 @@ def motion_spans(scores: Iterable[float], fps: float) -> list[MotionSpan]:
     return spans + ([last] if last is not None else [])
 
 
-__all__ = ["AWAY_LEVEL", "HOME_LEVEL", "MotionSegmenter", "MotionSpan", "away_score", "change_level", "changed_pixels",
-           "changed_share", "motion_spans", "outside_table_mask", "shrink", "small_size", "table_volume"]
+__all__ = ["AWAY_LEVEL", "HOME_LEVEL", "RAIL_SHIFT", "MotionSegmenter", "MotionSpan", "away_score", "change_level",
+           "changed_pixels", "changed_share", "motion_spans", "outside_table_mask", "shrink", "small_size",
+           "table_volume"]

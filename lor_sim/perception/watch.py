@@ -5,7 +5,8 @@
 1. the first frame must show the table at rest with the demonstrator at home; the camera's
    pose is registered on the table (:mod:`lor_sim.perception.registration`) and the frame
    becomes the rest reference;
-2. every frame gets its away score (:mod:`lor_sim.perception.segment`); the frames between
+2. every frame gets its away score (:mod:`lor_sim.perception.segment`; on a rail, with the
+   arm a pixel from home counted as home); the frames between
    two motions are a *rest*, the frames of a motion a *primitive*; the rest reference is
    renewed whenever nothing outside the table moved since the last frame;
 3. at the end of each rest its last frame is read (:func:`recognise_state`); when the
@@ -19,7 +20,8 @@
 :meth:`Watcher.finish` returns a :class:`WatchResult`: the states ``S_0 .. S_n`` seen at
 the rests and the actions ``A_1 .. A_n`` of the motions between them, each a reading with
 its label (or ``None``), confidence and reason, and the frame spans of the motions.  A
-video that ends during a motion leaves that motion's action unknown and no final state.
+video that ends during a motion leaves no final state, and that motion's action unknown unless
+later frames could not have changed it (:func:`~lor_sim.perception.action.classify_unfinished`).
 :class:`NoTableError` and :class:`NoRobotError` say the video shows no table, or no
 demonstrator that ever moves.
 """
@@ -103,6 +105,7 @@ class Watcher:
         self.min_state, self.min_action, self.register = min_state_confidence, min_action_confidence, register
         self.segmenter = S.MotionSegmenter(fps)
         self.level = S.CHANGE_LEVEL
+        self.shift = S.RAIL_SHIFT if table.rail else 0  # an arm almost home is home (segment's docstring)
         self.index = -1
         self.states: list[StateReading] = []
         self.actions: list[A.ActionReading] = []
@@ -147,7 +150,7 @@ class Watcher:
         small = S.shrink(frame, self.calibration)
         if self.index == 1:  # the first two frames show the scene at rest: their difference is noise
             self.level = S.change_level(small, self.reference)
-        score = S.away_score(small, self.reference, self.outside, self.level)
+        score = S.away_score(small, self.reference, self.outside, self.level, self.shift)
         event = self.segmenter.step(score)
         self.seconds["segment"] += time.perf_counter() - t0
         if event == "start":
@@ -218,7 +221,8 @@ class Watcher:
             unfinished = self.segmenter.unfinished()
             if unfinished is not None:
                 self._close_rest(start, end, last, previous, last_index)
-                self.actions.append(A.ActionReading(None, 0.0, "the video ends during this motion"))
+                self.actions.append(A.classify_unfinished(self._observations, self.table, self.hand_view, self.fps,
+                                                          self.min_action, self._container or None))
                 self.motions.append(unfinished)
             else:
                 self._close_rest(start, self.index + 1, last, previous, last_index)

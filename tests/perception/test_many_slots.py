@@ -208,3 +208,75 @@ def test_the_watcher_reads_a_three_slot_video(wide, three_slot_primitives):
     assert [a.label for a in result.actions] == actions
     assert [s.label for s in result.states[:-1]] == states  # each rest ends with the next state's arrangement
     assert result.states[-1].label == three_slot_primitives["G3"][3]
+
+
+# ------------------------------------------------------------------ rail motions: merged, cut short, far touches
+
+
+def test_an_arm_a_pixel_from_home_is_home_on_a_rail_but_a_new_thing_is_not():
+    """The carriage still creeping home when the next primitive starts: the frame differs from the
+    rest reference only along the arm's edges, which the rail's away score forgives."""
+    from lor_sim.perception import segment as S
+
+    reference = np.full((60, 80, 3), 90, np.uint8)
+    reference[10:50, 20:24] = 230  # the arm at home, a bright bar
+    reference[30:34, 24:40] = 230
+    outside = np.zeros((60, 80), bool)
+    outside[5:55, 10:45] = True  # the arm's surroundings
+    crept = np.roll(reference, 1, axis=1)  # one pixel right
+    assert S.away_score(crept, reference, outside) > S.AWAY_LEVEL  # the edges change
+    assert S.away_score(crept, reference, outside, shift=S.RAIL_SHIFT) == 0.0
+    moved = np.roll(reference, 6, axis=1)  # the arm under way
+    assert S.away_score(moved, reference, outside, shift=S.RAIL_SHIFT) > S.AWAY_LEVEL
+    dark = reference.copy()
+    dark[40:55, 30:45] = 20  # something new beside the arm, where nothing was
+    assert S.changed_share(dark, reference, outside, shift=S.RAIL_SHIFT) == pytest.approx(225 / 1750, abs=0.01)
+    assert np.array_equal(S.changed_pixels(dark, reference, shift=0), S.changed_pixels(dark, reference))
+
+
+def test_only_a_rail_watcher_forgives_a_pixel():
+    from lor_sim.perception import segment as S
+    from lor_sim.perception.watch import Watcher
+
+    assert Watcher(_camera(), _wide_table(), FPS).shift == S.RAIL_SHIFT
+    assert Watcher(_camera(), _table(), FPS).shift == 0  # the paper's table as it was
+
+
+def _rail_grasp():
+    """G1 (see the test above): down over slot 1, up, carried away (the hand gone), back."""
+    track = _track((1, 0.15, 0.48), (2, 0.012, 0.48), (1, 0.15, 0.47), (8, None, 0), (1, 0.2, 0.3))
+    return track, [0.0] * 6 + [0.3] * 4 + [0.0] * 3
+
+
+def test_a_grasp_cut_short_after_its_carry_is_read_but_nothing_else(rail_view):
+    """A video that ends while the arm comes home: a grasp whose carry is seen cannot read
+    otherwise with more frames; a kick or a touch might still become a grasp."""
+    from lor_sim.perception.action import classify_unfinished
+
+    table, view = rail_view
+    grasp, shares = _rail_grasp()
+    cut = classify_unfinished(grasp[:11], table, view, 4.0, container=shares[:11])
+    assert cut.label == "G1" and cut.confidence >= 0.5 and "ends during" in cut.reason
+    before_carry = classify_unfinished(grasp[:5], table, view, 4.0, container=shares[:5])
+    assert before_carry.label is None and before_carry.reason == "the video ends during this motion"
+    still_down = classify_unfinished(grasp[:3], table, view, 4.0, container=shares[:3])
+    assert still_down.label is None
+    kick = _track((1, 0.15, 0.14), (1, 0.012, 0.135), (12, 0.012, 0.21), (2, 0.15, 0.21))
+    assert classify_unfinished(kick, table, view, 4.0, container=[0.0] * 16).label is None
+    assert classify_unfinished([None] * 5, table, view, 4.0).label is None
+    two = _table()
+    assert classify_unfinished(grasp[:11], two, hand_view(_camera(), two), 4.0).label is None  # never on two slots
+
+
+def test_a_touch_seen_low_at_the_far_slot_is_still_a_touch_unless_carried(rail_view):
+    """The far slot's touches are seen lower, close to LOW_LEVEL: never down at the surface and
+    not carried, the motion is a touch with confidence; carried, it stays unknown."""
+    from lor_sim.perception.action import LOW_LEVEL
+
+    table, view = rail_view
+    low_touch = _track((2, 0.15, 0.48), (2, LOW_LEVEL + 0.007, 0.48), (2, 0.15, 0.48))
+    reading = classify(low_touch, table, view, 4.0, container=[0.0] * 6)
+    assert reading.label == "T1" and reading.confidence >= 0.5, reading.features
+    carried = classify(low_touch + [None] * 8, table, view, 4.0, container=[0.0] * 4 + [0.4] * 10)
+    assert carried.label is None and carried.features["carry_score"] > 0
+    assert "uncarried" not in classify(low_touch, _table(), hand_view(_camera(), _table()), 4.0).features
