@@ -335,18 +335,20 @@ def reproduce_table3_sweep(*, seeds, seed, json, out, world, workers, resume, le
 
 
 @takes("reproduce scaling")
-def reproduce_scaling(*, slots, seeds, runs, seed, json, out, workers, resume, executor, ray_address,
-                      progress) -> Report:
+def reproduce_scaling(*, slots, seeds, runs, seed, json, out, world, rollouts, physics_seeds, workers, resume, executor,
+                      ray_address, jitter, randomize, progress) -> Report:
     """The methods over the game's size (:mod:`lor_sim.experiments.tables.scaling`): per number of
     ``slots``, Table 1 (``seeds`` runs per cell), the steps to 90 %% of the optimal goal share,
     Table 4's emulation and imitation rows and Method 4.2.2 against demonstration length
     (``runs`` demonstrations each), with the figure and the checkpoint in ``out``, spread over
-    ``workers`` or Ray."""
+    ``workers`` or Ray.  ``world="physics"``: Table 1 from ``physics_seeds`` demonstrations per expert
+    on the robot and its model of ``rollouts`` per pair (:mod:`~lor_sim.experiments.tables.scaling_physics`)."""
     from lor_sim.experiments.commands.scaling import run_scaling
 
     target = _writable(json)
     data = run_scaling(out=out, json=target, slots=slots, seeds=seeds, runs=runs, seed=seed, workers=workers,
-                       resume=resume, progress=progress, executor=executor, ray_address=ray_address)
+                       resume=resume, progress=progress, executor=executor, ray_address=ray_address,
+                       world=WorldSpec(world, jitter, randomize), rollouts=rollouts, physics_seeds=physics_seeds)
     text = f"{data['markdown']}\nwrote {data['figure']}"
     return Report(data, text if target is None else f"{text}\nwrote {target}")
 

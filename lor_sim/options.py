@@ -26,7 +26,7 @@ from lor_sim.experiments.core.world import WORLDS
 from lor_sim.experiments.perception.eval import EVAL_FPS, EVAL_STEPS
 from lor_sim.experiments.perception.sweep import AXES, BASE_FPS
 from lor_sim.experiments.perception.watching import KINDS_WATCHED
-from lor_sim.experiments.tables import scaling as SC, table3_sweep as T3, table4 as T4
+from lor_sim.experiments.tables import scaling as SC, scaling_physics as SP, table3_sweep as T3, table4 as T4
 from lor_sim.experiments.tables.model import DEFAULT_ROLLOUTS
 from lor_sim.experiments.tables.physics import PERCEPTIONS, PhysicsSettings
 from lor_sim.game.rules import GAMMA
@@ -379,17 +379,25 @@ COMMANDS: dict[str, Command] = {
     ), "reproduce_table3_sweep"),
     "reproduce scaling": Command("the methods over the game's size: Table 1, steps to 90 %%, Table 4's emulation "
                                  "and imitation rows and Method 4.2.2 against length, per number of slots (§6)", (
-        Option("--slots", f"the game sizes, {MIN_SLOTS} to {SC.MAX_SLOTS} slots", SC.DEFAULT_SLOTS, type=slot_count,
-               nargs="+"),
+        Option("--slots", f"the game sizes, {MIN_SLOTS} to {SC.MAX_SLOTS} slots ({TABLE_SLOTS[0]} to {SC.MAX_SLOTS} "
+                          "with --world physics)", SC.DEFAULT_SLOTS, type=slot_count, nargs="+"),
         Option("--seeds", "Table 1 runs per cell and size", SC.DEFAULT_SEEDS, type=positive_int),
         Option("--runs", "demonstrations per size behind each emulation and imitation row and each length",
                SC.DEFAULT_IMITATION_RUNS, type=positive_int),
         SEED.but(help="master random seed"),
         JSON.but(help="write the experiment's data to this file"),
-        OUT.but(metavar="DIR", default=str(SCALING_OUT), help="folder for the figure and the checkpoint"),
+        OUT.but(metavar="DIR", default=str(SCALING_OUT), help="folder for the figure and the checkpoints"),
+        WORLD.but(help="the game's rules, or the MuJoCo robot: Table 1 and the steps to 90 %% from demonstrations "
+                       "played on the robot and the model estimated from its rollouts (Table 4's rows and 4.2.2 "
+                       "against length stay on the rules)"),
+        Option("--rollouts", f"(physics) rollouts per state and action behind each size's estimated model (default "
+                             f"{SP.DEFAULT_ROLLOUTS})", type=positive_int),
+        Option("--physics-seeds", f"(physics) demonstrations per expert and size played on the robot; Table 1 run i "
+                                  f"learns from demonstration i mod K (default {SP.DEFAULT_POOL})", type=positive_int,
+               metavar="K"),
         WORKERS.but(default=None, help="worker processes (default: the machine's cores)"),
         RESUME.but(help="continue an interrupted run from its partial results"),
-        EXECUTOR, RAY_ADDRESS, PROGRESS,
+        EXECUTOR, RAY_ADDRESS, *physics("(physics) "), PROGRESS,
     ), "reproduce_scaling"),
     "compare": Command("Table 4: what each method copies from demonstrators of different style (§4.3, §6)", (
         Option("--experts", f"the demonstrators: {EXPERTS_HELP}", T4.DEFAULT_EXPERTS, type=expert_spec, nargs="+"),

@@ -251,13 +251,17 @@ class Game:
         r.flags.writeable = False
         return r
 
+    def restart_distribution(self) -> np.ndarray:
+        """``P[a, empty, :]`` for every action: the restart, uniform over :attr:`non_empty_states`."""
+        restart = np.zeros(self.n_states)
+        restart[list(self.non_empty_states)] = 1.0 / (self.n_states - 1)
+        return restart
+
     @cached_property
     def _sparse(self):
         from lor_sim.mdp.sparse import SparseModel
 
-        restart = np.zeros(self.n_states)
-        restart[list(self.non_empty_states)] = 1.0 / (self.n_states - 1)
-        return SparseModel.from_successors(self._successors, {self.empty_index: restart})
+        return SparseModel.from_successors(self._successors, {self.empty_index: self.restart_distribution()})
 
     def model(self):
         """The model the learners sample and plan with: the dense ``P[a, x, y]`` up to

@@ -108,7 +108,7 @@ def test_where_pure_rl_never_gets_there_the_speed_up_is_a_lower_bound():
     units = {k: S.scaling_unit(k, seeds=10, seed=0) for k in S.unit_keys([1], 1)}
     assert "pure-rl" not in units["1/table1/suboptimal"]["rows"]  # learnt once, in the first block
     units["1/table1/optimal"]["rows"]["pure-rl"]["steps_to_90"] = None
-    size = S._size_result(1, units, 1)
+    size = S.size_result(1, units, 1)
     steps = size["steps_to_90"]["4.1.1"]["optimal"]
     assert size["speedup"]["4.1.1"]["optimal"] is None
     assert size["speedup_at_least"]["4.1.1"]["optimal"] == S.horizon(Game(1)) / steps

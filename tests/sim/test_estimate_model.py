@@ -73,3 +73,32 @@ def test_a_checkpoint_of_another_world_is_refused(tmp_path, monkeypatch):
     with pytest.raises(CheckpointError):
         E.estimate_model(rollouts=1, seed=0, progress=False, checkpoint=checkpoint, resume=True,
                          world=WorldSpec("physics", 0.02))
+
+
+def test_a_stratified_sample_is_weighted_by_its_strata():
+    """A sample holds a few states of every stratum: a stratum of 3 states that fails half the time
+    weighs 3 of the game's pairs, not a third of the sample."""
+    from lor_sim.experiments.tables.model import stratified_estimate, stratified_pairs
+    from lor_sim.game.spec import Game
+
+    game = Game(slots=3)
+    sampled = [(x, a) for x, a in stratified_pairs(game, 1, 0) if x != game.empty_index]
+    kick = game.action_index("K3")
+    contents = {x: game.contents(x) for x, _ in sampled}
+    blocked = [x for x, a in sampled if a == kick and contents[x][2] == "b" and contents[x][:2] != ("0", "0")]
+    assert len(blocked) == 1, "one state of the blocked-kick stratum"
+
+    def report(x, a):
+        bad = a == kick and x in blocked
+        return {"state": game.states[x], "action": game.actions[a], "successes": 5 if bad else 10, "rollouts": 10}
+
+    estimate = stratified_estimate(game, [report(x, a) for x, a in sampled])
+    n_blocked = sum(1 for x in game.non_empty_states if game.contents(x)[2] == "b" and game.contents(x)[:2] != ("0", "0"))
+    share = n_blocked / (len(game.non_empty_states) * game.n_actions)
+    plain = sum(report(x, a)["successes"] for x, a in sampled) / (10 * len(sampled))
+    assert abs(estimate["success_rate"] - (1 - 0.5 * share)) < 1e-12
+    assert estimate["success_rate"] != plain
+    lo, hi = estimate["bounds95"]
+    assert lo < estimate["success_rate"] < hi
+    (weak,) = estimate["strata_below_one"]
+    assert weak["action"] == "K3" and weak["blocked"] and weak["pairs"] == n_blocked and weak["sampled"] == 1

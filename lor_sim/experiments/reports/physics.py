@@ -498,6 +498,11 @@ def estimate_summary(data: dict) -> str:
     lines = [f"{agreement['mode_matches']}/{agreement['pairs']} pairs match the game ({world}); "
              f"{agreement['successes']}/{agreement['trials']} rollouts succeed, "
              f"{agreement['success_rate']:.4f} [95% {lo:.4f}, {hi:.4f}]"]
+    population = data.get("sample", {}).get("population")
+    if population is not None:
+        lo, hi = population["bounds95"]
+        lines.append(f"over all the pairs, each stratum weighted by its pairs: {population['success_rate']:.4f} "
+                     f"[the strata's Wilson 95% bounds weighted alike: {lo:.4f}, {hi:.4f}]")
     for action, stats in data["per_action"].items():
         lo, hi = stats["wilson95"]
         lines.append(f"  {action}: {stats['success_rate']:.3f} [{lo:.3f}, {hi:.3f}]")

@@ -33,9 +33,49 @@ def speedup_of(size: dict, method: str, expert: str) -> tuple[float | None, bool
     return (value, False) if value is not None else (bound, bound is not None)
 
 
+def on_robot(data: dict) -> bool:
+    """Whether the run's Table 1 came from the robot (``reproduce scaling --world physics``)."""
+    return data.get("world") == "physics"
+
+
+def physics_lines(data: dict) -> list[str]:
+    """What came from the robot and what from the rules, and each size's model and pool."""
+    sizes = data["sizes"]
+    world = f"objects within {1000 * data['jitter_m']:g} mm of the slot centres" + (
+        ", every game its own masses, frictions, sizes and gains" if data["randomize"] else ", nominal physics")
+    lines = [
+        f"**World: the MuJoCo robot** ({world}).  *From the robot*: Table 1 and the steps to 90 % -- every "
+        f"demonstration played by the expert on the robot's table (a pool of {data['physics_seeds']} per expert "
+        f"and size, each the scaled demonstration length before the cut at its last clear; run i learns from "
+        f"pool demonstration i mod {data['physics_seeds']}), and the model, where a method assumes it known and "
+        f"as the learners' world, estimated from {data['rollouts']} physics "
+        f"rollout{'' if data['rollouts'] == 1 else 's'} of every state-action pair; "
+        "the optimal share (and its 90 %) is that of the policy optimal under the estimated model.  *From the "
+        "game's rules*: Table 4's emulation and imitation rows and Method 4.2.2 against demonstration length "
+        "(the numbers of the symbolic `reproduce scaling`).",
+        "",
+        "| slots | pairs x rollouts | model's agreement with the rules: success rate [Wilson 95 %] | most frequent "
+        "outcome the rules' | faulted rollouts | pool, optimal / suboptimal: mean length; faults; abandoned games "
+        "| optimal share: estimated model / rules |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for s in sizes:
+        agree = s["model"]["agreement"]
+        lo, hi = agree["wilson95"]
+        pool = " / ".join(f"{p['mean_length']:.0f}; {p['faults']}; {p['abandoned_games']}"
+                          for p in s["demo_pool"].values())
+        lines.append(f"| {s['slots']} | {s['model']['pairs']} x {s['model']['rollouts']} | "
+                     f"{100 * agree['success_rate']:.2f} % [{100 * lo:.2f}, {100 * hi:.2f}] | "
+                     f"{agree['mode_matches']} of {agree['pairs']} pairs | {s['model']['faulted_rollouts']} | {pool} | "
+                     f"{100 * s['ceiling']:.1f} % / {100 * s['rules_ceiling']:.1f} % |")
+    return lines + [""]
+
+
 def scaling_markdown(data: dict) -> str:
     sizes = data["sizes"]
-    lines = [
+    robot, rules = (" (on the robot: its demonstrations, its estimated model)", " (from the game's rules)") \
+        if on_robot(data) else ("", "")
+    lines = (physics_lines(data) if on_robot(data) else []) + [
         f"The game over its size: {len(sizes)} sizes, {data['seeds']} runs per Table 1 cell, "
         f"{data['runs']} demonstrations per imitation row and length.  Per size the learning horizon is 12.5 "
         "steps and the demonstration 6.25 steps per state (the paper's 200 and 100 for 16 states); PolicyWalk "
@@ -47,7 +87,7 @@ def scaling_markdown(data: dict) -> str:
     lines += [f"| {s['slots']} | {s['states']} | {s['actions']} | {s['horizon']} | {s['demo_length']} | "
               f"{100 * s['ceiling']:.1f} % |" for s in sizes]
     for expert in ("optimal", "suboptimal"):
-        lines += ["", f"**Table 1 by size, {expert} expert**: share of learning steps at the empty table, mean "
+        lines += ["", f"**Table 1 by size, {expert} expert{robot}**: share of learning steps at the empty table, mean "
                       "[95% CI]; steps to 90 % of the optimal share (speed-up over pure RL)", "",
                   "| method | " + " | ".join(f"{_slots(s['slots'])} ({s['states']})" for s in sizes) + " |",
                   "|---|" + "---|" * len(sizes)]
@@ -56,7 +96,7 @@ def scaling_markdown(data: dict) -> str:
                      + ("" if method == "pure-rl" else f" ({_speedup(s, method, expert)})")
                      for s in sizes]
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    lines += ["", "**Table 4's emulation and imitation rows by size** (the right-first expert demonstrates): "
+    lines += ["", f"**Table 4's emulation and imitation rows by size**{rules} (the right-first expert demonstrates): "
                   "non-optimal states; goal share against the optimal policy's; demonstrated actions reproduced; "
                   "the demonstrator's choice kept at tied states", "",
               "| method | " + " | ".join(_slots(s["slots"]) for s in sizes) + " |", "|---|" + "---|" * len(sizes)]
@@ -68,8 +108,8 @@ def scaling_markdown(data: dict) -> str:
                          f"{_stat(row['reproduced'], 100, 0, ' %')}; {_stat(row['style_kept'], 100, 0, ' %')}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     factors = list(sizes[0]["birl_by_length"])
-    lines += ["", "**Method 4.2.2 against demonstration length** (the optimal expert, known model): non-optimal "
-                  "states of the MAP policy, mean [95% CI] (steps after the cut; states shown)", "",
+    lines += ["", f"**Method 4.2.2 against demonstration length**{rules} (the optimal expert, known model): "
+                  "non-optimal states of the MAP policy, mean [95% CI] (steps after the cut; states shown)", "",
               "| slots | " + " | ".join(f"{f} x length" for f in factors) + " |", "|---|" + "---|" * len(factors)]
     for s in sizes:
         cells = [f"{_stat(c['non_optimal'], 1, 1)} ({c['steps']:.0f}; {_stat(c['states_visited'], 1, 0)})"
@@ -83,8 +123,9 @@ def scaling_finding(data: dict) -> str:
     """What the numbers say: which method's speed-up grows with the game, and how 4.2.2 fares."""
     sizes = data["sizes"]
     small, large = sizes[0], sizes[-1]
+    where = "Table 1 from the robot, Method 4.2.2 from the game's rules: " if on_robot(data) else ""
     if small is large:
-        return f"one size only ({_slots(small['slots'])}); give several --slots to see a trend"
+        return f"{where}one size only ({_slots(small['slots'])}); give several --slots to see a trend"
     parts = []
     grows = []
     for method in ("4.1.1", "4.1.2", "4.1.3", "4.1.4"):
@@ -121,7 +162,7 @@ def scaling_finding(data: dict) -> str:
                      f"demonstration, its goal share in the largest game is {100 * share:.0f} % of the optimal "
                      f"policy's, where emulation (4.2.1) keeps "
                      f"{100 * large['table4']['4.2.1']['goal_share_of_optimal']['mean']:.0f} %")
-    return "; ".join(parts) + "."
+    return where + "; ".join(parts) + "."
 
 
 def scaling_png(data: dict, path: str | Path) -> Path:
@@ -166,9 +207,11 @@ def scaling_png(data: dict, path: str | Path) -> Path:
     right.set_xscale("log", base=2)
     right.set_xlabel("states")
     right.set_ylabel("share of states non-optimal")
-    right.set_title("Method 4.2.2 (optimal expert, known model)")
+    right.set_title("Method 4.2.2 (optimal expert, known model" + (", on the rules)" if on_robot(data) else ")"))
     right.legend(fontsize=8)
-    fig.suptitle(f"The recycling game over its size ({data['seeds']} runs per Table 1 cell)")
+    robot = (f";\nTable 1 on the robot: {data['physics_seeds']} demonstration(s) per expert, its model of "
+             f"{data['rollouts']} rollout(s) per pair") if on_robot(data) else ""
+    fig.suptitle(f"The recycling game over its size ({data['seeds']} runs per Table 1 cell{robot})")
     with atomic_path(path) as temp:
         fig.savefig(temp, format="png", dpi=110)
     plt.close(fig)

@@ -51,8 +51,8 @@ from typing import Callable
 import numpy as np
 
 from lor_sim.experiments.core.world import WorldSpec
-from lor_sim.game.labels import ACTIONS, N_ACTIONS, N_STATES, STATES
-from lor_sim.game.spec import Game
+from lor_sim.game.labels import N_STATES
+from lor_sim.game.spec import PAPER_GAME, Game, game_from_dict
 from lor_sim.io import atomic_write_json
 from lor_sim.mdp.estimation import wilson_interval
 
@@ -104,14 +104,8 @@ def stratified_pairs(game: Game, per_stratum: int, seed: int) -> list[tuple[int,
     states are drawn from each (all of a smaller stratum), without replacement, from
     ``SeedSequence([seed, a])``; the empty table is played once per action (the restart)."""
     pairs = []
-    contents = np.array([game.contents(x) for x in range(game.n_states)])
-    for a, name in enumerate(game.actions):
-        verb, slot = game.verb_and_slot(a)
+    for a, strata in enumerate(_strata(game)):
         rng = np.random.default_rng(np.random.SeedSequence([seed, a]))
-        strata: dict[tuple, list[int]] = {}
-        for x in game.non_empty_states:
-            blocked = verb == "K" and contents[x, slot] == "b" and bool(np.any(contents[x, :slot] != "0"))
-            strata.setdefault((contents[x, slot], blocked), []).append(x)
         chosen = [game.empty_index]
         for key in sorted(strata):
             states = strata[key]
@@ -119,6 +113,46 @@ def stratified_pairs(game: Game, per_stratum: int, seed: int) -> list[tuple[int,
             chosen.extend(int(x) for x in rng.choice(states, size=take, replace=False))
         pairs.extend((x, a) for x in sorted(chosen))
     return pairs
+
+
+def _strata(game: Game) -> list[dict[tuple, list[int]]]:
+    """Per action, the non-empty states by stratum (:func:`stratified_pairs`): ``(content of the
+    acted slot, blocked)`` -> states, in state order."""
+    contents = np.array([game.contents(x) for x in range(game.n_states)])
+    out = []
+    for a in range(game.n_actions):
+        verb, slot = game.verb_and_slot(a)
+        strata: dict[tuple, list[int]] = {}
+        for x in game.non_empty_states:
+            blocked = verb == "K" and contents[x, slot] == "b" and bool(np.any(contents[x, :slot] != "0"))
+            strata.setdefault((contents[x, slot], blocked), []).append(x)
+        out.append(strata)
+    return out
+
+
+def stratified_estimate(game: Game, pairs: list[dict]) -> dict:
+    """The share of all the game's non-empty pairs' rollouts that succeed, estimated from a stratified
+    sample's ``pairs`` (``_score``'s): each stratum's success rate weighted by its share of the
+    pairs (the sample holds a few states of every stratum, so its plain rate over-weights the
+    small strata: a blocked kick's), with the strata's Wilson 95 % bounds weighted alike (a
+    conservative interval), and the strata whose rate is below one."""
+    seen = {(p["state"], p["action"]): p for p in pairs}
+    total = len(game.non_empty_states) * game.n_actions
+    rate = low = high = 0.0
+    weak = []
+    for a, strata in enumerate(_strata(game)):
+        for (content, blocked), states in sorted(strata.items()):
+            sampled = [seen[game.states[x], game.actions[a]] for x in states if (game.states[x], game.actions[a]) in seen]
+            if not sampled:
+                continue
+            good, trials = sum(p["successes"] for p in sampled), sum(p["rollouts"] for p in sampled)
+            lo, hi = wilson_interval(good, trials)
+            weight = len(states) / total
+            rate, low, high = rate + weight * good / trials, low + weight * lo, high + weight * hi
+            if good < trials:
+                weak.append({"action": game.actions[a], "content": str(content), "blocked": bool(blocked),
+                             "pairs": len(states), "sampled": len(sampled), **_rate(good, trials)})
+    return {"success_rate": rate, "bounds95": [low, high], "strata_below_one": weak}
 
 
 def pair_key(x: int, a: int) -> str:
@@ -156,6 +190,12 @@ def _rate(successes: int, trials: int) -> dict:
             "success_rate": float(successes / trials) if trials else None, "wilson95": [lo, hi]}
 
 
+def _tally(results: list[int], game: Game) -> dict[str, int]:
+    """``{state: count}`` of the outcomes that did not fault, in state order."""
+    row = np.bincount([y for y in results if y >= 0], minlength=game.n_states)
+    return {game.states[y]: int(c) for y, c in enumerate(row) if c}
+
+
 def _score(outcomes: dict[tuple[int, int], list[int]], rollouts: int, game: Game) -> dict:
     """Agreement with the game: per non-empty pair played, per primitive and overall."""
     pairs, mismatches, per_action, per_action_rate = [], [], {}, {}
@@ -171,7 +211,7 @@ def _score(outcomes: dict[tuple[int, int], list[int]], rollouts: int, game: Game
             expected = game.outcome(x, a)
             k = int(row[expected])
             good, trials, played = good + k, trials + rollouts, played + 1
-            observed = {states[y]: int(c) for y, c in enumerate(row) if c}
+            observed = _tally(outcomes[x, a], game)
             pairs.append({"state": states[x], "action": name, "expected": states[expected],
                           "rollouts": rollouts, "faults": fault, "counts": observed,
                           **_rate(k, rollouts)})
@@ -269,12 +309,15 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
         report.update({"faults": faults.tolist(), "restart_counts": counts[:, game.empty_index].sum(axis=0).tolist()})
     else:
         report["faults"] = int(sum(y < 0 for results in by_pair.values() for y in results))
+        report["restart_outcomes"] = {game.actions[a]: _tally(results, game) for (x, a), results in by_pair.items()
+                                      if x == game.empty_index}
     if not game.is_paper:
         report["game"] = game.to_dict()
     if sample is not None:
         report["sample"] = {"per_stratum": sample, "pairs": len(played), "of": game.n_states * game.n_actions,
                             "strata": "per action: the acted slot's content, and for a kick of a small ball "
-                                      "whether an object lies on its left; the empty table once per action"}
+                                      "whether an object lies on its left; the empty table once per action",
+                            "population": stratified_estimate(game, report["pairs"])}
     report.update({"seed": seed, "mujoco_version": mujoco.__version__, **world.signature()})
     return report
 
@@ -283,18 +326,29 @@ class ModelFileError(ValueError):
     """A model file (``estimate-model --json`` output) is malformed; says the file and field."""
 
 
-def check_model_data(data, source: str = "<model>") -> np.ndarray:
-    """Validate ``estimate_model``'s JSON document; return its ``P[a, x, y]``.
+def check_model_data(data, source: str = "<model>"):
+    """Validate ``estimate_model``'s JSON document; return its ``P[a, x, y]``: the dense array of a
+    game of up to ``DENSE_MODEL_STATES`` states, else the :class:`~lor_sim.mdp.sparse.SparseModel` of
+    its ``pairs`` and ``restart_outcomes`` (unobserved rows self-loops, as :func:`sampleable_model`).
 
     Raises :class:`ModelFileError` naming ``source``, the field and, for ``P`` and
-    ``counts``, the action and state of the first bad row.
+    ``counts``, the action and state of the first bad row.  A stratified sample
+    (``estimate-model --sample``) is refused: it holds some pairs only.
     """
     def fail(message: str) -> ModelFileError:
         return ModelFileError(f"{source}: {message}")
 
     if not isinstance(data, dict):
         raise fail(f"expected a JSON object at the top level, got {type(data).__name__}")
-    for key in ("rollouts", "seed", "P", "counts", "model_hash"):
+    try:
+        game = game_from_dict(data["game"], source) if "game" in data else PAPER_GAME
+    except ValueError as err:
+        raise ModelFileError(str(err)) from None
+    if "sample" in data:
+        raise fail("a stratified sample of the pairs (estimate-model --sample) cannot stand for the model; "
+                   "estimate every pair")
+    dense = game.n_states <= DENSE_MODEL_STATES
+    for key in ("rollouts", "seed", "model_hash") + (("P", "counts") if dense else ("pairs", "restart_outcomes")):
         if key not in data:
             raise fail(f"missing field {key!r}")
     for key in ("rollouts", "seed"):
@@ -303,7 +357,11 @@ def check_model_data(data, source: str = "<model>") -> np.ndarray:
                        f"integer, got {data[key]!r}")
     if not isinstance(data["model_hash"], str):
         raise fail(f"field 'model_hash' must be a string, got {data['model_hash']!r}")
-    shape = (N_ACTIONS, N_STATES, N_STATES)
+    return _dense_model(data, game, fail) if dense else _sparse_model(data, game, fail)
+
+
+def _dense_model(data: dict, game: Game, fail) -> np.ndarray:
+    shape = (game.n_actions, game.n_states, game.n_states)
     arrays = {}
     for key in ("P", "counts"):
         try:
@@ -314,24 +372,58 @@ def check_model_data(data, source: str = "<model>") -> np.ndarray:
             raise fail(f"field {key!r} has shape {value.shape}, expected {shape} ([a][x][y])")
         arrays[key] = value
     P, counts = arrays["P"], arrays["counts"]
+    actions, states = game.actions, game.states
     for key, bad in (("P", ~np.isfinite(P) | (P < 0) | (P > 1)),
                      ("counts", ~np.isfinite(counts) | (counts < 0) | (counts != np.round(counts)))):
         if bad.any():
             a, x, y = (int(i) for i in np.argwhere(bad)[0])
             value = float((P if key == "P" else counts)[a, x, y])
-            raise fail(f"field {key!r} [{ACTIONS[a]}][{STATES[x]}][{STATES[y]}] is {value!r}: "
+            raise fail(f"field {key!r} [{actions[a]}][{states[x]}][{states[y]}] is {value!r}: "
                        + ("a probability must be finite, in [0, 1]" if key == "P" else
                           "a count must be a non-negative integer"))
     sums = P.sum(axis=2)
     bad = (np.abs(sums - 1) > 1e-6) & (sums != 0)
     if bad.any():
         a, x = (int(i) for i in np.argwhere(bad)[0])
-        raise fail(f"field 'P' row [{ACTIONS[a]}][{STATES[x]}] sums to {sums[a, x]:.6g}, not 1 (or 0: no outcome)")
+        raise fail(f"field 'P' row [{actions[a]}][{states[x]}] sums to {sums[a, x]:.6g}, not 1 (or 0: no outcome)")
     return P
 
 
-def load_model_file(path) -> tuple[np.ndarray, dict]:
-    """Read and validate a model file written by ``lor-sim estimate-model --json``: ``(P, data)``."""
+def _sparse_model(data: dict, game: Game, fail):
+    """The model of a large game's report: every pair's outcome counts (``pairs``, and the empty
+    table's in ``restart_outcomes``), normalised; a pair with no outcome stays where it is."""
+    import scipy.sparse
+
+    from lor_sim.mdp.sparse import SparseModel
+
+    rows: dict[tuple[int, int], dict] = {}
+    try:
+        for pair in data["pairs"]:
+            rows[game.action_index(pair["action"]), game.state_index(pair["state"])] = pair["counts"]
+        for action, counts in data["restart_outcomes"].items():
+            rows[game.action_index(action), game.empty_index] = counts
+        cells = [(a * game.n_states + x, game.state_index(y), c) for (a, x), counts in rows.items()
+                 for y, c in counts.items()]
+    except (TypeError, KeyError, AttributeError, ValueError) as err:
+        raise fail(f"fields 'pairs' and 'restart_outcomes' must give each pair's outcome counts by state: {err}") \
+            from None
+    if len(rows) != game.n_states * game.n_actions:
+        raise fail(f"holds the outcomes of {len(rows)} of the {game.n_states * game.n_actions} state-action pairs")
+    if any(type(c) is not int or c < 0 for *_, c in cells):
+        raise fail("an outcome count must be a non-negative integer")
+    counts = scipy.sparse.coo_array(([c for *_, c in cells], ([r for r, *_ in cells], [y for _, y, _ in cells])),
+                                    shape=(game.n_actions * game.n_states, game.n_states)).tocsr()
+    totals = np.asarray(counts.sum(axis=1)).ravel()
+    unobserved = np.flatnonzero(totals == 0)  # a self-loop: "the action changed nothing"
+    loops = scipy.sparse.coo_array((np.ones(unobserved.size), (unobserved, unobserved % game.n_states)),
+                                   shape=counts.shape)
+    P = scipy.sparse.diags_array(1.0 / np.maximum(totals, 1)) @ counts + loops
+    return SparseModel.from_csr(scipy.sparse.csr_array(P), game.n_actions)
+
+
+def load_model_file(path) -> tuple:
+    """Read and validate a model file written by ``lor-sim estimate-model --json``: ``(P, data)``
+    (:func:`check_model_data`)."""
     from lor_sim.io import read_json_file
 
     data = read_json_file(path, ModelFileError)
@@ -392,6 +484,28 @@ class PhysicsModel:
         return out
 
 
+def with_known_restart(P, game: Game):
+    """``P`` (dense, or a :class:`~lor_sim.mdp.sparse.SparseModel`) with every action's row at the
+    empty table set to the game's restart (:meth:`~lor_sim.game.spec.Game.restart_distribution`).
+
+    From the empty table the robot's primitive acts on nothing and the scene restarts the game: it
+    draws a non-empty state uniformly and places its objects.  That row is the experiment's reset,
+    known by construction; estimated from a few rollouts per action it reaches only a few of the
+    states (3 rollouts x 9 actions for 63 states at three slots), which gives the learners an easier
+    game than the one played.  Every other row stays as estimated."""
+    restart = game.restart_distribution()
+    if isinstance(P, np.ndarray):
+        P = np.array(P, dtype=float)
+        P[:, game.empty_index, :] = restart
+        return P
+    from lor_sim.mdp.sparse import SparseModel
+
+    rows = P.rows.tolil()
+    for a in range(P.n_actions):
+        rows[a * game.n_states + game.empty_index] = restart
+    return SparseModel(rows.tocsr(), P.n_actions)
+
+
 def sampleable_model(P: np.ndarray) -> np.ndarray:
     """``P`` with every all-zero row (no outcome observed) replaced by a self-loop."""
     P = np.array(P, dtype=float)
@@ -447,5 +561,6 @@ def load_or_estimate_model(
                 raise ValueError(f"estimate_model returned {key} = {data.get(key)!r}, asked for {value!r}")
         path.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_json(path, data)
-    P = sampleable_model(np.asarray(data["P"], dtype=float))
+    P = check_model_data(data, str(path))
+    P = sampleable_model(P) if isinstance(P, np.ndarray) else P
     return PhysicsModel(P, data, path, rebuilt, time.perf_counter() - start)

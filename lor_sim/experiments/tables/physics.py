@@ -67,15 +67,16 @@ from pathlib import Path
 import numpy as np
 
 from lor_sim.experiments.core.paper import TABLE_DEMO_SEED, TABLE_DEMO_STEPS
-from lor_sim.experiments.core.runner import checkpoint_path, default_workers, run_units
+from lor_sim.experiments.core.runner import checkpoint_path, default_workers, remove_checkpoint, run_units
 from lor_sim.experiments.core.stats import mean_ci95
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.experiments.tables.model import DEFAULT_CACHE_DIR, DEFAULT_ROLLOUTS, PhysicsModel, default_model_path, \
-    load_or_estimate_model
+    estimate_model, load_or_estimate_model
 from lor_sim.experiments.tables.table1 import KnownTaskResults, goal_fraction_ceiling, learn_batch, run_known_task, \
     run_streams
 from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_ACTIONS, N_STATES, STATES, state_index
 from lor_sim.game.rules import GAMMA, reward_vector
+from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.demonstration import Demonstration, from_transitions
 from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERTS, Rollouts, draw_starts, \
     expert_policy
@@ -222,10 +223,17 @@ def run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, sign
 
 
 def physics_model(settings: PhysicsSettings) -> PhysicsModel:
-    """The cached physics-estimated model of ``settings.rollouts`` rollouts from ``settings.seed``."""
-    return load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
-                                  settings.progress, world=settings.world, executor=settings.executor,
-                                  ray_address=settings.ray_address)
+    """The cached physics-estimated model of ``settings.rollouts`` rollouts from ``settings.seed``;
+    an estimate in progress is checkpointed at ``out_dir/model.partial.json`` (``resume``
+    continues it), removed once the cache is written."""
+    checkpoint = checkpoint_path(settings.out_dir / "model")
+    settings.out_dir.mkdir(parents=True, exist_ok=True)
+    model = load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
+                                   settings.progress, partial(estimate_model, checkpoint=checkpoint,
+                                                              resume=settings.resume),
+                                   world=settings.world, executor=settings.executor, ray_address=settings.ray_address)
+    remove_checkpoint(checkpoint)
+    return model
 
 
 def physics_optimal_mask(P: np.ndarray) -> np.ndarray:
@@ -234,10 +242,13 @@ def physics_optimal_mask(P: np.ndarray) -> np.ndarray:
     return optimal_actions(Q, atol=1e-6)
 
 
-def physics_ceiling(P: np.ndarray) -> float:
-    """Long-run share of steps at the empty table of the policy optimal under ``P``."""
-    _, Q = value_iteration(P, reward_vector(), GAMMA)
-    return float(stationary_distribution(policy_matrix(P, greedy_policy(Q)))[EMPTY_INDEX])
+def physics_ceiling(P, game: Game = PAPER_GAME) -> float:
+    """Long-run share of steps at the empty table of ``game`` of the policy optimal under ``P``
+    (dense, or a :class:`~lor_sim.mdp.sparse.SparseModel`)."""
+    _, Q = value_iteration(P, game.reward_vector(), GAMMA)
+    chain = policy_matrix(P, greedy_policy(Q))
+    chain = chain if isinstance(chain, np.ndarray) else chain.toarray()
+    return float(stationary_distribution(chain)[game.empty_index])
 
 
 # ------------------------------------------------------------------ the robot as a Q-learning environment
@@ -270,11 +281,19 @@ class RobotQEnv:
 # ------------------------------------------------------------------ demonstrations
 
 
+def game_step_cap(game: Game) -> int:
+    """Primitives a game may take on the robot before it is abandoned: ``MAX_GAME_STEPS`` per two
+    slots (the paper's table: 10)."""
+    return MAX_GAME_STEPS * game.slots // 2
+
+
 def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int, world: WorldSpec) -> dict:
-    """``steps`` primitives of the expert on a fresh scene, cut at the last clear."""
+    """``steps`` primitives of the expert on a fresh scene of ``world``'s table, cut at the last clear."""
     from lor_sim.experiments.episodes.play import episode_demonstration, play
 
-    episode = play(world.scene(scene_seed), expert_policy(expert, GAMMA), rng, steps=steps)
+    game = world.table_game
+    episode = play(world.scene(scene_seed), expert_policy(expert, GAMMA, game=game), rng, steps=steps,
+                   max_steps_per_game=game_step_cap(game))
     demo = episode_demonstration(episode, "transition-rewards", expert, None)
     physics_faults = sum(1 for f in episode.faults if "type" in f)
     return {"x": demo.x.tolist(), "a": demo.a.tolist(), "r": demo.r.tolist(), "y": demo.y.tolist(),
@@ -341,7 +360,7 @@ def pool_rollouts(pool: list[dict], runs: int) -> Rollouts:
     return Rollouts(arrays["x"], arrays["a"], arrays["r"], arrays["y"], length)
 
 
-def _pool_summary(pool: dict[str, list[dict]]) -> dict:
+def pool_summary(pool: dict[str, list[dict]]) -> dict:
     return {e: {"size": len(p), "mean_length": float(np.mean([len(d["x"]) for d in p])),
                 "faults": int(sum(d["faults"] for d in p))} for e, p in pool.items()}
 
@@ -363,14 +382,22 @@ def _results(settings: PhysicsSettings, runs: int, fractions: dict, curves: dict
                             total_reward=curves)
 
 
-def run_model_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, list[dict]]) -> KnownTaskResults:
-    """Table 1 on the physics-estimated model: ``settings.seeds`` vectorised runs per cell."""
-    streams = run_streams(settings.seed, range(settings.seeds), settings.steps, 1)
-    r = reward_vector()
-    fractions, curves = {}, {}
+def model_runs(settings: PhysicsSettings, P, pool: dict[str, list[dict]]):
+    """``((method, expert), run)`` per cell of :func:`_cells`: ``settings.seeds`` vectorised
+    Q-learning runs on the physics-estimated ``P`` of the world's table, run ``i`` from pool
+    demonstration ``i mod K``."""
+    game = settings.world.table_game
+    streams = run_streams(settings.seed, range(settings.seeds), settings.steps, 1, game)
+    r = game.reward_vector()
     for method, expert in _cells():
         demos = pool_rollouts(pool[expert], settings.seeds) if REGISTRY[method].demo_kind else None
-        run = learn_batch(method, demos, streams, settings.config, P=P, r=r)
+        yield (method, expert), learn_batch(method, demos, streams, settings.config, P=P, r=r, game=game)
+
+
+def run_model_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, list[dict]]) -> KnownTaskResults:
+    """Table 1 on the physics-estimated model: ``settings.seeds`` vectorised runs per cell."""
+    fractions, curves = {}, {}
+    for (method, expert), run in model_runs(settings, P, pool):
         fractions[(method, expert)] = run.goal_visits / settings.steps
         curves[(method, expert)] = run.total_reward
     return _results(settings, settings.seeds, fractions, curves, physics_ceiling(P))
@@ -458,7 +485,7 @@ def table1_physics(settings: PhysicsSettings, model: PhysicsModel | None = None,
     with timings.part("table1_model"):
         model_results = run_model_table1(settings, model.P, pool)
     data = model_results.table()
-    data.update({"world": "physics", "model": model.summary(), "demo_pool": _pool_summary(pool),
+    data.update({"world": "physics", "model": model.summary(), "demo_pool": pool_summary(pool),
                  "symbolic_ceiling": goal_fraction_ceiling(GAMMA)})
     data["settings"]["physics"] = settings.describe()
     with timings.part("table1_symbolic"):

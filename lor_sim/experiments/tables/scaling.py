@@ -118,16 +118,22 @@ def table1_unit(slots: int, expert: str, *, seeds: int, seed: int) -> dict:
     streams = run_streams(seed, range(seeds), steps, demo_length(game), game)
     demos = demonstrations(expert, streams, GAMMA, DEFAULT_SUBOPTIMAL_PROB, game)
     ceiling = goal_fraction_ceiling(GAMMA, game)
+    runs = ((m, learn_batch(m, None if m == "pure-rl" else demos, streams, config, game=game))
+            for m in KNOWN_TASK_METHODS if not (m == "pure-rl" and expert != EXPERTS[0]))
+    return {"ceiling": ceiling, "demo_steps": float(demos.length.mean()),
+            "rows": block_rows(runs, game, steps, ceiling)}
+
+
+def block_rows(runs, game: Game, steps: int, ceiling: float) -> dict:
+    """A Table 1 block's rows from ``(method, run)`` pairs of ``steps``-step Q-learning runs in
+    ``game``: each run's share of steps at the empty table and the method's steps to 90 % of
+    ``ceiling`` (:func:`steps_to_share`, a window of a tenth of the horizon)."""
     window = max(1, int(round(WINDOW_SHARE * steps)))
     out = {}
-    for method in KNOWN_TASK_METHODS:
-        if method == "pure-rl" and expert != EXPERTS[0]:
-            continue
-        run = learn_batch(method, None if method == "pure-rl" else demos, streams, config, game=game)
-        at_goal = run.states == game.empty_index
+    for method, run in runs:
         out[method] = {"goal_fraction": (run.goal_visits / steps).tolist(),
-                       "steps_to_90": steps_to_share(at_goal, ceiling, window)}
-    return {"ceiling": ceiling, "demo_steps": float(demos.length.mean()), "rows": out}
+                       "steps_to_90": steps_to_share(run.states == game.empty_index, ceiling, window)}
+    return out
 
 
 def imitation_unit(slots: int, method: str, run: int, *, seed: int) -> dict:
@@ -213,7 +219,7 @@ def _mean_ci(values, low: float = 0.0, high: float = np.inf) -> dict:
     return {"mean": float(mean), "ci95": [float(max(lo, low)), float(min(hi, high))], "runs": len(values)}
 
 
-def _size_result(n: int, units: dict, runs: int) -> dict:
+def size_result(n: int, units: dict, runs: int) -> dict:
     game = game_of_size(n)
     table1, steps_to = {}, {}
     ceiling = None
@@ -267,6 +273,21 @@ def scaling(
     runs per cell; ``runs``: demonstrations behind each imitation row and length."""
     from lor_sim.experiments.core.runner import check_positive_integers, default_workers, run_units
 
+    slots = check_sizes(slots)
+    check_positive_integers(seeds=seeds, runs=runs)
+    t0 = time.perf_counter()
+    signature = {"slots": slots, "seeds": seeds, "runs": runs, "seed": seed}
+    units = run_units(unit_keys(slots, runs), partial(scaling_unit, seeds=seeds, seed=seed),
+                      workers=workers or default_workers(), checkpoint=None if checkpoint is None else Path(checkpoint),
+                      signature=signature, resume=resume, progress=progress, description="scaling",
+                      executor=executor, ray_address=ray_address)
+    sizes = [size_result(n, units, runs) for n in slots]
+    return {"slots": slots, "seeds": seeds, "runs": runs, "seed": seed, "settings": scaling_settings(),
+            "sizes": sizes, "wall_s": time.perf_counter() - t0}
+
+
+def check_sizes(slots) -> list[int]:
+    """The game sizes, sorted, each once; ``ValueError`` for none or one out of range (before any work)."""
     slots = sorted({int(n) for n in slots})
     if not slots:
         raise ValueError("give at least one game size (--slots)")
@@ -275,18 +296,12 @@ def scaling(
             raise ValueError(f"reproduce scaling runs games of up to {MAX_SLOTS} slots ({BIRL_MAX_STATES} states): "
                              f"Method 4.2.2 plans on the dense model, {n} slots would need "
                              f"{Game(n).n_actions * Game(n).n_states ** 2 * 8 / 1e9:.1f} GB")
-    check_positive_integers(seeds=seeds, runs=runs)
-    t0 = time.perf_counter()
-    signature = {"slots": slots, "seeds": seeds, "runs": runs, "seed": seed}
-    units = run_units(unit_keys(slots, runs), partial(scaling_unit, seeds=seeds, seed=seed),
-                      workers=workers or default_workers(), checkpoint=None if checkpoint is None else Path(checkpoint),
-                      signature=signature, resume=resume, progress=progress, description="scaling",
-                      executor=executor, ray_address=ray_address)
-    sizes = [_size_result(n, units, runs) for n in slots]
-    return {"slots": slots, "seeds": seeds, "runs": runs, "seed": seed,
-            "settings": {"gamma": GAMMA, "suboptimal_prob": DEFAULT_SUBOPTIMAL_PROB, "style_expert": STYLE_EXPERT,
-                         "length_factors": list(LENGTH_FACTORS), "window_share": WINDOW_SHARE,
-                         "target_share": TARGET_SHARE,
-                         "scaling": "horizon 12.5 and demonstration 6.25 steps per state (the paper's 200 and 100 "
-                                    "for 16 states); PolicyWalk max(20 000, 20 n) steps"},
-            "sizes": sizes, "wall_s": time.perf_counter() - t0}
+    return slots
+
+
+def scaling_settings() -> dict:
+    """The experiment's constants, as its JSON records them."""
+    return {"gamma": GAMMA, "suboptimal_prob": DEFAULT_SUBOPTIMAL_PROB, "style_expert": STYLE_EXPERT,
+            "length_factors": list(LENGTH_FACTORS), "window_share": WINDOW_SHARE, "target_share": TARGET_SHARE,
+            "scaling": "horizon 12.5 and demonstration 6.25 steps per state (the paper's 200 and 100 "
+                       "for 16 states); PolicyWalk max(20 000, 20 n) steps"}
