@@ -314,6 +314,10 @@ def markdown_table(results: dict) -> str:
         rows.append((f"`watch`, {pe['video_frames']} frames of a 25 fps 640x480 video", f"{pe['watch_fps']:.0f} frames/s",
                      f"{pe['decode_fps']:.0f} frames/s decoding alone", f"{pe['watch_vs_decode']:.2f} "
                      f"({pe['real_time_factor']:.0f}x real time)"))
+        for slots, wide in pe.get("tables", {}).items():
+            rows.append((f"`watch --slots {slots}`, {wide['video_frames']} frames (rail)", f"{wide['watch_fps']:.0f} "
+                         "frames/s", f"{wide['decode_fps']:.0f} frames/s decoding alone",
+                         f"{wide['watch_vs_decode']:.2f} ({wide['real_time_factor']:.0f}x real time)"))
         rows.append((f"`perception-eval`, per primitive at {pe['eval_fps']:g} frames/s",
                      f"{pe['eval_s_per_primitive']:.2f} s", f"rendering {pe['eval_render_share']:.0%}",
                      f"{pe['eval_projected_500_s']:.0f} s per 500"))

@@ -8,6 +8,8 @@ or from ``scripts/bench.py`` (section ``perception``):
   640x480, H.264); the *baseline* is decoding that video's frames alone (OpenCV's FFmpeg
   reader, RGB), the *figure* the watcher on the same frames (decoding included): frames per
   second, the ratio, and the real-time factor (the video's own duration over the watching);
+* the same for a demonstration on the robot's tables of 3 and 4 slots (``tables``: the rail, the
+  wider view, the watcher's almost-home test);
 * one ``perception-eval`` episode (filmed at the evaluation's rate, watched, scored), its
   seconds per primitive split into filming (rendering, physics) and watching, projected to
   the 500 primitives the issue asks for.
@@ -25,40 +27,51 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
-def run(quick: bool = False) -> dict:
+def watch_speed(steps: int, slots: int = 2) -> dict:
+    """A camera demonstration of ``steps`` primitives on the table of ``slots``, decoded alone and
+    watched: frames per second of both, and the watcher's real-time factor."""
+    from lor_sim.experiments.core.world import WorldSpec
     from lor_sim.experiments.episodes.camera import record_camera_demonstration
-    from lor_sim.experiments.perception.eval import EVAL_FPS, EvalSettings, episode_unit
     from lor_sim.experiments.perception.watching import scene_view
     from lor_sim.perception.frames import open_video, read_frames
     from lor_sim.perception.watch import watch_frames
 
-    steps = 8 if quick else 20
     with tempfile.TemporaryDirectory() as folder:
         video = Path(folder) / "demo.mp4"
         t0 = time.perf_counter()
-        demo, info = record_camera_demonstration("optimal", "transitions", 0, steps, 0.3, video, progress=False)
+        demo, info = record_camera_demonstration("optimal", "transitions", 0, steps, 0.3, video, progress=False,
+                                                 world=WorldSpec("physics", slots=slots))
         record_s = time.perf_counter() - t0
         meta = open_video(video)
-        calibration, table = scene_view("front", meta.width, meta.height)
+        calibration, table = scene_view("front", meta.width, meta.height, slots)
         t0 = time.perf_counter()
         frames = sum(1 for _ in read_frames(video))
         decode_s = time.perf_counter() - t0
         t0 = time.perf_counter()
         result = watch_frames(read_frames(video), calibration, table, meta.fps)
         watch_s = time.perf_counter() - t0
+    return {"video_frames": frames, "video_fps": meta.fps, "video_duration_s": frames / meta.fps,
+            "demo_steps": len(demo), "motions_seen": len(result.motions), "record_s": record_s,
+            "decode_fps": frames / decode_s, "watch_fps": frames / watch_s, "watch_vs_decode": decode_s / watch_s,
+            "real_time_factor": frames / meta.fps / watch_s, "watch_seconds": result.seconds}
+
+
+def run(quick: bool = False) -> dict:
+    from lor_sim.experiments.perception.eval import EVAL_FPS, EvalSettings, episode_unit
+
+    steps = 8 if quick else 20
+    out = watch_speed(steps)
     primitives = 3 if quick else 10
     unit = episode_unit(EvalSettings(steps=primitives, probes=1).to_dict(), None, "episode/0")
     seconds = unit["seconds"]
     per_step = (seconds["film"] + seconds["watch"]) / primitives
     return {
-        "video_frames": frames, "video_fps": meta.fps, "video_duration_s": frames / meta.fps,
-        "demo_steps": len(demo), "motions_seen": len(result.motions), "record_s": record_s,
-        "decode_fps": frames / decode_s, "watch_fps": frames / watch_s, "watch_vs_decode": decode_s / watch_s,
-        "real_time_factor": frames / meta.fps / watch_s, "watch_seconds": result.seconds,
+        **out, "tables": {str(n): watch_speed(4 if quick else 10, n) for n in (3, 4)},
         "eval_fps": EVAL_FPS, "eval_primitives": primitives, "eval_frames": unit["frames"],
         "eval_s_per_primitive": per_step, "eval_render_share": seconds["render"] / (seconds["film"] + seconds["watch"]),
         "eval_projected_500_s": 500 * per_step,
-        "targets": "watch >= 100 frames/s on 2 cores; perception-eval of 500 steps in under 5 minutes",
+        "targets": "watch >= 100 frames/s on 2 cores (at 2, 3 and 4 slots); perception-eval of 500 steps in "
+                   "under 5 minutes",
     }
 
 
