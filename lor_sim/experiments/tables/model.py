@@ -141,8 +141,9 @@ def stratified_estimate(game: Game, pairs: list[dict]) -> dict:
     rate = low = high = 0.0
     weak = []
     for a, strata in enumerate(_strata(game)):
+        name = game.actions[a]
         for (content, blocked), states in sorted(strata.items()):
-            sampled = [seen[game.states[x], game.actions[a]] for x in states if (game.states[x], game.actions[a]) in seen]
+            sampled = [seen[game.states[x], name] for x in states if (game.states[x], name) in seen]
             if not sampled:
                 continue
             good, trials = sum(p["successes"] for p in sampled), sum(p["rollouts"] for p in sampled)
@@ -150,7 +151,7 @@ def stratified_estimate(game: Game, pairs: list[dict]) -> dict:
             weight = len(states) / total
             rate, low, high = rate + weight * good / trials, low + weight * lo, high + weight * hi
             if good < trials:
-                weak.append({"action": game.actions[a], "content": str(content), "blocked": bool(blocked),
+                weak.append({"action": name, "content": str(content), "blocked": bool(blocked),
                              "pairs": len(states), "sampled": len(sampled), **_rate(good, trials)})
     return {"success_rate": rate, "bounds95": [low, high], "strata_below_one": weak}
 
