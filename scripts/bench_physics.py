@@ -15,8 +15,11 @@
 * ``randomized``: the same figures on the randomised robot with objects placed
   within +-20 mm (``RecyclingScene(jitter=0.02, randomize=True)``);
 * ``tables``: the same figures on the robot's tables of 3 and 4 slots (a seeded sample of
-  their state x action pairs, ``TABLE_PAIRS``), randomised at +-20 mm, and ``build_s``: the
-  median seconds to build and compile the scene of 2 to 6 slots in memory.
+  their state x action pairs, ``TABLE_PAIRS``), randomised at +-20 mm, with
+  ``awake_median_ms_per_primitive`` and ``sleep_speedup``: the same pairs, interleaved, on
+  the same table with every body awake (its parked objects held by a force, as on the
+  paper's table), and ``awake_same_outcomes``: how many ended in the same state; and
+  ``build_s``: the median seconds to build and compile the scene of 2 to 6 slots in memory.
 
 Run standalone: ``python scripts/bench_physics.py [--quick] [--json PATH]``.
 """
@@ -75,14 +78,26 @@ def measure(quick: bool = False, jitter: float | None = None, randomize: bool = 
         pairs = [pairs[i] for i in rng.choice(len(pairs), take, replace=False)]
     env_steps, env_wall, env_sim, per_primitive = 0, 0.0, 0.0, []
     raw_steps, raw_wall, replay_steps, replay_wall = 0, 0.0, 0, 0.0
+    # a rail table's parked objects sleep; the same table with every body awake, the same pairs
+    awake = RecyclingScene(seed=0, jitter=jitter, randomize=randomize, slots=slots, sleep=False) \
+        if scene.world.sleep_parked else None
+    awake_per_primitive, awake_same = [], 0
     for label, action in pairs:  # interleaved, so load changes hit both alike
-        scene.seed(int(rng.integers(2**31)))
+        seed = int(rng.integers(2**31))
+        if awake is not None:
+            awake.seed(seed)
+            awake.arrange(label)
+            t0 = time.perf_counter()
+            awake_label = awake.execute(action)
+            awake_per_primitive.append(time.perf_counter() - t0)
+        scene.seed(seed)
         scene.arrange(label)
         start = scene.get_state()
         t0_sim = data.time
         t0 = time.perf_counter()
-        scene.execute(action)
+        outcome = scene.execute(action)
         wall = time.perf_counter() - t0
+        awake_same += awake is not None and outcome == awake_label
         sim = data.time - t0_sim
         steps = int(round(sim / model.opt.timestep))
         env_wall += wall
@@ -112,7 +127,12 @@ def measure(quick: bool = False, jitter: float | None = None, randomize: bool = 
         replay_steps += substeps * len(rows)
     raw_rate, env_rate = raw_steps / raw_wall, env_steps / env_wall
     replay_rate = replay_steps / replay_wall
+    asleep = {} if awake is None else {
+        "awake_median_ms_per_primitive": 1000 * float(np.median(awake_per_primitive)),
+        "sleep_speedup": float(np.median(awake_per_primitive) / np.median(per_primitive)),
+        "awake_same_outcomes": awake_same}
     return {
+        **asleep,
         "primitives": len(pairs),
         "raw_steps_per_s": replay_rate,
         "raw_static_steps_per_s": raw_rate,

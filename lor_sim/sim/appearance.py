@@ -209,7 +209,8 @@ def apply_conditions(model: mujoco.MjModel, conditions: ViewingConditions, data:
     """Write ``conditions`` into ``model`` and return what it replaced.
 
     With ``data`` the world poses of cameras and lights are recomputed at once
-    (``mj_camlight``); otherwise they are at the next step or forward.
+    (:func:`camlight`); otherwise they are at the next step or forward (on a table whose
+    bodies sleep, at the next data reset).
     """
     saved = Saved({}, (model.vis.headlight.ambient.copy(), model.vis.headlight.diffuse.copy(),
                        model.vis.headlight.specular.copy()), {}, {})
@@ -233,7 +234,7 @@ def apply_conditions(model: mujoco.MjModel, conditions: ViewingConditions, data:
         saved.material[i] = model.mat_rgba[i].copy()
         model.mat_rgba[i, :3] = np.clip(model.mat_rgba[i, :3] * np.asarray(change.factor), 0.0, 1.0)
     if data is not None:
-        mujoco.mj_camlight(model, data)
+        camlight(model, data)
     return saved
 
 
@@ -249,7 +250,19 @@ def restore_conditions(model: mujoco.MjModel, saved: Saved, data: mujoco.MjData 
     for i, rgba in saved.material.items():
         model.mat_rgba[i] = rgba
     if data is not None:
+        camlight(model, data)
+
+
+def camlight(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """``mj_camlight`` for every camera and light, those of static bodies (the world's) too.  With
+    sleeping enabled MuJoCo computes a static body's frames at a data reset only, and a forward
+    pass keeps them: a camera moved in the model would otherwise not move until then."""
+    flags = model.opt.enableflags
+    model.opt.enableflags = flags & ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+    try:
         mujoco.mj_camlight(model, data)
+    finally:
+        model.opt.enableflags = flags
 
 
 @contextlib.contextmanager
@@ -263,4 +276,4 @@ def applied(model: mujoco.MjModel, conditions: ViewingConditions, data: mujoco.M
 
 
 __all__ = ["AppearanceRanges", "CameraChange", "LightChange", "MaterialChange", "Saved", "ViewingConditions",
-           "applied", "apply_conditions", "restore_conditions", "sample_conditions"]
+           "applied", "apply_conditions", "camlight", "restore_conditions", "sample_conditions"]

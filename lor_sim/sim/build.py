@@ -15,6 +15,9 @@ after the arm's six).  The rail's servo takes a velocity command and integrates 
 set point within every physics step (MuJoCo's ``intvelocity``: the set point is the
 actuator's activation), as a linear axis' drive interpolates its set points, so a fast
 strike is smooth between the 20 ms control steps; the carriage weighs ``CARRIAGE_MASS``.
+Such a table also lets bodies sleep (``mjENBL_SLEEP``), and its objects start asleep where
+they are parked: :class:`~lor_sim.sim.table_physics.TablePhysics` keeps every parked object
+asleep and every object in play awake.
 """
 
 from __future__ import annotations
@@ -47,6 +50,11 @@ _OBJECT_GEOMS = {  # kind -> add_geom arguments of one object (assets/scene.xml'
 _FINGER_BALL = dict(condim=3, friction=(0.05, 0.05, 0.001, 0.0001, 0.0001))
 _SMALL_LARGE = dict(condim=3, friction=(0.1, 0.1, 0.001, 0.0001, 0.0001))
 _SMALL_BOX = dict(condim=6, friction=(0.8, 0.8, 0.002, 0.0002, 0.0002), solref=(0.01, 0.2))
+_SMALL_SMALL = dict(condim=6, friction=(0.8, 0.8, 0.002, 0.0002, 0.0002), solref=(0.02, 1))
+"""Small ball x small ball on a table of three or more slots: the balls' own contact (their
+friction, critically damped) but five times softer, a 20 ms impact instead of 4 ms.  A ball
+kicked from a far slot into a small ball in the next basin is still fast; with the stiff contact
+a heavier kicked ball pushed the struck one up its basin's wall and rolled in after it (docs/physics.md)."""
 
 
 def asset_dir() -> pathlib.Path:
@@ -98,11 +106,14 @@ def scene_spec(slots: int = 2, base_xml: str | None = None) -> mujoco.MjSpec:
                      material="sweeper", contype=1, conaffinity=1, friction=(0.3, 0.005, 0.0001))
     for name, kind, park in layout.object_bodies():
         body = world.add_body(name=name, pos=park)
+        if layout.rail:  # parked objects sleep (lor_sim.sim.table_physics); every one starts parked
+            body.sleep = mujoco.mjtSleepPolicy.mjSLEEP_INIT
         body.add_freejoint(name=name)
         geom = dict(_OBJECT_GEOMS[kind])
         body.add_geom(default=spec.find_default(geom.pop("cls")), name=name, **geom)
     _add_pairs(spec, layout)
     if layout.rail:
+        spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
         _add_rail(spec, layout)
         home_qpos, home_ctrl = [layout.home_station] + home_qpos, home_ctrl + [0.0]  # the carriage at rest
         home.act = [layout.home_station]  # the rail servo's set point
@@ -196,7 +207,8 @@ def _add_container(spec: mujoco.MjSpec, layout: TableLayout):
 
 def _add_pairs(spec: mujoco.MjSpec, layout: TableLayout):
     """Fingers x balls slippery; small x large ball slippery without rolling friction; small
-    ball x box a bouncing rubber contact (the comments of ``assets/scene.xml``)."""
+    ball x box a bouncing rubber contact (the comments of ``assets/scene.xml``); on a rail
+    table small x small ball the softer ``_SMALL_SMALL``."""
     n = layout.slots
     large = [f"large_ball_{i}" for i in range(n)]
     small = [f"small_ball_{i}" for i in range(n)]
@@ -210,6 +222,13 @@ def _add_pairs(spec: mujoco.MjSpec, layout: TableLayout):
                 spec.add_pair(geomname1=ball, geomname2=other, **contact)
         for ball in small:
             for other in others:
+                spec.add_exclude(bodyname1=ball, bodyname2=other)
+    if layout.rail:
+        for i, ball in enumerate(small):
+            for other in small[i + 1:]:
+                spec.add_pair(geomname1=ball, geomname2=other, **_SMALL_SMALL)
+        for i, ball in enumerate(small):
+            for other in small[i + 1:]:
                 spec.add_exclude(bodyname1=ball, bodyname2=other)
 
 

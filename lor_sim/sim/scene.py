@@ -112,6 +112,9 @@ class RecyclingScene:
       randomize: draw a physical :class:`~lor_sim.sim.randomization.Variation`
         for every game (module docstring), within ``ranges``, and the scene's
         viewing conditions within ``appearance`` (``None``: the nominal look).
+      sleep: whether parked objects sleep (:class:`~lor_sim.sim.table_physics.TablePhysics`;
+        ``None``: the table's design, on a rail table only); the objects in play move the same
+        either way, only the cost differs.
 
     Attributes:
       physics: the ``dm_control.mujoco.Physics``.
@@ -121,9 +124,10 @@ class RecyclingScene:
 
     def __init__(self, seed=0, jitter: float = JITTER, randomize: bool = False,
                  ranges: VariationRanges = DEFAULT_RANGES,
-                 appearance: AppearanceRanges | None = DEFAULT_APPEARANCE, slots: int = 2):
+                 appearance: AppearanceRanges | None = DEFAULT_APPEARANCE, slots: int = 2,
+                 sleep: bool | None = None):
         self.game = PAPER_GAME if slots == 2 else Game(slots=slots)
-        self.world = TablePhysics(slots=slots)
+        self.world = TablePhysics(slots=slots, sleep=sleep)
         self.physics = self.world.physics
         self.control_timestep = self.world.control_timestep
         self.substeps = self.world.substeps

@@ -7,10 +7,18 @@ This module knows bodies, sites and motions by name, never the game's labels
 :class:`~lor_sim.sim.primitives.Motion` copied into ``data.ctrl`` row by row.
 
 Objects out of play are *parked*: 1 m below the floor, out of reach of every
-geom and every camera, held still by an applied force equal to their weight
-(``xfrc_applied``, part of MuJoCo's integration state).  An object that falls off
-the table to the floor is parked at the end of the primitive, so it cannot roll
-out of the world; boxes in the container stay there until the game restarts.
+geom and every camera.  On the two-slot table a parked object is held still by an
+applied force equal to its weight (``xfrc_applied``, part of MuJoCo's integration
+state).  On a rail table (three or more slots) it sleeps instead: MuJoCo skips a
+sleeping body in every stage of the step, and most of that table's objects are
+parked.  Its tree's sleep policy says ``init`` while parked and ``never`` in play, and
+after every direct change of the state (the same moments a recording stores it) the
+data is reset and the integration state put back, which puts exactly the parked
+objects to sleep; so a run and its replay sleep alike.  A sleeping body touches
+nothing, and the objects in play move bit for bit as they do with every body awake
+(tested).  An object that falls off the table to the floor is parked at the end of
+the primitive, so it cannot roll out of the world; boxes in the container stay
+there until the game restarts.
 """
 
 from __future__ import annotations
@@ -50,6 +58,11 @@ DIVERGENCE_CHECK_STEPS = 10
 MAX_SPEED = 1e3
 """m/s or rad/s: no body of the scene legitimately moves this fast."""
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+_ASLEEP, _AWAKE = int(mujoco.mjtSleepPolicy.mjSLEEP_INIT), int(mujoco.mjtSleepPolicy.mjSLEEP_NEVER)
+"""The sleep policy of a parked object's tree and of one in play (a rail table's)."""
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+PARKED_BELOW = -0.5
+"""m: an object whose centre is below this height is parked (the floor is at 0)."""
 
 Callback = Callable[[dm_mujoco.Physics], None] | None
 
@@ -64,7 +77,7 @@ class TablePhysics:
     a verb and a slot's short name, ``TL`` .. ``GR`` or ``T1`` .. ``GN``) follow the table.
     """
 
-    def __init__(self, control_timestep: float = CONTROL_TIMESTEP, slots: int = 2):
+    def __init__(self, control_timestep: float = CONTROL_TIMESTEP, slots: int = 2, sleep: bool | None = None):
         self.layout = TableLayout(slots)
         if slots == 2:
             self.physics = dm_mujoco.Physics.from_xml_path(str(scene_path()))
@@ -122,6 +135,14 @@ class TablePhysics:
         self._object_dofs = self.dof_adr[:, None] + np.arange(6)
         self._speed_weights = np.array([1.0, 1.0, 1.0, 0.02, 0.02, 0.02])
         self._parked_mask = np.ones(len(self.object_bodies), dtype=bool)
+        if sleep is not None:  # the table's design overridden: every body awake, or parked ones asleep
+            flag = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+            m.opt.enableflags = (m.opt.enableflags | flag) if sleep else (m.opt.enableflags & ~flag)
+        self.sleep_parked = bool(m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP)
+        """Parked objects sleep (a rail table's design; ``sleep`` overrides it) rather than hang
+        on an applied force."""
+        self._trees = m.body_treeid[self.body_ids]
+        self._state = np.empty(mujoco.mj_stateSize(m, _STATE))
         self.reset()
 
     # -- variation ---------------------------------------------------------------
@@ -132,9 +153,10 @@ class TablePhysics:
         apply_variation(self.model, self.data, self.nominal, variation)
         self.variation = variation
         self._read_objects()
-        for name in self.object_bodies:
-            if self.parked[name]:
-                self.data.xfrc_applied[self.model.body(name).id, 2] = self.weights[name]
+        if not self.sleep_parked:
+            for name in self.object_bodies:
+                if self.parked[name]:
+                    self.data.xfrc_applied[self.model.body(name).id, 2] = self.weights[name]
         self._jumped = True
 
     def _read_objects(self):
@@ -156,20 +178,37 @@ class TablePhysics:
 
     def get_state(self) -> np.ndarray:
         """The full integration state (``mjSTATE_INTEGRATION``), for replay."""
-        spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        state = np.empty(mujoco.mj_stateSize(self.model, spec))
-        mujoco.mj_getState(self.model, self.data, state, spec)
+        state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
+        mujoco.mj_getState(self.model, self.data, state, _STATE)
         return state
 
     def set_state(self, state: np.ndarray):
-        """Restores a state from :meth:`get_state` (parking is re-read from it)."""
-        mujoco.mj_setState(self.model, self.data, np.asarray(state, dtype=float),
-                           mujoco.mjtState.mjSTATE_INTEGRATION)
+        """Restores a state from :meth:`get_state` (parking is re-read from it: on a rail table,
+        or with parked objects asleep, an object below ``PARKED_BELOW``; on the two-slot table
+        one held by an applied force)."""
+        mujoco.mj_setState(self.model, self.data, np.asarray(state, dtype=float), _STATE)
         self._jumped = True
         mujoco.mj_forward(self.model, self.data)
+        by_height = self.sleep_parked or self.layout.rail
         for index, (name, body) in enumerate(zip(self.object_bodies, self.body_ids)):
-            self.parked[name] = bool(self.data.xfrc_applied[body, 2] > 0)
+            if by_height:
+                self.parked[name] = bool(self.data.qpos[self.qpos_adr[index] + 2] < PARKED_BELOW)
+            else:
+                self.parked[name] = bool(self.data.xfrc_applied[body, 2] > 0)
             self._parked_mask[index] = self.parked[name]
+        if self.sleep_parked:
+            self._sleep_parked()
+
+    def _sleep_parked(self):
+        """Puts exactly the parked objects to sleep (the module docstring): each object's tree
+        policy from its parking, then a data reset with the integration state put back."""
+        model, data = self.model, self.data
+        model.tree_sleep_policy[self._trees] = np.where(self._parked_mask, _ASLEEP, _AWAKE)
+        data.xfrc_applied[self.body_ids[self._parked_mask]] = 0
+        mujoco.mj_getState(model, data, self._state, _STATE)
+        mujoco.mj_resetData(model, data)
+        mujoco.mj_setState(model, data, self._state, _STATE)
+        mujoco.mj_forward(model, data)
 
     # -- objects -----------------------------------------------------------------
     def park(self, name: str):
@@ -179,7 +218,7 @@ class TablePhysics:
         self.data.qpos[adr:adr + 3] = self.park_positions[name]
         self.data.qpos[adr + 3:adr + 7] = (1, 0, 0, 0)
         self.data.qvel[dof:dof + 6] = 0
-        self.data.xfrc_applied[body] = (0, 0, self.weights[name], 0, 0, 0)
+        self.data.xfrc_applied[body] = 0 if self.sleep_parked else (0, 0, self.weights[name], 0, 0, 0)
         self._jumped = True
         self.parked[name] = True
         self._parked_mask[index] = True
@@ -196,6 +235,8 @@ class TablePhysics:
         self.data.qpos[adr + 3:adr + 7] = (1, 0, 0, 0)
         self.data.qvel[dof:dof + 6] = 0
         self.data.xfrc_applied[body] = 0
+        if self.sleep_parked:  # awake from the next forward pass on
+            self.model.tree_sleep_policy[self._trees[index]] = _AWAKE
         self._jumped = True
         self.parked[name] = False
         self._parked_mask[index] = False
@@ -222,6 +263,8 @@ class TablePhysics:
         absurd velocities, a bad-acceleration warning) stops a diverging run early
         with :class:`PhysicsFault`; :meth:`check` does the full test.
         """
+        if self._jumped and self.sleep_parked:
+            self._sleep_parked()
         if self.pre_step is not None:
             self.pre_step(self.physics, self._jumped)
         self._jumped = False

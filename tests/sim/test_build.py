@@ -68,7 +68,15 @@ def test_wider_tables_compile_step_and_name_every_part(slots):
     # the table top covers every slot and the sweeper's travel starts and ends off it
     top = model.geom("table_top")
     assert top.size[1] * 2 == pytest.approx(PITCH * (slots - 1) + 0.36)
-    assert model.ncam == 4 and model.npair == 2 * 2 * slots + 2 * slots * slots
+    # fingers x balls, small ball x large ball and box, small ball x small ball (softer, on a rail table)
+    assert model.ncam == 4 and model.npair == 2 * 2 * slots + 2 * slots * slots + slots * (slots - 1) // 2
+    soft = [p for p in range(model.npair)
+            if {model.geom(model.pair_geom1[p]).name[:6], model.geom(model.pair_geom2[p]).name[:6]} == {"small_"}]
+    assert len(soft) == slots * (slots - 1) // 2 and all(model.pair_solref[p][0] == 0.02 for p in soft)
+    # parked objects sleep on a rail table, and every object starts parked
+    assert model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
+    objects = [model.body(f"{kind}_{i}").id for kind in ("large_ball", "box", "small_ball") for i in range(slots)]
+    assert np.all(data.tree_asleep[model.body_treeid[objects]] >= 0), "parked objects asleep from the start"
 
 
 def test_table_sizes_out_of_range_are_refused():

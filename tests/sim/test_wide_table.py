@@ -123,3 +123,74 @@ def test_estimate_model_on_three_slots_samples_every_stratum(tmp_path):
     contents = {Game(slots=3).contents(s)[2] for s, _ in kicked}
     assert contents == {"0", "B", "c", "b"}, "every content of the kicked slot is sampled"
     assert data["agreement"]["trials"] == len(data["pairs"])
+
+
+def _play(world, contents, motions):
+    """Places ``contents`` (game letters per slot) on ``world`` and plays ``motions``, each
+    followed by the scene's settling and collecting; returns the awake dofs seen at every step
+    and the final time, positions, velocities, activations and solver warm start."""
+    kinds = {"B": "large_ball", "c": "box", "b": "small_ball"}
+    world.reset()
+    for i, (slot, kind) in enumerate(zip(world.slots, contents)):
+        if kind != "0":
+            world.place(f"{kinds[kind]}_{i}", slot, (0.004 * (i - 1), -0.003))
+    awake = []
+    world.settle()
+    for name in motions:
+        world.run_motion(world.motions[name], callback=lambda physics: awake.append(physics.data.ptr.nv_awake))
+        world.settle()
+        world.collect_fallen()
+    data = world.data
+    return awake, [data.time, *(getattr(data, f).copy() for f in ("qpos", "qvel", "act", "qacc_warmstart"))]
+
+
+def test_parked_objects_sleep_and_the_objects_in_play_move_as_with_every_body_awake():
+    """Two blocked kicks, a grasp, a ball kicked off the table (parked when it lands): with the parked
+    objects asleep the objects in play and the robot move bit for bit as with every body awake."""
+    from lor_sim.sim.table_physics import TablePhysics
+
+    motions = ("K4", "K3", "G2", "K3")
+    awake, asleep = TablePhysics(slots=4, sleep=False), TablePhysics(slots=4)
+    assert asleep.sleep_parked and not awake.sleep_parked
+    seen_awake, state_awake = _play(awake, "0cbb", motions)
+    seen_asleep, state_asleep = _play(asleep, "0cbb", motions)
+    nv = asleep.model.nv
+    assert set(seen_awake) == {nv}
+    assert max(seen_asleep) <= nv - 9 * 6, "the nine objects never placed sleep"
+    assert min(seen_asleep) == nv - 10 * 6, "then the kicked-off ball sleeps: the box in the container and one ball awake"
+    for field, a, b in zip(("time", "qpos", "qvel", "act", "qacc_warmstart"), state_awake, state_asleep):
+        assert np.array_equal(a, b), f"{field} differs"  # the parked objects' holding force differs alone
+    assert asleep.parked["small_ball_2"] and not asleep.parked["small_ball_3"]
+
+
+@pytest.mark.parametrize("label", ["(0, 0, b, b)", "(b, 0, b, b)", "(0, B, b, b)", "(c, B, b, b)"])
+def test_a_far_kick_blocked_by_a_small_ball_leaves_both_balls_where_they_were(label):
+    """The fourth slot's strike is fast; with the balls' stiff contact a heavier kicked ball pushed
+    the struck one up its basin's wall and rolled in after it (each of these failed with it)."""
+    scene = RecyclingScene(seed=7, slots=4, randomize=True, jitter=0.02)
+    for _ in range(3):
+        assert scene.arrange(label) == label
+        assert scene.execute("K4") == label
+
+
+def test_a_camera_or_light_moved_on_a_sleeping_table_moves_at_once():
+    """With sleeping enabled MuJoCo computes the world body's cameras and lights at a data reset only;
+    new viewing conditions must still move them at once, exactly where every body awake has them."""
+    from lor_sim.sim.appearance import CameraChange, LightChange, ViewingConditions
+
+    conditions = ViewingConditions(cameras=(CameraChange("front", offset=(0.02, -0.01, 0.0), turn_deg=(1.0, -2.0, 0.0)),),
+                                   lights=(LightChange("key", offset=(0.1, 0.0, 0.0)),))
+    poses = []
+    for sleep in (False, None):
+        scene = RecyclingScene(seed=0, slots=3, sleep=sleep)
+        assert scene.world.sleep_parked == (sleep is None)
+        data = scene.physics.named.data
+        nominal = data.cam_xpos["front"].copy(), data.light_xpos["key"].copy()
+        scene.set_viewing(conditions)
+        moved = data.cam_xpos["front"].copy(), data.cam_xmat["front"].copy(), data.light_xpos["key"].copy()
+        assert not np.allclose(moved[0], nominal[0]) and not np.allclose(moved[2], nominal[1])
+        scene.set_viewing(ViewingConditions())
+        assert np.allclose(data.cam_xpos["front"], nominal[0]) and np.allclose(data.light_xpos["key"], nominal[1])
+        poses.append(moved)
+    for awake, asleep in zip(*poses):
+        assert np.array_equal(awake, asleep)
