@@ -54,7 +54,7 @@ _SMALL_SMALL = dict(condim=6, friction=(0.8, 0.8, 0.002, 0.0002, 0.0002), solref
 """Small ball x small ball on a table of three or more slots: the balls' own contact (their
 friction, critically damped) but five times softer, a 20 ms impact instead of 4 ms.  A ball
 kicked from a far slot into a small ball in the next basin is still fast; with the stiff contact
-a heavier kicked ball pushed the struck one up its basin's wall and rolled in after it (docs/physics.md)."""
+it could push the struck one up its basin's wall and roll in after it (docs/physics.md)."""
 
 
 def asset_dir() -> pathlib.Path:

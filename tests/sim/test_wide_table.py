@@ -165,8 +165,8 @@ def test_parked_objects_sleep_and_the_objects_in_play_move_as_with_every_body_aw
 
 @pytest.mark.parametrize("label", ["(0, 0, b, b)", "(b, 0, b, b)", "(0, B, b, b)", "(c, B, b, b)"])
 def test_a_far_kick_blocked_by_a_small_ball_leaves_both_balls_where_they_were(label):
-    """The fourth slot's strike is fast; with the balls' stiff contact a heavier kicked ball pushed
-    the struck one up its basin's wall and rolled in after it (each of these failed with it)."""
+    """The fourth slot's strike is fast; with the balls' stiff contact the kicked ball could push the
+    struck one up its basin's wall and roll in after it (each of these failed with it)."""
     scene = RecyclingScene(seed=7, slots=4, randomize=True, jitter=0.02)
     for _ in range(3):
         assert scene.arrange(label) == label
