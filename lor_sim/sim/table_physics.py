@@ -9,9 +9,9 @@ This module knows bodies, sites and motions by name, never the game's labels
 Objects out of play are *parked*: 1 m below the floor, out of reach of every
 geom and every camera.  On the two-slot table a parked object is held still by an
 applied force equal to its weight (``xfrc_applied``, part of MuJoCo's integration
-state).  On a rail table (three or more slots) it sleeps instead: MuJoCo skips a
-sleeping body in every stage of the step, and most of that table's objects are
-parked.  Its tree's sleep policy says ``init`` while parked and ``never`` in play, and
+state).  On a rail table (three or more slots) it sleeps instead: MuJoCo leaves a
+sleeping body out of the kinematics, the velocities and the integration, and most of
+that table's objects are parked.  Its tree's sleep policy says ``init`` while parked and ``never`` in play, and
 after every direct change of the state (the same moments a recording stores it) the
 data is reset and the integration state put back, which puts exactly the parked
 objects to sleep; so a run and its replay sleep alike.  A sleeping body touches
