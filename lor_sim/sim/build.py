@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import itertools
 import pathlib
 
 import mujoco
@@ -224,12 +225,9 @@ def _add_pairs(spec: mujoco.MjSpec, layout: TableLayout):
             for other in others:
                 spec.add_exclude(bodyname1=ball, bodyname2=other)
     if layout.rail:
-        for i, ball in enumerate(small):
-            for other in small[i + 1:]:
-                spec.add_pair(geomname1=ball, geomname2=other, **_SMALL_SMALL)
-        for i, ball in enumerate(small):
-            for other in small[i + 1:]:
-                spec.add_exclude(bodyname1=ball, bodyname2=other)
+        for ball, other in itertools.combinations(small, 2):
+            spec.add_pair(geomname1=ball, geomname2=other, **_SMALL_SMALL)
+            spec.add_exclude(bodyname1=ball, bodyname2=other)
 
 
 def _add_rail(spec: mujoco.MjSpec, layout: TableLayout):
