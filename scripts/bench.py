@@ -279,11 +279,12 @@ def markdown_table(results: dict) -> str:
                      f"{world['median_ms_per_primitive']:.1f} ms", f"{world['median_sim_s_per_primitive']:.2f} s simulated",
                      f"{world['real_time_factor']:.0f}x real time"))
         if "sleep_speedup" in world:
-            rows.append((f"{slots} slots: parked objects asleep against every body awake (same pairs)",
+            rows.append((f"{slots} slots: bodies at rest asleep against every body awake (same pairs)",
                          f"{world['median_ms_per_primitive']:.1f} ms",
-                         f"{world['awake_median_ms_per_primitive']:.1f} ms awake; "
-                         f"{world['awake_same_outcomes']}/{world['primitives']} same outcome",
-                         f"{world['sleep_speedup']:.2f}x"))
+                         f"{world['awake_median_ms_per_primitive']:.1f} ms awake, "
+                         f"{world['parked_median_ms_per_primitive']:.1f} ms parked ones alone asleep; "
+                         f"{world['awake_same_outcomes']} / {world['parked_same_outcomes']} of {world['primitives']} "
+                         "same outcome", f"{world['sleep_speedup']:.2f}x"))
     if "build_s" in ph:
         rows.append(("build and compile the scene (`MjSpec`), 2 / 5 / 6 slots",
                      f"{1000 * ph['build_s']['5']:.0f} ms (5 slots)",

@@ -15,10 +15,12 @@
 * ``randomized``: the same figures on the randomised robot with objects placed
   within +-20 mm (``RecyclingScene(jitter=0.02, randomize=True)``);
 * ``tables``: the same figures on the robot's tables of 3 and 4 slots (a seeded sample of
-  their state x action pairs, ``TABLE_PAIRS``), randomised at +-20 mm, with
+  their state x action pairs, ``TABLE_PAIRS``), randomised at +-20 mm, where bodies sleep
+  (the parked objects, and the objects in play at rest), with
   ``awake_median_ms_per_primitive`` and ``sleep_speedup``: the same pairs, interleaved, on
   the same table with every body awake (its parked objects held by a force, as on the
-  paper's table), and ``awake_same_outcomes``: how many ended in the same state; and
+  paper's table), ``parked_median_ms_per_primitive``: with the parked objects alone asleep,
+  and ``awake_same_outcomes`` / ``parked_same_outcomes``: how many ended in the same state; and
   ``build_s``: the median seconds to build and compile the scene of 2 to 6 slots in memory.
 
 Run standalone: ``python scripts/bench_physics.py [--quick] [--json PATH]``.
@@ -78,18 +80,21 @@ def measure(quick: bool = False, jitter: float | None = None, randomize: bool = 
         pairs = [pairs[i] for i in rng.choice(len(pairs), take, replace=False)]
     env_steps, env_wall, env_sim, per_primitive = 0, 0.0, 0.0, []
     raw_steps, raw_wall, replay_steps, replay_wall = 0, 0.0, 0, 0.0
-    # a rail table's parked objects sleep; the same table with every body awake, the same pairs
-    awake = RecyclingScene(seed=0, jitter=jitter, randomize=randomize, slots=slots, sleep=False) \
-        if scene.world.sleep_parked else None
-    awake_per_primitive, awake_same = [], 0
-    for label, action in pairs:  # interleaved, so load changes hit both alike
+    # a rail table's bodies sleep (parked, and at rest in play); the same table with every body awake,
+    # and with the parked objects alone asleep, on the same pairs
+    others = {mode: RecyclingScene(seed=0, jitter=jitter, randomize=randomize, slots=slots, sleep=mode)
+              for mode in ("awake", "parked")} if scene.world.sleep != "awake" else {}
+    other_times = {mode: [] for mode in others}
+    other_same = {mode: 0 for mode in others}
+    for label, action in pairs:  # interleaved, so load changes hit every mode alike
         seed = int(rng.integers(2**31))
-        if awake is not None:
-            awake.seed(seed)
-            awake.arrange(label)
+        other_labels = {}
+        for mode, other in others.items():
+            other.seed(seed)
+            other.arrange(label)
             t0 = time.perf_counter()
-            awake_label = awake.execute(action)
-            awake_per_primitive.append(time.perf_counter() - t0)
+            other_labels[mode] = other.execute(action)
+            other_times[mode].append(time.perf_counter() - t0)
         scene.seed(seed)
         scene.arrange(label)
         start = scene.get_state()
@@ -97,7 +102,8 @@ def measure(quick: bool = False, jitter: float | None = None, randomize: bool = 
         t0 = time.perf_counter()
         outcome = scene.execute(action)
         wall = time.perf_counter() - t0
-        awake_same += awake is not None and outcome == awake_label
+        for mode, other_label in other_labels.items():
+            other_same[mode] += outcome == other_label
         sim = data.time - t0_sim
         steps = int(round(sim / model.opt.timestep))
         env_wall += wall
@@ -127,10 +133,12 @@ def measure(quick: bool = False, jitter: float | None = None, randomize: bool = 
         replay_steps += substeps * len(rows)
     raw_rate, env_rate = raw_steps / raw_wall, env_steps / env_wall
     replay_rate = replay_steps / replay_wall
-    asleep = {} if awake is None else {
-        "awake_median_ms_per_primitive": 1000 * float(np.median(awake_per_primitive)),
-        "sleep_speedup": float(np.median(awake_per_primitive) / np.median(per_primitive)),
-        "awake_same_outcomes": awake_same}
+    asleep = {}
+    for mode, times in other_times.items():
+        asleep[f"{mode}_median_ms_per_primitive"] = 1000 * float(np.median(times))
+        asleep[f"{mode}_same_outcomes"] = other_same[mode]
+    if others:
+        asleep["sleep_speedup"] = float(np.median(other_times["awake"]) / np.median(per_primitive))
     return {
         **asleep,
         "primitives": len(pairs),

@@ -17,7 +17,10 @@ actuator's activation), as a linear axis' drive interpolates its set points, so 
 strike is smooth between the 20 ms control steps; the carriage weighs ``CARRIAGE_MASS``.
 Such a table also lets bodies sleep (``mjENBL_SLEEP``), and its objects start asleep where
 they are parked: :class:`~lor_sim.sim.table_physics.TablePhysics` keeps every parked object
-asleep and every object in play awake.
+asleep and lets an object in play sleep while it is at rest (``SLEEP_TOLERANCE``).  With most
+bodies asleep a step moves a dozen or so of the 62 or more degrees of freedom such a model has,
+so it uses MuJoCo's dense Jacobian (``jacobian="dense"``; ``auto`` would pick the sparse one from 60 on, whose
+per-step symbolic factorisation cost more here: docs/physics.md).
 """
 
 from __future__ import annotations
@@ -41,6 +44,10 @@ RAIL_FORCE = 1000.0
 """N, the rail servo's force limit."""
 RAIL_MAX_SPEED = 2.0
 """m/s, the largest velocity command the rail takes."""
+SLEEP_TOLERANCE = 2e-4
+"""m/s (MuJoCo's ``sleep_tolerance``, on velocities weighted by ``dof_length``): a rail table's
+object in play sleeps after ten steps (20 ms) slower than this.  MuJoCo's default, 1e-3, froze a
+small ball at the top of its roll up a basin's wall, outside its slot (docs/physics.md)."""
 
 _OBJECT_GEOMS = {  # kind -> add_geom arguments of one object (assets/scene.xml's objects)
     "large_ball": dict(cls="ball", size=(0.045, 0, 0), mass=1.5, friction=(0.8, 0.005, 0.03), material="large_ball"),
@@ -107,7 +114,7 @@ def scene_spec(slots: int = 2, base_xml: str | None = None) -> mujoco.MjSpec:
                      material="sweeper", contype=1, conaffinity=1, friction=(0.3, 0.005, 0.0001))
     for name, kind, park in layout.object_bodies():
         body = world.add_body(name=name, pos=park)
-        if layout.rail:  # parked objects sleep (lor_sim.sim.table_physics); every one starts parked
+        if layout.rail:  # bodies sleep (lor_sim.sim.table_physics); every object starts parked
             body.sleep = mujoco.mjtSleepPolicy.mjSLEEP_INIT
         body.add_freejoint(name=name)
         geom = dict(_OBJECT_GEOMS[kind])
@@ -115,6 +122,8 @@ def scene_spec(slots: int = 2, base_xml: str | None = None) -> mujoco.MjSpec:
     _add_pairs(spec, layout)
     if layout.rail:
         spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+        spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+        spec.option.sleep_tolerance = SLEEP_TOLERANCE
         _add_rail(spec, layout)
         home_qpos, home_ctrl = [layout.home_station] + home_qpos, home_ctrl + [0.0]  # the carriage at rest
         home.act = [layout.home_station]  # the rail servo's set point

@@ -112,9 +112,9 @@ class RecyclingScene:
       randomize: draw a physical :class:`~lor_sim.sim.randomization.Variation`
         for every game (module docstring), within ``ranges``, and the scene's
         viewing conditions within ``appearance`` (``None``: the nominal look).
-      sleep: whether parked objects sleep (:class:`~lor_sim.sim.table_physics.TablePhysics`;
-        ``None``: the table's design, on a rail table only); the objects in play move the same
-        either way, only the cost differs.
+      sleep: which bodies may sleep, one of ``SLEEP_MODES`` of
+        :mod:`~lor_sim.sim.table_physics` (``None``: the table's design -- every body awake on
+        the paper's table, the parked objects and the objects at rest asleep on a rail table).
 
     Attributes:
       physics: the ``dm_control.mujoco.Physics``.
@@ -125,7 +125,7 @@ class RecyclingScene:
     def __init__(self, seed=0, jitter: float = JITTER, randomize: bool = False,
                  ranges: VariationRanges = DEFAULT_RANGES,
                  appearance: AppearanceRanges | None = DEFAULT_APPEARANCE, slots: int = 2,
-                 sleep: bool | None = None):
+                 sleep: str | None = None):
         self.game = PAPER_GAME if slots == 2 else Game(slots=slots)
         self.world = TablePhysics(slots=slots, sleep=sleep)
         self.physics = self.world.physics

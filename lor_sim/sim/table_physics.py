@@ -9,16 +9,23 @@ This module knows bodies, sites and motions by name, never the game's labels
 Objects out of play are *parked*: 1 m below the floor, out of reach of every
 geom and every camera.  On the two-slot table a parked object is held still by an
 applied force equal to its weight (``xfrc_applied``, part of MuJoCo's integration
-state).  On a rail table (three or more slots) it sleeps instead: MuJoCo leaves a
-sleeping body out of the kinematics, the velocities and the integration, and most of
-that table's objects are parked.  Its tree's sleep policy says ``init`` while parked and ``never`` in play, and
-after every direct change of the state (the same moments a recording stores it) the
-data is reset and the integration state put back, which puts exactly the parked
-objects to sleep; so a run and its replay sleep alike.  A sleeping body touches
-nothing, and the objects in play move bit for bit as they do with every body awake
-(tested).  An object that falls off the table to the floor is parked at the end of
-the primitive, so it cannot roll out of the world; boxes in the container stay
-there until the game restarts.
+state), and every body is awake.  A rail table (three or more slots) lets bodies sleep
+(``mjENBL_SLEEP``): MuJoCo leaves a sleeping body out of the kinematics, the velocities,
+the collisions and the integration until something awake touches it, which wakes it
+within the same step.  There (:data:`SLEEP_MODES`, the table's design ``"at_rest"``) a
+parked object sleeps, its tree's sleep policy ``init``, and an object in play may sleep
+once it is at rest (policy ``allowed``): MuJoCo puts a tree to sleep after ten steps below
+the scene's ``sleep_tolerance`` (:mod:`lor_sim.sim.build`).  The robot, actuated, never
+sleeps, nor anything while it touches the robot.  After every
+direct change of the state (the same moments a recording stores it) the data is reset
+and the integration state put back, which puts exactly the parked objects to sleep and
+wakes the others; so a run and its replay sleep alike.  ``"parked"`` keeps every object
+in play awake, and the objects in play then move bit for bit as with every body awake
+(``"awake"``; tested); ``"at_rest"`` changes the motion of an object only while it is
+still, and the primitives' outcomes are measured again on it (docs/physics.md).  An
+object that falls off the table to the floor is parked at the end of the primitive, so
+it cannot roll out of the world; boxes in the container stay there until the game
+restarts.
 """
 
 from __future__ import annotations
@@ -58,8 +65,13 @@ DIVERGENCE_CHECK_STEPS = 10
 MAX_SPEED = 1e3
 """m/s or rad/s: no body of the scene legitimately moves this fast."""
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
-_ASLEEP, _AWAKE = int(mujoco.mjtSleepPolicy.mjSLEEP_INIT), int(mujoco.mjtSleepPolicy.mjSLEEP_NEVER)
-"""The sleep policy of a parked object's tree and of one in play (a rail table's)."""
+SLEEP_MODES = ("awake", "parked", "at_rest")
+"""Which bodies may sleep (the module docstring): none; the parked objects; the parked objects and
+the objects in play at rest (a rail table's design)."""
+_ASLEEP = int(mujoco.mjtSleepPolicy.mjSLEEP_INIT)
+"""The sleep policy of a parked object's tree."""
+_AWAKE, _AT_REST = int(mujoco.mjtSleepPolicy.mjSLEEP_NEVER), int(mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED)
+"""The sleep policy of an object's tree in play: never asleep, or asleep once at rest."""
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 PARKED_BELOW = -0.5
 """m: an object whose centre is below this height is parked (the floor is at 0)."""
@@ -77,7 +89,7 @@ class TablePhysics:
     a verb and a slot's short name, ``TL`` .. ``GR`` or ``T1`` .. ``GN``) follow the table.
     """
 
-    def __init__(self, control_timestep: float = CONTROL_TIMESTEP, slots: int = 2, sleep: bool | None = None):
+    def __init__(self, control_timestep: float = CONTROL_TIMESTEP, slots: int = 2, sleep: str | None = None):
         self.layout = TableLayout(slots)
         if slots == 2:
             self.physics = dm_mujoco.Physics.from_xml_path(str(scene_path()))
@@ -135,12 +147,18 @@ class TablePhysics:
         self._object_dofs = self.dof_adr[:, None] + np.arange(6)
         self._speed_weights = np.array([1.0, 1.0, 1.0, 0.02, 0.02, 0.02])
         self._parked_mask = np.ones(len(self.object_bodies), dtype=bool)
-        if sleep is not None:  # the table's design overridden: every body awake, or parked ones asleep
-            flag = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
-            m.opt.enableflags = (m.opt.enableflags | flag) if sleep else (m.opt.enableflags & ~flag)
-        self.sleep_parked = bool(m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP)
-        """Parked objects sleep (a rail table's design; ``sleep`` overrides it) rather than hang
-        on an applied force."""
+        design = "at_rest" if m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP else "awake"
+        if sleep is None:
+            sleep = design
+        elif sleep not in SLEEP_MODES:
+            raise ValueError(f"unknown sleep mode {sleep!r}; expected one of {SLEEP_MODES} or None")
+        flag = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+        m.opt.enableflags = (m.opt.enableflags | flag) if sleep != "awake" else (m.opt.enableflags & ~flag)
+        self.sleep = sleep
+        """Which bodies may sleep (:data:`SLEEP_MODES`): the table's design unless overridden."""
+        self.sleep_parked = sleep != "awake"
+        """Parked objects sleep rather than hang on an applied force."""
+        self._in_play_policy = _AT_REST if sleep == "at_rest" else _AWAKE
         self._trees = m.body_treeid[self.body_ids]
         self._state = np.empty(mujoco.mj_stateSize(m, _STATE))
         self.reset()
@@ -200,15 +218,24 @@ class TablePhysics:
             self._sleep_parked()
 
     def _sleep_parked(self):
-        """Puts exactly the parked objects to sleep (the module docstring): each object's tree
-        policy from its parking, then a data reset with the integration state put back."""
+        """Puts exactly the parked objects to sleep and wakes the others (the module docstring):
+        each object's tree policy from its parking, then a data reset with the integration state
+        put back."""
         model, data = self.model, self.data
-        model.tree_sleep_policy[self._trees] = np.where(self._parked_mask, _ASLEEP, _AWAKE)
+        model.tree_sleep_policy[self._trees] = np.where(self._parked_mask, _ASLEEP, self._in_play_policy)
         data.xfrc_applied[self.body_ids[self._parked_mask]] = 0
         mujoco.mj_getState(model, data, self._state, _STATE)
         mujoco.mj_resetData(model, data)
         mujoco.mj_setState(model, data, self._state, _STATE)
         mujoco.mj_forward(model, data)
+
+    def wake(self):
+        """Wakes the objects in play that sleep at rest, at the next step, which then counts as a direct
+        change of the state.  Who sleeps is not part of MuJoCo's integration state; a recording
+        starts here, so that its replay, restoring that state, sleeps alike.  Nothing on a table
+        whose objects in play never sleep."""
+        if self.sleep == "at_rest":
+            self._jumped = True
 
     # -- objects -----------------------------------------------------------------
     def park(self, name: str):
@@ -219,6 +246,8 @@ class TablePhysics:
         self.data.qpos[adr + 3:adr + 7] = (1, 0, 0, 0)
         self.data.qvel[dof:dof + 6] = 0
         self.data.xfrc_applied[body] = 0 if self.sleep_parked else (0, 0, self.weights[name], 0, 0, 0)
+        if self.sleep_parked:  # awake (its frames follow) until the next step puts it to sleep parked
+            self.model.tree_sleep_policy[self._trees[index]] = _AWAKE
         self._jumped = True
         self.parked[name] = True
         self._parked_mask[index] = True

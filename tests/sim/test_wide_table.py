@@ -150,7 +150,7 @@ def test_parked_objects_sleep_and_the_objects_in_play_move_as_with_every_body_aw
     from lor_sim.sim.table_physics import TablePhysics
 
     motions = ("K4", "K3", "G2", "K3")
-    awake, asleep = TablePhysics(slots=4, sleep=False), TablePhysics(slots=4)
+    awake, asleep = TablePhysics(slots=4, sleep="awake"), TablePhysics(slots=4, sleep="parked")
     assert asleep.sleep_parked and not awake.sleep_parked
     seen_awake, state_awake = _play(awake, "0cbb", motions)
     seen_asleep, state_asleep = _play(asleep, "0cbb", motions)
@@ -161,6 +161,65 @@ def test_parked_objects_sleep_and_the_objects_in_play_move_as_with_every_body_aw
     for field, a, b in zip(("time", "qpos", "qvel", "act", "qacc_warmstart"), state_awake, state_asleep):
         assert np.array_equal(a, b), f"{field} differs"  # the parked objects' holding force differs alone
     assert asleep.parked["small_ball_2"] and not asleep.parked["small_ball_3"]
+
+
+def _asleep(world, name: str) -> bool:
+    model, data = world.model, world.data
+    return bool(data.tree_asleep[model.body_treeid[model.body(name).id]] >= 0)
+
+
+def test_objects_at_rest_sleep_and_wake_when_struck():
+    """On a rail table an object in play sleeps once it is at rest and wakes when something awake
+    touches it: the fourth slot's ball struck into the sleeping ball of the third comes back, as
+    with every body awake, and both sleep again where they came to rest."""
+    from lor_sim.sim.table_physics import TablePhysics
+
+    label = "(c, B, b, b)"
+    scenes = {sleep: RecyclingScene(seed=5, slots=4, jitter=0.01, sleep=sleep) for sleep in ("at_rest", "awake")}
+    assert scenes["at_rest"].world.sleep == "at_rest" == TablePhysics(slots=3).sleep
+    finals = {}
+    for sleep, scene in scenes.items():
+        assert scene.arrange(label) == label
+        world = scene.world
+        if sleep == "at_rest":
+            assert _asleep(world, "small_ball_2") and _asleep(world, "small_ball_3") and _asleep(world, "large_ball_1")
+            assert world.data.nv_awake < world.model.nv - 10 * 6, "some of the four objects in play sleep too"
+        woke = set()
+        assert scene.execute("K4", callback=lambda physics: woke.update(
+            n for n in ("small_ball_2", "small_ball_3") if not _asleep(world, n))) == label
+        if sleep == "at_rest":
+            assert woke == {"small_ball_2", "small_ball_3"}, "the kicked ball and the one it struck woke"
+            world.settle(min_time=0.5)
+            assert _asleep(world, "small_ball_2") and _asleep(world, "small_ball_3")
+        finals[sleep] = scene.world.object_positions()
+    for name in ("small_ball_2", "small_ball_3", "large_ball_1", "box_0"):
+        assert np.linalg.norm(finals["at_rest"][name] - finals["awake"][name]) < 0.005, name
+    with pytest.raises(ValueError, match="unknown sleep mode"):
+        TablePhysics(slots=3, sleep="sometimes")
+
+
+def test_a_struck_ball_does_not_fall_asleep_at_the_top_of_its_roll():
+    """A randomised rollout of ``estimate-model --slots 4`` (seed 0, the 11th of (0, 0, b, b) K4): the
+    struck ball rolls up its basin's left wall.  With MuJoCo's default sleep tolerance (1 mm/s) it
+    fell asleep at the top, 45 mm from its slot, an unreadable state; the scene's tolerance lets it
+    roll back."""
+    from lor_sim.sim.faults import UnreadableState
+
+    label, tolerances = "(0, 0, b, b)", {}
+    for tolerance in (None, 1e-3):
+        scene = RecyclingScene(seed=0, slots=4, jitter=0.02, randomize=True)
+        if tolerance is not None:
+            scene.world.model.opt.sleep_tolerance = tolerance
+        game = scene.game
+        x, a = game.state_index(label), game.action_index("K4")
+        scene.seed(np.random.default_rng(np.random.SeedSequence([0, x, a, 10])))
+        assert scene.arrange(label) == label
+        try:
+            tolerances[tolerance] = scene.execute("K4")
+        except UnreadableState as fault:
+            tolerances[tolerance] = str(fault)
+    assert tolerances[None] == label
+    assert "small_ball_2" in tolerances[1e-3] and "in no slot" in tolerances[1e-3], "the case still tests the top of a roll"
 
 
 @pytest.mark.parametrize("label", ["(0, 0, b, b)", "(b, 0, b, b)", "(0, B, b, b)", "(c, B, b, b)"])
@@ -181,7 +240,7 @@ def test_a_camera_or_light_moved_on_a_sleeping_table_moves_at_once():
     conditions = ViewingConditions(cameras=(CameraChange("front", offset=(0.02, -0.01, 0.0), turn_deg=(1.0, -2.0, 0.0)),),
                                    lights=(LightChange("key", offset=(0.1, 0.0, 0.0)),))
     poses = []
-    for sleep in (False, None):
+    for sleep in ("awake", None):
         scene = RecyclingScene(seed=0, slots=3, sleep=sleep)
         assert scene.world.sleep_parked == (sleep is None)
         data = scene.physics.named.data

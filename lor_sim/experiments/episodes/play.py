@@ -209,6 +209,7 @@ class TrajectoryRecorder:
 
     def __enter__(self):
         self.world.pre_step = self._pre_step
+        self.world.wake()  # the replay starts from the first state stored: nothing asleep in play there
         return self
 
     def __exit__(self, *exc):
