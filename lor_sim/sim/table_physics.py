@@ -154,14 +154,21 @@ class TablePhysics:
             raise ValueError(f"unknown sleep mode {sleep!r}; expected one of {SLEEP_MODES} or None")
         flag = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
         m.opt.enableflags = (m.opt.enableflags | flag) if sleep != "awake" else (m.opt.enableflags & ~flag)
-        self.sleep = sleep
-        """Which bodies may sleep (:data:`SLEEP_MODES`): the table's design unless overridden."""
-        self.sleep_parked = sleep != "awake"
-        """Parked objects sleep rather than hang on an applied force."""
+        self._sleep = sleep
         self._in_play_policy = _AT_REST if sleep == "at_rest" else _AWAKE
         self._trees = m.body_treeid[self.body_ids]
         self._state = np.empty(mujoco.mj_stateSize(m, _STATE))
         self.reset()
+
+    @property
+    def sleep(self) -> str:
+        """Which bodies may sleep (:data:`SLEEP_MODES`): the table's design unless overridden."""
+        return self._sleep
+
+    @property
+    def sleep_parked(self) -> bool:
+        """Parked objects sleep rather than hang on an applied force."""
+        return self._sleep != "awake"
 
     # -- variation ---------------------------------------------------------------
     def apply_variation(self, variation: Variation):
@@ -201,23 +208,19 @@ class TablePhysics:
         return state
 
     def set_state(self, state: np.ndarray):
-        """Restores a state from :meth:`get_state` (parking is re-read from it: on a rail table,
-        or with parked objects asleep, an object below ``PARKED_BELOW``; on the two-slot table
-        one held by an applied force)."""
+        """Restores a state from :meth:`get_state`; parking is re-read from it (an object below
+        ``PARKED_BELOW``).  The paper's table's holding forces are part of that state; with
+        sleeping the parked objects are put to sleep."""
         mujoco.mj_setState(self.model, self.data, np.asarray(state, dtype=float), _STATE)
         self._jumped = True
         mujoco.mj_forward(self.model, self.data)
-        by_height = self.sleep_parked or self.layout.rail
-        for index, (name, body) in enumerate(zip(self.object_bodies, self.body_ids)):
-            if by_height:
-                self.parked[name] = bool(self.data.qpos[self.qpos_adr[index] + 2] < PARKED_BELOW)
-            else:
-                self.parked[name] = bool(self.data.xfrc_applied[body, 2] > 0)
-            self._parked_mask[index] = self.parked[name]
+        self._parked_mask[:] = self.data.qpos[self.qpos_adr + 2] < PARKED_BELOW
+        for name, parked in zip(self.object_bodies, self._parked_mask):
+            self.parked[name] = bool(parked)
         if self.sleep_parked:
-            self._sleep_parked()
+            self._reset_sleep()
 
-    def _sleep_parked(self):
+    def _reset_sleep(self):
         """Puts exactly the parked objects to sleep and wakes the others (the module docstring):
         each object's tree policy from its parking, then a data reset with the integration state
         put back."""
@@ -293,7 +296,7 @@ class TablePhysics:
         with :class:`PhysicsFault`; :meth:`check` does the full test.
         """
         if self._jumped and self.sleep_parked:
-            self._sleep_parked()
+            self._reset_sleep()
         if self.pre_step is not None:
             self.pre_step(self.physics, self._jumped)
         self._jumped = False
