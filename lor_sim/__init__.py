@@ -1,7 +1,8 @@
 """lor_sim: learning by observation and reinforcement (LOR) on the recycling game.
 
 Layers, one way: ``lor_sim.mdp`` (numpy MDP math) <- ``lor_sim.game`` (the symbolic
-recycling game) <- ``lor_sim.lor`` (demonstrations and Methods 4.1.1-4.2.2);
+recycling game) <- ``lor_sim.task`` (any finite task, the game one of them) <- ``lor_sim.lor``
+(demonstrations and Methods 4.1.1-4.2.2);
 ``lor_sim.sim`` (the MuJoCo scene) is grounded in the game by one small module;
 ``lor_sim.experiments`` and ``lor_sim.cli`` compose them.  Importing this package
 does not import MuJoCo.
@@ -19,7 +20,12 @@ each returning the dict its ``--json`` writes::
     lor_sim.reproduce_scaling(slots=[1, 2, 3], seeds=200)
 
 The game is data (:class:`lor_sim.Game`): ``Game()`` is the paper's, ``Game(slots=4)`` the same
-rules with four slots.
+rules with four slots.  Any finite task is data too (:class:`lor_sim.Task`), and every symbolic
+function takes one (``task=``: a ``Task``, a ``--task`` string where the API reads options)::
+
+    lake = lor_sim.Task.from_gymnasium("FrozenLake-v1", map_name="8x8")
+    demo = lor_sim.record_demo(task="gym:FrozenLake-v1", expert="optimal", kind="transitions", starts="uniform")
+    lor_sim.learn(method="4.2.2", demo=demo)
 """
 
 from lor_sim.envs import register_envs as _register_envs
@@ -27,13 +33,13 @@ from lor_sim.mdp import value_iteration
 
 __version__ = "0.1.0"
 
-API = ("Report", "compare", "demo", "estimate_model", "export_minari", "learn", "methods", "model",
+API = ("Report", "compare", "demo", "describe_task", "estimate_model", "export_minari", "learn", "methods", "model",
        "perception_eval", "perception_sweep", "record_demo", "render_policy", "replay", "reproduce",
-       "reproduce_scaling", "reproduce_table3_sweep", "scene", "serve_studio", "sweep_alpha", "watch")
+       "reproduce_scaling", "reproduce_table3_sweep", "reproduce_tasks", "scene", "serve_studio", "sweep_alpha", "watch")
 """The names of :mod:`lor_sim.api`, loaded when one of them is first used: importing the
 package (or any module of it) loads no command, option or experiment."""
 
-__all__ = [*API, "Game", "value_iteration", "__version__"]
+__all__ = [*API, "Game", "Task", "value_iteration", "__version__"]
 
 
 def __getattr__(name: str):
@@ -41,6 +47,10 @@ def __getattr__(name: str):
         from lor_sim.game.spec import Game
 
         return Game
+    if name == "Task":
+        from lor_sim.task import Task
+
+        return Task
     if name in API:
         from lor_sim import api
 

@@ -21,12 +21,14 @@ from typing import Any, Callable
 from lor_sim.experiments.commands.minari import DEFAULT_STEPS as EPISODE_STEPS
 from lor_sim.experiments.commands.scaling import DEFAULT_OUT as SCALING_OUT
 from lor_sim.experiments.commands.table3_sweep import DEFAULT_OUT as SWEEP_OUT
+from lor_sim.experiments.commands.tasks import DEFAULT_OUT as TASKS_OUT
 from lor_sim.experiments.core.executors import EXECUTORS
 from lor_sim.experiments.core.world import WORLDS
 from lor_sim.experiments.perception.eval import EVAL_FPS, EVAL_STEPS
 from lor_sim.experiments.perception.sweep import AXES, BASE_FPS
 from lor_sim.experiments.perception.watching import KINDS_WATCHED
 from lor_sim.experiments.tables import scaling as SC, scaling_physics as SP, table3_sweep as T3, table4 as T4
+from lor_sim.experiments.tables import tasks as TK
 from lor_sim.experiments.tables.model import DEFAULT_ROLLOUTS
 from lor_sim.experiments.tables.physics import PERCEPTIONS, PhysicsSettings
 from lor_sim.game.rules import GAMMA
@@ -198,6 +200,13 @@ SLOTS = Option("--slots", f"slots in the game's row, {MIN_SLOTS} to {MAX_SLOTS} 
                type=slot_count)
 KINDS_IN_PLAY = Option("--kinds", "the object kinds in play: B (large ball), c (box), b (small ball)", OBJECT_KINDS,
                        type=object_kind, nargs="+")
+TASK = Option("--task", "any finite task instead of the recycling game: gym:ENV_ID[:key=value,...] (a Gymnasium "
+                        "toy-text env, e.g. gym:FrozenLake-v1:map_name=8x8,is_slippery=false or gym:Taxi-v4), a task "
+                        "file FILE.npz, or recycling[:slots=N] (--slots stays the recycling game's short form)",
+              metavar="TASK")
+STARTS = Option("--starts", "where the demonstrations start: the task's start distribution, or uniformly over every "
+                            "non-terminal state (a task that always starts in one state would show one path only)",
+                "task", choices=("task", "uniform"), noun="starts")
 # run
 WORKERS = Option("--workers", "worker processes", 1, type=positive_int)
 EXECUTOR = Option("--executor", "where the units run: local processes, or Ray (the [ray] extra); the same results",
@@ -265,9 +274,14 @@ WHATS = {"table1": "Table 1: what each known-task method learns, with 95%% inter
 COMMANDS: dict[str, Command] = {
     "model": Command("print or save the game's model (P, r, gamma) as JSON", (
         JSON.but(help="write the model to this file instead of printing it"),
-        Option("--gamma", "discount factor recorded with the model", GAMMA, type=discount),
-        SLOTS, KINDS_IN_PLAY,
+        Option("--gamma", "discount factor recorded with the model (with --task: the task's unless given)",
+               type=discount),
+        SLOTS, KINDS_IN_PLAY, TASK,
     ), "model"),
+    "task describe": Command("describe a task: its sizes, terminal and goal states, the optimal value from its start "
+                             "and the share of states with tied optimal actions", (
+        TASK.but(default=NO_DEFAULT), JSON.but(help="also write the description as JSON"),
+    ), "describe_task"),
     "scene": Command("write the robot's table of N slots, built from the game's size, as one MuJoCo XML file", (
         SLOTS.but(help=f"slots on the table, {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} (2: the paper's table)"),
         OUT.but(metavar="FILE.xml", default=NO_DEFAULT, help="the scene file to write (opens in MuJoCo's viewer)"),
@@ -282,6 +296,7 @@ COMMANDS: dict[str, Command] = {
                           f"{MAX_DEMO_STEPS['symbolic']} symbolic, {MAX_DEMO_STEPS['physics']} on the robot)",
                DEFAULT_DEMO_STEPS, type=positive_int),
         SUBOPTIMAL_PROB, WORLD, SLOTS.but(help=SLOTS.help + "; on the robot 2 to 6, all three kinds"), KINDS_IN_PLAY,
+        TASK.but(help=TASK.help + "; symbolic only"), STARTS,
         Option("--trajectory", "(physics) also save the continuous recording (.npz)", metavar="FILE"),
         Option("--video", "(physics) also write the camera's raw video of exactly the demonstration's steps (H.264, "
                           "real time, no captions)", metavar="FILE.mp4"),
@@ -356,11 +371,16 @@ COMMANDS: dict[str, Command] = {
         SLOTS.but(default=None, help="(pure-rl) the game's slots (default: the demonstration's game, else the "
                                      "paper's); with --demo it must be the demonstration's"),
         KINDS_IN_PLAY.but(default=None, help="(pure-rl) the object kinds in play (default: as --slots)"),
+        TASK.but(help="(pure-rl) the task (default: the demonstration's); with --demo it must be the "
+                      "demonstration's, and a demonstration of a task file needs it"),
     ), "learn"),
     "methods": Command("print the taxonomy of imitation-like behaviours (§4.3, §6)", (
         JSON.but(help="also write the taxonomy as JSON"),
     ), "methods"),
-    **{f"reproduce {what}": Command(text, PAPER, "reproduce", {"what": what}) for what, text in WHATS.items()},
+    **{f"reproduce {what}": Command(text, PAPER + (TASK.but(help="(table1, symbolic) " + TASK.help),
+                                                   STARTS.but(help="(table1, symbolic) " + STARTS.help)),
+                                    "reproduce", {"what": what})
+       for what, text in WHATS.items()},
     "reproduce table3-sweep": Command("Table 3 as a distribution over demonstration length x alpha", (
         Option("--seeds", "runs per cell", T3.DEFAULT_SEEDS, type=positive_int),
         SEED.but(help="master random seed"),
@@ -399,6 +419,21 @@ COMMANDS: dict[str, Command] = {
         RESUME.but(help="continue an interrupted run from its partial results"),
         EXECUTOR, RAY_ADDRESS, *physics("(physics) "), PROGRESS,
     ), "reproduce_scaling"),
+    "reproduce tasks": Command("the methods on tasks lor_sim did not write: Table 1, steps to 90 %%, Table 4's "
+                               "rows and Method 4.2.2 beside the field's IRL (maximum causal entropy) on the same "
+                               "demonstrations, per task", (
+        Option("--tasks", f"the tasks: {', '.join(TK.DEFAULT_TASKS)} (FrozenLake 4x4 and 8x8 slippery, Taxi), or any "
+                          "--task string (gym:ENV_ID[:key=value,...], FILE.npz)", TK.DEFAULT_TASKS, nargs="+"),
+        Option("--seeds", "Table 1 runs per cell and task", TK.DEFAULT_SEEDS, type=positive_int),
+        Option("--runs", "demonstrations per task behind each Table 4 row and each IRL length", TK.DEFAULT_RUNS,
+               type=positive_int),
+        SEED.but(help="master random seed"),
+        JSON.but(help="write the study's data to this file"),
+        OUT.but(metavar="DIR", default=str(TASKS_OUT), help="folder for the figure and the checkpoint"),
+        WORKERS.but(default=None, help="worker processes (default: the machine's cores)"),
+        RESUME.but(help="continue an interrupted run from its partial results"),
+        EXECUTOR, RAY_ADDRESS, PROGRESS,
+    ), "reproduce_tasks"),
     "compare": Command("Table 4: what each method copies from demonstrators of different style (§4.3, §6)", (
         Option("--experts", f"the demonstrators: {EXPERTS_HELP}", T4.DEFAULT_EXPERTS, type=expert_spec, nargs="+"),
         Option("--methods", f"the learners, any of {', '.join(METHOD_IDS)} (4.2.2:state-action: 4.2.2 with r(x, a))",
@@ -426,6 +461,7 @@ COMMANDS: dict[str, Command] = {
         BIRL_MODEL, CHAIN_STEPS,
         Option("--chains", "PolicyWalk chains (seeds) per alpha", 3, type=positive_int),
         JSON.but(help="write the sweep's data to this file"),
+        TASK.but(help="the demonstration's task, needed for a demonstration of a task file (checked otherwise)"),
     ), "sweep_alpha"),
     "demo": Command("the main job: the robot demonstrates, learns and imitates, on video", (
         OUT.but(metavar="DIR", default="renders", help="folder for demo.mp4, demo_filmstrip.png, demo.json"),
@@ -507,7 +543,7 @@ COMMANDS: dict[str, Command] = {
 }
 """Every command by its name on the command line (``"reproduce table1"``: a subcommand)."""
 
-GROUPS = {"reproduce": "reproduce the paper's tables and figures"}
+GROUPS = {"reproduce": "reproduce the paper's tables and figures", "task": "finite tasks beyond the recycling game"}
 """Commands that are groups of subcommands, and their help."""
 
 REPRODUCIBLE = tuple(c.fixed["what"] for c in COMMANDS.values() if c.handler == "reproduce")

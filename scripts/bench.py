@@ -31,6 +31,8 @@ Sections (each also runnable alone from its own script):
 * ``perception`` -- ``watch`` on a 25 frames/s demonstration video against decoding the same
   video alone, its real-time factor, and one ``perception-eval`` episode's seconds per
   primitive projected to 500.
+* ``irl``      -- Method 4.2.2 beside maximum causal entropy IRL (the ``peer`` extra) on the same
+  demonstrations of four tasks, quality and wall time, and PolicyWalk steps/s at Taxi's size;
 * ``studio``   -- ``lor-sim studio`` in headless Chromium: page ready against a plain command's
   start, key-to-primitive latency, the camera frames per second the page shows while the
   robot moves, the physics' real-time factor and its headroom against the same primitives
@@ -367,7 +369,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="smaller sizes, for a smoke run")
     parser.add_argument("--only", nargs="+",
                         default=["table1", "birl", "sparse", "game", "physics", "render", "demo", "compare", "solvers",
-                                 "scale", "perception", "studio"],
+                                 "scale", "perception", "studio", "irl"],
                         help="sections to run (default: all)")
     args = parser.parse_args(argv)
     from lor_sim.io import atomic_write_json, atomic_write_text, check_writable

@@ -2,7 +2,8 @@
 function-local imports counted (read from the source, nothing imported); files a reader can
 hold in mind; folders of a few modules.
 
-Layers, lowest first: ``mdp`` (and ``io``, ``placement``) <- ``game`` <- ``lor`` <- ``sim`` /
+Layers, lowest first: ``mdp`` (and ``io``, ``placement``) <- ``game`` <- ``task`` (any finite
+task, the recycling game one of them) <- ``lor`` <- ``sim`` /
 ``perception`` / ``render`` (and ``recording``) <- ``experiments`` <- ``options`` <- ``api`` <-
 ``cli`` (and the package's ``__init__``).  Inside ``experiments``: ``core`` <- ``episodes`` and
 ``reports`` <- ``tables`` <- ``perception`` (learning from what the camera saw) <- ``commands``
@@ -20,6 +21,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "lor_sim"
 LAYERS = {
     "lor_sim.io": 0, "lor_sim.mdp": 0, "lor_sim.placement": 0,
     "lor_sim.game": 1,
+    "lor_sim.task": 1.5,
     "lor_sim.lor": 2,
     "lor_sim.sim": 3, "lor_sim.perception": 3, "lor_sim.render": 3, "lor_sim.recording": 3,
     "lor_sim.envs": 3,

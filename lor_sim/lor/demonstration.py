@@ -16,7 +16,9 @@ File format (version 1)::
 A demonstration of another game than the paper's records it,
 ``"game": {"slots": 3, "kinds": ["B", "c", "b"]}`` (:mod:`lor_sim.game.spec`), and its labels
 are that game's (``"(B, c, 0)"``, ``"K3"``); a file without ``game`` is of the paper's game
-(so the paper's game's files are unchanged).
+(so the paper's game's files are unchanged).  A demonstration of any other task records
+``"task"`` (:func:`lor_sim.task.task_record`: a Gymnasium id and its arguments, or a task
+file's sha256) and that task's names (``"F(1,2)"``, ``"DOWN"``).
 
 A ``states`` demonstration has steps ``{"x": label}``; the other kinds carry
 exactly the fields ``x, a`` / ``x, a, y`` / ``x, a, r, y``.  Loading validates
@@ -39,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from lor_sim.game.spec import PAPER_GAME, Game, GameError, game_from_dict
+from lor_sim.task import Task, TaskError, as_task, task_from_record, task_record
 
 FORMAT = "lor-demonstration"
 VERSION = 1
@@ -64,7 +66,8 @@ class Demonstration:
     ``x[i]`` state indices (for ``states``: the path ``x_0..x_N``), ``a[i]`` action
     indices (``-1`` if the kind has none), ``r[i]`` rewards (``nan`` if none),
     ``y[i]`` next-state indices (``-1`` if none).  ``expert``, ``world`` and
-    ``seed`` describe where it came from; ``game`` is the game it was played in.
+    ``seed`` describe where it came from; ``task`` is the task it was played in (a recycling
+    :class:`~lor_sim.game.spec.Game` given here stands for its task; the paper's by default).
     """
 
     kind: str
@@ -76,7 +79,7 @@ class Demonstration:
     world: str = "symbolic"
     seed: int | None = None
     extra: dict[str, Any] = field(default_factory=dict)
-    game: Game = PAPER_GAME
+    task: Task | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -87,8 +90,18 @@ class Demonstration:
                 raise DemonstrationError(f"field {name!r} has {len(getattr(self, name))} entries, x has {n}")
         if n == 0:
             raise DemonstrationError("a demonstration needs at least one step")
-        if not isinstance(self.game, Game):
-            raise DemonstrationError(f"game must be a lor_sim.game.Game, got {self.game!r}")
+        try:
+            object.__setattr__(self, "task", as_task(self.task))
+        except TaskError as err:
+            raise DemonstrationError(str(err)) from None
+
+    @property
+    def game(self):
+        """The recycling game the demonstration was played in (``DemonstrationError`` for a task
+        that is not one: the robot and the camera play only the recycling game)."""
+        if self.task.game is None:
+            raise DemonstrationError(f"the demonstration is of {self.task.describe()}, not of a recycling game")
+        return self.task.game
 
     def __len__(self) -> int:
         return len(self.x)
@@ -113,10 +126,10 @@ class Demonstration:
         if kind == "states":
             if self.kind == "state-actions":
                 return Demonstration("states", self.x, *_blank(len(self.x)), self.expert, self.world, self.seed,
-                                     game=self.game)
+                                     task=self.task)
             path = np.append(self.x, self.y[-1])
             return Demonstration("states", path, *_blank(len(path)), self.expert, self.world, self.seed,
-                                 game=self.game)
+                                 task=self.task)
         if not set(KIND_FIELDS[kind]) <= have:
             raise DemonstrationError(f"a {self.kind} demonstration cannot provide a {kind} one")
         blank_a, blank_r, blank_y = _blank(len(self.x))
@@ -129,11 +142,11 @@ class Demonstration:
             self.expert,
             self.world,
             self.seed,
-            game=self.game,
+            task=self.task,
         )
 
     def to_dict(self) -> dict[str, Any]:
-        states, actions = self.game.states, self.game.actions
+        states, actions = self.task.states, self.task.actions
         steps = []
         for i in range(len(self.x)):
             step: dict[str, Any] = {"x": states[self.x[i]]}
@@ -152,8 +165,7 @@ class Demonstration:
             "world": self.world,
             "seed": self.seed,
         }
-        if not self.game.is_paper:
-            out["game"] = self.game.to_dict()
+        out.update(task_record(self.task))
         out.update(self.extra)
         out["steps"] = steps
         return out
@@ -173,9 +185,10 @@ def from_transitions(
     world: str = "symbolic",
     seed: int | None = None,
     extra: dict[str, Any] | None = None,
-    game: Game = PAPER_GAME,
+    task: Task | None = None,
 ) -> Demonstration:
-    """A demonstration of ``kind`` from a recorded path of transitions ``(x, a, r, y)`` in ``game``."""
+    """A demonstration of ``kind`` from a recorded path of transitions ``(x, a, r, y)`` in ``task``
+    (a recycling ``Game`` stands for its task)."""
     full = Demonstration(
         "transition-rewards",
         np.asarray(x, int),
@@ -186,12 +199,13 @@ def from_transitions(
         world,
         seed,
         dict(extra or {}),
-        game,
+        task,
     )
     reduced = full.as_kind(kind)
     if reduced is not full:
         reduced = Demonstration(
-            reduced.kind, reduced.x, reduced.a, reduced.r, reduced.y, expert, world, seed, dict(extra or {}), game
+            reduced.kind, reduced.x, reduced.a, reduced.r, reduced.y, expert, world, seed, dict(extra or {}),
+            full.task
         )
     return reduced
 
@@ -199,8 +213,10 @@ def from_transitions(
 # --------------------------------------------------------------------------- files
 
 
-def demonstration_from_dict(data: Any, source: str = "<demonstration>") -> Demonstration:
-    """Validate a parsed JSON document; errors name ``source``, the step and the field."""
+def demonstration_from_dict(data: Any, source: str = "<demonstration>", task: Task | None = None) -> Demonstration:
+    """Validate a parsed JSON document; errors name ``source``, the step and the field.  A file
+    of a task given as arrays or a task file resolves only with that ``task`` given (its hash
+    is checked); a file of a Gymnasium task is checked against ``task`` when one is given."""
 
     def fail(message: str) -> DemonstrationError:
         return DemonstrationError(f"{source}: {message}")
@@ -227,8 +243,8 @@ def demonstration_from_dict(data: Any, source: str = "<demonstration>") -> Demon
     if seed is not None and (type(seed) is not int or seed < 0):
         raise fail(f"field 'seed' must be a non-negative integer or null, got {seed!r}")
     try:
-        game = game_from_dict(data["game"], source) if "game" in data else PAPER_GAME
-    except GameError as err:
+        task = task_from_record(data, source, given=task if "task" in data else None)
+    except TaskError as err:
         raise fail(str(err).removeprefix(f"{source}: ")) from None
     steps = data["steps"]
     if not isinstance(steps, list):
@@ -250,11 +266,11 @@ def demonstration_from_dict(data: Any, source: str = "<demonstration>") -> Demon
         unexpected = sorted(set(step) - set(wanted))
         if unexpected:
             raise fail(f"{where}: unexpected field {unexpected[0]!r} for a {kind} demonstration")
-        x[i] = _label(step["x"], game.state_index, fail, where, "x", "state label")
+        x[i] = _label(step["x"], task.state_index, fail, where, "x", "state label")
         if "y" in wanted:
-            y[i] = _label(step["y"], game.state_index, fail, where, "y", "state label")
+            y[i] = _label(step["y"], task.state_index, fail, where, "y", "state label")
         if "a" in wanted:
-            a[i] = _label(step["a"], game.action_index, fail, where, "a", "action")
+            a[i] = _label(step["a"], task.action_index, fail, where, "a", "action")
         if "r" in wanted:
             value = step["r"]
             if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -263,8 +279,8 @@ def demonstration_from_dict(data: Any, source: str = "<demonstration>") -> Demon
                 raise fail(f"{where}: field 'r' is {value!r}, not a finite number")
             r[i] = float(value)
     extra = {k: v for k, v in data.items()
-             if k not in ("format", "version", "kind", "expert", "world", "seed", "steps", "game")}
-    return Demonstration(kind, x, a, r, y, expert, world, seed, extra, game)
+             if k not in ("format", "version", "kind", "expert", "world", "seed", "steps", "game", "task")}
+    return Demonstration(kind, x, a, r, y, expert, world, seed, extra, task)
 
 
 def _label(value: Any, lookup, fail, where: str, name: str, what: str) -> int:
@@ -276,11 +292,12 @@ def _label(value: Any, lookup, fail, where: str, name: str, what: str) -> int:
         raise fail(f"{where}: field {name!r}: {err.args[0]}") from None
 
 
-def load_demonstration(path: str | os.PathLike) -> Demonstration:
-    """Read and validate a demonstration file (see the module docstring)."""
+def load_demonstration(path: str | os.PathLike, task: Task | None = None) -> Demonstration:
+    """Read and validate a demonstration file (see the module docstring; ``task`` as
+    :func:`demonstration_from_dict` takes it)."""
     from lor_sim.io import read_json_file
 
-    return demonstration_from_dict(read_json_file(path, DemonstrationError), str(Path(path)))
+    return demonstration_from_dict(read_json_file(path, DemonstrationError), str(Path(path)), task)
 
 
 def save_demonstration(demo: Demonstration, path: str | os.PathLike) -> None:

@@ -15,11 +15,16 @@ An expert is a stochastic policy matrix ``pi[x, a]``:
 * ``policy:FILE`` -- any policy file (:mod:`lor_sim.lor.policy_file`, the JSON of
   ``lor-sim learn``) as a deterministic demonstrator.
 
-Every expert plays a given game (:class:`~lor_sim.game.spec.Game`, the paper's by default).
-A demonstration starts in a state drawn uniformly over the game's non-empty states,
-follows the expert for ``steps`` actions in the game, and is cut after its last
-visit to the empty table, so it always ends at the goal (the paper's Method
-4.2.1 reads the goal off the last state).
+Every expert plays a given task (:class:`~lor_sim.task.task.Task`; a recycling
+:class:`~lor_sim.game.spec.Game` stands for its task; the paper's game by default).
+A demonstration starts in a state drawn from the task's start distribution (the recycling
+game: uniformly over its non-empty states) or, with ``starts="uniform"``, uniformly over every
+non-terminal state, follows the expert for ``steps`` actions, and is cut after its last visit
+to a goal state (the empty table), so it always ends at the goal (the paper's Method 4.2.1
+reads the goal off the last state).
+
+On a task that is not a recycling game the styled experts break ties by the action index:
+``optimal-left-first`` takes the lowest optimal action, ``optimal-right-first`` the highest.
 """
 
 from __future__ import annotations
@@ -30,8 +35,9 @@ from functools import lru_cache
 import numpy as np
 
 from lor_sim.game.rules import GAMMA
-from lor_sim.game.spec import PAPER_GAME, Game
+from lor_sim.game.spec import PAPER_GAME
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError, from_transitions
+from lor_sim.task import Task, as_task
 from lor_sim.mdp.qlearning import next_state_sampler
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, value_iteration
 
@@ -61,49 +67,59 @@ def check_demo_steps(steps: int, world: str = "symbolic") -> None:
                          f"record several shorter demonstrations instead")
 
 
+def optimal_q(task: Task | None = None, gamma: float = GAMMA) -> np.ndarray:
+    """``Q*[x, a]`` of the true task (read-only, solved once per task and gamma; a recycling
+    ``Game`` stands for its task)."""
+    return _optimal_q(as_task(task), gamma)
+
+
 @lru_cache(maxsize=16)
-def optimal_q(game: Game = PAPER_GAME, gamma: float = GAMMA) -> np.ndarray:
-    """``Q*[x, a]`` of the true task of ``game`` (read-only, solved once per game and gamma)."""
-    _, Q = value_iteration(game.model(), game.reward_vector(), gamma)
+def _optimal_q(task: Task, gamma: float) -> np.ndarray:
+    _, Q = value_iteration(task.model(), task.reward, gamma)
     Q.flags.writeable = False
     return Q
 
 
-def optimal_policy(gamma: float = GAMMA, game: Game = PAPER_GAME) -> np.ndarray:
+def optimal_policy(gamma: float = GAMMA, task: Task | None = None) -> np.ndarray:
     """The true task's optimal deterministic policy (ties to the lowest index)."""
-    return greedy_policy(optimal_q(game, gamma))
+    return greedy_policy(optimal_q(task, gamma))
 
 
-def true_optimal_actions(gamma: float = GAMMA, atol: float = TIE_TOLERANCE, game: Game = PAPER_GAME) -> np.ndarray:
+def true_optimal_actions(gamma: float = GAMMA, atol: float = TIE_TOLERANCE, task: Task | None = None) -> np.ndarray:
     """Boolean ``[x, a]``: the actions optimal for the true task (within ``atol`` of ``Q*``)."""
-    return optimal_actions(optimal_q(game, gamma), atol=atol)
+    return optimal_actions(optimal_q(task, gamma), atol=atol)
 
 
-def tied_states(gamma: float = GAMMA, atol: float = TIE_TOLERANCE, game: Game = PAPER_GAME) -> tuple[int, ...]:
+def tied_states(gamma: float = GAMMA, atol: float = TIE_TOLERANCE, task: Task | None = None) -> tuple[int, ...]:
     """States where more than one action is optimal for the true task, from the solved ``Q*``."""
-    return tuple(int(x) for x in np.flatnonzero(true_optimal_actions(gamma, atol, game).sum(axis=1) > 1))
+    return tuple(int(x) for x in np.flatnonzero(true_optimal_actions(gamma, atol, task).sum(axis=1) > 1))
 
 
 def side_first_policy(side: str, gamma: float = GAMMA, atol: float = TIE_TOLERANCE,
-                      game: Game = PAPER_GAME) -> np.ndarray:
+                      task: Task | None = None) -> np.ndarray:
     """The optimal policy that, among equally optimal actions, acts first on the leftmost
     (``side="L"``) or the rightmost (``"R"``) slot among them, then takes the lowest action
     index there (two slots: the lowest-index optimal action on that slot, else the
-    lowest-index optimal action)."""
+    lowest-index optimal action).  On a task that is not a recycling game: the lowest
+    (``"L"``) or the highest (``"R"``) optimal action index."""
     if side not in ("L", "R"):
         raise ValueError(f"side must be 'L' or 'R', got {side!r}")
-    optimal = true_optimal_actions(gamma, atol, game)
-    slot = np.arange(game.n_actions) % game.slots  # the slot each action acts on
-    rank = slot if side == "L" else game.slots - 1 - slot
-    ranked = np.where(optimal, rank[None, :], game.slots)
+    task = as_task(task)
+    optimal = true_optimal_actions(gamma, atol, task)
+    if task.game is None:
+        return np.argmax(optimal, axis=1) if side == "L" else task.n_actions - 1 - np.argmax(optimal[:, ::-1], axis=1)
+    slots = task.game.slots
+    slot = np.arange(task.n_actions) % slots  # the slot each action acts on
+    rank = slot if side == "L" else slots - 1 - slot
+    ranked = np.where(optimal, rank[None, :], slots)
     preferred = optimal & (ranked == ranked.min(axis=1, keepdims=True))
     return np.argmax(preferred, axis=1)
 
 
-def check_expert(expert: str, gamma: float = GAMMA, game: Game = PAPER_GAME) -> str:
+def check_expert(expert: str, gamma: float = GAMMA, task: Task | None = None) -> str:
     """``expert`` if it names an expert (:data:`EXPERT_NAMES`) or a readable policy file
-    (``policy:FILE``) of ``game``; else one ``ValueError`` (a ``PolicyFileError`` for a bad file)."""
-    expert_policy(expert, gamma, game=game)
+    (``policy:FILE``) of ``task``; else one ``ValueError`` (a ``PolicyFileError`` for a bad file)."""
+    expert_policy(expert, gamma, task=task)
     return expert
 
 
@@ -115,16 +131,17 @@ def one_hot_policy(policy: np.ndarray, n_actions: int = PAPER_GAME.n_actions) ->
 
 
 def expert_policy(
-    expert: str, gamma: float = GAMMA, suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB, game: Game = PAPER_GAME
+    expert: str, gamma: float = GAMMA, suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB, task: Task | None = None
 ) -> np.ndarray:
-    """``pi[x, a]``: the action probabilities of the named expert (or ``policy:FILE``) in ``game``."""
+    """``pi[x, a]``: the action probabilities of the named expert (or ``policy:FILE``) in ``task``."""
     from lor_sim.lor.policy_file import load_policy_file, policy_file_of
 
+    task = as_task(task)
     if not isinstance(expert, str):
         raise ValueError(f"an expert is a name or policy:FILE, got {expert!r}")
     path = policy_file_of(expert)
     if path is not None:
-        return one_hot_policy(load_policy_file(path, game), game.n_actions)
+        return one_hot_policy(load_policy_file(path, task), task.n_actions)
     if expert not in EXPERT_NAMES:
         raise ValueError(
             f"unknown expert {expert!r}; expected one of {', '.join(EXPERT_NAMES)} or policy:FILE"
@@ -133,10 +150,10 @@ def expert_policy(
         raise ValueError(f"suboptimal probability must lie in [0, 1], got {suboptimal_prob!r}")
     if expert in STYLED_EXPERTS:
         side = "L" if expert == "optimal-left-first" else "R"
-        return one_hot_policy(side_first_policy(side, gamma, game=game), game.n_actions)
-    pi = one_hot_policy(optimal_policy(gamma, game), game.n_actions)
+        return one_hot_policy(side_first_policy(side, gamma, task=task), task.n_actions)
+    pi = one_hot_policy(optimal_policy(gamma, task), task.n_actions)
     if expert == "suboptimal":
-        pi = (1.0 - suboptimal_prob) * pi + suboptimal_prob * (1.0 - pi) / (game.n_actions - 1)
+        pi = (1.0 - suboptimal_prob) * pi + suboptimal_prob * (1.0 - pi) / (task.n_actions - 1)
     return pi
 
 
@@ -155,16 +172,18 @@ class Rollouts:
         return np.arange(self.x.shape[1])[None, :] < self.length[:, None]
 
     def demonstration(self, run: int, kind: str, expert: str, seed: int | None, world: str = "symbolic",
-                      game: Game = PAPER_GAME) -> Demonstration:
+                      task: Task | None = None) -> Demonstration:
+        task = as_task(task)
         n = int(self.length[run])
         if n == 0:
+            goal = "the empty table" if task.game is not None else "a goal state"
             raise DemonstrationError(
-                "the expert never reached the empty table in the steps allowed; "
+                f"the expert never reached {goal} in the steps allowed; "
                 "a demonstration must end there (give it more steps)"
             )
         return from_transitions(
             kind, self.x[run, :n], self.a[run, :n], self.r[run, :n], self.y[run, :n], expert, world, seed,
-            game=game,
+            task=task,
         )
 
 
@@ -174,15 +193,15 @@ def rollout_batch(
     uniforms: np.ndarray,
     P: np.ndarray | None = None,
     r: np.ndarray | None = None,
-    goal_state: int = PAPER_GAME.empty_index,
+    goal_state: int | tuple[int, ...] = PAPER_GAME.empty_index,
 ) -> Rollouts:
-    """Follow ``pi[x, a]`` in the game for every run at once, then cut at the last goal visit.
+    """Follow ``pi[x, a]`` in the task for every run at once, then cut at the last goal visit.
 
     ``uniforms[run, t, 0]`` picks the action (inverse CDF of ``pi[x]``),
     ``uniforms[run, t, 1]`` the transition.  ``length[run]`` is the number of
-    steps up to and including the last one that lands on ``goal_state`` (0 if none).
-    ``P`` and ``r`` default to the paper's game; ``P`` may be a
-    :class:`~lor_sim.mdp.sparse.SparseModel` (the same draws).
+    steps up to and including the last one that lands on ``goal_state`` (one state or
+    several; 0 if none).  ``P`` and ``r`` (``r[x]`` or ``R[x, a]``) default to the paper's
+    game; ``P`` may be a :class:`~lor_sim.mdp.sparse.SparseModel` (the same draws).
     """
     P = PAPER_GAME.transition_matrix() if P is None else P
     r = PAPER_GAME.reward_vector() if r is None else r
@@ -196,15 +215,17 @@ def rollout_batch(
         y = sample(a, x, uniforms[:, t, 1])
         xs[:, t], acts[:, t], ys[:, t] = x, a, y
         x = y
-    hits = ys == goal_state
+    hits = ys == goal_state if np.ndim(goal_state) == 0 else np.isin(ys, goal_state)
     length = np.where(hits.any(axis=1), steps - np.argmax(hits[:, ::-1], axis=1), 0)
-    return Rollouts(xs, acts, r[xs], ys, length)
+    return Rollouts(xs, acts, r[xs] if r.ndim == 1 else r[xs, acts], ys, length)
 
 
-def draw_starts(rngs: list[np.random.Generator], game: Game = PAPER_GAME) -> np.ndarray:
-    """A start state per run, uniform over the game's non-empty states (15 in the paper's)."""
-    starts = game.non_empty_states
-    return np.array([starts[rng.integers(len(starts))] for rng in rngs])
+def draw_starts(rngs: list[np.random.Generator], task: Task | None = None, starts: str = "task") -> np.ndarray:
+    """A start state per run: from the task's start distribution (the recycling game: uniform
+    over the non-empty states, 15 in the paper's), or ``starts="uniform"`` over every
+    non-terminal state (:meth:`~lor_sim.task.task.Task.draw_start`)."""
+    task = as_task(task)
+    return np.array([task.draw_start(rng, starts) for rng in rngs], dtype=int)
 
 
 def record_demonstration(
@@ -215,17 +236,22 @@ def record_demonstration(
     gamma: float = GAMMA,
     suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB,
     rng: np.random.Generator | None = None,
-    game: Game = PAPER_GAME,
+    task: Task | None = None,
+    starts: str = "task",
 ) -> Demonstration:
-    """One symbolic demonstration of ``kind`` by ``expert`` in ``game`` from ``seed`` (or from
-    the Generator ``rng`` when given; ``seed`` is then only recorded)."""
+    """One symbolic demonstration of ``kind`` by ``expert`` in ``task`` from ``seed`` (or from
+    the Generator ``rng`` when given; ``seed`` is then only recorded), its start drawn as
+    :func:`draw_starts` says (``starts``: ``"task"`` or ``"uniform"``, recorded when not the task's)."""
     check_demo_steps(steps, "symbolic")
+    task = as_task(task)
     rng = np.random.default_rng(seed) if rng is None else rng
-    start = draw_starts([rng], game)
+    start = draw_starts([rng], task, starts)
     uniforms = rng.random((1, steps, ROLLOUT_UNIFORMS))
-    pi = expert_policy(expert, gamma, suboptimal_prob, game)
-    batch = rollout_batch(pi, start, uniforms, game.model(), game.reward_vector(), game.empty_index)
-    demo = batch.demonstration(0, kind, expert, seed, game=game)
+    pi = expert_policy(expert, gamma, suboptimal_prob, task)
+    batch = rollout_batch(pi, start, uniforms, task.model(), task.reward, task.goal)
+    demo = batch.demonstration(0, kind, expert, seed, task=task)
     if expert == "suboptimal":
         demo.extra["suboptimal_prob"] = suboptimal_prob
+    if starts != "task":
+        demo.extra["starts"] = starts
     return demo

@@ -25,6 +25,13 @@ Choices where the paper is silent:
   ``Q = 0`` with the learner's own step sizes (``alpha = n^-0.8``, ``n`` counting
   the replay's updates of the pair).  The learner that follows starts its counts
   afresh: ``Q0`` is only its initial estimate.
+
+A task whose reward depends on the action, ``R[x, a]`` (Taxi's illegal pick-ups): 4.1.3 solves
+``(P_hat, R)`` and an untried pair's value is ``R(x, a)``; 4.1.1 sees no actions, so the reward of
+an observed move ``x -> y`` is ``R`` expected over the actions that make it, ``p(a | x, y) ∝
+P_a(x, y)`` (the model is known in 4.1.1), a state's chain reward the mean over its observed moves,
+and a state the path never leaves is worth ``max_a R(x, a)``; both are solved run by run on the
+visited states.
 """
 
 from __future__ import annotations
@@ -59,8 +66,8 @@ def q0_state_sequence(
     (consecutive states of the path); unvisited rows are zero (module docstring).
     """
     n_runs = x.shape[0]
-    n_states = r.shape[-1]
-    if n_states > COMPACT_STATES:
+    n_states = P.shape[-1]
+    if n_states > COMPACT_STATES or r.ndim == 2:
         return _compact_runs(_state_sequence_values, x, None, y, mask, P, r, gamma)
     counts = np.zeros((n_runs, n_states, n_states))
     runs = np.broadcast_to(np.arange(n_runs)[:, None], x.shape)
@@ -92,14 +99,14 @@ def q0_transitions(
 ) -> np.ndarray:
     """Method 4.1.3: value iteration on the estimated model ``P_hat`` and the known ``r``."""
     n_runs = x.shape[0]
-    n_states = r.shape[-1]
+    n_states = r.shape[0]  # r[x] or R[x, a]
     if n_states > COMPACT_STATES and unseen == "terminal":
         return _compact_runs(_transition_values, x, a, y, mask, n_actions, r, gamma)
     counts = np.zeros((n_runs, n_actions, n_states, n_states))
     runs = np.broadcast_to(np.arange(n_runs)[:, None], x.shape)
     np.add.at(counts, (runs[mask], a[mask], x[mask], y[mask]), 1.0)
     P_hat = model_from_counts(counts, unseen)
-    return value_iteration_result(P_hat, np.broadcast_to(r, (n_runs, n_states)), gamma, tol=Q0_TOLERANCE).Q
+    return value_iteration_result(P_hat, np.broadcast_to(r, (n_runs,) + r.shape), gamma, tol=Q0_TOLERANCE).Q
 
 
 def q0_transition_rewards(
@@ -135,9 +142,32 @@ def _state_sequence_values(seen, xs, _, ys, P, r, gamma) -> np.ndarray:
     from lor_sim.mdp.solvers import q_from_v
 
     chain = estimate_sparse_terminal_model(xs, np.zeros(len(xs), dtype=np.int64), ys, len(seen), 1)
-    V = np.array(r, dtype=float)
-    V[seen] = chain.policy_value(np.zeros(len(seen) + 1, dtype=np.int64), np.append(r[seen], 0.0), gamma)[:-1]
+    if r.ndim == 1:
+        V, chain_reward = np.array(r, dtype=float), r[seen]
+    else:
+        V, chain_reward = r.max(axis=1), _move_rewards(P, r, seen, xs, ys)
+    V[seen] = chain.policy_value(np.zeros(len(seen) + 1, dtype=np.int64), np.append(chain_reward, 0.0), gamma)[:-1]
     return q_from_v(P, r, gamma, V)
+
+
+def _move_rewards(P, R: np.ndarray, seen: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Method 4.1.1 with a reward ``R[x, a]``: each visited state's mean over its observed moves
+    ``x -> y`` of ``sum_a p(a | x, y) R(x, a)``, ``p(a | x, y) ∝ P_a(x, y)`` (module docstring); a
+    state never left keeps ``max_a R(x, a)``."""
+    from lor_sim.mdp.sparse import SparseModel
+
+    x, y = seen[xs], seen[ys]
+    if isinstance(P, SparseModel):
+        flat = (np.arange(P.n_actions)[None, :] * P.n_states + x[:, None]).ravel()  # row a * n + x, move-major
+        weights = np.asarray(P.rows[flat, np.repeat(y, P.n_actions)]).reshape(len(x), P.n_actions)
+    else:
+        weights = np.asarray(P)[:, x, y].T  # [move, a]
+    totals = weights.sum(axis=1, keepdims=True)
+    weights = np.divide(weights, totals, out=np.full_like(weights, 1.0 / weights.shape[1]), where=totals > 0)
+    move_reward = (weights * R[x]).sum(axis=1)
+    total = np.bincount(xs, weights=move_reward, minlength=len(seen))
+    count = np.bincount(xs, minlength=len(seen))
+    return np.where(count > 0, total / np.maximum(count, 1), R[seen].max(axis=1))
 
 
 def _transition_values(seen, xs, acts, ys, n_actions, r, gamma) -> np.ndarray:
@@ -146,8 +176,9 @@ def _transition_values(seen, xs, acts, ys, n_actions, r, gamma) -> np.ndarray:
     from lor_sim.mdp.solvers import value_iteration
 
     model = estimate_sparse_terminal_model(xs, acts, ys, len(seen), n_actions)
-    _, Q_seen = value_iteration(model, np.append(r[seen], 0.0), gamma, tol=Q0_TOLERANCE)
-    Q = np.repeat(np.asarray(r, dtype=float)[:, None], n_actions, axis=1)
+    absorbing = np.zeros((1,) + r.shape[1:])  # the estimated model's extra state: nothing more
+    _, Q_seen = value_iteration(model, np.concatenate([r[seen], absorbing]), gamma, tol=Q0_TOLERANCE)
+    Q = np.array(r, dtype=float) if r.ndim == 2 else np.repeat(np.asarray(r, dtype=float)[:, None], n_actions, axis=1)
     Q[seen] = Q_seen[:-1]
     return Q
 
@@ -169,7 +200,7 @@ def initial_q_batch(
     For 4.1.1 the arrays are the path's moves ``x[run, i] -> y[run, i]``; ``unseen`` is
     4.1.3's rule for pairs the demonstration never shows.
     """
-    n_states, n_actions = r.shape[-1], P.shape[0]  # P[a, x, y], dense or a SparseModel
+    n_actions, n_states = P.shape[0], P.shape[1]  # P[a, x, y], dense or a SparseModel
     gamma = config.gamma
     if method == "pure-rl":
         return q0_pure_rl(x.shape[0], n_states, n_actions)
@@ -189,7 +220,7 @@ def initial_q(method: str, demo: Demonstration | None, P: np.ndarray, r: np.ndar
     if method not in KNOWN_TASK_METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(KNOWN_TASK_METHODS)}")
     if method == "pure-rl":
-        return q0_pure_rl(1, r.shape[-1], P.shape[0])[0]
+        return q0_pure_rl(1, P.shape[1], P.shape[0])[0]
     if demo is None:
         raise DemonstrationError(f"method {method} needs a demonstration")
     need = REGISTRY[method].demo_kind

@@ -8,7 +8,6 @@ from typing import Any
 import numpy as np
 
 from lor_sim.game.rules import GAMMA
-from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError
 from lor_sim.lor.experts import true_optimal_actions
 from lor_sim.lor.initial_q import initial_q
@@ -17,45 +16,56 @@ from lor_sim.lor.unknown_task import learn_goal_state
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning
 from lor_sim.mdp.birl import REWARD_KINDS as BIRL_REWARDS
 from lor_sim.mdp.solvers import greedy_policy
+from lor_sim.task import Task, as_task, task_record
 
 SOLVERS = ("value-iteration", "q-learning")
 """How Method 4.2.1 solves its goal reward."""
 MODELS = ("known", "estimated")
-"""Method 4.2.2's transition model: the game's, or one estimated from the demonstration."""
+"""Method 4.2.2's transition model: the task's, or one estimated from the demonstration."""
 # BIRL_REWARDS: Method 4.2.2's reward, ``r(x)`` (the paper's) or ``r(x, a)`` (§6's action level).
 
 
-def policy_dict(policy: np.ndarray, game: Game = PAPER_GAME) -> dict[str, str]:
-    return {game.states[x]: game.actions[int(a)] for x, a in enumerate(policy)}
+def policy_dict(policy: np.ndarray, task: Task | None = None) -> dict[str, str]:
+    task = as_task(task)
+    return {task.states[x]: task.actions[int(a)] for x, a in enumerate(policy)}
 
 
-def non_optimal_states(policy: np.ndarray, gamma: float, game: Game = PAPER_GAME) -> list[str]:
-    mask = true_optimal_actions(gamma, game=game)
-    return [game.states[x] for x, a in enumerate(policy) if not mask[x, int(a)]]
+def non_optimal_states(policy: np.ndarray, gamma: float, task: Task | None = None) -> list[str]:
+    task = as_task(task)
+    mask = true_optimal_actions(gamma, task=task)
+    return [task.states[x] for x, a in enumerate(policy) if not mask[x, int(a)]]
 
 
 @dataclass(frozen=True)
 class LearnReport:
-    """A learnt policy and what the learner reports; ``to_json`` records the game when it is
-    not the paper's (so that the file is a policy file of that game)."""
+    """A learnt policy and what the learner reports; ``to_json`` records the task when it is
+    not the paper's game (so that the file is a policy file of that task)."""
 
     method: str
     policy: np.ndarray
     data: dict[str, Any] = field(default_factory=dict)
-    game: Game = PAPER_GAME
+    task: Task | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "task", as_task(self.task))
 
     def to_json(self) -> dict[str, Any]:
-        game = {} if self.game.is_paper else {"game": self.game.to_dict()}
-        return {"method": self.method, **game, "policy": policy_dict(self.policy, self.game), **self.data}
+        return {"method": self.method, **task_record(self.task), "policy": policy_dict(self.policy, self.task),
+                **self.data}
 
 
-def expected_goal_fraction(policy: np.ndarray, steps: int = 200, game: Game = PAPER_GAME) -> float:
-    """Expected share of ``steps`` steps at the empty table following ``policy``, exactly.
+def expected_goal_fraction(policy: np.ndarray, steps: int = 200, task: Task | None = None) -> float:
+    """Expected share of ``steps`` steps at a goal state following ``policy``, exactly.
 
-    The start is uniform over the game's non-empty states; the state distribution is
-    propagated along the policy's deterministic successors (no sampling).  A policy that
-    loops in some state scores the share of starts that never reach it.
+    The start is the task's start distribution (the recycling game: uniform over its non-empty
+    states), and the state distribution is propagated along the policy (no sampling): the
+    recycling game's deterministic successors, any other task's ``P_pi``.  A policy that loops
+    in some state scores the share of starts that never reach it.
     """
+    task = as_task(task)
+    if task.game is None:
+        return _goal_fraction_of_chain(np.asarray(policy, dtype=int), steps, task)
+    game = task.game
     n, goal = game.n_states, game.empty_index
     nxt = game.successors()[np.asarray(policy, dtype=int), np.arange(n)]
     starts = list(game.non_empty_states)
@@ -83,40 +93,55 @@ DENSE_CHAIN_STATES = 1024
 above, through the policy's successors (same sums, in another order)."""
 
 
+def _goal_fraction_of_chain(policy: np.ndarray, steps: int, task: Task) -> float:
+    """:func:`expected_goal_fraction` on any task: ``d_{t+1} = d_t P_pi`` from the start
+    distribution (a sparse ``P_pi`` for a sparse model)."""
+    from lor_sim.mdp.solvers import policy_matrix
+
+    P_pi = policy_matrix(task.model(), policy)
+    goal = task.goal_mask
+    d, total = np.array(task.start, dtype=float), 0.0
+    for _ in range(steps):
+        total += float(d[goal].sum())
+        d = np.asarray(d @ P_pi).reshape(-1)
+    return total / steps
+
+
 def learn(
     method: str, demo: Demonstration | None, seed: int, *, steps: int = 200, solver: str = "value-iteration",
     model: str = "known", alpha: float | None = None, chain_steps: int | None = None, reward: str | None = None,
-    game: Game | None = None,
+    task: Task | None = None,
 ) -> LearnReport:
     """The policy ``method`` (any id of :data:`lor_sim.lor.registry.REGISTRY`) learns from
     ``demo`` (``None`` for pure RL): ``steps`` Q-learning steps (pure RL, 4.1.x); ``solver``
     (4.2.1); ``model``, ``alpha``, ``chain_steps`` and ``reward`` (4.2.2; ``reward`` defaults
-    to the id's, ``r(x, a)`` for ``4.2.2:state-action``).  The game is the demonstration's;
-    ``game`` (default the paper's) is pure RL's, and must be the demonstration's if both are given."""
+    to the id's, ``r(x, a)`` for ``4.2.2:state-action``).  The task is the demonstration's;
+    ``task`` (default the paper's game; a ``Game`` stands for its task) is pure RL's, and must
+    be the demonstration's if both are given."""
     entry = registered(method)
     if entry.demo_kind is not None and demo is None:
         raise ValueError(f"method {method} needs --demo FILE")
-    game = game_of(demo, game)
+    task = task_of(demo, task)
     if entry.base == "4.2.1":
-        return learn_goal(demo, seed, solver=solver)
+        return learn_goal(demo, seed, solver=solver, gamma=task.gamma)
     if entry.base == "4.2.2":
-        return learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps,
+        return learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps, gamma=task.gamma,
                           reward=entry.reward if reward is None else reward)
-    return learn_known_task(method, demo, seed, steps=steps, game=game)
+    return learn_known_task(method, demo, seed, steps=steps, gamma=task.gamma, task=task)
 
 
-def game_of(demo: Demonstration | None, game: Game | None = None) -> Game:
-    """The game a learner plays: the demonstration's, else ``game``, else the paper's; a
-    ``DemonstrationError`` if ``game`` is given and is not the demonstration's."""
+def task_of(demo: Demonstration | None, task: Task | None = None) -> Task:
+    """The task a learner plays: the demonstration's, else ``task``, else the paper's game; a
+    ``DemonstrationError`` if ``task`` is given and is not the demonstration's."""
     if demo is None:
-        return PAPER_GAME if game is None else game
-    if game is not None and game != demo.game:
-        raise DemonstrationError(f"the demonstration is of the game of {demo.game.describe()}, "
-                                 f"not of the game of {game.describe()} asked for")
-    return demo.game
+        return as_task(task)
+    if task is not None and as_task(task) != demo.task:
+        raise DemonstrationError(f"the demonstration is of {demo.task.describe()}, "
+                                 f"not of {as_task(task).describe()} asked for")
+    return demo.task
 
 
-def learn_policy(method: str, demo: Demonstration | None, seed: int, game: Game | None = None
+def learn_policy(method: str, demo: Demonstration | None, seed: int, task: Task | None = None
                  ) -> tuple[np.ndarray, dict]:
     """The policy ``method`` learns from a demonstration of any kind, read as the kind the
     method needs (:func:`learn` with the defaults), and what it reports.  A watched
@@ -128,7 +153,7 @@ def learn_policy(method: str, demo: Demonstration | None, seed: int, game: Game 
             demo = with_known_rewards(demo)
         elif not (demo.kind == "transitions" and kind == "states" and registered(method).task == "known"):
             demo = demo.as_kind(kind)
-    report = learn(method, demo if kind else None, seed, game=game_of(demo, game))  # pure RL: the demo's game
+    report = learn(method, demo if kind else None, seed, task=task_of(demo, task))  # pure RL: the demo's task
     data = report.to_json()
     data.pop("policy")
     return report.policy, data
@@ -137,26 +162,27 @@ def learn_policy(method: str, demo: Demonstration | None, seed: int, game: Game 
 def with_known_rewards(demo: Demonstration) -> Demonstration:
     """The transitions with ``r = r(x)``, the known task's reward of each state seen (§4.1:
     the task is known), for Method 4.1.4, which replays reward tuples (a watched
-    demonstration has no rewards)."""
+    demonstration has no rewards); ``R(x, a)`` for a task whose reward is one."""
     if demo.kind != "transitions":
         raise DemonstrationError(f"rewards can be added to a transitions demonstration, not a {demo.kind} one")
-    return Demonstration("transition-rewards", demo.x, demo.a, demo.game.reward_vector()[demo.x], demo.y,
-                         demo.expert, demo.world, demo.seed, dict(demo.extra), demo.game)
+    reward = demo.task.reward
+    return Demonstration("transition-rewards", demo.x, demo.a,
+                         reward[demo.x] if reward.ndim == 1 else reward[demo.x, demo.a], demo.y,
+                         demo.expert, demo.world, demo.seed, dict(demo.extra), demo.task)
 
 
 def learn_known_task(
     method: str, demo: Demonstration | None, seed: int, steps: int = 200, gamma: float = GAMMA,
-    game: Game | None = None,
+    task: Task | None = None,
 ) -> LearnReport:
-    """Methods pure-rl and 4.1.1-4.1.4: ``Q0`` from the demonstration, then Q-learning in its game."""
-    game = game_of(demo, game)
-    P, r = game.model(), game.reward_vector()
+    """Methods pure-rl and 4.1.1-4.1.4: ``Q0`` from the demonstration, then Q-learning in its task."""
+    task = task_of(demo, task)
+    P, r = task.model(), task.reward
     config = QLearningConfig(steps=steps, gamma=gamma)
     Q0 = initial_q(method, demo, P, r, config)
     rng = np.random.default_rng(seed)
-    starts = game.non_empty_states
-    start = np.array([starts[rng.integers(len(starts))]])
-    run = q_learning(P, r, Q0[None], start, draw_uniforms([rng], steps), config, goal_state=game.empty_index)
+    start = np.array([task.draw_start(rng)])
+    run = q_learning(P, r, Q0[None], start, draw_uniforms([rng], steps), config, goal_state=task.goal)
     policy = greedy_policy(run.Q[0])
     return LearnReport(
         method,
@@ -166,8 +192,8 @@ def learn_known_task(
             "steps": steps,
             "goal_fraction": float(run.goal_visits[0] / steps),
             "total_reward": float(run.rewards[0].sum()),
-            "initial_policy": policy_dict(greedy_policy(Q0), game),
-            "non_optimal_states": non_optimal_states(policy, gamma, game),
+            "initial_policy": policy_dict(greedy_policy(Q0), task),
+            "non_optimal_states": non_optimal_states(policy, gamma, task),
             "settings": {
                 "gamma": gamma,
                 "epsilon_start": config.epsilon_start,
@@ -175,48 +201,49 @@ def learn_known_task(
                 "lr_exponent": config.lr_exponent,
             },
         },
-        game,
+        task,
     )
 
 
 def learn_goal(demo: Demonstration, seed: int, solver: str = "value-iteration", gamma: float = GAMMA) -> LearnReport:
     """Method 4.2.1 on one demonstration."""
-    game = demo.game
-    task = learn_goal_state(demo, game.model(), gamma, solver, np.random.default_rng(seed))
+    task = demo.task
+    learnt = learn_goal_state(demo, task.model(), gamma, solver, np.random.default_rng(seed))
     return LearnReport(
         "4.2.1",
-        task.policy,
+        learnt.policy,
         {
             "seed": seed,
             "solver": solver,
-            "goal": game.states[task.goal],
-            "reward": [float(v) for v in task.reward],
-            "non_optimal_states": non_optimal_states(task.policy, gamma, game),
+            "goal": task.states[learnt.goal],
+            "reward": [float(v) for v in learnt.reward],
+            "non_optimal_states": non_optimal_states(learnt.policy, gamma, task),
         },
-        game,
+        task,
     )
 
 
 # ------------------------------------------------------------------ Method 4.2.2
 
 BIRL_MAX_STATES = 1024
-"""The largest game Method 4.2.2 takes: its PolicyWalk reads the dense ``P`` (126 MB at five slots,
-2.4 GB at six)."""
+"""The largest task Method 4.2.2 takes: its PolicyWalk reads the dense ``P`` (126 MB for the
+recycling game at five slots, 2.4 GB at six)."""
 BIRL_DEFAULTS = {"alpha": 1.0, "n_steps": 20_000, "r_max": 10.0, "delta": 1.0}
 """PolicyWalk settings used by ``learn``, Table 3 and ``sweep-alpha`` unless overridden."""
 
 
 def infer_reward(x, a, y, rng: np.random.Generator, *, P: np.ndarray | None, alpha: float | None = None,
                  n_steps: int | None = None, gamma: float = GAMMA, reward: str = "state",
-                 game: Game = PAPER_GAME):
-    """Method 4.2.2's Bayesian IRL on the states and actions of ``game`` with :data:`BIRL_DEFAULTS`
+                 task: Task | None = None):
+    """Method 4.2.2's Bayesian IRL on the states and actions of ``task`` with :data:`BIRL_DEFAULTS`
     (``alpha``, ``n_steps`` override them); ``P=None`` estimates the model from the
     transitions (Table 3's "No Model").  Returns the :class:`~lor_sim.mdp.birl.BIRLResult`."""
     from lor_sim.mdp.birl import birl_from_transitions
 
+    task = as_task(task)
     return birl_from_transitions(
         np.asarray(x), np.asarray(a), np.asarray(y), gamma, BIRL_DEFAULTS["alpha"] if alpha is None else alpha, rng,
-        P=P, n_states=game.n_states, n_actions=game.n_actions,
+        P=P, n_states=task.n_states, n_actions=task.n_actions,
         n_steps=BIRL_DEFAULTS["n_steps"] if n_steps is None else n_steps,
         r_max=BIRL_DEFAULTS["r_max"], delta=BIRL_DEFAULTS["delta"], reward=reward)
 
@@ -244,13 +271,13 @@ def run_birl(
         raise ValueError(f"unknown model {model!r}; expected 'known' or 'estimated'")
     if reward not in BIRL_REWARDS:
         raise ValueError(f"unknown reward {reward!r}; expected one of {', '.join(BIRL_REWARDS)}")
-    if demo.game.n_states > BIRL_MAX_STATES:
-        raise ValueError(f"Method 4.2.2 plans on the dense model: up to {BIRL_MAX_STATES} states (five slots); "
-                         f"the game of {demo.game.describe()} is too large")
+    if demo.task.n_states > BIRL_MAX_STATES:
+        raise ValueError(f"Method 4.2.2 plans on the dense model: up to {BIRL_MAX_STATES} states (the recycling "
+                         f"game at five slots); {demo.task.describe()} is too large")
     ys = demo.y if "y" in demo.fields else np.zeros(len(demo.x), dtype=int)
     return infer_reward(demo.x, demo.a, ys, np.random.default_rng(seed),
-                        P=demo.game.transition_matrix() if model == "known" else None, alpha=alpha,
-                        n_steps=n_steps, gamma=gamma, reward=reward, game=demo.game)
+                        P=demo.task.transition_matrix() if model == "known" else None, alpha=alpha,
+                        n_steps=n_steps, gamma=gamma, reward=reward, task=demo.task)
 
 
 def learn_birl(
@@ -280,7 +307,7 @@ def learn_birl(
             "chain_steps": int(len(result.log_posterior_trace)),
             "policy_iterations": int(result.n_policy_iterations),
             "demonstrated_actions_reproduced": [matched, total],
-            "non_optimal_states": non_optimal_states(result.map_policy, gamma, demo.game),
+            "non_optimal_states": non_optimal_states(result.map_policy, gamma, demo.task),
         },
-        demo.game,
+        demo.task,
     )

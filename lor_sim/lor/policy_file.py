@@ -17,7 +17,7 @@ import os
 
 import numpy as np
 
-from lor_sim.game.spec import PAPER_GAME, Game, GameError, game_from_dict
+from lor_sim.task import Task, TaskError, as_task, task_from_record
 
 POLICY_PREFIX = "policy:"
 """``--expert policy:FILE`` names a policy file as the demonstrator."""
@@ -27,32 +27,33 @@ class PolicyFileError(ValueError):
     """A policy file is missing, not JSON, or not a policy; the message names the file."""
 
 
-def load_policy_file(path: str | os.PathLike, game: Game = PAPER_GAME) -> np.ndarray:
-    """``policy[x]``: an action index for each state of ``game``, from a policy file.
+def load_policy_file(path: str | os.PathLike, task: Task | None = None) -> np.ndarray:
+    """``policy[x]``: an action index for each state of ``task``, from a policy file.
 
     A file that records its game (``"game": {...}``, as ``lor-sim learn`` writes for a game
-    other than the paper's) must record ``game``; one without is of the paper's game."""
+    other than the paper's) or its task (``"task": {...}``) must record ``task``'s; one
+    without either is of the paper's game."""
     from lor_sim.io import read_json_file
 
     data = read_json_file(path, PolicyFileError)
     policy = data.get("policy", data.get("learnt_policy")) if isinstance(data, dict) else None
     if not isinstance(policy, dict):
         raise PolicyFileError(f"{path}: expected an object with a 'policy' field {{state label: action}}")
+    task = as_task(task)
     try:
-        recorded = game_from_dict(data["game"], str(path)) if "game" in data else PAPER_GAME
-    except GameError as err:
+        recorded = task_from_record(data, str(path), given=task if "task" in data else None)
+    except TaskError as err:
         raise PolicyFileError(str(err)) from None
-    if recorded != game:
-        raise PolicyFileError(f"{path}: the policy is of the game of {recorded.describe()}, "
-                              f"not of the game of {game.describe()}")
-    out = np.full(game.n_states, -1, dtype=int)
+    if recorded != task:
+        raise PolicyFileError(f"{path}: the policy is of {recorded.describe()}, not of {task.describe()}")
+    out = np.full(task.n_states, -1, dtype=int)
     for label, action in policy.items():
         try:
-            out[game.state_index(label)] = game.action_index(action)
+            out[task.state_index(label)] = task.action_index(action)
         except KeyError as err:
             raise PolicyFileError(f"{path}: field 'policy' entry {label!r}: {err.args[0]}") from None
     if (out < 0).any():
-        raise PolicyFileError(f"{path}: field 'policy' has no action for state {game.states[int(np.argmax(out < 0))]}")
+        raise PolicyFileError(f"{path}: field 'policy' has no action for state {task.states[int(np.argmax(out < 0))]}")
     return out
 
 

@@ -74,8 +74,7 @@ def learn_goal_state(
         if rng is None:
             raise ValueError("solver 'q-learning' needs a numpy Generator (rng)")
         config = QLearningConfig(steps=q_steps, gamma=gamma, epsilon_start=0.5, epsilon_end=0.05)
-        starts = demo.game.non_empty_states
-        start = np.array([starts[rng.integers(len(starts))]])
+        start = np.array([demo.task.draw_start(rng)])
         Q = q_learning(P, reward, np.zeros((1, P.shape[-1], P.shape[0])), start, draw_uniforms([rng], q_steps), config).Q[0]
     else:
         raise ValueError(f"unknown solver {solver!r}; expected 'value-iteration' or 'q-learning'")

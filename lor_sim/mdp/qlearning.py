@@ -2,7 +2,8 @@
 
 ``Q_{t+1}(x_t, a_t) = (1 - alpha_t) Q_t(x_t, a_t) + alpha_t [r_t + gamma max_b Q_t(x_{t+1}, b)]``
 
-with ``r_t = r(x_t)`` (the paper's reward depends on the state, §3.1).  The paper
+with ``r_t = r(x_t)`` (the paper's reward depends on the state, §3.1), or ``r_t = R(x_t, a_t)``
+for a task whose reward depends on the action too (``R[x, a]``, one axis more).  The paper
 states neither the exploration schedule nor the step sizes; ours
 (:class:`QLearningConfig`) are:
 
@@ -86,7 +87,7 @@ class QLearningRun:
 
     ``states[t]``, ``actions[t]``, ``rewards[t]`` are ``x_t``, ``a_t``, ``r_t`` for
     ``t = 0..steps-1``; ``Q`` is the final estimate; ``goal_visits`` counts the
-    steps spent in ``goal_state`` (``None`` if no goal was given).
+    steps spent in ``goal_state`` (one state or a sequence of them; ``None`` if no goal was given).
     """
 
     Q: np.ndarray
@@ -164,7 +165,7 @@ def q_learning(
     start_states: np.ndarray,
     uniforms: np.ndarray,
     config: QLearningConfig = QLearningConfig(),
-    goal_state: int | None = None,
+    goal_state: int | tuple[int, ...] | None = None,
 ) -> QLearningRun:
     """Vectorised Q-learning of many runs at once on the model ``(P, r)``.
 
@@ -178,6 +179,7 @@ def q_learning(
     n_actions, n_states, _ = P.shape
     sample = next_state_sampler(P)
     r = np.asarray(r, dtype=float)
+    state_action = r.ndim == 2
     start_states = np.asarray(start_states, dtype=int)
     n_runs = start_states.shape[0]
     if uniforms.shape[:2] != (n_runs, config.steps) or uniforms.shape[2] < N_UNIFORMS:
@@ -194,11 +196,11 @@ def q_learning(
         u = uniforms[:, t]
         a = choose_actions(Q, x, u, float(config.epsilon(t)), config.tie_atol)
         y = sample(a, x, u[:, 3])
-        reward = r[x]
+        reward = r[x, a] if state_action else r[x]
         td_update(Q, counts, x, a, reward, y, config)
         states[:, t], actions[:, t], rewards[:, t] = x, a, reward
         x = y
-    visits = None if goal_state is None else (states == goal_state).sum(axis=-1)
+    visits = None if goal_state is None else np.isin(states, goal_state).sum(axis=-1)
     return QLearningRun(Q, states, actions, rewards, visits)
 
 
@@ -230,7 +232,7 @@ def q_learning_reference(
             tied = [b for b in range(n_actions) if q[b] >= best - config.tie_atol]
             a = tied[int(np.floor(u2 * len(tied)))]
         y = min(int((cdf[a, x] <= u3).sum()), n_states - 1)
-        reward = float(r[x])
+        reward = float(r[x, a] if r.ndim == 2 else r[x])
         counts[x, a] += 1
         alpha = float(config.learning_rate(counts[x, a]))
         Q[x, a] = (1.0 - alpha) * Q[x, a] + alpha * (reward + config.gamma * Q[y].max())

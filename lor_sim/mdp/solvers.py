@@ -82,6 +82,15 @@ def validate_model(P: np.ndarray, r: np.ndarray, gamma: float, atol: float = 1e-
         raise ValueError(f"r must have shape ({n_states},) to match P, got {r.shape}")
     if not isinstance(gamma, (int, float, np.floating)) or not 0.0 <= float(gamma) < 1.0:
         raise ValueError(f"gamma must be a number in [0, 1), got {gamma!r}")
+    check_transitions(P, atol)
+    bad = np.flatnonzero(~np.isfinite(r))
+    if bad.size:
+        raise ValueError(f"r[x={bad[0]}] = {r[bad[0]]} is not finite")
+
+
+def check_transitions(P: np.ndarray, atol: float = 1e-8) -> None:
+    """``ValueError`` naming the action and state of the first non-finite or negative entry of a
+    dense ``P[a, x, y]``, or of the first row that does not sum to one (within ``atol``)."""
     bad = np.argwhere(~np.isfinite(P))
     if bad.size:
         a, x, y = bad[0]
@@ -99,15 +108,16 @@ def validate_model(P: np.ndarray, r: np.ndarray, gamma: float, atol: float = 1e-
             f"row P[a={a}, x={x}, :] sums to {float(sums[a, x])!r}, not 1 "
             f"(non-zero entries y: p = {nonzero or 'none'})"
         )
-    bad = np.flatnonzero(~np.isfinite(r))
-    if bad.size:
-        raise ValueError(f"r[x={bad[0]}] = {r[bad[0]]} is not finite")
 
 
 def bellman_q(P: np.ndarray, r: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
-    """``Q[x, a] = r(x) + gamma * sum_y P_a(x, y) V(y)`` (the bracket of eq. (1b))."""
+    """``Q[x, a] = r(x) + gamma * sum_y P_a(x, y) V(y)`` (the bracket of eq. (1b)).
+
+    ``r`` is a state reward ``r[..., x]`` with the same leading axes as ``V[..., y]``, or a
+    state-action reward ``R[..., x, a]`` (one axis more than ``V``)."""
     require_dense(P, "bellman_q")
-    return r[..., :, None] + gamma * np.einsum("...axy,...y->...xa", P, V)
+    reward = r if np.ndim(r) == np.ndim(V) + 1 else r[..., :, None]
+    return reward + gamma * np.einsum("...axy,...y->...xa", P, V)
 
 
 @dataclass(frozen=True)
@@ -129,14 +139,17 @@ def value_iteration_result(
     """Fixed-point iteration of the operator **H** of §3.2 to ``Q*``.
 
     ``Q_{k+1} = H Q_k`` with ``(Hq)(x, a) = r(x) + gamma sum_y P_a(x, y) max_b q(y, b)``
-    (eq. 1b); ``V* = max_a Q*`` (eq. 1a).  Stops when the sup-norm change drops below
+    (eq. 1b); ``V* = max_a Q*`` (eq. 1a).  ``r[..., x]`` has the leading axes of ``P``, or
+    is a state-action reward ``R[..., x, a]`` (one axis more).  Stops when the sup-norm change drops below
     ``tol * (1 - gamma) / (2 * gamma)`` (see :data:`DEFAULT_TOLERANCE`).  Works on a
     batch of MDPs along leading axes.
     """
     require_dense(P, "value_iteration_result")
     P = np.asarray(P, dtype=float)
     r = np.asarray(r, dtype=float)
-    Q = np.zeros(r.shape + (P.shape[-3],)) if Q0 is None else np.array(Q0, dtype=float)
+    state_action = r.ndim == P.ndim - 1  # R[..., x, a] beside P[..., a, x, y]
+    shape = r.shape if state_action else r.shape + (P.shape[-3],)
+    Q = np.zeros(shape) if Q0 is None else np.array(Q0, dtype=float)
     threshold = tol * (1.0 - gamma) / (2.0 * gamma) if gamma > 0 else np.inf
     residual = np.inf
     for k in range(1, max_iter + 1):
@@ -175,40 +188,51 @@ def value_iteration(
     :func:`value_iteration_result` to its threshold, in a handful of linear solves
     instead of hundreds of sweeps.  Batched inputs (leading axes) are iterated with
     :func:`value_iteration_result`.  A :class:`~lor_sim.mdp.sparse.SparseModel` (one MDP,
-    ``r[x]``) gets the same solve with sparse products and sparse LU solves.
+    ``r[x]``) gets the same solve with sparse products and sparse LU solves.  ``r`` may be a
+    state-action reward ``R[x, a]`` for one MDP (``P[a, x, y]`` dense or sparse): a 2-D ``r``
+    beside a 3-D ``P`` is always ``R[x, a]`` here.
     """
     r, gamma = np.asarray(r, dtype=float), float(gamma)
+    state_action = r.ndim == 2  # one MDP: R[x, a]
     if isinstance(P, SparseModel):
-        if r.shape != (P.n_states,):
-            raise ValueError(f"r must have shape ({P.n_states},) to match the SparseModel, got {r.shape}")
-        return _solve_exact(P.expected, lambda policy: P.policy_value(policy, r, gamma), r, gamma, tol)
+        if r.shape != ((P.n_states, P.n_actions) if state_action else (P.n_states,)):
+            raise ValueError(f"r must have shape ({P.n_states},) or ({P.n_states}, {P.n_actions}) to match "
+                             f"the SparseModel, got {r.shape}")
+        return _solve_exact(P.expected, lambda policy, r_pi: P.policy_value(policy, r_pi, gamma), r, gamma, tol)
     P = np.asarray(P, dtype=float)
-    if P.ndim != 3 or r.ndim != 1:
+    if P.ndim != 3 or r.ndim != (2 if state_action else 1):
         result = value_iteration_result(P, r, gamma, tol=tol)
         return result.V, result.Q
     n_actions, n_states, _ = P.shape
     rows = P.reshape(n_actions * n_states, n_states)  # row a * n + x is P[a, x, :]
     identity, x = np.eye(n_states), np.arange(n_states)
     return _solve_exact(lambda V: (rows @ V).reshape(n_actions, n_states),
-                        lambda policy: np.linalg.solve(identity - gamma * P[policy, x], r), r, gamma, tol)
+                        lambda policy, r_pi: np.linalg.solve(identity - gamma * P[policy, x], r_pi), r, gamma, tol)
 
 
 def _solve_exact(expected, evaluate, r: np.ndarray, gamma: float, tol: float,
                  max_iter: int = 1000) -> tuple[np.ndarray, np.ndarray]:
     """Warm-started policy iteration for :func:`value_iteration` (one MDP), given
-    ``expected(V)[a, x] = sum_y P[a, x, y] V[y]`` and ``evaluate(policy) = V^pi``."""
+    ``expected(V)[a, x] = sum_y P[a, x, y] V[y]`` and ``evaluate(policy, r_pi) = V^pi`` for the
+    reward ``r_pi[x]`` the policy collects (``r`` itself for a state reward ``r[x]``, else
+    ``R[x, policy[x]]``)."""
     x = np.arange(r.shape[0])
+    state_action = r.ndim == 2
+    reward = r if state_action else r[:, None]
 
     def q_of(V: np.ndarray) -> np.ndarray:
-        return r[:, None] + gamma * expected(V).T
+        return reward + gamma * expected(V).T
 
-    Q = q_of(r)
+    def collected(policy: np.ndarray) -> np.ndarray:
+        return r[x, policy] if state_action else r
+
+    Q = q_of(r.max(axis=1) if state_action else r)
     for _ in range(WARM_SWEEPS - 1):
         Q = q_of(Q.max(axis=1))
     policy = Q.argmax(axis=1)
     margin = tol * (1.0 - gamma)
     for _ in range(max_iter):
-        V = evaluate(policy)
+        V = evaluate(policy, collected(policy))
         Q = q_of(V)
         best = Q.argmax(axis=1)
         improve = Q[x, best] > Q[x, policy] + margin
@@ -232,7 +256,8 @@ def policy_matrix(P: np.ndarray | SparseModel, policy: np.ndarray) -> np.ndarray
 
 def policy_evaluation(P: np.ndarray | SparseModel, r: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
     """Exact ``V^pi = (I - gamma P_pi)^{-1} r`` for a deterministic policy (a sparse LU
-    solve for a :class:`~lor_sim.mdp.sparse.SparseModel`, one policy)."""
+    solve for a :class:`~lor_sim.mdp.sparse.SparseModel`, one policy); for a state-action
+    reward pass the reward the policy collects, ``R[x, policy[x]]``."""
     if isinstance(P, SparseModel):
         return P.policy_value(policy, r, gamma)
     P_pi = policy_matrix(np.asarray(P, dtype=float), policy)
@@ -247,7 +272,8 @@ def chain_value(P_chain: np.ndarray, r: np.ndarray, gamma: float) -> np.ndarray:
 
 
 def q_from_v(P: np.ndarray | SparseModel, r: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
-    """``Q[x, a] = r(x) + gamma sum_y P_a(x, y) V(y)`` (one ``V`` for a ``SparseModel``)."""
+    """``Q[x, a] = r(x) + gamma sum_y P_a(x, y) V(y)`` (one ``V`` for a ``SparseModel``); ``r``
+    may be ``R[x, a]`` (:func:`bellman_q`)."""
     if isinstance(P, SparseModel):
         return P.q_values(r, gamma, V)
     return bellman_q(np.asarray(P, dtype=float), np.asarray(r, dtype=float), gamma, V)

@@ -199,8 +199,9 @@ class SparseModel:
         return (self.rows @ V).reshape(self.n_actions, self.n_states)
 
     def q_values(self, r: np.ndarray, gamma: float, V: np.ndarray) -> np.ndarray:
-        """``Q[x, a] = r(x) + gamma * sum_y P_a(x, y) V(y)`` (eq. (1b))."""
-        return np.asarray(r, dtype=float)[:, None] + gamma * self.expected(V).T
+        """``Q[x, a] = r(x) + gamma * sum_y P_a(x, y) V(y)`` (eq. (1b)); ``r`` may be ``R[x, a]``."""
+        r = np.asarray(r, dtype=float)
+        return (r if r.ndim == 2 else r[:, None]) + gamma * self.expected(V).T
 
     def _policy(self, policy: np.ndarray) -> np.ndarray:
         policy = np.asarray(policy)

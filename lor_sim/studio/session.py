@@ -214,7 +214,7 @@ class StudioSession:
         extra = {"jitter_m": self.world.placement_jitter, "randomize": self.world.randomize, "start": self.start,
                  "faults": sum(s["fault"] is not None for s in self.steps)}
         return from_transitions(kind, x, a, [s["r"] for s in good], y, "person", "physics", self.seed, extra,
-                                game=game)
+                                task=game)
 
     def _recording(self):
         """A copy of the recording so far, closed as the recorder closes it."""
@@ -294,9 +294,9 @@ class StudioSession:
             report = methods.learn(method, demo.as_kind("transitions"), self.seed, alpha=alpha, reward=reward)
             policy, info = report.policy, {k: v for k, v in report.to_json().items() if k != "policy"}
         else:
-            policy, info = methods.learn_policy(method, demo, self.seed, game=self.game)
+            policy, info = methods.learn_policy(method, demo, self.seed, task=self.game)
         seconds = time.perf_counter() - t0
-        game, optimal = self.game, true_optimal_actions(game=self.game)
+        game, optimal = self.game, true_optimal_actions(task=self.game)
         did: dict[str, list[str]] = {}
         for s in self.steps:
             if s["fault"] is None and source == SOURCES_PERSON:

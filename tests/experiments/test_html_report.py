@@ -135,7 +135,8 @@ def test_reproduce_all_writes_the_report_as_a_page(tmp_path, monkeypatch):
     from lor_sim.experiments.commands import symbolic
     from lor_sim.experiments.tables import alpha_sweep
 
-    monkeypatch.setattr(symbolic, "report_all", functools.partial(symbolic.report_all, scaling_slots=(1,)))
+    monkeypatch.setattr(symbolic, "report_all", functools.partial(symbolic.report_all, scaling_slots=(1,),
+                                                                  report_tasks=("recycling",)))
     monkeypatch.setattr(alpha_sweep, "sweep_alpha", functools.partial(alpha_sweep.sweep_alpha, n_steps=2000, chains=1))
     monkeypatch.setattr(compare_command, "compare", functools.partial(compare_command.compare, seeds=2, workers=1))
     out = tmp_path / "report"
@@ -166,6 +167,6 @@ def test_reproduce_all_writes_the_report_as_a_page(tmp_path, monkeypatch):
     assert numbers == [re.findall(r"-?\d+\.\d+", " ".join(row)) for row in ours[0][1:]] and all(numbers)
     assert "34.6 %" in table1["rows"][1]  # the paper's pure RL, beside ours
 
-    assert len(page.images) == 5 and all((out / src).is_file() for src in page.images)
+    assert len(page.images) == 6 and all((out / src).is_file() for src in page.images)
     assert sorted(page.images) == sorted(p.name for p in out.glob("*.png"))
     assert page.videos == [("demo.mp4", True)]

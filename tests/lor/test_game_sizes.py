@@ -21,7 +21,7 @@ from lor_sim.mdp.solvers import policy_evaluation, value_iteration
 def test_a_demonstration_records_its_game_and_the_papers_files_are_unchanged(tmp_path):
     paper = record_demonstration("optimal", "transitions", 0)
     assert "game" not in paper.to_dict()
-    demo = record_demonstration("optimal", "transitions", 0, game=Game(3))
+    demo = record_demonstration("optimal", "transitions", 0, task=Game(3))
     path = tmp_path / "d.json"
     save_demonstration(demo, path)
     data = json.loads(path.read_text())
@@ -44,7 +44,7 @@ def test_a_file_with_a_bad_game_is_refused_naming_the_file(game, message):
 
 
 def test_a_label_of_another_game_is_refused_with_its_step():
-    data = record_demonstration("optimal", "transitions", 0, game=Game(3)).to_dict()
+    data = record_demonstration("optimal", "transitions", 0, task=Game(3)).to_dict()
     del data["game"]  # now read as the paper's game: its three-slot labels are unknown there
     with pytest.raises(DemonstrationError, match=r"step 0: field 'x': unknown state label"):
         demonstration_from_dict(data, "demo.json")
@@ -52,10 +52,10 @@ def test_a_label_of_another_game_is_refused_with_its_step():
 
 def test_styled_experts_break_ties_leftmost_and_rightmost():
     game = Game(3)
-    optimal = true_optimal_actions(GAMMA, game=game)
+    optimal = true_optimal_actions(GAMMA, task=game)
     slot = np.arange(game.n_actions) % game.slots
     for side, pick in (("L", min), ("R", max)):
-        policy = side_first_policy(side, game=game)
+        policy = side_first_policy(side, task=game)
         assert optimal[np.arange(game.n_states), policy].all()
         for x in range(game.n_states):
             best_slot = pick(slot[optimal[x]])
@@ -63,8 +63,8 @@ def test_styled_experts_break_ties_leftmost_and_rightmost():
             assert policy[x] == min(a for a in np.flatnonzero(optimal[x]) if slot[a] == best_slot)
     # (B, 0, B): both touches clear the table; left-first touches slot 1, right-first slot 3
     x = game.state_index("(B, 0, B)")
-    assert game.actions[side_first_policy("L", game=game)[x]] == "T1"
-    assert game.actions[side_first_policy("R", game=game)[x]] == "T3"
+    assert game.actions[side_first_policy("L", task=game)[x]] == "T1"
+    assert game.actions[side_first_policy("R", task=game)[x]] == "T3"
     # the paper's game: as before (the lowest-index optimal action on the side, else the lowest)
     assert np.array_equal(side_first_policy("L"), np.argmax(true_optimal_actions(GAMMA), axis=1))
 
@@ -113,7 +113,7 @@ def test_expected_goal_fraction_is_the_same_through_successors_and_the_matrix():
 
 def test_every_learner_learns_in_the_demonstrations_game():
     game = Game(3)
-    demo = record_demonstration("optimal", "transition-rewards", 1, steps=400, game=game)
+    demo = record_demonstration("optimal", "transition-rewards", 1, steps=400, task=game)
     for method in ("4.1.1", "4.1.2", "4.1.3", "4.1.4", "4.2.1", "4.2.2"):
         report = learn(method, demo.as_kind({"4.1.1": "states", "4.1.2": "state-actions", "4.1.3": "transitions",
                                              "4.2.2": "transitions"}.get(method, demo.kind)),
@@ -122,17 +122,17 @@ def test_every_learner_learns_in_the_demonstrations_game():
         assert data["game"] == game.to_dict() and len(data["policy"]) == 64
         assert set(data["policy"].values()) <= set(game.actions)
     assert "game" not in learn("pure-rl", None, 0, steps=50).to_json()
-    assert learn("pure-rl", None, 0, steps=50, game=Game(4)).policy.shape == (256,)
+    assert learn("pure-rl", None, 0, steps=50, task=Game(4)).policy.shape == (256,)
     with pytest.raises(DemonstrationError, match="not of the game of 2 slots"):
-        learn("4.1.3", demo.as_kind("transitions"), 0, game=PAPER_GAME)
+        learn("4.1.3", demo.as_kind("transitions"), 0, task=PAPER_GAME)
 
 
 def test_a_policy_file_of_another_game_is_refused(tmp_path):
-    report = learn("pure-rl", None, 0, steps=50, game=Game(3))
+    report = learn("pure-rl", None, 0, steps=50, task=Game(3))
     path = tmp_path / "p.json"
     path.write_text(json.dumps(report.to_json()))
     assert load_policy_file(path, Game(3)).shape == (64,)
-    assert expert_policy(f"policy:{path}", game=Game(3)).shape == (64, 9)
+    assert expert_policy(f"policy:{path}", task=Game(3)).shape == (64, 9)
     with pytest.raises(PolicyFileError, match="is of the game of 3 slots"):
         load_policy_file(path)
 
@@ -143,7 +143,7 @@ def test_the_six_slot_game_plays_without_its_dense_model():
     from lor_sim import api
 
     game = Game(6)
-    demo = record_demonstration("optimal", "transitions", 0, steps=300, game=game)
+    demo = record_demonstration("optimal", "transitions", 0, steps=300, task=game)
     assert "_model" not in game.__dict__  # the dense P was never built
     assert learn("4.1.3", demo, 0, steps=300).policy.shape == (4096,)
     assert learn("4.2.1", demo, 0).to_json()["goal"] == "(0, 0, 0, 0, 0, 0)"
@@ -176,7 +176,7 @@ def test_the_cli_refuses_another_game_with_one_error_line_and_writes_nothing(tmp
     from lor_sim.cli import main
 
     demo = tmp_path / "demo3.json"
-    save_demonstration(record_demonstration("optimal", "transitions", 0, game=Game(3)), demo)
+    save_demonstration(record_demonstration("optimal", "transitions", 0, task=Game(3)), demo)
     target = tmp_path / "out.json"
     extra = ["--demo", str(demo), "--json", str(target)] if argv[0] == "learn" else ["--out", str(target)]
     assert main(argv + extra) == 2

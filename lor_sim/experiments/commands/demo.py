@@ -42,7 +42,7 @@ def expert_steps_to_clear(start: str, gamma: float = GAMMA, game: Game = PAPER_G
 def policy_table(expert: np.ndarray, learnt: np.ndarray, gamma: float = GAMMA, game: Game = PAPER_GAME) -> list[dict]:
     from lor_sim.lor.experts import true_optimal_actions
 
-    mask = true_optimal_actions(gamma, game=game)
+    mask = true_optimal_actions(gamma, task=game)
     states, actions = game.states, game.actions
     return [
         {"state": states[x], "expert": actions[int(expert[x])], "learnt": actions[int(learnt[x])],
@@ -77,7 +77,7 @@ def _watched(raw_path: Path, camera: str, width: int, height: int, truth) -> tup
         raise ValueError(f"{raw_path}: the camera never saw the table cleared; nothing to learn from")
     n = int(hits[-1]) + 1
     demo = from_transitions("transitions", seen.x[:n], seen.a[:n], np.full(n, np.nan), seen.y[:n], "unknown",
-                            "physics", None, dict(seen.extra), game=seen.game)
+                            "physics", None, dict(seen.extra), task=seen.game)
     truth_steps = list(zip(truth.x.tolist(), truth.a.tolist(), truth.y.tolist()))
     seen_steps = list(zip(demo.x.tolist(), demo.a.tolist(), demo.y.tolist()))
     info = {"video": str(raw_path), "demonstration": str(seen_path), "steps": len(demo),
@@ -107,7 +107,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
     world = WorldSpec("physics") if world is None else world
     game = world.table_game
-    expert_pi = expert_policy(expert, game=game)  # an unknown expert or a bad policy file fails here, before any work
+    expert_pi = expert_policy(expert, task=game)  # an unknown expert or a bad policy file fails here, before any work
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
@@ -195,7 +195,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         "camera": camera,
         "size": [width, height],
         "timings": timings,
-        "optimal_policy": name(optimal_policy(game=game)),
+        "optimal_policy": name(optimal_policy(task=game)),
         "report": str(json_path),
     }
     atomic_write_json(json_path, report)

@@ -159,7 +159,7 @@ def export_minari(*, expert: str = "optimal", episodes: int = 10, seed: int = 0,
 
     try:
         world = WorldSpec("physics", jitter, randomize, slots)
-        check_expert(expert, game=world.table_game)  # a name, or policy:FILE read now
+        check_expert(expert, task=world.table_game)  # a name, or policy:FILE read now
     except ValueError as err:
         raise MinariExportError(str(err)) from None
     for name, value in (("episodes", episodes), ("steps", steps)):
@@ -208,7 +208,7 @@ def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob,
     from lor_sim.lor.experts import expert_policy
     from lor_sim.recording import save_recording
 
-    policy_cdf = np.cumsum(expert_policy(expert, suboptimal_prob=suboptimal_prob, game=game), axis=-1)
+    policy_cdf = np.cumsum(expert_policy(expert, suboptimal_prob=suboptimal_prob, task=game), axis=-1)
     register_envs()
     env = gym.make(PHYSICS_ID, max_episode_steps=steps, **env_kwargs)
     # Each recording is saved as soon as its episode ends (it is large); Minari makes the

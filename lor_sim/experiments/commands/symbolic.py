@@ -13,9 +13,11 @@ from lor_sim.experiments.tables.table1 import KnownTaskResults, run_known_task, 
 from lor_sim.io import TEMP_MARKER, atomic_write_text
 
 
-def table1(seeds: int = 1000, seed: int = 0, steps: int = 200, results: KnownTaskResults | None = None):
-    """Table 1's data and Markdown (``results``: runs already made)."""
-    results = run_known_task(seeds=seeds, seed=seed, steps=steps) if results is None else results
+def table1(seeds: int = 1000, seed: int = 0, steps: int = 200, results: KnownTaskResults | None = None,
+           task=None, starts: str = "task"):
+    """Table 1's data and Markdown (``results``: runs already made), on the paper's game or ``task``."""
+    if results is None:
+        results = run_known_task(seeds=seeds, seed=seed, steps=steps, task=task, starts=starts)
     data = results.table()
     return data, table1_markdown(data)
 
@@ -59,17 +61,25 @@ REPORT_SCALING = {"slots": (1, 2, 3, 4), "runs": 2}
 its Table 1 cells have ``min(seeds, 200)`` runs.  ``reproduce scaling`` has the full defaults."""
 
 
+REPORT_TASKS = {"tasks": ("recycling", "frozenlake4", "frozenlake8", "taxi"), "runs": 2}
+"""The tasks (and demonstrations per row and length) of ``reproduce all``'s section on other tasks;
+its Table 1 cells have ``min(seeds, 200)`` runs.  ``reproduce tasks`` has the full defaults."""
+
+
 def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200,
-               progress: bool = True, scaling_slots=REPORT_SCALING["slots"]) -> tuple[Path, dict]:
+               progress: bool = True, scaling_slots=REPORT_SCALING["slots"],
+               report_tasks=REPORT_TASKS["tasks"]) -> tuple[Path, dict]:
     """Tables 1-3, Figures 3-6, the taxonomy, an alpha sweep, Table 4 (the behaviour classes
-    told apart, :func:`lor_sim.experiments.tables.table4.compare`) and the methods over the
-    game's size (:mod:`lor_sim.experiments.tables.scaling`, ``scaling_slots``) in
-    ``out_dir/report.md``, the same as a page in ``out_dir/index.html`` (and their data in
-    ``report.json``); returns the report's path and the data, with ``index_html``: the page's path."""
+    told apart, :func:`lor_sim.experiments.tables.table4.compare`), the methods over the
+    game's size (:mod:`lor_sim.experiments.tables.scaling`, ``scaling_slots``) and on other tasks
+    (:mod:`lor_sim.experiments.tables.tasks`, ``report_tasks``) in ``out_dir/report.md``, the same
+    as a page in ``out_dir/index.html`` (and their data in ``report.json``); returns the report's
+    path and the data, with ``index_html``: the page's path."""
     from tqdm import tqdm
 
     from lor_sim.experiments.commands.compare import compare
     from lor_sim.experiments.commands.scaling import run_scaling
+    from lor_sim.experiments.commands.tasks import run_tasks
     from lor_sim.experiments.tables.scaling import DEFAULT_SEEDS as SCALING_SEEDS
     from lor_sim.experiments.reports.paper import alpha_sweep_markdown
     from lor_sim.experiments.tables.alpha_sweep import sweep_alpha
@@ -78,7 +88,7 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    bar = tqdm(total=7, desc="reproduce all", unit="part", disable=not progress)
+    bar = tqdm(total=8, desc="reproduce all", unit="part", disable=not progress)
     results = run_known_task(seeds=seeds, seed=seed, steps=steps)
     data1, md1 = table1(results=results)
     bar.update()
@@ -97,6 +107,9 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     data_scaling = run_scaling(out=out_dir, slots=scaling_slots, seeds=min(seeds, SCALING_SEEDS),
                                runs=REPORT_SCALING["runs"], seed=seed, progress=False)
     bar.update()
+    data_tasks = run_tasks(out=out_dir, tasks=list(report_tasks), seeds=min(seeds, SCALING_SEEDS),
+                           runs=REPORT_TASKS["runs"], seed=seed, progress=False)
+    bar.update()
     bar.close()
     figure_md = "\n".join(f"![Fig. {n}: Method {m} against pure RL, total reward during learning (mean and 95% CI "
                           f"over {results.seeds} runs)]({p.name})"
@@ -113,11 +126,14 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
         "## The game over its size (beyond the paper, its §6)\n\n" + data_scaling["markdown"]
         + "\n\n![The game over its size: each method's speed-up over pure RL, and Method 4.2.2's share of "
           f"non-optimal states per demonstration length]({Path(data_scaling['figure']).name})",
+        data_tasks["markdown"]
+        + "\n\n![The methods on other tasks: Table 1 per task, and Method 4.2.2 beside maximum causal entropy IRL "
+          f"against the demonstration's length]({Path(data_tasks['figure']).name})",
         differences(data1, data2, data3, unseen_rule_effect(seeds=seeds, seed=seed, steps=steps)),
     ]
     data = {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep,
-            "methods": taxonomy_json(), "table4": data4, "scaling": data_scaling,
-            "figures": [str(p) for p in paths] + [data_scaling["figure"]]}
+            "methods": taxonomy_json(), "table4": data4, "scaling": data_scaling, "tasks": data_tasks,
+            "figures": [str(p) for p in paths] + [data_scaling["figure"], data_tasks["figure"]]}
     atomic_write_json(out_dir / "report.json", data)
     path = write_report(out_dir, sections)
     return path, {**data, "index_html": str(out_dir / "index.html")}

@@ -112,7 +112,7 @@ def record_camera_demonstration(expert: str, kind: str, seed: int, steps: int, s
     from lor_sim.experiments.core.world import WorldSpec
 
     world = WorldSpec("physics") if world is None else world
-    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob, game=world.table_game)
+    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob, task=world.table_game)
 
     def new_scene():
         return world.scene(np.random.SeedSequence([seed, 0]))

@@ -172,7 +172,7 @@ def episode_demonstration(
             "the expert never cleared the table on the robot in the steps allowed; give it more steps"
         )
     n = int(hits[-1]) + 1
-    return from_transitions(kind, x[:n], a[:n], r[:n], y[:n], expert, "physics", seed, extra, game=episode.game)
+    return from_transitions(kind, x[:n], a[:n], r[:n], y[:n], expert, "physics", seed, extra, task=episode.game)
 
 
 class TrajectoryRecorder:

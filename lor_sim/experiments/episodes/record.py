@@ -39,7 +39,7 @@ def record_physics_demonstration(expert, kind, seed, steps, suboptimal_prob, tra
     from lor_sim.recording import save_recording
     world = WorldSpec("physics") if world is None else world
     scene = world.scene(np.random.SeedSequence([seed, 0]))
-    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob, game=scene.game)
+    policy = expert_policy(expert, suboptimal_prob=suboptimal_prob, task=scene.game)
     rng = np.random.default_rng([seed, 1])
     recorder = None if trajectory_path is None else TrajectoryRecorder(scene, seed, expert)
     with tqdm(total=steps, desc="record-demo", unit="primitive", disable=not progress) as bar:

@@ -120,7 +120,7 @@ def episode_unit(settings_dict: dict, out_dir: str | None, key: str) -> dict:
                                     settings.slots)
     conditions = sample_conditions(model, look)
     crf = int(look.integers(settings.crf[0], settings.crf[1] + 1))
-    policy = expert_policy("suboptimal", suboptimal_prob=settings.suboptimal_prob, game=scene.game)
+    policy = expert_policy("suboptimal", suboptimal_prob=settings.suboptimal_prob, task=scene.game)
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder:
         video = Path(folder) / "episode.mp4"

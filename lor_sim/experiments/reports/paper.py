@@ -15,6 +15,8 @@ from lor_sim.lor.registry import KNOWN_TASK_METHODS
 
 
 def table1_markdown(table: dict) -> str:
+    if "paper" not in table:
+        return task_table1_markdown(table)
     lines = [
         f"Table 1: % of the {table['steps']} learning steps at the goal (empty table), "
         f"mean [95% CI] over {table['seeds']} runs; paper in the next column.",
@@ -40,6 +42,32 @@ def table1_markdown(table: dict) -> str:
         f"alpha = n^-{s['lr_exponent']}, demonstrations of {s['demo_steps']} expert steps "
         f"(suboptimal: p = {s['suboptimal_prob']}).",
     ]
+    return "\n".join(lines)
+
+
+def task_table1_markdown(table: dict) -> str:
+    """Table 1 on a task that is not the paper's game: no paper column; the optimal policy's share
+    over the horizon is the reference."""
+    lines = [
+        f"Table 1 on {table['task']}: % of the {table['steps']} learning steps at a goal state, "
+        f"mean [95% CI] over {table['seeds']} runs.",
+        "",
+        "| | optimal expert | suboptimal expert |",
+        "|---|---|---|",
+    ]
+    for method in KNOWN_TASK_METHODS:
+        cells = [f"{pct(table['rows'][method][e]['mean'])} [{100 * table['rows'][method][e]['ci95'][0]:.1f}, "
+                 f"{100 * table['rows'][method][e]['ci95'][1]:.1f}]" for e in ("optimal", "suboptimal")]
+        lines.append(f"| {'Pure RL' if method == 'pure-rl' else 'Method ' + method} | " + " | ".join(cells) + " |")
+    lines.append(f"| optimal policy over the {table['steps']} steps | {pct(table['optimal_share'])} | "
+                 f"{pct(table['optimal_share'])} |")
+    lines.append(f"| ceiling (optimal policy, long run) | {pct(table['ceiling'])} | {pct(table['ceiling'])} |")
+    s = table["settings"]
+    lines += ["", f"gamma = {s['gamma']}, epsilon {s['epsilon_start']} -> {s['epsilon_end']} (geometric), "
+                  f"alpha = n^-{s['lr_exponent']}, demonstrations of {s['demo_steps']} expert steps "
+                  f"(suboptimal: p = {s['suboptimal_prob']})"
+                  + (f", starting uniformly over the non-terminal states." if s.get("demo_starts") == "uniform"
+                     else ".")]
     return "\n".join(lines)
 
 

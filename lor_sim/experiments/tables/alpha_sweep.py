@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from lor_sim.game.rules import GAMMA
 from lor_sim.lor.demonstration import Demonstration
 from lor_sim.lor.methods import expected_goal_fraction, non_optimal_states, policy_dict, run_birl
 from lor_sim.lor.unknown_task import policy_agreement
@@ -16,7 +15,7 @@ def sweep_alpha(
     seed: int = 0,
     model: str = "known",
     n_steps: int | None = None,
-    gamma: float = GAMMA,
+    gamma: float | None = None,
     q_steps: int = 200,
     chains: int = 3,
 ):
@@ -28,9 +27,11 @@ def sweep_alpha(
     demonstrated pairs ``(x_i, a_i)`` the MAP policy reproduces, the log-likelihood of
     the demonstration under the MAP reward, the number of states where the policy is
     not optimal for the true task, and the expected share of ``q_steps`` steps spent at
-    the empty table following it (:func:`expected_goal_fraction`).  The closing
-    ``finding`` compares the lowest and the highest alpha from these numbers.
+    a goal state following it (:func:`expected_goal_fraction`).  The closing
+    ``finding`` compares the lowest and the highest alpha from these numbers.  The task is the
+    demonstration's (``gamma`` defaults to its).
     """
+    gamma = demo.task.gamma if gamma is None else gamma
     if chains < 1:
         raise ValueError(f"chains must be a positive integer, got {chains!r}")
     if not alphas:
@@ -47,10 +48,10 @@ def sweep_alpha(
                     "demonstrated_actions_reproduced": matched,
                     "agreement": matched / total,
                     "log_likelihood": float(result.map_log_likelihood),
-                    "non_optimal_states": non_optimal_states(result.map_policy, gamma, demo.game),
-                    "goal_fraction": expected_goal_fraction(result.map_policy, q_steps, demo.game),
+                    "non_optimal_states": non_optimal_states(result.map_policy, gamma, demo.task),
+                    "goal_fraction": expected_goal_fraction(result.map_policy, q_steps, demo.task),
                     "acceptance_rate": float(result.acceptance_rate),
-                    "policy": policy_dict(result.map_policy, demo.game),
+                    "policy": policy_dict(result.map_policy, demo.task),
                 }
             )
         agreement = [r["agreement"] for r in runs]

@@ -292,7 +292,7 @@ def _record(expert: str, scene_seed, rng: np.random.Generator, steps: int, world
     from lor_sim.experiments.episodes.play import episode_demonstration, play
 
     game = world.table_game
-    episode = play(world.scene(scene_seed), expert_policy(expert, GAMMA, game=game), rng, steps=steps,
+    episode = play(world.scene(scene_seed), expert_policy(expert, GAMMA, task=game), rng, steps=steps,
                    max_steps_per_game=game_step_cap(game))
     demo = episode_demonstration(episode, "transition-rewards", expert, None)
     physics_faults = sum(1 for f in episode.faults if "type" in f)
@@ -391,7 +391,7 @@ def model_runs(settings: PhysicsSettings, P, pool: dict[str, list[dict]]):
     r = game.reward_vector()
     for method, expert in _cells():
         demos = pool_rollouts(pool[expert], settings.seeds) if REGISTRY[method].demo_kind else None
-        yield (method, expert), learn_batch(method, demos, streams, settings.config, P=P, r=r, game=game)
+        yield (method, expert), learn_batch(method, demos, streams, settings.config, P=P, r=r, task=game)
 
 
 def run_model_table1(settings: PhysicsSettings, P: np.ndarray, pool: dict[str, list[dict]]) -> KnownTaskResults:

@@ -118,7 +118,7 @@ def table1_unit(slots: int, expert: str, *, seeds: int, seed: int) -> dict:
     streams = run_streams(seed, range(seeds), steps, demo_length(game), game)
     demos = demonstrations(expert, streams, GAMMA, DEFAULT_SUBOPTIMAL_PROB, game)
     ceiling = goal_fraction_ceiling(GAMMA, game)
-    runs = ((m, learn_batch(m, None if m == "pure-rl" else demos, streams, config, game=game))
+    runs = ((m, learn_batch(m, None if m == "pure-rl" else demos, streams, config, task=game))
             for m in KNOWN_TASK_METHODS if not (m == "pure-rl" and expert != EXPERTS[0]))
     return {"ceiling": ceiling, "demo_steps": float(demos.length.mean()),
             "rows": block_rows(runs, game, steps, ceiling)}
@@ -141,14 +141,14 @@ def imitation_unit(slots: int, method: str, run: int, *, seed: int) -> dict:
     game = game_of_size(slots)
     rng = np.random.default_rng([seed, SCALING_STREAM, slots, run])
     try:
-        demo = record_demonstration(STYLE_EXPERT, "transitions", None, demo_length(game), GAMMA, rng=rng, game=game)
+        demo = record_demonstration(STYLE_EXPERT, "transitions", None, demo_length(game), GAMMA, rng=rng, task=game)
     except DemonstrationError:
         return {"demonstration": False}
     if method == "4.2.1":
         policy = learn_goal_state(demo, game.model(), GAMMA, "value-iteration").policy
     else:
         policy = infer_reward(demo.x, demo.a, demo.y, np.random.default_rng([seed, SCALING_STREAM, slots, run, 1]),
-                              P=game.transition_matrix(), n_steps=chain_length(game), game=game).map_policy
+                              P=game.transition_matrix(), n_steps=chain_length(game), task=game).map_policy
     return {"demonstration": True, **_policy_scores(game, policy, demo)}
 
 
@@ -159,10 +159,10 @@ def _optimal_goal_share(game: Game) -> float:
 
 
 def _policy_scores(game: Game, policy: np.ndarray, demo) -> dict:
-    optimal = true_optimal_actions(GAMMA, game=game)
+    optimal = true_optimal_actions(GAMMA, task=game)
     best = _optimal_goal_share(game)
-    demonstrator = np.argmax(expert_policy(STYLE_EXPERT, GAMMA, game=game), axis=1)
-    ties = [x for x in tied_states(GAMMA, game=game) if x in set(demo.x.tolist())]
+    demonstrator = np.argmax(expert_policy(STYLE_EXPERT, GAMMA, task=game), axis=1)
+    ties = [x for x in tied_states(GAMMA, task=game) if x in set(demo.x.tolist())]
     matched, total = policy_agreement(policy, demo.x, demo.a)
     return {"non_optimal": int((~optimal[np.arange(game.n_states), policy]).sum()),
             "goal_share_of_optimal": expected_goal_fraction(policy, BASE_STEPS * 10, game) / best,
@@ -177,12 +177,12 @@ def length_unit(slots: int, factor: float, run: int, *, seed: int) -> dict:
     steps = max(2, int(round(factor * demo_length(game))))
     rng = np.random.default_rng([seed, SCALING_STREAM + 1, slots, run])
     try:
-        demo = record_demonstration("optimal", "transitions", None, steps, GAMMA, rng=rng, game=game)
+        demo = record_demonstration("optimal", "transitions", None, steps, GAMMA, rng=rng, task=game)
     except DemonstrationError:
         return {"steps": steps, "non_optimal": None}
     result = infer_reward(demo.x, demo.a, demo.y, np.random.default_rng([seed, SCALING_STREAM + 1, slots, run, 1]),
-                          P=game.transition_matrix(), n_steps=chain_length(game), game=game)
-    optimal = true_optimal_actions(GAMMA, game=game)
+                          P=game.transition_matrix(), n_steps=chain_length(game), task=game)
+    optimal = true_optimal_actions(GAMMA, task=game)
     visited = len(set(demo.x.tolist()) | {int(demo.y[-1])})
     return {"steps": len(demo), "states_visited": visited,
             "non_optimal": int((~optimal[np.arange(game.n_states), result.map_policy]).sum())}
@@ -209,7 +209,7 @@ def unit_keys(slots, runs: int) -> list[str]:
     return keys
 
 
-def _mean_ci(values, low: float = 0.0, high: float = np.inf) -> dict:
+def mean_ci(values, low: float = 0.0, high: float = np.inf) -> dict:
     """Mean and 95 % interval of the values given (``None``: left out), the interval clipped to
     the quantity's range ``[low, high]`` (a share cannot pass 1, a count 0)."""
     values = [v for v in values if v is not None]
@@ -227,7 +227,7 @@ def size_result(n: int, units: dict, runs: int) -> dict:
         block = units[f"{n}/table1/{expert}"]
         ceiling = block["ceiling"]
         for method, row in block["rows"].items():
-            table1.setdefault(method, {})[expert] = _mean_ci(row["goal_fraction"], 0.0, 1.0)
+            table1.setdefault(method, {})[expert] = mean_ci(row["goal_fraction"], 0.0, 1.0)
             steps_to.setdefault(method, {})[expert] = row["steps_to_90"]
     for expert in EXPERTS[1:]:  # pure RL ran once, in the first expert's block
         table1["pure-rl"][expert], steps_to["pure-rl"][expert] = table1["pure-rl"][EXPERTS[0]], steps_to["pure-rl"][EXPERTS[0]]
@@ -240,14 +240,14 @@ def size_result(n: int, units: dict, runs: int) -> dict:
     for method in ("4.2.1", "4.2.2"):
         got = [units[f"{n}/imitation/{method}/{r}"] for r in range(runs)]
         got = [g for g in got if g["demonstration"]]
-        rows[method] = {k: _mean_ci([g[k] for g in got], 0.0, game.n_states if k == "non_optimal" else 1.0)
+        rows[method] = {k: mean_ci([g[k] for g in got], 0.0, game.n_states if k == "non_optimal" else 1.0)
                         for k in ("non_optimal", "goal_share_of_optimal", "reproduced", "style_kept")}
     lengths = {}
     for f in LENGTH_FACTORS:
         got = [units[f"{n}/length/{f:g}/{r}"] for r in range(runs)]
         lengths[f"{f:g}"] = {"steps": float(np.mean([g["steps"] for g in got])),
-                             "states_visited": _mean_ci([g.get("states_visited") for g in got], 0, game.n_states),
-                             "non_optimal": _mean_ci([g["non_optimal"] for g in got], 0, game.n_states)}
+                             "states_visited": mean_ci([g.get("states_visited") for g in got], 0, game.n_states),
+                             "non_optimal": mean_ci([g["non_optimal"] for g in got], 0, game.n_states)}
     return {"slots": n, "states": game.n_states, "actions": game.n_actions, "horizon": horizon(game),
             "demo_length": demo_length(game), "chain_steps": chain_length(game), "ceiling": ceiling,
             "table1": table1, "steps_to_90": steps_to, "speedup": speedup, "speedup_at_least": at_least,

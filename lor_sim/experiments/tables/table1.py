@@ -1,4 +1,4 @@
-"""The §5 experiment with a known task: Table 1 and Figures 3-6.
+"""The §5 experiment with a known task: Table 1 and Figures 3-6, on the paper's game or any task.
 
 Each of ``n_seeds`` runs draws, from its own ``SeedSequence([seed, run])``, one
 stream for the expert's demonstration and one for the learner.  The same
@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lor_sim.game.spec import PAPER_GAME, Game
 from lor_sim.lor.experts import (
     DEFAULT_DEMO_STEPS,
     DEFAULT_SUBOPTIMAL_PROB,
@@ -31,6 +30,7 @@ from lor_sim.lor.initial_q import initial_q_batch
 from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 from lor_sim.mdp.qlearning import QLearningConfig, QLearningRun, draw_uniforms, q_learning
 from lor_sim.mdp.solvers import policy_matrix, stationary_distribution
+from lor_sim.task import Task, as_task
 
 
 
@@ -45,25 +45,27 @@ class RunStreams:
 
 
 def run_streams(seed: int, runs: range | np.ndarray, steps: int, demo_steps: int,
-                game: Game = PAPER_GAME) -> RunStreams:
-    """Draw the streams of the given run indices (independent of the batch) in ``game``."""
+                task: Task | None = None, starts: str = "task") -> RunStreams:
+    """Draw the streams of the given run indices (independent of the batch) in ``task``; the
+    demonstrations start as ``starts`` says (:func:`~lor_sim.lor.experts.draw_starts`), the
+    learner from the task's start distribution."""
     demo_rngs, learn_rngs = [], []
     for run in runs:
         demo_ss, learn_ss = np.random.SeedSequence([seed, int(run)]).spawn(2)
         demo_rngs.append(np.random.default_rng(demo_ss))
         learn_rngs.append(np.random.default_rng(learn_ss))
-    demo_starts = draw_starts(demo_rngs, game)
+    demo_starts = draw_starts(demo_rngs, task, starts)
     demo_uniforms = np.stack([g.random((demo_steps, ROLLOUT_UNIFORMS)) for g in demo_rngs])
-    learn_starts = draw_starts(learn_rngs, game)
+    learn_starts = draw_starts(learn_rngs, task)
     learn_uniforms = draw_uniforms(learn_rngs, steps)
     return RunStreams(demo_starts, demo_uniforms, learn_starts, learn_uniforms)
 
 
 def demonstrations(expert: str, streams: RunStreams, gamma: float, suboptimal_prob: float,
-                   game: Game = PAPER_GAME) -> Rollouts:
-    pi = expert_policy(expert, gamma, suboptimal_prob, game)
-    return rollout_batch(pi, streams.demo_starts, streams.demo_uniforms, game.model(), game.reward_vector(),
-                         game.empty_index)
+                   task: Task | None = None) -> Rollouts:
+    task = as_task(task)
+    pi = expert_policy(expert, gamma, suboptimal_prob, task)
+    return rollout_batch(pi, streams.demo_starts, streams.demo_uniforms, task.model(), task.reward, task.goal)
 
 
 def learn_batch(
@@ -74,25 +76,39 @@ def learn_batch(
     P: np.ndarray | None = None,
     r: np.ndarray | None = None,
     unseen: str = "terminal",
-    game: Game = PAPER_GAME,
+    task: Task | None = None,
 ) -> QLearningRun:
     """Q-learning from each run's ``Q0`` (built by ``method`` from its demonstration); ``P``
-    and ``r`` default to ``game``'s (:meth:`~lor_sim.game.spec.Game.model`)."""
-    P = game.model() if P is None else P
-    r = game.reward_vector() if r is None else r
+    and ``r`` default to ``task``'s (:meth:`~lor_sim.task.task.Task.model`)."""
+    task = as_task(task)
+    P = task.model() if P is None else P
+    r = task.reward if r is None else r
     n_runs = streams.learn_starts.shape[0]
     if method == "pure-rl" or demos is None:
-        Q0 = np.zeros((n_runs, r.shape[-1], P.shape[0]))
+        Q0 = np.zeros((n_runs, P.shape[1], P.shape[0]))
     else:
         x, a, rw, y, mask = demos.x, demos.a, demos.r, demos.y, demos.mask
         Q0 = initial_q_batch(method, x, a, rw, y, mask, P, r, config, unseen)
-    return q_learning(P, r, Q0, streams.learn_starts, streams.learn_uniforms, config, goal_state=game.empty_index)
+    return q_learning(P, r, Q0, streams.learn_starts, streams.learn_uniforms, config, goal_state=task.goal)
 
 
-def goal_fraction_ceiling(gamma: float, game: Game = PAPER_GAME) -> float:
-    """Long-run fraction of steps at the empty table under the optimal policy of ``game``."""
+CEILING_STEPS = 20_000
+"""The steps over which a task that is not a recycling game averages the optimal policy's goal
+share from its start distribution (:func:`goal_fraction_ceiling`)."""
+
+
+def goal_fraction_ceiling(gamma: float, task: Task | None = None) -> float:
+    """Long-run fraction of steps at a goal state under the optimal policy (the recycling game:
+    the empty table's stationary share; any other task: the share averaged over
+    :data:`CEILING_STEPS` steps from its start, which a chain with several closed classes also has)."""
+    from lor_sim.lor.methods import expected_goal_fraction
+
+    task = as_task(task)
+    if task.game is None:
+        return expected_goal_fraction(optimal_policy(gamma, task), CEILING_STEPS, task)
+    game = task.game
     if game.n_states > 1024:  # renewal: one goal step per cycle, 1 + d(x) steps from a uniform start x
-        policy = optimal_policy(gamma, game)
+        policy = optimal_policy(gamma, task)
         nxt = game.successors()[policy, np.arange(game.n_states)]
         x, steps = np.arange(1, game.n_states), np.zeros(game.n_states - 1)
         for _ in range(game.n_states):
@@ -102,7 +118,7 @@ def goal_fraction_ceiling(gamma: float, game: Game = PAPER_GAME) -> float:
             steps += moving
             x = np.where(moving, nxt[np.maximum(x, 0)], x)
         return 0.0  # some start never reaches the goal
-    P_pi = policy_matrix(game.transition_matrix(), optimal_policy(gamma, game))
+    P_pi = policy_matrix(game.transition_matrix(), optimal_policy(gamma, task))
     return float(stationary_distribution(P_pi)[game.empty_index])
 
 
@@ -118,6 +134,8 @@ class KnownTaskResults:
     ceiling: float
     goal_fraction: dict[tuple[str, str], np.ndarray]
     total_reward: dict[tuple[str, str], np.ndarray]
+    task: Task | None = None
+    starts: str = "task"
 
     def table(self) -> dict:
         rows = {}
@@ -126,12 +144,15 @@ class KnownTaskResults:
             for expert in EXPERTS:
                 mean, lo, hi = mean_ci95(self.goal_fraction[(method, expert)])
                 rows[method][expert] = {"mean": float(mean), "ci95": [float(lo), float(hi)]}
+        task = as_task(self.task)
+        about = {"paper": PAPER_TABLE1} if task.is_paper else {
+            "task": task.describe(), "optimal_share": optimal_share(self.steps, self.config.gamma, task)}
         return {
             "seeds": self.seeds,
             "steps": self.steps,
             "ceiling": self.ceiling,
             "rows": rows,
-            "paper": PAPER_TABLE1,
+            **about,
             "settings": {
                 "gamma": self.config.gamma,
                 "epsilon_start": self.config.epsilon_start,
@@ -139,8 +160,18 @@ class KnownTaskResults:
                 "lr_exponent": self.config.lr_exponent,
                 "demo_steps": self.demo_steps,
                 "suboptimal_prob": self.suboptimal_prob,
+                **({} if self.starts == "task" else {"demo_starts": self.starts}),
             },
         }
+
+
+def optimal_share(steps: int, gamma: float, task: Task | None = None) -> float:
+    """The expected share of ``steps`` steps at a goal state of the optimal policy from the task's
+    start (:func:`~lor_sim.lor.methods.expected_goal_fraction`): the most a learner can reach in
+    the horizon, against which a task's Table 1 is read."""
+    from lor_sim.lor.methods import expected_goal_fraction
+
+    return expected_goal_fraction(optimal_policy(gamma, task), steps, task)
 
 
 def run_known_task(
@@ -151,21 +182,27 @@ def run_known_task(
     config: QLearningConfig | None = None,
     suboptimal_prob: float = DEFAULT_SUBOPTIMAL_PROB,
     runs: np.ndarray | range | None = None,
+    task: Task | None = None,
+    starts: str = "task",
 ) -> KnownTaskResults:
-    """Every cell of Table 1 (five learners x two experts) over ``seeds`` runs."""
+    """Every cell of Table 1 (five learners x two experts) over ``seeds`` runs, in ``task`` (the
+    paper's game by default; its ``gamma`` unless ``config`` says otherwise), the demonstrations
+    starting as ``starts`` says."""
     if seeds < 1:
         raise ValueError(f"seeds must be a positive integer, got {seeds!r}")
-    config = QLearningConfig(steps=steps) if config is None else config
+    task = as_task(task)
+    config = QLearningConfig(steps=steps, gamma=task.gamma) if config is None else config
     if config.steps != steps:
         raise ValueError(f"config.steps ({config.steps}) differs from steps ({steps})")
     runs = range(seeds) if runs is None else runs
-    streams = run_streams(seed, runs, steps, demo_steps)
+    streams = run_streams(seed, runs, steps, demo_steps, task, starts)
     fractions, curves = {}, {}
-    pure = learn_batch("pure-rl", None, streams, config)  # sees no demonstration: one set serves both columns
+    pure = learn_batch("pure-rl", None, streams, config, task=task)  # sees no demonstration: serves both columns
     for expert in EXPERTS:
-        demos = demonstrations(expert, streams, config.gamma, suboptimal_prob)
+        demos = demonstrations(expert, streams, config.gamma, suboptimal_prob, task)
         for method in KNOWN_TASK_METHODS:
-            result = pure if REGISTRY[method].demo_kind is None else learn_batch(method, demos, streams, config)
+            result = pure if REGISTRY[method].demo_kind is None else learn_batch(method, demos, streams, config,
+                                                                                   task=task)
             fractions[(method, expert)] = result.goal_visits / steps
             curves[(method, expert)] = result.total_reward
     return KnownTaskResults(
@@ -174,9 +211,11 @@ def run_known_task(
         demo_steps=demo_steps,
         config=config,
         suboptimal_prob=suboptimal_prob,
-        ceiling=goal_fraction_ceiling(config.gamma),
+        ceiling=goal_fraction_ceiling(config.gamma, task),
         goal_fraction=fractions,
         total_reward=curves,
+        task=task,
+        starts=starts,
     )
 
 

@@ -22,92 +22,40 @@ runs when it is called.
 from __future__ import annotations
 
 import json as _json
-import os
 from pathlib import Path
 
+from lor_sim.api.common import Report, demonstration_of, finish, game_of, policy_table, task_of, writable
+from lor_sim.api.tasks import describe_task, reproduce_tasks
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.options import REPORT_OUT, REPRODUCIBLE, check_choice, takes
-
-PathLike = str | os.PathLike
-
-
-class Report(dict):
-    """A command's result: the dict its ``--json`` writes; ``text`` is what it prints."""
-
-    def __init__(self, data: dict | None = None, text: str = ""):
-        super().__init__(data or {})
-        self.text = text
-
-    def __repr__(self) -> str:
-        return f"Report({dict.__repr__(self)})"
-
-
-def _writable(path: PathLike | None) -> Path | None:
-    if path is None:
-        return None
-    from lor_sim.io import check_writable
-
-    return check_writable(path)
-
-
-def _finish(data: dict, text: str, json: Path | None) -> Report:
-    """Write ``data`` to ``json`` (if given) atomically; the text says where it went."""
-    if json is not None:
-        from lor_sim.io import atomic_write_json
-
-        atomic_write_json(json, data)
-        text = f"{text}\nwrote {json}" if text else f"wrote {json}"
-    return Report(data, text)
-
-
-def _demonstration(demo):
-    """A ``Demonstration`` from a path, a parsed demonstration dict, or itself."""
-    from lor_sim.lor.demonstration import Demonstration, demonstration_from_dict, load_demonstration
-
-    if isinstance(demo, Demonstration):
-        return demo
-    if isinstance(demo, dict):
-        return demonstration_from_dict(demo)
-    return load_demonstration(demo)
-
-
-def _policy_table(policy: dict[str, str]) -> str:
-    width = max(7, *(len(label) for label in policy))
-    return "\n".join(f"  {label:{width}s} {action}" for label, action in policy.items())
-
-
-# ------------------------------------------------------------------ the game and its learners
-
-
-def _game(slots, kinds, demo=None):
-    """The game of ``slots`` and ``kinds``, each ``None`` taken from the demonstration's game (else
-    the paper's); the learner refuses a demonstration of another game
-    (:func:`lor_sim.lor.methods.game_of`)."""
-    from lor_sim.game.spec import PAPER_GAME, Game
-
-    base = PAPER_GAME if demo is None else demo.game
-    return Game(base.slots if slots is None else slots, base.kinds if kinds is None else tuple(kinds))
-
 
 MODEL_JSON_STATES = 1024
 """``model`` writes the dense ``P`` as JSON up to this many states (five slots: about 150 MB)."""
 
 
 @takes("model")
-def model(*, gamma, json, slots, kinds) -> Report:
-    """The game's model: ``P[a][x][y]``, ``r[x]``, ``gamma``, state and action names; ``slots``
-    and ``kinds`` pose a game other than the paper's (then its specification is in ``game``)."""
-    out = _writable(json)
+def model(*, gamma, json, slots, kinds, task) -> Report:
+    """The task's model: ``P[a][x][y]``, ``r[x]`` (or ``r[x][a]``), ``gamma``, state and action
+    names; ``slots`` and ``kinds`` pose a recycling game other than the paper's (then its
+    specification is in ``game``), ``task`` any other task (then its source is in ``task``, with
+    its start distribution, terminal and goal states).  ``gamma`` defaults to the task's."""
+    from lor_sim.task import task_record
+
+    out = writable(json)
+    spec = task_of(task, slots, kinds)
+    gamma = spec.gamma if gamma is None else gamma
     if not 0.0 <= gamma < 1.0:
         raise ValueError(f"gamma must lie in [0, 1), got {gamma!r}")
-    game = _game(slots, kinds)
-    if game.n_states > MODEL_JSON_STATES:
-        raise ValueError(f"the model of the game of {game.describe()} has {game.n_actions * game.n_states ** 2:,} "
-                         f"entries; model writes games of up to {MODEL_JSON_STATES} states as JSON (five slots)")
-    data = {} if game.is_paper else {"game": game.to_dict()}
-    data.update({"states": list(game.states), "actions": list(game.actions), "P": game.transition_matrix().tolist(),
-                 "r": game.reward_vector().tolist(), "gamma": gamma})
-    return _finish(data, "" if out else _json.dumps(data, indent=1), out)
+    if spec.n_states > MODEL_JSON_STATES:
+        raise ValueError(f"the model of {spec.describe()} has {spec.n_actions * spec.n_states ** 2:,} "
+                         f"entries; model writes tasks of up to {MODEL_JSON_STATES} states as JSON (five slots)")
+    data = task_record(spec)
+    data.update({"states": list(spec.states), "actions": list(spec.actions), "P": spec.transition_matrix().tolist(),
+                 "r": spec.reward.tolist(), "gamma": gamma})
+    if spec.game is None:
+        data.update({"start": spec.start.tolist(), "terminal": [spec.states[t] for t in spec.terminal],
+                     "goal": [spec.states[g] for g in spec.goal]})
+    return finish(data, "" if out else _json.dumps(data, indent=1), out)
 
 
 @takes("scene")
@@ -117,17 +65,17 @@ def scene(*, slots, out, json) -> Report:
     from lor_sim.io import atomic_write_text
     from lor_sim.sim.build import scene_summary
 
-    target, summary_out = _writable(out), _writable(json)
+    target, summary_out = writable(out), writable(json)
     xml, data = scene_summary(slots)
     atomic_write_text(target, xml)
     data["out"] = str(target)
-    return _finish(data, f"wrote {target} ({data['slots']} slots, {data['nbody']} bodies, {data['ngeom']} geoms)",
+    return finish(data, f"wrote {target} ({data['slots']} slots, {data['nbody']} bodies, {data['ngeom']} geoms)",
                    summary_out)
 
 
 @takes("record-demo")
-def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots, kinds, trajectory, video, camera,
-                width, height, jitter, randomize, progress) -> Report:
+def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots, kinds, task, starts, trajectory,
+                video, camera, width, height, jitter, randomize, progress) -> Report:
     """An expert's demonstration (§4.1's four kinds), symbolic or played on the robot.
 
     Returns the demonstration file's dict (``lor-demonstration`` format), written to
@@ -138,26 +86,34 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
     (``MAX_DEMO_STEPS``).  ``jitter`` (metres, default the scene's) and ``randomize``
     (physics only) set up the robot's world: where objects are placed, and per-game
     physical parameters.  ``slots`` and ``kinds`` pose a game other than the paper's (the
-    robot's table of ``slots``, all three kinds); the file records it."""
+    robot's table of ``slots``, all three kinds); ``task`` any other finite task (symbolic only),
+    ``starts`` where the expert starts (``"uniform"``: every non-terminal state); the file records
+    them."""
     from lor_sim.game.spec import KINDS
     from lor_sim.lor.demonstration import save_demonstration
     from lor_sim.lor.experts import check_demo_steps, check_expert
 
-    game = _game(slots, kinds)
+    spec_task = task_of(task, slots, kinds)
+    if spec_task.game is None and world != "symbolic":
+        raise ValueError(f"the robot plays the recycling game; {spec_task.describe()} is played with --world symbolic")
+    if starts != "task" and world != "symbolic":
+        raise ValueError("--starts uniform draws symbolic demonstrations; the robot's start is the scene's")
+    game = spec_task.game if spec_task.game is not None else spec_task
     if world != "symbolic" and game.kinds != KINDS:
         raise ValueError(f"the robot's table holds all three kinds; the game of {game.describe()} is played with "
                          f"--world symbolic")
-    check_expert(expert, game=game)
+    check_expert(expert, task=spec_task)
     check_demo_steps(steps, world)
     spec = WorldSpec(world, jitter, randomize, **({"slots": game.slots} if world != "symbolic" else {}))
-    out_path, trajectory_path, video_path = _writable(out), _writable(trajectory), _writable(video)
+    out_path, trajectory_path, video_path = writable(out), writable(trajectory), writable(video)
     lines = []
     if world == "symbolic":
         if trajectory_path is not None or video_path is not None:
             raise ValueError("--trajectory and --video record the physics; use them with --world physics")
         from lor_sim.lor.experts import record_demonstration
 
-        demo = record_demonstration(expert, kind, seed, steps, suboptimal_prob=suboptimal_prob, game=game)
+        demo = record_demonstration(expert, kind, seed, steps, suboptimal_prob=suboptimal_prob, task=spec_task,
+                                    starts=starts)
     elif video_path is not None:
         if trajectory_path is not None:
             raise ValueError("give --video or --trajectory, not both (each replays the demonstration its own way)")
@@ -182,8 +138,8 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
             lines.append(f"wrote {trajectory_path}: {recording.n_steps} control steps, "
                          f"{len(recording.primitive_start)} primitives")
     summary = f"{len(demo)} steps of a {demo.kind} demonstration by the {demo.expert} expert ({demo.world})"
-    if not game.is_paper:
-        summary += f" in the game of {game.describe()}"
+    if not spec_task.is_paper:
+        summary += f" in {spec_task.describe()}"
     if out_path is not None:
         save_demonstration(demo, out_path)
         summary = f"wrote {out_path}: {summary}"
@@ -191,24 +147,26 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
 
 
 @takes("learn")
-def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, reward, json, slots, kinds) -> Report:
+def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, reward, json, slots, kinds, task) -> Report:
     """One learner on one demonstration: ``pure-rl``, Methods ``4.1.1``-``4.2.2``.
 
     ``demo`` is a demonstration file's path, its parsed dict, or a
     ``Demonstration``.  ``steps``: Q-learning steps (4.1.x); ``solver``: how 4.2.1
     solves its goal reward; ``model``, ``alpha``, ``chain_steps``, ``reward``: Method
     4.2.2's transition model, confidence, PolicyWalk steps and what its reward depends
-    on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).  The game
-    is the demonstration's; ``slots`` and ``kinds`` pose pure RL's (with a demonstration they
-    must be its game's).
+    on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).  The task
+    is the demonstration's; ``slots`` and ``kinds`` pose pure RL's recycling game, ``task`` any
+    other task (a ``--task`` string or a ``Task``; with a demonstration it must be its task, and
+    a demonstration of a task file needs it).
     """
     from lor_sim.lor.methods import learn as run_learn
 
-    out = _writable(json)
-    demo = None if demo is None else _demonstration(demo)
-    game = _game(slots, kinds, demo)
+    out = writable(json)
+    given = None if task is None else task_of(task, slots, kinds)
+    demo = None if demo is None else demonstration_of(demo, given)
+    game = given if given is not None else game_of(slots, kinds, demo)
     report = run_learn(method, demo, seed, steps=steps, solver=solver, model=model, alpha=alpha,
-                       chain_steps=chain_steps, reward=reward, game=game)
+                       chain_steps=chain_steps, reward=reward, task=game)
     data = report.to_json()
     lines = [f"method {data['method']}"]
     lines += [f"  {key}: {data[key]}" for key in
@@ -218,9 +176,9 @@ def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, rewar
     elif "reward" in data:
         rows = data["reward"] if isinstance(data["reward"][0], list) else [data["reward"]]
         lines.append("  reward: " + " | ".join(" ".join(f"{v:g}" for v in row) for row in rows))
-    lines += ["policy:", _policy_table(data["policy"]),
+    lines += ["policy:", policy_table(data["policy"]),
               f"non-optimal for the true task: {', '.join(data['non_optimal_states']) or 'none'}"]
-    return _finish(data, "\n".join(lines), out)
+    return finish(data, "\n".join(lines), out)
 
 
 @takes("methods")
@@ -228,19 +186,21 @@ def methods(*, json) -> Report:
     """The taxonomy of imitation-like behaviours (§4.3, §6) as data."""
     from lor_sim.lor.registry import taxonomy_json, taxonomy_markdown
 
-    out = _writable(json)
-    return _finish(taxonomy_json(), taxonomy_markdown(), out)
+    out = writable(json)
+    return finish(taxonomy_json(), taxonomy_markdown(), out)
 
 
 @takes("sweep-alpha")
-def sweep_alpha(*, demo, alphas, seed, model, chain_steps, chains, json) -> Report:
-    """Method 4.2.2 over confidence values ``alphas`` (§4.4), ``chains`` PolicyWalk chains each."""
+def sweep_alpha(*, demo, alphas, seed, model, chain_steps, chains, json, task) -> Report:
+    """Method 4.2.2 over confidence values ``alphas`` (§4.4), ``chains`` PolicyWalk chains each, on
+    the demonstration's task (``task`` resolves a demonstration of a task file)."""
     from lor_sim.experiments.reports.paper import alpha_sweep_markdown
     from lor_sim.experiments.tables.alpha_sweep import sweep_alpha as run_sweep
 
-    out = _writable(json)
-    data = run_sweep(_demonstration(demo), list(alphas), seed=seed, model=model, n_steps=chain_steps, chains=chains)
-    return _finish(data, alpha_sweep_markdown(data), out)
+    out = writable(json)
+    demo = demonstration_of(demo, None if task is None else task_of(task))
+    data = run_sweep(demo, list(alphas), seed=seed, model=model, n_steps=chain_steps, chains=chains)
+    return finish(data, alpha_sweep_markdown(data), out)
 
 
 # ------------------------------------------------------------------ the paper's experiments
@@ -249,9 +209,11 @@ def sweep_alpha(*, demo, alphas, seed, model, chain_steps, chains, json) -> Repo
 @takes("reproduce table1")
 def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, workers, model, model_rollouts, resume,
               perception, camera_pool, perception_fps, randomized_table1, executor, ray_address, jitter, randomize,
-              progress) -> Report:
+              progress, task=None, starts="task") -> Report:
     """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report
     (``what``); Table 3 over demonstration length x alpha is :func:`reproduce_table3_sweep`.
+    Table 1 also runs on any ``task`` (a ``--task`` string or a ``Task``; symbolic), its
+    demonstrations starting as ``starts`` says (``"uniform"``: every non-terminal state).
 
     ``world="physics"`` runs them with the robot as the world (demonstrations on the
     robot, the physics-estimated model cached at ``model``, direct learning on the
@@ -270,6 +232,9 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
     if what == "table3-sweep":
         raise ValueError("table3-sweep has options of its own: lor_sim.reproduce_table3_sweep(...)")
     check_choice("experiment", what, REPRODUCIBLE)
+    check_choice("starts", starts, ("task", "uniform"))
+    if (task is not None or starts != "task") and (what != "table1" or world != "symbolic"):
+        raise ValueError("--task and --starts run Table 1 in the symbolic world (reproduce table1 --task ...)")
     spec = WorldSpec(world, jitter, randomize)
     if perception == "camera" and world != "physics":
         raise ValueError("--perception camera watches the robot: use it with --world physics")
@@ -284,9 +249,9 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
             executor=executor, ray_address=ray_address, world=spec,
             perception=perception, camera_pool=camera_pool, perception_fps=perception_fps,
             randomized_table1=randomized_table1)
-        target = _writable(json)
+        target = writable(json)
         data, text = reproduce_physics(what, settings)
-        return _finish(data, text, target)
+        return finish(data, text, target)
     if resume:
         raise ValueError("--resume continues an interrupted --world physics run; the symbolic tables take "
                          "seconds and keep no checkpoint")
@@ -295,23 +260,25 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
                          "are vectorised in one process")
     from lor_sim.experiments.commands import symbolic as R
 
-    target = _writable(json)
+    target = writable(json)
     if what in ("figures", "all"):
         folder = Path(out or ("renders/figures" if what == "figures" else REPORT_OUT))
         folder.mkdir(parents=True, exist_ok=True)
         if what == "figures":
             paths = R.figures(folder, seeds=seeds, seed=seed, steps=steps)
             data = {"figures": [str(p) for p in paths]}
-            return _finish(data, "\n".join(f"wrote {p}" for p in paths), target)
+            return finish(data, "\n".join(f"wrote {p}" for p in paths), target)
         path, data = R.report_all(folder, seeds=seeds, seed=seed, steps=steps, progress=progress)
-        return _finish({**data, "report": str(path)}, f"wrote {path}\nwrote {data['index_html']}", target)
-    if what == "table1":
+        return finish({**data, "report": str(path)}, f"wrote {path}\nwrote {data['index_html']}", target)
+    if what == "table1" and (task is not None or starts != "task"):
+        data, markdown = R.table1(seeds=seeds, seed=seed, steps=steps, task=task_of(task), starts=starts)
+    elif what == "table1":
         data, markdown = R.table1(seeds=seeds, seed=seed, steps=steps)
     elif what == "table2":
         data, markdown = R.table2(seed=seed)
     else:
         data, markdown = R.table3(seed=seed)
-    return _finish(data, markdown, target)
+    return finish(data, markdown, target)
 
 
 @takes("reproduce table3-sweep")
@@ -325,7 +292,7 @@ def reproduce_table3_sweep(*, seeds, seed, json, out, world, workers, resume, le
 
     if world != "symbolic":
         raise ValueError("table3-sweep runs in the symbolic world only")
-    target = _writable(json)
+    target = writable(json)
     data = run_table3_sweep(
         out=out, json=target, lengths=lengths, alphas=alphas, seeds=seeds, seed=seed, chain_steps=chain_steps,
         probes=probes, workers=workers, resume=resume, progress=progress, executor=executor,
@@ -345,7 +312,7 @@ def reproduce_scaling(*, slots, seeds, runs, seed, json, out, world, rollouts, p
     on the robot and its model of ``rollouts`` per pair (:mod:`~lor_sim.experiments.tables.scaling_physics`)."""
     from lor_sim.experiments.commands.scaling import run_scaling
 
-    target = _writable(json)
+    target = writable(json)
     data = run_scaling(out=out, json=target, slots=slots, seeds=seeds, runs=runs, seed=seed, workers=workers,
                        resume=resume, progress=progress, executor=executor, ray_address=ray_address,
                        world=WorldSpec(world, jitter, randomize), rollouts=rollouts, physics_seeds=physics_seeds)
@@ -364,7 +331,7 @@ def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video
     ``tile_height``."""
     from lor_sim.experiments.commands import compare as CC
 
-    target, film = _writable(json), _writable(video)
+    target, film = writable(json), writable(video)
     data = CC.compare(experts=experts, methods=methods, world=world, seed=seed, seeds=seeds, demo_steps=demo_steps,
                       held_out=held_out, video=None if film is None else str(film), tile_width=tile_width,
                       tile_height=tile_height, camera=camera, workers=workers, progress=progress)
@@ -372,7 +339,7 @@ def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video
     if film is not None:
         lines.append(f"wrote {film} ({data['video']['frames']} frames, {data['video']['timings']['wall_s']:.0f} s)")
     lines.append(f"compare took {data['wall_s']:.1f} s")
-    return _finish(data, "\n".join(lines), target)
+    return finish(data, "\n".join(lines), target)
 
 
 # ------------------------------------------------------------------ the robot
@@ -415,7 +382,7 @@ def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, p
         return Report(data, text)
     from lor_sim.lor.experts import check_expert
 
-    check_expert(expert, game=spec.table_game)
+    check_expert(expert, task=spec.table_game)
     data = D.run_demo(out=out, method=method, expert=expert, games=games, seed=seed, width=width,
                       height=height, camera=camera, perception=perception, progress=progress, world=spec)
     return Report(data, D.demo_summary(data))
@@ -442,16 +409,16 @@ def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executo
     from lor_sim.experiments.tables.model import estimate_model as run_estimate
 
     world = WorldSpec("physics", jitter, randomize, slots)
-    out = _writable(json)
+    out = writable(json)
     checkpoint = checkpoint or (None if out is None else checkpoint_path(out))
     if resume and checkpoint is None:
         raise ValueError("--resume needs the checkpoint of the interrupted run: give --json PATH or "
                          "--checkpoint PATH")
-    checkpoint = _writable(checkpoint)
+    checkpoint = writable(checkpoint)
     data = run_estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress,
                         checkpoint=checkpoint, resume=resume, world=world, executor=executor, ray_address=ray_address,
                         sample=sample)
-    report = _finish(data, estimate_summary(data), out)
+    report = finish(data, estimate_summary(data), out)
     remove_checkpoint(checkpoint)
     return report
 
@@ -465,13 +432,13 @@ def export_minari(*, expert, episodes, steps, seed, suboptimal_prob, jitter, ran
     Fields, infos and trajectories: :mod:`lor_sim.experiments.commands.minari`."""
     from lor_sim.experiments.commands.minari import export_minari as run_export
 
-    target = _writable(json)
+    target = writable(json)
     data = run_export(expert=expert, episodes=episodes, seed=seed, dataset_id=dataset_id, out=out, steps=steps,
                       suboptimal_prob=suboptimal_prob, jitter=jitter, randomize=randomize, trajectories=trajectories,
                       progress=progress, slots=slots)
     text = (f"wrote {data['path']}: {data['episodes']} episodes, {data['total_steps']} steps "
             f"(MINARI_DATASETS_PATH={out}, minari.load_dataset({data['dataset_id']!r}))")
-    return _finish(data, text, target)
+    return finish(data, text, target)
 
 
 @takes("render")
@@ -483,13 +450,13 @@ def render_policy(*, policy, method, demo, games, seed, width, height, camera, o
     from lor_sim.experiments.commands.demo import render_policy as run_render
 
     spec = WorldSpec("physics", jitter, randomize)
-    target = _writable(out)
+    target = writable(out)
     if (policy is None) == (method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
     if method is not None and demo is None:
         raise ValueError(f"--method {method} needs --demo FILE")
     data = run_render(out=target, policy=policy, method=method,
-                      demo=None if demo is None else _demonstration(demo), games=games, seed=seed,
+                      demo=None if demo is None else demonstration_of(demo), games=games, seed=seed,
                       width=width, height=height, camera=camera, progress=progress, world=spec)
     lines = [f"game {g['game'] + 1}: {g['start']} cleared in {g['steps']} steps" if g["cleared"]
              else f"game {g['game'] + 1}: {g['start']} not cleared ({g.get('fault', 'abandoned')})"
@@ -516,7 +483,7 @@ def replay(trajectory, *, out, width, height, camera) -> Report:
 
     from lor_sim.experiments.episodes.replay import replay as run_replay
 
-    target = _writable(out)
+    target = writable(out)
     result = run_replay(trajectory, target, width=width, height=height, camera=camera)
     if result.diverged_at is not None:
         raise ValueError(f"{trajectory}: replay diverged at {result.diverged_at}")
@@ -539,7 +506,7 @@ def watch(video, *, kind, out, json, camera, width, height, slots, progress) -> 
     the steps found, the unknowns and the timings (:mod:`lor_sim.experiments.perception.watching`)."""
     from lor_sim.experiments.perception.watching import watch_video
 
-    target = _writable(json)
+    target = writable(json)
     report = watch_video(str(video), kind=kind, out=str(out), json_path=None, camera=camera, width=width,
                          height=height, progress=progress, slots=slots)
     t = report["timings"]
@@ -549,7 +516,7 @@ def watch(video, *, kind, out, json, camera, width, height, slots, progress) -> 
               f"{report['steps_found']} primitives seen; unknown: {report['unknown_states']} states, "
               f"{report['unknown_actions']} actions; wrote {out}: {report['steps_written']} steps of a "
               f"{report['kind_written']} demonstration"]
-    return _finish(report, "\n".join(lines), target)
+    return finish(report, "\n".join(lines), target)
 
 
 @takes("perception-eval")
@@ -565,12 +532,12 @@ def perception_eval(*, episodes, steps, seed, camera, fps, probes, randomize, sl
     from lor_sim.experiments.commands.perception import perception_eval as run_eval
     from lor_sim.experiments.reports.perception import summary_markdown
 
-    target = _writable(json)
+    target = writable(json)
     summary = run_eval(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
                        workers=workers, out=str(out), json_path=None, resume=resume, progress=progress,
                        executor=executor, ray_address=ray_address, randomize=randomize, slots=slots)
     text = summary_markdown(summary) + f"\nwrote {summary['confusion_png']}"
-    return _finish(summary, text, target)
+    return finish(summary, text, target)
 
 
 @takes("perception-sweep")
@@ -583,13 +550,13 @@ def perception_sweep(*, axes, steps, fps, runs, chain_steps, seed, camera, worke
     from lor_sim.experiments.commands.perception import perception_sweep as run_sweep
     from lor_sim.experiments.reports.perception import sweep_markdown
 
-    target = _writable(json)
+    target = writable(json)
     summary = run_sweep(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=chain_steps, camera=camera,
                         axes=tuple(axes), workers=workers, out=str(out), json_path=None, resume=resume,
                         progress=progress, executor=executor, ray_address=ray_address)
-    return _finish(summary, sweep_markdown(summary) + f"\nwrote {summary['figure']}", target)
+    return finish(summary, sweep_markdown(summary) + f"\nwrote {summary['figure']}", target)
 
 
-__all__ = ["Report", "compare", "demo", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
+__all__ = ["Report", "compare", "demo", "describe_task", "reproduce_tasks", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
            "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "reproduce_scaling", "reproduce_table3_sweep",
            "scene", "serve_studio", "sweep_alpha", "watch"]

@@ -1,0 +1,34 @@
+"""The API of tasks beyond the recycling game: ``task describe`` and ``reproduce tasks``."""
+
+from __future__ import annotations
+
+from lor_sim.api.common import Report, finish, task_of, writable
+from lor_sim.options import takes
+
+
+@takes("task describe")
+def describe_task(*, task, json) -> Report:
+    """What a task is (:func:`lor_sim.task.describe.describe`): sizes, terminal and goal states,
+    the optimal value from its start, the share of states with tied optimal actions."""
+    from lor_sim.task.describe import describe, describe_text
+
+    out = writable(json)
+    data = describe(task_of(task))
+    return finish(data, describe_text(data), out)
+
+
+@takes("reproduce tasks")
+def reproduce_tasks(*, tasks, seeds, runs, seed, json, out, workers, resume, executor, ray_address,
+                    progress) -> Report:
+    """The methods on tasks lor_sim did not write (:mod:`lor_sim.experiments.tables.tasks`): per task
+    (default names or ``--task`` strings), Table 1 (``seeds`` runs per cell), the steps to 90 %% of
+    the optimal share, Table 4's emulation and imitation rows and Method 4.2.2 beside maximum causal
+    entropy IRL on the same demonstrations (``runs`` each), with the figure and the checkpoint in
+    ``out``, spread over ``workers`` or Ray."""
+    from lor_sim.experiments.commands.tasks import run_tasks
+
+    target = writable(json)
+    data = run_tasks(out=out, json=target, tasks=list(tasks), seeds=seeds, runs=runs, seed=seed, workers=workers,
+                     resume=resume, progress=progress, executor=executor, ray_address=ray_address)
+    text = f"{data['markdown']}\nwrote {data['figure']}"
+    return Report(data, text if target is None else f"{text}\nwrote {target}")
