@@ -451,6 +451,7 @@ COMMANDS: dict[str, Command] = {
         CAMERA.but(help="(video) the scene camera: front, top, side or behind"),
         WORKERS.but(default=None, help="worker processes (default: the cores)"),
         JSON.but(help="write the rows, the finding and Table 4 to this file"),
+        TASK.but(help=TASK.help + "; symbolic only"), STARTS,
         PROGRESS,
     ), "compare"),
     "sweep-alpha": Command("Method 4.2.2 over confidence values alpha (§4.4)", (

@@ -129,7 +129,7 @@ def test_the_readmes_symbolic_commands_run(tmp_path, monkeypatch, capsys):
     for written in ("model.json", "demo.json", "out.json", "t4.json", "methods.json", "t1.json", "t2.json",
                     "sweep.json", "renders/table3_sweep/table3_sweep.png", "scaling.json", "model4.json",
                     "demo3.json", "renders/scaling/scaling.png", "lake.json", "lake_policy.json", "t1_taxi.json",
-                    "taxi_model.json",
+                    "taxi_model.json", "t4_lake.json",
                     "tasks.json", "renders/tasks/tasks.png"):
         assert (tmp_path / written).is_file(), written
     assert len(list((tmp_path / "renders" / "figures").glob("*.png"))) == 4

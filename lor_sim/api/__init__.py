@@ -322,19 +322,23 @@ def reproduce_scaling(*, slots, seeds, runs, seed, json, out, world, rollouts, p
 
 @takes("compare")
 def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video, tile_width, tile_height, camera,
-            workers, json, progress) -> Report:
+            workers, json, task, starts, progress) -> Report:
     """Table 4: every method learns from every demonstrator; what each behaviour class
     copies (the goal, the route, the choice among equals), with the finding written from
     the numbers (:mod:`lor_sim.experiments.tables.table4`).  ``experts`` default to the two
     styled ones, ``methods`` to all (``4.2.2:state-action`` included); ``video`` films the
     demonstrators and learners side by side on the robot in tiles of ``tile_width`` x
-    ``tile_height``."""
+    ``tile_height``.  ``task`` runs Table 4 on any task (symbolic), its demonstrations starting as
+    ``starts`` says."""
     from lor_sim.experiments.commands import compare as CC
 
     target, film = writable(json), writable(video)
+    on_task = {} if task is None and starts == "task" else {"task": task_of(task), "starts": starts}
+    if on_task and film is not None:
+        raise ValueError("--video films the robot, which plays the paper's game; leave out --task and --starts")
     data = CC.compare(experts=experts, methods=methods, world=world, seed=seed, seeds=seeds, demo_steps=demo_steps,
                       held_out=held_out, video=None if film is None else str(film), tile_width=tile_width,
-                      tile_height=tile_height, camera=camera, workers=workers, progress=progress)
+                      tile_height=tile_height, camera=camera, workers=workers, progress=progress, **on_task)
     lines = [data["markdown"]]
     if film is not None:
         lines.append(f"wrote {film} ({data['video']['frames']} frames, {data['video']['timings']['wall_s']:.0f} s)")

@@ -112,3 +112,18 @@ def test_bad_tasks_and_mismatched_demonstrations_are_refused(tmp_path, capsys):
         assert not out.exists(), args
     code, _, _ = run(capsys, "learn", "--method", "4.2.1", "--demo", file_demo, "--task", file_task, "--json", out)
     assert code == 0 and json.loads(out.read_text())["task"]["sha256"]
+
+
+def test_table4_on_a_task_names_its_states_and_plays_its_held_out_games(tmp_path, capsys):
+    out = tmp_path / "t4.json"
+    code, text, _ = run(capsys, "compare", "--task", "gym:FrozenLake-v1:is_slippery=false", "--starts", "uniform",
+                        "--methods", "4.2.1", "4.2.2", "--seeds", "2", "--held-out", "5", "--workers", "1",
+                        "--json", out, "--no-progress")
+    assert code == 0 and "on FrozenLake-v1:is_slippery=False" in text
+    data = json.loads(out.read_text())
+    assert data["n_states"] == 16 and data["held_out_starts"] == ["S(0,0)"] * 5
+    emulation = next(r for r in data["rows"] if r["method"] == "4.2.1")
+    assert emulation["optimal_states"]["mean"] == 16 and emulation["cleared"] == 1.0  # the goal, found
+    assert emulation["steps_to_clear"]["mean"] == 6  # the shortest way from S to G, not slippery
+    code, _, err = run(capsys, "compare", "--task", "gym:FrozenLake-v1", "--world", "physics", "--json", out)
+    assert code == 2 and "--world symbolic" in err

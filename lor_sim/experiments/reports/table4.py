@@ -11,6 +11,8 @@ from lor_sim.game.labels import N_ACTIONS, N_STATES
 from lor_sim.experiments.reports.text import and_list, ci_text, pct
 from lor_sim.lor.registry import method_label
 
+TIE_COLUMNS = 6
+"""Above this many tie states the table shows the share of tie choices copied, not a column each."""
 FOLLOWS, IGNORES = 0.9, 0.1
 """A choice among equals is *followed* when the learner copies it in at least this
 share of runs for every demonstrator, *not followed* at or below ``IGNORES``."""
@@ -18,12 +20,16 @@ share of runs for every demonstrator, *not followed* at or below ``IGNORES``."""
 
 def table4_markdown(data: dict) -> str:
     """Table 4 with its legend and the finding below it."""
-    ties = data["model"]["tie_states"]
+    all_ties = data["model"]["tie_states"]
+    ties = all_ties if len(all_ties) <= TIE_COLUMNS else []
+    n_states, task = data.get("n_states", N_STATES), data.get("task")
     errors = any(row["errors_copied"] is not None for row in data["rows"] if row["method"] != "demonstrator")
     head = ["demonstrator", "method", "behaviour", "agreement"] + [f"copies {s}" for s in ties]
+    head += [f"tie choices copied (of {len(all_ties)})"] if all_ties and not ties else []
     head += (["errors copied"] if errors else []) + ["optimal states", "goal share", "steps to clear"]
     lines = [
-        f"Table 4 (beyond the paper): what each method copies from each demonstrator, {data['world']} world; "
+        f"Table 4 (beyond the paper): what each method copies from each demonstrator, "
+        f"{'on ' + task if task else data['world'] + ' world'}; "
         f"{data['seeds']} runs per row (demonstrations of {data['demo_steps']} steps), the same "
         f"{data['held_out']} held-out starts for every row; mean [95% CI] over runs.",
         "",
@@ -33,6 +39,8 @@ def table4_markdown(data: dict) -> str:
     for row in data["rows"]:
         cells = [row["expert"], row["label"], row["behaviour"], ci_text(row["agreement"], 100, 0, " %")]
         cells += [pct(row["ties"][s], 0) for s in ties]
+        if all_ties and not ties:
+            cells.append(ci_text(row["ties_copied"]))
         if errors:
             cells.append("-" if row["errors_copied"] is None else ci_text(row["errors_copied"], 100, 0, " %"))
         cells += [ci_text(row["optimal_states"]), ci_text(row["goal_fraction"], 100, 1, " %"),
@@ -40,10 +48,11 @@ def table4_markdown(data: dict) -> str:
         lines.append("| " + " | ".join(cells) + " |")
     lines += [
         "",
-        "agreement: share of the 16 states where the learnt action is the demonstrator's; copies (x): share of "
-        "runs in which the learnt action in tie state x (optimal actions tie there) is the demonstrator's "
-        "choice; optimal states: of 16, for the true task; goal share: expected share of 200 steps at the empty "
-        f"table following the policy; steps to clear: primitives per held-out game (a game not cleared in "
+        f"agreement: share of the {n_states} states where the learnt action is the demonstrator's; copies (x): "
+        "share of runs in which the learnt action in tie state x (optimal actions tie there) is the demonstrator's "
+        f"choice; optimal states: of {n_states}, for the true task; goal share: expected share of 200 steps at "
+        f"{'a goal state' if task else 'the empty table'} following the policy; steps to clear: "
+        f"{'actions' if task else 'primitives'} per held-out game (a game not cleared in "
         f"{data['max_game_steps']} counts as {data['max_game_steps']}).",
         "",
         "Finding (from the numbers above and in the JSON):",
@@ -54,6 +63,8 @@ def table4_markdown(data: dict) -> str:
 
 
 def _list(states: list[str], rates: dict[str, float]) -> str:
+    if len(states) > TIE_COLUMNS:
+        return f"{pct(sum(rates[s] for s in states) / len(states), 0)} on average over {len(states)} states"
     return ", ".join(f"{s} {pct(rates[s], 0)}" for s in states) if states else "none"
 
 
@@ -87,12 +98,13 @@ def _method_sentence(summary: dict, data: dict) -> tuple[str, tuple[str, ...]]:
     goal = min(r["goal_fraction"]["mean"] for r in mine)
     knows = _knows(method)
     told = f"told {' and '.join(knows)}" if knows else "told nothing"
-    text = (f"**{method_label(method)}** ({summary['behaviour']}; {told}): optimal in at least {optimal:.1f}/16 "
-            f"states, goal share at least {100 * goal:.1f} %")
+    n_states = data.get("n_states", N_STATES)
+    text = (f"**{method_label(method)}** ({summary['behaviour']}; {told}): optimal in at least "
+            f"{optimal:.1f}/{n_states} states, goal share at least {100 * goal:.1f} %")
     copies, not_copied, partly, names = [], [], [], []
     if "reward" not in knows:
-        (copies if optimal >= 15.5 else partly).append("the goal")
-        names += ["the goal"] if optimal >= 15.5 else []
+        (copies if optimal >= n_states - 0.5 else partly).append("the goal")
+        names += ["the goal"] if optimal >= n_states - 0.5 else []
     for name, states in (("the route", route), ("the action among equals", blind)):
         verdict = _verdict(states, follows)
         bucket = {"yes": copies, "no": not_copied, "part": partly}.get(verdict)
@@ -107,7 +119,8 @@ def _method_sentence(summary: dict, data: dict) -> tuple[str, tuple[str, ...]]:
         text += "; in part " + " and ".join(partly)
     same = summary["same_policy_across_experts"]
     if same is not None:
-        text += f"; its policies from the {len(data['experts'])} demonstrators agree in {same['mean']:.1f}/16 states"
+        text += (f"; its policies from the {len(data['experts'])} demonstrators agree in "
+                 f"{same['mean']:.1f}/{data.get('n_states', N_STATES)} states")
     return text + ".", tuple(names)
 
 
@@ -123,8 +136,9 @@ def _state_vs_action(data: dict) -> str | None:
             f"actions lead to the same next states (read off the model), so no state reward can tell them apart; "
             f"4.2.2 with r(x) follows the demonstrator there in {_list(blind, state)} of runs, and where they lead "
             f"to different states in {_list(seen, state)}; with r(x, a) it follows it in {_list(blind, action)} "
-            f"and {_list(seen, action)}.  The price: PolicyWalk over {N_STATES * N_ACTIONS} reward coordinates "
-            f"instead of {N_STATES}, "
+            f"and {_list(seen, action)}.  The price: PolicyWalk over "
+            f"{data.get('n_states', N_STATES) * data.get('n_actions', N_ACTIONS)} reward coordinates "
+            f"instead of {data.get('n_states', N_STATES)}, "
             f"{by['4.2.2:state-action']['learn_s']:.2f} s against {by['4.2.2']['learn_s']:.2f} s of learning per "
             f"run here (steps/s in scripts/bench.py).")
 

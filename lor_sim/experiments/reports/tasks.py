@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lor_sim.experiments.reports.scaling import METHOD_NAMES, speedup_of
+from lor_sim.experiments.reports.scaling import METHOD_NAMES
 from lor_sim.experiments.reports.text import and_list, ci_text
 
 IRL_NAMES = {"4.2.2": "4.2.2 (MAP, the paper's)", "4.2.2 mean": "4.2.2 (posterior mean)",
@@ -16,9 +16,14 @@ def _stat(stat: dict, scale: float = 100.0, digits: int = 1, unit: str = "") -> 
     return "-" if stat["mean"] is None else ci_text(stat, scale, digits, unit)
 
 
-def _speedup(result: dict, method: str, expert: str) -> str:
-    value, bound = speedup_of(result, method, expert)
+def _speedup(result: dict, method: str, expert: str, suffix: str = "") -> str:
+    value, bound = result["speedup" + suffix][method][expert], result[f"speedup{suffix}_at_least"][method][expert]
+    value, bound = (value, False) if value is not None else (bound, bound is not None)
     return "-" if value is None else f"{'>= ' if bound else ''}{value:.1f}x"
+
+
+def _reached(steps) -> str:
+    return "not reached" if steps is None else str(steps)
 
 
 def task_markdown(result: dict, peer: bool) -> list[str]:
@@ -29,15 +34,18 @@ def task_markdown(result: dict, peer: bool) -> list[str]:
              f"{result['states']} states, {result['actions']} actions, reward {result['reward']}; horizon "
              f"{setting['horizon']} learning steps, demonstrations of {setting['demo_steps']} expert steps starting "
              f"{starts}.  Optimal policy: {100 * result['optimal_share']:.2f} % of the horizon at a goal state "
-             f"({100 * result['ceiling']:.2f} % in the long run).", "",
-             "| Table 1: % of steps at a goal | optimal expert | steps to 90 % | speed-up | suboptimal expert "
-             "| steps to 90 % | speed-up |", "|---|---|---|---|---|---|---|"]
+             f"({100 * result['ceiling']:.2f} % in the long run); the steps to 90 % and 50 % of the long-run share "
+             f"are those at which the share of runs at a goal, averaged over a tenth of the horizon, gets there.", "",
+             "| Table 1: % of steps at a goal | optimal expert | steps to 90 % / 50 % | speed-up at 90 % / 50 % "
+             "| suboptimal expert | steps to 90 % / 50 % | speed-up at 90 % / 50 % |", "|---|---|---|---|---|---|---|"]
     for method, row in result["table1"].items():
         cells = []
         for expert in ("optimal", "suboptimal"):
-            reached = result["steps_to_90"][method][expert]
-            cells += [_stat(row[expert], digits=2), "not reached" if reached is None else str(reached),
-                      "" if method == "pure-rl" else _speedup(result, method, expert)]
+            cells += [_stat(row[expert], digits=2),
+                      f"{_reached(result['steps_to_90'][method][expert])} / "
+                      f"{_reached(result['steps_to_50'][method][expert])}",
+                      "" if method == "pure-rl" else
+                      f"{_speedup(result, method, expert)} / {_speedup(result, method, expert, '_50')}"]
         lines.append(f"| {METHOD_NAMES[method]} | " + " | ".join(cells) + " |")
     lines += ["", f"Table 4's rows (the {result['preference_states']} non-terminal states with a preference; the "
                   f"styled expert takes the highest optimal action):", "",
@@ -76,35 +84,45 @@ def tasks_markdown(data: dict) -> str:
     return "\n".join(lines)
 
 
-def _mean(stat: dict) -> float | None:
-    return stat["mean"]
+def _above(a: dict, b: dict) -> bool:
+    """Whether statistic ``a``'s 95 % interval lies above ``b``'s."""
+    return a["ci95"][0] > b["ci95"][1]
 
 
 def tasks_finding(data: dict) -> str:
-    """Where the paper's ordering of the methods holds and where not, and how 4.2.2 fares against
-    the peer, read from the numbers."""
+    """Per task, where the paper's ordering of Table 1 holds and where not -- every method that is
+    shown the expert ahead of pure RL, each method as good with the optimal expert as with the
+    suboptimal one, 4.1.2 (which copies actions) hurt most by the suboptimal expert -- and how
+    Method 4.2.2 fares against the peer IRL, all read from the numbers."""
     parts = []
     for result in data["results"]:
         rows = result["table1"]
-        pure = _mean(rows["pure-rl"]["optimal"])
-        ahead = [METHOD_NAMES[m] for m in KNOWN if _mean(rows[m]["optimal"]) is not None
-                 and rows[m]["optimal"]["ci95"][0] > rows["pure-rl"]["optimal"]["ci95"][1]]
-        behind = [METHOD_NAMES[m] for m in KNOWN if rows[m]["optimal"]["ci95"][1] < rows["pure-rl"]["optimal"]["ci95"][0]]
-        best = max(KNOWN, key=lambda m: _mean(rows[m]["optimal"]) or 0.0)
-        text = (f"on {result['task']} every demonstration-informed method is ahead of pure RL with the optimal "
-                f"expert" if len(ahead) == len(KNOWN) else
-                f"on {result['task']} {and_list(ahead) if ahead else 'no method'} "
-                f"{'is' if len(ahead) == 1 else 'are'} ahead of pure RL ({100 * pure:.2f} %) with the optimal expert"
-                + (f", {and_list(behind)} behind it" if behind else ""))
-        text += (f"; {METHOD_NAMES[best]} learns most ({100 * _mean(rows[best]['optimal']):.2f} % of "
-                 f"{100 * result['optimal_share']:.2f} % possible)")
+        pure = rows["pure-rl"]["optimal"]
+        ahead = [m for m in KNOWN if _above(rows[m]["optimal"], pure)]
+        behind = [m for m in KNOWN if _above(pure, rows[m]["optimal"])]
+        text = f"on {result['task']}: "
+        text += ("every informed method is ahead of pure RL with the optimal expert, as in the paper"
+                 if len(ahead) == len(KNOWN) else
+                 f"{and_list([METHOD_NAMES[m] for m in ahead]) if ahead else 'no informed method'} ahead of pure "
+                 f"RL ({100 * pure['mean']:.2f} %) with the optimal expert, unlike the paper's Table 1"
+                 + (f", {and_list([METHOD_NAMES[m] for m in behind])} behind it" if behind else ""))
+        drop = {m: rows[m]["optimal"]["mean"] - rows[m]["suboptimal"]["mean"] for m in KNOWN}
+        worst = max(drop, key=drop.get)
+        hurt = [m for m in KNOWN if _above(rows[m]["optimal"], rows[m]["suboptimal"])]
+        text += (f"; the suboptimal expert costs {and_list([METHOD_NAMES[m] for m in hurt])} (95 % intervals apart), "
+                 f"{METHOD_NAMES[worst]} most ({100 * drop[worst]:.2f} points"
+                 + ("; in the paper too, 4.1.2 loses most" if worst == "4.1.2" else "; in the paper 4.1.2 loses most")
+                 + ")" if hurt else "; the suboptimal expert costs no method a measurable share")
+        best = max(KNOWN, key=lambda m: rows[m]["optimal"]["mean"])
+        text += (f"; {METHOD_NAMES[best]} learns most ({100 * rows[best]['optimal']['mean']:.2f} % of the "
+                 f"{100 * result['optimal_share']:.2f} % the optimal policy reaches in the horizon)")
         if result["peer"]:
             worse = [length for length, row in result["irl"].items()
                      if row["4.2.2"]["optimal_share"]["mean"] < row["maxent-causal"]["optimal_share"]["mean"]
                      or row["4.2.2"]["relative_return"]["mean"] < row["maxent-causal"]["relative_return"]["mean"]]
             speed = [row["maxent-causal"]["wall_s"]["mean"] / max(row["4.2.2"]["wall_s"]["mean"], 1e-9)
                      for row in result["irl"].values()]
-            text += ("; Method 4.2.2's MAP reward is at least the peer's at every length"
+            text += ("; Method 4.2.2's MAP reward is at least the peer IRL's at every length"
                      if not worse else f"; the peer IRL is ahead of Method 4.2.2's MAP at {and_list(worse)} pairs")
             text += f" and {min(speed):.0f}-{max(speed):.0f}x faster"
         parts.append(text)

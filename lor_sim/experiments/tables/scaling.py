@@ -93,14 +93,14 @@ def chain_length(game: Game) -> int:
     return max(BASE_CHAIN, 20 * game.n_states)
 
 
-def steps_to_share(at_goal: np.ndarray, ceiling: float, window: int) -> int | None:
+def steps_to_share(at_goal: np.ndarray, ceiling: float, window: int, target: float = TARGET_SHARE) -> int | None:
     """The first step ``t`` (counted from 1) at which the share of runs at the goal, averaged over
-    steps ``t - window + 1 .. t``, reaches ``TARGET_SHARE * ceiling``; ``None`` if never."""
+    steps ``t - window + 1 .. t``, reaches ``target * ceiling``; ``None`` if never."""
     share = at_goal.mean(axis=0)
     if len(share) < window:
         return None
     moving = np.convolve(share, np.ones(window) / window, mode="valid")
-    hit = np.flatnonzero(moving >= TARGET_SHARE * ceiling)
+    hit = np.flatnonzero(moving >= target * ceiling)
     return None if hit.size == 0 else int(hit[0] + window)
 
 

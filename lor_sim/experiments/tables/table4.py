@@ -28,7 +28,10 @@ A row per (demonstrator, method), mean [95% CI] over ``seeds`` runs:
 
 In the physics world the demonstrations and the held-out games are played on the
 robot; where a method plans with a model or learns by trial and error it uses the
-game's symbolic model, as ``lor-sim demo`` does.
+game's symbolic model, as ``lor-sim demo`` does.  On any other task (``task``, symbolic only)
+the same rows are measured with its states, actions and goal: a held-out game starts in a state
+drawn from the task's start distribution and is cleared on reaching a goal state, its moves
+drawn from the task's ``P``.
 
 Runs: run ``r`` of ``seed`` uses the demonstration ``lor-sim record-demo --expert E
 --seed seed+r --steps demo_steps`` (``--world physics`` on the robot) and the
@@ -50,8 +53,9 @@ import numpy as np
 from lor_sim.experiments.core.world import WORLDS
 from lor_sim.lor.methods import expected_goal_fraction, learn_policy
 from lor_sim.lor.registry import METHOD_IDS, method as registered
-from lor_sim.game.labels import ACTIONS, EMPTY_INDEX, N_STATES, STATES
-from lor_sim.game.rules import GAMMA, NON_EMPTY_STATES, outcome, transition_matrix
+from lor_sim.game.labels import EMPTY_INDEX, STATES
+from lor_sim.game.rules import GAMMA, outcome
+from lor_sim.task import Task, as_task
 from lor_sim.lor.experts import (
     STYLED_EXPERTS,
     check_expert,
@@ -76,13 +80,13 @@ HELD_OUT_STREAM = 4
 # ------------------------------------------------------------------ inputs
 
 
-def check_experts(experts) -> list[str]:
+def check_experts(experts, task: Task | None = None) -> list[str]:
     """The expert names, validated (one clear ``ValueError`` for the first bad one)."""
     experts = list(experts)
     if not experts:
         raise ValueError("give at least one expert (--experts E1 E2 ...)")
     for expert in experts:
-        check_expert(expert, GAMMA)  # a policy file that is not one fails here, before any work
+        check_expert(expert, as_task(task).gamma, task=task)  # a policy file that is not one fails here, before any work
     if len(set(experts)) != len(experts):
         raise ValueError(f"expert listed twice in {experts}")
     return experts
@@ -99,25 +103,61 @@ def check_methods(methods) -> list[str]:
     return methods
 
 
-def held_out_starts(seed: int, n: int) -> list[int]:
-    """``n`` start states uniform over the 15 non-empty ones, the same for every row."""
+def held_out_starts(seed: int, n: int, task: Task | None = None) -> list[int]:
+    """``n`` start states, the same for every row: uniform over the recycling game's 15 non-empty
+    ones (its start distribution), drawn from any other task's start distribution."""
+    task = as_task(task)
     rng = np.random.default_rng(np.random.SeedSequence([seed, HELD_OUT_STREAM]))
-    return [int(NON_EMPTY_STATES[i]) for i in rng.integers(len(NON_EMPTY_STATES), size=n)]
+    if task.uniform_start:
+        starts = task.start_states
+        return [int(starts[i]) for i in rng.integers(len(starts), size=n)]
+    return [int(x) for x in rng.choice(task.n_states, size=n, p=task.start)]
 
 
 # ------------------------------------------------------------------ one unit: an expert, a run
 
 
-def _symbolic_game(pi: np.ndarray, start: int, rng: np.random.Generator) -> int | None:
-    """Primitives ``pi[x, a]`` needs to clear the table from ``start`` in the game (None: not
-    in :data:`MAX_GAME_STEPS`)."""
-    x = start
-    for n in range(1, MAX_GAME_STEPS + 1):
-        a = int(min((np.cumsum(pi[x]) <= rng.random()).sum(), len(ACTIONS) - 1))
-        x = outcome(x, a)
-        if x == EMPTY_INDEX:
+def _symbolic_game(pi: np.ndarray, start: int, rng: np.random.Generator, task: Task | None = None,
+                   max_steps: int = MAX_GAME_STEPS) -> int | None:
+    """Actions ``pi[x, a]`` needs to clear the table from ``start`` in the paper's game, or to reach
+    a goal state of another ``task`` (its moves drawn from ``P``), ``None``: not in ``max_steps``."""
+    task = as_task(task)
+    x, P = start, None if task.is_paper else task.transition_matrix()
+    for n in range(1, max_steps + 1):
+        a = int(min((np.cumsum(pi[x]) <= rng.random()).sum(), task.n_actions - 1))
+        if P is None:
+            x = outcome(x, a)
+        else:
+            x = int(min((np.cumsum(P[a, x]) <= rng.random()).sum(), task.n_states - 1))
+        if (x == EMPTY_INDEX) if P is None else task.goal_mask[x]:
             return n
     return None
+
+
+def game_steps(task: Task | None = None) -> int:
+    """The most actions a held-out game may take: the paper's 10, and on another task four times
+    the longest expected path of the optimal policy from its start states, at least 10."""
+    task = as_task(task)
+    if task.is_paper:
+        return MAX_GAME_STEPS
+    return max(MAX_GAME_STEPS, 4 * _expected_steps_to_goal(task))
+
+
+def _expected_steps_to_goal(task: Task) -> int:
+    """The largest expected number of steps the optimal policy takes to a goal from a start state."""
+    P = task.transition_matrix()
+    policy = np.argmax(true_optimal_actions(task.gamma, task=task), axis=1)
+    P_pi = P[policy, np.arange(task.n_states)]
+    live = ~task.goal_mask
+    A = np.eye(int(live.sum())) - P_pi[np.ix_(live, live)]
+    try:
+        steps = np.linalg.solve(A, np.ones(int(live.sum())))
+    except np.linalg.LinAlgError:
+        return 10 * MAX_GAME_STEPS
+    index = np.cumsum(live) - 1
+    starts = [index[x] for x in task.start_states if live[x]]
+    worst = float(np.max(steps[starts])) if starts else 1.0
+    return int(np.ceil(worst)) if np.isfinite(worst) and worst > 0 else 10 * MAX_GAME_STEPS
 
 
 def _physics_games(pi: np.ndarray, starts: list[int], seed: int, scene) -> list[int | None]:
@@ -135,12 +175,14 @@ def _physics_games(pi: np.ndarray, starts: list[int], seed: int, scene) -> list[
 
 
 def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int, demo_steps: int,
-             held_out: int, suboptimal_prob: float = 0.3) -> dict:
+             held_out: int, suboptimal_prob: float = 0.3, task: Task | None = None, starts: str = "task") -> dict:
     """Unit ``"<expert index>/<run>"``: the demonstration, every method's policy and every
     policy's held-out games (see the module docstring)."""
+    task = as_task(task)
     index, run = (int(part) for part in key.split("/"))
     expert, run_seed = experts[index], seed + run
-    pi = expert_policy(expert, GAMMA, suboptimal_prob)
+    pi = expert_policy(expert, task.gamma, suboptimal_prob, task=task)
+    names, limit = task.actions, game_steps(task)
     if world == "physics":
         from lor_sim.experiments.episodes.record import record_physics_demonstration
         from lor_sim.sim import RecyclingScene
@@ -149,26 +191,28 @@ def run_unit(key: str, *, experts: tuple, methods: tuple, world: str, seed: int,
                                                progress=False)
         scene = RecyclingScene(seed=np.random.SeedSequence([seed, HELD_OUT_STREAM]))
     else:
-        demo = record_demonstration(expert, "transition-rewards", run_seed, demo_steps, GAMMA, suboptimal_prob)
-    starts = held_out_starts(seed, held_out)
+        demo = record_demonstration(expert, "transition-rewards", run_seed, demo_steps, task.gamma, suboptimal_prob,
+                                    task=task, starts=starts)
+    held = held_out_starts(seed, held_out, task)
 
     def games(policy_pi: np.ndarray) -> list[int | None]:
         if world == "physics":
-            return _physics_games(policy_pi, starts, seed, scene)
+            return _physics_games(policy_pi, held, seed, scene)
         rng = np.random.default_rng([seed, HELD_OUT_STREAM, index, run])
-        return [_symbolic_game(policy_pi, s, rng) for s in starts]
+        return [_symbolic_game(policy_pi, s, rng, task, limit) for s in held]
 
-    rows = {"demonstrator": {"policy": [ACTIONS[a] for a in np.argmax(pi, axis=1)], "games": games(pi),
+    rows = {"demonstrator": {"policy": [names[a] for a in np.argmax(pi, axis=1)], "games": games(pi),
                              "learn_s": 0.0}}
     for method in methods:
         t0 = time.perf_counter()
         policy, _ = learn_policy(method, demo, run_seed)
         learn_s = time.perf_counter() - t0
-        rows[method] = {"policy": [ACTIONS[int(a)] for a in policy], "games": games(one_hot_policy(policy)),
-                        "learn_s": learn_s}
+        rows[method] = {"policy": [names[int(a)] for a in policy],
+                        "games": games(one_hot_policy(policy, task.n_actions)), "learn_s": learn_s}
     visited = sorted({int(x) for x in demo.x} | {int(demo.y[-1])})
     return {"demonstration": {"steps": len(demo), "states_visited": len(visited),
-                              "tie_states_visited": [STATES[x] for x in tied_states(GAMMA) if x in visited]},
+                              "tie_states_visited": [task.states[x] for x in tied_states(task.gamma, task=task)
+                                                     if x in visited]},
             "rows": rows}
 
 
@@ -182,57 +226,64 @@ def _stat(values) -> dict:
     return {"mean": float(mean), "ci95": [float(lo), float(hi)]}
 
 
-def _index(policy: list[str]) -> np.ndarray:
-    return np.array([ACTIONS.index(a) for a in policy])
+def _index(policy: list[str], task: Task | None = None) -> np.ndarray:
+    return np.array([as_task(task).action_index(a) for a in policy])
 
 
-def row_metrics(learnt: list[list[str]], demonstrator: list[str], games: list[list[int | None]]) -> dict:
+def row_metrics(learnt: list[list[str]], demonstrator: list[str], games: list[list[int | None]],
+                task: Task | None = None) -> dict:
     """The metrics of one row from its runs' policies (action names per state) and games."""
-    optimal = true_optimal_actions(GAMMA)
-    ties = tied_states(GAMMA)
-    demo = _index(demonstrator)
-    errors = [x for x in range(N_STATES) if not optimal[x, demo[x]]]
-    policies = np.array([_index(p) for p in learnt])  # [run, x]
+    task = as_task(task)
+    optimal = true_optimal_actions(task.gamma, task=task)
+    ties = tied_states(task.gamma, task=task)
+    demo = _index(demonstrator, task)
+    n_states, limit = task.n_states, game_steps(task)
+    errors = [x for x in range(n_states) if not optimal[x, demo[x]]]
+    policies = np.array([_index(p, task) for p in learnt])  # [run, x]
     copies = policies == demo[None, :]
-    steps = [[MAX_GAME_STEPS if n is None else n for n in run] for run in games]
+    steps = [[limit if n is None else n for n in run] for run in games]
     cleared = [[n is not None for n in run] for run in games]
     out = {
         "runs": len(learnt),
         "agreement": _stat(copies.mean(axis=1)),
-        "ties": {STATES[x]: float(copies[:, x].mean()) for x in ties},
+        "ties": {task.states[x]: float(copies[:, x].mean()) for x in ties},
         "ties_copied": _stat(copies[:, list(ties)].sum(axis=1)),
         "errors_copied": _stat(copies[:, errors].mean(axis=1)) if errors else None,
-        "optimal_states": _stat(optimal[np.arange(N_STATES)[None, :], policies].sum(axis=1)),
-        "goal_fraction": _stat([expected_goal_fraction(p) for p in policies]),
+        "optimal_states": _stat(optimal[np.arange(n_states)[None, :], policies].sum(axis=1)),
+        "goal_fraction": _stat([expected_goal_fraction(p, task=task) for p in policies]),
         "steps_to_clear": _stat(np.mean(steps, axis=1)),
         "cleared": float(np.mean(cleared)),
     }
     return out
 
 
-def _method_summary(method: str, rows: list[dict], experts: list[str], n_runs: int) -> dict:
+def _method_summary(method: str, rows: list[dict], experts: list[str], n_runs: int, task: Task | None = None
+                    ) -> dict:
     """What one method does across demonstrators: the choices among equals it follows
     (copied in every demonstrator's runs) and how far its policies depend on the demonstrator."""
+    task = as_task(task)
     mine = {r["expert"]: r for r in rows if r["method"] == method}
-    chosen = np.array([[_index(mine[e]["policies"][run]) for e in experts] for run in range(n_runs)])  # [run, e, x]
-    shown = np.array([_index(mine[e]["demonstrator_policy"]) for e in experts])  # [e, x]
+    chosen = np.array([[_index(mine[e]["policies"][run], task) for e in experts]
+                       for run in range(n_runs)])  # [run, e, x]
+    shown = np.array([_index(mine[e]["demonstrator_policy"], task) for e in experts])  # [e, x]
     copied = (chosen == shown[None]).all(axis=1)  # [run, x]: every demonstrator's choice copied
-    follows = {STATES[x]: float(copied[:, x].mean()) for x in tied_states(GAMMA)}
+    follows = {task.states[x]: float(copied[:, x].mean()) for x in tied_states(task.gamma, task=task)}
     same = [float((c == c[0]).all(axis=0).sum()) for c in chosen]
     return {"method": method, "behaviour": behaviour_of(method), "follows_ties": follows,
             "same_policy_across_experts": _stat(same) if len(experts) > 1 else None,
             "learn_s": float(np.mean([r["learn_s"] for r in mine.values()]))}
 
 
-def indistinguishable_ties(gamma: float = GAMMA) -> list[str]:
+def indistinguishable_ties(gamma: float = GAMMA, task: Task | None = None) -> list[str]:
     """Tie states whose equally optimal actions lead to the same next-state distribution:
     no state reward ``r(x)`` can tell them apart (``Q*(x, a; r)`` is the same for each)."""
-    P, optimal = transition_matrix(), true_optimal_actions(gamma)
+    task = as_task(task)
+    P, optimal = task.transition_matrix(), true_optimal_actions(gamma, task=task)
     out = []
-    for x in tied_states(gamma):
+    for x in tied_states(gamma, task=task):
         rows = P[np.flatnonzero(optimal[x]), x]
         if np.allclose(rows, rows[0]):
-            out.append(STATES[x])
+            out.append(task.states[x])
     return out
 
 
@@ -251,8 +302,11 @@ def compare(
     suboptimal_prob: float = 0.3,
     workers: int | None = None,
     progress: bool = True,
+    task: Task | None = None,
+    starts: str = "task",
 ) -> dict:
-    """Table 4: every method learns from every demonstrator (see the module docstring).
+    """Table 4: every method learns from every demonstrator (see the module docstring), on the
+    paper's game or any ``task`` (symbolic), the demonstrations starting as ``starts`` says.
 
     Returns the JSON-ready result: ``rows`` (one per demonstrator and method, the
     demonstrator's own row first), ``methods`` (per method: the choices among equals
@@ -264,24 +318,33 @@ def compare(
 
     if world not in WORLDS:
         raise ValueError(f"unknown world {world!r}; expected one of {', '.join(WORLDS)}")
-    experts, methods = check_experts(experts), check_methods(methods)
+    task = as_task(task)
+    if world != "symbolic" and not task.is_paper:
+        raise ValueError(f"compare on the robot plays the paper's game; {task.describe()} is compared with "
+                         f"--world symbolic")
+    experts, methods = check_experts(experts, task), check_methods(methods)
     seeds = DEFAULT_SEEDS[world] if seeds is None else seeds
     held_out = DEFAULT_HELD_OUT[world] if held_out is None else held_out
     check_positive_integers(seeds=seeds, demo_steps=demo_steps, held_out=held_out)
     keys = [f"{i}/{r}" for i in range(len(experts)) for r in range(seeds)]
     work = partial(run_unit, experts=tuple(experts), methods=tuple(methods), world=world, seed=seed,
-                   demo_steps=demo_steps, held_out=held_out, suboptimal_prob=suboptimal_prob)
+                   demo_steps=demo_steps, held_out=held_out, suboptimal_prob=suboptimal_prob,
+                   **({} if task.is_paper and starts == "task" else {"task": task, "starts": starts}))
     units = run_units(keys, work, workers=min(workers or default_workers(), len(keys)), progress=progress,
                       description=f"compare ({world})")
-    data = assemble(units, experts, methods, seeds)
+    data = assemble(units, experts, methods, seeds, task)
     data.update(world=world, seed=seed, seeds=seeds, demo_steps=demo_steps, held_out=held_out,
-                held_out_starts=[STATES[s] for s in held_out_starts(seed, held_out)],
-                max_game_steps=MAX_GAME_STEPS, suboptimal_prob=suboptimal_prob)
+                held_out_starts=[task.states[s] for s in held_out_starts(seed, held_out, task)],
+                max_game_steps=game_steps(task), suboptimal_prob=suboptimal_prob)
+    if not task.is_paper:
+        data.update(task=task.describe(), task_source=task.to_dict(), n_states=task.n_states,
+                    n_actions=task.n_actions, demo_starts=starts)
     return data
 
 
-def assemble(units: dict, experts: list[str], methods: list[str], seeds: int) -> dict:
+def assemble(units: dict, experts: list[str], methods: list[str], seeds: int, task: Task | None = None) -> dict:
     """Rows and per-method summaries from the units' policies and games."""
+    task = as_task(task)
     rows = []
     for i, expert in enumerate(experts):
         runs = [units[f"{i}/{r}"] for r in range(seeds)]
@@ -292,7 +355,7 @@ def assemble(units: dict, experts: list[str], methods: list[str], seeds: int) ->
                    "behaviour": "demonstrator" if method == "demonstrator" else behaviour_of(method),
                    "caption": f"demonstrator: {expert}" if method == "demonstrator" else caption_of(method),
                    "label": "demonstrator" if method == "demonstrator" else method_label(method),
-                   **row_metrics(learnt, demonstrator, [u["rows"][method]["games"] for u in runs]),
+                   **row_metrics(learnt, demonstrator, [u["rows"][method]["games"] for u in runs], task),
                    "learn_s": float(np.mean([u["rows"][method]["learn_s"] for u in runs])),
                    "demonstrator_policy": demonstrator, "policies": learnt}
             rows.append(row)
@@ -301,12 +364,13 @@ def assemble(units: dict, experts: list[str], methods: list[str], seeds: int) ->
         "experts": experts,
         "methods": methods,
         "rows": rows,
-        "summaries": [_method_summary(m, rows, experts, seeds) for m in methods],
+        "summaries": [_method_summary(m, rows, experts, seeds, task) for m in methods],
         "demonstrations": {e: {"steps": _stat([d["steps"] for d in ds]),
                                "states_visited": _stat([d["states_visited"] for d in ds]),
                                "all_tie_states_visited": float(np.mean([len(d["tie_states_visited"])
-                                                                        == len(tied_states(GAMMA)) for d in ds]))}
+                                                                        == len(tied_states(task.gamma, task=task))
+                                                                        for d in ds]))}
                            for e, ds in demos.items()},
-        "model": {"tie_states": [STATES[x] for x in tied_states(GAMMA)],
-                  "indistinguishable_by_state_reward": indistinguishable_ties()},
+        "model": {"tie_states": [task.states[x] for x in tied_states(task.gamma, task=task)],
+                  "indistinguishable_by_state_reward": indistinguishable_ties(task=task)},
     }

@@ -101,6 +101,9 @@ PEER_MAX_STEPS = 300
 ``max_steps``): its own stopping rule takes thousands on a demonstration it cannot match."""
 STYLE_EXPERT = "optimal-right-first"
 TASKS_STREAM = 11
+HALF_SHARE = 0.5
+"""A second, lower target beside the 90 % of ``reproduce scaling``: on a task where no learner gets
+to 90 % of the optimal share within the horizon, the steps to half of it still rank them."""
 SCORE_STEPS = 2000
 """Steps over which a row's goal share (exact, from the start distribution) is scored."""
 
@@ -137,8 +140,10 @@ def table1_unit(name: str, expert: str, *, seeds: int, seed: int) -> dict:
         if method == "pure-rl" and expert != EXPERTS[0]:
             continue
         run = learn_batch(method, None if method == "pure-rl" else demos, streams, config, task=task)
+        at_goal = task.goal_mask[run.states]
         rows[method] = {"goal_fraction": (run.goal_visits / steps).tolist(),
-                        "steps_to_90": steps_to_share(task.goal_mask[run.states], ceiling, window)}
+                        "steps_to_90": steps_to_share(at_goal, ceiling, window),
+                        "steps_to_50": steps_to_share(at_goal, ceiling, window, HALF_SHARE)}
     return {"ceiling": ceiling, "optimal_share": optimal_share(steps, task.gamma, task),
             "demo_steps": float(demos.length.mean()), "demonstrated": float((demos.length > 0).mean()),
             "rows": rows}
@@ -259,18 +264,14 @@ def unit_keys(names, runs: int, lengths=IRL_LENGTHS) -> list[str]:
 
 def task_result(name: str, units: dict, runs: int, peer: bool, lengths=IRL_LENGTHS) -> dict:
     setting, task = setting_of(name), task_of(name)
-    table1, steps_to = {}, {}
+    table1 = {}
     blocks = {expert: units[f"{name}/table1/{expert}"] for expert in EXPERTS}
     for expert, block in blocks.items():
         for method, row in block["rows"].items():
             table1.setdefault(method, {})[expert] = mean_ci(row["goal_fraction"], 0.0, 1.0)
-            steps_to.setdefault(method, {})[expert] = row["steps_to_90"]
     for expert in EXPERTS[1:]:  # pure RL ran once, in the first expert's block
-        table1["pure-rl"][expert], steps_to["pure-rl"][expert] = table1["pure-rl"][EXPERTS[0]], steps_to["pure-rl"][EXPERTS[0]]
-    speedup = {m: {e: (None if steps_to[m][e] is None or steps_to["pure-rl"][e] is None
-                       else steps_to["pure-rl"][e] / steps_to[m][e]) for e in EXPERTS} for m in KNOWN_TASK_METHODS}
-    at_least = {m: {e: (setting.horizon / steps_to[m][e] if steps_to["pure-rl"][e] is None and steps_to[m][e]
-                        else None) for e in EXPERTS} for m in KNOWN_TASK_METHODS}
+        table1["pure-rl"][expert] = table1["pure-rl"][EXPERTS[0]]
+    targets = {key: _steps_and_speedups(blocks, key, setting.horizon) for key in ("steps_to_90", "steps_to_50")}
     rows = {}
     for method in ("4.2.1", "4.2.2"):
         got = [g for g in (units[f"{name}/imitation/{method}/{r}"] for r in range(runs)) if g["demonstration"]]
@@ -291,8 +292,28 @@ def task_result(name: str, units: dict, runs: int, peer: bool, lengths=IRL_LENGT
             "ceiling": first["ceiling"], "optimal_share": first["optimal_share"],
             "demonstrated": {e: blocks[e]["demonstrated"] for e in EXPERTS},
             "preference_states": int(len(preference_states(task))), "peer": "maxent-causal" in learners,
-            "table1": table1, "steps_to_90": steps_to, "speedup": speedup, "speedup_at_least": at_least,
+            "table1": table1, "steps_to_90": targets["steps_to_90"][0], "speedup": targets["steps_to_90"][1],
+            "speedup_at_least": targets["steps_to_90"][2], "steps_to_50": targets["steps_to_50"][0],
+            "speedup_50": targets["steps_to_50"][1], "speedup_50_at_least": targets["steps_to_50"][2],
             "table4": rows, "irl": irl}
+
+
+def _steps_and_speedups(blocks: dict, key: str, horizon: int) -> tuple[dict, dict, dict]:
+    """Per method and expert: the steps to the target ``key`` names, the speed-up over pure RL and,
+    where pure RL does not get there within the horizon, the speed-up's lower bound (the horizon
+    over the method's steps)."""
+    steps = {}
+    for expert, block in blocks.items():
+        for method, row in block["rows"].items():
+            steps.setdefault(method, {})[expert] = row[key]
+    for expert in EXPERTS[1:]:
+        steps["pure-rl"][expert] = steps["pure-rl"][EXPERTS[0]]
+    pure = steps["pure-rl"]
+    speedup = {m: {e: None if steps[m][e] is None or pure[e] is None else pure[e] / steps[m][e] for e in EXPERTS}
+               for m in KNOWN_TASK_METHODS}
+    at_least = {m: {e: horizon / steps[m][e] if pure[e] is None and steps[m][e] else None for e in EXPERTS}
+                for m in KNOWN_TASK_METHODS}
+    return steps, speedup, at_least
 
 
 def check_tasks(names) -> list[str]:
