@@ -17,7 +17,10 @@ policy's (a random policy 0), and its wall time; the ratio peer / 4.2.2 of the w
 the speed-up.  Also PolicyWalk steps per second at Taxi's size (500 states x 6 actions, 300
 pairs), the target 5 000.
 
-    python scripts/bench_irl.py [--quick] [--seeds N] [--taxi-seeds N] [--json PATH]
+    python scripts/bench_irl.py [--quick] [--seeds N] [--taxi-seeds N] [--tasks ...] [--lengths ...] [--json PATH]
+
+Measured (2 cores, one seed): on Taxi the peer took 423 s on 10 pairs (300 gradient steps), Method
+4.2.2 1.2 s.
 """
 
 from __future__ import annotations
@@ -91,11 +94,11 @@ def _mean(values):
 
 
 def run(quick: bool = False, seeds: int = 5, taxi_seeds: int = 1, peer_max_steps: int | None = None,
-        tasks=TASKS) -> dict:
+        tasks=TASKS, lengths=None) -> dict:
     from lor_sim.experiments.tables.tasks import PEER_MAX_STEPS
 
     peer_max_steps = PEER_MAX_STEPS if peer_max_steps is None else peer_max_steps
-    lengths = (10, 300) if quick else LENGTHS
+    lengths = ((10, 300) if quick else LENGTHS) if lengths is None else tuple(lengths)
     out = {"policy_walk_taxi": policy_walk_speed(quick), "peer_max_steps": peer_max_steps, "tasks": {}}
     for name in tasks:
         n_seeds = 1 if quick else (taxi_seeds if name == "taxi" else seeds)
@@ -122,13 +125,14 @@ def main(argv=None) -> int:
                         help="demonstrations per length on Taxi, where the peer takes minutes each (default 1)")
     parser.add_argument("--peer-max-steps", type=int, default=None, help="the peer's gradient steps at most")
     parser.add_argument("--tasks", nargs="+", default=list(TASKS))
+    parser.add_argument("--lengths", nargs="+", type=int, help="demonstration lengths (default 10 30 100 300)")
     parser.add_argument("--json", metavar="PATH")
     args = parser.parse_args(argv)
     from lor_sim.io import atomic_write_json, check_writable
 
     if args.json:
         check_writable(args.json)
-    results = run(args.quick, args.seeds, args.taxi_seeds, args.peer_max_steps, args.tasks)
+    results = run(args.quick, args.seeds, args.taxi_seeds, args.peer_max_steps, args.tasks, args.lengths)
     print(json.dumps(results["policy_walk_taxi"]))
     if args.json:
         atomic_write_json(args.json, results)
