@@ -35,7 +35,7 @@ from lor_sim.game.rules import GAMMA
 from lor_sim.game.spec import KIND_NAMES, KINDS as OBJECT_KINDS, MAX_SLOTS, MIN_SLOTS
 from lor_sim.lor.demonstration import KINDS
 from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERT_NAMES, MAX_DEMO_STEPS
-from lor_sim.lor.methods import BIRL_DEFAULTS, BIRL_REWARDS, MODELS, SOLVERS
+from lor_sim.lor.methods import BIRL_DEFAULTS, BIRL_REWARDS, ESTIMATES, MODELS, SOLVERS
 from lor_sim.lor.policy_file import POLICY_PREFIX
 from lor_sim.lor.registry import LEARNERS, METHOD_IDS
 from lor_sim.mdp.qlearning import QLearningConfig
@@ -367,6 +367,8 @@ COMMANDS: dict[str, Command] = {
         Option("--reward", "(4.2.2) what the inferred reward depends on: the state r(x) (the paper's) or the state "
                            "and action r(x, a) (§6's action level)", BIRL_REWARDS[0], choices=BIRL_REWARDS,
                noun="reward"),
+        Option("--estimate", "(4.2.2) the policy optimal for the MAP reward (the paper's) or for the posterior mean "
+                             "of the chain", ESTIMATES[0], choices=ESTIMATES, noun="estimate"),
         JSON.but(help="write the result (policy, metrics) to this file"),
         SLOTS.but(default=None, help="(pure-rl) the game's slots (default: the demonstration's game, else the "
                                      "paper's); with --demo it must be the demonstration's"),

@@ -24,7 +24,7 @@ from __future__ import annotations
 import json as _json
 from pathlib import Path
 
-from lor_sim.api.common import Report, demonstration_of, finish, game_of, policy_table, task_of, writable
+from lor_sim.api.common import Report, demonstration_of, finish, game_of, policy_table, resolve_task, writable
 from lor_sim.api.tasks import describe_task, reproduce_tasks
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.options import REPORT_OUT, REPRODUCIBLE, check_choice, takes
@@ -42,7 +42,7 @@ def model(*, gamma, json, slots, kinds, task) -> Report:
     from lor_sim.task import task_record
 
     out = writable(json)
-    spec = task_of(task, slots, kinds)
+    spec = resolve_task(task, slots, kinds)
     gamma = spec.gamma if gamma is None else gamma
     if not 0.0 <= gamma < 1.0:
         raise ValueError(f"gamma must lie in [0, 1), got {gamma!r}")
@@ -93,12 +93,12 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
     from lor_sim.lor.demonstration import save_demonstration
     from lor_sim.lor.experts import check_demo_steps, check_expert
 
-    spec_task = task_of(task, slots, kinds)
+    spec_task = resolve_task(task, slots, kinds)
     if spec_task.game is None and world != "symbolic":
         raise ValueError(f"the robot plays the recycling game; {spec_task.describe()} is played with --world symbolic")
     if starts != "task" and world != "symbolic":
         raise ValueError("--starts uniform draws symbolic demonstrations; the robot's start is the scene's")
-    game = spec_task.game if spec_task.game is not None else spec_task
+    game = spec_task.game  # the robot's game (a task that is not one was refused on the robot above)
     if world != "symbolic" and game.kinds != KINDS:
         raise ValueError(f"the robot's table holds all three kinds; the game of {game.describe()} is played with "
                          f"--world symbolic")
@@ -147,14 +147,16 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
 
 
 @takes("learn")
-def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, reward, json, slots, kinds, task) -> Report:
+def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, reward, estimate, json, slots, kinds,
+          task) -> Report:
     """One learner on one demonstration: ``pure-rl``, Methods ``4.1.1``-``4.2.2``.
 
     ``demo`` is a demonstration file's path, its parsed dict, or a
     ``Demonstration``.  ``steps``: Q-learning steps (4.1.x); ``solver``: how 4.2.1
     solves its goal reward; ``model``, ``alpha``, ``chain_steps``, ``reward``: Method
     4.2.2's transition model, confidence, PolicyWalk steps and what its reward depends
-    on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level).  The task
+    on (``"state"``: ``r(x)``; ``"state-action"``: ``r(x, a)``, §6's action level);
+    ``estimate``: its policy optimal for the MAP reward (``"map"``) or the posterior mean.  The task
     is the demonstration's; ``slots`` and ``kinds`` pose pure RL's recycling game, ``task`` any
     other task (a ``--task`` string or a ``Task``; with a demonstration it must be its task, and
     a demonstration of a task file needs it).
@@ -162,11 +164,11 @@ def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, rewar
     from lor_sim.lor.methods import learn as run_learn
 
     out = writable(json)
-    given = None if task is None else task_of(task, slots, kinds)
+    given = None if task is None else resolve_task(task, slots, kinds)
     demo = None if demo is None else demonstration_of(demo, given)
     game = given if given is not None else game_of(slots, kinds, demo)
     report = run_learn(method, demo, seed, steps=steps, solver=solver, model=model, alpha=alpha,
-                       chain_steps=chain_steps, reward=reward, task=game)
+                       chain_steps=chain_steps, reward=reward, task=game, estimate=estimate)
     data = report.to_json()
     lines = [f"method {data['method']}"]
     lines += [f"  {key}: {data[key]}" for key in
@@ -198,7 +200,7 @@ def sweep_alpha(*, demo, alphas, seed, model, chain_steps, chains, json, task) -
     from lor_sim.experiments.tables.alpha_sweep import sweep_alpha as run_sweep
 
     out = writable(json)
-    demo = demonstration_of(demo, None if task is None else task_of(task))
+    demo = demonstration_of(demo, None if task is None else resolve_task(task))
     data = run_sweep(demo, list(alphas), seed=seed, model=model, n_steps=chain_steps, chains=chains)
     return finish(data, alpha_sweep_markdown(data), out)
 
@@ -271,7 +273,7 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
         path, data = R.report_all(folder, seeds=seeds, seed=seed, steps=steps, progress=progress)
         return finish({**data, "report": str(path)}, f"wrote {path}\nwrote {data['index_html']}", target)
     if what == "table1" and (task is not None or starts != "task"):
-        data, markdown = R.table1(seeds=seeds, seed=seed, steps=steps, task=task_of(task), starts=starts)
+        data, markdown = R.table1(seeds=seeds, seed=seed, steps=steps, task=resolve_task(task), starts=starts)
     elif what == "table1":
         data, markdown = R.table1(seeds=seeds, seed=seed, steps=steps)
     elif what == "table2":
@@ -333,7 +335,7 @@ def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video
     from lor_sim.experiments.commands import compare as CC
 
     target, film = writable(json), writable(video)
-    on_task = {} if task is None and starts == "task" else {"task": task_of(task), "starts": starts}
+    on_task = {} if task is None and starts == "task" else {"task": resolve_task(task), "starts": starts}
     if on_task and film is not None:
         raise ValueError("--video films the robot, which plays the paper's game; leave out --task and --starts")
     data = CC.compare(experts=experts, methods=methods, world=world, seed=seed, seeds=seeds, demo_steps=demo_steps,

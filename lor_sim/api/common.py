@@ -51,7 +51,7 @@ def demonstration_of(demo, task=None):
     return load_demonstration(demo, task)
 
 
-def task_of(task, slots=None, kinds=None, demo=None):
+def resolve_task(task, slots=None, kinds=None, demo=None):
     """The task a command works on: ``task`` (a ``--task`` string, a ``Task`` or a ``Game``) when
     given, else the recycling game of ``slots`` and ``kinds`` (:func:`game_of`); one ``ValueError``
     when both are given."""

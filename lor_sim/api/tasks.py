@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lor_sim.api.common import Report, finish, task_of, writable
+from lor_sim.api.common import Report, finish, resolve_task, writable
 from lor_sim.options import takes
 
 
@@ -13,7 +13,7 @@ def describe_task(*, task, json) -> Report:
     from lor_sim.task.describe import describe, describe_text
 
     out = writable(json)
-    data = describe(task_of(task))
+    data = describe(resolve_task(task))
     return finish(data, describe_text(data), out)
 
 

@@ -20,6 +20,9 @@ from lor_sim.task import Task, as_task, task_record
 
 SOLVERS = ("value-iteration", "q-learning")
 """How Method 4.2.1 solves its goal reward."""
+ESTIMATES = ("map", "mean")
+"""Which point of Method 4.2.2's posterior the learnt policy is optimal for: the MAP reward (the
+paper's) or the posterior mean of the chain."""
 MODELS = ("known", "estimated")
 """Method 4.2.2's transition model: the task's, or one estimated from the demonstration."""
 # BIRL_REWARDS: Method 4.2.2's reward, ``r(x)`` (the paper's) or ``r(x, a)`` (§6's action level).
@@ -110,12 +113,13 @@ def _goal_fraction_of_chain(policy: np.ndarray, steps: int, task: Task) -> float
 def learn(
     method: str, demo: Demonstration | None, seed: int, *, steps: int = 200, solver: str = "value-iteration",
     model: str = "known", alpha: float | None = None, chain_steps: int | None = None, reward: str | None = None,
-    task: Task | None = None,
+    task: Task | None = None, estimate: str = "map",
 ) -> LearnReport:
     """The policy ``method`` (any id of :data:`lor_sim.lor.registry.REGISTRY`) learns from
     ``demo`` (``None`` for pure RL): ``steps`` Q-learning steps (pure RL, 4.1.x); ``solver``
     (4.2.1); ``model``, ``alpha``, ``chain_steps`` and ``reward`` (4.2.2; ``reward`` defaults
-    to the id's, ``r(x, a)`` for ``4.2.2:state-action``).  The task is the demonstration's;
+    to the id's, ``r(x, a)`` for ``4.2.2:state-action``; ``estimate``: the MAP reward's policy, the
+    paper's, or the posterior mean's, :data:`ESTIMATES`).  The task is the demonstration's;
     ``task`` (default the paper's game; a ``Game`` stands for its task) is pure RL's, and must
     be the demonstration's if both are given."""
     entry = registered(method)
@@ -126,7 +130,7 @@ def learn(
         return learn_goal(demo, seed, solver=solver, gamma=task.gamma)
     if entry.base == "4.2.2":
         return learn_birl(demo, seed, alpha=alpha, model=model, n_steps=chain_steps, gamma=task.gamma,
-                          reward=entry.reward if reward is None else reward)
+                          reward=entry.reward if reward is None else reward, estimate=estimate)
     return learn_known_task(method, demo, seed, steps=steps, gamma=task.gamma, task=task)
 
 
@@ -282,20 +286,26 @@ def run_birl(
 
 def learn_birl(
     demo: Demonstration, seed: int, alpha: float | None = None, model: str = "known", n_steps: int | None = None,
-    gamma: float = GAMMA, reward: str = "state",
+    gamma: float = GAMMA, reward: str = "state", estimate: str = "map",
 ) -> LearnReport:
     """Method 4.2.2 on one demonstration: MAP reward, its optimal policy and the imitation metric.
 
     ``reward`` (``"state"`` or ``"state-action"``): what the inferred reward depends on;
-    the JSON's ``reward`` is ``r[x]``, or ``r[x][a]`` for a state-action reward."""
+    the JSON's ``reward`` is ``r[x]``, or ``r[x][a]`` for a state-action reward.  ``estimate``
+    (:data:`ESTIMATES`): the policy is optimal for the MAP reward (the paper's) or for the
+    posterior mean (then the JSON says ``"estimate": "mean"``)."""
     from lor_sim.lor.unknown_task import policy_agreement
 
+    if estimate not in ESTIMATES:
+        raise ValueError(f"unknown estimate {estimate!r}; expected one of {', '.join(ESTIMATES)}")
     result = run_birl(demo, seed, alpha, model, n_steps, gamma, reward)
-    matched, total = policy_agreement(result.map_policy, demo.x, demo.a)
+    policy = result.map_policy if estimate == "map" else result.mean_policy
+    matched, total = policy_agreement(policy, demo.x, demo.a)
     return LearnReport(
         "4.2.2",
-        result.map_policy,
+        policy,
         {
+            **({} if estimate == "map" else {"estimate": estimate}),
             "seed": seed,
             "model": model,
             "alpha": result.alpha,
@@ -307,7 +317,7 @@ def learn_birl(
             "chain_steps": int(len(result.log_posterior_trace)),
             "policy_iterations": int(result.n_policy_iterations),
             "demonstrated_actions_reproduced": [matched, total],
-            "non_optimal_states": non_optimal_states(result.map_policy, gamma, demo.task),
+            "non_optimal_states": non_optimal_states(policy, gamma, demo.task),
         },
         demo.task,
     )

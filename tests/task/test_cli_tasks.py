@@ -30,6 +30,10 @@ def test_a_frozen_lake_demonstration_is_recorded_learnt_from_and_its_policy_repl
     learnt = json.loads(policy.read_text())
     assert learnt["task"] == data["task"] and set(learnt["policy"]) == {f"{t}({r},{c})" for r, row in enumerate(
         ["SFFF", "FHFH", "FFFH", "HFFG"]) for c, t in enumerate(row)}
+    mean = tmp_path / "mean.json"
+    assert run(capsys, "learn", "--method", "4.2.2", "--demo", demo, "--chain-steps", "3000", "--estimate", "mean",
+               "--json", mean)[0] == 0
+    assert json.loads(mean.read_text())["estimate"] == "mean" and "estimate" not in learnt  # the paper's: the MAP
     # the learnt policy demonstrates in turn
     code, _, _ = run(capsys, "record-demo", "--task", "gym:FrozenLake-v1", "--expert", f"policy:{policy}",
                      "--steps", "400", "--out", tmp_path / "again.json")
