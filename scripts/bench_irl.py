@@ -19,8 +19,8 @@ pairs), the target 5 000.
 
     python scripts/bench_irl.py [--quick] [--seeds N] [--taxi-seeds N] [--tasks ...] [--lengths ...] [--json PATH]
 
-Measured (2 cores, one seed): on Taxi the peer took 423 s on 10 pairs (300 gradient steps), Method
-4.2.2 1.2 s.
+Measured (2 cores, one seed per length): on Taxi the peer took 423 s on 10 pairs and 628 s on 300
+(300 gradient steps), Method 4.2.2 1.2 and 1.3 s.
 """
 
 from __future__ import annotations
