@@ -126,7 +126,7 @@ def tasks_finding(data: dict) -> str:
                      if not worse else f"; the peer IRL is ahead of Method 4.2.2's MAP at {and_list(worse)} pairs")
             text += f" and {min(speed):.0f}-{max(speed):.0f}x faster"
         parts.append(text)
-    return "; ".join(parts) + "."
+    return "\n".join(f"- {part[0].upper()}{part[1:]}." for part in parts)
 
 
 def tasks_png(data: dict, path: str | Path) -> Path:
