@@ -55,7 +55,7 @@ def resolve_task(task, slots=None, kinds=None, demo=None):
     """The task a command works on: ``task`` (a ``--task`` string, a ``Task`` or a ``Game``) when
     given, else the recycling game of ``slots`` and ``kinds`` (:func:`game_of`); one ``ValueError``
     when both are given."""
-    from lor_sim.task import Task, as_task, parse_task
+    from lor_sim.task import as_task, parse_task
 
     if task is None:
         return as_task(game_of(slots, kinds, demo))
@@ -63,7 +63,7 @@ def resolve_task(task, slots=None, kinds=None, demo=None):
 
     if (slots is not None and slots != 2) or (kinds is not None and tuple(kinds) != KINDS):
         raise ValueError("give --task or --slots/--kinds, not both (--task recycling:slots=N poses the game)")
-    return parse_task(task) if isinstance(task, str) else as_task(task) if not isinstance(task, Task) else task
+    return parse_task(task) if isinstance(task, str) else as_task(task)
 
 
 def policy_table(policy: dict[str, str]) -> str:

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from lor_sim.mdp.solvers import optimal_actions, value_iteration
+from lor_sim.mdp.sparse import SparseModel
 from lor_sim.task.task import Task
 
 TIE_TOLERANCE = 1e-6
@@ -30,7 +31,7 @@ def describe(task: Task) -> dict[str, Any]:
         "task": task.describe(), "source": task.to_dict(), "states": task.n_states, "actions": task.n_actions,
         "action_names": list(task.actions), "gamma": task.gamma, "reward": task.reward_kind,
         "reward_range": [float(np.min(task.reward)), float(np.max(task.reward))],
-        "model": "sparse" if task.model() is not task.transition_matrix() else "dense",
+        "model": "sparse" if isinstance(task.model(), SparseModel) else "dense",
         "stochastic_moves": bool(_stochastic(task)),
         "terminal_states": len(task.terminal), "terminal": named(task.terminal),
         "goal_states": len(task.goal), "goal": named(task.goal),
@@ -45,7 +46,7 @@ def describe(task: Task) -> dict[str, Any]:
 def _stochastic(task: Task) -> bool:
     P = task.model()
     live = list(task.non_terminal_states)
-    if hasattr(P, "rows"):
+    if isinstance(P, SparseModel):
         rows = P.rows
         lengths = np.diff(rows.indptr).reshape(task.n_actions, task.n_states)
         return bool((lengths[:, live] > 1).any())

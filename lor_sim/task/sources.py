@@ -23,13 +23,18 @@ from lor_sim.mdp.sparse import SparseModel
 from lor_sim.task.task import DENSE_LIMIT, Task, TaskError, content_hash
 
 
-@lru_cache(maxsize=32)
 def from_game(game: Game = PAPER_GAME, gamma: float = GAMMA) -> Task:
     """The recycling game as a task: its model, ``r(x)``, the restart uniform over the non-empty
     states as the start distribution, the empty table terminal and the goal (one task object
-    per game and ``gamma``)."""
+    per game and ``gamma``; the paper's game reads the model of :data:`PAPER_GAME` itself, which
+    the rest of the package reads, so it is built once)."""
     if not isinstance(game, Game):
         raise TaskError(f"from_game takes a lor_sim.Game, got {game!r}")
+    return _from_game(PAPER_GAME if game == PAPER_GAME else game, gamma)
+
+
+@lru_cache(maxsize=32)
+def _from_game(game: Game, gamma: float) -> Task:
     return Task(P=game.model(), reward=game.reward_vector(), gamma=gamma, start=game.restart_distribution(),
                 terminal=(game.empty_index,), goal=(game.empty_index,), states=game.states, actions=game.actions,
                 source={"game": game.to_dict()}, name="recycling", game=game)

@@ -53,9 +53,9 @@ def test_a_task_file_gets_every_row_and_learns_its_corridor(study):
     assert corridor_result["table4"]["4.2.1"]["optimal_share"]["mean"] == 1.0
     irl = corridor_result["irl"]["30"]
     assert irl["4.2.2"]["optimal_share"]["mean"] == 1.0 and irl["4.2.2"]["relative_return"]["mean"] == pytest.approx(1.0)
-    if study["peer"]:
-        assert corridor_result["peer"] and 0.0 <= irl["maxent-causal"]["optimal_share"]["mean"] <= 1.0
-        assert irl["maxent-causal"]["wall_s"]["mean"] > 0
+    if study["peer"]:  # the field's IRL finds the corridor's way too, on the same 30 pairs
+        assert corridor_result["peer"] and irl["maxent-causal"]["optimal_share"]["mean"] == 1.0
+        assert irl["maxent-causal"]["relative_return"]["mean"] == pytest.approx(1.0)
 
 
 def test_the_report_names_each_task_and_its_finding_is_from_the_numbers(study, tmp_path):

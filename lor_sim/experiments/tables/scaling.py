@@ -219,23 +219,42 @@ def mean_ci(values, low: float = 0.0, high: float = np.inf) -> dict:
     return {"mean": float(mean), "ci95": [float(max(lo, low)), float(min(hi, high))], "runs": len(values)}
 
 
-def size_result(n: int, units: dict, runs: int) -> dict:
-    game = game_of_size(n)
-    table1, steps_to = {}, {}
-    ceiling = None
-    for expert in EXPERTS:
-        block = units[f"{n}/table1/{expert}"]
-        ceiling = block["ceiling"]
+def table1_of_blocks(blocks: dict) -> dict:
+    """Table 1's cells (mean and clipped 95 % interval) from the expert blocks' rows; pure RL ran
+    once, in the first expert's block, and serves both columns."""
+    table1 = {}
+    for expert, block in blocks.items():
         for method, row in block["rows"].items():
             table1.setdefault(method, {})[expert] = mean_ci(row["goal_fraction"], 0.0, 1.0)
-            steps_to.setdefault(method, {})[expert] = row["steps_to_90"]
+    for expert in EXPERTS[1:]:
+        table1["pure-rl"][expert] = table1["pure-rl"][EXPERTS[0]]
+    return table1
+
+
+def steps_and_speedups(blocks: dict, key: str, steps: int) -> tuple[dict, dict, dict]:
+    """Per method and expert, from the expert blocks' rows: the steps to the target ``key`` names
+    (``"steps_to_90"``), the speed-up over pure RL and, where pure RL does not get there within the
+    ``steps`` of the horizon, the speed-up's lower bound (the horizon over the method's steps)."""
+    reached = {}
+    for expert, block in blocks.items():
+        for method, row in block["rows"].items():
+            reached.setdefault(method, {})[expert] = row[key]
     for expert in EXPERTS[1:]:  # pure RL ran once, in the first expert's block
-        table1["pure-rl"][expert], steps_to["pure-rl"][expert] = table1["pure-rl"][EXPERTS[0]], steps_to["pure-rl"][EXPERTS[0]]
-    speedup = {m: {e: (None if steps_to[m][e] is None or steps_to["pure-rl"][e] is None
-                       else steps_to["pure-rl"][e] / steps_to[m][e]) for e in EXPERTS} for m in KNOWN_TASK_METHODS}
-    # pure RL not there within the horizon: the speed-up is at least horizon / the method's steps
-    at_least = {m: {e: (horizon(game) / steps_to[m][e] if steps_to["pure-rl"][e] is None and steps_to[m][e]
-                        else None) for e in EXPERTS} for m in KNOWN_TASK_METHODS}
+        reached["pure-rl"][expert] = reached["pure-rl"][EXPERTS[0]]
+    pure = reached["pure-rl"]
+    speedup = {m: {e: None if reached[m][e] is None or pure[e] is None else pure[e] / reached[m][e]
+                   for e in EXPERTS} for m in KNOWN_TASK_METHODS}
+    at_least = {m: {e: steps / reached[m][e] if pure[e] is None and reached[m][e] else None for e in EXPERTS}
+                for m in KNOWN_TASK_METHODS}
+    return reached, speedup, at_least
+
+
+def size_result(n: int, units: dict, runs: int) -> dict:
+    game = game_of_size(n)
+    blocks = {expert: units[f"{n}/table1/{expert}"] for expert in EXPERTS}
+    ceiling = blocks[EXPERTS[-1]]["ceiling"]
+    table1 = table1_of_blocks(blocks)
+    steps_to, speedup, at_least = steps_and_speedups(blocks, "steps_to_90", horizon(game))
     rows = {}
     for method in ("4.2.1", "4.2.2"):
         got = [units[f"{n}/imitation/{method}/{r}"] for r in range(runs)]

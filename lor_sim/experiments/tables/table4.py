@@ -46,7 +46,7 @@ of :func:`~lor_sim.experiments.core.runner.run_units`, seeded from its key only.
 from __future__ import annotations
 
 import time
-from functools import partial
+from functools import lru_cache, partial
 
 import numpy as np
 
@@ -122,22 +122,33 @@ def _symbolic_game(pi: np.ndarray, start: int, rng: np.random.Generator, task: T
     """Actions ``pi[x, a]`` needs to clear the table from ``start`` in the paper's game, or to reach
     a goal state of another ``task`` (its moves drawn from ``P``), ``None``: not in ``max_steps``."""
     task = as_task(task)
-    x, P = start, None if task.is_paper else task.transition_matrix()
+    x, cdf = start, None if task.is_paper else _transition_cdf(task)
     for n in range(1, max_steps + 1):
         a = int(min((np.cumsum(pi[x]) <= rng.random()).sum(), task.n_actions - 1))
-        if P is None:
+        if cdf is None:
             x = outcome(x, a)
         else:
-            x = int(min((np.cumsum(P[a, x]) <= rng.random()).sum(), task.n_states - 1))
-        if (x == EMPTY_INDEX) if P is None else task.goal_mask[x]:
+            x = int(min((cdf[a, x] <= rng.random()).sum(), task.n_states - 1))
+        if (x == EMPTY_INDEX) if cdf is None else task.goal_mask[x]:
             return n
     return None
+
+
+@lru_cache(maxsize=8)
+def _transition_cdf(task: Task) -> np.ndarray:
+    """``cumsum(P[a, x, :])`` of a task, built once per task in a process (the draws of the
+    learners' samplers, :func:`lor_sim.mdp.qlearning.sample_next_states`)."""
+    return np.cumsum(task.transition_matrix(), axis=-1)
 
 
 def game_steps(task: Task | None = None) -> int:
     """The most actions a held-out game may take: the paper's 10, and on another task four times
     the longest expected path of the optimal policy from its start states, at least 10."""
-    task = as_task(task)
+    return _game_steps(as_task(task))
+
+
+@lru_cache(maxsize=8)
+def _game_steps(task: Task) -> int:
     if task.is_paper:
         return MAX_GAME_STEPS
     return max(MAX_GAME_STEPS, 4 * _expected_steps_to_goal(task))

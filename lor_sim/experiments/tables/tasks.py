@@ -37,7 +37,13 @@ from pathlib import Path
 
 import numpy as np
 
-from lor_sim.experiments.tables.scaling import WINDOW_SHARE, mean_ci, steps_to_share
+from lor_sim.experiments.tables.scaling import (
+    WINDOW_SHARE,
+    mean_ci,
+    steps_and_speedups,
+    steps_to_share,
+    table1_of_blocks,
+)
 from lor_sim.experiments.tables.table1 import (
     demonstrations,
     goal_fraction_ceiling,
@@ -264,14 +270,9 @@ def unit_keys(names, runs: int, lengths=IRL_LENGTHS) -> list[str]:
 
 def task_result(name: str, units: dict, runs: int, peer: bool, lengths=IRL_LENGTHS) -> dict:
     setting, task = setting_of(name), task_of(name)
-    table1 = {}
     blocks = {expert: units[f"{name}/table1/{expert}"] for expert in EXPERTS}
-    for expert, block in blocks.items():
-        for method, row in block["rows"].items():
-            table1.setdefault(method, {})[expert] = mean_ci(row["goal_fraction"], 0.0, 1.0)
-    for expert in EXPERTS[1:]:  # pure RL ran once, in the first expert's block
-        table1["pure-rl"][expert] = table1["pure-rl"][EXPERTS[0]]
-    targets = {key: _steps_and_speedups(blocks, key, setting.horizon) for key in ("steps_to_90", "steps_to_50")}
+    table1 = table1_of_blocks(blocks)
+    targets = {key: steps_and_speedups(blocks, key, setting.horizon) for key in ("steps_to_90", "steps_to_50")}
     rows = {}
     for method in ("4.2.1", "4.2.2"):
         got = [g for g in (units[f"{name}/imitation/{method}/{r}"] for r in range(runs)) if g["demonstration"]]
@@ -296,24 +297,6 @@ def task_result(name: str, units: dict, runs: int, peer: bool, lengths=IRL_LENGT
             "speedup_at_least": targets["steps_to_90"][2], "steps_to_50": targets["steps_to_50"][0],
             "speedup_50": targets["steps_to_50"][1], "speedup_50_at_least": targets["steps_to_50"][2],
             "table4": rows, "irl": irl}
-
-
-def _steps_and_speedups(blocks: dict, key: str, horizon: int) -> tuple[dict, dict, dict]:
-    """Per method and expert: the steps to the target ``key`` names, the speed-up over pure RL and,
-    where pure RL does not get there within the horizon, the speed-up's lower bound (the horizon
-    over the method's steps)."""
-    steps = {}
-    for expert, block in blocks.items():
-        for method, row in block["rows"].items():
-            steps.setdefault(method, {})[expert] = row[key]
-    for expert in EXPERTS[1:]:
-        steps["pure-rl"][expert] = steps["pure-rl"][EXPERTS[0]]
-    pure = steps["pure-rl"]
-    speedup = {m: {e: None if steps[m][e] is None or pure[e] is None else pure[e] / steps[m][e] for e in EXPERTS}
-               for m in KNOWN_TASK_METHODS}
-    at_least = {m: {e: horizon / steps[m][e] if pure[e] is None and steps[m][e] else None for e in EXPERTS}
-                for m in KNOWN_TASK_METHODS}
-    return steps, speedup, at_least
 
 
 def check_tasks(names) -> list[str]:
