@@ -35,7 +35,7 @@ __version__ = "0.1.0"
 
 API = ("Report", "compare", "demo", "describe_task", "estimate_model", "export_minari", "learn", "methods", "model",
        "perception_eval", "perception_sweep", "record_demo", "render_policy", "replay", "reproduce",
-       "reproduce_scaling", "reproduce_table3_sweep", "reproduce_tasks", "scene", "serve_studio", "sweep_alpha", "watch")
+       "reproduce_combined", "reproduce_scaling", "reproduce_table3_sweep", "reproduce_tasks", "scene", "serve_studio", "sweep_alpha", "watch")
 """The names of :mod:`lor_sim.api`, loaded when one of them is first used: importing the
 package (or any module of it) loads no command, option or experiment."""
 

@@ -34,7 +34,7 @@ def subcommands() -> dict[str, argparse.ArgumentParser]:
 
 def test_every_command_is_an_api_function_whose_keywords_are_its_options_with_its_defaults():
     commands = subcommands()
-    assert set(commands) == set(COMMANDS) and len(commands) == 25
+    assert set(commands) == set(COMMANDS) and len(commands) == 26
     for name, sub in commands.items():
         handler = sub.get_default("handler")
         function = getattr(api, handler)

@@ -68,7 +68,7 @@ def test_reproduce_figures(tmp_path):
 @pytest.mark.parametrize(
     "args, needle",
     [
-        (["learn", "--method", "9.9", "--demo", "x.json"], "invalid choice: '9.9'"),
+        (["learn", "--method", "9.9", "--demo", "x.json"], "unknown method '9.9'"),
         (["learn", "--method", "4.1.1", "--demo", "missing.json"], "no such file"),
         (["record-demo", "--seed", "-3", "--out", "d.json"], "non-negative"),
         (["reproduce", "table1", "--seeds", "0"], "positive"),

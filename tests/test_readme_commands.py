@@ -29,6 +29,7 @@ SMALL = {
     "export-minari": ["--episodes", "1", "--steps", "3"],
     "reproduce scaling": ["--slots", "1", "2", "--seeds", "5", "--runs", "1", "--workers", "1"],
     "reproduce tasks": ["--tasks", "recycling", "--seeds", "5", "--runs", "1", "--workers", "1"],
+    "reproduce combined": ["--slots", "2", "--runs", "1", "--seeds", "1", "--workers", "1"],
 }
 """Options appended to a README command when it runs here (the last value given wins)."""
 ON_ROBOT = {**SMALL, "record-demo": ["--steps", "4"]}
@@ -124,13 +125,14 @@ def test_the_readmes_symbolic_commands_run(tmp_path, monkeypatch, capsys):
     assert {command_of(line.split()) for line in ran} == {
         "model", "record-demo", "learn", "compare", "sweep-alpha", "methods", "reproduce table1",
         "reproduce figures", "reproduce table2", "reproduce table3-sweep", "reproduce scaling", "task describe",
-        "reproduce tasks"}
+        "reproduce tasks", "reproduce combined"}
     assert "learn --method 4.2.2 --demo demo.json --model estimated --alpha 1" in ran  # reads record-demo's
     for written in ("model.json", "demo.json", "out.json", "t4.json", "methods.json", "t1.json", "t2.json",
                     "sweep.json", "renders/table3_sweep/table3_sweep.png", "scaling.json", "model4.json",
                     "demo3.json", "renders/scaling/scaling.png", "lake.json", "lake_policy.json", "t1_taxi.json",
                     "taxi_model.json", "t4_lake.json",
-                    "tasks.json", "renders/tasks/tasks.png"):
+                    "tasks.json", "renders/tasks/tasks.png", "demo_combo.json", "combo.json", "combo_mean.json",
+                    "combo4.json", "combined.json", "renders/combined/combined.png"):
         assert (tmp_path / written).is_file(), written
     assert len(list((tmp_path / "renders" / "figures").glob("*.png"))) == 4
 

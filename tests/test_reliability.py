@@ -291,7 +291,7 @@ def demo_file(tmp_path):
 
 
 BAD_ARGUMENTS = {
-    "unknown-method": (["learn", "--method", "4.9", "--demo", "{demo}", "--json", "{out}"], "invalid choice: '4.9'"),
+    "unknown-method": (["learn", "--method", "4.9", "--demo", "{demo}", "--json", "{out}"], "unknown method '4.9'"),
     "unknown-command": (["teach"], "invalid choice"),
     "negative-seed": (["learn", "--method", "4.1.1", "--demo", "{demo}", "--seed", "-1", "--json", "{out}"],
                       "--seed: expected a non-negative integer, got -1"),

@@ -25,7 +25,7 @@ import json as _json
 from pathlib import Path
 
 from lor_sim.api.common import Report, demonstration_of, finish, game_of, policy_table, resolve_task, writable
-from lor_sim.api.tasks import describe_task, reproduce_tasks
+from lor_sim.api.tasks import describe_task, reproduce_combined, reproduce_tasks
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.options import REPORT_OUT, REPRODUCIBLE, check_choice, takes
 
@@ -172,7 +172,8 @@ def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, rewar
     data = report.to_json()
     lines = [f"method {data['method']}"]
     lines += [f"  {key}: {data[key]}" for key in
-              ("goal_fraction", "total_reward", "goal", "log_likelihood", "acceptance_rate") if key in data]
+              ("goal_fraction", "total_reward", "true_total_reward", "goal", "log_likelihood", "acceptance_rate")
+              if key in data]
     if "reward" in data and len(data["reward"]) > 64:
         lines.append(f"  reward: {len(data['reward'])} values (in the --json file)")
     elif "reward" in data:
@@ -184,12 +185,18 @@ def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, rewar
 
 
 @takes("methods")
-def methods(*, json) -> Report:
-    """The taxonomy of imitation-like behaviours (§4.3, §6) as data."""
-    from lor_sim.lor.registry import taxonomy_json, taxonomy_markdown
+def methods(*, combinations, json) -> Report:
+    """The taxonomy of imitation-like behaviours (§4.3, §6) as data; with ``combinations``, also the
+    methods in combination (§6) and the grammar of their ids."""
+    from lor_sim.lor.registry import COMBINATIONS, combinations_json, combinations_markdown, taxonomy_json, \
+        taxonomy_markdown
 
     out = writable(json)
-    return finish(taxonomy_json(), taxonomy_markdown(), out)
+    if combinations:
+        return finish({**taxonomy_json(), **combinations_json()},
+                      taxonomy_markdown() + "\n\n" + combinations_markdown(), out)
+    return finish(taxonomy_json(), taxonomy_markdown() + f"\n\n{len(COMBINATIONS)} methods in combination (§6), "
+                  "such as 4.2.2+4.1.1: lor-sim methods --combinations", out)
 
 
 @takes("sweep-alpha")
@@ -563,6 +570,6 @@ def perception_sweep(*, axes, steps, fps, runs, chain_steps, seed, camera, worke
     return finish(summary, sweep_markdown(summary) + f"\nwrote {summary['figure']}", target)
 
 
-__all__ = ["Report", "compare", "demo", "describe_task", "reproduce_tasks", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
+__all__ = ["Report", "compare", "demo", "describe_task", "reproduce_combined", "reproduce_tasks", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
            "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "reproduce_scaling", "reproduce_table3_sweep",
            "scene", "serve_studio", "sweep_alpha", "watch"]

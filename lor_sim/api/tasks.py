@@ -32,3 +32,21 @@ def reproduce_tasks(*, tasks, seeds, runs, seed, json, out, workers, resume, exe
                      resume=resume, progress=progress, executor=executor, ray_address=ray_address)
     text = f"{data['markdown']}\nwrote {data['figure']}"
     return Report(data, text if target is None else f"{text}\nwrote {target}")
+
+
+@takes("reproduce combined")
+def reproduce_combined(*, slots, tasks, runs, seeds, seed, json, out, workers, resume, executor, ray_address,
+                       progress) -> Report:
+    """Methods in combination with neither the reward nor the model known
+    (:mod:`lor_sim.experiments.tables.combined`): per game size in ``slots`` (and task in ``tasks``),
+    expert and demonstration length, each combination against its parts alone and the learners that
+    know the task, ``runs`` demonstrations of ``seeds`` learners each, with the figure and the
+    checkpoint in ``out``, spread over ``workers`` or Ray."""
+    from lor_sim.experiments.commands.combined import run_combined
+
+    target = writable(json)
+    data = run_combined(out=out, json=target, slots=list(slots), tasks=list(tasks or ()), runs=runs, seeds=seeds,
+                        seed=seed, workers=workers, resume=resume, progress=progress, executor=executor,
+                        ray_address=ray_address)
+    text = f"{data['markdown']}\nwrote {data['figure']}"
+    return Report(data, text if target is None else f"{text}\nwrote {target}")

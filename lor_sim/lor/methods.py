@@ -2,59 +2,33 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
-
 import numpy as np
 
 from lor_sim.game.rules import GAMMA
 from lor_sim.lor.demonstration import Demonstration, DemonstrationError
-from lor_sim.lor.experts import true_optimal_actions
 from lor_sim.lor.initial_q import initial_q
-from lor_sim.lor.registry import method as registered
+from lor_sim.lor.learnt import (  # noqa: F401  (the learners' report and Method 4.2.2's settings, named here too)
+    BIRL_DEFAULTS,
+    BIRL_MAX_STATES,
+    ESTIMATES,
+    LearnReport,
+    infer_reward,
+    non_optimal_states,
+    policy_dict,
+)
+from lor_sim.lor.combined import learn_combined
+from lor_sim.lor.registry import Combination, method as registered
 from lor_sim.lor.unknown_task import learn_goal_state
 from lor_sim.mdp.qlearning import QLearningConfig, draw_uniforms, q_learning
 from lor_sim.mdp.birl import REWARD_KINDS as BIRL_REWARDS
 from lor_sim.mdp.solvers import greedy_policy
-from lor_sim.task import Task, as_task, task_record
+from lor_sim.task import Task, as_task
 
 SOLVERS = ("value-iteration", "q-learning")
 """How Method 4.2.1 solves its goal reward."""
-ESTIMATES = ("map", "mean")
-"""Which point of Method 4.2.2's posterior the learnt policy is optimal for: the MAP reward (the
-paper's) or the posterior mean of the chain."""
 MODELS = ("known", "estimated")
 """Method 4.2.2's transition model: the task's, or one estimated from the demonstration."""
 # BIRL_REWARDS: Method 4.2.2's reward, ``r(x)`` (the paper's) or ``r(x, a)`` (§6's action level).
-
-
-def policy_dict(policy: np.ndarray, task: Task | None = None) -> dict[str, str]:
-    task = as_task(task)
-    return {task.states[x]: task.actions[int(a)] for x, a in enumerate(policy)}
-
-
-def non_optimal_states(policy: np.ndarray, gamma: float, task: Task | None = None) -> list[str]:
-    task = as_task(task)
-    mask = true_optimal_actions(gamma, task=task)
-    return [task.states[x] for x, a in enumerate(policy) if not mask[x, int(a)]]
-
-
-@dataclass(frozen=True)
-class LearnReport:
-    """A learnt policy and what the learner reports; ``to_json`` records the task when it is
-    not the paper's game (so that the file is a policy file of that task)."""
-
-    method: str
-    policy: np.ndarray
-    data: dict[str, Any] = field(default_factory=dict)
-    task: Task | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "task", as_task(self.task))
-
-    def to_json(self) -> dict[str, Any]:
-        return {"method": self.method, **task_record(self.task), "policy": policy_dict(self.policy, self.task),
-                **self.data}
 
 
 def expected_goal_fraction(policy: np.ndarray, steps: int = 200, task: Task | None = None) -> float:
@@ -115,7 +89,8 @@ def learn(
     model: str = "known", alpha: float | None = None, chain_steps: int | None = None, reward: str | None = None,
     task: Task | None = None, estimate: str = "map",
 ) -> LearnReport:
-    """The policy ``method`` (any id of :data:`lor_sim.lor.registry.REGISTRY`) learns from
+    """The policy ``method`` (any id of :data:`lor_sim.lor.registry.REGISTRY`, or a combination such
+    as ``4.2.2+4.1.1``: :func:`lor_sim.lor.combined.learn_combined`) learns from
     ``demo`` (``None`` for pure RL): ``steps`` Q-learning steps (pure RL, 4.1.x); ``solver``
     (4.2.1); ``model``, ``alpha``, ``chain_steps`` and ``reward`` (4.2.2; ``reward`` defaults
     to the id's, ``r(x, a)`` for ``4.2.2:state-action``; ``estimate``: the MAP reward's policy, the
@@ -126,6 +101,12 @@ def learn(
     if entry.demo_kind is not None and demo is None:
         raise ValueError(f"method {method} needs --demo FILE")
     task = task_of(demo, task)
+    if isinstance(entry, Combination):
+        if reward == "state-action" and entry.reward_kind != "state-action":  # the id says what its reward is
+            raise ValueError(f"combination {entry.id}: its id names its reward; for 4.2.2's r(x, a) write "
+                             "4.2.2:state-action in it (4.2.2:state-action+4.1.1)")
+        return learn_combined(entry, demo, seed, steps=steps, alpha=alpha, chain_steps=chain_steps,
+                              estimate=estimate, gamma=task.gamma)
     if entry.base == "4.2.1":
         return learn_goal(demo, seed, solver=solver, gamma=task.gamma)
     if entry.base == "4.2.2":
@@ -151,8 +132,12 @@ def learn_policy(method: str, demo: Demonstration | None, seed: int, task: Task 
     method needs (:func:`learn` with the defaults), and what it reports.  A watched
     transitions demonstration gets the known task's ``r(x)`` for 4.1.4, and 4.1.1 reads
     its triplets' ``(x, y)`` (no gap between two seen steps is bridged)."""
-    kind = registered(method).demo_kind
-    if demo is not None and kind is not None:
+    entry = registered(method)
+    kind = entry.demo_kind
+    if isinstance(entry, Combination):
+        if demo is not None and "r" in entry.fields and demo.kind == "transitions":
+            demo = with_known_rewards(demo)  # 4.1.4 with the known reward
+    elif demo is not None and kind is not None:
         if demo.kind == "transitions" and kind == "transition-rewards":
             demo = with_known_rewards(demo)
         elif not (demo.kind == "transitions" and kind == "states" and registered(method).task == "known"):
@@ -228,29 +213,6 @@ def learn_goal(demo: Demonstration, seed: int, solver: str = "value-iteration", 
 
 
 # ------------------------------------------------------------------ Method 4.2.2
-
-BIRL_MAX_STATES = 1024
-"""The largest task Method 4.2.2 takes: its PolicyWalk reads the dense ``P`` (126 MB for the
-recycling game at five slots, 2.4 GB at six)."""
-BIRL_DEFAULTS = {"alpha": 1.0, "n_steps": 20_000, "r_max": 10.0, "delta": 1.0}
-"""PolicyWalk settings used by ``learn``, Table 3 and ``sweep-alpha`` unless overridden."""
-
-
-def infer_reward(x, a, y, rng: np.random.Generator, *, P: np.ndarray | None, alpha: float | None = None,
-                 n_steps: int | None = None, gamma: float = GAMMA, reward: str = "state",
-                 task: Task | None = None):
-    """Method 4.2.2's Bayesian IRL on the states and actions of ``task`` with :data:`BIRL_DEFAULTS`
-    (``alpha``, ``n_steps`` override them); ``P=None`` estimates the model from the
-    transitions (Table 3's "No Model").  Returns the :class:`~lor_sim.mdp.birl.BIRLResult`."""
-    from lor_sim.mdp.birl import birl_from_transitions
-
-    task = as_task(task)
-    return birl_from_transitions(
-        np.asarray(x), np.asarray(a), np.asarray(y), gamma, BIRL_DEFAULTS["alpha"] if alpha is None else alpha, rng,
-        P=P, n_states=task.n_states, n_actions=task.n_actions,
-        n_steps=BIRL_DEFAULTS["n_steps"] if n_steps is None else n_steps,
-        r_max=BIRL_DEFAULTS["r_max"], delta=BIRL_DEFAULTS["delta"], reward=reward)
-
 
 def run_birl(
     demo: Demonstration,

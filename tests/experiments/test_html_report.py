@@ -167,6 +167,6 @@ def test_reproduce_all_writes_the_report_as_a_page(tmp_path, monkeypatch):
     assert numbers == [re.findall(r"-?\d+\.\d+", " ".join(row)) for row in ours[0][1:]] and all(numbers)
     assert "34.6 %" in table1["rows"][1]  # the paper's pure RL, beside ours
 
-    assert len(page.images) == 6 and all((out / src).is_file() for src in page.images)
+    assert len(page.images) == 7 and all((out / src).is_file() for src in page.images)
     assert sorted(page.images) == sorted(p.name for p in out.glob("*.png"))
     assert page.videos == [("demo.mp4", True)]

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint
+from lor_sim.experiments.core.runner import checkpoint_path, finish_study
 from lor_sim.experiments.reports.scaling import scaling_finding, scaling_markdown, scaling_png
 from lor_sim.experiments.tables.scaling import scaling
-from lor_sim.io import atomic_write_json
 
 DEFAULT_OUT = Path("renders/scaling")
 
@@ -35,10 +34,5 @@ def run_scaling(*, out=None, json: Path | None = None, resume: bool = False, wor
                              "--world physics, or leave them out in the symbolic game")
         folder.mkdir(parents=True, exist_ok=True)
         data = scaling(checkpoint=str(checkpoint), resume=resume, **settings)
-    data["finding"] = scaling_finding(data)
-    data["markdown"] = scaling_markdown(data)
-    data["figure"] = str(scaling_png(data, folder / "scaling.png"))
-    if json is not None:
-        atomic_write_json(json, data)
-    remove_checkpoint(checkpoint)
-    return data
+    return finish_study(data, folder=folder, name="scaling", json=json, checkpoint=checkpoint, finding=scaling_finding,
+                        markdown=scaling_markdown, figure=scaling_png)

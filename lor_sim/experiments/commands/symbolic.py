@@ -66,17 +66,24 @@ REPORT_TASKS = {"tasks": ("recycling", "frozenlake4", "frozenlake8", "taxi"), "r
 its Table 1 cells have ``min(seeds, 200)`` runs.  ``reproduce tasks`` has the full defaults."""
 
 
+REPORT_COMBINED = {"slots": (2, 3), "runs": 6, "seeds": 5}
+"""The game sizes, demonstrations per cell and learners per demonstration of ``reproduce all``'s
+section on methods in combination.  ``reproduce combined`` has the full defaults."""
+
+
 def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200,
                progress: bool = True, scaling_slots=REPORT_SCALING["slots"],
                report_tasks=REPORT_TASKS["tasks"]) -> tuple[Path, dict]:
     """Tables 1-3, Figures 3-6, the taxonomy, an alpha sweep, Table 4 (the behaviour classes
     told apart, :func:`lor_sim.experiments.tables.table4.compare`), the methods over the
     game's size (:mod:`lor_sim.experiments.tables.scaling`, ``scaling_slots``) and on other tasks
-    (:mod:`lor_sim.experiments.tables.tasks`, ``report_tasks``) in ``out_dir/report.md``, the same
+    (:mod:`lor_sim.experiments.tables.tasks`, ``report_tasks``) and methods in combination
+    (:mod:`lor_sim.experiments.tables.combined`, :data:`REPORT_COMBINED`) in ``out_dir/report.md``, the same
     as a page in ``out_dir/index.html`` (and their data in ``report.json``); returns the report's
     path and the data, with ``index_html``: the page's path."""
     from tqdm import tqdm
 
+    from lor_sim.experiments.commands.combined import run_combined
     from lor_sim.experiments.commands.compare import compare
     from lor_sim.experiments.commands.scaling import run_scaling
     from lor_sim.experiments.commands.tasks import run_tasks
@@ -88,7 +95,7 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    bar = tqdm(total=8, desc="reproduce all", unit="part", disable=not progress)
+    bar = tqdm(total=9, desc="reproduce all", unit="part", disable=not progress)
     results = run_known_task(seeds=seeds, seed=seed, steps=steps)
     data1, md1 = table1(results=results)
     bar.update()
@@ -110,6 +117,9 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     data_tasks = run_tasks(out=out_dir, tasks=list(report_tasks), seeds=min(seeds, SCALING_SEEDS),
                            runs=REPORT_TASKS["runs"], seed=seed, progress=False)
     bar.update()
+    data_combined = run_combined(out=out_dir, slots=REPORT_COMBINED["slots"], runs=REPORT_COMBINED["runs"],
+                                 seeds=REPORT_COMBINED["seeds"], seed=seed, progress=False)
+    bar.update()
     bar.close()
     figure_md = "\n".join(f"![Fig. {n}: Method {m} against pure RL, total reward during learning (mean and 95% CI "
                           f"over {results.seeds} runs)]({p.name})"
@@ -129,11 +139,15 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
         data_tasks["markdown"]
         + "\n\n![The methods on other tasks: Table 1 per task, and Method 4.2.2 beside maximum causal entropy IRL "
           f"against the demonstration's length]({Path(data_tasks['figure']).name})",
+        data_combined["markdown"]
+        + "\n\n![Methods in combination: each combination, its parts alone and the learners that know the task, "
+          f"per game size]({Path(data_combined['figure']).name})",
         differences(data1, data2, data3, unseen_rule_effect(seeds=seeds, seed=seed, steps=steps)),
     ]
     data = {"table1": data1, "table2": data2, "table3": data3, "sweep_alpha": data_sweep,
             "methods": taxonomy_json(), "table4": data4, "scaling": data_scaling, "tasks": data_tasks,
-            "figures": [str(p) for p in paths] + [data_scaling["figure"], data_tasks["figure"]]}
+            "combined": data_combined,
+            "figures": [str(p) for p in paths] + [data_scaling["figure"], data_tasks["figure"], data_combined["figure"]]}
     atomic_write_json(out_dir / "report.json", data)
     path = write_report(out_dir, sections)
     return path, {**data, "index_html": str(out_dir / "index.html")}

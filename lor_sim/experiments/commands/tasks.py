@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint
+from lor_sim.experiments.core.runner import checkpoint_path, finish_study
 from lor_sim.experiments.reports.tasks import tasks_finding, tasks_markdown, tasks_png
 from lor_sim.experiments.tables.tasks import check_tasks, tasks_study
-from lor_sim.io import atomic_write_json
 
 DEFAULT_OUT = Path("renders/tasks")
 
@@ -23,10 +22,5 @@ def run_tasks(*, out=None, json: Path | None = None, resume: bool = False, **set
     folder.mkdir(parents=True, exist_ok=True)
     checkpoint = checkpoint_path(folder / "tasks")
     data = tasks_study(checkpoint=str(checkpoint), resume=resume, **settings)
-    data["finding"] = tasks_finding(data)
-    data["markdown"] = tasks_markdown(data)
-    data["figure"] = str(tasks_png(data, folder / "tasks.png"))
-    if json is not None:
-        atomic_write_json(json, data)
-    remove_checkpoint(checkpoint)
-    return data
+    return finish_study(data, folder=folder, name="tasks", json=json, checkpoint=checkpoint, finding=tasks_finding,
+                        markdown=tasks_markdown, figure=tasks_png)

@@ -55,6 +55,21 @@ def remove_checkpoint(path: str | Path | None) -> None:
         Path(path).unlink(missing_ok=True)
 
 
+def finish_study(data: dict, *, folder: Path, name: str, json: Path | None, checkpoint: Path | None,
+                 finding: Callable[[dict], str], markdown: Callable[[dict], str],
+                 figure: Callable[[dict, Path], Path]) -> dict:
+    """A study's result made whole, in the order that loses nothing: its ``finding`` and ``markdown``
+    written from its numbers, its figure drawn to ``folder/NAME.png`` (``figure``: the path), the
+    result written to ``json`` if given, and only then its checkpoint removed."""
+    data["finding"] = finding(data)
+    data["markdown"] = markdown(data)
+    data["figure"] = str(figure(data, Path(folder) / f"{name}.png"))
+    if json is not None:
+        atomic_write_json(json, data)
+    remove_checkpoint(checkpoint)
+    return data
+
+
 def load_checkpoint(path: Path, signature: dict) -> dict[str, Any]:
     """Results saved by an earlier run with the same ``signature`` (``{}`` if none)."""
     path = Path(path)

@@ -69,9 +69,9 @@ def _list(states: list[str], rates: dict[str, float]) -> str:
 
 
 def _knows(method: str) -> tuple[str, ...]:
-    from lor_sim.lor.registry import REGISTRY
+    from lor_sim.lor.registry import method as registered
 
-    return REGISTRY[method].knows
+    return registered(method).knows
 
 
 def _verdict(states: list[str], rates: dict[str, float]) -> str:

@@ -18,6 +18,7 @@ import functools
 import inspect
 from typing import Any, Callable
 
+from lor_sim.experiments.commands.combined import DEFAULT_OUT as COMBINED_OUT
 from lor_sim.experiments.commands.minari import DEFAULT_STEPS as EPISODE_STEPS
 from lor_sim.experiments.commands.scaling import DEFAULT_OUT as SCALING_OUT
 from lor_sim.experiments.commands.table3_sweep import DEFAULT_OUT as SWEEP_OUT
@@ -28,17 +29,28 @@ from lor_sim.experiments.perception.eval import EVAL_FPS, EVAL_STEPS
 from lor_sim.experiments.perception.sweep import AXES, BASE_FPS
 from lor_sim.experiments.perception.watching import KINDS_WATCHED
 from lor_sim.experiments.tables import scaling as SC, scaling_physics as SP, table3_sweep as T3, table4 as T4
-from lor_sim.experiments.tables import tasks as TK
+from lor_sim.experiments.tables import combined as CB, tasks as TK
 from lor_sim.experiments.tables.model import DEFAULT_ROLLOUTS
 from lor_sim.experiments.tables.physics import PERCEPTIONS, PhysicsSettings
-from lor_sim.game.rules import GAMMA
-from lor_sim.game.spec import KIND_NAMES, KINDS as OBJECT_KINDS, MAX_SLOTS, MIN_SLOTS
+from lor_sim.game.spec import KINDS as OBJECT_KINDS, MAX_SLOTS, MIN_SLOTS
 from lor_sim.lor.demonstration import KINDS
 from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB, EXPERT_NAMES, MAX_DEMO_STEPS
 from lor_sim.lor.methods import BIRL_DEFAULTS, BIRL_REWARDS, ESTIMATES, MODELS, SOLVERS
 from lor_sim.lor.policy_file import POLICY_PREFIX
-from lor_sim.lor.registry import LEARNERS, METHOD_IDS
+from lor_sim.lor.registry import METHOD_IDS
 from lor_sim.mdp.qlearning import QLearningConfig
+from lor_sim.options.values import (  # noqa: F401  (the value types, named here for the commands below)
+    discount,
+    expert_spec,
+    method_id,
+    metres,
+    non_negative_int,
+    object_kind,
+    positive_float,
+    positive_int,
+    probability,
+    slot_count,
+)
 from lor_sim.placement import JITTER as DEFAULT_JITTER, MAX_JITTER, TABLE_SLOTS
 
 REPORT_OUT = "renders/report"
@@ -46,85 +58,6 @@ REPORT_OUT = "renders/report"
 
 NO_DEFAULT = inspect.Parameter.empty
 """The default of an option that every call must give (``learn --method``)."""
-
-# --------------------------------------------------------------- value types
-# Each turns the command line's text into a value or raises ValueError saying what it expected.
-
-
-def non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise ValueError(f"expected a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise ValueError(f"expected a non-negative integer, got {value}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    value = non_negative_int(text)
-    if value == 0:
-        raise ValueError("expected a positive integer, got 0")
-    return value
-
-
-def positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"expected a positive number, got {text!r}") from None
-    if not value > 0 or value != value or value == float("inf"):
-        raise ValueError(f"expected a positive finite number, got {text}")
-    return value
-
-
-def _unit_interval(text: str, what: str, upper_open: bool) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"expected {what}, got {text!r}") from None
-    if not (0.0 <= value < 1.0 if upper_open else 0.0 <= value <= 1.0):
-        raise ValueError(f"expected {what}, got {text}")
-    return value
-
-
-def discount(text: str) -> float:
-    return _unit_interval(text, "a discount factor in [0, 1)", upper_open=True)
-
-
-def probability(text: str) -> float:
-    return _unit_interval(text, "a probability in [0, 1]", upper_open=False)
-
-
-def metres(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise ValueError(f"expected a length in metres, got {text!r}") from None
-
-
-def slot_count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise ValueError(f"expected a number of slots from {MIN_SLOTS} to {MAX_SLOTS}, got {text!r}") from None
-    if not MIN_SLOTS <= value <= MAX_SLOTS:
-        raise ValueError(f"expected a number of slots from {MIN_SLOTS} to {MAX_SLOTS}, got {value}")
-    return value
-
-
-def object_kind(text: str) -> str:
-    if text not in OBJECT_KINDS:
-        raise ValueError(f"unknown object kind {text!r}; expected one of "
-                         f"{', '.join(f'{k} ({KIND_NAMES[k]})' for k in OBJECT_KINDS)}")
-    return text
-
-
-def expert_spec(text: str) -> str:
-    """An expert name or ``policy:FILE`` (the file is read when the command runs)."""
-    if text in EXPERT_NAMES or (text.startswith(POLICY_PREFIX) and len(text) > len(POLICY_PREFIX)):
-        return text
-    raise ValueError(f"unknown expert {text!r}; expected one of {', '.join(EXPERT_NAMES)} or {POLICY_PREFIX}FILE")
 
 
 # --------------------------------------------------------------- options and commands
@@ -271,6 +204,15 @@ WHATS = {"table1": "Table 1: what each known-task method learns, with 95%% inter
          "all": "Tables 1-3, Figures 3-6, the alpha sweep, the taxonomy and Table 4 in one Markdown report "
                 "(report.md) and one web page (index.html)"}
 
+def study_options(out) -> tuple[Option, ...]:
+    """What every study spread over workers takes besides its own settings: the master seed, the JSON,
+    the folder ``out`` (default) for its figure and checkpoint, the workers, the resume, the executor."""
+    return (SEED.but(help="master random seed"), JSON.but(help="write the study's data to this file"),
+            OUT.but(metavar="DIR", default=str(out), help="folder for the figure and the checkpoint"),
+            WORKERS.but(default=None, help="worker processes (default: the machine's cores)"),
+            RESUME.but(help="continue an interrupted run from its partial results"), EXECUTOR, RAY_ADDRESS, PROGRESS)
+
+
 COMMANDS: dict[str, Command] = {
     "model": Command("print or save the game's model (P, r, gamma) as JSON", (
         JSON.but(help="write the model to this file instead of printing it"),
@@ -355,7 +297,8 @@ COMMANDS: dict[str, Command] = {
         RESUME.but(help="continue an interrupted run from its checkpoints"), EXECUTOR, RAY_ADDRESS, PROGRESS,
     ), "perception_sweep"),
     "learn": Command("learn from a demonstration with one method", (
-        Option("--method", "the learner", NO_DEFAULT, choices=LEARNERS, noun="method"),
+        Option("--method", f"the learner: {', '.join(m for m in METHOD_IDS if m != '4.2.2:state-action')}, or a "
+                           "combination such as 4.2.2+4.1.1 (lor-sim methods lists them)", NO_DEFAULT, type=method_id),
         DEMO.but(help="the demonstration file (needed by every method but pure-rl)"),
         SEED.but(help="random seed of the learner"),
         Option("--steps", "(4.1.x, pure-rl) Q-learning steps", Q_STEPS, type=positive_int),
@@ -377,6 +320,8 @@ COMMANDS: dict[str, Command] = {
                       "demonstration's, and a demonstration of a task file needs it"),
     ), "learn"),
     "methods": Command("print the taxonomy of imitation-like behaviours (§4.3, §6)", (
+        Option("--combinations", "also list the methods in combination (§6: 4.2.2+4.1.1, ...) and the grammar of "
+                                 "their ids", False, switch=True),
         JSON.but(help="also write the taxonomy as JSON"),
     ), "methods"),
     **{f"reproduce {what}": Command(text, PAPER + (TASK.but(help="(table1, symbolic) " + TASK.help),
@@ -429,17 +374,23 @@ COMMANDS: dict[str, Command] = {
         Option("--seeds", "Table 1 runs per cell and task", TK.DEFAULT_SEEDS, type=positive_int),
         Option("--runs", "demonstrations per task behind each Table 4 row and each IRL length", TK.DEFAULT_RUNS,
                type=positive_int),
-        SEED.but(help="master random seed"),
-        JSON.but(help="write the study's data to this file"),
-        OUT.but(metavar="DIR", default=str(TASKS_OUT), help="folder for the figure and the checkpoint"),
-        WORKERS.but(default=None, help="worker processes (default: the machine's cores)"),
-        RESUME.but(help="continue an interrupted run from its partial results"),
-        EXECUTOR, RAY_ADDRESS, PROGRESS,
+        *study_options(TASKS_OUT),
     ), "reproduce_tasks"),
+    "reproduce combined": Command("methods in combination (§6) with neither the reward nor the model known: each "
+                                  "combination against its parts alone and the learners that know the task, per "
+                                  "game size (and task)", (
+        Option("--slots", f"the game sizes, {MIN_SLOTS} to {SC.MAX_SLOTS} slots", CB.DEFAULT_SLOTS, type=slot_count,
+               nargs="+"),
+        Option("--tasks", "also these tasks: frozenlake4, frozenlake8, taxi, or any --task string "
+                          "(gym:ENV_ID[:key=value,...], FILE.npz); default: none", nargs="+"),
+        Option("--runs", "demonstrations per size (or task), expert and length", CB.DEFAULT_RUNS, type=positive_int),
+        Option("--seeds", "learners per demonstration, one learner stream each", CB.DEFAULT_SEEDS, type=positive_int),
+        *study_options(COMBINED_OUT),
+    ), "reproduce_combined"),
     "compare": Command("Table 4: what each method copies from demonstrators of different style (§4.3, §6)", (
         Option("--experts", f"the demonstrators: {EXPERTS_HELP}", T4.DEFAULT_EXPERTS, type=expert_spec, nargs="+"),
-        Option("--methods", f"the learners, any of {', '.join(METHOD_IDS)} (4.2.2:state-action: 4.2.2 with r(x, a))",
-               T4.DEFAULT_METHODS, nargs="+"),
+        Option("--methods", f"the learners, any of {', '.join(METHOD_IDS)} (4.2.2:state-action: 4.2.2 with r(x, a)), "
+                            "or combinations such as 4.2.2+4.1.1", T4.DEFAULT_METHODS, nargs="+", type=method_id),
         WORLD.but(help="where the demonstrations and the held-out games are played"),
         SEED.but(help="seed of the first run"),
         Option("--seeds", f"runs per row (default {T4.DEFAULT_SEEDS['symbolic']} symbolic, "
@@ -468,8 +419,8 @@ COMMANDS: dict[str, Command] = {
     ), "sweep_alpha"),
     "demo": Command("the main job: the robot demonstrates, learns and imitates, on video", (
         OUT.but(metavar="DIR", default="renders", help="folder for demo.mp4, demo_filmstrip.png, demo.json"),
-        Option("--method", "the method that learns from the demonstration", "4.2.1", choices=METHOD_IDS,
-               noun="method"),
+        Option("--method", f"the method that learns from the demonstration: {', '.join(METHOD_IDS)}, or a "
+                           "combination such as 4.2.1+4.1.1", "4.2.1", type=method_id),
         EXPERT.but(help=f"who demonstrates on the robot: {EXPERTS_HELP}"),
         Option("--games", "games demonstrated, then games imitated", 3, type=positive_int),
         SEED.but(help="random seed (starts, jitter, learner)"),
