@@ -138,6 +138,57 @@ def check_writable(path: str | os.PathLike) -> Path:
     return path
 
 
+def check_folder(path: str | os.PathLike) -> Path:
+    """Raise :class:`OutputPathError` unless ``path`` is a writable folder, or one that can be made:
+    not a file, and below a writable folder (the nearest one that exists).  Nothing is made: a command
+    calls it on its output folder before any work, then :func:`prepare_folder` when it writes."""
+    path = Path(path)
+    if path.exists():
+        if not path.is_dir():
+            raise OutputPathError(f"{path}: is a file, not a folder")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise OutputPathError(f"{path}: the folder is not writable")
+        return path
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise OutputPathError(f"{path}: the folder cannot be made, {parent} is a file")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputPathError(f"{path}: the folder cannot be made, {parent} is not writable")
+    return path
+
+
+def prepare_folder(path: str | os.PathLike) -> Path:
+    """:func:`check_folder`, then the folder made (its parents too); an ``OSError`` the check could
+    not foresee (a full disk) is an :class:`OutputPathError` naming the folder."""
+    path = check_folder(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputPathError(f"{path}: the folder cannot be made ({err.strerror or err})") from None
+    return path
+
+
+@contextlib.contextmanager
+def output_folder(path: str | os.PathLike) -> Iterator[Path]:
+    """:func:`prepare_folder` for the body's outputs; if the body raises, the folders this made that
+    are still empty are removed again, so a command that fails before writing leaves nothing."""
+    path = Path(path)
+    made, folder = [], path
+    while not folder.exists() and folder != folder.parent:
+        made.append(folder)
+        folder = folder.parent
+    prepare_folder(path)
+    try:
+        yield path
+    except BaseException:
+        for folder in made:  # the deepest first; a folder that holds something stays
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
+
+
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     return atomic_write_bytes(path, text.encode("utf-8"))
@@ -158,7 +209,9 @@ def read_json_file(path: str | os.PathLike, error: type[Exception] = ValueError)
         raise error(f"{path}: no such file") from None
     except IsADirectoryError:
         raise error(f"{path}: is a folder, not a file") from None
-    except (OSError, UnicodeDecodeError) as err:
+    except UnicodeDecodeError:
+        raise error(f"{path}: not a JSON file (not UTF-8 text: a picture, a video or another binary file?)") from None
+    except OSError as err:
         raise error(f"{path}: cannot read: {err}") from None
     try:
         return json.loads(text, parse_constant=_reject_constant)

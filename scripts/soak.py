@@ -3,6 +3,7 @@
 
     python scripts/soak.py [--primitives N] [--frames-per-minute F] [--seed S] [--jitter M] [--randomize]
                            [--json PATH]
+    python scripts/soak.py --interrupts [--json PATH]     # Ctrl-C while workers start and run
 
 The robot plays the recycling game with an epsilon-greedy expert (the optimal
 action, else with probability ``--epsilon`` a uniformly random one, so every
@@ -324,7 +325,15 @@ def main(argv: list[str] | None = None) -> int:
                         help="draw masses, frictions, sizes and actuator gains for every game")
     parser.add_argument("--json", metavar="PATH", help="write the summary to this file")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--interrupts", action="store_true",
+                        help="instead: Ctrl-C at 0.5, 2 and 10 s after the workers of `reproduce all --world physics` "
+                             "and `reproduce combined` start, each checked for a clean stop (scripts/soak_interrupts.py)")
     args = parser.parse_args(argv)
+    if args.interrupts:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from soak_interrupts import soak_interrupts
+
+        return soak_interrupts(json_path=args.json)
     if args.primitives < 1 or args.seed < 0 or args.frames_per_minute < 0 or not 0 <= args.epsilon <= 1:
         parser.error("--primitives must be >= 1, --seed and --frames-per-minute >= 0, --epsilon in [0, 1]")
     if args.jitter is not None:

@@ -87,6 +87,24 @@ def test_watch_refuses_a_video_read_with_another_cameras_calibration(randomised_
 
 
 @pytest.mark.render
+def test_watch_never_hints_at_a_calibration_it_has_not_read_and_never_writes_an_empty_table(randomised_video,
+                                                                                           tmp_path, capsys):
+    """A two-slot film read as a three-slot table: refused, with a hint only to the calibration that
+    registers the table and finds an object on it (front, two slots); read with the calibration the
+    first frame half fits (top, three slots), the film shows no object at all: refused, not written as
+    a demonstration of the empty table."""
+    video, _ = randomised_video
+    out = tmp_path / "seen.json"
+    _fails(capsys, ["watch", video, "--slots", "3", "--out", out, "--no-progress"],
+           "seems to be from camera 'front' at 2 slots (--camera front --slots 2)", written=[out])
+    assert main(["watch", str(video), "--slots", "3", "--camera", "top", "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and not out.exists(), err
+    assert "no object was seen on the table with the calibration of camera 'top' at 3 slots" in err
+    assert err.endswith("seems to be from camera 'front' at 2 slots (--camera front --slots 2); nothing written")
+
+
+@pytest.mark.render
 @pytest.mark.slow
 def test_a_three_slot_video_is_watched_as_it_was_played(tmp_path):
     """The camera's video of a demonstration on the table of 3 slots (the rail's primitives,

@@ -87,6 +87,51 @@ def test_every_command_line_in_the_readme_parses():
     assert shown == {name.split()[0] for name in COMMANDS}, "a command the README does not show"
 
 
+INPUTS = ("--demo", "--policy", "--model", "--task", "--tasks", "--expert")
+"""Options whose value names a file a command reads (``--expert policy:FILE``, ``--task FILE.npz``)."""
+IMPLIED = {"reproduce all --world physics": {"renders/physics/model_K20_seed0.json"}}
+"""Files a command writes without naming them (the robot's model, cached where the README says)."""
+SHARED = {"export-minari": "--out"}
+"""Outputs many commands write into by design (the Minari datasets root holds every dataset)."""
+
+
+def _files_read(argv: list[str]) -> list[str]:
+    reads = []
+    for i, word in enumerate(argv):
+        if word in INPUTS:
+            for value in argv[i + 1:]:
+                if value.startswith("--"):
+                    break
+                reads.append(value[len("policy:"):] if value.startswith("policy:") else value)
+    command = command_of(argv)
+    if any(o.positional for o in COMMANDS[command].options):
+        reads.append(argv[len(command.split())])
+    return [r for r in reads if Path(r).suffix in (".json", ".npz", ".mp4")]
+
+
+def test_the_readmes_commands_run_top_to_bottom_in_one_folder_without_overwriting():
+    """Followed in order in an empty folder, no command overwrites another's output, and every file a
+    command reads was made by one before it (or by the README's Python, ``task.save("my_task.npz")``)."""
+    text = README.read_text()
+    made = set(re.findall(r"\.save\(\"([^\"]+)\"\)", text))
+    writer, shown = {}, []
+    for where, argv in readme_commands():
+        line = " ".join(argv)
+        if is_a_name(argv) or line in shown:
+            continue
+        shown.append(line)
+        for path in _files_read(argv):
+            assert path in made, f"{where}: lor-sim {line} reads {path}, which no command before it makes"
+        command = command_of(argv)
+        for i, word in enumerate(argv[:-1]):
+            if word in OUTPUTS and SHARED.get(command) != word:
+                path = argv[i + 1]
+                assert path not in writer, f"lor-sim {line} overwrites {path}, written by lor-sim {writer[path]}"
+                writer[path] = line
+                made.add(path)
+        made |= IMPLIED.get(line, set())
+
+
 def robot_lines() -> list[tuple[str, list[str], bool]]:
     """``(where, argv, on_robot)`` of the README's command lines in order; a line runs on
     the robot if its command does, with ``--world physics``, or if it reads a file that a
@@ -145,15 +190,12 @@ def test_the_readmes_commands_on_the_robot_run(tmp_path, monkeypatch, capsys):
             pytest.importorskip(module, reason=f'the README runs it with the "{extra}" extra: '
                                                f'pip install -e ".[{extra}]"')
     monkeypatch.chdir(tmp_path)
-    # the README's `render --policy learnt.json` reads a policy file, the JSON of learn
-    assert main(["record-demo", "--out", "symbolic.json"]) == 0
-    assert main(["learn", "--method", "4.2.1", "--demo", "symbolic.json", "--json", "learnt.json"]) == 0
     lines = [(where, argv) for where, argv, robot in robot_lines()
              if robot and command_of(argv).split()[0] not in TOO_LONG]
     ran = run_lines(lines, capsys, ON_ROBOT)
     assert {line.split()[0] for line in ran} == {"record-demo", "watch", "learn", "estimate-model", "render",
                                                  "replay", "export-minari", "scene"}
-    for written in ("truth.json", "demo.mp4", "seen.json", "seen_report.json", "model.json", "d.json", "d.npz",
-                    "robot.mp4", "replay.mp4", "datasets/lor_sim/recycling-optimal-v0", "scene4.xml", "d3.json",
+    for written in ("truth.json", "demo.mp4", "seen.json", "seen_report.json", "robot_model.json", "d.json",
+                    "d.npz", "learnt.json", "robot.mp4", "imitation.mp4", "replay.mp4", "datasets/lor_sim/recycling-optimal-v0", "scene4.xml", "d3.json",
                     "d3.npz", "m3.json", "datasets/lor_sim/recycling-3slots-v0"):
         assert (tmp_path / written).exists(), written

@@ -184,7 +184,7 @@ def _full_policy(**change) -> dict:
 
 POLICY_CASES = {
     "not-json": ('{"policy": {"(0, 0)": "TL"', "invalid JSON"),
-    "not-utf8": (b"\xff\xfe\x00{", "cannot read"),
+    "not-utf8": (b"\xff\xfe\x00{", "not a JSON file"),
     "top-level-list": ("[1, 2]", "'policy' field"),
     "no-policy-field": ('{"steps": []}', "'policy' field"),
     "policy-not-object": ('{"policy": ["TL"]}', "'policy' field"),

@@ -28,6 +28,7 @@ from lor_sim.api.common import Report, demonstration_of, finish, game_of, policy
 from lor_sim.api.tasks import describe_task, reproduce_combined, reproduce_tasks
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.options import REPORT_OUT, REPRODUCIBLE, check_choice, takes
+from lor_sim.io import prepare_folder
 
 MODEL_JSON_STATES = 1024
 """``model`` writes the dense ``P`` as JSON up to this many states (five slots: about 150 MB)."""
@@ -272,7 +273,7 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
     target = writable(json)
     if what in ("figures", "all"):
         folder = Path(out or ("renders/figures" if what == "figures" else REPORT_OUT))
-        folder.mkdir(parents=True, exist_ok=True)
+        prepare_folder(folder)
         if what == "figures":
             paths = R.figures(folder, seeds=seeds, seed=seed, steps=steps)
             data = {"figures": [str(p) for p in paths]}

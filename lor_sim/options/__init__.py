@@ -13,6 +13,7 @@ Importing this module imports no MuJoCo: the robot's numbers come from
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import inspect
@@ -92,6 +93,12 @@ class Option:
     @property
     def positional(self) -> bool:
         return not self.flag.startswith("-")
+
+    @property
+    def output_folder(self) -> bool:
+        """``--out DIR``: a folder the command writes in (checked before it runs, made for it, and taken
+        away again if the command fails before writing anything there)."""
+        return self.flag == "--out" and self.metavar == "DIR"
 
     def but(self, **changes) -> Option:
         return dataclasses.replace(self, **changes)
@@ -512,7 +519,9 @@ def takes(command: str):
     """Make the decorated API function take ``command``'s options: its keyword-only
     parameters must be the options' names (a ``TypeError`` at import if not); their
     defaults are set from the options; values outside an option's ``choices`` (where it
-    has a ``noun``) are refused before the function runs."""
+    has a ``noun``) are refused before the function runs, and so is an output folder that cannot
+    be written or made (:func:`lor_sim.io.check_folder`); the folder is made for the function and
+    taken away again, if it is still empty, when the function fails (:func:`lor_sim.io.output_folder`)."""
     spec = COMMANDS[command]
     options = [o for o in spec.options if not o.positional]
     positional = [o.name for o in spec.options if o.positional] + list(spec.fixed)
@@ -526,13 +535,23 @@ def takes(command: str):
                             f"{positional + [o.name for o in options]}")
         function.__kwdefaults__ = {o.name: o.default for o in options if o.default is not NO_DEFAULT}
         checked = [o for o in options if o.noun]
+        folders = [o for o in options if o.output_folder]
 
         @functools.wraps(function)
         def call(*args, **kwargs):
+            from lor_sim.io import check_folder, output_folder
+
             for o in checked:
                 if o.name in kwargs or o.default is not NO_DEFAULT:
                     check_choice(o.noun, kwargs.get(o.name, o.default), o.choices)
-            return function(*args, **kwargs)
+            given = [kwargs.get(o.name, o.default) for o in folders]
+            given = [value for value in given if value is not None and value is not NO_DEFAULT]
+            for value in given:
+                check_folder(value)
+            with contextlib.ExitStack() as stack:
+                for value in given:
+                    stack.enter_context(output_folder(value))
+                return function(*args, **kwargs)
 
         return call
 

@@ -16,6 +16,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+"""FFmpeg's own log lines (``moov atom not found`` for a file that is not a video) stay quiet: what
+went wrong is said once, by :class:`VideoError`.  Read when the first video is opened; a caller who
+wants FFmpeg's log sets the variable first."""
+
 
 class VideoError(ValueError):
     """The file is missing, not a video, or has no frames."""

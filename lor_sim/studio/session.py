@@ -43,6 +43,7 @@ import numpy as np
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.studio.protocol import plain
 from lor_sim.studio.view import Pacer
+from lor_sim.io import prepare_folder
 
 IMITATION_STEPS = 10
 """An imitated game stops after this many primitives if the table is not cleared."""
@@ -251,7 +252,7 @@ class StudioSession:
         taken = [str(p) for p in paths.values() if p.exists()]
         if taken:
             raise StudioError(f"{', '.join(taken)} exists already: choose another name (nothing is overwritten)")
-        self.out.mkdir(parents=True, exist_ok=True)
+        prepare_folder(self.out)
         if video:
             self._film(recording, paths["video"], fps=None)
             demo.extra["video"] = {"path": str(paths["video"]), "camera": "front"}

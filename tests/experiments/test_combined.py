@@ -8,7 +8,8 @@ import pytest
 
 from lor_sim.cli import main
 from lor_sim.experiments.reports.combined import CELLS
-from lor_sim.experiments.tables.combined import REWARDS, combined_study, parts_of, row_labels, unit_keys
+from lor_sim.experiments.tables.combined import (REWARDS, combined_study, combined_unit, parts_of, row_labels,
+                                                  unit_keys)
 
 
 @pytest.fixture(scope="module")
@@ -48,9 +49,10 @@ def test_at_three_slots_the_goal_reward_with_an_informed_start_beats_both_its_pa
     assert cell["reward_in_world"]["4.2.2"]["mean"] < 0.1 * study["worlds"][1]["ceiling"]
 
 
-def test_the_study_is_seeded_by_its_keys_and_written_from_its_numbers(study):
-    again = combined_study(slots=[2], runs=4, seeds=3, workers=1, progress=False)
-    assert again["worlds"][0]["cells"] == study["worlds"][0]["cells"]
+def test_a_unit_is_seeded_by_its_key_alone():
+    key = "slots=3/suboptimal/0.25/1"
+    assert combined_unit(key, seeds=2, seed=0) == combined_unit(key, seeds=2, seed=0)
+    assert combined_unit(key, seeds=2, seed=1) != combined_unit(key, seeds=2, seed=0)
     assert len(unit_keys(["slots=2", "slots=3"], 4)) == 2 * 2 * 2 * 4
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -102,6 +103,9 @@ def test_a_relative_datasets_folder(tmp_path, monkeypatch):
     assert load(tmp_path / "datasets", monkeypatch).total_steps == 3
     assert (tmp_path / "datasets" / DATASET / summary["trajectories"][0]).is_file()
     assert [p.name for p in (tmp_path / "datasets").iterdir()] == ["lor_sim"]  # no staging folder left
+    # and no empty folder the recordings waited in while Minari made the dataset's
+    namespace = sorted(p.name for p in (tmp_path / "datasets" / "lor_sim").iterdir())
+    assert Path(DATASET).name in namespace and ".trajectories" not in namespace
 
 
 @needs_minari

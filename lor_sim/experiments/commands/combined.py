@@ -7,6 +7,7 @@ from pathlib import Path
 from lor_sim.experiments.core.runner import checkpoint_path, finish_study
 from lor_sim.experiments.reports.combined import combined_finding, combined_markdown, combined_png
 from lor_sim.experiments.tables.combined import DEFAULT_SLOTS, check_worlds, combined_study
+from lor_sim.io import prepare_folder
 
 DEFAULT_OUT = Path("renders/combined")
 
@@ -19,7 +20,7 @@ def run_combined(*, out=None, json: Path | None = None, resume: bool = False, **
     tasks that do not parse are refused before anything is written."""
     check_worlds(settings.get("slots", DEFAULT_SLOTS), settings.get("tasks", ()))
     folder = Path(out or DEFAULT_OUT)
-    folder.mkdir(parents=True, exist_ok=True)
+    prepare_folder(folder)
     checkpoint = checkpoint_path(folder / "combined")
     data = combined_study(checkpoint=str(checkpoint), resume=resume, **settings)
     return finish_study(data, folder=folder, name="combined", json=json, checkpoint=checkpoint, finding=combined_finding,

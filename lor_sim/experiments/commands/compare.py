@@ -7,7 +7,7 @@ from pathlib import Path
 
 from lor_sim.experiments.reports.table4 import finding, table4_markdown
 from lor_sim.experiments.tables import table4
-from lor_sim.io import atomic_write_json, check_writable
+from lor_sim.io import atomic_write_json, check_writable, prepare_folder
 from lor_sim.lor.registry import METHODS
 
 DEMO_EXPERTS = ("optimal-right-first",)
@@ -50,7 +50,7 @@ def compare_demo(*, out: str = "renders", seed: int = 0, width: int = 320, heigh
     the learners on the tie states side by side; the result goes to ``OUT/compare.json``.
     """
     folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
+    prepare_folder(folder)
     video, report = folder / "compare.mp4", folder / "compare.json"
     for path in (video, report):
         check_writable(path)

@@ -21,7 +21,7 @@ import numpy as np
 
 from lor_sim.game.rules import GAMMA
 from lor_sim.game.spec import PAPER_GAME, Game
-from lor_sim.io import atomic_write_json, check_writable
+from lor_sim.io import atomic_write_json, check_writable, prepare_folder
 from lor_sim.experiments.core.world import WorldSpec
 from lor_sim.experiments.episodes.record import ProgressObserver
 from lor_sim.lor.methods import learn_policy
@@ -109,7 +109,7 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
     game = world.table_game
     expert_pi = expert_policy(expert, task=game)  # an unknown expert or a bad policy file fails here, before any work
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    prepare_folder(out)
     video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
     camera_view = perception == "camera"
     raw_path = out / "demo_camera.mp4"
@@ -236,7 +236,7 @@ def run_symbolic_demo(*, out="renders", seed: int = 0) -> tuple[dict, str]:
     from lor_sim.experiments.tables.table1 import run_known_task
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    prepare_folder(out)
     path = check_writable(out / "demo_symbolic.json")
     results = run_known_task(seeds=1000, seed=seed)
     data1, md1 = R.table1(results=results)
@@ -269,15 +269,16 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
     out = check_writable(out)
     if (policy is None) == (method is None):
         raise ValueError("give either --policy FILE.json or --method M --demo FILE")
+    world = WorldSpec("physics") if world is None else world
+    table = world.table_game  # the game the robot's table plays: a policy or demonstration of another is refused
     if policy is not None:
         from lor_sim.lor.policy_file import load_policy_file
 
-        actions = load_policy_file(policy)
+        actions = load_policy_file(policy, table)
     else:
         if demo is None:
             raise ValueError(f"--method {method} needs --demo FILE")
-        actions, _ = learn_policy(method, demo, seed)
-    world = WorldSpec("physics") if world is None else world
+        actions, _ = learn_policy(method, demo, seed, task=table)
     scene = world.scene(np.random.SeedSequence([seed, 0]))
     stride, fps = video_stride(scene.control_timestep)
     with tqdm(desc="render", unit="primitive", disable=not progress) as bar, OffscreenRenderer(

@@ -237,6 +237,8 @@ def _collect(minari, expert, episodes, seed, dataset_id, steps, suboptimal_prob,
         env.close()
     if names:
         os.replace(waiting / TRAJECTORY_FOLDER, folder / TRAJECTORY_FOLDER)
+    if waiting.is_dir() and not any(waiting.iterdir()):
+        waiting.rmdir()  # it held the recordings while Minari made the dataset's folder; nothing is left in it
     returns = [float(np.sum(ep.rewards)) for ep in dataset.iterate_episodes()]
     return {"dataset_id": dataset_id, "env_id": PHYSICS_ID, "episodes": episodes, "steps": steps,
             "total_steps": int(dataset.total_steps), "expert": expert, "seed": seed,

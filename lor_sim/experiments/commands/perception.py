@@ -13,6 +13,7 @@ from lor_sim.experiments.perception.scoring import plain
 from lor_sim.experiments.perception.watching import check_camera
 from lor_sim.experiments.perception.sweep import (AXES, BASE_FPS, SweepSettings, _level_key, _truth_record, film_unit,
                                                   learn_from, level_unit, pure_rl)
+from lor_sim.io import prepare_folder
 
 
 def _prepare(camera: str, executor: str, workers: int, ray_address, json_path, out, figure: str):
@@ -25,7 +26,7 @@ def _prepare(camera: str, executor: str, workers: int, ray_address, json_path, o
     executors.start(executor, workers, ray_address)
     json_file = check_writable(json_path) if json_path else None
     out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    prepare_folder(out_dir)
     return json_file, out_dir, check_writable(out_dir / figure)
 
 

@@ -33,7 +33,7 @@ from lor_sim.experiments.tables.physics import (
     table1_randomized,
 )
 from lor_sim.experiments.tables.physics_policies import tables23_physics
-from lor_sim.io import atomic_write_json, atomic_write_text
+from lor_sim.io import atomic_write_json, atomic_write_text, prepare_folder
 
 
 def reproduce_physics(what: str, settings: PhysicsSettings) -> tuple[dict, str]:
@@ -75,7 +75,7 @@ def report_physics(settings: PhysicsSettings) -> tuple[Path, dict]:
     and Figs. 3-6; returns the report's path and its data."""
     start = time.perf_counter()
     out_dir = Path(settings.out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    prepare_folder(out_dir)
     timings = Timings()
     with timings.part("model"):
         model = physics_model(settings)

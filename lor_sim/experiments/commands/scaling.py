@@ -7,6 +7,7 @@ from pathlib import Path
 from lor_sim.experiments.core.runner import checkpoint_path, finish_study
 from lor_sim.experiments.reports.scaling import scaling_finding, scaling_markdown, scaling_png
 from lor_sim.experiments.tables.scaling import scaling
+from lor_sim.io import prepare_folder
 
 DEFAULT_OUT = Path("renders/scaling")
 
@@ -32,7 +33,7 @@ def run_scaling(*, out=None, json: Path | None = None, resume: bool = False, wor
         if rollouts is not None or physics_seeds is not None:
             raise ValueError("--rollouts and --physics-seeds set up the robot's part of reproduce scaling; give "
                              "--world physics, or leave them out in the symbolic game")
-        folder.mkdir(parents=True, exist_ok=True)
+        prepare_folder(folder)
         data = scaling(checkpoint=str(checkpoint), resume=resume, **settings)
     return finish_study(data, folder=folder, name="scaling", json=json, checkpoint=checkpoint, finding=scaling_finding,
                         markdown=scaling_markdown, figure=scaling_png)

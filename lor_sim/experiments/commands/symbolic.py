@@ -10,7 +10,7 @@ from lor_sim.experiments.reports.html import IMAGE_SUFFIXES, VIDEO_SUFFIXES, rep
 from lor_sim.experiments.reports.paper import differences, table1_markdown, table2_markdown, table3_markdown
 from lor_sim.experiments.tables import policies
 from lor_sim.experiments.tables.table1 import KnownTaskResults, run_known_task, unseen_rule_effect
-from lor_sim.io import TEMP_MARKER, atomic_write_text
+from lor_sim.io import TEMP_MARKER, atomic_write_text, prepare_folder
 
 
 def table1(seeds: int = 1000, seed: int = 0, steps: int = 200, results: KnownTaskResults | None = None,
@@ -66,7 +66,7 @@ REPORT_TASKS = {"tasks": ("recycling", "frozenlake4", "frozenlake8", "taxi"), "r
 its Table 1 cells have ``min(seeds, 200)`` runs.  ``reproduce tasks`` has the full defaults."""
 
 
-REPORT_COMBINED = {"slots": (2, 3), "runs": 6, "seeds": 5}
+REPORT_COMBINED = {"slots": (2, 3), "runs": 4, "seeds": 4}
 """The game sizes, demonstrations per cell and learners per demonstration of ``reproduce all``'s
 section on methods in combination.  ``reproduce combined`` has the full defaults."""
 
@@ -94,7 +94,7 @@ def report_all(out_dir: Path, seeds: int = 1000, seed: int = 0, steps: int = 200
     from lor_sim.lor.registry import taxonomy_json, taxonomy_markdown
 
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    prepare_folder(out_dir)
     bar = tqdm(total=9, desc="reproduce all", unit="part", disable=not progress)
     results = run_known_task(seeds=seeds, seed=seed, steps=steps)
     data1, md1 = table1(results=results)

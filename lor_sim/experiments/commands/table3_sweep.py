@@ -7,7 +7,7 @@ from pathlib import Path
 from lor_sim.experiments.core.runner import checkpoint_path, remove_checkpoint
 from lor_sim.experiments.reports.table3_sweep import heatmap_png, sweep_finding, sweep_markdown
 from lor_sim.experiments.tables.table3_sweep import table3_sweep
-from lor_sim.io import atomic_write_json
+from lor_sim.io import atomic_write_json, prepare_folder
 
 DEFAULT_OUT = Path("renders/table3_sweep")
 
@@ -19,7 +19,7 @@ def run_table3_sweep(*, out=None, json: Path | None = None, resume: bool = False
     ``OUT/table3_sweep.partial.json`` while it runs (``resume`` continues from them) and
     are removed once the result is safe."""
     folder = Path(out or DEFAULT_OUT)
-    folder.mkdir(parents=True, exist_ok=True)
+    prepare_folder(folder)
     heatmap, checkpoint = folder / "table3_sweep.png", checkpoint_path(folder / "table3_sweep")
     data = table3_sweep(checkpoint=str(checkpoint), resume=resume, **settings)
     data["finding"] = sweep_finding(data)

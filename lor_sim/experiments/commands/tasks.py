@@ -7,6 +7,7 @@ from pathlib import Path
 from lor_sim.experiments.core.runner import checkpoint_path, finish_study
 from lor_sim.experiments.reports.tasks import tasks_finding, tasks_markdown, tasks_png
 from lor_sim.experiments.tables.tasks import check_tasks, tasks_study
+from lor_sim.io import prepare_folder
 
 DEFAULT_OUT = Path("renders/tasks")
 
@@ -19,7 +20,7 @@ def run_tasks(*, out=None, json: Path | None = None, resume: bool = False, **set
     parse are refused before anything is written."""
     check_tasks(settings.get("tasks", ()) or ("recycling",))
     folder = Path(out or DEFAULT_OUT)
-    folder.mkdir(parents=True, exist_ok=True)
+    prepare_folder(folder)
     checkpoint = checkpoint_path(folder / "tasks")
     data = tasks_study(checkpoint=str(checkpoint), resume=resume, **settings)
     return finish_study(data, folder=folder, name="tasks", json=json, checkpoint=checkpoint, finding=tasks_finding,

@@ -24,10 +24,14 @@ that cannot be reached, :class:`ExecutorError` (a ``ValueError``: the CLI prints
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import logging
 import multiprocessing
 import os
+import signal
 import socket
+import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 from collections import deque
@@ -79,26 +83,97 @@ def run(executor: str, work: Callable[[str], Any], keys: Sequence[str], workers:
 
 
 def _local_results(work: Callable[[str], Any], keys: list[str], workers: int) -> Results:
+    """The units on ``workers`` spawned processes.  Interrupting is the parent's alone: the workers
+    start with SIGINT blocked (:func:`_starting_workers`), so a Ctrl-C, which the terminal sends to
+    the whole group, reaches the parent only; whatever ends the loop early (the interrupt, a unit's
+    error, the caller closing the iterator) terminates the workers at once instead of waiting for
+    the units they run (:func:`_stop`)."""
     if workers <= 1 or len(keys) <= 1:
         for key in keys:
             yield key, work(key)
         return
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        pending = {pool.submit(work, key): key for key in keys[: 2 * workers]}
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    try:
+        with _starting_workers(work):  # the workers start here, one per submit up to ``workers``
+            pending = {pool.submit(work, key): key for key in keys[: 2 * workers]}
         queue = deque(keys[2 * workers :])
-        try:
-            while pending:
-                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    key = pending.pop(future)
-                    yield key, future.result()
-                    if queue:
-                        nxt = queue.popleft()
-                        pending[pool.submit(work, nxt)] = nxt
-        finally:
-            for future in pending:
-                future.cancel()
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for future in finished:
+                key = pending.pop(future)
+                yield key, future.result()
+                if queue:
+                    nxt = queue.popleft()
+                    pending[pool.submit(work, nxt)] = nxt
+    except BaseException:
+        _stop(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+STOP_WAIT_S = 5.0
+"""How long a terminated worker is given to exit before it is killed."""
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and terminate the workers (SIGTERM, then SIGKILL after
+    :data:`STOP_WAIT_S`): the units they were running are lost, the ones finished are in the
+    caller's checkpoint.  The pool's own thread cancels the waiting units (cancelling them from
+    here races with it marking them broken once their workers are gone)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    with contextlib.suppress(Exception):
+        pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.terminate()
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(STOP_WAIT_S)
+            if process.is_alive():
+                process.kill()
+                process.join(STOP_WAIT_S)
+
+
+@contextlib.contextmanager
+def _starting_workers(work: Callable[[str], Any]) -> Iterator[None]:
+    """While worker processes start: SIGINT blocked in this thread, so that the workers, which
+    inherit the mask, never see it (a Ctrl-C that comes meanwhile is delivered to the parent when
+    the mask is lifted), and ``__main__`` not run again in them (:func:`_main_not_rerun`)."""
+    blocked = hasattr(signal, "pthread_sigmask")
+    if blocked:
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        with _main_not_rerun(work):
+            yield
+    finally:
+        if blocked:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@contextlib.contextmanager
+def _main_not_rerun(work: Callable[[str], Any]) -> Iterator[None]:
+    """While worker processes start, ``__main__`` shows them no file or module to run again.
+
+    A spawned worker first runs the parent's ``__main__`` again (multiprocessing's rule, so that
+    functions defined there can be unpickled), which re-runs a script that calls the API at its top
+    level without an ``if __name__ == "__main__":`` guard -- the whole command, in every worker.
+    The units are lor_sim's own functions, which need nothing of ``__main__``; a unit defined in
+    ``__main__`` keeps multiprocessing's rule (it needs the guard)."""
+    main = sys.modules.get("__main__")
+    target = work.func if isinstance(work, functools.partial) else work
+    if main is None or getattr(target, "__module__", None) == "__main__":
+        yield
+        return
+    saved = {name: getattr(main, name) for name in ("__file__", "__spec__") if hasattr(main, name)}
+    try:
+        main.__spec__ = None
+        if "__file__" in saved:
+            del main.__file__
+        yield
+    finally:
+        for name, value in saved.items():
+            setattr(main, name, value)
 
 
 # --------------------------------------------------------------------------- ray

@@ -42,6 +42,7 @@ import numpy as np
 
 from lor_sim.experiments.perception.scoring import MISSED, UNKNOWN, counts, label, score
 from lor_sim.game.spec import PAPER_GAME, Game
+from lor_sim.io import prepare_folder
 
 EVAL_FPS = 4.0
 """Frame rate the evaluation films at (``record-demo`` films at 25)."""
@@ -162,7 +163,7 @@ def _save_worst(records, probes, probe_results, video, watched, table, out_dir, 
     from lor_sim.perception.state import recognise_state
 
     folder = Path(out_dir)
-    folder.mkdir(parents=True, exist_ok=True)
+    prepare_folder(folder)
     wanted: dict[int, list[tuple[str, dict]]] = {}
     for r in records["states"]:
         if r["seen"] != r["truth"] and r.get("frame") is not None:

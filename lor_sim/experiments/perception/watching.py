@@ -24,10 +24,12 @@ instead (``"kind_written": "states"``).  The report lists every left-out step wi
 reason, the states and actions seen, and timings against the video's own duration.
 
 A video read with the wrong calibration is refused (``ValueError``, nothing written): when
-the table cannot be registered in its first frame, or when more than half of the states
-and actions seen are unknown.  The refusal says which scene camera the video seems to be
-from, if another camera's calibration registers the table in the first frame and reads
-its state.
+the table cannot be registered in its first frame, when more than half of the states and
+actions seen are unknown, or when no object is ever seen on the table (every state read is
+the empty table: a demonstration never is, and a calibration that fits a stray outline reads
+one).  The refusal names the calibrations it tried and says which scene camera and table
+size the video seems to be from, if another's registers the table in the first frame and
+finds an object on it.
 """
 
 from __future__ import annotations
@@ -181,6 +183,11 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
         raise ValueError(f"{video}: most of what was seen is unknown with the calibration of camera {camera!r} "
                          f"({unknown_states} of {len(result.states)} states, {unknown_actions} of "
                          f"{len(result.actions)} actions); {_other_camera(first, camera, width, height, slots)}")
+    empty = game.states[game.empty_index]
+    if all(st.label in (None, empty) for st in result.states):
+        raise ValueError(f"{video}: no object was seen on the table with the calibration of camera {camera!r} at "
+                         f"{slots} slots (every state read is the empty table or unknown): not a film of that table; "
+                         f"{_other_camera(first, camera, width, height, slots)}")
     extra = {"perception": "camera", "camera": camera, "video": str(video)}
     demo, account = demonstration_from_watch(result, kind, extra, game)
     written = kind
@@ -215,23 +222,36 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
 
 
 def _other_camera(frame, camera: str, width: int, height: int, slots: int = 2) -> str:
-    """Which scene camera the video seems to be from, judged on its first frame: the other
-    camera whose calibration registers the table and reads a state, the best fitting; a
-    sentence for a refusal."""
+    """Which scene camera and table size the video seems to be from, judged on its first frame (a
+    sentence for a refusal): another camera's (or table size's) calibration that registers the
+    table *and* finds an object on it -- the first frame of a demonstration is never the empty
+    table, and a calibration that fits a stray outline reads the empty table -- the best fitting.
+    Never a camera or size that did not pass, however near its outline came."""
     from lor_sim.perception.registration import register_table
     from lor_sim.perception.state import recognise_state
+    from lor_sim.placement import TABLE_SLOTS
 
-    fits = []
-    for other in camera_names():
-        if other != camera:
-            calibration, table = scene_view(other, width, height, slots)
+    fits, tried = [], []
+    for n in range(TABLE_SLOTS[0], TABLE_SLOTS[1] + 1):
+        empty = Game(slots=n).states[Game(slots=n).empty_index]
+        for other in camera_names():
+            if (other, n) == (camera, slots):
+                continue
+            tried.append(f"{other} at {n} slots")
+            calibration, table = scene_view(other, width, height, n)
             registration = register_table(frame, calibration, table)
-            if registration.corrected and recognise_state(frame, registration.calibration, table).known:
-                fits.append((registration.inlier_fraction, other))
+            if not registration.corrected:
+                continue
+            state = recognise_state(frame, registration.calibration, table)
+            if state.known and state.label != empty:
+                fits.append((registration.inlier_fraction, other, n))
     if not fits:
-        return "no other scene camera's calibration fits it either; nothing written"
-    guess = max(fits)[1]
-    return f"the video seems to be from camera {guess!r} (--camera {guess}); nothing written"
+        return f"no other calibration registers the table and finds an object on it ({', '.join(tried)}); " \
+               "nothing written"
+    _, guess, n = max(fits)
+    flags = f"--camera {guess}" + ("" if n == slots else f" --slots {n}")
+    where = f"camera {guess!r}" + ("" if n == slots else f" at {n} slots")
+    return f"the video seems to be from {where} ({flags}); nothing written"
 
 
 __all__ = ["KINDS_WATCHED", "camera_names", "check_camera", "demonstration_from_watch", "scene_view", "watch_video"]

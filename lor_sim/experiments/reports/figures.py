@@ -13,7 +13,7 @@ import numpy as np
 
 from lor_sim.experiments.core.stats import mean_ci95
 from lor_sim.lor.registry import KNOWN_TASK_METHODS
-from lor_sim.io import atomic_path
+from lor_sim.io import atomic_path, prepare_folder
 
 FIGURE_OF_METHOD = dict(zip(KNOWN_TASK_METHODS[1:], range(3, 7)))
 
@@ -57,5 +57,5 @@ def plot_total_reward(results, method: str, path: Path, expert: str = "optimal")
 def write_figures(results, out_dir: Path) -> list[Path]:
     """Figures 3-6 into ``out_dir``; returns their paths."""
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    prepare_folder(out_dir)
     return [plot_total_reward(results, m, figure_path(out_dir, m)) for m in FIGURE_OF_METHOD]

@@ -22,7 +22,7 @@ from lor_sim.experiments.reports.figures import FIGURE_OF_METHOD
 from lor_sim.experiments.reports.text import ci_text, pct
 from lor_sim.game.labels import EMPTY_INDEX, STATES, action_index
 from lor_sim.game.rules import GAMMA, NON_EMPTY_STATES, transition_matrix
-from lor_sim.io import atomic_path
+from lor_sim.io import atomic_path, prepare_folder
 from lor_sim.lor.experts import EXPERTS, true_optimal_actions
 from lor_sim.lor.registry import KNOWN_TASK_METHODS
 
@@ -208,7 +208,7 @@ def write_physics_figures(out_dir: Path, symbolic, model, direct=None) -> list[P
     import matplotlib.pyplot as plt
 
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    prepare_folder(out_dir)
     worlds = [("symbolic", symbolic), ("physics model", model)] + ([("physics direct", direct)] if direct else [])
     paths = []
     for method, number in FIGURE_OF_METHOD.items():

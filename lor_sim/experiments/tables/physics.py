@@ -85,6 +85,7 @@ from lor_sim.lor.methods import BIRL_DEFAULTS
 from lor_sim.lor.registry import KNOWN_TASK_METHODS, REGISTRY
 from lor_sim.mdp.qlearning import QLearningConfig, q_learning_env
 from lor_sim.mdp.solvers import greedy_policy, optimal_actions, policy_matrix, stationary_distribution, value_iteration
+from lor_sim.io import prepare_folder
 
 DEFAULT_DEMO_POOL = 20
 """Pool size when ``--physics-seeds 0`` leaves the direct runs out."""
@@ -216,7 +217,7 @@ def run_stage(settings: PhysicsSettings, keys: list[str], work, stage: str, sign
               description: str) -> dict:
     """:func:`~lor_sim.experiments.core.runner.run_units` with the settings' workers, executor,
     progress and resume, checkpointed at ``out_dir/<stage>.partial.json``."""
-    settings.out_dir.mkdir(parents=True, exist_ok=True)
+    prepare_folder(settings.out_dir)
     return run_units(keys, work, workers=settings.n_workers, checkpoint=checkpoint_path(settings.out_dir / stage),
                      signature=signature, resume=settings.resume, progress=settings.progress,
                      description=description, executor=settings.executor, ray_address=settings.ray_address)
@@ -227,7 +228,7 @@ def physics_model(settings: PhysicsSettings) -> PhysicsModel:
     an estimate in progress is checkpointed at ``out_dir/model.partial.json`` (``resume``
     continues it), removed once the cache is written."""
     checkpoint = checkpoint_path(settings.out_dir / "model")
-    settings.out_dir.mkdir(parents=True, exist_ok=True)
+    prepare_folder(settings.out_dir)
     model = load_or_estimate_model(settings.model_path, settings.rollouts, settings.seed, settings.n_workers,
                                    settings.progress, partial(estimate_model, checkpoint=checkpoint,
                                                               resume=settings.resume),
