@@ -31,26 +31,86 @@ Requests (``?``: optional):
 
 from __future__ import annotations
 
+import enum
 import json
 import math
 import re
 from dataclasses import dataclass, field
 
+
+class RequestType(str, enum.Enum):
+    """What a page or a script may send (the table above); the page's JavaScript is checked
+    against it by the tests."""
+
+    NEW_GAME = "new_game"
+    ACT = "act"
+    SAVE = "save"
+    LEARN = "learn"
+    IMITATE = "imitate"
+    STEP = "step"
+    PLAY = "play"
+    PAUSE = "pause"
+    WATCH = "watch"
+    TAKE_CONTROL = "take_control"
+    STATUS = "status"
+
+
+class Event(str, enum.Enum):
+    """What the server sends (:func:`encode` refuses any other type)."""
+
+    WELCOME = "welcome"
+    STATUS = "status"
+    ROLE = "role"
+    QUEUED = "queued"
+    REFUSED = "refused"
+    ERROR = "error"
+    NEW_GAME = "new_game"
+    PRIMITIVE_STARTED = "primitive_started"
+    PRIMITIVE_DONE = "primitive_done"
+    SAVED = "saved"
+    LEARNT = "learnt"
+    IMITATION_STARTED = "imitation_started"
+    IMITATION_STEP = "imitation_step"
+    IMITATION_DONE = "imitation_done"
+    WATCHED = "watched"
+    PROGRESS = "progress"
+
+
+class Role(str, enum.Enum):
+    """A tab's part: the one that controls the robot, or one that watches."""
+
+    CONTROLLER = "controller"
+    WATCHER = "watcher"
+
+
+EVENTS = frozenset(e.value for e in Event)
+SHOWN = 200
+"""Characters of a refused value a reason (and its log line) shows at most."""
+
+
+def shown(value) -> str:
+    """``repr(value)``, cut to :data:`SHOWN` characters (a refused 10 000-character type is not echoed whole)."""
+    text = repr(value)
+    return text if len(text) <= SHOWN else f"{text[:SHOWN]}... ({len(text)} characters)"
+
 MAX_MESSAGE_BYTES = 16_384
 NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 MAX_ALPHA = 1e3
 
+R = RequestType
 FIELDS: dict[str, dict[str, tuple[type, ...]]] = {
-    "new_game": {"state": (str, type(None))},
-    "act": {"action": (str,)},
-    "save": {"kind": (str,), "name": (str, type(None)), "video": (bool,)},
-    "learn": {"method": (str,), "source": (str,), "alpha": (int, float, type(None)), "reward": (str, type(None))},
-    "imitate": {"methods": (list, type(None)), "start": (str, type(None)), "mode": (str,)},
-    "step": {}, "play": {}, "pause": {}, "watch": {}, "take_control": {}, "status": {},
+    R.NEW_GAME.value: {"state": (str, type(None))},
+    R.ACT.value: {"action": (str,)},
+    R.SAVE.value: {"kind": (str,), "name": (str, type(None)), "video": (bool,)},
+    R.LEARN.value: {"method": (str,), "source": (str,), "alpha": (int, float, type(None)),
+                    "reward": (str, type(None))},
+    R.IMITATE.value: {"methods": (list, type(None)), "start": (str, type(None)), "mode": (str,)},
+    **{t.value: {} for t in (R.STEP, R.PLAY, R.PAUSE, R.WATCH, R.TAKE_CONTROL, R.STATUS)},
 }
 """Each request type's fields and the JSON types they take."""
-REQUIRED = {"act": ("action",), "save": ("kind",), "learn": ("method",)}
-CONTROL = frozenset({"new_game", "act", "save", "learn", "imitate", "step", "play", "pause", "watch"})
+REQUIRED = {R.ACT.value: ("action",), R.SAVE.value: ("kind",), R.LEARN.value: ("method",)}
+CONTROL = frozenset(t.value for t in (R.NEW_GAME, R.ACT, R.SAVE, R.LEARN, R.IMITATE, R.STEP, R.PLAY, R.PAUSE,
+                                      R.WATCH))
 """Requests only the tab in control may send (the others watch)."""
 
 
@@ -83,11 +143,11 @@ def parse(text: str | bytes, *, actions: tuple[str, ...], states: tuple[str, ...
         raise ProtocolError(f"a message is a JSON object, got {type(message).__name__}")
     kind = message.get("type")
     if kind not in FIELDS:
-        raise ProtocolError(f"unknown message type {kind!r}; expected one of {', '.join(FIELDS)}")
+        raise ProtocolError(f"unknown message type {shown(kind)}; expected one of {', '.join(FIELDS)}")
     allowed = FIELDS[kind]
     extra = sorted(set(message) - set(allowed) - {"type"})
     if extra:
-        raise ProtocolError(f"{kind}: unknown field(s) {', '.join(map(repr, extra))}")
+        raise ProtocolError(f"{kind}: unknown field(s) {shown(', '.join(extra))}")
     for name in REQUIRED.get(kind, ()):
         if message.get(name) is None:
             raise ProtocolError(f"{kind}: field {name!r} is required")
@@ -106,7 +166,7 @@ def parse(text: str | bytes, *, actions: tuple[str, ...], states: tuple[str, ...
 def _check_values(kind, fields, actions, states, kinds, methods, sources) -> None:
     def one_of(name, value, choices):
         if value not in choices:
-            raise ProtocolError(f"{kind}: {name} {value!r} is not one of {', '.join(choices)}")
+            raise ProtocolError(f"{kind}: {name} {shown(value)} is not one of {', '.join(choices)}")
 
     if fields.get("state") is not None:
         one_of("state", fields["state"], states)
@@ -117,7 +177,7 @@ def _check_values(kind, fields, actions, states, kinds, methods, sources) -> Non
     if kind == "save":
         one_of("kind", fields["kind"], kinds)
         if fields.get("name") is not None and not NAME.match(fields["name"]):
-            raise ProtocolError(f"save: name {fields['name']!r} must be 1-64 letters, digits, '-' or '_'")
+            raise ProtocolError(f"save: name {shown(fields['name'])} must be 1-64 letters, digits, '-' or '_'")
     if kind == "learn":
         one_of("method", fields["method"], methods)
         if "source" in fields:
@@ -130,7 +190,7 @@ def _check_values(kind, fields, actions, states, kinds, methods, sources) -> Non
     if kind == "imitate":
         for m in fields.get("methods") or ():
             if not isinstance(m, str):
-                raise ProtocolError(f"imitate: methods must be method ids, got {m!r}")
+                raise ProtocolError(f"imitate: methods must be method ids, got {shown(m)}")
             one_of("method", m, methods)
         if "mode" in fields:
             one_of("mode", fields["mode"], ("play", "step"))
@@ -147,8 +207,11 @@ def _no_constant(token: str):
 
 
 def encode(message_type: str, /, **fields) -> str:
-    """One server message as JSON text (no NaN: a non-finite number is sent as null)."""
-    return json.dumps(plain({"type": message_type, **fields}), allow_nan=False)
+    """One server message (an :class:`Event`) as JSON text (no NaN: a non-finite number is sent as null)."""
+    kind = message_type.value if isinstance(message_type, enum.Enum) else message_type
+    if kind not in EVENTS:
+        raise ValueError(f"{kind!r} is not a message the server sends; the events are {', '.join(sorted(EVENTS))}")
+    return json.dumps(plain({"type": kind, **fields}), allow_nan=False)
 
 
 def plain(value):
@@ -159,6 +222,8 @@ def plain(value):
         return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray)):
         return [plain(v) for v in value]
+    if isinstance(value, enum.Enum):
+        return value.value
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)):
@@ -168,4 +233,5 @@ def plain(value):
     return value
 
 
-__all__ = ["CONTROL", "FIELDS", "MAX_MESSAGE_BYTES", "ProtocolError", "Request", "encode", "parse", "plain"]
+__all__ = ["CONTROL", "EVENTS", "FIELDS", "MAX_MESSAGE_BYTES", "Event", "ProtocolError", "Request", "RequestType",
+           "Role", "encode", "parse", "plain", "shown"]

@@ -29,6 +29,7 @@ from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 from lor_sim.studio import protocol
+from lor_sim.studio.protocol import Event, RequestType, Role
 from lor_sim.studio.session import StudioError
 
 STATIC = Path(__file__).resolve().parent / "static"
@@ -39,6 +40,8 @@ LOG = logging.getLogger("lor_sim.studio")
 
 FRAME_BACKLOG = 256 * 1024
 """Bytes waiting to a tab above which a camera frame is not sent to it."""
+LOGGED = 400
+"""Characters of a refusal's reason that go to the log and back to the tab, at most."""
 
 
 @dataclass
@@ -49,9 +52,12 @@ class Tab:
 
 
 async def _send_quietly(connection, message) -> None:
+    """Sends to one tab; a tab that left meanwhile misses the message (nothing to tell anyone)."""
+    from websockets.exceptions import ConnectionClosed
+
     try:
         await connection.send(message)
-    except Exception:  # noqa: BLE001 - a tab that closed meanwhile misses a frame
+    except ConnectionClosed:
         pass
 
 
@@ -66,8 +72,13 @@ class StudioServer:
         self.tabs: dict[object, Tab] = {}
         self._ids = itertools.count(1)
         self.jobs: queue.Queue = queue.Queue()
-        self.running: str | None = None
-        self.imitating = False
+        self._lock = threading.Lock()
+        """Guards what both threads read and write: the job running, whether an imitation is queued or
+        running, and the session's status as the worker last published it."""
+        self._running: str | None = None
+        self._imitating = False
+        self._published: dict = {}
+        self._tasks: set[asyncio.Task] = set()
         self.loop: asyncio.AbstractEventLoop | None = None
         self.stopped = threading.Event()
         session.emit = self.emit
@@ -79,6 +90,36 @@ class StudioServer:
         self._context = dict(actions=game.actions, states=game.states, kinds=KINDS, methods=METHOD_IDS,
                              sources=self._sources())
         self.worker = threading.Thread(target=self._work, name="studio-worker", daemon=True)
+
+    @property
+    def running(self) -> str | None:
+        with self._lock:
+            return self._running
+
+    @property
+    def imitating(self) -> bool:
+        with self._lock:
+            return self._imitating
+
+    def _publish(self, running: str | None, imitating: bool | None = None) -> None:
+        """On the worker's thread, where the session changes: its status, read whole, and the job."""
+        snapshot = self.session.status()
+        with self._lock:
+            self._published, self._running = snapshot, running
+            if imitating is not None:
+                self._imitating = imitating
+
+    def _spawn(self, coroutine) -> None:
+        """A task on the server's loop that is kept until it ends (a task nobody holds may be collected
+        before it runs), its failure logged."""
+        task = asyncio.ensure_future(coroutine)
+        self._tasks.add(task)
+        task.add_done_callback(self._task_done)
+
+    def _task_done(self, task: asyncio.Task) -> None:
+        self._tasks.discard(task)
+        if not task.cancelled() and task.exception() is not None:
+            LOG.error("studio: a send failed", exc_info=task.exception())
 
     # -- events out -----------------------------------------------------------------------
     def emit(self, message_type: str, /, **fields) -> None:
@@ -103,23 +144,29 @@ class StudioServer:
             transport = getattr(tab.connection, "transport", None)
             if transport is not None and transport.get_write_buffer_size() > FRAME_BACKLOG:
                 continue
-            asyncio.ensure_future(_send_quietly(tab.connection, jpeg))
+            self._spawn(_send_quietly(tab.connection, jpeg))
 
     def _status(self) -> dict:
-        controller = next((t.id for t in self.tabs.values() if t.role == "controller"), None)
-        return {**self.session.status(), "running": self.running, "queued": self.jobs.qsize(),
-                "imitating": self.imitating, "controller": controller, "tabs": len(self.tabs)}
+        """The status: the session's as the worker last published it (never read while the worker
+        changes it), the queue, and the tabs (this loop's own)."""
+        controller = next((t.id for t in self.tabs.values() if t.role == Role.CONTROLLER), None)
+        with self._lock:
+            published, running, imitating = dict(self._published), self._running, self._imitating
+        return {**published, "paused": self.session.paused.is_set(), "running": running,
+                "queued": self.jobs.qsize(), "imitating": imitating, "controller": controller, "tabs": len(self.tabs)}
 
     def _send_status(self) -> None:
         """Sends the status to every tab; it is read on the server's own thread, where the tabs
         change, whichever thread asks."""
         if self.loop is not None and not self.loop.is_closed():
-            self.loop.call_soon_threadsafe(lambda: self._broadcast(protocol.encode("status", **self._status())))
+            self.loop.call_soon_threadsafe(lambda: self._broadcast(protocol.encode(Event.STATUS, **self._status())))
 
     # -- the worker -----------------------------------------------------------------------
     def _work(self) -> None:
         try:
             self.session.refresh()
+            self._publish(None)
+            self._send_status()
             self._loop_jobs()
         finally:
             self.session.close()
@@ -131,19 +178,18 @@ class StudioServer:
             except queue.Empty:
                 continue
             request, received, tab = job
-            self.running = request.type
+            self._publish(request.type)
             self._send_status()
             try:
                 self._run(request, received)
             except (StudioError, KeyError, ValueError) as err:
                 LOG.info("studio: %s from tab %d not done: %s", request.type, tab, err)
-                self.emit("error", request=request.type, message=str(err).strip("'\""), tab=tab)
+                self.emit(Event.ERROR, request=request.type, message=str(err).strip("'\""), tab=tab)
             except Exception as err:  # noqa: BLE001 - the studio stays up; the tab is told
                 LOG.exception("studio: %s from tab %d failed", request.type, tab)
-                self.emit("error", request=request.type, message=f"{type(err).__name__}: {err}", tab=tab)
+                self.emit(Event.ERROR, request=request.type, message=f"{type(err).__name__}: {err}", tab=tab)
             finally:
-                self.running = None
-                self.imitating = False if request.type == "imitate" else self.imitating
+                self._publish(None, False if request.type == RequestType.IMITATE else None)
                 self._send_status()
 
     def _run(self, request: protocol.Request, received: float) -> None:
@@ -163,16 +209,23 @@ class StudioServer:
 
     # -- requests in ----------------------------------------------------------------------
     async def _handle(self, connection) -> None:
-        tab = Tab(next(self._ids), connection, "watcher")
-        if not any(t.role == "controller" for t in self.tabs.values()):
-            tab.role = "controller"
+        tab = Tab(next(self._ids), connection, Role.WATCHER)
+        if not any(t.role == Role.CONTROLLER for t in self.tabs.values()):
+            tab.role = Role.CONTROLLER
         self.tabs[connection] = tab
         LOG.info("studio: tab %d connected (%s)", tab.id, tab.role)
-        await connection.send(protocol.encode("welcome", tab=tab.id, role=tab.role, **self._welcome(),
-                                              status=self._status()))
-        last = getattr(self.session.stream, "last", None)
-        if last is not None:
-            await connection.send(last)
+        try:
+            await connection.send(protocol.encode(Event.WELCOME, tab=tab.id, role=tab.role, **self._welcome(),
+                                                  status=self._status()))
+            last = getattr(self.session.stream, "last", None)
+            if last is not None:
+                await connection.send(last)
+        except Exception as err:  # noqa: BLE001 - a tab that left before its welcome
+            LOG.info("studio: tab %d left before its welcome: %s", tab.id, err)
+            del self.tabs[connection]
+            if tab.role == Role.CONTROLLER:
+                self._hand_over()
+            return
         self._send_status()
         try:
             async for text in connection:
@@ -182,15 +235,16 @@ class StudioServer:
         finally:
             del self.tabs[connection]
             LOG.info("studio: tab %d left", tab.id)
-            if tab.role == "controller":
+            if tab.role == Role.CONTROLLER:
                 self._hand_over()
             self._send_status()
 
     def _hand_over(self) -> None:
         for other in sorted(self.tabs.values(), key=lambda t: t.id):
-            other.role = "controller"
+            other.role = Role.CONTROLLER
             LOG.info("studio: tab %d controls the robot now", other.id)
-            asyncio.ensure_future(other.connection.send(protocol.encode("role", role="controller", tab=other.id)))
+            self._spawn(_send_quietly(other.connection, protocol.encode(Event.ROLE, role=Role.CONTROLLER,
+                                                                        tab=other.id)))
             return
 
     def _welcome(self) -> dict:
@@ -216,47 +270,51 @@ class StudioServer:
         try:
             request = protocol.parse(text, **self._context)
         except protocol.ProtocolError as err:
-            LOG.warning("studio: refused a message from tab %d: %s", tab.id, err)
-            self._reply(tab, "refused", request=None, reason=str(err))
+            reason = str(err)[:LOGGED]  # the reason shows a refused value cut already; the whole line is capped
+            LOG.warning("studio: refused a message from tab %d: %s", tab.id, reason)
+            self._reply(tab, Event.REFUSED, request=None, reason=reason)
             return
         kind = request.type
-        if kind == "status":
-            self._reply(tab, "status", **self._status())
+        if kind == RequestType.STATUS:
+            self._reply(tab, Event.STATUS, **self._status())
             return
-        if kind == "take_control":
-            if any(t.role == "controller" for t in self.tabs.values() if t is not tab):
-                self._reply(tab, "refused", request=kind, reason="another tab controls the robot; this one watches")
+        if kind == RequestType.TAKE_CONTROL:
+            if any(t.role == Role.CONTROLLER for t in self.tabs.values() if t is not tab):
+                self._reply(tab, Event.REFUSED, request=kind, reason="another tab controls the robot; this one watches")
             else:
-                tab.role = "controller"
-                self._reply(tab, "role", role="controller", tab=tab.id)
+                tab.role = Role.CONTROLLER
+                self._reply(tab, Event.ROLE, role=Role.CONTROLLER, tab=tab.id)
             return
-        if kind in protocol.CONTROL and tab.role != "controller":
-            controller = next((t.id for t in self.tabs.values() if t.role == "controller"), None)
-            self._reply(tab, "refused", request=kind, reason=f"tab {controller} controls the robot; this tab "
-                                                             "watches (it takes over when that tab leaves)")
+        if kind in protocol.CONTROL and tab.role != Role.CONTROLLER:
+            controller = next((t.id for t in self.tabs.values() if t.role == Role.CONTROLLER), None)
+            self._reply(tab, Event.REFUSED, request=kind, reason=f"tab {controller} controls the robot; this tab "
+                                                                 "watches (it takes over when that tab leaves)")
             return
-        if kind in ("pause", "play", "step"):
-            if not self.imitating:
-                self._reply(tab, "refused", request=kind, reason="the robot is not imitating")
+        if kind in (RequestType.PAUSE, RequestType.PLAY, RequestType.STEP):
+            if not self.imitating:  # running, or queued: a pause then holds when it starts
+                self._reply(tab, Event.REFUSED, request=kind, reason="the robot is not imitating")
                 return
             getattr(self.session, kind)()
             self._send_status()
             return
-        if self.imitating or (self.running == "imitate"):
-            self._reply(tab, "refused", request=kind, reason="the robot is imitating: pause it or wait for the end")
+        with self._lock:
+            busy = self._imitating or self._running == RequestType.IMITATE
+            full = self.jobs.qsize() >= MAX_QUEUED
+            if not busy and not full and kind == RequestType.IMITATE:
+                self._imitating = True
+        if busy:
+            self._reply(tab, Event.REFUSED, request=kind, reason="the robot is imitating: pause it or wait for the end")
             return
-        if self.jobs.qsize() >= MAX_QUEUED:
-            self._reply(tab, "refused", request=kind, reason=f"{self.jobs.qsize()} requests are waiting already; "
-                                                             "wait for the robot")
+        if full:
+            self._reply(tab, Event.REFUSED, request=kind, reason=f"{self.jobs.qsize()} requests are waiting already; "
+                                                                 "wait for the robot")
             return
-        if kind == "imitate":
-            self.imitating = True
         position = self.jobs.qsize() + 1
         self.jobs.put((request, received, tab.id))
-        self._reply(tab, "queued", request=kind, position=position, action=request.fields.get("action"))
+        self._reply(tab, Event.QUEUED, request=kind, position=position, action=request.fields.get("action"))
 
-    def _reply(self, tab: Tab, message_type: str, /, **fields) -> None:
-        asyncio.ensure_future(tab.connection.send(protocol.encode(message_type, **fields)))
+    def _reply(self, tab: Tab, message_type: Event, /, **fields) -> None:
+        self._spawn(_send_quietly(tab.connection, protocol.encode(message_type, **fields)))
 
     # -- HTTP -----------------------------------------------------------------------------
     def _results_index(self) -> Path | None:
@@ -264,23 +322,27 @@ class StudioServer:
             return self.results / "index.html"
         return None
 
-    def _process_request(self, connection, request):
+    async def _process_request(self, connection, request):
+        """The HTTP side: files are read on a thread of their own, never on this loop (a video
+        download does not stall the sockets, the camera stream's included), a ``Range`` request gets
+        that part (206) so a video can seek."""
         path = unquote(urlsplit(request.path).path)
         if path == "/ws":
             return None
+        wanted = request.headers.get("Range")
         if path == "/":
-            return _file_response(STATIC / "index.html")
+            return await asyncio.to_thread(_file_response, STATIC / "index.html", wanted)
         if path.startswith("/static/"):
-            return _file_response(_inside(STATIC, path[len("/static/"):]))
+            return await asyncio.to_thread(_file_response, _inside(STATIC, path[len("/static/"):]), wanted)
         if path.startswith("/files/"):
-            return _file_response(_inside(self.session.out, path[len("/files/"):]))
+            return await asyncio.to_thread(_file_response, _inside(self.session.out, path[len("/files/"):]), wanted)
         if path.startswith("/results"):
             if self.results is None:
                 return _text_response(404, "no results folder: run lor-sim reproduce all --out DIR and give "
                                            "lor-sim studio --results DIR")
             rest = path[len("/results"):].lstrip("/") or "index.html"
-            return _file_response(_inside(self.results, rest))
-        return _text_response(404, f"not found: {path}")
+            return await asyncio.to_thread(_file_response, _inside(self.results, rest), wanted)
+        return _text_response(404, f"not found: {path}"[:LOGGED])
 
     async def serve(self, ready=None) -> None:
         """Serves until :meth:`shutdown`; ``ready()`` is called once the port listens."""
@@ -316,26 +378,63 @@ def _inside(root: Path, rest: str) -> Path | None:
     return target
 
 
-def _file_response(path: Path | None):
+RANGE_CHUNK = 4 * 1024 * 1024
+"""Bytes an open-ended ``Range`` (``bytes=N-``) gets at most; the browser asks again for the rest."""
+
+
+def byte_range(header: str | None, size: int) -> tuple[int, int] | None | str:
+    """``(first, last)`` of one ``Range: bytes=...`` header over ``size`` bytes (``last`` included,
+    an open end cut to :data:`RANGE_CHUNK`); ``None`` without a header (or one this does not serve:
+    several ranges, another unit -- the whole file then); ``"unsatisfiable"`` past the end."""
+    if not header or not header.startswith("bytes=") or "," in header:
+        return None
+    first, sep, last = header[len("bytes="):].strip().partition("-")
+    if not sep or not (first.isdigit() or last.isdigit()) or (first and not first.isdigit()) \
+            or (last and not last.isdigit()):
+        return None
+    if not first:  # the last N bytes
+        n = int(last)
+        return "unsatisfiable" if n == 0 or size == 0 else (max(0, size - n), size - 1)
+    start = int(first)
+    if start >= size:
+        return "unsatisfiable"
+    end = min(size - 1, int(last) if last else start + RANGE_CHUNK - 1)
+    return "unsatisfiable" if end < start else (start, end)
+
+
+def _file_response(path: Path | None, wanted: str | None = None):
+    """The file (on the caller's thread: the server's is never the one that reads), or the part a
+    ``Range`` header asks for."""
     if path is None:
         return _text_response(404, "not found")
-    body = path.read_bytes()
     kind = mimetypes.guess_type(path.name)[0] or "application/octet-stream"
     if kind.startswith("text/") or kind in ("application/javascript", "application/json"):
         kind += "; charset=utf-8"
-    return _response(200, "OK", kind, body)
+    size = path.stat().st_size
+    part = byte_range(wanted, size)
+    if part == "unsatisfiable":
+        return _response(416, "Range Not Satisfiable", "text/plain; charset=utf-8", b"range not satisfiable",
+                         [("Content-Range", f"bytes */{size}")])
+    if part is None:
+        return _response(200, "OK", kind, path.read_bytes(), [("Accept-Ranges", "bytes")])
+    first, last = part
+    with open(path, "rb") as handle:
+        handle.seek(first)
+        body = handle.read(last - first + 1)
+    return _response(206, "Partial Content", kind, body,
+                     [("Accept-Ranges", "bytes"), ("Content-Range", f"bytes {first}-{last}/{size}")])
 
 
 def _text_response(status: int, text: str):
     return _response(status, "Not Found" if status == 404 else "Error", "text/plain; charset=utf-8", text.encode())
 
 
-def _response(status: int, reason: str, kind: str, body: bytes):
+def _response(status: int, reason: str, kind: str, body: bytes, extra=()):
     from websockets.datastructures import Headers
     from websockets.http11 import Response
 
     headers = Headers([("Content-Type", kind), ("Content-Length", str(len(body))), ("Cache-Control", "no-store"),
-                       ("X-Content-Type-Options", "nosniff")])
+                       ("X-Content-Type-Options", "nosniff"), *extra])
     return Response(status, reason, headers, body)
 
 

@@ -97,7 +97,10 @@ class StudioSession:
         self.saved = 0
         self.paused = threading.Event()
         self.step_once = threading.Event()
-        self.stopping = threading.Event()
+        self.ending = threading.Event()
+        """Set: the imitation running ends after its primitive (cleared when the next one starts)."""
+        self.closing = threading.Event()
+        """Set: the session shuts down; never cleared, so a shutdown just before an imitation is kept."""
         self._experts: dict[str, object] = {}
 
     # -- the live view and the clock ----------------------------------------------------
@@ -335,21 +338,25 @@ class StudioSession:
         missing = [m for m in methods if m not in self.learnt]
         if not methods or missing:
             raise StudioError(f"learn {', '.join(missing) if missing else 'a method'} first, then imitate")
+        if self.closing.is_set():
+            raise StudioError("the studio is shutting down")
         self._close_recorder()
         self.imitations += 1
         start = start or self.game.states[self.game.non_empty_states[
             int(np.random.default_rng([self.seed, 2, self.imitations]).integers(len(self.game.non_empty_states)))]]
         self.game.state_index(start)
         if mode == "step":
-            self.paused.set()
-        else:
-            self.paused.clear()
-        self.stopping.clear()
+            self.paused.set()  # a pause that came while the imitation waited its turn is kept either way
+        self.ending.clear()
         runs = []
-        for method in methods:
-            runs.append(self._imitate_one(method, start))
-            if self.stopping.is_set():
-                break
+        try:
+            for method in methods:
+                runs.append(self._imitate_one(method, start))
+                if self._halted():
+                    break
+        finally:
+            self.paused.clear()
+            self.step_once.clear()
         person = {s["x"]: s["a"] for s in self.steps if s["fault"] is None}
         for run in runs:
             seen = [step for step in run["steps"] if step["x"] in person]
@@ -366,7 +373,7 @@ class StudioSession:
         self._show(force=True)
         self.emit("imitation_started", method=method, start=label)
         steps = []
-        while len(steps) < IMITATION_STEPS and label != self.game.empty_table and not self.stopping.is_set():
+        while len(steps) < IMITATION_STEPS and label != self.game.empty_table and not self._halted():
             if not self._wait_turn():
                 break
             action = self.game.actions[int(policy[self.game.state_index(label)])]
@@ -379,13 +386,17 @@ class StudioSession:
         return {"method": method, "behaviour": self.learnt[method]["result"]["behaviour"], "steps": steps,
                 "cleared": label == self.game.empty_table, "primitives": len(steps)}
 
+    def _halted(self) -> bool:
+        return self.ending.is_set() or self.closing.is_set()
+
     def _wait_turn(self) -> bool:
-        """Blocks while paused until ``play`` or ``step``; ``False`` when stopped."""
+        """Blocks while paused until ``play`` or ``step``; ``False`` when the imitation ends or the
+        session shuts down."""
         while self.paused.is_set() and not self.step_once.is_set():
-            if self.stopping.wait(0.05):
+            if self.closing.wait(0.05) or self.ending.is_set():
                 return False
         self.step_once.clear()
-        return not self.stopping.is_set()
+        return not self._halted()
 
     def pause(self) -> None:
         self.paused.set()
@@ -396,8 +407,13 @@ class StudioSession:
     def step(self) -> None:
         self.step_once.set()
 
+    def end_imitation(self) -> None:
+        """The imitation running ends after its primitive (the session goes on)."""
+        self.ending.set()
+
     def stop(self) -> None:
-        self.stopping.set()
+        """The session shuts down: any imitation ends, and none starts after."""
+        self.closing.set()
 
     # -- Watch --------------------------------------------------------------------------
     def watch(self) -> dict:
