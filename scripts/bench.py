@@ -343,6 +343,14 @@ def markdown_table(results: dict) -> str:
         rows.append((f"studio: physics real-time factor over {st['primitives']} primitives "
                      f"({st['late_steps']} of {st['control_steps']} steps late)", f"{st['real_time_factor']:.3f}",
                      f"unpaced {st['sim_s'] / st['unpaced_s']:.0f}x real time", f"headroom x{st['headroom']:.0f}"))
+        dl = st.get("download")
+        if dl:
+            rows.append((f"studio: while another client downloads a {dl['file_mb']} MB video from /files "
+                         f"({dl['mb_per_s']:.0f} MB/s): frames/s shown (median, min), key to start (median, max)",
+                         f"{dl['view_fps_median']:.0f}, {dl['view_fps_min']:.0f}; "
+                         f"{dl['key_to_start_ms_median']:.0f} ms, {dl['key_to_start_ms_max']:.0f} ms",
+                         f"no download: {st['view_fps_median']:.0f} frames/s, {st['key_to_start_ms_median']:.0f} ms",
+                         f"{dl['view_fps_vs_quiet']:.2f}"))
     cp = sec.get("compare", {})
     if "compare_command_wall_s" in cp:
         rows.append((f"`lor-sim compare` (Table 4, {cp['compare_seeds']} runs per row)",

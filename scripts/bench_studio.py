@@ -2,7 +2,9 @@
 """``lor-sim studio`` as a person uses it, in headless Chromium (the ``browser`` extra and the
 system's Chromium): how soon the page is ready, how soon a primitive starts after its key,
 the frames per second the page shows while the robot moves, and whether the physics keeps to
-the wall clock while it does.
+the wall clock while it does; then the same while another client downloads a 50 MB video from
+``/files`` over and over (the files are read off the server's event loop: the view and the keys
+should not notice).
 
     python scripts/bench_studio.py [--quick] [--json PATH]
 
@@ -15,17 +17,29 @@ stream's nominal rate for the frames shown; the same primitives run unpaced
 from __future__ import annotations
 
 import json
+import os
 import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+import urllib.request
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
 START = "(B, c)"
+DOWNLOAD_MB = 50
+
+
+def _downloading(url: str, stop: threading.Event, done: list) -> None:
+    """Downloads ``url`` whole, again and again, until ``stop``; the bytes read go to ``done``."""
+    while not stop.is_set():
+        with urllib.request.urlopen(url) as response:
+            while chunk := response.read(1 << 20):
+                done.append(len(chunk))
 
 
 def _command() -> list[str]:
@@ -65,6 +79,7 @@ def run(quick: bool = False) -> dict:
     baseline_start = time.perf_counter() - t0
 
     out = Path(tempfile.mkdtemp())
+    (out / "big.mp4").write_bytes(os.urandom(DOWNLOAD_MB * 1024 * 1024))
     port = free_port_pair()
     driver = chromium()
     t0 = time.perf_counter()
@@ -82,7 +97,13 @@ def run(quick: bool = False) -> dict:
         WebDriverWait(driver, 60).until(lambda d: d.find_element(By.ID, "state").text == START)
         policy, state, fps, actions = optimal_policy(), START, [], []
         body = driver.find_element(By.TAG_NAME, "body")
-        for i in range(primitives):
+        stop, downloaded, download = threading.Event(), [], None
+        for i in range(2 * primitives):
+            if i == primitives:  # the second half: another client downloads the big file meanwhile
+                download = threading.Thread(target=_downloading, daemon=True,
+                                            args=(f"http://127.0.0.1:{port}/files/big.mp4", stop, downloaded))
+                download.start()
+                t_download = time.perf_counter()  # noqa: F841 - read after the loop
             action = game.actions[int(policy[game.state_index(state)])]
             actions.append(action)
             body.send_keys(str(game.actions.index(action) + 1))
@@ -92,6 +113,8 @@ def run(quick: bool = False) -> dict:
                 By.CSS_SELECTOR, "#demo-table tbody tr")) == i + 1 and d.execute_script(
                 "return window.studio.status.running") is None)
             state = driver.find_element(By.ID, "state").text
+        download_s = time.perf_counter() - t_download
+        stop.set()
         latencies = driver.execute_script("return window.studio.latencies")
         pace = driver.execute_script("return window.studio.status.pace")
     finally:
@@ -99,7 +122,10 @@ def run(quick: bool = False) -> dict:
         server.terminate()
         server.wait(30)
     unpaced = _unpaced(actions)
-    idle = [entry["ms"] for entry in latencies if entry["idle"]]
+    quiet, busy = latencies[:primitives], latencies[primitives:]
+    idle = [entry["ms"] for entry in quiet if entry["idle"]]
+    idle_busy = [entry["ms"] for entry in busy if entry["idle"]]
+    fps, fps_busy = fps[:primitives], fps[primitives:]
     return {
         "primitives": primitives, "start_state": START, "actions": actions,
         "listening_s": listening, "page_ready_s": ready, "baseline_command_s": baseline_start,
@@ -112,6 +138,12 @@ def run(quick: bool = False) -> dict:
         "real_time_factor": pace["real_time_factor"], "late_steps": pace["late_steps"],
         "control_steps": pace["control_steps"], "worst_lag_s": pace["worst_lag_s"], "sim_s": pace["sim_s"],
         "unpaced_s": unpaced, "headroom": pace["sim_s"] / unpaced,
+        "download": {"file_mb": DOWNLOAD_MB, "mb_per_s": sum(downloaded) / 2 ** 20 / download_s,
+                     "downloaded_mb": sum(downloaded) / 2 ** 20,
+                     "view_fps_median": statistics.median(fps_busy), "view_fps_min": min(fps_busy),
+                     "key_to_start_ms_median": statistics.median(idle_busy) if idle_busy else None,
+                     "key_to_start_ms_max": max(idle_busy) if idle_busy else None,
+                     "view_fps_vs_quiet": statistics.median(fps_busy) / statistics.median(fps)},
     }
 
 

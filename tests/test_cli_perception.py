@@ -82,8 +82,11 @@ def test_watch_refuses_a_video_read_with_another_cameras_calibration(randomised_
     video, _ = randomised_video
     out, report = tmp_path / "seen.json", tmp_path / "report.json"
     _fails(capsys, ["watch", video, "--camera", "top", "--out", out, "--json", report, "--no-progress"],
+           "no table of 2 to 6 slots registers with the calibration of camera 'top'",
+           "seems to be from camera 'front' at 2 slots (--camera front)", written=[out, report])
+    _fails(capsys, ["watch", video, "--camera", "top", "--slots", "2", "--out", out, "--no-progress"],
            "table cannot be registered with the calibration of camera 'top'", "seems to be from camera 'front'",
-           written=[out, report])
+           written=[out])
 
 
 @pytest.mark.render
@@ -106,19 +109,39 @@ def test_watch_never_hints_at_a_calibration_it_has_not_read_and_never_writes_an_
 
 @pytest.mark.render
 @pytest.mark.slow
-def test_a_three_slot_video_is_watched_as_it_was_played(tmp_path):
-    """The camera's video of a demonstration on the table of 3 slots (the rail's primitives,
-    the far-side camera), watched with that table's calibration: the demonstration it writes is
-    the game of 3 slots, step for step the one played."""
+@pytest.mark.parametrize("slots, steps", [(3, 6), (4, 4)])
+def test_a_video_of_a_wider_table_is_watched_as_it_was_played_its_size_read_from_the_film(slots, steps, tmp_path):
+    """The camera's video of a demonstration on the table of 3 (or 4) slots (the rail's primitives,
+    the far-side camera), watched with that table's calibration, and without ``--slots`` (the size
+    read from the film): the demonstration either writes is the game of that size, step for step the
+    one played."""
     from lor_sim import api
     from lor_sim.lor.demonstration import load_demonstration
 
-    video, truth = tmp_path / "three.mp4", tmp_path / "truth.json"
-    api.record_demo(world="physics", slots=3, expert="optimal", kind="transitions", seed=5, steps=6, out=truth,
+    video, truth = tmp_path / "wide.mp4", tmp_path / "truth.json"
+    api.record_demo(world="physics", slots=slots, expert="optimal", kind="transitions", seed=5, steps=steps, out=truth,
                     video=video, camera="front", progress=False)
-    report = api.watch(video, slots=3, out=tmp_path / "seen.json", progress=False)
-    done, seen = load_demonstration(truth), load_demonstration(tmp_path / "seen.json")
-    assert done.game.slots == seen.game.slots == 3 and len(done) >= 3
-    game = done.game
-    assert report["actions_seen"] == [game.actions[a] for a in done.a]
-    assert [seen.x.tolist(), seen.a.tolist(), seen.y.tolist()] == [done.x.tolist(), done.a.tolist(), done.y.tolist()]
+    done = load_demonstration(truth)
+    assert done.game.slots == slots and len(done) >= 3
+    for given in (slots, None):
+        out = tmp_path / f"seen_{given}.json"
+        report = api.watch(video, slots=given, out=out, progress=False)
+        seen = load_demonstration(out)
+        assert seen.game.slots == slots
+        assert report["actions_seen"] == [done.game.actions[a] for a in done.a]
+        assert [seen.x.tolist(), seen.a.tolist(), seen.y.tolist()] == [done.x.tolist(), done.a.tolist(),
+                                                                       done.y.tolist()]
+
+
+def test_a_film_with_nothing_of_the_table_in_it_is_refused_naming_what_was_tried(tmp_path, capsys):
+    import imageio.v2 as imageio
+    import numpy as np
+
+    video, out = tmp_path / "noise.mp4", tmp_path / "seen.json"
+    rng = np.random.default_rng(0)
+    with imageio.get_writer(video, fps=10) as writer:
+        for _ in range(10):
+            writer.append_data(rng.integers(0, 255, (480, 640, 3), dtype=np.uint8))
+    _fails(capsys, ["watch", video, "--out", out, "--no-progress"],
+           "no table of 2 to 6 slots registers with the calibration of camera 'front'",
+           "tried the cameras behind, top, side at 2 to 6 slots", written=[out])

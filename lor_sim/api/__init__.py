@@ -517,14 +517,21 @@ def watch(video, *, kind, out, json, camera, width, height, slots, progress) -> 
     actions recognised from the pixels with the scene camera ``camera``'s calibration for
     ``width`` x ``height`` frames, written to ``out`` as a standard demonstration of
     ``kind`` (``"perception": "camera"``, per-step ``"confidences"``); the report lists
-    the steps found, the unknowns and the timings (:mod:`lor_sim.experiments.perception.watching`)."""
-    from lor_sim.experiments.perception.watching import watch_video
+    the steps found, the unknowns and the timings (:mod:`lor_sim.experiments.perception.watching`).
+    ``slots=None`` reads the table's size from the film (:func:`~lor_sim.experiments.perception.watching.read_table_size`);
+    a size given is the one the film is read at, and refused with a hint when it does not fit."""
+    from lor_sim.experiments.perception.watching import read_table_size, watch_video
 
     target = writable(json)
+    writable(out)  # before the film is read
+    read = slots is None
+    if read:  # the table's size, read from the film; --slots is then a check
+        slots = read_table_size(str(video), camera, width, height)
     report = watch_video(str(video), kind=kind, out=str(out), json_path=None, camera=camera, width=width,
                          height=height, progress=progress, slots=slots)
     t = report["timings"]
     lines = [f"note: {report['message']}"] if report["message"] else []
+    lines += [f"the table of {slots} slots" + (" (read from the film)" if read else "")]
     lines += [f"watched {report['video']['frames']} frames ({t['video_duration_s']:.1f} s of video) in "
               f"{t['wall_s']:.1f} s: {t['frames_per_s']:.0f} frames/s, {t['real_time_factor']:.1f}x real time",
               f"{report['steps_found']} primitives seen; unknown: {report['unknown_states']} states, "

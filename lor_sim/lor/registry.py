@@ -208,12 +208,10 @@ class Combination:
     @property
     def id(self) -> str:
         parts = [p for p in (self.reward, self.start) if p not in ("known", "zero")]
-        flag = ""
+        flags = ["model-free"] if self.start == "zero" else []
         if self.model != self.default_model and self.uses_model:
-            flag = ":known-model" if self.model == "known" else ":estimated-model"
-        elif self.start == "zero":
-            flag = ":model-free"
-        return "+".join(parts) + flag
+            flags.append(f"{self.model}-model")
+        return "+".join(parts) + "".join(f":{flag}" for flag in flags)
 
     @property
     def default_model(self) -> str:

@@ -264,8 +264,8 @@ COMMANDS: dict[str, Command] = {
         CAMERA.but(help="the scene camera the video was filmed with"),
         WIDTH.but(help="frame width the calibration is for"),
         HEIGHT.but(help="frame height the calibration is for"),
-        SLOTS.but(help=f"slots on the robot's table the video shows, {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} (2: the "
-                       "paper's table)"),
+        SLOTS.but(default=None, help=f"slots on the robot's table the video shows, {TABLE_SLOTS[0]} to "
+                                     f"{TABLE_SLOTS[1]} (default: read from the film's first frame)"),
         PROGRESS,
     ), "watch"),
     "perception-eval": Command("measure state and action recognition against the physics' ground truth over varied "

@@ -33,6 +33,7 @@ def demo():
     ("4.2.1+4.1.2", "4.2.1+4.1.2", "transitions", ()),  # the last state shown and the actions: triplets
     ("4.2.1:model-free", "4.2.1:model-free", "states", ()),
     ("4.1.1:estimated-model", "4.1.1:estimated-model", "transitions", ("reward",)),
+    ("4.2.2:known-model:model-free", "4.2.2:model-free:known-model", "state-actions", ("model",)),
 ])
 def test_an_id_of_parts_is_read_into_one_learner(given, canonical, kind, knows):
     combination = learner(given)

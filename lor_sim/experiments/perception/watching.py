@@ -221,37 +221,66 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
     return report
 
 
-def _other_camera(frame, camera: str, width: int, height: int, slots: int = 2) -> str:
+def _fits(frame, camera: str, width: int, height: int, n: int):
+    """``inlier_fraction`` when the calibration of ``camera`` at ``n`` slots registers the table in
+    ``frame`` and finds an object on it (a demonstration's first frame is never the empty table; a
+    calibration that fits a stray outline reads the empty table), else ``None``."""
+    from lor_sim.perception.registration import register_table
+    from lor_sim.perception.state import recognise_state
+
+    calibration, table = scene_view(camera, width, height, n)
+    registration = register_table(frame, calibration, table)
+    if not registration.corrected:
+        return None
+    state = recognise_state(frame, registration.calibration, table)
+    empty = Game(slots=n).states[Game(slots=n).empty_index]
+    return registration.inlier_fraction if state.known and state.label != empty else None
+
+
+def read_table_size(video: str, camera: str = "front", width: int = 640, height: int = 480) -> int:
+    """The number of slots of the robot's table a film shows, read from its first frame: the size
+    whose calibration (of ``camera``) registers the table best and finds an object on it.  One
+    ``ValueError`` naming the sizes and cameras tried when none does."""
+    from lor_sim.perception.frames import open_video, read_frames
+    from lor_sim.placement import TABLE_SLOTS
+
+    info = open_video(video)
+    scene_view(camera, width, height, TABLE_SLOTS[0])[0].check_frame((info.height, info.width), f"video {video}")
+    frame = next(read_frames(video))
+    sizes = range(TABLE_SLOTS[0], TABLE_SLOTS[1] + 1)
+    fits = [(fit, n) for n in sizes if (fit := _fits(frame, camera, width, height, n)) is not None]
+    if fits:
+        return max(fits)[1]
+    raise ValueError(f"{video}: no table of {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} slots registers with the calibration "
+                     f"of camera {camera!r} with an object on it; "
+                     f"{_other_camera(frame, camera, width, height, None)}")
+
+
+def _other_camera(frame, camera: str, width: int, height: int, slots: int | None = 2) -> str:
     """Which scene camera and table size the video seems to be from, judged on its first frame (a
     sentence for a refusal): another camera's (or table size's) calibration that registers the
     table *and* finds an object on it -- the first frame of a demonstration is never the empty
     table, and a calibration that fits a stray outline reads the empty table -- the best fitting.
     Never a camera or size that did not pass, however near its outline came."""
-    from lor_sim.perception.registration import register_table
-    from lor_sim.perception.state import recognise_state
     from lor_sim.placement import TABLE_SLOTS
 
-    fits, tried = [], []
+    fits = []
     for n in range(TABLE_SLOTS[0], TABLE_SLOTS[1] + 1):
-        empty = Game(slots=n).states[Game(slots=n).empty_index]
         for other in camera_names():
-            if (other, n) == (camera, slots):
-                continue
-            tried.append(f"{other} at {n} slots")
-            calibration, table = scene_view(other, width, height, n)
-            registration = register_table(frame, calibration, table)
-            if not registration.corrected:
-                continue
-            state = recognise_state(frame, registration.calibration, table)
-            if state.known and state.label != empty:
-                fits.append((registration.inlier_fraction, other, n))
+            if other == camera and (slots is None or n == slots):
+                continue  # what was tried already: this camera (at every size, when the size was being read)
+            fit = _fits(frame, other, width, height, n)
+            if fit is not None:
+                fits.append((fit, other, n))
     if not fits:
-        return f"no other calibration registers the table and finds an object on it ({', '.join(tried)}); " \
-               "nothing written"
+        others = [c for c in camera_names() if c != camera or slots is not None]
+        return (f"no other calibration registers the table and finds an object on it (tried the cameras "
+                f"{', '.join(others)} at {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} slots); nothing written")
     _, guess, n = max(fits)
-    flags = f"--camera {guess}" + ("" if n == slots else f" --slots {n}")
+    flags = f"--camera {guess}" + ("" if n == slots or slots is None else f" --slots {n}")
     where = f"camera {guess!r}" + ("" if n == slots else f" at {n} slots")
     return f"the video seems to be from {where} ({flags}); nothing written"
 
 
-__all__ = ["KINDS_WATCHED", "camera_names", "check_camera", "demonstration_from_watch", "scene_view", "watch_video"]
+__all__ = ["KINDS_WATCHED", "camera_names", "check_camera", "demonstration_from_watch", "read_table_size", "scene_view",
+           "watch_video"]
