@@ -117,11 +117,6 @@ def learner(id: str) -> "Method | Combination":
     return parse_combination(id)
 
 
-def is_combination(id: str) -> bool:
-    """``True`` for an id :func:`learner` reads as a :class:`Combination`."""
-    return isinstance(learner(id), Combination)
-
-
 def behaviour_of(id: str) -> str:
     """The behaviour class of a method (``4.1.2``, ``4.2.2:state-action``, ``pure-rl``)."""
     return method(id).behaviour

@@ -154,4 +154,10 @@ def test_learn_combined_on_another_task():
     task = parse_task("gym:FrozenLake-v1")
     demo = record_demonstration("optimal", "transitions", 0, 200, task=task, starts="uniform")
     report = learn_combined(learner("4.2.1+4.1.1"), demo, 0, steps=500, gamma=task.gamma)
-    assert report.task == task and len(report.policy) == task.n_states
+    data = report.to_json()
+    assert report.task == task and len(report.policy) == task.n_states and data["task"]["gym"] == "FrozenLake-v1"
+    assert data == learn_combined(learner("4.2.1+4.1.1"), demo, 0, steps=500, gamma=task.gamma).to_json()
+    # the goal reward is +10 at the goal shown, -1 elsewhere: not FrozenLake's own (1 at the goal), so the reward
+    # the learner collected and the world's differ, while the goal share is the world's
+    assert data["goal"] in task.states and data["total_reward"] != data["true_total_reward"]
+    assert 0.0 <= data["goal_fraction"] <= 1.0
