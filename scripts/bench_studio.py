@@ -110,7 +110,7 @@ def run(quick: bool = False) -> dict:
             time.sleep(0.2)
             fps.append(frame_rate(driver, 1.0))
             WebDriverWait(driver, 60, 0.05).until(lambda d: len(d.find_elements(
-                By.CSS_SELECTOR, "#demo-table tbody tr")) == i + 1 and d.execute_script(
+                By.CSS_SELECTOR, "#demo-table tbody tr:not(.game)")) == i + 1 and d.execute_script(
                 "return window.studio.status.running") is None)
             state = driver.find_element(By.ID, "state").text
         download_s = time.perf_counter() - t_download

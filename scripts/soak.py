@@ -4,6 +4,8 @@
     python scripts/soak.py [--primitives N] [--frames-per-minute F] [--seed S] [--jitter M] [--randomize]
                            [--json PATH]
     python scripts/soak.py --interrupts [--json PATH]     # Ctrl-C while workers start and run
+    python scripts/soak.py --studio [--primitives N] [--fuzz M] [--json PATH]
+                                                          # the studio: two tabs, a script, a fuzzer
 
 The robot plays the recycling game with an epsilon-greedy expert (the optimal
 action, else with probability ``--epsilon`` a uniformly random one, so every
@@ -328,7 +330,29 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--interrupts", action="store_true",
                         help="instead: Ctrl-C at 0.5, 2 and 10 s after the workers of `reproduce all --world physics` "
                              "and `reproduce combined` start, each checked for a clean stop (scripts/soak_interrupts.py)")
+    parser.add_argument("--studio", action="store_true",
+                        help="instead: --primitives (default 1000) from two tabs and a script at `lor-sim studio`, "
+                             "with --fuzz malformed messages between them (scripts/soak_studio.py)")
+    parser.add_argument("--fuzz", type=int, default=10_000, help="with --studio: fuzzed messages (default 10000)")
+    parser.add_argument("--batch", type=int, default=50, help="with --studio: primitives per saved demonstration")
     args = parser.parse_args(argv)
+    if args.studio:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from soak_studio import soak_studio, summary_lines as studio_lines
+
+        from lor_sim.render.backend import select_gl_backend
+
+        select_gl_backend()
+        given = "--primitives" in (argv if argv is not None else sys.argv)
+        result = soak_studio(args.primitives if given else 1000, args.fuzz, args.batch, args.seed,
+                             progress=not args.no_progress)
+        print("\n".join(studio_lines(result)))
+        if args.json:
+            from lor_sim.io import atomic_write_json
+
+            atomic_write_json(args.json, result)
+            print(f"wrote {args.json}")
+        return 0 if result["ok"] else 1
     if args.interrupts:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         from soak_interrupts import soak_interrupts

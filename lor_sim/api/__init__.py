@@ -480,12 +480,13 @@ def render_policy(*, policy, method, demo, games, seed, width, height, camera, o
 
 
 @takes("studio")
-def serve_studio(*, port, host, seed, jitter, randomize, slots, out, results, speed) -> Report:
-    """Serve the studio (:mod:`lor_sim.studio`) until interrupted; what was done in it."""
+def serve_studio(*, port, host, seed, jitter, randomize, slots, out, results, speed, open_file) -> Report:
+    """Serve the studio (:mod:`lor_sim.studio`) until interrupted, with ``open_file`` (a demonstration
+    file) open if given; what was done in it."""
     from lor_sim.studio.app import run_studio
 
     data = run_studio(host=host, port=port, seed=seed, jitter=jitter, randomize=randomize, slots=slots, out=out,
-                      results=results, speed=speed)
+                      results=results, speed=speed, open_file=open_file)
     return Report(data, f"studio stopped: {data['games']} games, {data['saved']} demonstrations saved")
 
 
@@ -501,8 +502,11 @@ def replay(trajectory, *, out, width, height, camera) -> Report:
     result = run_replay(trajectory, target, width=width, height=height, camera=camera)
     if result.diverged_at is not None:
         raise ValueError(f"{trajectory}: replay diverged at {result.diverged_at}")
-    text = (f"replayed {result.primitives} primitives: every discrete state reproduced "
-            f"(largest state difference {result.max_state_error:.3g})")
+    text = (f"replayed {result.primitives} primitives in {len(result.games)} game(s): every discrete state "
+            f"reproduced (largest state difference {result.max_state_error:.3g})")
+    if len(result.games) > 1:
+        text += "".join(f"\n  game {g['game']} from {g['start']}: {' '.join(g['actions'])} -> {g['states'][-1]}"
+                        for g in result.games)
     if target is not None:
         text += f"\nwrote {target}"
     return Report({**asdict(result), "video": None if target is None else str(target)}, text)

@@ -116,7 +116,7 @@ def initial_q_of(combination: Combination, demo: Demonstration, reward: np.ndarr
     if start == "zero":
         return np.zeros((n, k))
     if start == "4.1.1":
-        x, y = (demo.x, demo.y) if "y" in demo.fields else (demo.x[:-1], demo.x[1:])
+        x, y = (demo if demo.kind != "state-actions" else demo.as_kind("states")).path_transitions()
         return q0_state_sequence(x[None], y[None], np.ones((1, len(x)), bool), model, reward, config.gamma)[0]
     mask = np.ones((1, len(demo.x)), bool)
     if start == "4.1.2":

@@ -44,12 +44,16 @@ class LearntTask:
 
 
 def demo_goal(demo: Demonstration) -> int:
-    """The goal of Method 4.2.1: the last state the demonstration reaches."""
-    if demo.kind == "states":
-        return int(demo.x[-1])
+    """The goal of Method 4.2.1: the last state the demonstration reaches.  On the recycling table a
+    last step from the empty table only restarts the game (a person who cleared it and pressed once
+    more): the goal is then the empty table it restarted from, not the start the robot drew."""
     if demo.kind == "state-actions":
         raise DemonstrationError("Method 4.2.1 needs the demonstration's states; a state-actions one has no final state")
-    return int(demo.y[-1])
+    path = demo.x if demo.kind == "states" else np.append(demo.x, demo.y[-1])
+    game = demo.task.game
+    if game is not None and len(path) >= 2 and path[-2] == game.empty_index:
+        return int(game.empty_index)
+    return int(path[-1])
 
 
 def learn_goal_state(

@@ -495,6 +495,9 @@ COMMANDS: dict[str, Command] = {
         Option("--results", "the folder of lor-sim reproduce all --out, whose index.html the page links to",
                REPORT_OUT, metavar="DIR"),
         Option("--speed", "physics speed against the wall clock (1: real time)", 1.0, type=positive_float),
+        Option("--open", "a demonstration file to open at the start (a person's, a scripted expert's, a watched "
+                         "film's): listed, learnt from, imitated and, with its recording, replayed", None,
+               metavar="FILE", dest="open_file"),
     ), "serve_studio"),
     "replay": Command("re-render a recorded trajectory and check it reproduces its states", (
         Option("trajectory", "a recording (.npz) from record-demo --trajectory", NO_DEFAULT, metavar="TRAJECTORY"),

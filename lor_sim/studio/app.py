@@ -1,4 +1,5 @@
-"""``lor-sim studio``: the scene, the live view, the session and the server, started together."""
+"""``lor-sim studio``: the scene, the live view, the session, the file server and the server, started
+together on three ports: the page's (``--port``), the 3D view's (+1) and the saved files' (+2)."""
 
 from __future__ import annotations
 
@@ -21,8 +22,10 @@ def exposure_note(host: str) -> str:
 
 def run_studio(*, host: str = "127.0.0.1", port: int = 8765, seed: int = 0, jitter: float | None = None,
                randomize: bool = False, slots: int = 2, out="studio", results="results", speed: float = 1.0,
-               started: float | None = None, say=print) -> dict:
-    """Serves the studio until interrupted (Ctrl+C) or the server is shut down; a summary."""
+               open_file=None, started: float | None = None, say=print) -> dict:
+    """Serves the studio until interrupted (Ctrl+C) or the server is shut down, with the demonstration
+    file ``open_file`` open if given (refused before anything listens if it cannot be opened); a summary."""
+    from lor_sim.studio.files import FileServer
     from lor_sim.studio.server import StudioServer
     from lor_sim.studio.session import StudioSession
     from lor_sim.studio.view import CameraStream, LiveView, check_port
@@ -30,11 +33,15 @@ def run_studio(*, host: str = "127.0.0.1", port: int = 8765, seed: int = 0, jitt
     started = time.perf_counter() if started is None else started
     check_port(host, port)
     check_port(host, port + 1)
+    check_port(host, port + 2)
     logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stderr)
     session = StudioSession(seed=seed, jitter=jitter, randomize=randomize, slots=slots, out=out, speed=speed)
+    if open_file is not None:
+        session.open(open_file)
     view = LiveView(session.scene.world.model, port + 1, host)
     session.view = view
-    server = StudioServer(session, host, port, view_port=port + 1, results=Path(results))
+    files = FileServer(session.out, host, port + 2).start()
+    server = StudioServer(session, host, port, view_port=port + 1, results=Path(results), files_port=port + 2)
     session.stream = CameraStream(session.scene.world.model, server.frame)
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
     url = f"http://{shown}:{port}/"
@@ -54,6 +61,7 @@ def run_studio(*, host: str = "127.0.0.1", port: int = 8765, seed: int = 0, jitt
         if server.worker.is_alive():
             server.worker.join(timeout=60)
         view.close()
+        files.close()
     return {"url": url, "interrupted": interrupted, "games": session.games, "saved": session.saved,
             "learnt": sorted(session.learnt), "imitations": session.imitations, "pace": session.pacer.stats.to_dict(),
             "stream": session.stream.stats.to_dict()}

@@ -56,20 +56,23 @@ def chromium(width: int = 1400, height: int = 900):
 
 
 def free_port_pair(host: str = "127.0.0.1") -> int:
-    """A free port whose next one is free too (the studio's page and its 3D view), for a test or a bench."""
+    """A free port whose next two are free too (the studio's page, its 3D view and its files), for a test
+    or a bench."""
+    import contextlib
     import socket
 
     for _ in range(50):
         with socket.socket() as a:
             a.bind((host, 0))
             port = a.getsockname()[1]
-        with socket.socket() as b:
+        with contextlib.ExitStack() as held:
             try:
-                b.bind((host, port + 1))
+                for other in (port + 1, port + 2):
+                    held.enter_context(socket.socket()).bind((host, other))
                 return port
             except OSError:
                 continue
-    raise RuntimeError("no two free ports in a row")
+    raise RuntimeError("no three free ports in a row")
 
 
 def frame_rate(driver, seconds: float = 3.0) -> float:

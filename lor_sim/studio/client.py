@@ -25,7 +25,8 @@ class StudioRequestError(RuntimeError):
 
 
 ENDS = {"new_game": "new_game", "act": "primitive_done", "save": "saved", "learn": "learnt",
-        "imitate": "imitation_done", "watch": "watched", "status": "status"}
+        "imitate": "imitation_done", "watch": "watched", "status": "status", "undo": "undone", "clear": "cleared",
+        "files": "files", "open": "opened", "replay": "replay_done", "camera": "camera"}
 """The event that ends each request."""
 
 
@@ -111,6 +112,24 @@ class StudioClient:
 
     def status(self) -> dict:
         return self.request("status")
+
+    def undo(self) -> dict:
+        return self.request("undo")
+
+    def clear(self) -> dict:
+        return self.request("clear")
+
+    def files(self) -> list[dict]:
+        return self.request("files")["files"]
+
+    def open(self, name: str) -> dict:
+        return self.request("open", 120.0, name=name)
+
+    def replay(self, mode: str = "play", timeout: float = 600.0) -> dict:
+        return self.request("replay", timeout, mode=mode)
+
+    def camera(self, camera: str) -> dict:
+        return self.request("camera", camera=camera)
 
 
 __all__ = ["ENDS", "StudioClient", "StudioRequestError"]

@@ -9,7 +9,7 @@ Requests (``?``: optional):
 
 =================  ===========================================================================
 ``new_game``       ``state?`` a state label of the game (random non-empty when absent):
-                   the robot arranges it and a new demonstration begins.
+                   the robot arranges it and a game is added to the demonstration.
 ``act``            ``action`` one of the six primitives (``TL`` ... ``GR``): queued behind
                    the one running; refused when the queue is full or the robot imitates.
 ``save``           ``kind`` one of the four demonstration kinds, ``name?`` ``[A-Za-z0-9_-]``
@@ -24,6 +24,13 @@ Requests (``?``: optional):
 ``play``           the paused imitation goes on.
 ``pause``          the imitation stops after its running primitive.
 ``watch``          the demonstration as the camera-based watcher reads it.
+``undo``           the open game's last primitive is taken away (the robot set back).
+``clear``          an empty demonstration (the page asks first).
+``files``          the demonstration files in the output folder, to this tab.
+``open``           ``name`` one of those files (``[A-Za-z0-9_.-]``, ending ``.json``): it becomes
+                   the demonstration.
+``replay``         ``mode?`` ``"play"`` or ``"step"``: the opened recording played on the table.
+``camera``         ``camera`` a scene camera (``front``, ``top``, ``side``, ``behind``): the view.
 ``take_control``   this tab controls the robot if no other tab does.
 ``status``         the current status, to this tab.
 =================  ===========================================================================
@@ -53,6 +60,12 @@ class RequestType(str, enum.Enum):
     WATCH = "watch"
     TAKE_CONTROL = "take_control"
     STATUS = "status"
+    UNDO = "undo"
+    CLEAR = "clear"
+    FILES = "files"
+    OPEN = "open"
+    REPLAY = "replay"
+    CAMERA = "camera"
 
 
 class Event(str, enum.Enum):
@@ -74,6 +87,14 @@ class Event(str, enum.Enum):
     IMITATION_DONE = "imitation_done"
     WATCHED = "watched"
     PROGRESS = "progress"
+    UNDONE = "undone"
+    CLEARED = "cleared"
+    FILES = "files"
+    OPENED = "opened"
+    REPLAY_STARTED = "replay_started"
+    REPLAY_STEP = "replay_step"
+    REPLAY_DONE = "replay_done"
+    CAMERA = "camera"
 
 
 class Role(str, enum.Enum):
@@ -95,6 +116,9 @@ def shown(value) -> str:
 
 MAX_MESSAGE_BYTES = 16_384
 NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+FILE_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}\.json$")
+"""A demonstration file in the output folder: a name, never a path."""
+CAMERAS = ("front", "top", "side", "behind")
 MAX_ALPHA = 1e3
 
 R = RequestType
@@ -105,12 +129,17 @@ FIELDS: dict[str, dict[str, tuple[type, ...]]] = {
     R.LEARN.value: {"method": (str,), "source": (str,), "alpha": (int, float, type(None)),
                     "reward": (str, type(None))},
     R.IMITATE.value: {"methods": (list, type(None)), "start": (str, type(None)), "mode": (str,)},
-    **{t.value: {} for t in (R.STEP, R.PLAY, R.PAUSE, R.WATCH, R.TAKE_CONTROL, R.STATUS)},
+    R.OPEN.value: {"name": (str,)},
+    R.REPLAY.value: {"mode": (str,)},
+    R.CAMERA.value: {"camera": (str,)},
+    **{t.value: {} for t in (R.STEP, R.PLAY, R.PAUSE, R.WATCH, R.TAKE_CONTROL, R.STATUS, R.UNDO, R.CLEAR,
+                             R.FILES)},
 }
 """Each request type's fields and the JSON types they take."""
-REQUIRED = {R.ACT.value: ("action",), R.SAVE.value: ("kind",), R.LEARN.value: ("method",)}
+REQUIRED = {R.ACT.value: ("action",), R.SAVE.value: ("kind",), R.LEARN.value: ("method",),
+            R.OPEN.value: ("name",), R.CAMERA.value: ("camera",)}
 CONTROL = frozenset(t.value for t in (R.NEW_GAME, R.ACT, R.SAVE, R.LEARN, R.IMITATE, R.STEP, R.PLAY, R.PAUSE,
-                                      R.WATCH))
+                                      R.WATCH, R.UNDO, R.CLEAR, R.OPEN, R.REPLAY, R.CAMERA))
 """Requests only the tab in control may send (the others watch)."""
 
 
@@ -139,6 +168,8 @@ def parse(text: str | bytes, *, actions: tuple[str, ...], states: tuple[str, ...
         message = json.loads(text, parse_constant=_no_constant)
     except (json.JSONDecodeError, ValueError) as err:
         raise ProtocolError(f"not JSON: {err}") from None
+    except RecursionError:
+        raise ProtocolError("not JSON this studio reads: nested too deeply") from None
     if not isinstance(message, dict):
         raise ProtocolError(f"a message is a JSON object, got {type(message).__name__}")
     kind = message.get("type")
@@ -192,8 +223,13 @@ def _check_values(kind, fields, actions, states, kinds, methods, sources) -> Non
             if not isinstance(m, str):
                 raise ProtocolError(f"imitate: methods must be method ids, got {shown(m)}")
             one_of("method", m, methods)
-        if "mode" in fields:
-            one_of("mode", fields["mode"], ("play", "step"))
+    if kind in ("imitate", "replay") and "mode" in fields:
+        one_of("mode", fields["mode"], ("play", "step"))
+    if kind == "open" and not FILE_NAME.match(fields["name"]):
+        raise ProtocolError(f"open: name {shown(fields['name'])} must be a file name ending .json in the output "
+                            "folder (letters, digits, '.', '-', '_'; no path)")
+    if kind == "camera":
+        one_of("camera", fields["camera"], CAMERAS)
 
 
 def _names(types: tuple[type, ...]) -> str:

@@ -1,9 +1,11 @@
 """``lor-sim studio``: the page, its WebSocket and the worker that runs the robot.
 
 One HTTP/WebSocket port (``websockets``' asyncio server) serves the page
-(``/``, ``/static/...``), the saved demonstrations (``/files/NAME``), the results page of
-``lor-sim reproduce all`` (``/results/...``) and the studio's messages (``/ws``,
-:mod:`lor_sim.studio.protocol`).  The robot itself is seen in MuJoCo Studio's web viewer on
+(``/``, ``/static/...``), the results page of ``lor-sim reproduce all`` (``/results/...``), the
+watched film's frames (``/watch/N.jpg``) and the studio's messages (``/ws``,
+:mod:`lor_sim.studio.protocol`); the saved files (``/files/NAME``) are redirected to the file
+server's port, whose threads send them (:mod:`lor_sim.studio.files`: a download never holds
+this loop).  The robot itself is seen in MuJoCo Studio's web viewer on
 the next port (:class:`~lor_sim.studio.view.LiveView`), which the page shows in a frame.
 
 Requests that move the robot or compute run on one worker thread, in the order they came:
@@ -20,7 +22,6 @@ from __future__ import annotations
 import asyncio
 import itertools
 import logging
-import mimetypes
 import queue
 import threading
 import time
@@ -29,10 +30,14 @@ from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 from lor_sim.studio import protocol
+from lor_sim.studio.files import byte_range, content_type
+from lor_sim.studio.files import inside as _inside
 from lor_sim.studio.protocol import Event, RequestType, Role
 from lor_sim.studio.session import StudioError
 
 STATIC = Path(__file__).resolve().parent / "static"
+RUNS = (RequestType.IMITATE, RequestType.REPLAY)
+"""Requests that move the robot for a while under ``step``/``play``/``pause``; one at a time."""
 MAX_QUEUED = 8
 """Requests waiting behind the running one; more are refused."""
 LOG = logging.getLogger("lor_sim.studio")
@@ -65,9 +70,9 @@ class StudioServer:
     """Serves ``session`` (a :class:`~lor_sim.studio.session.StudioSession`) on ``host:port``."""
 
     def __init__(self, session, host: str = "127.0.0.1", port: int = 8765, view_port: int | None = None,
-                 results: Path | None = None):
+                 results: Path | None = None, files_port: int | None = None):
         self.session, self.host, self.port = session, host, int(port)
-        self.view_port = view_port
+        self.view_port, self.files_port = view_port, files_port
         self.results = None if results is None else Path(results)
         self.tabs: dict[object, Tab] = {}
         self._ids = itertools.count(1)
@@ -189,7 +194,7 @@ class StudioServer:
                 LOG.exception("studio: %s from tab %d failed", request.type, tab)
                 self.emit(Event.ERROR, request=request.type, message=f"{type(err).__name__}: {err}", tab=tab)
             finally:
-                self._publish(None, False if request.type == RequestType.IMITATE else None)
+                self._publish(None, False if request.type in RUNS else None)
                 self._send_status()
 
     def _run(self, request: protocol.Request, received: float) -> None:
@@ -206,6 +211,16 @@ class StudioServer:
             s.imitate(get("methods"), get("start"), get("mode", "play"))
         elif request.type == "watch":
             s.watch()
+        elif request.type == "undo":
+            s.undo()
+        elif request.type == "clear":
+            s.clear()
+        elif request.type == "open":
+            s.open(request.fields["name"])
+        elif request.type == "replay":
+            s.replay(get("mode", "play"))
+        elif request.type == "camera":
+            s.camera(request.fields["camera"])
 
     # -- requests in ----------------------------------------------------------------------
     async def _handle(self, connection) -> None:
@@ -257,7 +272,8 @@ class StudioServer:
                 "methods": [{"id": m.id, "label": m.label, "behaviour": m.behaviour, "demo_kind": m.demo_kind,
                              "base": m.base} for m in METHODS],
                 "sources": list(self._sources()), "view_port": self.view_port,
-                "results": self._results_index() is not None, "out": str(self.session.out)}
+                "results": self._results_index() is not None, "out": str(self.session.out),
+                "cameras": list(protocol.CAMERAS)}
 
     @staticmethod
     def _sources() -> tuple[str, ...]:
@@ -278,6 +294,9 @@ class StudioServer:
         if kind == RequestType.STATUS:
             self._reply(tab, Event.STATUS, **self._status())
             return
+        if kind == RequestType.FILES:
+            self._spawn(self._send_files(tab))
+            return
         if kind == RequestType.TAKE_CONTROL:
             if any(t.role == Role.CONTROLLER for t in self.tabs.values() if t is not tab):
                 self._reply(tab, Event.REFUSED, request=kind, reason="another tab controls the robot; this one watches")
@@ -292,18 +311,19 @@ class StudioServer:
             return
         if kind in (RequestType.PAUSE, RequestType.PLAY, RequestType.STEP):
             if not self.imitating:  # running, or queued: a pause then holds when it starts
-                self._reply(tab, Event.REFUSED, request=kind, reason="the robot is not imitating")
+                self._reply(tab, Event.REFUSED, request=kind, reason="the robot is not imitating or replaying")
                 return
             getattr(self.session, kind)()
             self._send_status()
             return
         with self._lock:
-            busy = self._imitating or self._running == RequestType.IMITATE
+            busy = self._imitating or self._running in RUNS
             full = self.jobs.qsize() >= MAX_QUEUED
-            if not busy and not full and kind == RequestType.IMITATE:
+            if not busy and not full and kind in RUNS:
                 self._imitating = True
         if busy:
-            self._reply(tab, Event.REFUSED, request=kind, reason="the robot is imitating: pause it or wait for the end")
+            self._reply(tab, Event.REFUSED, request=kind,
+                        reason="the robot is imitating or replaying: pause it or wait for the end")
             return
         if full:
             self._reply(tab, Event.REFUSED, request=kind, reason=f"{self.jobs.qsize()} requests are waiting already; "
@@ -312,6 +332,15 @@ class StudioServer:
         position = self.jobs.qsize() + 1
         self.jobs.put((request, received, tab.id))
         self._reply(tab, Event.QUEUED, request=kind, position=position, action=request.fields.get("action"))
+
+    async def _send_files(self, tab: Tab) -> None:
+        """The output folder's demonstration files, read on a thread of their own, to ``tab``."""
+        try:
+            files = await asyncio.to_thread(self.session.files)
+        except OSError as err:
+            self._reply(tab, Event.ERROR, request=RequestType.FILES, message=str(err), tab=tab.id)
+            return
+        self._reply(tab, Event.FILES, files=files, out=str(self.session.out))
 
     def _reply(self, tab: Tab, message_type: Event, /, **fields) -> None:
         self._spawn(_send_quietly(tab.connection, protocol.encode(message_type, **fields)))
@@ -334,7 +363,11 @@ class StudioServer:
             return await asyncio.to_thread(_file_response, STATIC / "index.html", wanted)
         if path.startswith("/static/"):
             return await asyncio.to_thread(_file_response, _inside(STATIC, path[len("/static/"):]), wanted)
+        if path.startswith("/watch/"):
+            return self._watch_frame(path[len("/watch/"):])
         if path.startswith("/files/"):
+            if self.files_port is not None:  # the file server's threads send it (lor_sim.studio.files)
+                return _redirect(request, self.files_port)
             return await asyncio.to_thread(_file_response, _inside(self.session.out, path[len("/files/"):]), wanted)
         if path.startswith("/results"):
             if self.results is None:
@@ -343,6 +376,14 @@ class StudioServer:
             rest = path[len("/results"):].lstrip("/") or "index.html"
             return await asyncio.to_thread(_file_response, _inside(self.results, rest), wanted)
         return _text_response(404, f"not found: {path}"[:LOGGED])
+
+    def _watch_frame(self, name: str):
+        """Frame ``N`` (``N.jpg``) of the film the watcher read last (kept in memory by the session)."""
+        frames = self.session.watch_frames  # one list, replaced whole when the next film is read
+        index = name.removesuffix(".jpg")
+        if not index.isdigit() or int(index) >= len(frames):
+            return _text_response(404, f"no frame {name[:40]!r}: the last film has {len(frames)} frames")
+        return _response(200, "OK", "image/jpeg", frames[int(index)])
 
     async def serve(self, ready=None) -> None:
         """Serves until :meth:`shutdown`; ``ready()`` is called once the port listens."""
@@ -366,50 +407,12 @@ class StudioServer:
             self.loop.call_soon_threadsafe(lambda: self._stop.done() or self._stop.set_result(None))
 
 
-def _inside(root: Path, rest: str) -> Path | None:
-    """``root / rest`` if it is a file inside ``root`` (no way out with ``..`` or links)."""
-    root = Path(root).resolve()
-    try:
-        target = (root / rest).resolve()
-    except (OSError, ValueError):
-        return None
-    if root not in target.parents or not target.is_file():
-        return None
-    return target
-
-
-RANGE_CHUNK = 4 * 1024 * 1024
-"""Bytes an open-ended ``Range`` (``bytes=N-``) gets at most; the browser asks again for the rest."""
-
-
-def byte_range(header: str | None, size: int) -> tuple[int, int] | None | str:
-    """``(first, last)`` of one ``Range: bytes=...`` header over ``size`` bytes (``last`` included,
-    an open end cut to :data:`RANGE_CHUNK`); ``None`` without a header (or one this does not serve:
-    several ranges, another unit -- the whole file then); ``"unsatisfiable"`` past the end."""
-    if not header or not header.startswith("bytes=") or "," in header:
-        return None
-    first, sep, last = header[len("bytes="):].strip().partition("-")
-    if not sep or not (first.isdigit() or last.isdigit()) or (first and not first.isdigit()) \
-            or (last and not last.isdigit()):
-        return None
-    if not first:  # the last N bytes
-        n = int(last)
-        return "unsatisfiable" if n == 0 or size == 0 else (max(0, size - n), size - 1)
-    start = int(first)
-    if start >= size:
-        return "unsatisfiable"
-    end = min(size - 1, int(last) if last else start + RANGE_CHUNK - 1)
-    return "unsatisfiable" if end < start else (start, end)
-
-
 def _file_response(path: Path | None, wanted: str | None = None):
     """The file (on the caller's thread: the server's is never the one that reads), or the part a
     ``Range`` header asks for."""
     if path is None:
         return _text_response(404, "not found")
-    kind = mimetypes.guess_type(path.name)[0] or "application/octet-stream"
-    if kind.startswith("text/") or kind in ("application/javascript", "application/json"):
-        kind += "; charset=utf-8"
+    kind = content_type(path)
     size = path.stat().st_size
     part = byte_range(wanted, size)
     if part == "unsatisfiable":
@@ -423,6 +426,14 @@ def _file_response(path: Path | None, wanted: str | None = None):
         body = handle.read(last - first + 1)
     return _response(206, "Partial Content", kind, body,
                      [("Accept-Ranges", "bytes"), ("Content-Range", f"bytes {first}-{last}/{size}")])
+
+
+def _redirect(request, port: int):
+    """307 to the same path on ``port`` of the host the client asked (a download goes there)."""
+    host = (request.headers.get("Host") or "127.0.0.1").strip()
+    name = host[:host.rindex("]") + 1] if host.startswith("[") else host.rsplit(":", 1)[0]
+    return _response(307, "Temporary Redirect", "text/plain; charset=utf-8", b"",
+                     [("Location", f"http://{name}:{port}{request.path}")])
 
 
 def _text_response(status: int, text: str):

@@ -182,6 +182,16 @@ class CameraStream:
         self.sink(self.last)
         return self.last
 
+    def set_camera(self, camera: str) -> None:
+        """Frames from the scene camera ``camera`` from the next one on (``ValueError`` for a name the
+        model lacks); on the thread that draws."""
+        from lor_sim.render.camera import camera_id
+
+        cid = camera_id(self.model, camera)
+        self.camera = camera
+        if self._renderer is not None:
+            self._renderer.camera, self._renderer.camera_id = camera, cid
+
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()

@@ -14,6 +14,14 @@ from lor_sim.lor.demonstration import (
 from lor_sim.lor.experts import expert_policy, optimal_policy, record_demonstration
 
 
+STEP = {"x": "(c, b)", "a": "GL", "r": -1, "y": "(0, b)"}
+
+
+def games_doc(**over):
+    base = {k: v for k, v in doc().items() if k != "steps"}
+    return {**base, "version": 2, **over}
+
+
 def doc(kind="transition-rewards", steps=None, **over):
     base = {
         "format": "lor-demonstration",
@@ -78,7 +86,18 @@ def test_same_seed_same_demonstration():
     [
         ([], "expected a JSON object"),
         (doc(format="other"), "field 'format'"),
-        (doc(version=2), "field 'version' is 2"),
+        (doc(version=3), "field 'version' is 3"),
+        (doc(version=2), "missing field 'games'"),
+        (dict(doc(), games=[]), "field 'games' is not part of a version 1 file"),
+        (games_doc(games=[]), "field 'games' is empty"),
+        (games_doc(games=[{"steps": [STEP]}]), "game 0: missing field 'start'"),
+        (games_doc(games=[{"start": "(c, b)", "steps": [STEP]}, {"start": "(q, q)", "steps": [STEP]}]),
+         "game 1: field 'start': unknown state label"),
+        (games_doc(games=[{"start": "(c, b)", "steps": [STEP]}, {"start": "(c, b)", "steps": []}]),
+         "game 1, field 'steps' is empty"),
+        (games_doc(games=[{"start": "(c, b)", "steps": [STEP, dict(STEP, a="JUMP")]}]),
+         "game 0, step 1: field 'a': unknown action"),
+        (games_doc(games=[{"start": "(c, b)", "steps": [STEP], "end": 1}]), "game 0: unexpected field 'end'"),
         (doc(kind="videos"), "field 'kind' is 'videos'"),
         (doc(world="mars"), "field 'world'"),
         (doc(seed=-1), "field 'seed'"),
@@ -120,3 +139,70 @@ def test_transitions_need_not_chain():
     steps = [{"x": "(c, b)", "a": "GL", "y": "(0, b)"}, {"x": "(B, B)", "a": "TR", "y": "(0, 0)"}]
     demo = demonstration_from_dict(doc(kind="transitions", steps=steps))
     assert [STATES[i] for i in demo.x] == ["(c, b)", "(B, B)"]
+
+
+# --------------------------------------------------------------------------- many games
+
+def _person_games():
+    """Three games as a person plays them in the studio: (c, b) cleared, restarted at random; (B, B)
+    cut by New game; (c, c) cleared."""
+    from lor_sim.game import PAPER_GAME as g
+
+    s = g.state_index
+    x = [s("(c, b)"), s("(0, b)"), s("(0, 0)"), s("(B, B)"), s("(c, c)"), s("(c, 0)")]
+    a = [g.action_index(n) for n in ("GL", "KR", "TL", "KL", "GR", "GL")]
+    y = [s("(0, b)"), s("(0, 0)"), s("(b, c)"), s("(0, B)"), s("(c, 0)"), s("(0, 0)")]
+    r = g.reward_vector()[x]
+    return x, a, r, y, ((0, s("(c, b)")), (3, s("(B, B)")), (4, s("(c, c)")))
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_demonstration_of_several_games_is_written_as_version_2_and_read_back_game_by_game(tmp_path, kind):
+    from lor_sim.lor.demonstration import GAMES_VERSION, from_transitions
+
+    x, a, r, y, games = _person_games()
+    demo = from_transitions(kind, x, a, r, y, "person", "physics", 0, task=None, games=games)
+    path = tmp_path / "person.json"
+    save_demonstration(demo, path)
+    data = json.loads(path.read_text())
+    assert data["version"] == GAMES_VERSION and "steps" not in data
+    assert [g["start"] for g in data["games"]] == ["(c, b)", "(B, B)", "(c, c)"]
+    back = load_demonstration(path)
+    assert back.to_dict() == demo.to_dict()
+    if kind == "states":  # one path per game: each game's states, then where it ended
+        assert [[STATES[i] for i in back.x[part]] for part, _ in back.game_spans()] == [
+            ["(c, b)", "(0, b)", "(0, 0)", "(b, c)"], ["(B, B)", "(0, B)"], ["(c, c)", "(c, 0)", "(0, 0)"]]
+        xs, ys = back.path_transitions()
+        pairs = {(STATES[i], STATES[j]) for i, j in zip(xs, ys)}
+        assert ("(b, c)", "(B, B)") not in pairs and ("(0, B)", "(c, c)") not in pairs  # no step between games
+        assert len(xs) == 6
+    else:
+        assert [len(range(len(back.x))[part]) for part, _ in back.game_spans()] == [3, 1, 2]
+
+
+def test_a_version_1_file_is_one_game_and_one_game_is_written_as_version_1(tmp_path):
+    demo = demonstration_from_dict(doc())
+    assert demo.games == () and len(demo.game_spans()) == 1 and not demo.several_games
+    save_demonstration(demo, tmp_path / "one.json")
+    assert json.loads((tmp_path / "one.json").read_text())["version"] == 1
+
+
+def test_paths_a_file_records_are_relative_to_it_so_its_folder_can_move(tmp_path):
+    demo = demonstration_from_dict(doc(recording=str(tmp_path / "a" / "take.npz"),
+                                       video={"path": str(tmp_path / "a" / "take.mp4"), "camera": "front"}))
+    (tmp_path / "a").mkdir()
+    save_demonstration(demo, tmp_path / "a" / "take.json")
+    data = json.loads((tmp_path / "a" / "take.json").read_text())
+    assert data["recording"] == "take.npz" and data["video"]["path"] == "take.mp4"
+    (tmp_path / "a").rename(tmp_path / "b")
+    moved = load_demonstration(tmp_path / "b" / "take.json")
+    assert moved.extra["recording"] == str(tmp_path / "b" / "take.npz")
+    assert moved.extra["video"] == {"path": str(tmp_path / "b" / "take.mp4"), "camera": "front"}
+
+
+def test_games_that_do_not_begin_in_order_are_refused():
+    from lor_sim.lor.demonstration import from_transitions
+
+    x, a, r, y, _ = _person_games()
+    with pytest.raises(DemonstrationError, match="games begin at steps"):
+        from_transitions("transitions", x, a, r, y, "person", games=((0, 0), (4, 1), (3, 2)))

@@ -75,3 +75,19 @@ def test_taxonomy_is_the_papers():
     for m in data["methods"]:
         assert {"method", "behaviour", "demo_kind", "knows", "uses_demo_as"} <= set(m)
         assert ("reward" in m["knows"]) == m["method"].startswith("4.1")
+
+
+def test_the_goal_of_a_demonstration_that_ends_by_restarting_the_game_is_the_table_it_cleared():
+    from lor_sim.game.spec import PAPER_GAME as g
+    from lor_sim.lor.demonstration import from_transitions
+    from lor_sim.lor.unknown_task import demo_goal
+
+    s = g.state_index
+    x, a, y = [s("(c, 0)"), s("(0, 0)")], [g.action_index("GL"), g.action_index("TL")], [s("(0, 0)"), s("(b, c)")]
+    pressed_once_more = from_transitions("transitions", x, a, g.reward_vector()[x], y, "person")
+    assert demo_goal(pressed_once_more) == g.empty_index  # not (b, c), where the robot restarted the game
+    assert demo_goal(pressed_once_more.as_kind("states")) == g.empty_index
+    stopped = from_transitions("transitions", x[:1], a[:1], g.reward_vector()[x[:1]], y[:1], "person")
+    assert demo_goal(stopped) == g.empty_index
+    midway = from_transitions("transitions", [s("(c, b)")], [g.action_index("GL")], [-1.0], [s("(0, b)")], "person")
+    assert demo_goal(midway) == s("(0, b)")  # the last state, as the paper reads it

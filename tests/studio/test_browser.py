@@ -1,7 +1,10 @@
 """The studio in a real browser: headless Chromium (the system's package) driven by Selenium.
 
 A scripted person opens the page, sees the robot, demonstrates through the page's keys and
-buttons from a fixed start, saves, learns and imitates.  Skipped, saying what is missing,
+buttons from a fixed start, saves, learns and imitates; (marked slow) demonstrates five games,
+undoes a wrong key, saves, opens the file in a new studio and compares the emulator with the
+imitators from every start; and 20 primitives learnt with every method, imitated and watched
+frame by frame.  Skipped, saying what is missing,
 where Chromium, ChromeDriver or Selenium (the ``browser`` extra) is not installed."""
 
 from __future__ import annotations
@@ -61,9 +64,18 @@ def browser():
 
 
 def wait(driver, predicate, timeout=120, what="the page"):
+    """``predicate(driver)`` once it holds; an element the page redrew meanwhile is looked for again."""
+    from selenium.common.exceptions import StaleElementReferenceException
     from selenium.webdriver.support.ui import WebDriverWait
 
-    return WebDriverWait(driver, timeout, poll_frequency=0.1).until(lambda d: predicate(d), message=f"waiting for {what}")
+    return WebDriverWait(driver, timeout, poll_frequency=0.1, ignored_exceptions=(StaleElementReferenceException,)
+                         ).until(lambda d: predicate(d), message=f"waiting for {what}")
+
+
+def open_page(driver, url: str) -> None:
+    """Opens the studio's page and waits for its welcome."""
+    driver.get(url)
+    wait(driver, lambda d: js(d, "window.studio.welcome !== null"), 30, "the welcome")
 
 
 def js(driver, script):
@@ -90,7 +102,7 @@ def demonstrate(driver, action: str, rows: int) -> str:
     from selenium.webdriver.common.by import By
 
     driver.find_element(By.TAG_NAME, "body").send_keys(KEYS[action])
-    wait(driver, lambda d: len(d.find_elements(By.CSS_SELECTOR, "#demo-table tbody tr")) == rows + 1
+    wait(driver, lambda d: len(d.find_elements(By.CSS_SELECTOR, "#demo-table tbody tr:not(.game)")) == rows + 1
          and js(d, "window.studio.status.running") is None, what=f"{action} to finish")
     return driver.find_element(By.ID, "state").text
 
@@ -127,10 +139,20 @@ def person_plays(driver, steps: int, start: str) -> list[tuple[str, str, str]]:
 
 
 def table_rows(driver, table: str) -> list[list[str]]:
-    from selenium.webdriver.common.by import By
+    """The rows of a table's body (the demonstration's steps without its games' header rows), read in one
+    go (the page redraws its tables on every status)."""
+    return js(driver, f"[...document.querySelectorAll('#{table} tbody tr:not(.game)')]"
+                      ".map((tr) => [...tr.cells].map((td) => td.textContent))")
 
-    return [[td.text for td in tr.find_elements(By.TAG_NAME, "td")]
-            for tr in driver.find_elements(By.CSS_SELECTOR, f"#{table} tbody tr")]
+
+def game_heads(driver) -> list[str]:
+    return js(driver, "[...document.querySelectorAll('#demo-table tr.game')].map((tr) => tr.textContent)")
+
+
+def saved_steps(data: dict) -> list[tuple[str, str, str]]:
+    """``(x, a, y)`` of a saved demonstration, game after game (a version 1 file is one game)."""
+    steps = data["steps"] if "steps" in data else [s for g in data["games"] for s in g["steps"]]
+    return [(s["x"], s["a"], s["y"]) for s in steps]
 
 
 def test_a_person_demonstrates_saves_learns_and_imitates_from_the_page(tmp_path, browser):
@@ -139,8 +161,7 @@ def test_a_person_demonstrates_saves_learns_and_imitates_from_the_page(tmp_path,
 
     studio = Studio(tmp_path)
     try:
-        browser.get(studio.url)
-        wait(browser, lambda d: js(d, "window.studio.welcome !== null"), 30, "the welcome")
+        open_page(browser, studio.url)
         assert "you control the robot" in browser.find_element(By.ID, "role").text
         wait(browser, lambda d: robot_pixels(d) > 300, 60, "the robot in the page's view")
         script = StudioClient(f"ws://127.0.0.1:{studio.port}/ws")  # a script watching, with the page's messages
@@ -163,7 +184,7 @@ def test_a_person_demonstrates_saves_learns_and_imitates_from_the_page(tmp_path,
         wait(browser, lambda d: d.find_elements(By.CSS_SELECTOR, "#saved li"), 60, "the save")
         saved = json.loads((tmp_path / "from-the-page.json").read_text())
         assert saved["expert"] == "person" and saved["kind"] == "transitions"
-        assert [(s["x"], s["a"], s["y"]) for s in saved["steps"]] == done  # what the robot did
+        assert saved_steps(saved) == done  # what the robot did
         assert (tmp_path / "from-the-page.npz").stat().st_size > 0
 
         open_panel(browser, "learn")
@@ -179,7 +200,7 @@ def test_a_person_demonstrates_saves_learns_and_imitates_from_the_page(tmp_path,
         browser.find_element(By.ID, "emulate-vs-imitate").click()
         wait(browser, lambda d: "imitation done" in js(d, "window.studio.log"), 180, "the imitations")
         boxes = browser.find_elements(By.CSS_SELECTOR, ".imitation")
-        assert [b.get_attribute("data-method") for b in boxes] == ["4.2.1", "4.2.2"]
+        assert [b.get_attribute("data-method") for b in boxes] == ["4.2.1", "4.2.2", "4.2.2:state-action"]
         assert all(b.find_element(By.TAG_NAME, "h3").text.endswith("from (B, b)") for b in boxes)
         assert all(b.find_elements(By.CSS_SELECTOR, "ol li") for b in boxes)
         assert all("cleared" in b.find_element(By.CLASS_NAME, "summary").text for b in boxes)
@@ -194,8 +215,7 @@ def test_twenty_primitives_saved_learnt_with_every_method_imitated_and_watched_i
 
     studio = Studio(tmp_path, speed=2.0)
     try:
-        browser.get(studio.url)
-        wait(browser, lambda d: js(d, "window.studio.welcome !== null"), 30, "the welcome")
+        open_page(browser, studio.url)
         first = browser.current_window_handle
         browser.switch_to.new_window("tab")  # a second tab watches
         browser.get(studio.url)
@@ -210,7 +230,7 @@ def test_twenty_primitives_saved_learnt_with_every_method_imitated_and_watched_i
         browser.find_element(By.ID, "save").click()
         wait(browser, lambda d: d.find_elements(By.CSS_SELECTOR, "#saved li"), 60, "the save")
         saved = json.loads((tmp_path / "twenty.json").read_text())
-        assert [(s["x"], s["a"], s["y"]) for s in saved["steps"]] == done
+        assert saved_steps(saved) == done
 
         open_panel(browser, "learn")
         for method in METHOD_IDS:
@@ -237,5 +257,80 @@ def test_twenty_primitives_saved_learnt_with_every_method_imitated_and_watched_i
         assert [r[1] for r in rows[:3]] == [done[0][0], done[1][0], done[2][0]]
         right = sum(r[1] == r[2] for r in rows)
         assert right >= 0.9 * len(rows), rows
+        frames = js(browser, "window.studio.watched.frames_kept")  # the film frame by frame
+        assert frames > 10
+        browser.find_element(By.ID, "frame-next").click()
+        wait(browser, lambda d: js(d, "document.getElementById('watch-frame').complete && "
+                                      "document.getElementById('watch-frame').naturalWidth") == 640, 30, "frame 1")
+        assert browser.find_element(By.ID, "frame-reading").text.startswith("frame 1: state 0 seen")
+        Select(browser.find_element(By.ID, "camera")).select_by_value("top")
+        wait(browser, lambda d: "camera: top" in js(d, "window.studio.log"), 30, "the top camera")
     finally:
         studio.close()
+
+
+LAB = (("(c, c)", ("GR", "GL", "TL")), ("(b, c)", ("GR", "KL", "TL")), ("(B, B)", ("TR", "TL")),
+       ("(c, c)", ("GR", "GL", "TL")), ("(b, c)", ("GR", "KL", "TL")))
+"""Five games, 14 primitives, each tie broken the person's way: the right box first in (c, c), the box
+before the small ball in (b, c), the right large ball in (B, B); a restart after each game."""
+
+
+@pytest.mark.slow
+def test_many_games_from_the_keys_saved_opened_in_a_new_studio_and_imitated_from_every_start(tmp_path, browser):
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import Select
+
+    studio = Studio(tmp_path, speed=4.0)
+    try:
+        open_page(browser, studio.url)
+        pressed = 0
+        for start, actions in LAB:
+            start_game(browser, start)
+            for action in actions:
+                demonstrate(browser, action, pressed)
+                pressed += 1
+            heads = game_heads(browser)
+            assert any(h.startswith("game") and f"from {start}" in h for h in heads), heads
+        demonstrate(browser, "KR", pressed)  # a wrong key in the last open game ...
+        browser.find_element(By.ID, "undo").click()  # ... taken away again
+        wait(browser, lambda d: len(table_rows(d, "demo-table")) == pressed, 60, "the undo")
+        browser.find_element(By.ID, "save-name").send_keys("lab")
+        browser.find_element(By.ID, "save").click()
+        wait(browser, lambda d: d.find_elements(By.CSS_SELECTOR, "#saved li"), 60, "the save")
+        saved = json.loads((tmp_path / "lab.json").read_text())
+        assert [(g["start"], [s["a"] for s in g["steps"]]) for g in saved["games"]] == [(s, list(a)) for s, a in LAB]
+        assert pressed == 14 and saved["recording"] == "lab.npz"
+    finally:
+        studio.close()
+
+    again = Studio(tmp_path, speed=4.0)  # a new studio, the same folder
+    try:
+        open_page(browser, again.url)
+        browser.find_element(By.ID, "list-files").click()
+        wait(browser, lambda d: "lab.json" in [o.get_attribute("value") for o in
+                                               d.find_elements(By.CSS_SELECTOR, "#open-file option")], 30, "the files")
+        Select(browser.find_element(By.ID, "open-file")).select_by_value("lab.json")
+        browser.find_element(By.ID, "open").click()
+        wait(browser, lambda d: len(table_rows(d, "demo-table")) == 14, 30, "the opened demonstration")
+        shown = [(r[1], r[2], r[4]) for r in table_rows(browser, "demo-table")]
+        assert shown == saved_steps(saved)  # the same steps ...
+        heads = game_heads(browser)
+        assert [h.split(" from ")[1].split(":")[0] for h in heads] == [s for s, _ in LAB]  # ... game by game
+        assert browser.find_element(By.ID, "replay").get_attribute("disabled") is None
+
+        open_panel(browser, "imitate")
+        browser.find_element(By.ID, "emulate-vs-imitate").click()
+        wait(browser, lambda d: "imitation done" in js(d, "window.studio.log"), 300, "the imitations")
+        result = js(browser, "window.studio.imitation")
+        assert result["starts"] == ["(c, c)", "(b, c)", "(B, B)"]
+        methods = result["methods"]
+        assert methods["4.2.2:state-action"]["copied_tied"] == methods["4.2.2:state-action"]["tied_states"] == 3
+        assert methods["4.2.2"]["copied_seen_ties"] == methods["4.2.2"]["seen_ties"] == 2
+        assert all(m["cleared"] == m["starts"] == 3 for m in methods.values())  # the emulator: the same goal
+        words = browser.find_element(By.ID, "imitation-words").text
+        assert "copied your way" in words and "They differ in" in words and words == result["words"]
+        rows = table_rows(browser, "imitation-table")
+        assert [r[0] for r in rows] == ["(c, c)", "(b, c)", "(B, B)", "tied states"]
+        assert rows[0][1].startswith("GL") and rows[0][2].startswith("GR") and rows[0][3].startswith("GR")
+    finally:
+        again.close()

@@ -32,6 +32,7 @@ def test_well_formed_requests_parse_with_their_fields():
     ("{not json", "not JSON"),
     ('{"type": "learn", "method": "4.2.2", "alpha": NaN}', "NaN"),
     ("[1, 2]", "JSON object"),
+    ("[" * 5000 + "]" * 5000, "nested too deeply"),
     (b"\x00\x01", "binary"),
     ({"type": "dance"}, "unknown message type 'dance'"),
     ({"action": "KR"}, "unknown message type None"),

@@ -29,10 +29,16 @@ def free_port() -> int:
 
 
 @contextlib.contextmanager
-def running(tmp_path, speed: float = 2.0, results=None):
+def running(tmp_path, speed: float = 2.0, results=None, files: bool = False):
+    """A studio server on a free port (with ``files``, its file server beside it, as ``lor-sim studio``
+    starts them)."""
+    from lor_sim.studio.files import FileServer
+
     session = StudioSession(seed=0, out=tmp_path / "saved", speed=speed)
     port = free_port()
-    server = StudioServer(session, "127.0.0.1", port, results=results)
+    file_server = FileServer(session.out, "127.0.0.1", 0).start() if files else None
+    server = StudioServer(session, "127.0.0.1", port, results=results,
+                          files_port=None if file_server is None else file_server.port)
     ready = threading.Event()
     thread = threading.Thread(target=lambda: asyncio.run(server.serve(ready.set)), daemon=True)
     thread.start()
@@ -42,6 +48,8 @@ def running(tmp_path, speed: float = 2.0, results=None):
     finally:
         server.shutdown()
         thread.join(30)
+        if file_server is not None:
+            file_server.close()
 
 
 def until(client, predicate, timeout=60.0):
@@ -153,6 +161,7 @@ def test_the_page_its_files_and_nothing_outside_them_are_served(tmp_path):
                      "/results/../secret.txt"):
             with pytest.raises(urllib.error.HTTPError) as caught:
                 urllib.request.urlopen(http + path)
+            caught.value.close()  # an HTTPError holds the connection open until closed
             assert caught.value.code == 404, path
 
 
@@ -214,3 +223,27 @@ def test_an_imitation_in_step_mode_waits_for_each_step_then_plays_on(tmp_path):
         client.send("play")
         done = until(client, lambda m: m["type"] == "imitation_done")
         assert [s["a"] for s in done["runs"][0]["steps"]] == ["GL", "KR"] and done["runs"][0]["cleared"]
+
+
+def test_a_script_lists_opens_and_replays_a_demonstration_and_the_watched_frames_are_served(tmp_path):
+    with running(tmp_path, speed=0) as (server, url, http):
+        with StudioClient(url) as client:
+            client.new_game("(c, b)")
+            client.act("GL")
+            client.act("KR")
+            client.save("transitions", name="two")
+            assert [f["name"] for f in client.files()] == ["two.json"]
+            with pytest.raises(StudioRequestError, match="must be a file name ending .json"):
+                client.open("../two.json")
+            opened = client.open("two.json")
+            assert (opened["steps"], opened["replayable"]) == (2, True)
+            done = client.replay()
+            assert done["reproduced"] == done["primitives"] == 2
+            assert client.camera("side")["camera"] == "side"
+            with pytest.raises(urllib.error.HTTPError) as caught:
+                urllib.request.urlopen(http + "/watch/0.jpg")  # nothing watched yet
+            caught.value.close()  # an HTTPError holds the connection open until closed
+            assert caught.value.code == 404
+            server.session.watch_frames = [b"\xff\xd8jpeg"]
+            with urllib.request.urlopen(http + "/watch/0.jpg") as frame:
+                assert frame.headers["Content-Type"] == "image/jpeg" and frame.read() == b"\xff\xd8jpeg"

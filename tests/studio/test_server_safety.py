@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import logging
 import re
+import urllib.error
 import urllib.request
 from pathlib import Path
 
@@ -16,7 +17,8 @@ from websockets.sync.client import connect
 from lor_sim.studio import protocol
 from lor_sim.studio.client import StudioClient
 from lor_sim.studio.protocol import Event, RequestType
-from lor_sim.studio.server import LOGGED, RANGE_CHUNK, byte_range
+from lor_sim.studio.files import RANGE_CHUNK, byte_range
+from lor_sim.studio.server import LOGGED
 from lor_sim.studio.session import StudioError, StudioSession
 
 from tests.studio.test_server import running, until
@@ -56,14 +58,22 @@ def test_a_range_header_is_read_as_one_range_or_the_whole_file(header, size, par
     assert byte_range(header, size) == part
 
 
-def test_a_file_is_served_whole_or_by_range_so_that_a_video_can_seek(tmp_path):
+@pytest.mark.parametrize("files", [False, True], ids=["by-the-page-server", "by-the-file-server"])
+def test_a_file_is_served_whole_or_by_range_so_that_a_video_can_seek(tmp_path, files):
     saved = tmp_path / "saved"
     saved.mkdir()
-    data = bytes(range(256)) * 40
+    data = bytes(range(256)) * 40_000  # 10 MB: several pieces
     (saved / "film.mp4").write_bytes(data)
-    with running(tmp_path) as (server, url, http):
-        with urllib.request.urlopen(http + "/files/film.mp4") as whole:
+    (tmp_path / "secret.txt").write_text("no")
+    with running(tmp_path, files=files) as (server, url, http):
+        with urllib.request.urlopen(http + "/files/film.mp4") as whole:  # redirected to the file server
             assert whole.status == 200 and whole.headers["Accept-Ranges"] == "bytes" and whole.read() == data
+            assert (whole.url != http + "/files/film.mp4") == files
+        for path in ("/files/../secret.txt", "/files/%2e%2e/secret.txt", "/files/nothing.json"):
+            with pytest.raises(urllib.error.HTTPError) as outside:
+                urllib.request.urlopen(http + path)
+            outside.value.close()  # an HTTPError holds the connection open until closed
+            assert outside.value.code == 404, path
         request = urllib.request.Request(http + "/files/film.mp4", headers={"Range": "bytes=1000-1099"})
         with urllib.request.urlopen(request) as part:
             assert part.status == 206 and part.headers["Content-Range"] == f"bytes 1000-1099/{len(data)}"
@@ -71,6 +81,7 @@ def test_a_file_is_served_whole_or_by_range_so_that_a_video_can_seek(tmp_path):
         request = urllib.request.Request(http + "/files/film.mp4", headers={"Range": f"bytes={len(data)}-"})
         with pytest.raises(urllib.error.HTTPError) as past:
             urllib.request.urlopen(request)
+        past.value.close()
         assert past.value.code == 416 and past.value.headers["Content-Range"] == f"bytes */{len(data)}"
 
 

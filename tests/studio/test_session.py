@@ -99,8 +99,9 @@ def test_emulator_and_imitator_play_from_the_same_physical_start(demonstrated):
     emulator = result["runs"][0]
     assert emulator["cleared"] and [s["a"] for s in emulator["steps"]] == ["GL", "KR"]
     assert emulator["same_as_person"] == emulator["person_states_visited"] == 2
-    with pytest.raises(StudioError, match="ended when the robot imitated"):
-        session.act("GL")
+    games, left = session.games, session.scene.label
+    session.act("TL")  # the imitation closed the open game: a key begins a new one from the table as it stands
+    assert session.games > games and session.steps[-1]["x"] == left and session.steps[-1]["game"] == games + 1
 
 
 def test_nothing_to_learn_or_save_before_a_demonstration(tmp_path):
@@ -132,7 +133,7 @@ def test_same_seed_same_studio_physics_included(tmp_path):
         session.new_game()
         for action in ("GR", "KL", "TL"):
             session.act(action)
-        return session.steps, session._recording()
+        return session.steps, session.demo.recording()
 
     (a, rec_a), (b, rec_b) = run(), run()
     assert [(s["x"], s["a"], s["y"]) for s in a] == [(s["x"], s["a"], s["y"]) for s in b]
@@ -152,6 +153,7 @@ def test_the_physics_keeps_to_the_wall_clock(tmp_path):
 @pytest.mark.render
 def test_the_watcher_reads_the_persons_demonstration_from_the_camera(demonstrated):
     session, _ = demonstrated
+    session.clear()  # the watcher reads the whole demonstration: one game here
     session.new_game("(B, c)")
     session.act("GR")
     session.act("TL")

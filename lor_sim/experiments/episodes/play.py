@@ -206,6 +206,8 @@ class TrajectoryRecorder:
         self.jumps: list[int] = []
         self._variation = None
         self._rewards = scene.game.reward_vector()
+        self.paused = False
+        self._force_jump = False
 
     def __enter__(self):
         self.world.pre_step = self._pre_step
@@ -213,12 +215,50 @@ class TrajectoryRecorder:
         return self
 
     def __exit__(self, *exc):
+        if not self.paused:
+            self.pause()
+
+    def pause(self) -> None:
+        """Stops recording while something else moves the robot: the state now closes the recording
+        so far (as at the end); :meth:`resume` goes on from wherever the robot is then."""
         self.world.pre_step = None
         self.recording.observations.append(self.world.get_state())
         self.recording.jumps = list(self.jumps)
+        self.paused = True
+
+    def resume(self) -> None:
+        """Records again from the robot's state now, which the next step stores as a jump (replay
+        restores it there: what happened in between is not part of the recording)."""
+        if self.paused:
+            self.recording.observations.pop()
+            self._force_jump = True
+            self.paused = False
+            self.world.wake()
+            self.world.pre_step = self._pre_step
+
+    def undo(self, variation_at) -> np.ndarray:
+        """Takes the last primitive out of the recording (the recorder attached); the state it began
+        from, which the robot must be set back to (then the next step stores it as a jump).
+        ``variation_at(variation_dict)`` sets the physical variation in force at that step back."""
+        rec = self.recording
+        start = rec.primitive_start.pop()
+        for name in ("primitive_end", "primitive_state", "primitive_next_state", "primitive_action",
+                     "primitive_game"):
+            getattr(rec, name).pop()
+        state = rec.observations[start]
+        in_force = [v for t, v in rec.variations if t <= start]
+        del rec.observations[start:], rec.actions[start:], rec.rewards[start:]
+        self.jumps = [j for j in self.jumps if j < start]
+        rec.variations = [(t, v) for t, v in rec.variations if t < start]
+        if in_force:
+            variation_at(in_force[-1])
+        self._variation = None if not rec.variations else self.world.variation.from_dict(rec.variations[-1][1])
+        self._force_jump = True
+        return state
 
     def _pre_step(self, physics, jumped: bool) -> None:
         data = self.world.data
+        jumped, self._force_jump = jumped or self._force_jump, False
         step = len(self.recording.actions)
         self.recording.observations.append(self.world.get_state())
         self.recording.actions.append(np.concatenate([data.ctrl, data.mocap_pos.ravel()]))

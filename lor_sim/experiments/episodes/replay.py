@@ -7,7 +7,9 @@ recorded state is restored instead, after the game's recorded physical variation
 (randomised masses, frictions, sizes, gains) is applied where one begins.  At the
 end of every primitive the abstract state read off the replayed physics must equal
 the recorded one; the first mismatch is reported with its primitive, step and both
-labels.
+labels.  A recording of several games (a person's in the studio, an expert's restarts) is
+replayed game by game: the result lists each game with its start, its primitives and the
+states read at their ends.
 """
 
 from __future__ import annotations
@@ -27,6 +29,9 @@ class ReplayResult:
     max_state_error: float
     diverged_at: str | None
     states: list[str]
+    games: list[dict]
+    """Per game (the recording's ``primitive_game``), in order: its number, the state it began in, its
+    actions and the states the replay read after each."""
 
 
 def replay(path, video: Path | None = None, width: int = 640, height: int = 480, camera: str = "front",
@@ -121,7 +126,21 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
     finally:
         if film is not None:
             film.close(ok=completed and diverged is None)  # no partial video on any failure
-    return ReplayResult(trajectory.n_primitives, len(trajectory.actions), max_error, diverged, states)
+    return ReplayResult(trajectory.n_primitives, len(trajectory.actions), max_error, diverged, states,
+                        _games(trajectory, labels, actions, states))
+
+
+def _games(trajectory, labels, actions, states: list[str]) -> list[dict]:
+    """The replay game by game (a game's primitives share their ``primitive_game``)."""
+    games: list[dict] = []
+    for k, read in enumerate(states):
+        number = int(trajectory.primitive_game[k])
+        if not games or games[-1]["game"] != number:
+            games.append({"game": number, "start": labels[int(trajectory.primitive_state[k])], "actions": [],
+                          "states": []})
+        games[-1]["actions"].append(actions[int(trajectory.primitive_action[k])])
+        games[-1]["states"].append(read)
+    return games
 
 
 class _ReplayFilm:

@@ -72,7 +72,8 @@ function onWelcome(w) {
   }
   $("results").hidden = !w.results;
   options($("start"), ["", ...w.non_empty], ["random", ...w.non_empty]);
-  options($("imitate-start"), ["", ...w.non_empty], ["random", ...w.non_empty]);
+  options($("imitate-start"), ["", ...w.non_empty], ["every start of the demonstration", ...w.non_empty]);
+  options($("camera"), w.cameras);
   options($("save-kind"), w.kinds);
   $("save-kind").value = "transitions";
   options($("method"), w.methods.map((m) => m.id), w.methods.map((m) => `${m.label}: ${m.behaviour}`));
@@ -101,12 +102,24 @@ function onStatus(s) {
   $("state").textContent = s.state;
   $("busy").textContent = s.running ? (s.running === "act" ? "moving" : s.running) : "idle";
   $("queue").textContent = s.queued ? `(${s.queued} queued)` : "";
+  if (s.camera) $("camera").value = s.camera;
   const demo = $("demo-table").tBodies[0];
   demo.replaceChildren();
-  s.demonstration.forEach((st, i) => {
-    const row = demo.insertRow();
-    cell(row, i + 1); cell(row, st.x); cell(row, st.a); cell(row, st.r); cell(row, st.fault ? `fault: ${st.fault}` : st.y);
-  });
+  const games = s.demonstration_games || [];
+  for (const g of games) {  // one header row per game, then its steps
+    const head = demo.insertRow(); head.className = "game"; head.dataset.game = g.game;
+    const td = cell(head, `game ${g.game} from ${g.start}${g.open ? " (open)" : ""}: ${g.steps} primitive(s)`);
+    td.colSpan = 5;
+    s.demonstration.filter((st) => st.game === g.game).forEach((st, i) => {
+      const row = demo.insertRow(); row.dataset.game = g.game;
+      cell(row, i + 1); cell(row, st.x); cell(row, st.a); cell(row, st.r);
+      cell(row, st.fault ? `fault: ${st.fault}` : st.y);
+    });
+  }
+  const steps = s.demonstration.length;
+  $("games-summary").textContent = games.length ?
+    `${games.length} game(s), ${steps} primitive(s)${s.opened ? `, opened from ${s.opened.path}` : ""}` : "no game yet";
+  studio.replayable = !!s.replayable;
   const boxes = $("learnt-methods");
   // a method learnt since the last status is ticked; the others keep the person's choice
   const unticked = new Set([...boxes.querySelectorAll("input:not(:checked)")].map((i) => i.value));
@@ -118,6 +131,80 @@ function onStatus(s) {
   }));
   const control = studio.role === "controller";
   document.querySelectorAll("#panels button:not(.tab)").forEach((b) => { b.disabled = !control; });
+  $("replay").disabled = !control || !studio.replayable;
+  $("camera").disabled = !control;
+}
+
+function onImitationDone(m) {
+  studio.imitation = m;
+  for (const run of m.runs) {
+    const box = [...document.querySelectorAll(".imitation")].reverse()
+      .find((d) => d.dataset.method === run.method && d.dataset.start === run.start);
+    if (box) box.querySelector(".summary").textContent =
+      `${run.cleared ? "cleared" : "not cleared"} in ${run.primitives}; chose your action in ` +
+      `${run.same_as_person} of ${run.person_states_visited} states you acted in`;
+  }
+  $("imitation-words").textContent = m.words;
+  const methods = Object.keys(m.methods);
+  const table = $("imitation-table");
+  const head = table.tHead; head.replaceChildren();
+  const hr = head.insertRow();
+  cell(hr, "start"); for (const meth of methods) cell(hr, `${meth} (${m.methods[meth].behaviour})`);
+  const body = table.tBodies[0]; body.replaceChildren();
+  for (const row of m.table) {
+    const tr = body.insertRow(); cell(tr, row.start);
+    for (const meth of methods) {
+      const r = row.runs[meth];
+      cell(tr, r ? `${r.actions.join(" ")}: ${r.cleared ? "cleared" : "not cleared"}; yours in ${r.chose_person}/` +
+        `${r.person_states}` : "", r ? (r.cleared ? "good" : "bad") : "");
+    }
+  }
+  const tr = body.insertRow(); cell(tr, "tied states");
+  for (const meth of methods) {
+    const x = m.methods[meth];
+    cell(tr, `your action in ${x.copied_tied} of ${x.tied_states}`,
+      x.tied_states && x.copied_tied / x.tied_states >= 0.9 ? "good" : "");
+  }
+}
+
+function onWatched(m) {
+  studio.watched = m;
+  $("watch-summary").textContent = `states read right: ${m.states_right}/${m.states}, actions: ` +
+    `${m.actions_right}/${m.actions} (${m.frames} frames at ${m.fps} fps)`;
+  const body = $("watch-table").tBodies[0];
+  body.replaceChildren();
+  m.rows.forEach((r, i) => {
+    const row = body.insertRow();
+    cell(row, i); cell(row, r.done_x); cell(row, r.seen_x ?? "unknown", r.seen_x === r.done_x ? "good" : "bad");
+    cell(row, r.done_a); cell(row, r.done_a ? (r.seen_a ?? "unknown") : "",
+      r.done_a ? (r.seen_a === r.done_a ? "good" : "bad") : "");
+  });
+  $("watch-film").hidden = !m.frames_kept;
+  $("frame-slider").max = String(Math.max(0, m.frames_kept - 1));
+  showFrame(0);
+}
+
+// The watched film frame by frame: the frame, and what the watcher read there beside what was done.
+function showFrame(f) {
+  const m = studio.watched;
+  if (!m || !m.frames_kept) return;
+  f = Math.max(0, Math.min(m.frames_kept - 1, f));
+  studio.frame = f;
+  $("frame-slider").value = String(f);
+  $("watch-frame").src = `/watch/${f}.jpg?film=${m.film}`;
+  const [what, k] = m.frame_reading[f];
+  const r = m.rows[k] || {};
+  $("frame-reading").textContent = what === "action" ?
+    `frame ${f}: action ${k + 1} seen ${r.seen_a ?? "unknown"} (done ${r.done_a ?? "-"})` :
+    `frame ${f}: state ${k} seen ${r.seen_x ?? "unknown"} (done ${r.done_x ?? "-"})`;
+  [...$("watch-table").tBodies[0].rows].forEach((row, i) => row.classList.toggle("current", i === k));
+}
+
+function onFiles(m) {
+  const names = m.files.map((f) => f.name);
+  options($("open-file"), names, m.files.map((f) =>
+    `${f.name}: ${f.expert}, ${f.kind}, ${f.games} game(s), ${f.steps} steps${f.recording ? ", recorded" : ""}`));
+  log(`${names.length} demonstration file(s) in ${m.out}`);
 }
 
 function onLearnt(m) {
@@ -137,7 +224,7 @@ function onLearnt(m) {
 
 function imitationBox(method, start) {
   const div = document.createElement("div");
-  div.className = "imitation"; div.dataset.method = method;
+  div.className = "imitation"; div.dataset.method = method; div.dataset.start = start;
   div.innerHTML = `<h3></h3><ol></ol><p class="summary"></p>`;
   div.querySelector("h3").textContent = `${method} from ${start}`;
   $("imitations").append(div);
@@ -182,33 +269,29 @@ function onMessage(event) {
     }
     case "learnt": onLearnt(m); log(`learnt ${m.method}`); break;
     case "imitation_started": studio.current = imitationBox(m.method, m.start); break;
+    case "undone": log(`undone: ${m.undone.a} from ${m.undone.x}; the robot is back in ${m.state}`);
+      $("state").textContent = m.state; break;
+    case "cleared": log(`cleared: ${m.thrown} primitive(s) thrown away; an empty demonstration`); break;
+    case "files": onFiles(m); break;
+    case "opened":
+      $("opened").textContent = `opened ${m.path}: ${m.expert}, ${m.kind}, ${m.games} game(s), ${m.steps} steps` +
+        (m.replayable ? "; Replay plays its recording on the table" : "; no recording to replay");
+      log(`opened ${m.path}`); break;
+    case "replay_started": log(`replaying ${m.primitives} primitives on the table`); break;
+    case "replay_step":
+      log(`replay ${m.index}: ${m.x} --${m.a}--> ${m.y} (recorded ${m.recorded_y})`,
+        m.y === m.recorded_y ? "" : "error");
+      $("state").textContent = m.y ?? "?"; break;
+    case "replay_done": log(`replay done: ${m.reproduced} of ${m.primitives} primitives reproduced`); break;
+    case "camera": log(`camera: ${m.camera}`); $("camera").value = m.camera; break;
     case "imitation_step": {
       const li = document.createElement("li");
       li.textContent = `${m.x} --${m.a}--> ${m.y}`;
       if (studio.current) studio.current.querySelector("ol").append(li);
       $("state").textContent = m.y; break;
     }
-    case "imitation_done":
-      for (const run of m.runs) {
-        const box = [...document.querySelectorAll(".imitation")].reverse().find((d) => d.dataset.method === run.method);
-        if (box) box.querySelector(".summary").textContent =
-          `${run.cleared ? "cleared" : "not cleared"} in ${run.primitives}; chose your action in ` +
-          `${run.same_as_person} of ${run.person_states_visited} states you acted in`;
-      }
-      log("imitation done"); break;
-    case "watched": {
-      $("watch-summary").textContent = `states read right: ${m.states_right}/${m.states}, actions: ` +
-        `${m.actions_right}/${m.actions} (${m.frames} frames at ${m.fps} fps)`;
-      const body = $("watch-table").tBodies[0];
-      body.replaceChildren();
-      m.rows.forEach((r, i) => {
-        const row = body.insertRow();
-        cell(row, i); cell(row, r.done_x); cell(row, r.seen_x ?? "unknown", r.seen_x === r.done_x ? "good" : "bad");
-        cell(row, r.done_a); cell(row, r.done_a ? (r.seen_a ?? "unknown") : "",
-          r.done_a ? (r.seen_a === r.done_a ? "good" : "bad") : "");
-      });
-      log("watched"); break;
-    }
+    case "imitation_done": onImitationDone(m); log("imitation done"); break;
+    case "watched": onWatched(m); log("watched"); break;
     case "progress": log(m.message); break;
     default: log(`(${m.type})`);
   }
@@ -247,11 +330,25 @@ function wire() {
   $("imitate-button").onclick = () => send({ type: "imitate", methods: selectedLearnt(),
     start: $("imitate-start").value || null, mode: $("imitate-mode").value });
   $("emulate-vs-imitate").onclick = () => {
+    // the emulator, and the imitator with a reward of states and of state-action pairs
     const learnt = new Set(studio.status ? studio.status.learnt : []);
-    for (const m of ["4.2.1", "4.2.2"]) if (!learnt.has(m)) send({ type: "learn", method: m, source: "person" });
-    send({ type: "imitate", methods: ["4.2.1", "4.2.2"], start: $("imitate-start").value || null,
-      mode: $("imitate-mode").value });
+    const methods = ["4.2.1", "4.2.2", "4.2.2:state-action"];
+    for (const m of methods) if (!learnt.has(m)) send({ type: "learn", method: m, source: "person" });
+    send({ type: "imitate", methods, start: $("imitate-start").value || null, mode: $("imitate-mode").value });
   };
+  $("undo").onclick = () => send({ type: "undo" });
+  $("clear").onclick = () => {
+    const steps = studio.status ? studio.status.demonstration.length : 0;
+    if (steps && !window.confirm(`Throw away the demonstration's ${steps} primitive(s)? Saved files are kept.`)) return;
+    send({ type: "clear" });
+  };
+  $("list-files").onclick = () => send({ type: "files" });
+  $("open").onclick = () => { if ($("open-file").value) send({ type: "open", name: $("open-file").value }); };
+  $("replay").onclick = () => send({ type: "replay", mode: $("replay-mode").value });
+  $("camera").onchange = () => send({ type: "camera", camera: $("camera").value });
+  $("frame-slider").oninput = () => showFrame(Number($("frame-slider").value));
+  $("frame-back").onclick = () => showFrame((studio.frame || 0) - 1);
+  $("frame-next").onclick = () => showFrame((studio.frame || 0) + 1);
   $("step").onclick = () => send({ type: "step" });
   $("play").onclick = () => send({ type: "play" });
   $("pause").onclick = () => send({ type: "pause" });
