@@ -26,7 +26,8 @@ began in its first step's state is written as version 1.  A ``states`` demonstra
 one path per game (a path never runs from one game into the next).  In memory the games'
 steps follow one another in the arrays and :attr:`Demonstration.games` marks where each
 begins.  Paths a file records (``recording``, ``video.path``) are relative to the file's
-folder; loading turns them into paths that resolve from anywhere.
+folder (``recording``, ``video`` or ``video.path``); loading turns them into paths that resolve
+from anywhere.
 
 A demonstration of another game than the paper's records it,
 ``"game": {"slots": 3, "kinds": ["B", "c", "b"]}`` (:mod:`lor_sim.game.spec`), and its labels
@@ -402,8 +403,9 @@ def _label(value: Any, lookup, fail, where: str, name: str, what: str) -> int:
         raise fail(f"{where}: field {name!r}: {err.args[0]}") from None
 
 
-PATH_FIELDS = (("recording",), ("video", "path"))
-"""Where a demonstration's extra fields hold a path to another file (written relative to the file)."""
+PATH_FIELDS = (("recording",), ("video",), ("video", "path"))
+"""Where a demonstration's extra fields hold a path to another file (written relative to the file): a
+recording, and a video (a watched film's, as a string; a filmed demonstration's, as ``{"path": ...}``)."""
 
 
 def _moved_paths(data: dict, move) -> dict:

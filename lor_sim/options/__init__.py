@@ -485,7 +485,8 @@ COMMANDS: dict[str, Command] = {
         *physics(""), PROGRESS,
     ), "render_policy"),
     "studio": Command("demonstrate to the robot, learn and imitate live in the browser", (
-        Option("--port", "the page's port; the robot's 3D view uses the next one", 8765, type=positive_int),
+        Option("--port", "the page's port; the robot's 3D view uses the next one, the saved files the one after", 8765,
+               type=positive_int),
         Option("--host", "the address to listen on (127.0.0.1: this machine only; 0.0.0.0 exposes the studio to "
                          "every machine that can reach it, with no login)", "127.0.0.1"),
         SEED.but(help="random seed (starts, jitter, learners)"),

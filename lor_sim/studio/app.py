@@ -38,16 +38,21 @@ def run_studio(*, host: str = "127.0.0.1", port: int = 8765, seed: int = 0, jitt
     session = StudioSession(seed=seed, jitter=jitter, randomize=randomize, slots=slots, out=out, speed=speed)
     if open_file is not None:
         session.open(open_file)
-    view = LiveView(session.scene.world.model, port + 1, host)
-    session.view = view
     files = FileServer(session.out, host, port + 2).start()
+    try:
+        view = LiveView(session.scene.world.model, port + 1, host)
+    except BaseException:
+        files.close()
+        raise
+    session.view = view
     server = StudioServer(session, host, port, view_port=port + 1, results=Path(results), files_port=port + 2)
     session.stream = CameraStream(session.scene.world.model, server.frame)
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
     url = f"http://{shown}:{port}/"
 
     def ready():
-        say(f"lor-sim studio: open {url}  (an interactive 3D view, MuJoCo Studio's: http://{shown}:{port + 1}/)")
+        say(f"lor-sim studio: open {url}  (an interactive 3D view, MuJoCo Studio's: http://{shown}:{port + 1}/; "
+            f"the saved files: http://{shown}:{port + 2}/files/)")
         say(f"ready in {time.perf_counter() - started:.1f} s; {exposure_note(host)}; Ctrl+C stops")
 
     interrupted = False

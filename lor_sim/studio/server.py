@@ -216,7 +216,7 @@ class StudioServer:
         elif request.type == "clear":
             s.clear()
         elif request.type == "open":
-            s.open(request.fields["name"])
+            s.open(s.out / request.fields["name"])  # a name in the output folder (the protocol allows no path)
         elif request.type == "replay":
             s.replay(get("mode", "play"))
         elif request.type == "camera":

@@ -309,12 +309,13 @@ class StudioSession:
         return found
 
     def open(self, path) -> dict:
-        """The demonstration file ``path`` (a name in the output folder, or any path) becomes the
-        demonstration: listed, learnt from, imitated; with its recording, :meth:`replay` plays it."""
+        """The demonstration file ``path`` becomes the demonstration: listed, learnt from, imitated;
+        with its recording, :meth:`replay` plays it.  A bare file name is the output folder's file of
+        that name when there is one."""
         from lor_sim.lor.demonstration import DemonstrationError
 
         target = Path(path)
-        if not target.is_absolute() and not target.exists():
+        if len(target.parts) == 1 and (self.out / target).is_file():
             target = self.out / target
         try:
             opened = self.demo.load(target)

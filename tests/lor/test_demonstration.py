@@ -198,6 +198,10 @@ def test_paths_a_file_records_are_relative_to_it_so_its_folder_can_move(tmp_path
     moved = load_demonstration(tmp_path / "b" / "take.json")
     assert moved.extra["recording"] == str(tmp_path / "b" / "take.npz")
     assert moved.extra["video"] == {"path": str(tmp_path / "b" / "take.mp4"), "camera": "front"}
+    watched = demonstration_from_dict(doc(perception="camera", video=str(tmp_path / "b" / "film.mp4")))
+    save_demonstration(watched, tmp_path / "b" / "watched.json")
+    assert json.loads((tmp_path / "b" / "watched.json").read_text())["video"] == "film.mp4"  # a watched film's
+    assert load_demonstration(tmp_path / "b" / "watched.json").extra["video"] == str(tmp_path / "b" / "film.mp4")
 
 
 def test_games_that_do_not_begin_in_order_are_refused():

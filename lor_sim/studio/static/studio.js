@@ -343,7 +343,13 @@ function wire() {
     send({ type: "clear" });
   };
   $("list-files").onclick = () => send({ type: "files" });
-  $("open").onclick = () => { if ($("open-file").value) send({ type: "open", name: $("open-file").value }); };
+  $("open").onclick = () => {
+    const steps = studio.status ? studio.status.demonstration.length : 0;
+    if (!$("open-file").value) return;
+    if (steps && !window.confirm(`Open ${$("open-file").value} in place of the demonstration's ${steps} ` +
+      "primitive(s)? Saved files are kept.")) return;
+    send({ type: "open", name: $("open-file").value });
+  };
   $("replay").onclick = () => send({ type: "replay", mode: $("replay-mode").value });
   $("camera").onchange = () => send({ type: "camera", camera: $("camera").value });
   $("frame-slider").oninput = () => showFrame(Number($("frame-slider").value));
