@@ -212,13 +212,11 @@ def _meta_value(value: np.ndarray, kind: type, key: str, fail):
     return kind(value.item())
 
 
-def load_trajectory(path: str | os.PathLike) -> Trajectory:
-    """Read and validate a trajectory ``.npz``; errors name the file and the field."""
-    path = Path(path)
-
-    def fail(message: str) -> TrajectoryError:
-        return TrajectoryError(f"{path}: {message}")
-
+def _read_archive(path: Path, fail) -> tuple[dict, dict, dict, np.ndarray | None]:
+    """The raw fields of the ``.npz`` at ``path``: the metadata (each checked to be a scalar of
+    its kind), the step and primitive arrays, the variation arrays present and the viewing
+    field (``None`` if absent).  Every read happens here, inside the archive's ``with``, so
+    that a file that is no zip, lacks a field or holds a corrupt one fails with its name."""
     try:
         if path.is_file() and not zipfile.is_zipfile(path):
             raise fail("not a .npz file (not a zip archive; a trajectory is written by record-demo --trajectory)")
@@ -246,10 +244,12 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
             meta["slots"] = _meta_value(archive["slots"], int, "slots", fail) if "slots" in names else 2
         except (ValueError, zipfile.BadZipFile, EOFError, OSError) as err:
             raise fail(f"corrupt field ({err})") from None
-    if meta["format"] != FORMAT:
-        raise fail(f"field 'format' is {meta['format']!r}, expected {FORMAT!r}")
-    if meta["version"] not in (1, VERSION):
-        raise fail(f"field 'version' is {meta['version']}; this program reads versions 1 and {VERSION}")
+    return meta, data, variation_arrays, viewing
+
+
+def _check_steps(data: dict, fail) -> None:
+    """The per-step arrays: ``observations`` one row longer than ``actions``, finite floats,
+    one reward per step and ``jumps`` increasing step indices."""
     obs, acts = data["observations"], data["actions"]
     if obs.ndim != 2 or acts.ndim != 2 or len(obs) != len(acts) + 1:
         raise fail(f"fields 'observations' {obs.shape} and 'actions' {acts.shape} must be [T+1, n] and [T, m]")
@@ -263,6 +263,12 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
         len(jumps) and (jumps.min() < 0 or jumps.max() >= max(len(acts), 1) or np.any(np.diff(jumps) <= 0))
     ):
         raise fail(f"field 'jumps' must be increasing step indices inside 0..{len(acts) - 1}")
+
+
+def _check_primitives(data: dict, slots: int, fail) -> None:
+    """The per-primitive arrays: ``K`` integers each, ordered step ranges inside the recording,
+    and states and actions inside the game of the table of ``slots`` (itself 2 to 6)."""
+    n_steps = len(data["actions"])
     if data["primitive_start"].ndim != 1:
         raise fail(f"field 'primitive_start' must be a list of step indices, got shape {data['primitive_start'].shape}")
     K = len(data["primitive_start"])
@@ -271,28 +277,50 @@ def load_trajectory(path: str | os.PathLike) -> Trajectory:
         if arr.shape != (K,) or not np.issubdtype(arr.dtype, np.integer):
             raise fail(f"field {name!r} must be {K} integers, got {arr.dtype} {arr.shape}")
     start, end = data["primitive_start"], data["primitive_end"]
-    if K and (np.any(start < 0) or np.any(end > len(acts)) or np.any(end < start) or np.any(start[1:] < end[:-1])):
-        bad = int(np.argmax((start < 0) | (end > len(acts)) | (end < start)))
-        raise fail(f"primitive {bad}: steps [{start[bad]}, {end[bad]}) are not ordered inside 0..{len(acts)}")
-    if not 2 <= meta["slots"] <= 6:
-        raise fail(f"field 'slots' is {meta['slots']}; the robot's table has 2 to 6 slots")
-    game = Game(slots=meta["slots"])
+    if K and (np.any(start < 0) or np.any(end > n_steps) or np.any(end < start) or np.any(start[1:] < end[:-1])):
+        bad = int(np.argmax((start < 0) | (end > n_steps) | (end < start)))
+        raise fail(f"primitive {bad}: steps [{start[bad]}, {end[bad]}) are not ordered inside 0..{n_steps}")
+    if not 2 <= slots <= 6:
+        raise fail(f"field 'slots' is {slots}; the robot's table has 2 to 6 slots")
+    game = Game(slots=slots)
     for name, limit in (("primitive_state", game.n_states), ("primitive_next_state", game.n_states),
                         ("primitive_action", game.n_actions)):
         arr = data[name]
         if K and (arr.min() < 0 or arr.max() >= limit):
             bad = int(np.argmax((arr < 0) | (arr >= limit)))
             raise fail(f"primitive {bad}: field {name!r} = {arr[bad]} is outside 0..{limit - 1}")
-    variations = _variations(variation_arrays, fail, len(acts)) if meta["version"] >= 2 else ()
+
+
+def _viewing(viewing: np.ndarray, fail) -> dict:
+    """The recorded viewing conditions: a JSON object stored as a 0-d string array."""
+    if viewing.shape != () or not np.issubdtype(viewing.dtype, np.str_):
+        raise fail("field 'viewing' must be a JSON string")
+    try:
+        viewing = json.loads(viewing.item())
+    except ValueError as err:
+        raise fail(f"field 'viewing' is not JSON ({err})") from None
+    if not isinstance(viewing, dict):
+        raise fail("field 'viewing' must be a JSON object")
+    return viewing
+
+
+def load_trajectory(path: str | os.PathLike) -> Trajectory:
+    """Read and validate a trajectory ``.npz``; errors name the file and the field."""
+    path = Path(path)
+
+    def fail(message: str) -> TrajectoryError:
+        return TrajectoryError(f"{path}: {message}")
+
+    meta, data, variation_arrays, viewing = _read_archive(path, fail)
+    if meta["format"] != FORMAT:
+        raise fail(f"field 'format' is {meta['format']!r}, expected {FORMAT!r}")
+    if meta["version"] not in (1, VERSION):
+        raise fail(f"field 'version' is {meta['version']}; this program reads versions 1 and {VERSION}")
+    _check_steps(data, fail)
+    _check_primitives(data, meta["slots"], fail)
+    variations = _variations(variation_arrays, fail, len(data["actions"])) if meta["version"] >= 2 else ()
     if viewing is not None:
-        if viewing.shape != () or not np.issubdtype(viewing.dtype, np.str_):
-            raise fail("field 'viewing' must be a JSON string")
-        try:
-            viewing = json.loads(viewing.item())
-        except ValueError as err:
-            raise fail(f"field 'viewing' is not JSON ({err})") from None
-        if not isinstance(viewing, dict):
-            raise fail("field 'viewing' must be a JSON object")
+        viewing = _viewing(viewing, fail)
     return Trajectory(str(path), meta, **data, variations=variations, viewing=viewing)
 
 

@@ -9,7 +9,7 @@ Sections (each also runnable alone from its own script):
   plain per-seed loop (``q_learning_reference``) timed on a subset and scaled;
 * ``birl``     -- PolicyWalk steps/s against re-solving the MDP at every step, over a
   state-action reward ``r(x, a)`` against the state reward, and at 2-5 slots against the
-  walk before it was incremental;
+  cached-operator walk;
 * ``sparse``   -- value iteration on the sparse model against the dense one at 4 and 5 slots, alone at
   6 (4 096 states); Q-learning on it;
 * ``game``     -- Table 1 at four slots (1000 runs per cell) against the paper's in the same run, and
@@ -245,7 +245,7 @@ def markdown_table(results: dict) -> str:
                      f"{birl['state_action_ratio']:.2f}"))
     for row in birl.get("scaling", []):
         old = "skipped (hours)" if row["old_steps_per_s"] is None else \
-            f"{row['old_steps_per_s']:.1f} steps/s before (first {row['old_steps']} steps)"
+            f"{row['old_steps_per_s']:.1f} steps/s cached-operator walk (first {row['old_steps']} steps)"
         rows.append((f"PolicyWalk, {row['slots']} slots ({row['states']} states), {row['steps']} steps",
                      f"{row['steps_per_s']:.0f} steps/s", old, "-" if row["ratio"] is None else f"x{row['ratio']:.0f}"))
     sp = sec.get("sparse", {})

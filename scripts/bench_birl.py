@@ -13,8 +13,7 @@ Then the game at 2, 3, 4 and 5 slots (16, 64, 256 and 1,024 states; 6 to 15 acti
 demonstration of 2,000 pairs from the optimal policy (one run from a start drawn uniformly
 over the non-empty states, following the game's ``P``), alpha = 1, a chain of 2,000 steps
 from the zero reward, timed as whole calls of ``policy_walk`` (set-up included, best of a
-few; the incremental walk at every size, forced at 2 slots), against today's walk before it was
-made incremental
+few; the incremental walk, the default at every size), against the cached-operator walk
 (:func:`tests.mdp.reference_walk.reference_policy_walk`, a dense ``L_pi`` per policy) on the
 same seed in the same run: over the same 2,000 steps at 2 and 3 slots, over the first
 :data:`OLD_STEPS_AT_4` steps only at 4 slots (it runs at a few steps a second there, and the
@@ -147,7 +146,7 @@ def run(quick: bool = False) -> dict:
 def _scaling_lines(rows: list[dict]) -> list[str]:
     lines = [
         f"PolicyWalk at size: {DEMO_PAIRS} demonstrated pairs of the optimal policy, alpha {ALPHA:g}, "
-        f"{SCALING_STEPS} steps from r = 0, whole calls on one core; old = the walk before it was incremental",
+        f"{SCALING_STEPS} steps from r = 0, whole calls on one core; old = the cached-operator walk",
         "  slots  states  actions |  new steps/s | old steps/s (steps timed) |   new/old | same chain | target",
     ]
     for row in rows:

@@ -14,7 +14,8 @@ import pytest
 import lor_sim
 from lor_sim import api
 from lor_sim.cli import build_parser, main
-from lor_sim.options import COMMANDS, takes
+from lor_sim.game.spec import KINDS as OBJECT_KINDS
+from lor_sim.options import COMMANDS, NO_DEFAULT, takes
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -61,16 +62,20 @@ def test_the_package_exports_the_api_without_loading_it_on_import():
     assert result.returncode == 0 and "lor_sim.api" not in result.stdout and "lor_sim.lor" not in result.stdout
 
 
+API_FILES = sorted(Path(api.__file__).parent.glob("*.py"))
+
+
 def test_every_import_inside_the_api_resolves():
     """The API imports each experiment when it runs: a renamed module or function fails here."""
     import importlib.util
 
-    for node in ast.walk(ast.parse(Path(api.__file__).read_text())):
-        if isinstance(node, ast.ImportFrom) and node.module.startswith("lor_sim"):
-            module = importlib.import_module(node.module)
-            for alias in node.names:
-                assert hasattr(module, alias.name) or importlib.util.find_spec(f"{node.module}.{alias.name}"), \
-                    f"api.py line {node.lineno}: {node.module} has no {alias.name}"
+    for path in API_FILES:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module.startswith("lor_sim"):
+                module = importlib.import_module(node.module)
+                for alias in node.names:
+                    assert hasattr(module, alias.name) or importlib.util.find_spec(f"{node.module}.{alias.name}"), \
+                        f"{path.name} line {node.lineno}: {node.module} has no {alias.name}"
 
 
 def test_an_api_function_must_take_its_commands_options():
@@ -78,6 +83,47 @@ def test_an_api_function_must_take_its_commands_options():
         @takes("methods")
         def methods(*, jsn):
             pass
+
+
+@pytest.mark.parametrize("define, needle", [
+    (lambda: takes("methods")(lambda *, combinations=False, json="out.json": None),
+     "parameter json defaults to 'out.json', but methods --json defaults to None"),
+    (lambda: takes("methods")(lambda *, combinations, json=None: None),
+     "parameter combinations has no default, but methods --combinations defaults to False"),
+    (lambda: takes("model")(lambda *, gamma=None, json=None, slots=2.0, kinds=OBJECT_KINDS, task=None: None),
+     "parameter slots defaults to 2.0, but model --slots defaults to 2"),
+    (lambda: takes("task describe")(lambda *, task="gym:Taxi-v3", json=None: None),
+     "parameter task defaults to 'gym:Taxi-v3', but task describe --task has no default"),
+])
+def test_takes_refuses_a_default_that_is_not_the_options(define, needle):
+    """The default a signature shows is the command line's: a mismatch (a value, a type, one side
+    without a default) is a ``TypeError`` naming the function, the parameter and both defaults."""
+    with pytest.raises(TypeError) as refused:
+        define()
+    assert str(refused.value) == f"<lambda>: {needle}"
+
+
+def test_every_api_function_writes_its_options_defaults_in_its_signature():
+    """Each default is in the source (the AST has it; nothing sets it later) and equals the option's,
+    type and all; an option with no default (``learn --method``, a positional) has none there."""
+    written = {}
+    for path in API_FILES:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef):
+                written[node.name] = {arg.arg: default is not None
+                                      for arg, default in zip(node.args.kwonlyargs, node.args.kw_defaults)}
+    for name, command in COMMANDS.items():
+        function = getattr(api, command.handler)
+        params = inspect.signature(function).parameters
+        for option in command.options:
+            default = params[option.name].default
+            where = f"api.{command.handler}({option.name}=...), {name} {option.flag}"
+            if option.default is NO_DEFAULT:
+                assert default is inspect.Parameter.empty, f"{where}: a default the command line lacks"
+                continue
+            assert written[command.handler][option.name], f"{where}: no default in the source"
+            assert default == option.default and type(default) is type(option.default), \
+                f"{where}: {default!r} in the signature, {option.default!r} on the command line"
 
 
 def test_every_option_has_a_help_text_and_shows_its_default():
@@ -148,7 +194,7 @@ def test_model_and_methods_return_dicts():
 
 @pytest.mark.parametrize("call, needle", [
     (lambda: lor_sim.learn(method="9.9"), "unknown method"),
-    (lambda: lor_sim.learn(method="4.1.1"), "needs --demo"),
+    (lambda: lor_sim.learn(method="4.1.1"), "needs `demo=FILE`"),
     (lambda: lor_sim.reproduce("table9"), "unknown experiment"),
     (lambda: lor_sim.reproduce("table1", world="moon"), "unknown world"),
     (lambda: lor_sim.record_demo(steps=0), "positive"),
@@ -158,6 +204,38 @@ def test_model_and_methods_return_dicts():
 def test_bad_keywords_raise_clear_value_errors(call, needle):
     with pytest.raises(ValueError, match=needle):
         call()
+
+
+@pytest.mark.parametrize("call, argv, api_says, cli_says", [
+    (lambda out: lor_sim.demo(compare=True, randomize=True, out=out), ["demo", "--compare", "--randomize"],
+     "leave out `jitter` and `randomize`", "leave out --jitter and --randomize"),
+    (lambda out: lor_sim.reproduce("table1", resume=True), ["reproduce", "table1", "--resume"],
+     "`resume` continues an interrupted `world='physics'` run",
+     "--resume continues an interrupted --world physics run"),
+    (lambda out: lor_sim.model(task="gym:FrozenLake-v1", slots=3),
+     ["model", "--task", "gym:FrozenLake-v1", "--slots", "3"],
+     "give `task` or `slots`/`kinds`, not both (`task='recycling:slots=N'` poses the game)",
+     "give --task or --slots/--kinds, not both (--task recycling:slots=N poses the game)"),
+    (lambda out: lor_sim.learn(method="4.1.1"), ["learn", "--method", "4.1.1"], "needs `demo=FILE`",
+     "needs --demo FILE"),
+    (lambda out: lor_sim.reproduce_tasks(tasks=["gym:"], out=str(out)), ["reproduce", "tasks", "--tasks", "gym:"],
+     "`tasks` 'gym:': `task` 'gym:': no env id", "--tasks 'gym:': --task 'gym:': no env id"),
+    (lambda out: lor_sim.reproduce_scaling(slots=[2], rollouts=3, out=str(out)),
+     ["reproduce", "scaling", "--slots", "2", "--rollouts", "3"], "give `world='physics'`",
+     "give --world physics"),
+    (lambda out: lor_sim.render_policy(method="4.1.1", out=out / "v.mp4"),
+     ["render", "--method", "4.1.1", "--out", "v.mp4"], "`method='4.1.1'` needs `demo=FILE`",
+     "--method 4.1.1 needs --demo FILE"),
+])
+def test_an_api_error_names_the_parameter_and_the_cli_the_flag(tmp_path, monkeypatch, capsys, call, argv, api_says,
+                                                               cli_says):
+    with pytest.raises(ValueError) as refused:
+        call(tmp_path)
+    assert api_says in str(refused.value) and "--" not in str(refused.value)
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and cli_says in err and "`" not in err
 
 
 @pytest.mark.parametrize("world, limit", [("symbolic", 1_000_000), ("physics", 20_000)])

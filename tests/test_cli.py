@@ -2,6 +2,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -132,6 +133,39 @@ print("ok")
 """
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0 and result.stdout.strip() == "ok", result.stderr
+
+
+@pytest.mark.parametrize("message, command, line", [
+    ("leave out `jitter` and `randomize`", "demo", "leave out --jitter and --randomize"),
+    ("use it with `world='physics'`", "reproduce table1", "use it with --world physics"),
+    ("give `json=PATH` or `checkpoint=PATH`", "estimate-model", "give --json PATH or --checkpoint PATH"),
+    ("`randomize=True` and `progress` are switches", "record-demo", "--randomize and --no-progress are switches"),
+    ("leave out `randomize`", "perception-eval", "leave out --nominal-physics"),  # the option of that name there
+    ("`video` is a positional", "watch", "VIDEO is a positional"),
+    ("`video` is a file to write", "record-demo", "--video is a file to write"),
+    ("`jitter` from any command", None, "--jitter from any command"),
+    ("start `ray start --head`; install the `peer` extra", "reproduce table1",
+     "start `ray start --head`; install the `peer` extra"),
+])
+def test_the_error_line_writes_the_api_parameters_as_the_commands_flags(message, command, line):
+    from lor_sim.cli import on_command_line
+
+    assert on_command_line(message, command) == line
+
+
+def test_no_help_or_docstring_shows_argparse_percent_escape(capsys):
+    """Help texts are plain text (``90 %``), escaped for argparse in the parser only: no ``%%`` in
+    what ``--help`` prints, in any source file but the CLI's, or in any API docstring."""
+    from lor_sim import api
+    from lor_sim.options import COMMANDS, GROUPS
+
+    for name in [[], *([g] for g in GROUPS), *(n.split() for n in COMMANDS)]:
+        with pytest.raises(SystemExit):
+            main([*name, "--help"])
+        assert "%%" not in capsys.readouterr().out, f"lor-sim {' '.join(name)} --help"
+    package = Path(api.__file__).parents[1]
+    assert [str(p) for p in package.rglob("*.py") if p.name != "cli.py" and "%%" in p.read_text()] == []
+    assert [name for name in api.__all__ if "%%" in (getattr(api, name).__doc__ or "")] == []
 
 
 def test_malformed_demo_file_names_the_step(tmp_path, capsys):

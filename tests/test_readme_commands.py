@@ -1,6 +1,7 @@
-"""Every ``lor-sim`` command line README.md shows parses with the command line's parser, and
-the README's commands run as shown (with smaller sizes), one after another in a fresh folder,
-so that an example cannot rot: the symbolic ones here, those on the robot in the slow tests."""
+"""Every ``lor-sim`` command line README.md and the site's pages show parses with the command line's
+parser, and those commands run as shown (with smaller sizes), one after another in a fresh folder
+(README.md first, then the pages in the site's order), so that an example cannot rot: the symbolic
+ones here, those on the robot in the slow tests."""
 
 from __future__ import annotations
 
@@ -12,10 +13,9 @@ import pytest
 
 from lor_sim.cli import build_parser, main
 from lor_sim.options import COMMANDS, GROUPS
-
-README = Path(__file__).resolve().parents[1] / "README.md"
-PLACEHOLDERS = {"M": "0.01"}
-"""Values for the README's placeholders that the parser checks (``[--jitter M]``)."""
+from tests.documents import documentation_text, documents, where as where_is
+PLACEHOLDERS = {"M": "0.01", "WHAT": "all", "W": "1", "N": "3", "S": "0"}
+"""Values for the placeholders the pages write in command lines that the parser checks (``[--jitter M]``)."""
 SMALL = {
     "learn": ["--chain-steps", "500"],
     "compare": ["--seeds", "1", "--held-out", "2"],
@@ -43,18 +43,19 @@ OUTPUTS = ("--out", "--json", "--video", "--trajectory")
 
 
 def readme_commands() -> list[tuple[str, list[str]]]:
-    """``(where, argv)`` of every ``lor-sim`` command line in README.md, in the README's order:
-    the lines of its code blocks (comments and line continuations taken out, ``&&`` chains
-    split) and its inline code, the brackets of optional parts removed."""
+    """``(where, argv)`` of every ``lor-sim`` command line in README.md and the site's pages, in
+    their order: the lines of their code blocks (comments and line continuations taken out, ``&&``
+    chains split) and their inline code, the brackets of optional parts removed."""
     found = []
-    for match in re.finditer(r"```\w*\n(.*?)```|`(lor-sim [^`]*)`|<code>(lor-sim [^<]*)</code>", README.read_text(),
-                             re.S):
-        block, span, html = match.groups()
-        if block is None:
-            found.append(("inline code", span or html))
-            continue
-        for line in block.replace("\\\n", " ").splitlines():
-            found += [("code block", part) for part in re.split(r"&&|;", line)]
+    for path in documents():
+        for match in re.finditer(r"```\w*\n(.*?)```|`(lor-sim [^`]*)`|<code>(lor-sim [^<]*)</code>",
+                                 path.read_text(), re.S):
+            block, span, html = match.groups()
+            if block is None:
+                found.append((f"{where_is(path)}, inline code", span or html))
+                continue
+            for line in block.replace("\\\n", " ").splitlines():
+                found += [(f"{where_is(path)}, code block", part) for part in re.split(r"&&|;", line)]
     commands = []
     for where, line in found:
         if not line.strip().startswith("lor-sim "):
@@ -112,7 +113,7 @@ def _files_read(argv: list[str]) -> list[str]:
 def test_the_readmes_commands_run_top_to_bottom_in_one_folder_without_overwriting():
     """Followed in order in an empty folder, no command overwrites another's output, and every file a
     command reads was made by one before it (or by the README's Python, ``task.save("my_task.npz")``)."""
-    text = README.read_text()
+    text = documentation_text()
     made = set(re.findall(r"\.save\(\"([^\"]+)\"\)", text))
     writer, shown = {}, []
     for where, argv in readme_commands():

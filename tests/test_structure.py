@@ -43,6 +43,8 @@ calibration format, so ``sim`` may name it); a report never films."""
 
 MAX_LINES = 600
 MAX_MODULES = 12
+MAX_FUNCTION_LINES = 80
+"""The most lines a function may run to, from its ``def`` to its last line, docstring included."""
 
 
 def module_name(path: Path) -> str:
@@ -148,3 +150,15 @@ def test_files_and_folders_a_reader_can_hold_in_mind():
     crowded = {str(d.relative_to(PACKAGE.parent)): n for d in [PACKAGE, *PACKAGE.rglob("*/")] if d.is_dir()
                and (n := len([p for p in d.glob("*.py") if p.name != "__init__.py"])) > MAX_MODULES}
     assert not crowded, f"folders of more than {MAX_MODULES} modules: {crowded}"
+
+
+def test_functions_a_reader_can_hold_in_mind():
+    import ast
+
+    long = {}
+    for path in PACKAGE.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                if (n := node.end_lineno - node.lineno + 1) > MAX_FUNCTION_LINES:
+                    long[f"{path.relative_to(PACKAGE.parent)}:{node.lineno} {node.name}"] = n
+    assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"

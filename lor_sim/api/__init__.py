@@ -1,14 +1,20 @@
 """The Python API: one function per ``lor-sim`` command, the command line a view of it.
 
 Every function takes keyword arguments named like its command's options
-(``--suboptimal-prob`` -> ``suboptimal_prob``, ``--json`` -> ``json``) with the
-same defaults (both from :mod:`lor_sim.options`; ``inspect.signature`` and
-``help()`` show them), and returns a :class:`Report`: the dict its ``--json`` writes
-(a plain ``dict`` subclass), with the summary the command prints in
+(``--suboptimal-prob`` -> ``suboptimal_prob``, ``--json`` -> ``json``), each with the
+option's default written in its signature (``slots=2``, ``seeds=TABLE1_RUNS``: the
+constant the option's default is); :func:`lor_sim.options.takes` checks each against
+the option's when the function is defined, so a default changed in one place and not the
+other is a ``TypeError`` at import.  Each returns a :class:`Report`: the dict its ``--json``
+writes (a plain ``dict`` subclass), with the summary the command prints in
 ``Report.text``.  Output paths (``json=``, ``out=``) are checked before any work
 is done and written atomically.  Bad input raises ``ValueError`` (or one of its
 subclasses: ``DemonstrationError``, ``ModelFileError``, ...), ``KeyError`` or
-``FileNotFoundError`` with a message that says what was wrong and where.
+``FileNotFoundError`` with a message that says what was wrong and where.  A message names
+the parameters it is about in backticks, a name or a name and value
+(``"... leave out `jitter` and `randomize`"``, ``"... use it with `world='physics'`"``); the
+command line prints the same message with its flags there (``--jitter``, ``--world physics``:
+:func:`lor_sim.cli.on_command_line`).
 
     import lor_sim
     t1 = lor_sim.reproduce("table1", seeds=1000, world="symbolic")
@@ -25,17 +31,27 @@ import json as _json
 from pathlib import Path
 
 from lor_sim.api.common import Report, demonstration_of, finish, game_of, policy_table, resolve_task, writable
+from lor_sim.api.perception import perception_eval, perception_sweep, watch
 from lor_sim.api.tasks import describe_task, reproduce_combined, reproduce_tasks
+from lor_sim.experiments.commands.minari import DEFAULT_STEPS as EPISODE_STEPS
+from lor_sim.experiments.commands.scaling import DEFAULT_OUT as SCALING_OUT
+from lor_sim.experiments.commands.table3_sweep import DEFAULT_OUT as SWEEP_OUT
 from lor_sim.experiments.core.world import WorldSpec
-from lor_sim.options import REPORT_OUT, REPRODUCIBLE, check_choice, takes
+from lor_sim.experiments.tables import scaling as SC, table3_sweep as T3, table4 as T4
+from lor_sim.experiments.tables.model import DEFAULT_ROLLOUTS
+from lor_sim.experiments.tables.physics import PhysicsSettings
+from lor_sim.game.spec import KINDS as OBJECT_KINDS
 from lor_sim.io import prepare_folder
+from lor_sim.lor.experts import DEFAULT_DEMO_STEPS, DEFAULT_SUBOPTIMAL_PROB
+from lor_sim.lor.methods import BIRL_REWARDS, ESTIMATES, SOLVERS
+from lor_sim.options import Q_STEPS, REPORT_OUT, REPRODUCIBLE, TABLE1_RUNS, check_choice, takes
 
 MODEL_JSON_STATES = 1024
 """``model`` writes the dense ``P`` as JSON up to this many states (five slots: about 150 MB)."""
 
 
 @takes("model")
-def model(*, gamma, json, slots, kinds, task) -> Report:
+def model(*, gamma=None, json=None, slots=2, kinds=OBJECT_KINDS, task=None) -> Report:
     """The task's model: ``P[a][x][y]``, ``r[x]`` (or ``r[x][a]``), ``gamma``, state and action
     names; ``slots`` and ``kinds`` pose a recycling game other than the paper's (then its
     specification is in ``game``), ``task`` any other task (then its source is in ``task``, with
@@ -60,7 +76,7 @@ def model(*, gamma, json, slots, kinds, task) -> Report:
 
 
 @takes("scene")
-def scene(*, slots, out, json) -> Report:
+def scene(*, slots=2, out, json=None) -> Report:
     """The robot's table of ``slots`` slots built in memory (:func:`lor_sim.sim.build.scene_spec`),
     written to ``out`` as one MuJoCo XML file; the report says what it holds."""
     from lor_sim.io import atomic_write_text
@@ -75,8 +91,10 @@ def scene(*, slots, out, json) -> Report:
 
 
 @takes("record-demo")
-def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots, kinds, task, starts, trajectory,
-                video, camera, width, height, jitter, randomize, progress) -> Report:
+def record_demo(*, out=None, expert="optimal", kind="transition-rewards", seed=0, steps=DEFAULT_DEMO_STEPS,
+                suboptimal_prob=DEFAULT_SUBOPTIMAL_PROB, world="symbolic", slots=2, kinds=OBJECT_KINDS, task=None,
+                starts="task", trajectory=None, video=None, camera="front", width=640, height=480, jitter=None,
+                randomize=False, progress=True) -> Report:
     """An expert's demonstration (§4.1's four kinds), symbolic or played on the robot.
 
     Returns the demonstration file's dict (``lor-demonstration`` format), written to
@@ -96,13 +114,14 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
 
     spec_task = resolve_task(task, slots, kinds)
     if spec_task.game is None and world != "symbolic":
-        raise ValueError(f"the robot plays the recycling game; {spec_task.describe()} is played with --world symbolic")
+        raise ValueError(f"the robot plays the recycling game; {spec_task.describe()} is played with "
+                         f"`world='symbolic'`")
     if starts != "task" and world != "symbolic":
-        raise ValueError("--starts uniform draws symbolic demonstrations; the robot's start is the scene's")
+        raise ValueError("`starts='uniform'` draws symbolic demonstrations; the robot's start is the scene's")
     game = spec_task.game  # the robot's game (a task that is not one was refused on the robot above)
     if world != "symbolic" and game.kinds != KINDS:
         raise ValueError(f"the robot's table holds all three kinds; the game of {game.describe()} is played with "
-                         f"--world symbolic")
+                         f"`world='symbolic'`")
     check_expert(expert, task=spec_task)
     check_demo_steps(steps, world)
     spec = WorldSpec(world, jitter, randomize, **({"slots": game.slots} if world != "symbolic" else {}))
@@ -110,16 +129,16 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
     lines = []
     if world == "symbolic":
         if trajectory_path is not None or video_path is not None:
-            raise ValueError("--trajectory and --video record the physics; use them with --world physics")
+            raise ValueError("`trajectory` and `video` record the physics; use them with `world='physics'`")
         from lor_sim.lor.experts import record_demonstration
 
         demo = record_demonstration(expert, kind, seed, steps, suboptimal_prob=suboptimal_prob, task=spec_task,
                                     starts=starts)
     elif video_path is not None:
         if trajectory_path is not None:
-            raise ValueError("give --video or --trajectory, not both (each replays the demonstration its own way)")
+            raise ValueError("give `video` or `trajectory`, not both (each replays the demonstration its own way)")
         if video_path.suffix.lower() != ".mp4":
-            raise ValueError(f"--video must be an .mp4 file, got {str(video_path)!r}")
+            raise ValueError(f"`video` must be an .mp4 file, got {str(video_path)!r}")
         from lor_sim.experiments.episodes.camera import record_camera_demonstration
         from lor_sim.experiments.perception.watching import check_camera
 
@@ -148,8 +167,9 @@ def record_demo(*, out, expert, kind, seed, steps, suboptimal_prob, world, slots
 
 
 @takes("learn")
-def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, reward, estimate, json, slots, kinds,
-          task) -> Report:
+def learn(*, method, demo=None, seed=0, steps=Q_STEPS, solver=SOLVERS[0], model="known", alpha=None,
+          chain_steps=None, reward=BIRL_REWARDS[0], estimate=ESTIMATES[0], json=None, slots=None, kinds=None,
+          task=None) -> Report:
     """One learner on one demonstration: ``pure-rl``, Methods ``4.1.1``-``4.2.2``.
 
     ``demo`` is a demonstration file's path, its parsed dict, or a
@@ -186,7 +206,7 @@ def learn(*, method, demo, seed, steps, solver, model, alpha, chain_steps, rewar
 
 
 @takes("methods")
-def methods(*, combinations, json) -> Report:
+def methods(*, combinations=False, json=None) -> Report:
     """The taxonomy of imitation-like behaviours (§4.3, §6) as data; with ``combinations``, also the
     methods in combination (§6) and the grammar of their ids."""
     from lor_sim.lor.registry import COMBINATIONS, combinations_json, combinations_markdown, taxonomy_json, \
@@ -201,7 +221,8 @@ def methods(*, combinations, json) -> Report:
 
 
 @takes("sweep-alpha")
-def sweep_alpha(*, demo, alphas, seed, model, chain_steps, chains, json, task) -> Report:
+def sweep_alpha(*, demo, alphas=(0.1, 0.3, 1.0, 3.0, 10.0), seed=0, model="known", chain_steps=None, chains=3,
+                json=None, task=None) -> Report:
     """Method 4.2.2 over confidence values ``alphas`` (§4.4), ``chains`` PolicyWalk chains each, on
     the demonstration's task (``task`` resolves a demonstration of a task file)."""
     from lor_sim.experiments.reports.paper import alpha_sweep_markdown
@@ -217,9 +238,12 @@ def sweep_alpha(*, demo, alphas, seed, model, chain_steps, chains, json, task) -
 
 
 @takes("reproduce table1")
-def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, workers, model, model_rollouts, resume,
-              perception, camera_pool, perception_fps, randomized_table1, executor, ray_address, jitter, randomize,
-              progress, task=None, starts="task") -> Report:
+def reproduce(what, *, seeds=TABLE1_RUNS, seed=0, steps=Q_STEPS, json=None, out=None, world="symbolic",
+              physics_seeds=PhysicsSettings.physics_seeds, workers=None, model=None, model_rollouts=DEFAULT_ROLLOUTS,
+              resume=False, perception="ground-truth", camera_pool=PhysicsSettings.camera_pool,
+              perception_fps=PhysicsSettings.perception_fps, randomized_table1=PhysicsSettings.randomized_table1,
+              executor="local", ray_address=None, jitter=None, randomize=False, progress=True, task=None,
+              starts="task") -> Report:
     """The paper's Table 1, 2 or 3, Figures 3-6, or ``all`` of them in a report
     (``what``); Table 3 over demonstration length x alpha is :func:`reproduce_table3_sweep`.
     Table 1 also runs on any ``task`` (a ``--task`` string or a ``Task``; symbolic), its
@@ -244,10 +268,10 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
     check_choice("experiment", what, REPRODUCIBLE)
     check_choice("starts", starts, ("task", "uniform"))
     if (task is not None or starts != "task") and (what != "table1" or world != "symbolic"):
-        raise ValueError("--task and --starts run Table 1 in the symbolic world (reproduce table1 --task ...)")
+        raise ValueError("`task` and `starts` run Table 1 in the symbolic world only")
     spec = WorldSpec(world, jitter, randomize)
     if perception == "camera" and world != "physics":
-        raise ValueError("--perception camera watches the robot: use it with --world physics")
+        raise ValueError("`perception='camera'` watches the robot: use it with `world='physics'`")
     if world == "physics":
         from lor_sim.experiments.commands.physics import reproduce_physics
         from lor_sim.experiments.tables.physics import PhysicsSettings
@@ -263,10 +287,10 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
         data, text = reproduce_physics(what, settings)
         return finish(data, text, target)
     if resume:
-        raise ValueError("--resume continues an interrupted --world physics run; the symbolic tables take "
+        raise ValueError("`resume` continues an interrupted `world='physics'` run; the symbolic tables take "
                          "seconds and keep no checkpoint")
     if executor != "local" or ray_address is not None:
-        raise ValueError("--executor/--ray-address spread the units of --world physics; the symbolic tables "
+        raise ValueError("`executor`/`ray_address` spread the units of `world='physics'`; the symbolic tables "
                          "are vectorised in one process")
     from lor_sim.experiments.commands import symbolic as R
 
@@ -292,8 +316,10 @@ def reproduce(what, *, seeds, seed, steps, json, out, world, physics_seeds, work
 
 
 @takes("reproduce table3-sweep")
-def reproduce_table3_sweep(*, seeds, seed, json, out, world, workers, resume, lengths, alphas, chain_steps, probes,
-                           executor, ray_address, progress) -> Report:
+def reproduce_table3_sweep(*, seeds=T3.DEFAULT_SEEDS, seed=0, json=None, out=str(SWEEP_OUT), world="symbolic",
+                           workers=None, resume=False, lengths=T3.DEFAULT_LENGTHS, alphas=T3.DEFAULT_ALPHAS,
+                           chain_steps=T3.DEFAULT_CHAIN_STEPS, probes=True, executor="local", ray_address=None,
+                           progress=True) -> Report:
     """Table 3 as a distribution over demonstration ``lengths`` x ``alphas`` (``seeds``
     per cell, ``chain_steps`` PolicyWalk steps; ``probes``: what would reach the paper's
     numbers), with its heatmap and checkpoint in ``out``, spread over ``workers`` or Ray
@@ -312,10 +338,12 @@ def reproduce_table3_sweep(*, seeds, seed, json, out, world, workers, resume, le
 
 
 @takes("reproduce scaling")
-def reproduce_scaling(*, slots, seeds, runs, seed, json, out, world, rollouts, physics_seeds, workers, resume, executor,
-                      ray_address, jitter, randomize, progress) -> Report:
+def reproduce_scaling(*, slots=SC.DEFAULT_SLOTS, seeds=SC.DEFAULT_SEEDS, runs=SC.DEFAULT_IMITATION_RUNS, seed=0,
+                      json=None, out=str(SCALING_OUT), world="symbolic", rollouts=None, physics_seeds=None,
+                      workers=None, resume=False, executor="local", ray_address=None, jitter=None, randomize=False,
+                      progress=True) -> Report:
     """The methods over the game's size (:mod:`lor_sim.experiments.tables.scaling`): per number of
-    ``slots``, Table 1 (``seeds`` runs per cell), the steps to 90 %% of the optimal goal share,
+    ``slots``, Table 1 (``seeds`` runs per cell), the steps to 90 % of the optimal goal share,
     Table 4's emulation and imitation rows and Method 4.2.2 against demonstration length
     (``runs`` demonstrations each), with the figure and the checkpoint in ``out``, spread over
     ``workers`` or Ray.  ``world="physics"``: Table 1 from ``physics_seeds`` demonstrations per expert
@@ -331,8 +359,9 @@ def reproduce_scaling(*, slots, seeds, runs, seed, json, out, world, rollouts, p
 
 
 @takes("compare")
-def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video, tile_width, tile_height, camera,
-            workers, json, task, starts, progress) -> Report:
+def compare(*, experts=T4.DEFAULT_EXPERTS, methods=T4.DEFAULT_METHODS, world="symbolic", seed=0, seeds=None,
+            demo_steps=T4.DEFAULT_DEMO_STEPS, held_out=None, video=None, tile_width=320, tile_height=240,
+            camera="front", workers=None, json=None, task=None, starts="task", progress=True) -> Report:
     """Table 4: every method learns from every demonstrator; what each behaviour class
     copies (the goal, the route, the choice among equals), with the finding written from
     the numbers (:mod:`lor_sim.experiments.tables.table4`).  ``experts`` default to the two
@@ -345,7 +374,7 @@ def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video
     target, film = writable(json), writable(video)
     on_task = {} if task is None and starts == "task" else {"task": resolve_task(task), "starts": starts}
     if on_task and film is not None:
-        raise ValueError("--video films the robot, which plays the paper's game; leave out --task and --starts")
+        raise ValueError("`video` films the robot, which plays the paper's game; leave out `task` and `starts`")
     data = CC.compare(experts=experts, methods=methods, world=world, seed=seed, seeds=seeds, demo_steps=demo_steps,
                       held_out=held_out, video=None if film is None else str(film), tile_width=tile_width,
                       tile_height=tile_height, camera=camera, workers=workers, progress=progress, **on_task)
@@ -360,8 +389,9 @@ def compare(*, experts, methods, world, seed, seeds, demo_steps, held_out, video
 
 
 @takes("demo")
-def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, perception, compare, slots, jitter,
-         randomize, progress) -> Report:
+def demo(*, out="renders", method="4.2.1", expert="optimal", games=3, seed=0, width=640, height=480, camera="front",
+         symbolic=False, perception="ground-truth", compare=False, slots=2, jitter=None, randomize=False,
+         progress=True) -> Report:
     """The main job: the robot demonstrates ``games`` games, ``method`` learns from what it
     saw, the robot imitates; writes ``demo.mp4``, ``demo_filmstrip.png`` and ``demo.json``
     in ``out``.  ``symbolic=True`` runs the symbolic experiment only (no physics, no video);
@@ -374,16 +404,16 @@ def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, p
     from lor_sim.experiments.commands import demo as D
 
     if slots != 2 and (symbolic or compare):
-        raise ValueError("--slots builds the robot's table of that size; --symbolic and --compare play the paper's")
+        raise ValueError("`slots` builds the robot's table of that size; `symbolic` and `compare` play the paper's")
     spec = WorldSpec("symbolic" if symbolic else "physics", jitter, randomize, slots)
     if compare:
         if spec.jitter is not None or spec.randomize:
-            raise ValueError("--compare films the nominal robot; leave out --jitter and --randomize")
+            raise ValueError("`compare` films the nominal robot; leave out `jitter` and `randomize`")
         if symbolic:
-            raise ValueError("--compare films the robot; leave out --symbolic")
+            raise ValueError("`compare` films the robot; leave out `symbolic`")
         if perception != "ground-truth":
-            raise ValueError("--compare learns from the robot's own reading of the demonstration; leave out "
-                             "--perception")
+            raise ValueError("`compare` learns from the robot's own reading of the demonstration; leave out "
+                             "`perception`")
         from lor_sim.experiments.commands.compare import compare_demo
 
         data = compare_demo(out=out, seed=seed, camera=camera, progress=progress)
@@ -391,7 +421,7 @@ def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, p
                             f"and {data['report']}; took {data['wall_s']:.0f} s")
     if symbolic:
         if perception != "ground-truth":
-            raise ValueError("--perception camera watches the robot; leave out --symbolic")
+            raise ValueError("`perception='camera'` watches the robot; leave out `symbolic`")
         data, text = D.run_symbolic_demo(out=out, seed=seed)
         return Report(data, text)
     from lor_sim.lor.experts import check_expert
@@ -403,8 +433,9 @@ def demo(*, out, method, expert, games, seed, width, height, camera, symbolic, p
 
 
 @takes("estimate-model")
-def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executor, ray_address, slots, sample,
-                   jitter, randomize, progress) -> Report:
+def estimate_model(*, rollouts=DEFAULT_ROLLOUTS, seed=0, workers=1, json=None, checkpoint=None, resume=False,
+                   executor="local", ray_address=None, slots=2, sample=None, jitter=None, randomize=False,
+                   progress=True) -> Report:
     """``P[a, x, y]`` from ``rollouts`` physics rollouts of every state and action, with
     each non-empty pair's success (outcome = the game's) and its Wilson 95 % interval.
 
@@ -426,8 +457,8 @@ def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executo
     out = writable(json)
     checkpoint = checkpoint or (None if out is None else checkpoint_path(out))
     if resume and checkpoint is None:
-        raise ValueError("--resume needs the checkpoint of the interrupted run: give --json PATH or "
-                         "--checkpoint PATH")
+        raise ValueError("`resume` needs the checkpoint of the interrupted run: give `json=PATH` or "
+                         "`checkpoint=PATH`")
     checkpoint = writable(checkpoint)
     data = run_estimate(rollouts=rollouts, seed=seed, workers=workers, progress=progress,
                         checkpoint=checkpoint, resume=resume, world=world, executor=executor, ray_address=ray_address,
@@ -438,8 +469,9 @@ def estimate_model(*, rollouts, seed, workers, json, checkpoint, resume, executo
 
 
 @takes("export-minari")
-def export_minari(*, expert, episodes, steps, seed, suboptimal_prob, jitter, randomize, slots, dataset_id, out,
-                  trajectories, json, progress) -> Report:
+def export_minari(*, expert="optimal", episodes=10, steps=EPISODE_STEPS, seed=0,
+                  suboptimal_prob=DEFAULT_SUBOPTIMAL_PROB, jitter=None, randomize=False, slots=2, dataset_id, out,
+                  trajectories=True, json=None, progress=True) -> Report:
     """``episodes`` expert episodes of ``steps`` primitives on ``lor_sim/RecyclingPhysics-v0``
     as the Minari dataset ``dataset_id`` in the datasets folder ``out`` (the ``minari``
     extra); load it with ``MINARI_DATASETS_PATH=out`` and ``minari.load_dataset(dataset_id)``.
@@ -456,8 +488,8 @@ def export_minari(*, expert, episodes, steps, seed, suboptimal_prob, jitter, ran
 
 
 @takes("render")
-def render_policy(*, policy, method, demo, games, seed, width, height, camera, out, jitter, randomize,
-                  progress) -> Report:
+def render_policy(*, policy=None, method=None, demo=None, games=2, seed=0, width=640, height=480, camera="front",
+                  out, jitter=None, randomize=False, progress=True) -> Report:
     """``lor-sim render``: the robot follows a policy file (the JSON of ``learn``), or the
     policy ``method`` learns from ``demo``, for ``games`` games on a video at ``out``,
     in the world ``jitter`` (metres, default the scene's) and ``randomize`` set up."""
@@ -466,9 +498,9 @@ def render_policy(*, policy, method, demo, games, seed, width, height, camera, o
     spec = WorldSpec("physics", jitter, randomize)
     target = writable(out)
     if (policy is None) == (method is None):
-        raise ValueError("give either --policy FILE.json or --method M --demo FILE")
+        raise ValueError("give either `policy=FILE.json`, or `method=M` and `demo=FILE`")
     if method is not None and demo is None:
-        raise ValueError(f"--method {method} needs --demo FILE")
+        raise ValueError(f"`method={method!r}` needs `demo=FILE`")
     data = run_render(out=target, policy=policy, method=method,
                       demo=None if demo is None else demonstration_of(demo), games=games, seed=seed,
                       width=width, height=height, camera=camera, progress=progress, world=spec)
@@ -480,7 +512,8 @@ def render_policy(*, policy, method, demo, games, seed, width, height, camera, o
 
 
 @takes("studio")
-def serve_studio(*, port, host, seed, jitter, randomize, slots, out, results, speed, open_file) -> Report:
+def serve_studio(*, port=8765, host="127.0.0.1", seed=0, jitter=None, randomize=False, slots=2, out="studio",
+                 results=REPORT_OUT, speed=1.0, open_file=None) -> Report:
     """Serve the studio (:mod:`lor_sim.studio`) until interrupted, with ``open_file`` (a demonstration
     file) open if given; what was done in it."""
     from lor_sim.studio.app import run_studio
@@ -491,7 +524,7 @@ def serve_studio(*, port, host, seed, jitter, randomize, slots, out, results, sp
 
 
 @takes("replay")
-def replay(trajectory, *, out, width, height, camera) -> Report:
+def replay(trajectory, *, out=None, width=640, height=480, camera="front") -> Report:
     """Re-run a recording (``.npz``) from its controls; ``ValueError`` saying where it
     diverges if it does not reproduce its discrete states; with ``out``, film it."""
     from dataclasses import asdict
@@ -512,76 +545,7 @@ def replay(trajectory, *, out, width, height, camera) -> Report:
     return Report({**asdict(result), "video": None if target is None else str(target)}, text)
 
 
-# ------------------------------------------------------------------ perception
-
-
-@takes("watch")
-def watch(video, *, kind, out, json, camera, width, height, slots, progress) -> Report:
-    """The demonstration a video of the demonstrator shows (the paper's Fig. 1): states and
-    actions recognised from the pixels with the scene camera ``camera``'s calibration for
-    ``width`` x ``height`` frames, written to ``out`` as a standard demonstration of
-    ``kind`` (``"perception": "camera"``, per-step ``"confidences"``); the report lists
-    the steps found, the unknowns and the timings (:mod:`lor_sim.experiments.perception.watching`).
-    ``slots=None`` reads the table's size from the film (:func:`~lor_sim.experiments.perception.watching.read_table_size`);
-    a size given is the one the film is read at, and refused with a hint when it does not fit."""
-    from lor_sim.experiments.perception.watching import read_table_size, watch_video
-
-    target = writable(json)
-    writable(out)  # before the film is read
-    read = slots is None
-    if read:  # the table's size, read from the film; --slots is then a check
-        slots = read_table_size(str(video), camera, width, height)
-    report = watch_video(str(video), kind=kind, out=str(out), json_path=None, camera=camera, width=width,
-                         height=height, progress=progress, slots=slots)
-    t = report["timings"]
-    lines = [f"note: {report['message']}"] if report["message"] else []
-    lines += [f"the table of {slots} slots" + (" (read from the film)" if read else "")]
-    lines += [f"watched {report['video']['frames']} frames ({t['video_duration_s']:.1f} s of video) in "
-              f"{t['wall_s']:.1f} s: {t['frames_per_s']:.0f} frames/s, {t['real_time_factor']:.1f}x real time",
-              f"{report['steps_found']} primitives seen; unknown: {report['unknown_states']} states, "
-              f"{report['unknown_actions']} actions; wrote {out}: {report['steps_written']} steps of a "
-              f"{report['kind_written']} demonstration"]
-    return finish(report, "\n".join(lines), target)
-
-
-@takes("perception-eval")
-def perception_eval(*, episodes, steps, seed, camera, fps, probes, randomize, slots, workers, out, json, resume,
-                    executor, ray_address, progress) -> Report:
-    """State and action recognition against the physics' ground truth over ``episodes``
-    filmed episodes of ``steps`` primitives under randomised viewing (lights, camera moved
-    by up to 2 cm / 2 degrees, colours, H.264, placement jitter, the arm held in front of
-    the objects in ``probes`` extra frames each) and, with ``randomize``, randomised
-    physics (object sizes within 5 %, masses, frictions, gains): accuracies, confusion
-    matrices (JSON and ``out/perception_confusion.png``), worst cases as images in
-    ``out/worst`` (:mod:`lor_sim.experiments.perception.eval`)."""
-    from lor_sim.experiments.commands.perception import perception_eval as run_eval
-    from lor_sim.experiments.reports.perception import summary_markdown
-
-    target = writable(json)
-    summary = run_eval(episodes=episodes, steps=steps, seed=seed, camera=camera, fps=fps, probes=probes,
-                       workers=workers, out=str(out), json_path=None, resume=resume, progress=progress,
-                       executor=executor, ray_address=ray_address, randomize=randomize, slots=slots)
-    text = summary_markdown(summary) + f"\nwrote {summary['confusion_png']}"
-    return finish(summary, text, target)
-
-
-@takes("perception-sweep")
-def perception_sweep(*, axes, steps, fps, runs, chain_steps, seed, camera, workers, out, json, resume, executor,
-                     ray_address, progress) -> Report:
-    """The camera degraded step by step along ``axes`` (§6, partial observability):
-    recognition, and Methods 4.1.1-4.2.2 learnt from the degraded demonstrations (Table 1
-    goal fraction over ``runs`` runs, Tables 2-3 non-optimal states), with a figure and a
-    finding written from the numbers (:mod:`lor_sim.experiments.perception.sweep`)."""
-    from lor_sim.experiments.commands.perception import perception_sweep as run_sweep
-    from lor_sim.experiments.reports.perception import sweep_markdown
-
-    target = writable(json)
-    summary = run_sweep(seed=seed, steps=steps, fps=fps, runs=runs, birl_steps=chain_steps, camera=camera,
-                        axes=tuple(axes), workers=workers, out=str(out), json_path=None, resume=resume,
-                        progress=progress, executor=executor, ray_address=ray_address)
-    return finish(summary, sweep_markdown(summary) + f"\nwrote {summary['figure']}", target)
-
-
-__all__ = ["Report", "compare", "demo", "describe_task", "reproduce_combined", "reproduce_tasks", "estimate_model", "export_minari", "learn", "methods", "model", "perception_eval",
-           "perception_sweep", "record_demo", "render_policy", "replay", "reproduce", "reproduce_scaling", "reproduce_table3_sweep",
-           "scene", "serve_studio", "sweep_alpha", "watch"]
+__all__ = ["Report", "compare", "demo", "describe_task", "estimate_model", "export_minari", "learn", "methods", "model",
+           "perception_eval", "perception_sweep", "record_demo", "render_policy", "replay", "reproduce",
+           "reproduce_combined", "reproduce_scaling", "reproduce_table3_sweep", "reproduce_tasks", "scene",
+           "serve_studio", "sweep_alpha", "watch"]

@@ -62,7 +62,7 @@ def resolve_task(task, slots=None, kinds=None, demo=None):
     from lor_sim.game.spec import KINDS
 
     if (slots is not None and slots != 2) or (kinds is not None and tuple(kinds) != KINDS):
-        raise ValueError("give --task or --slots/--kinds, not both (--task recycling:slots=N poses the game)")
+        raise ValueError("give `task` or `slots`/`kinds`, not both (`task='recycling:slots=N'` poses the game)")
     return parse_task(task) if isinstance(task, str) else as_task(task)
 
 
@@ -83,7 +83,7 @@ def game_of(slots, kinds, demo=None):
 
     if demo is not None and demo.task.game is None:
         if slots is not None or kinds is not None:
-            raise ValueError(f"the demonstration is of {demo.task.describe()}; --slots and --kinds pose the "
+            raise ValueError(f"the demonstration is of {demo.task.describe()}; `slots` and `kinds` pose the "
                              f"recycling game")
         return demo.task
     base = PAPER_GAME if demo is None else demo.game

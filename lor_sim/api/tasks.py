@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from lor_sim.api.common import Report, finish, resolve_task, writable
+from lor_sim.experiments.commands.combined import DEFAULT_OUT as COMBINED_OUT
+from lor_sim.experiments.commands.tasks import DEFAULT_OUT as TASKS_OUT
+from lor_sim.experiments.tables import combined as CB, tasks as TK
 from lor_sim.options import takes
 
 
 @takes("task describe")
-def describe_task(*, task, json) -> Report:
+def describe_task(*, task, json=None) -> Report:
     """What a task is (:func:`lor_sim.task.describe.describe`): sizes, terminal and goal states,
     the optimal value from its start, the share of states with tied optimal actions."""
     from lor_sim.task.describe import describe, describe_text
@@ -18,10 +21,11 @@ def describe_task(*, task, json) -> Report:
 
 
 @takes("reproduce tasks")
-def reproduce_tasks(*, tasks, seeds, runs, seed, json, out, workers, resume, executor, ray_address,
-                    progress) -> Report:
+def reproduce_tasks(*, tasks=TK.DEFAULT_TASKS, seeds=TK.DEFAULT_SEEDS, runs=TK.DEFAULT_RUNS, seed=0, json=None,
+                    out=str(TASKS_OUT), workers=None, resume=False, executor="local", ray_address=None,
+                    progress=True) -> Report:
     """The methods on tasks lor_sim did not write (:mod:`lor_sim.experiments.tables.tasks`): per task
-    (default names or ``--task`` strings), Table 1 (``seeds`` runs per cell), the steps to 90 %% of
+    (default names or ``--task`` strings), Table 1 (``seeds`` runs per cell), the steps to 90 % of
     the optimal share, Table 4's emulation and imitation rows and Method 4.2.2 beside maximum causal
     entropy IRL on the same demonstrations (``runs`` each), with the figure and the checkpoint in
     ``out``, spread over ``workers`` or Ray."""
@@ -35,8 +39,9 @@ def reproduce_tasks(*, tasks, seeds, runs, seed, json, out, workers, resume, exe
 
 
 @takes("reproduce combined")
-def reproduce_combined(*, slots, tasks, runs, seeds, seed, json, out, workers, resume, executor, ray_address,
-                       progress) -> Report:
+def reproduce_combined(*, slots=CB.DEFAULT_SLOTS, tasks=None, runs=CB.DEFAULT_RUNS, seeds=CB.DEFAULT_SEEDS, seed=0,
+                       json=None, out=str(COMBINED_OUT), workers=None, resume=False, executor="local",
+                       ray_address=None, progress=True) -> Report:
     """Methods in combination with neither the reward nor the model known
     (:mod:`lor_sim.experiments.tables.combined`): per game size in ``slots`` (and task in ``tasks``),
     expert and demonstration length, each combination against its parts alone and the learners that

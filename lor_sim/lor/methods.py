@@ -99,7 +99,7 @@ def learn(
     be the demonstration's if both are given."""
     entry = registered(method)
     if entry.demo_kind is not None and demo is None:
-        raise ValueError(f"method {method} needs --demo FILE")
+        raise ValueError(f"method {method} needs `demo=FILE`")
     task = task_of(demo, task)
     if isinstance(entry, Combination):
         if reward == "state-action" and entry.reward_kind != "state-action":  # the id says what its reward is

@@ -50,26 +50,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from lor_sim.mdp.estimation import UNSEEN_RULES, estimate_transition_model
-from lor_sim.mdp.policy_walk_ops import GREEDY_TOLERANCE, walk_state_reward
-from lor_sim.mdp.solvers import (
-    bellman_q,
-    greedy_policy,
-    policy_evaluation,
-    policy_iteration,
-    policy_matrix,
-    validate_model,
-)
+from lor_sim.mdp.policy_walk_ops import GREEDY_TOLERANCE, StateRewardWalk
+from lor_sim.mdp.solvers import greedy_policy, policy_iteration, validate_model
+from lor_sim.mdp.walk_chain import OperatorWalk, run_walk
 
 REWARD_KINDS = ("state", "state-action")
 """What the reward depends on: ``r[x]`` (the paper's) or ``R[x, a]`` (§6's action level)."""
-
-INCREMENTAL_FROM_STATES = 17
-"""Models of this many states or more get the incremental walk by default; smaller ones (the
-paper's 16-state game) keep the cached-operator walk.  Both walk the same chain (tested), but
-where many rewards tie in posterior -- a saturated likelihood, as in Table 3's no-model column,
-where thousands of chain points have log posterior 0 -- the MAP reward is the first of the
-ties, and which one comes first is decided by the last bits of round-off; keeping the paper's
-game on its original arithmetic keeps every one of its outputs bit for bit."""
 
 LogPrior = Callable[[np.ndarray], float]
 """``log_prior(r) -> float``: the log prior density of a reward (``r[x]`` or ``R[x, a]``)
@@ -185,8 +171,10 @@ class BIRLResult:
     """What :func:`policy_walk` returns (Method 4.2.2).
 
     ``map_reward`` (``[x]``, or ``[x, a]`` when ``reward == "state-action"``) is the
-    paper's "most likely reward": the highest-posterior grid
-    point the chain visited (the first one, on ties).  ``mean_reward[x]`` is the
+    paper's "most likely reward": the highest-posterior grid point the chain visited.  Where
+    several tie up to round-off (a saturated likelihood), the incremental walk scores the tied
+    points again through the operators, so that every walk picks the same one
+    (:func:`~lor_sim.mdp.walk_chain.map_index`).  ``mean_reward[x]`` is the
     average of ``chain[burn_in:]`` (same shape).  ``map_policy`` / ``mean_policy`` are greedy for
     ``map_Q`` / ``mean_Q``, the optimal Q-functions of those rewards (ties to the
     lowest action index): the learnt policy is optimal for the chosen estimate.
@@ -256,22 +244,20 @@ def policy_walk(
        ``Q*(.; r')``, else ``Q* = Q^pi``;
     3. accept with probability ``min(1, P(r' | D) / P(r | D))``, in log space.
 
-    ``Q^pi`` is linear in the reward.  Over a state reward ``r[x]`` (with the default warm
-    start, ``incremental`` true, by default from :data:`INCREMENTAL_FROM_STATES` states) the walk
-    is incremental, :func:`~lor_sim.mdp.policy_walk_ops.walk_state_reward`:
-    ``M = (I - gamma P_pi)^{-1}`` is carried, a step adds ``+-delta`` times one column of it
-    to ``V^pi`` and reads ``Q^pi`` through the sparse rows of ``P``, policy iteration is
-    replayed step for step with its evaluations by the Woodbury identity, and an accepted
-    change of policy updates ``M`` by a low-rank term; ``M``, ``V`` and ``Q`` are refreshed
-    against drift, and ``map_Q`` / ``mean_Q`` come from the same machinery (policy iteration
-    warm-started from the carried policy).  Over a state-action reward ``R[x, a]`` the walk
-    stays as it was (not incremental): ``Q^pi(.; R) = R @ L_pi`` with
-    ``L_pi[(z, b), (x, a)] = Q^pi(x, a; e_(z, b))``, ``L_pi`` built once per policy and
-    cached, ``Q`` recomputed from ``R'`` at every step.  With ``warm_start=False`` (either
-    reward, a reference option) every step instead solves ``r'`` from scratch by policy
-    iteration from the all-zeros policy.  All three give the same chain (the decisions
-    compare with margins far above round-off); ``n_policy_iterations`` may differ by a
-    few where a policy iteration meets actions whose values tie but for round-off.
+    ``Q^pi`` is linear in the reward, and the loop (:func:`~lor_sim.mdp.walk_chain.run_walk`)
+    reads it one of two ways.  Over a state reward ``r[x]`` with the default warm start the walk
+    is incremental (:class:`~lor_sim.mdp.policy_walk_ops.StateRewardWalk`, the fastest at every
+    size measured): ``M = (I - gamma P_pi)^{-1}`` is carried, a step adds ``+-delta`` times one
+    column of it to ``V^pi`` and reads ``Q^pi`` through the sparse rows of ``P``, policy
+    iteration is replayed step for step with its evaluations by the Woodbury identity, and an
+    accepted change of policy updates ``M`` by a low-rank term.  Over a state-action reward
+    ``R[x, a]`` (or with ``incremental=False``) ``Q^pi(.; R) = R @ L_pi`` through the operator
+    ``L_pi`` of each policy, built once and cached
+    (:class:`~lor_sim.mdp.walk_chain.OperatorWalk`).  With ``warm_start=False`` (a reference)
+    every step solves ``r'`` from scratch by policy iteration from the all-zeros policy.  All
+    give the same chain (the decisions compare with margins far above round-off);
+    ``n_policy_iterations`` may differ by a few where a policy iteration meets actions whose
+    values tie but for round-off.
 
     The random draws (state, sign and ``u`` for every step) are made up front from
     ``rng`` in blocks of :data:`RANDOM_BLOCK` steps: the same seed gives the same
@@ -287,35 +273,20 @@ def policy_walk(
     n_steps, burn_in = _validate_steps(n_steps, burn_in)
     k0 = _initial_indices(r0, levels, shape)
     if not isinstance(rng, np.random.Generator):
-        raise ValueError(
-            f"rng must be a numpy Generator (np.random.default_rng(seed)), got {rng!r}"
-        )
+        raise ValueError(f"rng must be a numpy Generator (np.random.default_rng(seed)), got {rng!r}")
+    walk = _run(P, gamma, levels, k0, _random_draws(rng, k0.size, n_steps), counts, float(alpha), log_prior, shape,
+                warm_start, incremental is not False)
+    return _result(P, gamma, walk, counts, float(alpha), burn_in, levels, reward, shape)
 
-    draws = _random_draws(rng, k0.size, n_steps)
-    walk = None
-    if incremental is None:
-        incremental = n_states >= INCREMENTAL_FROM_STATES
-    if reward == "state" and warm_start and incremental:
-        chain, trace, n_accepted, n_solves, map_Q, walk = walk_state_reward(
-            P, gamma, levels, k0, draws, counts, float(alpha), log_prior
-        )
-    else:
 
-        def log_post(Q: np.ndarray, r: np.ndarray) -> float:
-            prior = 0.0 if log_prior is None else float(log_prior(r.reshape(shape)))
-            return log_likelihood_from_counts(Q, counts, float(alpha)) + prior
-
-        chain, trace, n_accepted, n_solves = _walk(P, gamma, levels, k0, draws, log_post, warm_start, shape)
-        chain = chain.reshape((n_steps,) + shape)
-
-    best = int(np.argmax(trace))
-    map_reward = chain[best].copy()
+def _result(P, gamma, walk, counts, alpha, burn_in, levels, reward, shape) -> BIRLResult:
+    """:class:`BIRLResult` of a finished :class:`~lor_sim.mdp.walk_chain.Walk`."""
+    n_steps = len(walk.trace)
+    chain = walk.chain.reshape((n_steps,) + shape)
+    map_reward = chain[walk.map_step].copy()
     mean_reward = chain[burn_in:].mean(axis=0)
-    if walk is not None:  # Q* of the MAP reward came with the chain
-        mean_Q = walk.optimal_q(mean_reward)
-    else:
-        map_Q = policy_iteration(P, map_reward, gamma, atol=GREEDY_TOLERANCE).Q
-        mean_Q = policy_iteration(P, mean_reward, gamma, atol=GREEDY_TOLERANCE).Q
+    map_Q = policy_iteration(P, map_reward, gamma, policy0=walk.map_policy, atol=GREEDY_TOLERANCE).Q
+    mean_Q = policy_iteration(P, mean_reward, gamma, atol=GREEDY_TOLERANCE).Q
     return BIRLResult(
         map_reward=map_reward,
         mean_reward=mean_reward,
@@ -323,91 +294,38 @@ def policy_walk(
         mean_policy=greedy_policy(mean_Q),
         map_Q=map_Q,
         mean_Q=mean_Q,
-        map_log_posterior=float(trace[best]),
-        map_log_likelihood=log_likelihood_from_counts(map_Q, counts, float(alpha)),
-        mean_log_likelihood=log_likelihood_from_counts(mean_Q, counts, float(alpha)),
-        acceptance_rate=n_accepted / n_steps,
-        log_posterior_trace=trace,
+        map_log_posterior=float(walk.trace[walk.map_step]),
+        map_log_likelihood=log_likelihood_from_counts(map_Q, counts, alpha),
+        mean_log_likelihood=log_likelihood_from_counts(mean_Q, counts, alpha),
+        acceptance_rate=walk.n_accepted / n_steps,
+        log_posterior_trace=walk.trace,
         chain=chain,
         burn_in=burn_in,
-        n_policy_iterations=n_solves,
+        n_policy_iterations=walk.n_policy_iterations,
         reward_levels=levels,
-        alpha=float(alpha),
+        alpha=alpha,
         reward=reward,
     )
 
 
-def _walk(
-    P: np.ndarray,
-    gamma: float,
-    levels: np.ndarray,
-    k0: np.ndarray,
-    draws: tuple[np.ndarray, np.ndarray, np.ndarray],
-    log_post: Callable[[np.ndarray, np.ndarray], float],
-    warm_start: bool,
-    shape: tuple[int, ...],
-) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """The PolicyWalk loop of :func:`policy_walk` from flat grid indices ``k0[i]``: the cached
-    operator ``L_pi`` per policy (a state reward on a small model, or a state-action reward), or
-    (``warm_start=False``) re-solving every step for either reward;
-    ``shape`` is the reward's (:func:`reward_shape`).  The warm-started walk over a state
-    reward is :func:`~lor_sim.mdp.policy_walk_ops.walk_state_reward`.
+def _run(P, gamma, levels, k0, draws, counts, alpha, log_prior, shape, warm_start, incremental):
+    """:func:`~lor_sim.mdp.walk_chain.run_walk` with the walker that serves the reward: the
+    incremental :class:`~lor_sim.mdp.policy_walk_ops.StateRewardWalk` over a state reward with the
+    warm start (unless ``incremental`` is false), else the cached operators of
+    :class:`~lor_sim.mdp.walk_chain.OperatorWalk`, which is also the reference the incremental
+    walk's MAP ties are scored by."""
+    def score(Q: np.ndarray) -> float:
+        return log_likelihood_from_counts(Q, counts, alpha)
 
-    Returns ``(chain[t, i], log_posterior_trace[t], n_accepted, n_policy_iterations)``.
-    """
-    n_actions, n_states, _ = P.shape
-    coords, signs, log_u = draws
-    operators: dict[bytes, np.ndarray] = {}
+    r0 = levels[k0]
+    if len(shape) == 1 and warm_start and incremental:
+        operators = OperatorWalk(P, gamma, r0, shape, score)
 
-    def q_of(policy: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """``Q^pi(x, a; R)`` through the cached linear operator of ``pi`` (``R[x, a]`` flat)."""
-        key = policy.tobytes()
-        if key not in operators:
-            if len(operators) >= 4096:
-                operators.clear()
-            operators[key] = (_q_operator if len(shape) == 1 else _state_action_q_operator)(P, gamma, policy)
-        return (r @ operators[key]).reshape(n_states, n_actions)
+        def reference(r: np.ndarray, policy: np.ndarray) -> float:
+            return score(operators.q_of(policy, r))
 
-    def solved(r: np.ndarray, policy0: np.ndarray | None = None):
-        return policy_iteration(P, r.reshape(shape), gamma, policy0=policy0, atol=GREEDY_TOLERANCE)
-
-    all_states = np.arange(n_states)
-    k = k0.copy()
-    r = levels[k]
-    solve = solved(r)
-    policy = solve.policy
-    lp = log_post(q_of(policy, r) if warm_start else solve.Q, r)
-    if not np.isfinite(lp):
-        raise ValueError(
-            f"the initial reward r0 = {r} has log posterior {lp}; "
-            "start it inside the prior's support"
-        )
-
-    chain = np.empty((len(coords), k.size))
-    trace = np.empty(len(coords))
-    n_accepted = n_solves = 0
-    for t, (x, sign) in enumerate(zip(coords, signs)):
-        k_new = k[x] + sign
-        if 0 <= k_new < len(levels):
-            r_new = r.copy()
-            r_new[x] = levels[k_new]
-            if warm_start:
-                policy_new, Q_new = policy, q_of(policy, r_new)
-                if (Q_new.max(axis=1) > Q_new[all_states, policy] + GREEDY_TOLERANCE).any():
-                    policy_new = solved(r_new, policy).policy
-                    n_solves += 1
-                    Q_new = q_of(policy_new, r_new)
-            else:
-                solve = solved(r_new)
-                n_solves += 1
-                policy_new, Q_new = solve.policy, solve.Q
-            lp_new = log_post(Q_new, r_new)
-            if log_u[t] < lp_new - lp:
-                k[x], r, policy, lp = k_new, r_new, policy_new, lp_new
-                n_accepted += 1
-        chain[t] = r
-        trace[t] = lp
-    return chain, trace, n_accepted, n_solves
+        return run_walk(StateRewardWalk(P, gamma, r0, counts, alpha), levels, k0, draws, log_prior, shape, reference)
+    return run_walk(OperatorWalk(P, gamma, r0, shape, score, warm_start), levels, k0, draws, log_prior, shape)
 
 
 def birl_from_transitions(
@@ -468,35 +386,6 @@ def _random_draws(
         log_u.append(np.log(rng.random(RANDOM_BLOCK)))
     move = np.concatenate(moves)[:n_steps]
     return move // 2, 2 * (move % 2) - 1, np.concatenate(log_u)[:n_steps]
-
-
-def _q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
-    """``L[y, (x, a)] = Q^pi(x, a; e_y)``, flattened so that ``Q^pi(.; r) = r @ L``.
-
-    Row ``y`` of ``policy_evaluation(P, I, gamma, pi)`` is ``V^pi`` for the unit
-    reward ``e_y``, i.e. column ``y`` of ``(I - gamma P_pi)^{-1}``.
-    """
-    n_states = P.shape[1]
-    unit = np.eye(n_states)
-    V_unit = policy_evaluation(P, unit, gamma, policy)
-    return bellman_q(P, unit, gamma, V_unit).reshape(n_states, -1)
-
-
-def _state_action_q_operator(P: np.ndarray, gamma: float, policy: np.ndarray) -> np.ndarray:
-    """``L[(z, b), (x, a)] = Q^pi(x, a; e_(z, b))`` for a reward ``R[x, a]``, flattened.
-
-    ``Q^pi(x, a) = R(x, a) + gamma sum_y P_a(x, y) V^pi(y)`` and ``V^pi = M R_pi`` with
-    ``M = (I - gamma P_pi)^{-1}`` and ``R_pi(z) = R(z, pi(z))``, so
-    ``L[(z, b), (x, a)] = [z = x, b = a] + gamma [b = pi(z)] sum_y P_a(x, y) M[y, z]``.
-    """
-    n_actions, n_states, _ = P.shape
-    M = np.linalg.inv(np.eye(n_states) - gamma * policy_matrix(P, policy))
-    G = np.einsum("axy,yz->zxa", P, M)
-    chosen = np.zeros((n_states, n_actions))
-    chosen[np.arange(n_states), policy] = 1.0
-    L = gamma * chosen[:, :, None, None] * G[:, None, :, :]
-    n = n_states * n_actions
-    return np.eye(n) + L.reshape(n, n)
 
 
 def _validated_model(P: np.ndarray, gamma: float) -> np.ndarray:

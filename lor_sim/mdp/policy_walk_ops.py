@@ -1,7 +1,7 @@
 """PolicyWalk over a state reward ``r[x]``, incrementally (paper Method 4.2.2; R&A, Fig. 3).
 
-:func:`lor_sim.mdp.birl.policy_walk` with ``reward="state"`` (and its default warm start) runs
-:func:`walk_state_reward`.  A PolicyWalk step moves one reward coordinate, ``r' = r + d e_i``,
+:func:`lor_sim.mdp.birl.policy_walk` with ``reward="state"`` (and its default warm start) walks
+with :class:`StateRewardWalk` in the loop of :func:`lor_sim.mdp.walk_chain.run_walk`.  A PolicyWalk step moves one reward coordinate, ``r' = r + d e_i``,
 and carries the policy ``pi`` optimal for ``r``; what it needs follows from
 ``M = (I - gamma P_pi)^{-1}`` (``M[y, z]``: the expected discounted visits to ``z`` from ``y``
 under ``pi``; ``P_pi[x, y] = P[pi(x), x, y]``):
@@ -46,7 +46,7 @@ Numpy only; nothing here knows the game.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -71,6 +71,26 @@ LEVEL_RANK = 32
 MAX_LEVELS = 64
 MAX_DENSE_ROWS = 16
 """:class:`LevelSystem` gives up on graphs deeper than ``MAX_LEVELS`` or with more dense rows."""
+
+
+class Proposal(NamedTuple):
+    """A move :class:`StateRewardWalk` evaluated (:meth:`~StateRewardWalk.propose`)."""
+
+    Q: np.ndarray
+    """``Q^pi'`` over the pairs."""
+    diff: np.ndarray
+    """``diff[u] = Q[u] - Q(x, pi'(x))``."""
+    policy: np.ndarray | None
+    """``pi'``, the policy policy iteration found (``None`` while ``pi`` stays greedy)."""
+    V: np.ndarray | None
+    """``V^pi'`` (``None`` on small models, which keep ``L``)."""
+    factors: tuple | None
+    """How ``pi'`` differs from ``pi`` (``None``: it does not), for :meth:`~StateRewardWalk.accept`."""
+
+    @property
+    def solved(self) -> bool:
+        """Whether policy iteration was re-run."""
+        return self.policy is not None
 
 
 class PairRows:
@@ -251,7 +271,7 @@ class StateRewardWalk:
     ``P[a, x, y]`` is the model, ``r[x]`` the current reward (owned, changed in place),
     ``counts[x, a]`` the demonstration and ``alpha`` the confidence of §4.4
     (:meth:`log_likelihood`).  The carried policy ``pi[x]`` (a pair per state) starts at action 0
-    everywhere, as policy iteration does; :meth:`start` makes it optimal for ``r``.
+    everywhere, as policy iteration does; :meth:`begin` makes it optimal for ``r``.
     :meth:`propose` evaluates ``r + d e_i`` and changes nothing; :meth:`accept` moves there.
     """
 
@@ -393,7 +413,7 @@ class StateRewardWalk:
         """Policy iteration for ``r`` (``r_pairs`` per pair) from the carried ``pi``, given ``V =
         V^pi(.; r)``, its pair values ``Q`` and ``diff = Q - Q(x, pi(x))``: the steps of
         :func:`~lor_sim.mdp.solvers.policy_iteration` with ``policy0=pi``, ``atol=GREEDY_TOLERANCE``.
-        Returns ``(Q', diff', pi', V', factors)`` for the policy it ends with, as :meth:`propose`."""
+        Returns the :class:`Proposal` of the policy it ends with, as :meth:`propose`."""
         pairs, pi, factors, V_pi, Q_pi = self.pairs, self.pi, None, V, Q
         better = (diff > GREEDY_TOLERANCE).nonzero()[0]  # pairs beating the policy by the tolerance
         while better.size:
@@ -421,15 +441,13 @@ class StateRewardWalk:
             Q = self.q_of(V, r_pairs)
             diff = Q - Q[pi[pairs.state]]
             better = (diff > GREEDY_TOLERANCE).nonzero()[0]
-        return Q, diff, pi, V, factors
+        return Proposal(Q, diff, pi, V, factors)
 
     # ------------------------------------------------------------------ PolicyWalk
 
-    def propose(self, i: int, value: float):
-        """Evaluate ``r'`` (``r`` with ``r[i] = value``): ``(Q', diff', pi', V', factors)`` with
-        ``pi'`` the optimal policy policy iteration finds from ``pi`` (``None`` while ``pi`` stays
-        greedy), ``Q' = Q^pi'`` over the pairs, ``diff'[u] = Q'[u] - Q'(x, pi'(x))`` and
-        ``V' = V^pi'`` (``None`` on small models, which keep ``L``)."""
+    def propose(self, i: int, value: float) -> Proposal:
+        """Evaluate ``r'`` (``r`` with ``r[i] = value``), changing nothing: its :class:`Proposal`,
+        with ``pi'`` the optimal policy policy iteration finds from ``pi``."""
         d = value - self.r_list[i]
         here = slice(self.pair_start[i], self.pair_stop[i])
         V = None
@@ -441,17 +459,19 @@ class StateRewardWalk:
             Q[here] += d
         diff = Q - Q[self.pi_pairs]
         if np.maximum.reduce(diff) <= GREEDY_TOLERANCE:
-            return Q, diff, None, V, None
+            return Proposal(Q, diff, None, V, None)
         r, r_pairs = self.r.copy(), self.r_pairs.copy()
         r[i] = r_pairs[here] = value
         return self.solve(r, r_pairs, Q[self.pi] if V is None else V, Q, diff)
 
-    def log_likelihood(self, diff: np.ndarray) -> float:
+    def log_likelihood(self, proposal: Proposal) -> float:
         """R&A eq. (3), ``sum_{x,a} N[x, a] [alpha Q(x, a) - log sum_b exp(alpha Q(x, b))]``, from
-        ``diff[u] = Q[u] - Q(x, pi(x))`` (the sum is unchanged by a shift of each state's ``Q``;
-        with ``pi`` greedy, ``diff <= tol`` keeps ``exp`` in range).  Overwrites ``diff``."""
+        the proposal's ``diff[u] = Q[u] - Q(x, pi(x))`` (the sum is unchanged by a shift of each
+        state's ``Q``; with ``pi`` greedy, ``diff <= tol`` keeps ``exp`` in range).  Overwrites
+        ``diff``."""
         if not self.per_state.size:
             return 0.0
+        diff = proposal.diff
         scaled = diff if self.visited_pairs is None else diff[self.visited_pairs]
         if self.alpha != 1.0:
             scaled *= self.alpha
@@ -502,25 +522,21 @@ class StateRewardWalk:
             self.n_folds += 1
             self._refresh()
 
-    def start(self) -> None:
-        """Make the carried policy optimal for ``r`` (policy iteration from action 0 everywhere)."""
+    def begin(self) -> float:
+        """Make the carried policy optimal for ``r`` (policy iteration from action 0 everywhere, as
+        :func:`~lor_sim.mdp.solvers.policy_iteration` starts) and return the log-likelihood there."""
         solved = self.solve(self.r.copy(), self.r_pairs.copy(), self.V, self.Q, self.Q - self.Q[self.pi][self.pairs.state])
-        if solved[4] is not None:
+        if solved.factors is not None:
             self.accept(0, self.r[0], solved)
+        return self.log_likelihood(Proposal(self.Q, self.Q - self.Q[self.pi_pairs], None, None, None))
+
+    def policy_actions(self) -> np.ndarray:
+        """The carried policy as one action per state (an action of each state's pair)."""
+        return self.pairs.action[self.pi]
 
     def expand(self, Q: np.ndarray) -> np.ndarray:
         """Pair values ``Q[u]`` as ``Q[x, a]``."""
         return Q[self.pairs.pair_of]
-
-    def optimal_q(self, r: np.ndarray) -> np.ndarray:
-        """``Q*(.; r)[x, a]`` for any reward ``r[x]``, by policy iteration from ``pi`` as in
-        :meth:`solve`; nothing carried changes."""
-        V = self.MT0.T @ r
-        if self.K:
-            V += self.UT[: self.K].T @ (self.WT[:, : self.K].T @ r)
-        r_pairs = r[self.pairs.state]
-        Q = self.q_of(V, r_pairs)
-        return self.expand(self.solve(r, r_pairs, V, Q, Q - Q[self.pi][self.pairs.state])[0])
 
 
 def _solve(C: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -532,62 +548,3 @@ def _solve(C: np.ndarray, b: np.ndarray) -> np.ndarray:
         det = a * e - c * d
         return np.array([e * b[0] - c * b[1], a * b[1] - d * b[0]]) / det
     return np.linalg.solve(C, b)
-
-
-def walk_state_reward(
-    P: np.ndarray,
-    gamma: float,
-    levels: np.ndarray,
-    k0: np.ndarray,
-    draws: tuple[np.ndarray, np.ndarray, np.ndarray],
-    counts: np.ndarray,
-    alpha: float,
-    log_prior: Callable[[np.ndarray], float] | None,
-):
-    """The PolicyWalk loop over ``r[x]`` from the grid indices ``k0[x]`` (start ``levels[k0]``).
-
-    ``draws`` are the per-step coordinate, sign and ``log u`` of PolicyWalk's random draws,
-    ``counts[x, a]`` the demonstration, ``log_prior(r)`` the prior (``None``: uniform).
-    Returns ``(chain[t, x], log_posterior_trace[t], n_accepted, n_policy_iterations, map_Q[x, a],
-    walk)``: ``map_Q`` is ``Q*`` of the chain's first highest-posterior reward, ``walk`` the
-    :class:`StateRewardWalk` at the end (for :meth:`StateRewardWalk.optimal_q`).
-    """
-    coords, signs, log_u = draws
-    k = k0.copy()
-    n_states = P.shape[1]
-    walk = StateRewardWalk(P, gamma, levels[k], counts, alpha)
-    walk.start()
-    lp = walk.log_likelihood(walk.Q - walk.Q[walk.pi][walk.pairs.state])
-    if log_prior is not None:
-        lp += float(log_prior(walk.r.copy()))
-    if not np.isfinite(lp):
-        raise ValueError(
-            f"the initial reward r0 = {walk.r} has log posterior {lp}; start it inside the prior's support"
-        )
-    n_steps, n_levels = len(coords), len(levels)
-    chain = np.empty((n_steps, n_states))
-    trace = np.empty(n_steps)
-    n_accepted = n_solves = 0
-    best_lp, best_Q = -np.inf, None
-    k, grid = k.tolist(), levels.tolist()  # Python scalars: the loop reads one at a time
-    propose, log_likelihood, accept = walk.propose, walk.log_likelihood, walk.accept
-    for t, (i, sign, threshold) in enumerate(zip(coords.tolist(), signs.tolist(), log_u.tolist())):
-        k_new = k[i] + sign
-        if 0 <= k_new < n_levels:
-            value = grid[k_new]
-            proposal = propose(i, value)
-            n_solves += proposal[2] is not None
-            lp_new = log_likelihood(proposal[1])
-            if log_prior is not None:
-                r_new = walk.r.copy()
-                r_new[i] = value
-                lp_new += float(log_prior(r_new))
-            if threshold < lp_new - lp:
-                accept(i, value, proposal)
-                k[i], lp = k_new, lp_new
-                n_accepted += 1
-        chain[t] = walk.r
-        trace[t] = lp
-        if lp > best_lp:
-            best_lp, best_Q = lp, walk.Q
-    return chain, trace, n_accepted, n_solves, walk.expand(best_Q), walk

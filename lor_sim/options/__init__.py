@@ -1,8 +1,10 @@
 """Every ``lor-sim`` command's options, defined once: flag, default, help, type and choices.
 
 :mod:`lor_sim.cli` builds its parser from :data:`COMMANDS`, and each :mod:`lor_sim.api`
-function takes its command's options as keyword arguments with the same defaults
-(:func:`takes` sets them), so the command line and the Python API cannot drift apart.
+function takes its command's options as keyword arguments, each default written in its
+signature and checked equal to the option's when the function is defined (:func:`takes`), so
+the command line and the Python API cannot drift apart.  Help texts are plain text (``90 %``);
+the parser escapes them for argparse.
 Options that several commands share are defined once below, in groups (world, run,
 video, output, progress); a command may reword an option's help for what it means there
 (:meth:`Option.but`).  A default that an experiment owns is that experiment's constant.
@@ -132,8 +134,8 @@ WORLD = Option("--world", "the game's rules, or the MuJoCo robot", "symbolic", c
 JITTER = Option("--jitter", f"half-width in metres of the uniform x/y offset of every placed object from its slot "
                             f"centre, at most {MAX_JITTER:g} (the slot radius) (default: {DEFAULT_JITTER:g})",
                 type=metres, metavar="M")
-RANDOMIZE = Option("--randomize", "every game draws its own object masses and frictions (+-20%%), sizes (+-5%%) and "
-                                  "actuator gains (+-10%%); the scene's lights, camera poses (+-2 cm, +-2 deg) and "
+RANDOMIZE = Option("--randomize", "every game draws its own object masses and frictions (+-20%), sizes (+-5%) and "
+                                  "actuator gains (+-10%); the scene's lights, camera poses (+-2 cm, +-2 deg) and "
                                   "object colours are drawn once", False, switch=True)
 SEED = Option("--seed", "random seed", 0, type=non_negative_int)
 SLOTS = Option("--slots", f"slots in the game's row, {MIN_SLOTS} to {MAX_SLOTS} (2: the paper's game)", 2,
@@ -204,7 +206,7 @@ PAPER = (
 )
 """The options of ``reproduce table1``, ``table2``, ``table3``, ``figures`` and ``all``."""
 
-WHATS = {"table1": "Table 1: what each known-task method learns, with 95%% intervals and the paper's column",
+WHATS = {"table1": "Table 1: what each known-task method learns, with 95% intervals and the paper's column",
          "table2": "Table 2: the policies learnt without the task, non-optimal actions counted",
          "table3": "Table 3: Method 4.2.2's policies from imperfect demonstrations",
          "figures": "Figures 3-6 (PNG)",
@@ -351,9 +353,9 @@ COMMANDS: dict[str, Command] = {
                switch=True),
         EXECUTOR, RAY_ADDRESS, PROGRESS,
     ), "reproduce_table3_sweep"),
-    "reproduce scaling": Command("the methods over the game's size: Table 1, steps to 90 %%, Table 4's emulation "
+    "reproduce scaling": Command("the methods over the game's size: Table 1, steps to 90 %, Table 4's emulation "
                                  "and imitation rows and Method 4.2.2 against length, per number of slots (§6)", (
-        Option("--slots", f"the game sizes, {MIN_SLOTS} to {SC.MAX_SLOTS} slots ({TABLE_SLOTS[0]} to {SC.MAX_SLOTS} "
+        Option("--slots", f"the game sizes, {MIN_SLOTS} to {SC.STUDY_MAX_SLOTS} slots ({TABLE_SLOTS[0]} to {SC.STUDY_MAX_SLOTS} "
                           "with --world physics)", SC.DEFAULT_SLOTS, type=slot_count, nargs="+"),
         Option("--seeds", "Table 1 runs per cell and size", SC.DEFAULT_SEEDS, type=positive_int),
         Option("--runs", "demonstrations per size behind each emulation and imitation row and each length",
@@ -361,7 +363,7 @@ COMMANDS: dict[str, Command] = {
         SEED.but(help="master random seed"),
         JSON.but(help="write the experiment's data to this file"),
         OUT.but(metavar="DIR", default=str(SCALING_OUT), help="folder for the figure and the checkpoints"),
-        WORLD.but(help="the game's rules, or the MuJoCo robot: Table 1 and the steps to 90 %% from demonstrations "
+        WORLD.but(help="the game's rules, or the MuJoCo robot: Table 1 and the steps to 90 % from demonstrations "
                        "played on the robot and the model estimated from its rollouts (Table 4's rows and 4.2.2 "
                        "against length stay on the rules)"),
         Option("--rollouts", f"(physics) rollouts per state and action behind each size's estimated model (default "
@@ -373,7 +375,7 @@ COMMANDS: dict[str, Command] = {
         RESUME.but(help="continue an interrupted run from its partial results"),
         EXECUTOR, RAY_ADDRESS, *physics("(physics) "), PROGRESS,
     ), "reproduce_scaling"),
-    "reproduce tasks": Command("the methods on tasks lor_sim did not write: Table 1, steps to 90 %%, Table 4's "
+    "reproduce tasks": Command("the methods on tasks lor_sim did not write: Table 1, steps to 90 %, Table 4's "
                                "rows and Method 4.2.2 beside the field's IRL (maximum causal entropy) on the same "
                                "demonstrations, per task", (
         Option("--tasks", f"the tasks: {', '.join(TK.DEFAULT_TASKS)} (FrozenLake 4x4 and 8x8 slippery, Taxi), or any "
@@ -386,7 +388,7 @@ COMMANDS: dict[str, Command] = {
     "reproduce combined": Command("methods in combination (§6) with neither the reward nor the model known: each "
                                   "combination against its parts alone and the learners that know the task, per "
                                   "game size (and task)", (
-        Option("--slots", f"the game sizes, {MIN_SLOTS} to {SC.MAX_SLOTS} slots", CB.DEFAULT_SLOTS, type=slot_count,
+        Option("--slots", f"the game sizes, {MIN_SLOTS} to {SC.STUDY_MAX_SLOTS} slots", CB.DEFAULT_SLOTS, type=slot_count,
                nargs="+"),
         Option("--tasks", "also these tasks: frozenlake4, frozenlake8, taxi, or any --task string "
                           "(gym:ENV_ID[:key=value,...], FILE.npz); default: none", nargs="+"),
@@ -519,13 +521,30 @@ def check_choice(noun: str, value: Any, choices) -> None:
         raise ValueError(f"unknown {noun} {value!r}; expected one of {', '.join(map(str, choices))}")
 
 
+def check_defaults(function, command: str, options) -> None:
+    """``TypeError`` unless every keyword-only parameter of ``function`` defaults to its option's
+    default (and one whose option has none, :data:`NO_DEFAULT`, has none either): the signature
+    a reader sees, and ``help()`` shows, is what the command line does."""
+    params = inspect.signature(function).parameters
+
+    def shown(value):
+        return "has no default" if value is NO_DEFAULT else f"defaults to {value!r}"
+
+    for o in options:
+        written = params[o.name].default
+        if not (written is o.default or (type(written) is type(o.default) and written == o.default)):
+            raise TypeError(f"{function.__name__}: parameter {o.name} {shown(written)}, but {command} {o.flag} "
+                            f"{shown(o.default)}")
+
+
 def takes(command: str):
     """Make the decorated API function take ``command``'s options: its keyword-only
-    parameters must be the options' names (a ``TypeError`` at import if not); their
-    defaults are set from the options; values outside an option's ``choices`` (where it
-    has a ``noun``) are refused before the function runs, and so is an output folder that cannot
-    be written or made (:func:`lor_sim.io.check_folder`); the folder is made for the function and
-    taken away again, if it is still empty, when the function fails (:func:`lor_sim.io.output_folder`)."""
+    parameters must be the options' names, each with the option's default written in the
+    signature (a ``TypeError`` at import if not, :func:`check_defaults`); values outside an
+    option's ``choices`` (where it has a ``noun``) are refused before the function runs, and so
+    is an output folder that cannot be written or made (:func:`lor_sim.io.check_folder`); the
+    folder is made for the function and taken away again, if it is still empty, when the
+    function fails (:func:`lor_sim.io.output_folder`)."""
     spec = COMMANDS[command]
     options = [o for o in spec.options if not o.positional]
     positional = [o.name for o in spec.options if o.positional] + list(spec.fixed)
@@ -537,7 +556,7 @@ def takes(command: str):
                 != positional:
             raise TypeError(f"{function.__name__} takes {[p.name for p in params]}; {command} has "
                             f"{positional + [o.name for o in options]}")
-        function.__kwdefaults__ = {o.name: o.default for o in options if o.default is not NO_DEFAULT}
+        check_defaults(function, command, options)
         checked = [o for o in options if o.noun]
         folders = [o for o in options if o.output_folder]
 

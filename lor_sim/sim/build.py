@@ -6,8 +6,7 @@ written once there) -- takes out everything that depends on the number of slots,
 adds it back from :class:`~lor_sim.sim.layout.TableLayout`: the table and its playing
 surface, the container, the sweeper, one object of each kind per slot, the contact pairs
 between them and the fingers, and the cameras framing the table.  With two slots the
-result compiles to the model of ``assets/scene.xml`` itself, array for array (tested), so
-the paper's table runs bit for bit as before.
+result compiles to the model of ``assets/scene.xml`` itself, array for array (tested).
 
 From three slots on the arm cannot reach the outer slots and the container from a fixed
 base, so its pedestal rides a linear rail along y (a slide joint ``rail``, actuator ``rail``

@@ -50,7 +50,6 @@ THICKNESS = 0.005
 """Half-thickness of a facet box."""
 OVERLAP = 0.002
 """Facets that meet at a slot centre reach this far past it."""
-MIN_SLOTS, MAX_SLOTS = TABLE_SLOTS
 FIXED_BASE_SLOTS = 2
 """Up to this many slots the arm reaches every slot and the container from a fixed base;
 a larger table puts the arm's pedestal on a linear rail along y."""
@@ -62,6 +61,20 @@ TWO_SLOT_CAMERAS = {  # name -> (pos, xyaxes, fovy): the cameras of assets/scene
 }
 CAMERA_TARGET = (0.40, 0.0, 0.40)
 """The point the two-slot cameras frame; a wider table's cameras stand farther from it."""
+LANE_HALF_WIDTH = 0.003
+"""Half-width (across x) of a lane rail's box; its inner face lies ``lane_inner`` from the slots' line."""
+LANE_HALF_THICKNESS = 0.006
+"""Half-thickness of a lane rail's box (its top face is the lane's top)."""
+RIGHT_RAIL_HALF_SIZE = (0.2, 0.005, 0.0125)
+"""Half-sizes of the right rail's box; it stands on the table top with its outer face at the right edge."""
+RIGHT_RAIL_Z = 0.4125
+"""Height of the right rail's centre: ``TABLE_Z`` plus its half-height (as the scene file writes it)."""
+MARK_RISE = 0.0006
+"""Height of a slot's painted disc's centre above the slot's floor (a decoration: it has no contacts)."""
+MARK_SIZE = (0.025, 0.0005)
+"""Radius and half-height of a slot's painted disc."""
+SITE_SIZE = (0.01,)
+"""Radius of a slot-centre site."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -124,6 +137,20 @@ class Part:
     euler: tuple[float, float, float] | None = None
 
 
+@dataclasses.dataclass(frozen=True)
+class _BasinParts:
+    """What :meth:`TableLayout._basin_parts` lays out for one basin slot: its parts, its
+    lanes as ``(side, part)`` (the surface lists all near lanes before all far ones), its
+    key heights, its floor's height and the top of its left wall, where the next ramp starts."""
+
+    parts: tuple[Part, ...]
+    lanes: tuple[tuple[str, Part], ...]
+    heights: dict[str, float]
+    floor_z: float
+    wall_y: float
+    wall_z: float
+
+
 def _facet(name, cls, x, y, z, axis, half_thickness=THICKNESS, style="facet") -> Part:
     """A box whose top face is the plane over ``x`` x ``y`` with height ``z[0]`` at the
     low end of ``axis`` ("x" or "y") and ``z[1]`` at its high end."""
@@ -174,8 +201,8 @@ class TableLayout:
 
     def __post_init__(self):
         if isinstance(self.slots, bool) or not isinstance(self.slots, int) \
-                or not MIN_SLOTS <= self.slots <= MAX_SLOTS:
-            raise ValueError(f"the robot's table has {MIN_SLOTS} to {MAX_SLOTS} slots, got {self.slots!r}")
+                or not TABLE_SLOTS[0] <= self.slots <= TABLE_SLOTS[1]:
+            raise ValueError(f"the robot's table has {TABLE_SLOTS[0]} to {TABLE_SLOTS[1]} slots, got {self.slots!r}")
 
     # -- where the slots and the table are ---------------------------------------
     @property
@@ -215,102 +242,149 @@ class TableLayout:
     def surface(self) -> tuple[tuple[Part, ...], dict[str, float]]:
         """The playing surface's parts (facets, pads, lanes, the right rail, slot marks and
         slot sites, in the scene file's order) and the heights of its key points."""
-        d, X, e, n = self.design, TABLE_X, OVERLAP, self._name
-        ys, names = self.slot_y, self.slot_names
-        y_r, z_r, right = ys[-1], TABLE_Z, names[-1]
-        parts, lanes, heights = [], [], {f"slot_{right}": z_r}
-        floors = {len(ys) - 1: z_r}
-        # the rightmost slot: the arm (with the catch strip, steeper), the x walls, the pad
-        c0, c1 = y_r - d.catch_far, y_r - d.catch_near
-        s_arm, s_catch = _slope(d.right_arm_deg), _slope(d.catch_deg)
+        right = self.slot_names[-1]
+        parts, lanes = self._right_slot_parts()
+        heights = {f"slot_{right}": TABLE_Z}
+        floors = {self.slots - 1: TABLE_Z}
+        # every other slot, right to left: each ramp starts where the basin on its right ends
+        ramp_start_y, ramp_start_z = self.slot_y[-1], TABLE_Z
+        for index in range(self.slots - 2, -1, -1):
+            basin = self._basin_parts(index, ramp_start_y, ramp_start_z)
+            parts.extend(basin.parts)
+            lanes.extend(basin.lanes)
+            floors[index] = basin.floor_z
+            heights.update(basin.heights)
+            ramp_start_y, ramp_start_z = basin.wall_y, basin.wall_z
+        # lanes (near first, then far), the right rail, slot marks and sites
+        parts.extend(lane for side in ("near", "far") for lane_side, lane in lanes if lane_side == side)
+        table_right_y = self.table_y[0]
+        parts.append(Part("rail", "rail_right", "static",
+                          (SLOT_X, rounded(table_right_y + RIGHT_RAIL_HALF_SIZE[1]), RIGHT_RAIL_Z),
+                          RIGHT_RAIL_HALF_SIZE))
+        for index, y in enumerate(self.slot_y):
+            parts.append(Part("mark", None, "decor", (SLOT_X, y, rounded(floors[index] + MARK_RISE)), MARK_SIZE))
+        for index, y in enumerate(self.slot_y):
+            parts.append(Part("site", self.site_name(index), "", (SLOT_X, y, rounded(floors[index])), SITE_SIZE))
+        return tuple(parts), heights
 
-        def arm(y):  # the right arm's height at y (y <= y_r)
-            z = z_r + s_arm * (y_r - max(y, c1))
-            if y < c1:
-                z += s_catch * (c1 - max(y, c0))
-            if y < c0:
-                z += s_arm * (c0 - y)
+    def _lane(self, name: str, side: int, y_span: tuple[float, float], floor_z: tuple[float, float]) -> Part:
+        """One lane rail along y on the ``side`` (-1 near, +1 far) of the slots' line, standing
+        ``lane_height`` above the surface heights ``floor_z`` at the ends of ``y_span``."""
+        design = self.design
+        lane_offset = design.lane_inner + LANE_HALF_WIDTH
+        lane_x = (SLOT_X + side * lane_offset - LANE_HALF_WIDTH, SLOT_X + side * lane_offset + LANE_HALF_WIDTH)
+        return _facet(self._name(name), "static", lane_x, y_span,
+                      (floor_z[0] + design.lane_height, floor_z[1] + design.lane_height), "y",
+                      LANE_HALF_THICKNESS, "lane")
+
+    def _right_slot_parts(self) -> tuple[list[Part], list[tuple[str, Part]]]:
+        """The rightmost slot's facets and pad, and its lanes as ``(side, part)``: the V's
+        right arm across y (rising to the rail, steeper over the catch strip), its two walls
+        across x and the pad at its centre, all around a centre at ``TABLE_Z``."""
+        design, named, right = self.design, self._name, self.slot_names[-1]
+        centre_y = self.slot_y[-1]
+        catch_outer_y, catch_inner_y = centre_y - design.catch_far, centre_y - design.catch_near
+        arm_slope, catch_slope = _slope(design.right_arm_deg), _slope(design.catch_deg)
+
+        def arm_z(y):  # the right arm's height at y (y <= centre_y)
+            z = TABLE_Z + arm_slope * (centre_y - max(y, catch_inner_y))
+            if y < catch_inner_y:
+                z += catch_slope * (catch_inner_y - max(y, catch_outer_y))
+            if y < catch_outer_y:
+                z += arm_slope * (catch_outer_y - y)
             return z
 
-        y_table0, y_table1 = self.table_y
-        parts.append(_facet(n(f"surface_{right}_rise"), "surface", X, (y_table0, c0), (arm(y_table0), arm(c0)), "y"))
-        parts.append(_facet(n(f"surface_{right}_catch"), "catch", X, (c0, c1), (arm(c0), arm(c1)), "y"))
-        parts.append(_facet(n(f"surface_{right}_lip"), "surface", X, (c1, y_r), (arm(c1), z_r), "y"))
-        sx, hx, hy = _slope(d.right_x_deg), d.right_half_x, d.right_half_y
-        parts.append(_facet(n(f"surface_{right}_far"), "surface", (SLOT_X - e, SLOT_X + hx), (y_r - hy, y_r + hy),
-                            (z_r - sx * e, z_r + sx * hx), "x"))
-        parts.append(_facet(n(f"surface_{right}_near"), "surface", (SLOT_X - hx, SLOT_X + e), (y_r - hy, y_r + hy),
-                            (z_r + sx * hx, z_r - sx * e), "x"))
-        parts.append(self._pad(n(f"surface_{right}_pad"), y_r, z_r))
-        lane_x = d.lane_inner + 0.003
+        table_right_y = self.table_y[0]
+        parts = [
+            _facet(named(f"surface_{right}_rise"), "surface", TABLE_X, (table_right_y, catch_outer_y),
+                   (arm_z(table_right_y), arm_z(catch_outer_y)), "y"),
+            _facet(named(f"surface_{right}_catch"), "catch", TABLE_X, (catch_outer_y, catch_inner_y),
+                   (arm_z(catch_outer_y), arm_z(catch_inner_y)), "y"),
+            _facet(named(f"surface_{right}_lip"), "surface", TABLE_X, (catch_inner_y, centre_y),
+                   (arm_z(catch_inner_y), TABLE_Z), "y"),
+        ]
+        cross_slope, half_x, half_y = _slope(design.right_x_deg), design.right_half_x, design.right_half_y
+        parts.append(_facet(named(f"surface_{right}_far"), "surface", (SLOT_X - OVERLAP, SLOT_X + half_x),
+                            (centre_y - half_y, centre_y + half_y),
+                            (TABLE_Z - cross_slope * OVERLAP, TABLE_Z + cross_slope * half_x), "x"))
+        parts.append(_facet(named(f"surface_{right}_near"), "surface", (SLOT_X - half_x, SLOT_X + OVERLAP),
+                            (centre_y - half_y, centre_y + half_y),
+                            (TABLE_Z + cross_slope * half_x, TABLE_Z - cross_slope * OVERLAP), "x"))
+        parts.append(self._pad(named(f"surface_{right}_pad"), centre_y, TABLE_Z))
+        lanes = []
         for side_name, side in (("near", -1), ("far", 1)):
-            xs = (SLOT_X + side * lane_x - 0.003, SLOT_X + side * lane_x + 0.003)
-            y_start = y_r - d.lane_start
-            for part, (ya, yb) in (("right", (y_start, c0)), ("catch", (c0, c1)), ("lip", (c1, y_r))):
-                lanes.append((side_name, _facet(n(f"lane_{side_name}_{right}_{part}"), "static", xs, (ya, yb),
-                                                (arm(ya) + d.lane_height, arm(yb) + d.lane_height), "y", 0.006,
-                                                "lane")))
-        # every other slot, right to left: the ramp and its step up to the crest, the basin
-        y_s, z_s = y_r, z_r
-        for i in range(len(ys) - 2, -1, -1):
-            y_l, slot = ys[i], names[i]
-            y_c = y_l - d.crest
-            y_k = y_c - d.step
-            ramp = lambda y, y_s=y_s, z_s=z_s: z_s + _slope(d.ramp_deg) * (y - y_s)  # noqa: E731
-            z_c = ramp(y_k) + _slope(d.step_deg) * d.step
-            parts.append(_facet(n(f"surface_{slot}_ramp"), "surface", X, (y_s, y_k), (z_s, ramp(y_k)), "y"))
-            parts.append(_facet(n(f"surface_{slot}_step"), "surface", X, (y_k, y_c), (ramp(y_k), z_c), "y"))
-            s1, a = _slope(d.inner_deg), d.inner
-            drop = s1 * d.crest if self.slots == 2 else d.wide_crest_drop
-            z_f = z_c - drop
-            z_a = z_f + s1 * a
-            z_wall = z_a + _slope(d.outer_deg) * (d.left_wall - a)
-            z_x = z_a + _slope(d.outer_x_deg) * (d.basin_half_x - a)
-            bx, y_w = d.basin_half_x, y_l + d.left_wall
-            basin_x = (SLOT_X - bx, SLOT_X + bx)
-            b = f"surface_{slot}_basin"
-            s_crest = s1 if self.slots == 2 else drop / d.crest  # the crest side's slope down to the centre
-            parts.append(_facet(n(f"{b}_right"), "surface", basin_x, (y_c, y_l + e), (z_c, z_f - s_crest * e), "y"))
-            parts.append(_facet(n(f"{b}_left"), "surface", basin_x, (y_l - e, y_l + a), (z_f - s1 * e, z_a), "y"))
-            parts.append(_facet(n(f"{b}_left_wall"), "surface", basin_x, (y_l + a - e, y_w),
-                                (z_a - _slope(d.outer_deg) * e, z_wall), "y"))
-            parts.append(_facet(n(f"{b}_far"), "surface", (SLOT_X - e, SLOT_X + a), (y_c, y_w),
-                                (z_f - s1 * e, z_a), "x"))
-            parts.append(_facet(n(f"{b}_near"), "surface", (SLOT_X - a, SLOT_X + e), (y_c, y_w),
-                                (z_a, z_f - s1 * e), "x"))
-            parts.append(_facet(n(f"{b}_far_wall"), "surface", (SLOT_X + a - e, SLOT_X + bx), (y_c, y_w),
-                                (z_a - _slope(d.outer_x_deg) * e, z_x), "x"))
-            parts.append(_facet(n(f"{b}_near_wall"), "surface", (SLOT_X - bx, SLOT_X - a + e), (y_c, y_w),
-                                (z_x, z_a - _slope(d.outer_x_deg) * e), "x"))
-            parts.append(self._pad(f"surface_{slot}_pad", y_l, z_f))
-            z_rim = max(z_wall, z_x)
-            parts.append(_facet(n(f"surface_{slot}_rim_near"), "surface", (X[0], SLOT_X - bx), (y_c, y_w),
-                                (z_rim, z_rim), "y"))
-            parts.append(_facet(n(f"surface_{slot}_rim_far"), "surface", (SLOT_X + bx, X[1]), (y_c, y_w),
-                                (z_rim, z_rim), "y"))
-            y_end = y_l - d.lane_end
-            for side_name, side in (("near", -1), ("far", 1)):
-                xs = (SLOT_X + side * lane_x - 0.003, SLOT_X + side * lane_x + 0.003)
-                lanes.append((side_name, _facet(n(f"lane_{side_name}_{slot}_ramp"), "static", xs, (y_s, y_end),
-                                                (z_s + d.lane_height, ramp(y_end) + d.lane_height), "y", 0.006,
-                                                "lane")))
-            floors[i] = z_f
-            heights.update({f"crest_{slot}": z_c, f"slot_{slot}": z_f, f"wall_{slot}": z_wall})
-            y_s, z_s = y_w, z_wall
-            if i == 0:
-                z_edge = z_wall - _slope(d.shelf_deg) * (y_table1 - y_w)
-                parts.append(_facet(n(f"surface_{slot}_shelf"), "surface", X, (y_w, y_table1), (z_wall, z_edge),
-                                    "y"))
-                heights["left_edge"] = z_edge
-        # lanes (near first, then far), the right rail, slot marks and sites
-        parts.extend(p for side in ("near", "far") for s, p in lanes if s == side)
-        parts.append(Part("rail", "rail_right", "static", (SLOT_X, rounded(y_table0 + 0.005), 0.4125),
-                          (0.2, 0.005, 0.0125)))
-        for i, y in enumerate(ys):
-            parts.append(Part("mark", None, "decor", (SLOT_X, y, rounded(floors[i] + 0.0006)), (0.025, 0.0005)))
-        for i, y in enumerate(ys):
-            parts.append(Part("site", self.site_name(i), "", (SLOT_X, y, rounded(floors[i])), (0.01,)))
-        return tuple(parts), heights
+            lane_start_y = centre_y - design.lane_start
+            for piece, (y0, y1) in (("right", (lane_start_y, catch_outer_y)), ("catch", (catch_outer_y, catch_inner_y)),
+                                    ("lip", (catch_inner_y, centre_y))):
+                lanes.append((side_name, self._lane(f"lane_{side_name}_{right}_{piece}", side, (y0, y1),
+                                                    (arm_z(y0), arm_z(y1)))))
+        return parts, lanes
+
+    def _basin_parts(self, index: int, ramp_start_y: float, ramp_start_z: float) -> _BasinParts:
+        """Slot ``index`` (not the rightmost): the ramp from ``(ramp_start_y, ramp_start_z)``
+        (the top of the wall on its right) and its step up to the crest, the basin's facets,
+        walls, pad and rims, the ramp's lanes and, for the leftmost slot, the shelf."""
+        design, named = self.design, self._name
+        centre_y, slot = self.slot_y[index], self.slot_names[index]
+        crest_y = centre_y - design.crest
+        step_y = crest_y - design.step
+
+        def ramp_z(y):  # the ramp's height at y
+            return ramp_start_z + _slope(design.ramp_deg) * (y - ramp_start_y)
+
+        crest_z = ramp_z(step_y) + _slope(design.step_deg) * design.step
+        parts = [
+            _facet(named(f"surface_{slot}_ramp"), "surface", TABLE_X, (ramp_start_y, step_y),
+                   (ramp_start_z, ramp_z(step_y)), "y"),
+            _facet(named(f"surface_{slot}_step"), "surface", TABLE_X, (step_y, crest_y),
+                   (ramp_z(step_y), crest_z), "y"),
+        ]
+        inner_slope, inner = _slope(design.inner_deg), design.inner
+        drop = inner_slope * design.crest if self.slots == 2 else design.wide_crest_drop
+        floor_z = crest_z - drop
+        inner_z = floor_z + inner_slope * inner
+        left_wall_z = inner_z + _slope(design.outer_deg) * (design.left_wall - inner)
+        side_wall_z = inner_z + _slope(design.outer_x_deg) * (design.basin_half_x - inner)
+        half_x, wall_y = design.basin_half_x, centre_y + design.left_wall
+        basin_x = (SLOT_X - half_x, SLOT_X + half_x)
+        basin = f"surface_{slot}_basin"
+        crest_side_slope = inner_slope if self.slots == 2 else drop / design.crest  # the crest side down to the centre
+        inner_edge_z = floor_z - inner_slope * OVERLAP
+        side_wall_foot_z = inner_z - _slope(design.outer_x_deg) * OVERLAP
+        parts += [
+            _facet(named(f"{basin}_right"), "surface", basin_x, (crest_y, centre_y + OVERLAP),
+                   (crest_z, floor_z - crest_side_slope * OVERLAP), "y"),
+            _facet(named(f"{basin}_left"), "surface", basin_x, (centre_y - OVERLAP, centre_y + inner),
+                   (inner_edge_z, inner_z), "y"),
+            _facet(named(f"{basin}_left_wall"), "surface", basin_x, (centre_y + inner - OVERLAP, wall_y),
+                   (inner_z - _slope(design.outer_deg) * OVERLAP, left_wall_z), "y"),
+            _facet(named(f"{basin}_far"), "surface", (SLOT_X - OVERLAP, SLOT_X + inner), (crest_y, wall_y),
+                   (inner_edge_z, inner_z), "x"),
+            _facet(named(f"{basin}_near"), "surface", (SLOT_X - inner, SLOT_X + OVERLAP), (crest_y, wall_y),
+                   (inner_z, inner_edge_z), "x"),
+            _facet(named(f"{basin}_far_wall"), "surface", (SLOT_X + inner - OVERLAP, SLOT_X + half_x),
+                   (crest_y, wall_y), (side_wall_foot_z, side_wall_z), "x"),
+            _facet(named(f"{basin}_near_wall"), "surface", (SLOT_X - half_x, SLOT_X - inner + OVERLAP),
+                   (crest_y, wall_y), (side_wall_z, side_wall_foot_z), "x"),
+            self._pad(f"surface_{slot}_pad", centre_y, floor_z),
+        ]
+        rim_z = max(left_wall_z, side_wall_z)
+        parts.append(_facet(named(f"surface_{slot}_rim_near"), "surface", (TABLE_X[0], SLOT_X - half_x),
+                            (crest_y, wall_y), (rim_z, rim_z), "y"))
+        parts.append(_facet(named(f"surface_{slot}_rim_far"), "surface", (SLOT_X + half_x, TABLE_X[1]),
+                            (crest_y, wall_y), (rim_z, rim_z), "y"))
+        lane_end_y = centre_y - design.lane_end
+        lanes = [(side_name, self._lane(f"lane_{side_name}_{slot}_ramp", side, (ramp_start_y, lane_end_y),
+                                        (ramp_start_z, ramp_z(lane_end_y))))
+                 for side_name, side in (("near", -1), ("far", 1))]
+        heights = {f"crest_{slot}": crest_z, f"slot_{slot}": floor_z, f"wall_{slot}": left_wall_z}
+        if index == 0:  # left of the leftmost basin, the shelf down to the table's edge
+            table_left_y = self.table_y[1]
+            edge_z = left_wall_z - _slope(design.shelf_deg) * (table_left_y - wall_y)
+            parts.append(_facet(named(f"surface_{slot}_shelf"), "surface", TABLE_X, (wall_y, table_left_y),
+                                (left_wall_z, edge_z), "y"))
+            heights["left_edge"] = edge_z
+        return _BasinParts(tuple(parts), tuple(lanes), heights, floor_z, wall_y, left_wall_z)
 
     def _pad(self, name: str, y: float, floor: float) -> Part:
         half = self.design.pad_half

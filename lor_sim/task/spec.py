@@ -38,7 +38,7 @@ def _arguments(text: str, spec: str) -> dict[str, Any]:
     for part in filter(None, (p.strip() for p in text.split(","))):
         key, eq, value = part.partition("=")
         if not eq or not key.strip().isidentifier():
-            raise TaskError(f"--task {spec!r}: {part!r} is not key=value (e.g. map_name=8x8,is_slippery=false)")
+            raise TaskError(f"`task` {spec!r}: {part!r} is not key=value (e.g. map_name=8x8,is_slippery=false)")
         out[key.strip()] = _value(value)
     return out
 
@@ -50,13 +50,13 @@ def parse_task(spec: str) -> Task:
     from lor_sim.task.sources import from_game, from_gymnasium
 
     if not isinstance(spec, str) or not spec.strip():
-        raise TaskError(f"--task must name a task (gym:ENV_ID[:key=value,...], FILE.npz or recycling), got {spec!r}")
+        raise TaskError(f"`task` must name a task (gym:ENV_ID[:key=value,...], FILE.npz or recycling), got {spec!r}")
     spec = spec.strip()
     head, _, rest = spec.partition(":")
     if head == "gym":
         env_id, _, args = rest.partition(":")
         if not env_id:
-            raise TaskError(f"--task {spec!r}: no env id after 'gym:' (e.g. gym:FrozenLake-v1)")
+            raise TaskError(f"`task` {spec!r}: no env id after 'gym:' (e.g. gym:FrozenLake-v1)")
         kwargs = _arguments(args, spec)
         gamma = kwargs.pop("gamma", None)
         return from_gymnasium(env_id, **kwargs) if gamma is None else from_gymnasium(env_id, gamma=gamma, **kwargs)
@@ -64,14 +64,14 @@ def parse_task(spec: str) -> Task:
         kwargs = _arguments(rest, spec)
         unknown = sorted(set(kwargs) - {"slots", "kinds"})
         if unknown:
-            raise TaskError(f"--task {spec!r}: the recycling game takes slots and kinds, not {unknown[0]!r}")
+            raise TaskError(f"`task` {spec!r}: the recycling game takes slots and kinds, not {unknown[0]!r}")
         try:
             return from_game(Game(kwargs.get("slots", 2), tuple(str(kwargs.get("kinds", "Bcb")))))
         except GameError as err:
-            raise TaskError(f"--task {spec!r}: {err}") from None
+            raise TaskError(f"`task` {spec!r}: {err}") from None
     if spec.endswith(".npz"):
         return load(spec)
-    raise TaskError(f"--task {spec!r} does not parse: expected gym:ENV_ID[:key=value,...], a task file FILE.npz, "
+    raise TaskError(f"`task` {spec!r} does not parse: expected gym:ENV_ID[:key=value,...], a task file FILE.npz, "
                     f"or recycling[:slots=N]")
 
 

@@ -74,7 +74,7 @@ def test_the_command_writes_the_report_and_refuses_bad_input(tmp_path, capsys):
 
 
 def test_the_measured_run_in_docs_is_written_as_the_report_writes_it():
-    """docs/combined.json is the run the README quotes: its finding and report are the report's own
+    """docs/combined.json is the run the results page shows: its finding and report are the report's own
     words for its numbers, so a change to the report that changes them shows here."""
     from pathlib import Path
 

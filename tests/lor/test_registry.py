@@ -7,7 +7,7 @@ from lor_sim.lor.initial_q import initial_q
 from lor_sim.lor.registry import (KNOWN_TASK_METHODS, LEARNERS, METHOD_IDS, METHODS, REGISTRY, TAXONOMY, caption_of,
                                   method, taxonomy_markdown)
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 
 def test_ids_are_the_papers_methods_the_baseline_and_one_variant():
@@ -51,5 +51,5 @@ def test_initial_q_reads_the_kind_the_registry_names():
                 initial_q(m, states, transition_matrix(), reward_vector(), QLearningConfig())
 
 
-def test_the_readme_lists_the_registry():
-    assert taxonomy_markdown(METHODS) in README.read_text()
+def test_the_methods_page_lists_the_registry():
+    assert taxonomy_markdown(METHODS) in (DOCS / "methods.md").read_text()

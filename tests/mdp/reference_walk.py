@@ -1,9 +1,8 @@
 """The references the incremental PolicyWalk is measured and tested against.
 
-:func:`reference_policy_walk` is PolicyWalk as it was before it was made incremental: the
-library's cached-operator walk (a dense ``L_pi`` per policy, ``Q`` recomputed from ``r`` at every
-step), which :func:`lor_sim.mdp.birl.policy_walk` still runs with ``incremental=False`` (and by
-default on the paper's game).  :func:`optimal_demonstration` draws the demonstrations the tests
+:func:`reference_policy_walk` is the cached-operator walk (a dense ``L_pi`` per policy, ``Q``
+recomputed from ``r`` at every step, :class:`lor_sim.mdp.walk_chain.OperatorWalk`), which
+:func:`lor_sim.mdp.birl.policy_walk` runs with ``incremental=False``.  :func:`optimal_demonstration` draws the demonstrations the tests
 and the benchmark use.
 """
 

@@ -226,7 +226,7 @@ def test_trace_is_the_log_posterior_of_the_chain_state():
             log_prior=prior,
         )
         assert result.log_posterior_trace[t] == pytest.approx(expected, abs=1e-9)
-    assert result.map_log_posterior == result.log_posterior_trace.max()
+    assert result.map_log_posterior == pytest.approx(result.log_posterior_trace.max(), abs=1e-9)  # ties: map_index
 
 
 # --------------------------------------------------------------------- warm start
@@ -491,14 +491,12 @@ def test_without_warm_start_and_over_r_x_a_the_walk_is_todays():
     compare_with_reference(P, states, actions, 5, 1.0, n_steps=300, reward="state-action")
 
 
-def test_where_the_posterior_saturates_the_map_among_ties_is_decided_by_round_off():
-    """Table 3's no-model column: the likelihood saturates, thousands of chain points tie at the
-    highest posterior and the MAP is the first of them; the incremental walk walks the same chain,
-    but its round-off puts the first maximum elsewhere among the ties.  So the paper's game keeps
-    the cached-operator walk by default (:data:`lor_sim.mdp.birl.INCREMENTAL_FROM_STATES`), and
-    its outputs stay bit for bit."""
+def test_where_the_posterior_saturates_every_walk_picks_the_same_map_among_the_ties():
+    """Table 3's no-model column: the likelihood saturates and hundreds of chain points tie at the
+    highest posterior but for round-off, which differs between the walks' arithmetic.  The rule of
+    :func:`lor_sim.mdp.walk_chain.map_index` (the tied points scored again through the operators)
+    gives both walks the same MAP, its ``Q`` and likelihood; the default is the incremental walk."""
     from lor_sim.experiments.tables.policies import table_demonstration
-    from lor_sim.mdp.birl import INCREMENTAL_FROM_STATES
 
     demo = table_demonstration("optimal", 0, "transitions")
     P = estimate_transition_model(demo.x, demo.a, demo.y, 16, 6)
@@ -509,9 +507,9 @@ def test_where_the_posterior_saturates_the_map_among_ties_is_decided_by_round_of
     np.testing.assert_array_equal(new.chain, old.chain)
     trace = old.log_posterior_trace
     assert (trace >= trace.max() - 1e-9).sum() > 100  # the ties
-    assert not np.array_equal(new.map_reward, old.map_reward)  # another of them
-    assert abs(new.map_log_posterior - old.map_log_posterior) < 1e-9
+    assert int(np.argmax(new.log_posterior_trace)) != int(np.argmax(trace))  # round-off alone disagrees
+    np.testing.assert_array_equal(new.map_reward, old.map_reward)  # the rule does not
+    np.testing.assert_array_equal(new.map_Q, old.map_Q)
+    assert new.map_log_likelihood == old.map_log_likelihood
     np.testing.assert_array_equal(new.map_policy, old.map_policy)
-    assert INCREMENTAL_FROM_STATES > 16
-    np.testing.assert_array_equal(default.map_reward, old.map_reward)  # the paper's game: as before
-    np.testing.assert_array_equal(default.log_posterior_trace, old.log_posterior_trace)
+    np.testing.assert_array_equal(default.log_posterior_trace, new.log_posterior_trace)

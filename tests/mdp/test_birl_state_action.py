@@ -27,11 +27,11 @@ from lor_sim.mdp import (
     value_iteration,
 )
 from lor_sim.mdp.birl import (
-    _state_action_q_operator,
     log_posterior,
     policy_walk,
     reward_shape,
 )
+from lor_sim.mdp.walk_chain import state_action_q_operator as _state_action_q_operator
 from tests.mdp.exact_posterior import enumerate_posterior, policywalk_kernel
 from tests.mdp.test_birl import TINY_ACTIONS, TINY_P, TINY_STATES, asymptotic_covariance
 

@@ -11,7 +11,8 @@ import pytest
 from lor_sim.game import Game
 from lor_sim.mdp import policy_iteration
 from lor_sim.mdp import policy_walk_ops as ops
-from lor_sim.mdp.birl import _random_draws, demonstration_counts, reward_levels
+from lor_sim.mdp.birl import _random_draws, demonstration_counts, log_likelihood_from_counts, reward_levels
+from lor_sim.mdp.walk_chain import OperatorWalk, run_walk
 from tests.mdp.reference_walk import optimal_demonstration
 from tests.mdp.test_birl import TINY_P
 
@@ -88,15 +89,21 @@ def test_the_level_solver_refuses_cycles():
 
 
 def walked(slots: int, n_steps: int = 600, seed: int = 0):
-    """:func:`~lor_sim.mdp.policy_walk_ops.walk_state_reward` on the game of ``slots`` slots from
-    500 pairs of the optimal policy: ``(chain, trace, n_accepted, n_solves, map_Q, walk)``."""
+    """The incremental walk (:class:`~lor_sim.mdp.policy_walk_ops.StateRewardWalk` in the loop of
+    :func:`~lor_sim.mdp.walk_chain.run_walk`) on the game of ``slots`` slots from 500 pairs of the
+    optimal policy: ``(run_walk's Walk, the walker at the end, counts)``."""
     game = Game(slots=slots)
     P, n, n_actions = game_model(slots), game.n_states, game.n_actions
     states, actions = optimal_demonstration(P, game.reward_vector(), GAMMA, 500,
                                             np.array(game.non_empty_states), np.random.default_rng(seed))
     counts = demonstration_counts(states, actions, n, n_actions)
     draws = _random_draws(np.random.default_rng(seed), n, n_steps)
-    return ops.walk_state_reward(P, GAMMA, reward_levels(10.0, 1.0), np.full(n, 10), draws, counts, 1.0, None)
+    levels, k0 = reward_levels(10.0, 1.0), np.full(n, 10)
+    walker = ops.StateRewardWalk(P, GAMMA, levels[k0], counts, 1.0)
+    operators = OperatorWalk(P, GAMMA, levels[k0], (n,), lambda Q: log_likelihood_from_counts(Q, counts, 1.0))
+    walk = run_walk(walker, levels, k0, draws, None, (n,),
+                    lambda r, policy: log_likelihood_from_counts(operators.q_of(policy, r), counts, 1.0))
+    return walk, walker, counts
 
 
 @pytest.mark.parametrize("small", [True, False])
@@ -106,7 +113,8 @@ def test_the_carried_values_are_the_policys_exactly(small, monkeypatch):
         monkeypatch.setattr(ops, "DENSE_OPERATOR_LIMIT", 0)
         monkeypatch.setattr(ops, "LOW_RANK_CAP", 4)
     P = game_model(3)
-    chain, trace, _, _, map_Q, walk = walked(3)
+    result, walk, _ = walked(3)
+    chain = result.chain
     assert walk.small == small and walk.n_inversions >= 1
     np.testing.assert_array_equal(walk.r, chain[-1])
     A = system(P, walk.pairs, walk.pi)
@@ -117,15 +125,17 @@ def test_the_carried_values_are_the_policys_exactly(small, monkeypatch):
     np.testing.assert_allclose(walk.Q, Q, atol=1e-10)
     solved = policy_iteration(P, walk.r, GAMMA, atol=ops.GREEDY_TOLERANCE)
     np.testing.assert_allclose(walk.expand(walk.Q), solved.Q, atol=1e-9)
-    best = int(np.argmax(trace))
-    np.testing.assert_allclose(map_Q, policy_iteration(P, chain[best], GAMMA, atol=ops.GREEDY_TOLERANCE).Q, atol=1e-9)
-    mean = chain.mean(axis=0)
-    np.testing.assert_allclose(walk.optimal_q(mean), policy_iteration(P, mean, GAMMA).Q, atol=1e-9)
+    # the policy carried at the MAP step is optimal for the MAP reward
+    best = chain[result.map_step]
+    solved = policy_iteration(P, best, GAMMA, atol=ops.GREEDY_TOLERANCE)
+    Q_there = policy_iteration(P, best, GAMMA, policy0=result.map_policy, atol=ops.GREEDY_TOLERANCE)
+    assert Q_there.iterations == 1
+    np.testing.assert_allclose(Q_there.Q, solved.Q, atol=1e-9)
 
 
 def test_a_drifting_inverse_is_caught_and_inverted_afresh():
     P = game_model(2)
-    walk = walked(2, n_steps=50)[5]
+    walk = walked(2, n_steps=50)[1]
     inversions = walk.n_inversions
     walk.MT0 += 1e-6  # as if round-off had piled up
     walk._refresh()

@@ -9,8 +9,9 @@ import pytest
 
 from lor_sim.cli import main
 from lor_sim.sim import table_physics  # chooses the GL backend before MuJoCo is imported
-from lor_sim.sim.build import build_model, scene_spec
-from lor_sim.sim.layout import MAX_SLOTS, PITCH, TableLayout
+from lor_sim.placement import TABLE_SLOTS
+from lor_sim.sim.build import build_model
+from lor_sim.sim.layout import PITCH, TableLayout
 from lor_sim.sim.robot import UnreachableError
 
 import mujoco  # noqa: E402  (after lor_sim.sim, see lor_sim.render.backend)
@@ -47,7 +48,7 @@ def test_model_comparison_can_fail():
     assert "geom_size" in model_differences(build_model(2), build_model(3))
 
 
-@pytest.mark.parametrize("slots", range(3, MAX_SLOTS + 1))
+@pytest.mark.parametrize("slots", range(3, TABLE_SLOTS[1] + 1))
 def test_wider_tables_compile_step_and_name_every_part(slots):
     model = build_model(slots)
     data = mujoco.MjData(model)
@@ -80,7 +81,7 @@ def test_wider_tables_compile_step_and_name_every_part(slots):
 
 
 def test_table_sizes_out_of_range_are_refused():
-    for slots in (1, MAX_SLOTS + 1, 2.5, True):
+    for slots in (1, TABLE_SLOTS[1] + 1, 2.5, True):
         with pytest.raises(ValueError, match="the robot's table has 2 to 6 slots"):
             TableLayout(slots)
 

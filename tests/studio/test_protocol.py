@@ -68,10 +68,10 @@ def test_server_messages_are_strict_json_with_numpy_values_and_no_nan():
     assert "NaN" not in text
 
 
-def test_every_request_type_is_documented_in_the_module_and_the_readme():
+def test_every_request_type_is_documented_in_the_module_and_the_studios_page():
     from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[2] / "docs" / "studio.md").read_text()
     for kind in protocol.FIELDS:
         assert f"``{kind}``" in protocol.__doc__, kind
         assert f"`{kind}`" in readme, kind

@@ -15,6 +15,7 @@ variants with the physics-estimated model and with learning on the robot itself.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -87,43 +88,42 @@ def _watched(raw_path: Path, camera: str, width: int, height: int, truth) -> tup
     return demo, info
 
 
-def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", games: int = DEMO_GAMES,
-             seed: int = 0, width: int = 640, height: int = 480, camera: str = "front",
-             perception: str = "ground-truth", progress: bool = True, world=None) -> dict:
-    """The main job (see the module docstring); returns the JSON report it writes.
+@dataclass(frozen=True)
+class _DemoFilm:
+    """What :func:`_film_demo` played, learnt and filmed: the demonstration's and the
+    imitation's episodes and film observers (their tiles and timings), the demonstration
+    as played and as learnt from, the learning's result and seconds, and the video's rate."""
 
-    ``world`` (a physics :class:`~lor_sim.experiments.core.world.WorldSpec`, default the
-    nominal robot) is the robot's world;
-    ``perception="camera"`` learns from the demonstration as the camera saw it."""
+    demo_episode: object
+    demo: object
+    watched: dict | None
+    learnt: np.ndarray
+    learn_info: dict
+    learn_s: float
+    imit_episode: object
+    film_demo: object
+    film_imit: object
+    fps: float
+
+
+def _film_demo(scene, rng, expert_pi, *, expert: str, method: str, games: int, seed: int, width: int, height: int,
+               camera: str, video_path: Path, raw_path: Path | None, progress: bool) -> _DemoFilm:
+    """The expert's games, the learning and the learnt policy's games, in that order, on one
+    video (and, with ``raw_path``, the demonstration as the bare camera films it, from which
+    the method then learns); one progress bar over the primitives."""
     from tqdm import tqdm
 
-    from lor_sim.experiments.episodes.play import episode_demonstration, play
-    from lor_sim.lor.experts import expert_policy, optimal_policy
-    from lor_sim.render.backend import require_loadable
-    from lor_sim.render.camera import GL_BACKEND, OffscreenRenderer
-    from lor_sim.render.filmstrip import make_filmstrip, save_png
-    from lor_sim.render.video import VideoWriter
     from lor_sim.experiments.episodes.film import video_stride
-    require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
-    world = WorldSpec("physics") if world is None else world
-    game = world.table_game
-    expert_pi = expert_policy(expert, task=game)  # an unknown expert or a bad policy file fails here, before any work
-    out = Path(out)
-    prepare_folder(out)
-    video_path, strip_path, json_path = out / "demo.mp4", out / "demo_filmstrip.png", out / "demo.json"
-    camera_view = perception == "camera"
-    raw_path = out / "demo_camera.mp4"
-    for path in (video_path, strip_path, json_path) + ((raw_path, out / "demo_seen.json") if camera_view else ()):
-        check_writable(path)
-    t_start = time.perf_counter()
-    scene = world.scene(np.random.SeedSequence([seed, 0]))
-    rng = np.random.default_rng([seed, 1])
+    from lor_sim.experiments.episodes.play import episode_demonstration, play
+    from lor_sim.render.camera import OffscreenRenderer
+    from lor_sim.render.video import VideoWriter
+
     stride, fps = video_stride(scene.control_timestep)
     expected = 2 * games * 3
     with tqdm(total=expected, desc="demo", unit="primitive", disable=not progress) as bar, OffscreenRenderer(
         scene.physics, width, height, camera=camera, shadow_size=1024
     ) as renderer, VideoWriter(video_path, fps) as writer:
-        raw = VideoWriter(raw_path, fps) if camera_view else None
+        raw = VideoWriter(raw_path, fps) if raw_path is not None else None
         film_demo = _filmed(scene, renderer, writer, stride, "demonstration", raw=raw.append if raw else None)
         if raw is not None:  # the camera starts filming with the table at rest
             from lor_sim.experiments.episodes.camera import lead_in_frames
@@ -151,27 +151,34 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         imit_episode = play(scene, learnt, rng, games=games, observers=(film_imit, ProgressObserver(bar)))
         bar.total = bar.n
         bar.refresh()
-    if not film_imit.tiles:
-        raise RuntimeError("the first imitated game had no primitive to show")
-    save_png(strip_path, make_filmstrip(film_imit.tiles, film_imit.tile_labels))
-    wall = time.perf_counter() - t_start
+    return _DemoFilm(demo_episode, demo, watched, learnt, learn_info, t_learn, imit_episode, film_demo, film_imit,
+                     fps)
 
+
+def _demo_report(film: _DemoFilm, wall: float, *, world, game: Game, method: str, expert: str,
+                 expert_pi: np.ndarray, seed: int, camera_view: bool, camera: str, width: int, height: int,
+                 paths: dict[str, Path]) -> dict:
+    """The JSON report of :func:`run_demo` from what ``film`` holds: the games beside the optimal
+    expert's step counts, the timings, the policies against the true task's, and the files."""
+    from lor_sim.lor.experts import optimal_policy
+
+    demo_episode, imit_episode, demo = film.demo_episode, film.imit_episode, film.demo
     played = []
     for phase, episode in (("demonstration", demo_episode), ("imitation", imit_episode)):
         for g in episode.games:
             played.append({"phase": phase, **g, "expert_steps": expert_steps_to_clear(g["start"], game=game)})
     timings = {
         "wall_s": wall,
-        "render_s": film_demo.timings.render + film_imit.timings.render,
-        "encode_s": film_demo.timings.encode + film_imit.timings.encode,
-        "learn_s": t_learn,
-        "frames": film_demo.timings.frames + film_imit.timings.frames,
+        "render_s": film.film_demo.timings.render + film.film_imit.timings.render,
+        "encode_s": film.film_demo.timings.encode + film.film_imit.timings.encode,
+        "learn_s": film.learn_s,
+        "frames": film.film_demo.timings.frames + film.film_imit.timings.frames,
     }
-    timings["physics_and_rest_s"] = wall - timings["render_s"] - timings["encode_s"] - t_learn
+    timings["physics_and_rest_s"] = wall - timings["render_s"] - timings["encode_s"] - film.learn_s
     expert_greedy = np.argmax(expert_pi, axis=1)
-    table = policy_table(expert_greedy, learnt, game=game)
+    table = policy_table(expert_greedy, film.learnt, game=game)
     name = lambda policy: {game.states[x]: game.actions[int(a)] for x, a in enumerate(policy)}  # noqa: E731
-    report = {
+    return {
         "method": method,
         "expert": expert,
         "seed": seed,
@@ -180,25 +187,63 @@ def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", g
         "randomize": world.randomize,
         **({} if game.is_paper else {"game": game.to_dict()}),
         "expert_policy": name(expert_greedy),
-        "learnt_policy": name(learnt),
+        "learnt_policy": name(film.learnt),
         "learnt_policy_optimal": all(row["optimal"] for row in table),
         "policy_table": table,
-        "learning": learn_info,
+        "learning": film.learn_info,
         "demonstration": {"kind": demo.kind, "steps": len(demo), "world": demo.world},
         "perception": "camera" if camera_view else "ground-truth",
-        **({"watched": watched} if watched is not None else {}),
+        **({"watched": film.watched} if film.watched is not None else {}),
         "games": played,
         "faults": demo_episode.faults + imit_episode.faults,
-        "video": str(video_path),
-        "video_fps": fps,
-        "filmstrip": str(strip_path),
+        "video": str(paths["video"]),
+        "video_fps": film.fps,
+        "filmstrip": str(paths["filmstrip"]),
         "camera": camera,
         "size": [width, height],
         "timings": timings,
         "optimal_policy": name(optimal_policy(task=game)),
-        "report": str(json_path),
+        "report": str(paths["report"]),
     }
-    atomic_write_json(json_path, report)
+
+
+def run_demo(*, out="renders", method: str = "4.2.1", expert: str = "optimal", games: int = DEMO_GAMES,
+             seed: int = 0, width: int = 640, height: int = 480, camera: str = "front",
+             perception: str = "ground-truth", progress: bool = True, world=None) -> dict:
+    """The main job (see the module docstring); returns the JSON report it writes.
+
+    ``world`` (a physics :class:`~lor_sim.experiments.core.world.WorldSpec`, default the
+    nominal robot) is the robot's world;
+    ``perception="camera"`` learns from the demonstration as the camera saw it."""
+    from lor_sim.lor.experts import expert_policy
+    from lor_sim.render.backend import require_loadable
+    from lor_sim.render.camera import GL_BACKEND
+    from lor_sim.render.filmstrip import make_filmstrip, save_png
+    require_loadable(GL_BACKEND)  # before anything is made: a backend that cannot render is an error
+    world = WorldSpec("physics") if world is None else world
+    game = world.table_game
+    expert_pi = expert_policy(expert, task=game)  # an unknown expert or a bad policy file fails here, before any work
+    out = Path(out)
+    prepare_folder(out)
+    paths = {"video": out / "demo.mp4", "filmstrip": out / "demo_filmstrip.png", "report": out / "demo.json"}
+    camera_view = perception == "camera"
+    if camera_view:
+        paths.update({"raw": out / "demo_camera.mp4", "seen": out / "demo_seen.json"})
+    for path in paths.values():
+        check_writable(path)
+    t_start = time.perf_counter()
+    scene = world.scene(np.random.SeedSequence([seed, 0]))
+    rng = np.random.default_rng([seed, 1])
+    film = _film_demo(scene, rng, expert_pi, expert=expert, method=method, games=games, seed=seed, width=width,
+                      height=height, camera=camera, video_path=paths["video"], raw_path=paths.get("raw"),
+                      progress=progress)
+    if not film.film_imit.tiles:
+        raise RuntimeError("the first imitated game had no primitive to show")
+    save_png(paths["filmstrip"], make_filmstrip(film.film_imit.tiles, film.film_imit.tile_labels))
+    wall = time.perf_counter() - t_start
+    report = _demo_report(film, wall, world=world, game=game, method=method, expert=expert, expert_pi=expert_pi,
+                          seed=seed, camera_view=camera_view, camera=camera, width=width, height=height, paths=paths)
+    atomic_write_json(paths["report"], report)
     return report
 
 
@@ -268,7 +313,7 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
 
     out = check_writable(out)
     if (policy is None) == (method is None):
-        raise ValueError("give either --policy FILE.json or --method M --demo FILE")
+        raise ValueError("give either `policy=FILE.json`, or `method=M` and `demo=FILE`")
     world = WorldSpec("physics") if world is None else world
     table = world.table_game  # the game the robot's table plays: a policy or demonstration of another is refused
     if policy is not None:
@@ -277,7 +322,7 @@ def render_policy(*, out, policy=None, method: str | None = None, demo=None, gam
         actions = load_policy_file(policy, table)
     else:
         if demo is None:
-            raise ValueError(f"--method {method} needs --demo FILE")
+            raise ValueError(f"`method={method!r}` needs `demo=FILE`")
         actions, _ = learn_policy(method, demo, seed, task=table)
     scene = world.scene(np.random.SeedSequence([seed, 0]))
     stride, fps = video_stride(scene.control_timestep)

@@ -31,8 +31,8 @@ def run_scaling(*, out=None, json: Path | None = None, resume: bool = False, wor
                                **settings)
     else:
         if rollouts is not None or physics_seeds is not None:
-            raise ValueError("--rollouts and --physics-seeds set up the robot's part of reproduce scaling; give "
-                             "--world physics, or leave them out in the symbolic game")
+            raise ValueError("`rollouts` and `physics_seeds` set up the robot's part of reproduce scaling; give "
+                             "`world='physics'`, or leave them out in the symbolic game")
         prepare_folder(folder)
         data = scaling(checkpoint=str(checkpoint), resume=resume, **settings)
     return finish_study(data, folder=folder, name="scaling", json=json, checkpoint=checkpoint, finding=scaling_finding,

@@ -95,6 +95,25 @@ def split_trajectories(
     return trajectories
 
 
+def _checked_problem(
+    P: np.ndarray, x: np.ndarray, a: np.ndarray, y: np.ndarray, gamma: float, terminal: Sequence[int]
+) -> tuple[np.ndarray, list[int], list[list[Transition]]]:
+    """``P[a, x, y]`` as floats, the terminal states and the demonstrated trajectories, each
+    checked before irl_maxent runs (``ValueError`` naming what is wrong), so that a bad input
+    fails with a message instead of inside the package or in an endless forward pass."""
+    P = np.asarray(P, dtype=float)
+    if P.ndim != 3 or P.shape[1] != P.shape[2]:
+        raise ValueError(f"P must be P[a, x, y] of shape (n_actions, n_states, n_states), got {P.shape}")
+    n_states = P.shape[1]
+    if not 0.0 < gamma < 1.0:
+        raise ValueError(f"gamma ({gamma}) must lie in (0, 1)")
+    ends = _terminal_states(terminal, n_states)
+    trajectories = split_trajectories(x, a, y, ends)
+    _check_demonstrations(trajectories, n_states, P.shape[0])
+    _check_episodes_end(P, [t[0][0] for t in trajectories], ends)
+    return P, ends, trajectories
+
+
 def maxent_irl(
     P: np.ndarray,
     x: np.ndarray,
@@ -147,16 +166,8 @@ def maxent_irl(
     except ImportError as error:
         raise ImportError(PEER_INSTALL_HINT) from error
     started = time.perf_counter()
-    P = np.asarray(P, dtype=float)
-    if P.ndim != 3 or P.shape[1] != P.shape[2]:
-        raise ValueError(f"P must be P[a, x, y] of shape (n_actions, n_states, n_states), got {P.shape}")
+    P, ends, trajectories = _checked_problem(P, x, a, y, gamma, terminal)
     n_states = P.shape[1]
-    if not 0.0 < gamma < 1.0:
-        raise ValueError(f"gamma ({gamma}) must lie in (0, 1)")
-    ends = _terminal_states(terminal, n_states)
-    trajectories = split_trajectories(x, a, y, ends)
-    _check_demonstrations(trajectories, n_states, P.shape[0])
-    _check_episodes_end(P, [t[0][0] for t in trajectories], ends)
 
     p_transition = np.ascontiguousarray(np.transpose(P, (1, 2, 0)))  # [x, y, a], irl_maxent's layout
     features = np.eye(n_states)

@@ -36,7 +36,7 @@ class WorldSpec:
         if self.kind not in WORLDS:
             raise ValueError(f"world must be one of {', '.join(WORLDS)}, got {self.kind!r}")
         if self.kind == "symbolic" and (self.jitter is not None or self.randomize):
-            raise ValueError("--jitter and --randomize set up the robot's world; they do not apply to the "
+            raise ValueError("`jitter` and `randomize` set up the robot's world; they do not apply to the "
                              "symbolic game")
         if self.jitter is not None:
             from lor_sim.sim.scene import check_jitter

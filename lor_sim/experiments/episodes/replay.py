@@ -34,17 +34,9 @@ class ReplayResult:
     actions and the states the replay read after each."""
 
 
-def replay(path, video: Path | None = None, width: int = 640, height: int = 480, camera: str = "front",
-           raw_fps: float | None = None) -> ReplayResult:
-    """Replay ``path``; with ``video``, also render it: captioned from the recording, or with
-    ``raw_fps`` as the bare camera sees it at about that frame rate (what a watcher reads:
-    :mod:`lor_sim.experiments.episodes.camera`, its lead-in at rest first)."""
-    from lor_sim.sim import PhysicsFault, RecyclingScene, Variation
-    from lor_sim.sim.abstraction import AbstractionError
-
-    trajectory = load_trajectory(path)
-    scene = RecyclingScene(seed=0, slots=trajectory.meta["slots"])
-    labels, actions = scene.game.states, scene.game.actions
+def _check_scene(path, trajectory, scene) -> None:
+    """Refuse a recording made on another scene, control timestep or state and input size:
+    its controls would drive another model."""
     if trajectory.meta["model_sha256"] != scene.asset_hash:
         raise TrajectoryError(
             f"{path}: recorded with another scene (model sha256 {trajectory.meta['model_sha256'][:12]}..., "
@@ -61,7 +53,13 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
             f"{path}: state or input size {trajectory.observations.shape[1]}/{trajectory.actions.shape[1]} "
             f"does not match the scene ({nstate}/{nu + 3 * world.model.nmocap})"
         )
-    jumps = set(int(j) for j in trajectory.jumps)
+
+
+def _recorded_variations(path, trajectory, jumps: set[int]) -> dict:
+    """``{control step: Variation}`` of the recording, each beginning at a jump (or step 0),
+    where the recorded state is restored after it is applied."""
+    from lor_sim.sim import Variation
+
     variations = {}
     for step, factors in trajectory.variations:
         try:
@@ -70,6 +68,12 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
             raise TrajectoryError(f"{path}: variation at step {step}: {err}") from None
     if variations and not set(variations) <= jumps | {0}:
         raise TrajectoryError(f"{path}: field 'variation_start' names steps that are not jumps")
+    return variations
+
+
+def _apply_viewing(path, trajectory, scene) -> None:
+    """Set the recording's viewing conditions on ``scene`` (where it has any), so that its
+    video is rendered as the recording was seen."""
     if trajectory.viewing is not None:
         from lor_sim.sim.appearance import ViewingConditions
 
@@ -77,6 +81,42 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
             scene.set_viewing(ViewingConditions.from_dict(trajectory.viewing, f"{path}: field 'viewing'"))
         except ValueError as err:
             raise TrajectoryError(str(err)) from None
+
+
+def _read_primitive_end(scene, trajectory, k: int, t: int) -> tuple[str, str | None]:
+    """The state read off the replayed physics at the end of primitive ``k`` (step ``t``), and
+    the divergence message when it is not the recorded one (else ``None``)."""
+    from lor_sim.sim.abstraction import AbstractionError
+
+    labels, actions = scene.game.states, scene.game.actions
+    try:
+        label = scene.abstract_state()
+    except AbstractionError as err:
+        label = f"unreadable ({err})"
+    want = labels[int(trajectory.primitive_next_state[k])]
+    if label == want:
+        return label, None
+    return label, (f"primitive {k} ({actions[int(trajectory.primitive_action[k])]} from "
+                   f"{labels[int(trajectory.primitive_state[k])]}), step {t}: replay reads {label}, "
+                   f"the recording {want}")
+
+
+def replay(path, video: Path | None = None, width: int = 640, height: int = 480, camera: str = "front",
+           raw_fps: float | None = None) -> ReplayResult:
+    """Replay ``path``; with ``video``, also render it: captioned from the recording, or with
+    ``raw_fps`` as the bare camera sees it at about that frame rate (what a watcher reads:
+    :mod:`lor_sim.experiments.episodes.camera`, its lead-in at rest first)."""
+    from lor_sim.sim import PhysicsFault, RecyclingScene
+
+    trajectory = load_trajectory(path)
+    scene = RecyclingScene(seed=0, slots=trajectory.meta["slots"])
+    labels, actions = scene.game.states, scene.game.actions
+    _check_scene(path, trajectory, scene)
+    world = scene.world
+    nu = world.model.nu
+    jumps = set(int(j) for j in trajectory.jumps)
+    variations = _recorded_variations(path, trajectory, jumps)
+    _apply_viewing(path, trajectory, scene)
     end_of = {int(e): k for k, e in enumerate(trajectory.primitive_end)}
     film = _film(scene, trajectory, video, width, height, camera, raw_fps)
     max_error, diverged, states = 0.0, None, []
@@ -107,16 +147,10 @@ def replay(path, video: Path | None = None, width: int = 640, height: int = 480,
             world.step(film.control_step if film is not None else None)
             k = end_of.get(t + 1)
             if k is not None:
-                try:
-                    label = scene.abstract_state()
-                except AbstractionError as err:
-                    label = f"unreadable ({err})"
+                label, mismatch = _read_primitive_end(scene, trajectory, k, t)
                 states.append(label)
-                want = labels[int(trajectory.primitive_next_state[k])]
-                if label != want and diverged is None:
-                    diverged = (f"primitive {k} ({actions[int(trajectory.primitive_action[k])]} from "
-                                f"{labels[int(trajectory.primitive_state[k])]}), step {t}: replay reads {label}, "
-                                f"the recording {want}")
+                if mismatch is not None and diverged is None:
+                    diverged = mismatch
                     break
         completed = True
     except PhysicsFault as fault:  # states no honest recording holds (edited or corrupt file)

@@ -65,7 +65,7 @@ class EvalSettings:
     crf: tuple[int, int] = (18, 30)
     jitter: tuple[float, float] = (0.0, 0.020)
     """Each episode's placement jitter is drawn from this range (metres): objects put by hand
-    anywhere the slots hold them (issue 11's +-20 mm)."""
+    anywhere the slots hold them (up to +-20 mm)."""
     suboptimal_prob: float = 0.5
     probes: int = 3
     worst_cases: int = 12

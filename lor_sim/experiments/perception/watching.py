@@ -135,32 +135,18 @@ def scene_view(camera: str, width: int, height: int, slots: int = 2):
     return camera_calibration(physics, camera, width, height), table_description(physics)
 
 
-def watch_video(video: str, *, kind: str = "transitions", out: str | None = None, json_path: str | None = None,
-                camera: str = "front", width: int = 640, height: int = 480, progress: bool = True,
-                slots: int = 2) -> dict:
-    """``lor-sim watch VIDEO``: the report (module docstring); writes ``out`` and ``json_path``.
-    ``slots``: the robot's table the video shows (its game is the demonstration's)."""
-    game = PAPER_GAME if slots == 2 else Game(slots=slots)
+def _feed_frames(watcher, video: str, frames_total: int, camera: str, width: int, height: int, slots: int,
+                 progress: bool) -> tuple[float, object]:
+    """Feed every frame of ``video`` to ``watcher``; return the seconds spent decoding and the
+    first frame.  A first frame where the table cannot be registered is refused at once
+    (``ValueError``): the calibration is wrong, and nothing after it could be read."""
     from tqdm import tqdm
 
-    from lor_sim.io import atomic_write_json, check_writable
-    from lor_sim.lor.demonstration import save_demonstration
-    from lor_sim.perception.frames import open_video, read_frames
-    from lor_sim.perception.watch import Watcher
+    from lor_sim.perception.frames import read_frames
 
-    if kind not in KINDS_WATCHED:
-        raise ValueError(f"--kind must be one of {', '.join(KINDS_WATCHED)}; got {kind!r}")
-    for path in (out, json_path):
-        if path is not None:
-            check_writable(path)
-    info = open_video(video)
-    calibration, table = scene_view(camera, width, height, slots)
-    calibration.check_frame((info.height, info.width), f"video {video}")
-    t0 = time.perf_counter()
-    watcher = Watcher(calibration, table, info.fps)
     decode, first = 0.0, None
     frames = read_frames(video)
-    with tqdm(total=info.frames or None, desc="watching", unit="frame", disable=not progress) as bar:
+    with tqdm(total=frames_total or None, desc="watching", unit="frame", disable=not progress) as bar:
         while True:
             t1 = time.perf_counter()
             frame = next(frames, None)
@@ -175,8 +161,14 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
                                      f"{camera!r}: {watcher.registration.reason}; "
                                      f"{_other_camera(first, camera, width, height, slots)}")
             bar.update()
-    result = watcher.finish()
-    wall = time.perf_counter() - t0
+    return decode, first
+
+
+def _check_seen(result, video: str, first, camera: str, width: int, height: int, slots: int,
+                game: Game) -> tuple[int, int]:
+    """The numbers of unknown states and actions in ``result``; ``ValueError`` (naming the
+    calibration that seems to fit instead) when most of what was seen is unknown or no object
+    was ever seen: both mean a video read with the wrong calibration."""
     unknown_states = sum(s.label is None for s in result.states)
     unknown_actions = sum(a.label is None for a in result.actions)
     if 2 * (unknown_states + unknown_actions) > len(result.states) + len(result.actions):
@@ -188,6 +180,34 @@ def watch_video(video: str, *, kind: str = "transitions", out: str | None = None
         raise ValueError(f"{video}: no object was seen on the table with the calibration of camera {camera!r} at "
                          f"{slots} slots (every state read is the empty table or unknown): not a film of that table; "
                          f"{_other_camera(first, camera, width, height, slots)}")
+    return unknown_states, unknown_actions
+
+
+def watch_video(video: str, *, kind: str = "transitions", out: str | None = None, json_path: str | None = None,
+                camera: str = "front", width: int = 640, height: int = 480, progress: bool = True,
+                slots: int = 2) -> dict:
+    """``lor-sim watch VIDEO``: the report (module docstring); writes ``out`` and ``json_path``.
+    ``slots``: the robot's table the video shows (its game is the demonstration's)."""
+    game = PAPER_GAME if slots == 2 else Game(slots=slots)
+    from lor_sim.io import atomic_write_json, check_writable
+    from lor_sim.lor.demonstration import save_demonstration
+    from lor_sim.perception.frames import open_video
+    from lor_sim.perception.watch import Watcher
+
+    if kind not in KINDS_WATCHED:
+        raise ValueError(f"`kind` must be one of {', '.join(KINDS_WATCHED)}; got {kind!r}")
+    for path in (out, json_path):
+        if path is not None:
+            check_writable(path)
+    info = open_video(video)
+    calibration, table = scene_view(camera, width, height, slots)
+    calibration.check_frame((info.height, info.width), f"video {video}")
+    t0 = time.perf_counter()
+    watcher = Watcher(calibration, table, info.fps)
+    decode, first = _feed_frames(watcher, video, info.frames, camera, width, height, slots, progress)
+    result = watcher.finish()
+    wall = time.perf_counter() - t0
+    unknown_states, unknown_actions = _check_seen(result, video, first, camera, width, height, slots, game)
     extra = {"perception": "camera", "camera": camera, "video": str(video)}
     demo, account = demonstration_from_watch(result, kind, extra, game)
     written = kind

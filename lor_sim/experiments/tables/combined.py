@@ -203,12 +203,12 @@ def check_worlds(slots, tasks) -> list[str]:
 
     names = [f"slots={n}" for n in sorted({int(n) for n in slots or ()})] + list(dict.fromkeys(tasks or ()))
     if not names:
-        raise ValueError("give at least one game size (--slots) or task (--tasks)")
+        raise ValueError("give at least one game size (`slots`) or task (`tasks`)")
     for name in names:
         try:
             n_states = Game(int(name[6:])).n_states if name.startswith("slots=") else task_of(name).n_states
         except TaskError as err:
-            raise ValueError(f"--tasks {name!r}: {err}") from None
+            raise ValueError(f"`tasks` {name!r}: {err}") from None
         if n_states > BIRL_MAX_STATES:
             raise ValueError(f"{name}: {n_states} states, above Method 4.2.2's {BIRL_MAX_STATES} (it infers on a "
                              "dense model)")

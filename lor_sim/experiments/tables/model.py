@@ -234,6 +234,23 @@ def _score(outcomes: dict[tuple[int, int], list[int]], rollouts: int, game: Game
             "mismatches": mismatches}
 
 
+def _tally_dense(by_pair: dict[tuple[int, int], list[int]], game: Game
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``counts[a, x, y]`` of the outcomes, ``faults[a, x]`` of the rollouts that faulted, and
+    ``P[a, x, y]``, the counts normalised per row (a row with no outcome all zeros)."""
+    counts = np.zeros((game.n_actions, game.n_states, game.n_states), dtype=int)
+    faults = np.zeros((game.n_actions, game.n_states), dtype=int)
+    for (x, a), results in by_pair.items():
+        for y in results:
+            if y < 0:
+                faults[a, x] += 1
+            else:
+                counts[a, x, y] += 1
+    totals = counts.sum(axis=2, keepdims=True)
+    P = np.divide(counts, totals, out=np.zeros(counts.shape), where=totals > 0)
+    return counts, faults, P
+
+
 def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
                    progress: bool = True, checkpoint: str | Path | None = None,
                    resume: bool = False, world: WorldSpec = NOMINAL,
@@ -294,16 +311,7 @@ def estimate_model(rollouts: int, seed: int = 0, workers: int = 1,
         by_pair[x, a] = results
     report = {"rollouts": rollouts}
     if sample is None and game.n_states <= DENSE_MODEL_STATES:
-        counts = np.zeros((game.n_actions, game.n_states, game.n_states), dtype=int)
-        faults = np.zeros((game.n_actions, game.n_states), dtype=int)
-        for (x, a), results in by_pair.items():
-            for y in results:
-                if y < 0:
-                    faults[a, x] += 1
-                else:
-                    counts[a, x, y] += 1
-        totals = counts.sum(axis=2, keepdims=True)
-        P = np.divide(counts, totals, out=np.zeros(counts.shape), where=totals > 0)
+        counts, faults, P = _tally_dense(by_pair, game)
         report.update({"counts": counts.tolist(), "P": P.tolist()})
     report.update(_score(by_pair, rollouts, game))
     if "counts" in report:

@@ -44,7 +44,7 @@ import numpy as np
 from lor_sim.experiments.core.stats import mean_ci95
 from lor_sim.experiments.tables.table1 import demonstrations, goal_fraction_ceiling, learn_batch, run_streams
 from lor_sim.game.rules import GAMMA
-from lor_sim.game.spec import MAX_SLOTS as GAME_MAX_SLOTS, Game
+from lor_sim.game.spec import MAX_SLOTS, Game
 from lor_sim.lor.demonstration import DemonstrationError
 from lor_sim.lor.experts import (
     DEFAULT_SUBOPTIMAL_PROB,
@@ -73,7 +73,7 @@ SCALING_STREAM = 7
 BASE_STATES, BASE_STEPS, BASE_DEMO_STEPS, BASE_CHAIN = 16, 200, 100, 20_000
 WINDOW_SHARE = 0.1
 TARGET_SHARE = 0.9
-MAX_SLOTS = max(n for n in range(1, GAME_MAX_SLOTS + 1) if Game(n).n_states <= BIRL_MAX_STATES)
+STUDY_MAX_SLOTS = max(n for n in range(1, MAX_SLOTS + 1) if Game(n).n_states <= BIRL_MAX_STATES)
 """The largest game ``reproduce scaling`` runs (five slots): Method 4.2.2 takes up to
 :data:`~lor_sim.lor.methods.BIRL_MAX_STATES` states."""
 
@@ -309,10 +309,10 @@ def check_sizes(slots) -> list[int]:
     """The game sizes, sorted, each once; ``ValueError`` for none or one out of range (before any work)."""
     slots = sorted({int(n) for n in slots})
     if not slots:
-        raise ValueError("give at least one game size (--slots)")
+        raise ValueError("give at least one game size (`slots`)")
     for n in slots:
         if Game(n).n_states > BIRL_MAX_STATES:  # Game(n) refuses a size out of range before any work
-            raise ValueError(f"reproduce scaling runs games of up to {MAX_SLOTS} slots ({BIRL_MAX_STATES} states): "
+            raise ValueError(f"reproduce scaling runs games of up to {STUDY_MAX_SLOTS} slots ({BIRL_MAX_STATES} states): "
                              f"Method 4.2.2 plans on the dense model, {n} slots would need "
                              f"{Game(n).n_actions * Game(n).n_states ** 2 * 8 / 1e9:.1f} GB")
     return slots

@@ -84,7 +84,7 @@ def check_experts(experts, task: Task | None = None) -> list[str]:
     """The expert names, validated (one clear ``ValueError`` for the first bad one)."""
     experts = list(experts)
     if not experts:
-        raise ValueError("give at least one expert (--experts E1 E2 ...)")
+        raise ValueError("give at least one expert (`experts`)")
     for expert in experts:
         check_expert(expert, as_task(task).gamma, task=task)  # a policy file that is not one fails here, before any work
     if len(set(experts)) != len(experts):
@@ -95,7 +95,7 @@ def check_experts(experts, task: Task | None = None) -> list[str]:
 def check_methods(methods) -> list[str]:
     methods = list(methods)
     if not methods:
-        raise ValueError(f"give at least one method (--methods M1 M2 ...; any of {', '.join(METHOD_IDS)})")
+        raise ValueError(f"give at least one method (`methods`; any of {', '.join(METHOD_IDS)})")
     for method in methods:
         registered(method)
     if len(set(methods)) != len(methods):

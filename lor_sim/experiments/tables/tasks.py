@@ -304,14 +304,14 @@ def check_tasks(names) -> list[str]:
     not parse or is too large for Method 4.2.2's dense PolicyWalk."""
     names = list(dict.fromkeys(str(n) for n in names))
     if not names:
-        raise ValueError("give at least one task (--tasks)")
+        raise ValueError("give at least one task (`tasks`)")
     for name in names:
         try:
             task = task_of(name)
         except TaskError as err:
-            raise ValueError(f"--tasks {name!r}: {err}") from None
+            raise ValueError(f"`tasks` {name!r}: {err}") from None
         if task.n_states > BIRL_MAX_STATES:
-            raise ValueError(f"--tasks {name!r}: {task.describe()} is above Method 4.2.2's {BIRL_MAX_STATES} states")
+            raise ValueError(f"`tasks` {name!r}: {task.describe()} is above Method 4.2.2's {BIRL_MAX_STATES} states")
     return names
 
 
