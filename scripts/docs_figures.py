@@ -123,10 +123,14 @@ def machine() -> str:
     return f"{os.cpu_count()} cores, {model}"
 
 
+CODE = ("lor_sim", "scripts", "assets", "pyproject.toml")
+"""What a measurement runs: a change here that is not committed marks its stamp ``-dirty``."""
+
+
 def commit() -> str:
-    """The short commit of the tree, ``-dirty`` when it has uncommitted changes."""
+    """The short commit of the code that runs, ``-dirty`` when it has uncommitted changes."""
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *CODE], cwd=ROOT,
                            capture_output=True, text=True)
     return head.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
 
@@ -185,6 +189,7 @@ def measure(names: list[str]) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     for name in names:
         source = SOURCES[name]
+        measured_at = commit()
         with tempfile.TemporaryDirectory() as tmp:
             command = [word.replace("{tmp}", tmp) for word in source.command]
             print("running", " ".join(command), flush=True)
@@ -192,7 +197,7 @@ def measure(names: list[str]) -> None:
             for produced, shown in source.copied:
                 shutil.copyfile(Path(tmp) / produced, DOCS / shown)
         record = stamps()
-        record[name] = {"commit": commit(), "machine": machine(), "date": datetime.date.today().isoformat()}
+        record[name] = {"commit": measured_at, "machine": machine(), "date": datetime.date.today().isoformat()}
         atomic_write_json(STAMPS, record)
 
 
