@@ -1,8 +1,7 @@
 """Benchmark: PolicyWalk (Method 4.2.2) on the recycling game, at the paper's size and larger.
 
 Times 10,000 PolicyWalk steps on the 16-state game with the default (warm-started) path of
-:func:`lor_sim.mdp.birl.policy_walk` (the paper's game keeps the cached-operator walk by default,
-:data:`lor_sim.mdp.birl.INCREMENTAL_FROM_STATES`), and in the same run the same
+:func:`lor_sim.mdp.birl.policy_walk` (the incremental walk), and in the same run the same
 chain (same seed) re-solving the MDP from scratch by policy iteration at every step
 (``warm_start=False``), scaled to the same number of steps when run shorter.  The target
 is under 2 s on one core.  Also in the same run: the same chain length over a state-action
@@ -19,7 +18,7 @@ same seed in the same run: over the same 2,000 steps at 2 and 3 slots, over the 
 :data:`OLD_STEPS_AT_4` steps only at 4 slots (it runs at a few steps a second there, and the
 first steps of a chain from the zero reward are its busiest), and not at all at 5 slots (it
 would take hours).  The ratios new / old and the check that both walked the same chain are
-printed.  Targets: 10,000 steps/s at 4 slots, 2,000 at 5, the two-slot speed not below today's.
+printed.  Targets: 10,000 steps/s at 4 slots, 2,000 at 5, the two-slot speed not below the cached-operator walk's.
 
     python scripts/bench_birl.py [--quick]
 """

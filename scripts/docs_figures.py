@@ -75,6 +75,11 @@ class Source:
         return self.copied[0][1]
 
 
+BENCH_SECTIONS = ("table1", "birl", "sparse", "game", "physics", "render", "demo", "compare", "solvers", "scale",
+                  "perception", "studio")
+"""The sections of ``scripts/bench.py`` whose figures its table shows (the peer IRL's section, which
+the table leaves out, runs the peer for minutes on Taxi: ``scripts/bench_irl.py``)."""
+
 SOURCES = {
     "reproduce-all": Source(("lor-sim", "reproduce", "all", "--out", "{tmp}", "--no-progress"),
                             (("report.json", "results/reproduce_all.json"),
@@ -88,7 +93,7 @@ SOURCES = {
                     (("tasks.json", "tasks.json"), ("tasks.png", "tasks.png"))),
     "combined": Source(("lor-sim", "reproduce", "combined", "--out", "{tmp}", "--json", "{tmp}/combined.json",
                         "--no-progress"), (("combined.json", "combined.json"), ("combined.png", "combined.png"))),
-    "bench": Source((sys.executable, "scripts/bench.py", "--json", "{tmp}/bench.json"),
+    "bench": Source((sys.executable, "scripts/bench.py", "--json", "{tmp}/bench.json", "--only", *BENCH_SECTIONS),
                     (("bench.json", "results/bench.json"),)),
 }
 """What the tables are written from.  ``reproduce all`` also writes the scaling, tasks and

@@ -396,11 +396,11 @@ def test_birl_imports_no_game_simulation_or_mujoco():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-# --------------------------------------------------------------------- the incremental walk vs today's
+# --------------------------------------------------------------------- the incremental walk vs the operators'
 
 
 def compare_with_reference(P, states, actions, seed, alpha, **options):
-    """The incremental walk (:mod:`lor_sim.mdp.policy_walk_ops`) against today's PolicyWalk,
+    """The incremental walk (:mod:`lor_sim.mdp.policy_walk_ops`) against the cached-operator walk,
     kept as :func:`tests.mdp.reference_walk.reference_policy_walk`: the same chain, decisions
     and MAP, the same log posteriors up to round-off."""
     new = policy_walk(P, states, actions, GAMMA, alpha, np.random.default_rng(seed), incremental=True, **options)
@@ -444,27 +444,27 @@ def walk_mode(request, monkeypatch):
 @pytest.mark.parametrize("alpha", [0.3, 1.0, 10.0])
 @pytest.mark.parametrize("noise", [0.0, 0.3])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_the_incremental_walk_is_todays_chain_on_the_paper_game(seed, noise, alpha, walk_mode):
+def test_the_incremental_walk_walks_the_operators_chain_on_the_paper_game(seed, noise, alpha, walk_mode):
     P, states, actions = game_demonstration(Game(), 300, seed, noise)
     r0 = np.random.default_rng(seed + 100).integers(-3, 4, size=16).astype(float) if seed else None
     compare_with_reference(P, states, actions, seed, alpha, n_steps=1_500, r0=r0)
 
 
 @pytest.mark.parametrize("seed, noise, alpha", [(0, 0.0, 1.0), (1, 0.2, 0.3), (2, 0.0, 10.0)])
-def test_the_incremental_walk_is_todays_chain_on_three_slots(seed, noise, alpha, walk_mode):
+def test_the_incremental_walk_walks_the_operators_chain_on_three_slots(seed, noise, alpha, walk_mode):
     P, states, actions = game_demonstration(Game(slots=3), 2_000, seed, noise)
     r0 = np.random.default_rng(seed).integers(-2, 3, size=64).astype(float) if seed == 1 else None
     compare_with_reference(P, states, actions, seed, alpha, n_steps=300, r0=r0)
 
 
-def test_the_incremental_walk_is_todays_chain_with_a_prior_and_a_coarse_grid():
+def test_the_incremental_walk_walks_the_operators_chain_with_a_prior_and_a_coarse_grid():
     P, states, actions = game_demonstration(Game(), 100, 4, 0.1)
     compare_with_reference(P, states, actions, 4, 2.0, n_steps=1_000, r_max=2.0, delta=0.5,
                            log_prior=lambda r: -0.1 * float(r @ r), r0=np.full(16, 0.5))
 
 
 @pytest.mark.parametrize("unseen", ["terminal", "self-loop", "uniform"])
-def test_the_incremental_walk_is_todays_chain_on_estimated_models(unseen, walk_mode):
+def test_the_incremental_walk_walks_the_operators_chain_on_estimated_models(unseen, walk_mode):
     """Table 3's "No Model" column: a model estimated from few triplets, with terminal (all-zero)
     rows, self-loops or uniform rows (one dense row per unseen pair) where nothing was seen."""
     game = Game()
@@ -475,7 +475,7 @@ def test_the_incremental_walk_is_todays_chain_on_estimated_models(unseen, walk_m
     compare_with_reference(P, states, actions, 9, 1.0, n_steps=1_000)
 
 
-def test_the_incremental_walk_is_todays_chain_on_random_stochastic_models(walk_mode):
+def test_the_incremental_walk_walks_the_operators_chain_on_random_stochastic_models(walk_mode):
     """Rows with several entries (no pair of equal rows, no levels without cycles)."""
     rng = np.random.default_rng(11)
     P = rng.random((3, 12, 12)) * (rng.random((3, 12, 12)) < 0.3)
@@ -485,7 +485,7 @@ def test_the_incremental_walk_is_todays_chain_on_random_stochastic_models(walk_m
     compare_with_reference(P, states, actions, 12, 3.0, n_steps=1_500, r_max=3.0)
 
 
-def test_without_warm_start_and_over_r_x_a_the_walk_is_todays():
+def test_without_warm_start_and_over_r_x_a_the_walk_is_the_references():
     P, states, actions = game_demonstration(Game(), 100, 5, 0.1)
     compare_with_reference(P, states, actions, 5, 1.0, n_steps=300, warm_start=False)
     compare_with_reference(P, states, actions, 5, 1.0, n_steps=300, reward="state-action")

@@ -1,7 +1,7 @@
 """The pieces of the incremental PolicyWalk (:mod:`lor_sim.mdp.policy_walk_ops`, Method 4.2.2) one by
 one: the distinct rows of ``P`` (pairs), the level solver of ``I - gamma P_pi``, the walk's carried
 ``M``, ``V`` and ``Q`` against dense solves, and its guard against drift.  The chains themselves are
-compared with today's walk in ``test_birl.py``."""
+compared with the cached-operator walk in ``test_birl.py``."""
 
 from __future__ import annotations
 
