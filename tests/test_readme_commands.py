@@ -173,7 +173,7 @@ def test_the_readmes_symbolic_commands_run(tmp_path, monkeypatch, capsys):
         "reproduce figures", "reproduce table2", "reproduce table3-sweep", "reproduce scaling", "task describe",
         "reproduce tasks", "reproduce combined"}
     assert "learn --method 4.2.2 --demo demo.json --model estimated --alpha 1" in ran  # reads record-demo's
-    for written in ("model.json", "demo.json", "out.json", "t4.json", "methods.json", "t1.json", "t2.json",
+    for written in ("model.json", "demo.json", "out.json", "t4_styles.json", "methods.json", "t1.json", "t2.json",
                     "sweep.json", "renders/table3_sweep/table3_sweep.png", "scaling.json", "model4.json",
                     "demo3.json", "renders/scaling/scaling.png", "lake.json", "lake_policy.json", "t1_taxi.json",
                     "taxi_model.json", "t4_lake.json",

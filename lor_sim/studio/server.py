@@ -38,6 +38,9 @@ from lor_sim.studio.session import StudioError
 STATIC = Path(__file__).resolve().parent / "static"
 RUNS = (RequestType.IMITATE, RequestType.REPLAY)
 """Requests that move the robot for a while under ``step``/``play``/``pause``; one at a time."""
+RUN_ENDS = (Event.IMITATION_DONE, Event.REPLAY_DONE)
+"""The events that end a run.  A tab that reads one may send its next request at once, so the worker
+is marked free before the event goes out, not after."""
 MAX_QUEUED = 8
 """Requests waiting behind the running one; more are refused."""
 LOG = logging.getLogger("lor_sim.studio")
@@ -128,7 +131,10 @@ class StudioServer:
 
     # -- events out -----------------------------------------------------------------------
     def emit(self, message_type: str, /, **fields) -> None:
-        """Sends an event to every tab (from any thread)."""
+        """Sends an event to every tab (from any thread; the end of a run from the worker's, which
+        is marked free first: :data:`RUN_ENDS`)."""
+        if message_type in RUN_ENDS:
+            self._publish(None, False)
         text = protocol.encode(message_type, **fields)
         if self.loop is not None and not self.loop.is_closed():
             self.loop.call_soon_threadsafe(self._broadcast, text)
