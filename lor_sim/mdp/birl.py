@@ -173,7 +173,8 @@ class BIRLResult:
     ``map_reward`` (``[x]``, or ``[x, a]`` when ``reward == "state-action"``) is the
     paper's "most likely reward": the highest-posterior grid point the chain visited.  Where
     several tie up to round-off (a saturated likelihood), the incremental walk scores the tied
-    points again through the operators, so that every walk picks the same one
+    points again through the operators, so that every walk picks the same one, or on models too
+    large for the operators takes the first in chain order
     (:func:`~lor_sim.mdp.walk_chain.map_index`).  ``mean_reward[x]`` is the
     average of ``chain[burn_in:]`` (same shape).  ``map_policy`` / ``mean_policy`` are greedy for
     ``map_Q`` / ``mean_Q``, the optimal Q-functions of those rewards (ties to the
@@ -319,12 +320,14 @@ def _run(P, gamma, levels, k0, draws, counts, alpha, log_prior, shape, warm_star
 
     r0 = levels[k0]
     if len(shape) == 1 and warm_start and incremental:
+        walker = StateRewardWalk(P, gamma, r0, counts, alpha)
         operators = OperatorWalk(P, gamma, r0, shape, score)
 
         def reference(r: np.ndarray, policy: np.ndarray) -> float:
             return score(operators.q_of(policy, r))
 
-        return run_walk(StateRewardWalk(P, gamma, r0, counts, alpha), levels, k0, draws, log_prior, shape, reference)
+        # the reference's operators are as cheap as the one the walker keeps (walk_chain.map_index)
+        return run_walk(walker, levels, k0, draws, log_prior, shape, reference if walker.small else None)
     return run_walk(OperatorWalk(P, gamma, r0, shape, score, warm_start), levels, k0, draws, log_prior, shape)
 
 

@@ -275,6 +275,10 @@ class StateRewardWalk:
     :meth:`propose` evaluates ``r + d e_i`` and changes nothing; :meth:`accept` moves there.
     """
 
+    is_reference = False
+    """Its log posteriors differ from the cached-operator walk's by round-off (see
+    :func:`lor_sim.mdp.walk_chain.map_index`)."""
+
     def __init__(self, P: np.ndarray, gamma: float, r: np.ndarray, counts: np.ndarray, alpha: float) -> None:
         self.P, self.gamma = P, float(gamma)
         self.n_actions, self.n_states, _ = P.shape

@@ -14,9 +14,14 @@ posterior.  What a step costs is a *walker*'s business:
 
 Both decide every step by comparisons whose margins dwarf round-off, so they walk the same chain.
 Where the likelihood saturates, many chain points tie at the highest posterior and only round-off
-tells them apart; :func:`map_index` breaks such ties by one rule that both walks compute alike.
+tells them apart; :func:`map_index` breaks such ties by a rule: the incremental walk scores its
+tied points again through the operators, so that both walks pick the same one, on every model
+whose operator the incremental walk keeps (``DENSE_OPERATOR_LIMIT``); on larger ones, where the
+operators cost more than the walk and the cached-operator walk takes hours, the first tied point
+in chain order is the MAP.
 
-A walker has ``r`` (the current reward, flat), ``begin()`` (make ``pi`` optimal for ``r`` and
+A walker has ``r`` (the current reward, flat), ``is_reference`` (whether its log posteriors are the
+reference arithmetic, :func:`map_index`), ``begin()`` (make ``pi`` optimal for ``r`` and
 return its log-likelihood), ``propose(i, value)`` (a proposal with ``solved``: whether policy
 iteration was re-run), ``log_likelihood(proposal)``, ``accept(i, value, proposal)`` and
 ``policy_actions()`` (the carried policy, one action per state).  Numpy only.
@@ -34,8 +39,10 @@ from lor_sim.mdp.policy_walk_ops import GREEDY_TOLERANCE
 from lor_sim.mdp.solvers import bellman_q, policy_evaluation, policy_iteration, policy_matrix
 
 TIE_TOLERANCE = 1e-9
-"""Chain points whose log posterior is within this (times ``1 + |max|``) of the highest are tied
-for the MAP (:func:`map_index`)."""
+"""Chain points whose log posterior is within this of the highest (plus :data:`TIE_RELATIVE` of
+it) are tied for the MAP (:func:`map_index`): well above the walks' round-off, well below the
+differences a demonstration makes."""
+TIE_RELATIVE = 1e-12
 
 OPERATOR_CACHE = 4096
 """Most operators ``L_pi`` :class:`OperatorWalk` keeps (cleared when full)."""
@@ -63,9 +70,9 @@ def run_walk(walker, levels: np.ndarray, k0: np.ndarray, draws: tuple[np.ndarray
 
     ``draws`` are the per-step coordinate, sign and ``log u`` (``u ~ U(0, 1)``), ``log_prior``
     the prior of a reward of ``shape`` (``None``: uniform on the grid).  ``reference(r, policy)``
-    recomputes a log-likelihood the way :class:`OperatorWalk` does, for :func:`map_index`; leave
-    it out when the walker is that reference.  A start outside the prior's support raises
-    ``ValueError``.
+    recomputes a log-likelihood the way :class:`OperatorWalk` does, for :func:`map_index` (where
+    the walker is not that reference itself: ``walker.is_reference``).  A start outside the prior's
+    support raises ``ValueError``.
     """
     coords, signs, log_u = draws
 
@@ -114,23 +121,25 @@ def run_walk(walker, levels: np.ndarray, k0: np.ndarray, draws: tuple[np.ndarray
         r = chain[t]
         return reference(r, policy_at(t)) + (0.0 if log_prior is None else prior(r.copy()))
 
-    best = map_index(trace, chain, None if reference is None else rescore)
+    best = map_index(trace, chain, None if reference is None else rescore, reference=walker.is_reference)
     return Walk(chain, trace, n_accepted, n_solves, best, policy_at(best))
 
 
-def map_index(trace: np.ndarray, chain: np.ndarray, rescore: Callable[[int], float] | None = None) -> int:
-    """The MAP step: the highest log posterior, ties broken the same by every walk.
+def map_index(trace: np.ndarray, chain: np.ndarray, rescore: Callable[[int], float] | None = None,
+              reference: bool = True) -> int:
+    """The MAP step: the highest log posterior, ties broken by a rule rather than by round-off.
 
-    The points within :data:`TIE_TOLERANCE` of the highest are tied; without ``rescore`` (the
-    walk's trace is the reference arithmetic) the first highest of them wins.  With it, each
-    tied point (its first visit) is scored again by ``rescore(t)`` and the first highest of those
-    scores wins, which is the point the reference walk would choose.
+    A walk whose trace is the reference arithmetic (``reference``, the cached-operator walk) takes
+    its first highest point.  Another takes the points within :data:`TIE_TOLERANCE` of the highest
+    as tied: with ``rescore`` each tied point (its first visit) is scored again by
+    ``rescore(t)`` and the first highest of those scores wins, which is the point the reference
+    walk would choose; without it, the first tied point in chain order.
     """
-    if rescore is None:
+    if reference:
         return int(np.argmax(trace))
     top = float(trace.max())
-    tied = np.flatnonzero(trace >= top - TIE_TOLERANCE * (1.0 + abs(top)))
-    if tied.size == 1:
+    tied = np.flatnonzero(trace >= top - TIE_TOLERANCE - TIE_RELATIVE * abs(top))
+    if rescore is None or tied.size == 1:
         return int(tied[0])
     moved = np.ones(tied.size, dtype=bool)
     later = tied > 0
@@ -186,6 +195,8 @@ class OperatorWalk:
     ``Q[x, a]``.  With ``warm_start=False`` every proposal is solved by policy iteration from the
     all-zeros policy.
     """
+
+    is_reference = True
 
     def __init__(self, P: np.ndarray, gamma: float, r: np.ndarray, shape: tuple[int, ...],
                  log_likelihood_of: Callable[[np.ndarray], float], warm_start: bool = True) -> None:
