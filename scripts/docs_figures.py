@@ -41,6 +41,8 @@ DOCS = ROOT / "docs"
 RESULTS = DOCS / "results"
 STAMPS = RESULTS / "stamps.json"
 PAGES = (ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")))
+SUBSECTION = 2
+"""A report's own headings go this many levels down, under the section of the page that shows it."""
 MARKED = re.compile(r"(<!-- figure (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /figure -->)", re.S)
 
 
@@ -154,7 +156,8 @@ def block(name: str) -> str:
         raise SystemExit(f"error: {STAMPS.name} has no stamp for {source_name}; run `measure {source_name}`")
     shown = " ".join("python" if word == sys.executable else word for word in source.command
                      if "{tmp}" not in word and word not in ("--out", "--json", "--no-progress"))
-    return (f"{render(data).strip()}\n\n*Written by `scripts/docs_figures.py` from `docs/{source.file}` "
+    table = re.sub(r"^(#+) ", lambda m: "#" * min(6, len(m[1]) + SUBSECTION) + " ", render(data).strip(), flags=re.M)
+    return (f"{table}\n\n*Written by `scripts/docs_figures.py` from `docs/{source.file}` "
             f"(`{shown}`), measured at commit {stamp['commit']} on {stamp['machine']}, {stamp['date']}.*\n")
 
 

@@ -120,25 +120,33 @@ def test_the_site_is_looked_at_in_headless_chromium(built_site):
     if browser_missing() is not None:
         pytest.skip(f"browser tests: {browser_missing()}")
 
-    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(built_site))
-    handler.log_message = lambda *args: None
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    class Quiet(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, *args):  # the test's output stays the test's
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(Quiet, directory=str(built_site)))
     threading.Thread(target=server.serve_forever, daemon=True).start()
     driver = chromium()
     try:
         from selenium.webdriver.common.by import By
+        from selenium.webdriver.support.ui import WebDriverWait
 
+        loaded = "return Array.from(document.querySelectorAll('article img')).every(i => i.complete)"
         url = f"http://127.0.0.1:{server.server_address[1]}"
         driver.get(url + "/")
+        WebDriverWait(driver, 30).until(lambda d: d.execute_script(loaded))
         links = [a.text for a in driver.find_elements(By.CSS_SELECTOR, "nav.md-nav--primary a")]
         assert any("The studio" in text for text in links) and any("Changelog" in text for text in links), links
         figure = driver.find_element(By.CSS_SELECTOR, "article img")
         assert driver.execute_script("return arguments[0].complete && arguments[0].naturalWidth", figure) > 100
         driver.get(url + "/results/")
+        WebDriverWait(driver, 30).until(lambda d: d.execute_script(loaded))
         assert "Table 1" in driver.find_element(By.CSS_SELECTOR, "article h1, article h2").text + \
             driver.find_element(By.CSS_SELECTOR, "article").text
         images = driver.find_elements(By.CSS_SELECTOR, "article img")
-        assert images and all(driver.execute_script("return arguments[0].naturalWidth", i) > 100 for i in images)
+        widths = {i.get_attribute("src").rsplit("/", 1)[-1]: driver.execute_script("return arguments[0].naturalWidth", i)
+                  for i in images}
+        assert len(widths) >= 5 and all(w > 100 for w in widths.values()), widths
         assert driver.find_elements(By.CSS_SELECTOR, "article table")
     finally:
         driver.quit()
