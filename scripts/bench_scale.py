@@ -32,12 +32,11 @@ TARGET = 0.8
 
 
 def _estimate_units(rollouts: int):
-    from lor_sim.experiments.tables.model import _rollout_unit, pair_key
+    from lor_sim.experiments.tables.model import NOMINAL, _rollout_unit, pair_key
     from lor_sim.game.labels import N_ACTIONS, N_STATES
-    from lor_sim.sim import JITTER
 
     keys = [pair_key(x, a) for x in range(N_STATES) for a in range(N_ACTIONS)]
-    return keys, partial(_rollout_unit, (0, rollouts, JITTER, False))
+    return keys, partial(_rollout_unit, (0, rollouts, NOMINAL))
 
 
 def time_executor(executor: str, workers: int, keys, work) -> dict:
