@@ -46,8 +46,9 @@ SUBSECTION = 2
 MARKED = re.compile(r"(<!-- figure (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- /figure -->)", re.S)
 
 
-def _markdown_of(part: str) -> Callable[[dict], str]:
-    return lambda report: report[part]["markdown"]
+def _markdown_of(part: str | None) -> Callable[[dict], str]:
+    """The Markdown a study wrote into its own JSON (``part``: where it sits in a bigger report)."""
+    return lambda report: (report if part is None else report[part])["markdown"]
 
 
 def _paper(name: str):
@@ -108,10 +109,10 @@ FIGURES: dict[str, tuple[str, Callable[[dict], str]]] = {
     "table3": ("reproduce-all", lambda r: _paper("table3_markdown")(r["table3"])),
     "alpha": ("reproduce-all", lambda r: _paper("alpha_sweep_markdown")(r["sweep_alpha"])),
     "table4": ("reproduce-all", _markdown_of("table4")),
-    "scaling": ("scaling", lambda r: r["markdown"]),
-    "scaling-physics": ("scaling-physics", lambda r: r["markdown"]),
-    "tasks": ("tasks", lambda r: r["markdown"]),
-    "combined": ("combined", lambda r: r["markdown"]),
+    "scaling": ("scaling", _markdown_of(None)),
+    "scaling-physics": ("scaling-physics", _markdown_of(None)),
+    "tasks": ("tasks", _markdown_of(None)),
+    "combined": ("combined", _markdown_of(None)),
     "bench": ("bench", _bench_table),
 }
 """Each marked table: the source it is written from and how."""
